@@ -1,0 +1,83 @@
+// The three one-step greedy algorithms of the paper (§IV): Algorithm 1 (safe synthesis),
+// Algorithm 2 (per-agent barriers), Algorithm 3 (safety filter of a nominal action).
+// They see the world only through DecisionOracle, so flat models and the factored grid share them.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "beliefguard/barrier/barrier.hpp"
+
+namespace beliefguard {
+
+enum class Algorithm { kGreedy, kPerAgent, kFilter };
+/// What b⁺ is for a candidate action (DESIGN §1).
+enum class Lookahead { kPredicted, kWorstCase, kPaper };
+
+const char* to_string(Algorithm algorithm);  // "greedy" | "per-agent" | "filter"
+const char* to_string(Lookahead lookahead);  // "predicted" | "worst_case" | "paper"
+std::optional<Algorithm> algorithm_from_string(std::string_view text);
+std::optional<Lookahead> lookahead_from_string(std::string_view text);
+
+/// Everything a decision needs about the current belief, computed by the model's side.
+/// Constraint k is one barrier h_k (one for greedy/filter; one per constrained agent for per-agent).
+class DecisionOracle {
+ public:
+  virtual ~DecisionOracle() = default;
+  virtual std::size_t num_actions() const = 0;
+  virtual std::size_t num_constraints() const = 0;
+  /// The agent's name for per-agent constraints; empty for a single team barrier.
+  virtual std::string constraint_name(std::size_t k) const = 0;
+  /// r(b, a) in the model's own values (a cost model returns costs).
+  virtual double reward(std::size_t a) const = 0;
+  /// +1 when higher reward() is better, −1 for costs.
+  virtual double utility_sign() const = 0;
+  /// h_k at the belief the step is judged from.
+  virtual double h(std::size_t k) const = 0;
+  /// h_k(b⁺) for candidate a under the oracle's lookahead; nullopt when the candidate cannot
+  /// be judged (e.g. `paper` lookahead and the latest observation is impossible under a).
+  virtual std::optional<double> h_next(std::size_t a, std::size_t k) const = 0;
+};
+
+struct DecisionOptions {
+  Algorithm algorithm = Algorithm::kGreedy;
+  double alpha0 = 0.3;
+  /// Returned (with feasible = false) when no action is admissible; otherwise the largest margin.
+  std::optional<std::size_t> fallback;
+};
+
+struct CandidateReport {
+  std::size_t action = 0;
+  std::optional<double> h_next;  // min over constraints
+  std::optional<double> margin;  // min over constraints: h(b⁺) − h(b) + α(h(b))
+  double reward = 0.0;           // model's own values
+  bool admissible = false;
+  std::vector<std::string> rejected_by;              // per-agent only: names of rejecting constraints
+  std::vector<std::optional<double>> h_next_by_constraint;
+  std::vector<std::optional<double>> margin_by_constraint;
+};
+
+struct DecisionReport {
+  Algorithm algorithm = Algorithm::kGreedy;
+  double h = 0.0;                    // min over constraints (0 constraints: +inf)
+  std::vector<double> h_by_constraint;
+  std::optional<std::size_t> nominal;
+  std::size_t action = 0;
+  bool filtered = false;             // nominal present and action != nominal
+  bool feasible = false;             // some candidate admissible
+  std::string reason;                // why this action, in words
+  std::vector<CandidateReport> candidates;  // one per joint action, index order
+};
+
+/// Runs the chosen algorithm. Throws std::invalid_argument for bad options (α0 outside (0,1),
+/// filter without a nominal, nominal/fallback out of range).
+DecisionReport decide(const DecisionOracle& oracle,
+                      const DecisionOptions& options,
+                      std::optional<std::size_t> nominal);
+
+/// Values within kTieTolerance·max(1, |best|) of each other are ties.
+inline constexpr double kTieTolerance = 1e-12;
+
+}  // namespace beliefguard

@@ -1,0 +1,349 @@
+#include "beliefguard/model/model_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+namespace beliefguard {
+namespace {
+
+std::vector<std::size_t> radices_of(const std::vector<AgentSpec>& agents, bool actions) {
+  std::vector<std::size_t> radices;
+  radices.reserve(agents.size());
+  for (const AgentSpec& agent : agents)
+    radices.push_back(actions ? agent.actions.size() : agent.observations.size());
+  return radices;
+}
+
+std::string format_number(double v) {
+  std::ostringstream out;
+  out.precision(10);
+  out << v;
+  return out.str();
+}
+
+struct ResolvedRow {
+  double sum = 0.0;
+  std::uint32_t last_seq = 0;
+  SourceLocation where;
+  bool written = false;
+};
+
+
+}  // namespace
+
+ModelBuilder::ModelBuilder(std::string file,
+                           std::vector<AgentSpec> agents,
+                           std::vector<std::string> states,
+                           SourceLocation where)
+    : file_(std::move(file)),
+      agents_(std::move(agents)),
+      states_(std::move(states)),
+      joint_actions_(radices_of(agents_, true)),
+      joint_observations_(radices_of(agents_, false)) {
+  if (states_.empty()) throw_input_error(file_, where, "the model has no states");
+  for (const AgentSpec& agent : agents_) {
+    if (agent.actions.empty())
+      throw_input_error(file_, where, "agent '" + agent.name + "' has no actions");
+    if (agent.observations.empty())
+      throw_input_error(file_, where, "agent '" + agent.name + "' has no observations");
+  }
+  // Keys are (ja·|Q| + row)·max(|Q|,|Z|) + col in 64 bits; refuse sizes that would overflow.
+  const long double span = static_cast<long double>(joint_actions_.size()) *
+                           static_cast<long double>(states_.size()) *
+                           static_cast<long double>(std::max(states_.size(), joint_observations_.size()));
+  if (span > 1.0e18L)
+    throw_input_error(file_, where,
+                      "model too large: " + std::to_string(joint_actions_.size()) + " joint actions, " +
+                          std::to_string(states_.size()) + " states, " +
+                          std::to_string(joint_observations_.size()) + " joint observations");
+  start_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(states_.size()),
+                                     1.0 / static_cast<double>(states_.size()));
+}
+
+void ModelBuilder::set_start(Eigen::VectorXd start, SourceLocation where) {
+  if (static_cast<std::size_t>(start.size()) != states_.size())
+    throw_input_error(file_, where,
+                      "start distribution has " + std::to_string(start.size()) + " entries, expected " +
+                          std::to_string(states_.size()));
+  for (Eigen::Index i = 0; i < start.size(); ++i) check_probability(start[i], where);
+  start_ = std::move(start);
+  start_where_ = where;
+  has_start_ = true;
+}
+
+void ModelBuilder::check_index(std::size_t index,
+                               std::size_t size,
+                               const char* what,
+                               SourceLocation where) const {
+  if (index != kAny && index >= size)
+    throw_input_error(file_, where,
+                      std::string(what) + " index " + std::to_string(index) + " out of range (there are " +
+                          std::to_string(size) + ")");
+}
+
+void ModelBuilder::check_probability(double p, SourceLocation where) const {
+  if (!(p >= 0.0 && p <= 1.0 + kRowTolerance))
+    throw_input_error(file_, where, "probability " + format_number(p) + " is outside [0, 1]");
+}
+
+void ModelBuilder::expand(std::vector<Entry>& into,
+                          std::size_t ja,
+                          std::size_t row,
+                          std::size_t col,
+                          std::size_t rows,
+                          std::size_t cols,
+                          double value,
+                          SourceLocation where) {
+  const std::size_t na = joint_actions_.size();
+  const std::size_t count = (ja == kAny ? na : 1) * (row == kAny ? rows : 1) * (col == kAny ? cols : 1);
+  if (transition_entries_.size() + observation_entries_.size() + count > kMaxEntries)
+    throw_input_error(file_, where,
+                      "model too large: more than " + std::to_string(kMaxEntries) +
+                          " transition/observation entries after expanding wildcards");
+  const std::uint32_t seq = ++seq_;
+  const std::size_t a0 = ja == kAny ? 0 : ja, a1 = ja == kAny ? na : ja + 1;
+  const std::size_t r0 = row == kAny ? 0 : row, r1 = row == kAny ? rows : row + 1;
+  const std::size_t c0 = col == kAny ? 0 : col, c1 = col == kAny ? cols : col + 1;
+  const std::uint64_t width = std::max(states_.size(), joint_observations_.size());
+  for (std::size_t a = a0; a < a1; ++a)
+    for (std::size_t r = r0; r < r1; ++r)
+      for (std::size_t c = c0; c < c1; ++c)
+        into.push_back(Entry{(static_cast<std::uint64_t>(a) * states_.size() + r) * width + c, seq, value, where});
+}
+
+void ModelBuilder::set_transition(std::size_t ja,
+                                  std::size_t q,
+                                  std::size_t q2,
+                                  double p,
+                                  SourceLocation where) {
+  check_index(ja, joint_actions_.size(), "joint action", where);
+  check_index(q, states_.size(), "state", where);
+  check_index(q2, states_.size(), "successor state", where);
+  check_probability(p, where);
+  expand(transition_entries_, ja, q, q2, states_.size(), states_.size(), p, where);
+}
+
+void ModelBuilder::set_observation(std::size_t ja,
+                                   std::size_t q2,
+                                   std::size_t jz,
+                                   double p,
+                                   SourceLocation where) {
+  check_index(ja, joint_actions_.size(), "joint action", where);
+  check_index(q2, states_.size(), "state", where);
+  check_index(jz, joint_observations_.size(), "joint observation", where);
+  check_probability(p, where);
+  expand(observation_entries_, ja, q2, jz, states_.size(), joint_observations_.size(), p, where);
+}
+
+void ModelBuilder::set_reward(std::size_t ja,
+                              std::size_t q,
+                              std::size_t q2,
+                              std::size_t jz,
+                              double value,
+                              SourceLocation where) {
+  check_index(ja, joint_actions_.size(), "joint action", where);
+  check_index(q, states_.size(), "state", where);
+  check_index(q2, states_.size(), "successor state", where);
+  check_index(jz, joint_observations_.size(), "joint observation", where);
+  if (!std::isfinite(value)) throw_input_error(file_, where, "reward " + format_number(value) + " is not finite");
+  reward_rules_.push_back(RewardRule{ja, q, q2, jz, value, ++seq_});
+}
+
+namespace {
+
+// One (row, col, value) per key after "last write wins", plus per-row sums and the row's
+// last-written location, for a family of per-joint-action matrices.
+struct Resolved {
+  std::vector<std::vector<Eigen::Triplet<double>>> triplets;  // [ja]
+  std::vector<ResolvedRow> rows;                               // [ja·|Q| + row]
+};
+
+template <typename EntryT>
+Resolved resolve(std::vector<EntryT>& entries, std::size_t na, std::size_t nq, std::uint64_t width) {
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const EntryT& x, const EntryT& y) { return x.key < y.key; });
+  Resolved out;
+  out.triplets.resize(na);
+  out.rows.resize(na * nq);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (i + 1 < entries.size() && entries[i + 1].key == entries[i].key) continue;  // overwritten
+    const EntryT& e = entries[i];
+    const std::uint64_t row_key = e.key / width;  // ja·|Q| + row
+    const auto col = static_cast<Eigen::Index>(e.key % width);
+    const std::size_t ja = static_cast<std::size_t>(row_key / nq);
+    const auto row = static_cast<Eigen::Index>(row_key % nq);
+    ResolvedRow& r = out.rows[row_key];
+    r.written = true;
+    r.sum += e.value;
+    if (e.seq >= r.last_seq) {
+      r.last_seq = e.seq;
+      r.where = e.where;
+    }
+    if (e.value != 0.0) out.triplets[ja].emplace_back(row, col, e.value);
+  }
+  std::vector<EntryT>().swap(entries);
+  return out;
+}
+
+}  // namespace
+
+Mpomdp ModelBuilder::build() && {
+  const std::size_t nq = states_.size();
+  const std::size_t na = joint_actions_.size();
+  const std::size_t nz = joint_observations_.size();
+  const std::uint64_t width = std::max(nq, nz);
+
+  Mpomdp m;
+  m.agents = std::move(agents_);
+  m.states = std::move(states_);
+  m.joint_actions = joint_actions_;
+  m.joint_observations = joint_observations_;
+  m.discount = discount_;
+  m.values = values_;
+
+  // Start vector: used as written, but it must be a distribution.
+  const double start_sum = start_.sum();
+  if (std::abs(start_sum - 1.0) > kRowTolerance)
+    throw_input_error(file_, has_start_ ? start_where_ : end_where_,
+                      "start distribution sums to " + format_number(start_sum) + ", not 1");
+  m.start = std::move(start_);
+
+  // The error names the earliest line among the bad rows; a row never written names end_where_.
+  auto check_rows = [&](const Resolved& resolved, const char* kind, const char* row_word,
+                        const std::vector<std::string>& row_names) {
+    const ResolvedRow* worst = nullptr;
+    std::size_t worst_index = 0;
+    for (std::size_t i = 0; i < resolved.rows.size(); ++i) {
+      const ResolvedRow& r = resolved.rows[i];
+      if (r.written && std::abs(r.sum - 1.0) <= kRowTolerance) continue;
+      const int line = r.written ? r.where.line : std::numeric_limits<int>::max();
+      const int best = worst == nullptr ? 0
+                       : worst->written ? worst->where.line
+                                        : std::numeric_limits<int>::max();
+      if (worst == nullptr || line < best) {
+        worst = &r;
+        worst_index = i;
+      }
+    }
+    if (worst == nullptr) return;
+    const std::size_t ja = worst_index / nq;
+    const std::size_t row = worst_index % nq;
+    std::string what = std::string(kind) + " row for action '" + m.joint_action_name(ja) + "', " + row_word +
+                       " '" + row_names[row] + "'";
+    if (!worst->written)
+      throw_input_error(file_, end_where_, what + " is never given (every row must sum to 1)");
+    throw_input_error(file_, worst->where,
+                      what + " sums to " + format_number(worst->sum) + ", not 1 (tolerance " +
+                          format_number(kRowTolerance) + ")");
+  };
+
+  {
+    Resolved t = resolve(transition_entries_, na, nq, width);
+    check_rows(t, "T", "state", m.states);
+    m.transitions.resize(na);
+    for (std::size_t a = 0; a < na; ++a) {
+      m.transitions[a].resize(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(nq));
+      m.transitions[a].setFromTriplets(t.triplets[a].begin(), t.triplets[a].end());
+      m.transitions[a].makeCompressed();
+    }
+  }
+  {
+    Resolved o = resolve(observation_entries_, na, nq, width);
+    check_rows(o, "O", "successor state", m.states);
+    m.observations.resize(na);
+    for (std::size_t a = 0; a < na; ++a) {
+      m.observations[a].resize(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(nz));
+      m.observations[a].setFromTriplets(o.triplets[a].begin(), o.triplets[a].end());
+      m.observations[a].makeCompressed();
+    }
+  }
+
+  // R(q,a) = Σ_q' T(q,a,q') Σ_z O(q',a,z) R(q,a,q',z), where R(q,a,q',z) is the value of the
+  // last rule matching (a,q,q',z). Rules naming a row (a,q) are indexed by row; wildcard rows
+  // are merged in by write order.
+  m.reward = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(na));
+  std::vector<std::vector<std::uint32_t>> rules_by_row(na * nq);
+  std::vector<std::uint32_t> wildcard_row_rules;
+  for (std::uint32_t i = 0; i < reward_rules_.size(); ++i) {
+    const RewardRule& r = reward_rules_[i];
+    if (r.ja == kAny || r.q == kAny)
+      wildcard_row_rules.push_back(i);
+    else
+      rules_by_row[r.ja * nq + r.q].push_back(i);
+  }
+  std::vector<std::uint32_t> candidates;
+  std::unordered_map<std::uint64_t, std::uint32_t> exact;  // (q2, z) → rule, for long rule lists
+  std::vector<std::uint32_t> partial;
+  for (std::size_t a = 0; a < na; ++a) {
+    const Eigen::SparseMatrix<double, Eigen::RowMajor> obs_rows = m.observations[a];
+    const TransitionMatrix& trans = m.transitions[a];
+    for (std::size_t q = 0; q < nq; ++q) {
+      candidates.clear();
+      const std::vector<std::uint32_t>& own = rules_by_row[a * nq + q];
+      std::size_t i = 0, j = 0;
+      while (i < own.size() || j < wildcard_row_rules.size()) {  // merge by write order
+        if (j == wildcard_row_rules.size() || (i < own.size() && own[i] < wildcard_row_rules[j])) {
+          candidates.push_back(own[i++]);
+        } else {
+          const RewardRule& r = reward_rules_[wildcard_row_rules[j]];
+          if ((r.ja == kAny || r.ja == a) && (r.q == kAny || r.q == q)) candidates.push_back(wildcard_row_rules[j]);
+          ++j;
+        }
+      }
+      if (candidates.empty()) continue;
+      double total = 0.0;
+      const RewardRule& last = reward_rules_[candidates.back()];
+      if (last.q2 == kAny && last.jz == kAny) {
+        // The latest rule covers every (q', z): R(q,a) = value · Σ_q' T Σ_z O.
+        for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t)
+          total += t.value() * obs_rows.row(t.col()).sum();
+        m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) = last.value * total;
+        continue;
+      }
+      const bool use_index = candidates.size() > 16;
+      if (use_index) {
+        exact.clear();
+        partial.clear();
+        for (std::uint32_t c : candidates) {
+          const RewardRule& r = reward_rules_[c];
+          if (r.q2 != kAny && r.jz != kAny)
+            exact[static_cast<std::uint64_t>(r.q2) * nz + r.jz] = c;
+          else
+            partial.push_back(c);
+        }
+      }
+      auto value_at = [&](std::size_t q2, std::size_t z) -> double {
+        auto matches = [&](const RewardRule& r) {
+          return (r.q2 == kAny || r.q2 == q2) && (r.jz == kAny || r.jz == z);
+        };
+        if (!use_index) {
+          for (std::size_t k = candidates.size(); k-- > 0;)
+            if (matches(reward_rules_[candidates[k]])) return reward_rules_[candidates[k]].value;
+          return 0.0;
+        }
+        std::int64_t best = -1;
+        if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end()) best = it->second;
+        for (std::size_t k = partial.size(); k-- > 0;) {
+          if (static_cast<std::int64_t>(partial[k]) < best) break;
+          if (matches(reward_rules_[partial[k]])) {
+            best = partial[k];
+            break;
+          }
+        }
+        return best < 0 ? 0.0 : reward_rules_[static_cast<std::size_t>(best)].value;
+      };
+      for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t) {
+        double inner = 0.0;
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator o(obs_rows, t.col()); o; ++o)
+          inner += o.value() * value_at(static_cast<std::size_t>(t.col()), static_cast<std::size_t>(o.col()));
+        total += t.value() * inner;
+      }
+      m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) = total;
+    }
+  }
+  return m;
+}
+
+}  // namespace beliefguard

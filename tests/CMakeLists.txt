@@ -1,0 +1,41 @@
+include(GoogleTest)
+
+# One executable per test file, so a broken suite does not hide the others.
+function(beliefguard_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE
+    BELIEFGUARD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    BELIEFGUARD_CLI_PATH="$<TARGET_FILE:beliefguard>")
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main beliefguard_flags)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+set(unit ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+beliefguard_test(model_test
+  SOURCES ${unit}/model/joint_space_test.cpp ${unit}/model/model_builder_test.cpp
+  LIBS beliefguard_math)
+beliefguard_test(pomdp_parser_test
+  SOURCES ${unit}/io/pomdp_parser_test.cpp ${unit}/io/pomdp_conformance_test.cpp
+  LIBS beliefguard_io)
+beliefguard_test(dpomdp_parser_test
+  SOURCES ${unit}/io/dpomdp_parser_test.cpp ${unit}/io/dpomdp_conformance_test.cpp
+  LIBS beliefguard_io)
+beliefguard_test(belief_filter_test
+  SOURCES ${unit}/belief/belief_filter_test.cpp ${unit}/belief/reference_trace_test.cpp
+  LIBS beliefguard_io nlohmann_json::nlohmann_json)
+beliefguard_test(barrier_test
+  SOURCES ${unit}/barrier/barrier_test.cpp
+  LIBS beliefguard_math)
+beliefguard_test(synthesis_test
+  SOURCES ${unit}/synthesis/synthesis_test.cpp ${unit}/synthesis/flat_oracle_test.cpp
+          ${unit}/synthesis/theorem1_test.cpp
+  LIBS beliefguard_io)
+beliefguard_test(safety_spec_test
+  SOURCES ${unit}/config/safety_spec_test.cpp
+  LIBS beliefguard_config beliefguard_io)
+beliefguard_test(cli_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp
+  LIBS beliefguard_io nlohmann_json::nlohmann_json)
