@@ -12,15 +12,20 @@ add_library(beliefguard_math
 target_include_directories(beliefguard_math PUBLIC include)
 target_link_libraries(beliefguard_math PUBLIC Eigen3::Eigen PRIVATE beliefguard_flags)
 
-# beliefguard_io: the .pomdp and .dpomdp parsers (standard library only, on top of the model).
-add_library(beliefguard_io
-  src/io/number.cpp
-  src/io/model_loader.cpp
-  src/io/pomdp_parser.cpp
-  src/io/dpomdp_parser.cpp
-)
-target_include_directories(beliefguard_io PUBLIC include PRIVATE src/io)
-target_link_libraries(beliefguard_io PUBLIC beliefguard_math PRIVATE beliefguard_flags)
+# The .pomdp and .dpomdp parsers (standard library only, on top of the model), one library each
+# so either can be built and tested alone; beliefguard_io adds the loader that picks between them.
+add_library(beliefguard_io_common STATIC src/io/number.cpp)
+target_include_directories(beliefguard_io_common PUBLIC include src/io)
+target_link_libraries(beliefguard_io_common PUBLIC beliefguard_math PRIVATE beliefguard_flags)
+
+add_library(beliefguard_pomdp STATIC src/io/pomdp_parser.cpp)
+target_link_libraries(beliefguard_pomdp PUBLIC beliefguard_io_common PRIVATE beliefguard_flags)
+
+add_library(beliefguard_dpomdp STATIC src/io/dpomdp_parser.cpp)
+target_link_libraries(beliefguard_dpomdp PUBLIC beliefguard_io_common PRIVATE beliefguard_flags)
+
+add_library(beliefguard_io STATIC src/io/model_loader.cpp)
+target_link_libraries(beliefguard_io PUBLIC beliefguard_pomdp beliefguard_dpomdp PRIVATE beliefguard_flags)
 
 # beliefguard_config: safety spec files (YAML); kept out of the maths so that stays Eigen-only.
 add_library(beliefguard_config

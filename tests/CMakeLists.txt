@@ -19,10 +19,10 @@ beliefguard_test(model_test
   LIBS beliefguard_math)
 beliefguard_test(pomdp_parser_test
   SOURCES ${unit}/io/pomdp_parser_test.cpp ${unit}/io/pomdp_conformance_test.cpp
-  LIBS beliefguard_io)
+  LIBS beliefguard_pomdp)
 beliefguard_test(dpomdp_parser_test
   SOURCES ${unit}/io/dpomdp_parser_test.cpp ${unit}/io/dpomdp_conformance_test.cpp
-  LIBS beliefguard_io)
+  LIBS beliefguard_dpomdp)
 beliefguard_test(belief_filter_test
   SOURCES ${unit}/belief/belief_filter_test.cpp ${unit}/belief/reference_trace_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
