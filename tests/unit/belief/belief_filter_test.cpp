@@ -1,1 +1,145 @@
-// (being written)
+// The sparse belief filter against a naive loop implementation of eq. (1) and hand-worked tiger steps.
+#include "beliefguard/belief/belief_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include "beliefguard/model/model_builder.hpp"
+#include "random_model.hpp"
+
+namespace beliefguard {
+namespace {
+
+constexpr std::size_t kAny = ModelBuilder::kAny;
+
+// Eq. (1) written as plain loops over dense T and O: the reference the fast path must match.
+Eigen::VectorXd naive_update(const Mpomdp& m, const Eigen::VectorXd& b, std::size_t a, std::size_t z) {
+  const Eigen::MatrixXd t = Eigen::MatrixXd(m.transitions[a]);
+  const Eigen::MatrixXd o = Eigen::MatrixXd(m.observations[a]);
+  const auto n = static_cast<Eigen::Index>(m.num_states());
+  Eigen::VectorXd out(n);
+  double norm = 0.0;
+  for (Eigen::Index q2 = 0; q2 < n; ++q2) {
+    double s = 0.0;
+    for (Eigen::Index q = 0; q < n; ++q) s += t(q, q2) * b[q];
+    out[q2] = o(q2, static_cast<Eigen::Index>(z)) * s;
+    norm += out[q2];
+  }
+  return out / norm;
+}
+
+Mpomdp tiger() {
+  ModelBuilder b("tiger", {AgentSpec{"0", {"listen", "open-left", "open-right"}, {"hear-left", "hear-right"}}},
+                 {"tiger-left", "tiger-right"});
+  b.set_transition(0, kAny, kAny, 0.0, {});
+  b.set_transition(0, 0, 0, 1.0, {});
+  b.set_transition(0, 1, 1, 1.0, {});
+  b.set_transition(1, kAny, kAny, 0.5, {});
+  b.set_transition(2, kAny, kAny, 0.5, {});
+  b.set_observation(0, 0, 0, 0.85, {});
+  b.set_observation(0, 0, 1, 0.15, {});
+  b.set_observation(0, 1, 0, 0.15, {});
+  b.set_observation(0, 1, 1, 0.85, {});
+  b.set_observation(1, kAny, kAny, 0.5, {});
+  b.set_observation(2, kAny, kAny, 0.5, {});
+  b.set_reward(0, kAny, kAny, kAny, -1.0, {});
+  b.set_reward(1, 0, kAny, kAny, -100.0, {});
+  b.set_reward(1, 1, kAny, kAny, 10.0, {});
+  b.set_reward(2, 0, kAny, kAny, 10.0, {});
+  b.set_reward(2, 1, kAny, kAny, -100.0, {});
+  return std::move(b).build();
+}
+
+TEST(BeliefFilter, TigerListenHearLeftFromUniform) {
+  const Mpomdp m = tiger();
+  const Belief b = update(m, m.start, 0, 0);
+  EXPECT_DOUBLE_EQ(b[0], 0.85);
+  EXPECT_DOUBLE_EQ(b[1], 0.15);
+  // Twice: 0.85² / (0.85² + 0.15²) = 0.7225 / 0.745
+  const Belief b2 = update(m, b, 0, 0);
+  EXPECT_NEAR(b2[0], 0.7225 / 0.745, 1e-15);
+  // Opening a door resets to uniform whatever is heard.
+  const Belief b3 = update(m, b2, 1, 1);
+  EXPECT_DOUBLE_EQ(b3[0], 0.5);
+}
+
+TEST(BeliefFilter, TigerExpectedRewards) {
+  const Mpomdp m = tiger();
+  Belief b(2);
+  b << 0.85, 0.15;
+  const Eigen::VectorXd r = expected_rewards(m, b);
+  EXPECT_DOUBLE_EQ(r[0], -1.0);
+  EXPECT_DOUBLE_EQ(r[1], 0.85 * -100.0 + 0.15 * 10.0);
+  EXPECT_DOUBLE_EQ(r[2], 0.85 * 10.0 + 0.15 * -100.0);
+}
+
+TEST(BeliefFilter, LikelihoodsSumToOneAndMatchTheNormaliser) {
+  const Mpomdp m = tiger();
+  Belief b(2);
+  b << 0.3, 0.7;
+  const Belief pred = predict(m, b, 0);
+  const Eigen::VectorXd p = observation_likelihoods(m, pred, 0);
+  EXPECT_NEAR(p.sum(), 1.0, 1e-15);
+  EXPECT_DOUBLE_EQ(p[0], 0.3 * 0.85 + 0.7 * 0.15);
+  Belief out;
+  const std::optional<double> norm = correct_into(m, pred, 0, 0, out);
+  ASSERT_TRUE(norm);
+  EXPECT_DOUBLE_EQ(*norm, p[0]);
+}
+
+TEST(BeliefFilter, ImpossibleObservationIsATypedErrorNamingActionAndObservation) {
+  ModelBuilder b("det", {AgentSpec{"0", {"look"}, {"red", "blue"}}}, {"r", "b"});
+  b.set_transition(kAny, kAny, kAny, 0.0, {});
+  b.set_transition(0, 0, 0, 1.0, {});
+  b.set_transition(0, 1, 1, 1.0, {});
+  b.set_observation(0, 0, 0, 1.0, {});
+  b.set_observation(0, 1, 1, 1.0, {});
+  b.set_observation(0, 0, 1, 0.0, {});
+  b.set_observation(0, 1, 0, 0.0, {});
+  Eigen::VectorXd start(2);
+  start << 1.0, 0.0;
+  b.set_start(start, {});
+  const Mpomdp m = std::move(b).build();
+  try {
+    (void)update(m, m.start, 0, 1);
+    FAIL() << "expected ImpossibleObservation";
+  } catch (const ImpossibleObservation& e) {
+    EXPECT_EQ(e.action(), 0u);
+    EXPECT_EQ(e.observation(), 1u);
+    EXPECT_EQ(e.likelihood(), 0.0);
+    EXPECT_NE(std::string(e.what()).find("observation 1 (blue) after action 0 (look)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(try_update(m, m.start, 0, 1));
+  EXPECT_TRUE(try_update(m, m.start, 0, 0));
+}
+
+TEST(BeliefFilter, SparseUpdateMatchesNaiveLoopsOnRandomModels) {
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    testing::RandomModelShape shape;
+    shape.states = 5 + seed % 17;
+    shape.successors_per_row = 1 + seed % 4;
+    shape.observations_per_row = 1 + seed % 3;
+    shape.actions_per_agent = {2, 1 + seed % 3};
+    shape.observations_per_agent = {2, 2};
+    const Mpomdp m = testing::random_model(seed, shape);
+    std::mt19937_64 rng(seed * 7919);
+    Belief b = m.start;
+    for (int step = 0; step < 30; ++step) {
+      const std::size_t a = rng() % m.num_joint_actions();
+      const Belief pred = predict(m, b, a);
+      const Eigen::VectorXd pz = observation_likelihoods(m, pred, a);
+      ASSERT_NEAR(pz.sum(), 1.0, 1e-12);
+      // Draw an observation with positive likelihood.
+      std::discrete_distribution<std::size_t> draw(pz.data(), pz.data() + pz.size());
+      const std::size_t z = draw(rng);
+      const Belief fast = update(m, b, a, z);
+      const Eigen::VectorXd slow = naive_update(m, b, a, z);
+      ASSERT_LE((fast - slow).cwiseAbs().maxCoeff(), 1e-13) << "seed " << seed << " step " << step;
+      ASSERT_NEAR(fast.sum(), 1.0, 1e-12);
+      b = fast;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace beliefguard
