@@ -1,1 +1,484 @@
-// (being written)
+#include "commands.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "beliefguard/belief/belief_filter.hpp"
+#include "beliefguard/config/safety_spec.hpp"
+#include "beliefguard/io/model_loader.hpp"
+#include "beliefguard/synthesis/flat_oracle.hpp"
+#include "beliefguard/synthesis/synthesis.hpp"
+#include "json_out.hpp"
+#include "trace_reader.hpp"
+
+namespace beliefguard::cli {
+namespace {
+
+/// A trace problem: `TRACE:LINE: error: message`, exit code attached.
+struct TraceFailure {
+  int exit_code;
+  std::string message;
+};
+
+std::string trace_error(const std::string& trace, int line, const std::string& message) {
+  return trace + ":" + std::to_string(line) + ": error: " + message;
+}
+
+LoadedModel load_or_report(const std::string& file, std::ostream& err) {
+  LoadedModel loaded = load_model(file);
+  for (const Diagnostic& w : loaded.warnings) err << w.to_string() << '\n';
+  return loaded;
+}
+
+std::size_t nonzeros(const std::vector<TransitionMatrix>& ms) {
+  std::size_t n = 0;
+  for (const auto& m : ms) n += static_cast<std::size_t>(m.nonZeros());
+  return n;
+}
+std::size_t nonzeros(const std::vector<ObservationMatrix>& ms) {
+  std::size_t n = 0;
+  for (const auto& m : ms) n += static_cast<std::size_t>(m.nonZeros());
+  return n;
+}
+
+std::size_t parse_joint(const Mpomdp& m, const std::string& text, bool action, const TraceReader& reader, int line) {
+  std::string why;
+  const std::optional<std::size_t> index =
+      action ? m.find_joint_action(text, &why) : m.find_joint_observation(text, &why);
+  if (!index) throw TraceFailure{kExitBadInput, trace_error(reader.name(), line, why)};
+  return *index;
+}
+
+/// Opens the trace file, or standard input when absent.
+struct TraceSource {
+  std::ifstream file;
+  std::istream* stream = nullptr;
+  std::string name;
+};
+
+void open_trace(TraceSource& source, const std::optional<std::string>& path, std::istream& in) {
+  if (!path || *path == "-") {
+    source.stream = &in;
+    source.name = "<stdin>";
+    return;
+  }
+  source.file.open(*path);
+  if (!source.file) throw TraceFailure{kExitBadInput, *path + ": error: cannot open trace file"};
+  source.stream = &source.file;
+  source.name = *path;
+}
+
+void write_belief_line(std::ostream& out,
+                       const Mpomdp& m,
+                       std::size_t step,
+                       std::optional<std::size_t> action,
+                       std::optional<std::size_t> observation,
+                       const Belief& b) {
+  JsonWriter w;
+  w.begin_object().key("step").value(step);
+  if (action) w.key("action").value(*action).key("observation").value(*observation);
+  w.key("belief").array(b).key("rewards").array(expected_rewards(m, b)).end_object();
+  out << w.str() << '\n';
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+int run_check_model(const CheckModelOptions& options, std::ostream& out, std::ostream& err) {
+  try {
+    const LoadedModel loaded = load_or_report(options.file, err);
+    const Mpomdp& m = loaded.model;
+    const std::size_t t_nnz = nonzeros(m.transitions), o_nnz = nonzeros(m.observations);
+    if (options.json) {
+      JsonWriter w;
+      w.begin_object().key("file").value(options.file).key("agents").begin_array();
+      for (const AgentSpec& agent : m.agents) {
+        w.begin_object().key("name").value(agent.name).key("actions").begin_array();
+        for (const auto& a : agent.actions) w.value(a);
+        w.end_array().key("observations").begin_array();
+        for (const auto& z : agent.observations) w.value(z);
+        w.end_array().end_object();
+      }
+      w.end_array()
+          .key("states")
+          .value(m.num_states())
+          .key("joint_actions")
+          .value(m.num_joint_actions())
+          .key("joint_observations")
+          .value(m.num_joint_observations())
+          .key("discount")
+          .value(m.discount)
+          .key("values")
+          .value(m.values == ValueSense::kReward ? "reward" : "cost")
+          .key("nonzeros")
+          .begin_object()
+          .key("T")
+          .value(t_nnz)
+          .key("O")
+          .value(o_nnz)
+          .end_object()
+          .key("warnings")
+          .begin_array();
+      for (const Diagnostic& d : loaded.warnings) w.value(d.to_string());
+      w.end_array().end_object();
+      out << w.str() << '\n';
+    } else {
+      out << "model:              " << options.file << '\n';
+      out << "agents:             " << m.num_agents() << '\n';
+      for (std::size_t i = 0; i < m.num_agents(); ++i) {
+        const AgentSpec& agent = m.agents[i];
+        auto list = [](const std::vector<std::string>& names) {
+          std::string s;
+          for (std::size_t k = 0; k < names.size(); ++k) s += (k ? " " : "") + names[k];
+          return s;
+        };
+        out << "  " << i << " " << agent.name << ": " << agent.actions.size() << " actions (" << list(agent.actions)
+            << "), " << agent.observations.size() << " observations (" << list(agent.observations) << ")\n";
+      }
+      out << "states:             " << m.num_states() << '\n';
+      out << "joint actions:      " << m.num_joint_actions() << '\n';
+      out << "joint observations: " << m.num_joint_observations() << '\n';
+      out << "discount:           " << format_double(m.discount) << '\n';
+      out << "values:             " << (m.values == ValueSense::kReward ? "reward" : "cost") << '\n';
+      out << "non-zeros:          T " << t_nnz << ", O " << o_nnz << '\n';
+    }
+    return kExitOk;
+  } catch (const InputError& e) {
+    err << e.what() << '\n';
+    return kExitBadInput;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+int run_filter(const FilterOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
+  Mpomdp m;
+  try {
+    m = load_or_report(options.file, err).model;
+  } catch (const InputError& e) {
+    err << e.what() << '\n';
+    return kExitBadInput;
+  }
+  try {
+    TraceSource source;
+    open_trace(source, options.trace, in);
+    TraceReader reader(*source.stream, source.name);
+    Belief b = m.start;
+    write_belief_line(out, m, 0, std::nullopt, std::nullopt, b);
+    std::size_t step = 0;
+    while (std::optional<TraceLine> line = reader.next()) {
+      if (line->fields.size() != 2)
+        throw TraceFailure{kExitBadInput,
+                           trace_error(reader.name(), line->line,
+                                       "expected 'ACTION OBSERVATION', found " +
+                                           std::to_string(line->fields.size()) + " fields")};
+      const std::size_t a = parse_joint(m, line->fields[0], true, reader, line->line);
+      const std::size_t z = parse_joint(m, line->fields[1], false, reader, line->line);
+      try {
+        b = update(m, b, a, z);
+      } catch (const ImpossibleObservation& e) {
+        throw TraceFailure{kExitImpossible, trace_error(reader.name(), line->line, e.what())};
+      }
+      write_belief_line(out, m, ++step, a, z, b);
+    }
+    out.flush();
+    return kExitOk;
+  } catch (const TraceFailure& f) {
+    out.flush();
+    err << f.message << '\n';
+    return f.exit_code;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+struct ShieldSetup {
+  Mpomdp model;
+  SafetySpec spec;
+  Algorithm algorithm = Algorithm::kGreedy;
+  Lookahead lookahead = Lookahead::kPredicted;
+  std::vector<NamedBarrier> constraints;
+};
+
+void write_decision(std::ostream& out,
+                    std::size_t step,
+                    const DecisionReport& report,
+                    std::optional<std::size_t> true_state,
+                    std::optional<double> h_posterior) {
+  JsonWriter w;
+  w.begin_object()
+      .key("step")
+      .value(step)
+      .key("h")
+      .value(report.h)
+      .key("algorithm")
+      .value(to_string(report.algorithm))
+      .key("nominal")
+      .value(report.nominal)
+      .key("action")
+      .value(report.action)
+      .key("filtered")
+      .value(report.filtered)
+      .key("feasible")
+      .value(report.feasible);
+  if (true_state) w.key("true_state").value(*true_state).key("h_posterior").value(h_posterior);
+  w.key("reason").value(report.reason).key("candidates").begin_array();
+  for (const CandidateReport& c : report.candidates) {
+    w.begin_object()
+        .key("action")
+        .value(c.action)
+        .key("h_next")
+        .value(c.h_next)
+        .key("margin")
+        .value(c.margin)
+        .key("reward")
+        .value(c.reward)
+        .key("admissible")
+        .value(c.admissible)
+        .key("rejected_by")
+        .begin_array();
+    for (const std::string& name : c.rejected_by) w.value(name);
+    w.end_array().end_object();
+  }
+  w.end_array().end_object();
+  out << w.str() << '\n';
+}
+
+std::string table_header() {
+  std::ostringstream s;
+  s << std::left << std::setw(5) << "step" << std::setw(12) << "h" << std::setw(22) << "nominal" << std::setw(22)
+    << "action" << std::setw(9) << "filtered" << std::setw(9) << "feasible" << std::setw(11) << "admissible"
+    << "reason";
+  return s.str();
+}
+
+void write_table_row(std::ostream& out, const Mpomdp& m, std::size_t step, const DecisionReport& report) {
+  const std::size_t admissible = static_cast<std::size_t>(std::count_if(
+      report.candidates.begin(), report.candidates.end(), [](const CandidateReport& c) { return c.admissible; }));
+  std::ostringstream h;
+  h << std::setprecision(5) << report.h;
+  out << std::left << std::setw(5) << step << std::setw(12) << h.str() << std::setw(22)
+      << (report.nominal ? m.joint_action_name(*report.nominal) : std::string("-")) << std::setw(22)
+      << m.joint_action_name(report.action) << std::setw(9) << (report.filtered ? "yes" : "") << std::setw(9)
+      << (report.feasible ? "yes" : "NO") << std::setw(11)
+      << (std::to_string(admissible) + "/" + std::to_string(report.candidates.size())) << report.reason << '\n';
+}
+
+DecisionReport decide_at(const ShieldSetup& s,
+                         const Belief& b,
+                         const PreviousStep* previous,
+                         std::optional<std::size_t> nominal) {
+  const FlatOracle oracle(s.model, s.constraints, s.lookahead, b, previous);
+  DecisionOptions options;
+  options.algorithm = s.algorithm;
+  options.alpha0 = s.spec.alpha0;
+  options.fallback = s.spec.fallback;
+  return decide(oracle, options, nominal);
+}
+
+/// The myopic reward-maximising action that ignores every barrier: the closed loop's nominal planner.
+std::size_t unconstrained_best(const Mpomdp& m, const Belief& b) {
+  const Eigen::VectorXd r = expected_rewards(m, b) * m.utility_sign();
+  std::size_t best = 0;
+  for (Eigen::Index a = 1; a < r.size(); ++a)
+    if (r[a] > r[static_cast<Eigen::Index>(best)] + kTieTolerance * std::max(1.0, std::abs(r[static_cast<Eigen::Index>(best)])))
+      best = static_cast<std::size_t>(a);
+  return best;
+}
+
+double team_h(const ShieldSetup& s, const Belief& b) {
+  double h = std::numeric_limits<double>::infinity();
+  for (const NamedBarrier& c : s.constraints) h = std::min(h, c.barrier.evaluate(b));
+  return h;
+}
+
+struct LoopSummary {
+  std::size_t steps = 0;
+  std::size_t interventions = 0;
+  std::size_t infeasible = 0;
+  std::size_t unsafe_beliefs = 0;  // realised posteriors with h < 0
+  double min_h = std::numeric_limits<double>::infinity();
+};
+
+/// One closed-loop run; `shielded` false executes the nominal action unchecked (for comparison).
+LoopSummary closed_loop(const ShieldSetup& s,
+                        std::size_t steps,
+                        std::uint64_t seed,
+                        bool shielded,
+                        std::ostream* json,
+                        std::ostream* table) {
+  const Mpomdp& m = s.model;
+  std::mt19937_64 rng(seed);
+  auto draw = [&rng](const auto& weights) {
+    std::discrete_distribution<std::size_t> d(weights.begin(), weights.end());
+    return d(rng);
+  };
+  std::vector<double> start(m.start.data(), m.start.data() + m.start.size());
+  std::size_t state = draw(start);
+  Belief b = m.start;
+  std::optional<PreviousStep> previous;
+  LoopSummary summary;
+  summary.min_h = team_h(s, b);
+  for (std::size_t t = 0; t < steps; ++t) {
+    const std::size_t nominal = unconstrained_best(m, b);
+    std::size_t action = nominal;
+    DecisionReport report;
+    if (shielded) {
+      report = decide_at(s, b, previous ? &*previous : nullptr, nominal);
+      action = report.action;
+      summary.interventions += report.filtered ? 1 : 0;
+      summary.infeasible += report.feasible ? 0 : 1;
+    }
+    // True motion and observation, drawn from the model itself.
+    std::vector<double> row(m.num_states(), 0.0);
+    for (TransitionMatrix::InnerIterator it(m.transitions[action], static_cast<Eigen::Index>(state)); it; ++it)
+      row[static_cast<std::size_t>(it.col())] = it.value();
+    state = draw(row);
+    const ObservationMatrix& o = m.observations[action];
+    std::vector<double> zrow(m.num_joint_observations(), 0.0);
+    for (Eigen::Index z = 0; z < o.outerSize(); ++z) zrow[static_cast<std::size_t>(z)] = o.coeff(static_cast<Eigen::Index>(state), z);
+    const std::size_t z = draw(zrow);
+    Belief next = update(m, b, action, z);
+    const double h_after = team_h(s, next);
+    if (shielded) {
+      if (json) write_decision(*json, t, report, state, h_after);
+      if (table) write_table_row(*table, m, t, report);
+    }
+    summary.min_h = std::min(summary.min_h, h_after);
+    summary.unsafe_beliefs += h_after < 0.0 ? 1 : 0;
+    previous = PreviousStep{b, z};
+    b = std::move(next);
+    ++summary.steps;
+  }
+  return summary;
+}
+
+ShieldSetup setup_shield(const ShieldOptions& options, std::ostream& err) {
+  ShieldSetup s;
+  s.model = load_or_report(options.file, err).model;
+  s.spec = load_safety_spec(options.spec, s.model);
+  s.algorithm = s.spec.algorithm;
+  s.lookahead = s.spec.lookahead;
+  if (options.algorithm) {
+    const std::optional<Algorithm> a = algorithm_from_string(*options.algorithm);
+    if (!a) throw_input_error("--algorithm", {}, "unknown algorithm '" + *options.algorithm + "' (greedy | per-agent | filter)");
+    s.algorithm = *a;
+  }
+  if (options.lookahead) {
+    const std::optional<Lookahead> l = lookahead_from_string(*options.lookahead);
+    if (!l) throw_input_error("--lookahead", {}, "unknown lookahead '" + *options.lookahead + "' (predicted | worst_case | paper)");
+    s.lookahead = *l;
+  }
+  s.constraints = constraints_for(s.spec, s.algorithm, options.spec);
+  return s;
+}
+
+}  // namespace
+
+int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
+  ShieldSetup s;
+  try {
+    s = setup_shield(options, err);
+  } catch (const InputError& e) {
+    err << e.what() << '\n';
+    return kExitBadInput;
+  }
+  const bool table = options.format == OutputFormat::kTable;
+
+  if (options.closed_loop_steps) {
+    if (table) out << table_header() << '\n';
+    const LoopSummary shielded =
+        closed_loop(s, *options.closed_loop_steps, options.seed, true, table ? nullptr : &out, table ? &out : nullptr);
+    const LoopSummary bare = closed_loop(s, *options.closed_loop_steps, options.seed, false, nullptr, nullptr);
+    if (table) {
+      out << "\nclosed loop, seed " << options.seed << ", " << shielded.steps << " steps, algorithm "
+          << to_string(s.algorithm) << ", lookahead " << to_string(s.lookahead) << ", alpha " << s.spec.alpha0 << '\n';
+      out << "  shielded:   " << shielded.interventions << " interventions, " << shielded.infeasible
+          << " infeasible steps, min h(b_t) = " << std::setprecision(4) << shielded.min_h << ", steps with h(b_t) < 0: "
+          << shielded.unsafe_beliefs << '\n';
+      out << "  unshielded: min h(b_t) = " << bare.min_h << ", steps with h(b_t) < 0: " << bare.unsafe_beliefs
+          << "  (the nominal planner's actions executed unchecked, same seed)\n";
+    } else {
+      JsonWriter w;
+      w.begin_object()
+          .key("summary")
+          .begin_object()
+          .key("steps")
+          .value(shielded.steps)
+          .key("interventions")
+          .value(shielded.interventions)
+          .key("infeasible_steps")
+          .value(shielded.infeasible)
+          .key("min_h")
+          .value(shielded.min_h)
+          .key("belief_safety_violations")
+          .value(shielded.unsafe_beliefs)
+          .key("unshielded_min_h")
+          .value(bare.min_h)
+          .key("unshielded_belief_safety_violations")
+          .value(bare.unsafe_beliefs)
+          .end_object()
+          .end_object();
+      out << w.str() << '\n';
+    }
+    return kExitOk;
+  }
+
+  try {
+    TraceSource source;
+    open_trace(source, options.trace, in);
+    TraceReader reader(*source.stream, source.name);
+    if (table) out << table_header() << '\n';
+    const Mpomdp& m = s.model;
+    Belief b = m.start;
+    std::optional<PreviousStep> previous;
+    std::size_t step = 0;
+    while (std::optional<TraceLine> line = reader.next()) {
+      if (line->fields.size() != 2 && line->fields.size() != 3)
+        throw TraceFailure{kExitBadInput, trace_error(reader.name(), line->line,
+                                                      "expected 'EXECUTED OBSERVATION [NOMINAL]', found " +
+                                                          std::to_string(line->fields.size()) + " fields")};
+      const std::size_t executed = parse_joint(m, line->fields[0], true, reader, line->line);
+      const std::size_t z = parse_joint(m, line->fields[1], false, reader, line->line);
+      std::optional<std::size_t> nominal;
+      if (line->fields.size() == 3) nominal = parse_joint(m, line->fields[2], true, reader, line->line);
+      if (s.algorithm == Algorithm::kFilter && !nominal)
+        throw TraceFailure{kExitBadInput, trace_error(reader.name(), line->line,
+                                                      "algorithm 'filter' needs a NOMINAL joint action (third field)")};
+      const DecisionReport report = decide_at(s, b, previous ? &*previous : nullptr, nominal);
+      if (table)
+        write_table_row(out, m, step, report);
+      else
+        write_decision(out, step, report, std::nullopt, std::nullopt);
+      std::optional<Belief> next = try_update(m, b, executed, z);
+      if (!next) {
+        try {
+          (void)update(m, b, executed, z);  // for the typed message naming action and observation
+        } catch (const ImpossibleObservation& e) {
+          throw TraceFailure{kExitImpossible, trace_error(reader.name(), line->line, e.what())};
+        }
+      }
+      previous = PreviousStep{b, z};
+      b = std::move(*next);
+      ++step;
+    }
+    out.flush();
+    return kExitOk;
+  } catch (const TraceFailure& f) {
+    out.flush();
+    err << f.message << '\n';
+    return f.exit_code;
+  } catch (const InputError& e) {
+    out.flush();
+    err << e.what() << '\n';
+    return kExitBadInput;
+  }
+}
+
+}  // namespace beliefguard::cli

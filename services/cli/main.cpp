@@ -1,1 +1,73 @@
-int main() { return 0; }
+// `beliefguard`: the command line over the library — check a model, filter a trace, shield a
+// trace or a closed loop with the DTBF algorithms. Exit codes: 0 ok, 2 bad input, 3 impossible observation.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace beliefguard::cli;
+  CLI::App app{"beliefguard: safe joint actions for multi-robot POMDPs via discrete-time barrier functions"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("beliefguard 0.1.0"));
+
+  CheckModelOptions check;
+  CLI::App* check_cmd = app.add_subcommand("check-model", "Load a .pomdp or .dpomdp file and summarise it");
+  check_cmd->add_option("FILE", check.file, "model file (.pomdp, .POMDP, .dpomdp)")->required();
+  check_cmd->add_flag("--json", check.json, "one JSON object instead of text");
+
+  FilterOptions filter;
+  CLI::App* filter_cmd = app.add_subcommand(
+      "filter",
+      "Run the joint-belief filter (eq. 1) over a trace of 'ACTION OBSERVATION' lines; JSON lines out");
+  filter_cmd->add_option("FILE", filter.file, "model file")->required();
+  filter_cmd->add_option("--trace", filter.trace, "trace file (default: standard input)");
+
+  ShieldOptions shield;
+  std::string format = "json";
+  std::size_t closed_loop = 0;
+  CLI::App* shield_cmd = app.add_subcommand(
+      "shield",
+      "Decide a safe joint action at every step of a trace ('EXECUTED OBSERVATION [NOMINAL]' lines) "
+      "or of a simulated closed loop, with Algorithm 1, 2 or 3");
+  shield_cmd->add_option("FILE", shield.file, "model file")->required();
+  shield_cmd->add_option("--spec", shield.spec, "safety spec (YAML)")->required();
+  shield_cmd->add_option("--algorithm", shield.algorithm, "greedy | per-agent | filter (overrides the spec)");
+  shield_cmd->add_option("--lookahead", shield.lookahead, "predicted | worst_case | paper (overrides the spec)");
+  CLI::Option* trace_opt = shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)");
+  shield_cmd->add_option("--format", format, "json (one line per decision) | table (for people)")
+      ->check(CLI::IsMember({"json", "table"}));
+  CLI::Option* loop_opt = shield_cmd->add_option(
+      "--closed-loop", closed_loop,
+      "instead of a trace: simulate N steps, drawing the true state and observations from the model; "
+      "the nominal is the myopic reward-maximising action, executed unchecked in a comparison run");
+  loop_opt->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))->excludes(trace_opt);
+  shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")->needs(loop_opt);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    (void)app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    if (*check_cmd) return run_check_model(check, std::cout, std::cerr);
+    if (*filter_cmd) return run_filter(filter, std::cin, std::cout, std::cerr);
+    if (*shield_cmd) {
+      shield.format = format == "table" ? OutputFormat::kTable : OutputFormat::kJson;
+      if (*loop_opt) shield.closed_loop_steps = closed_loop;
+      return run_shield(shield, std::cin, std::cout, std::cerr);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "beliefguard: internal error: " << e.what() << '\n';
+    return kExitFailure;
+  }
+  return kExitFailure;
+}
