@@ -1,0 +1,189 @@
+// Belief update and one safety decision on real models (Hallway2, TagAvoid, Mars, fireFighting_2_4_3),
+// in ns per call and per non-zero touched, with ratios against one sparse matrix–vector product
+// (Tᵀ_a b, Eigen) and a dense update measured in the same run.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <random>
+
+#include "beliefguard/barrier/barrier.hpp"
+#include "beliefguard/belief/belief_filter.hpp"
+#include "beliefguard/io/model_loader.hpp"
+#include "beliefguard/synthesis/flat_oracle.hpp"
+#include "beliefguard/synthesis/synthesis.hpp"
+
+namespace {
+
+using namespace beliefguard;
+namespace fs = std::filesystem;
+
+struct Workload {
+  std::string name;
+  Mpomdp model;
+  // A sampled closed-loop trace: beliefs b_t and the (a_t, z_t) that followed them.
+  std::vector<Belief> beliefs;
+  std::vector<std::pair<std::size_t, std::size_t>> steps;
+  double mean_touched = 0.0;  // non-zeros of T rows under the belief's support + O column, per update
+};
+
+fs::path shared_data() {
+  if (const char* env = std::getenv("BELIEFGUARD_SHARED_DATA")) return env;
+  return BELIEFGUARD_SHARED_DATA_DIR;
+}
+
+Workload make_workload(const std::string& name, const fs::path& file) {
+  Workload w{name, load_model(file.string()).model, {}, {}, 0.0};
+  const Mpomdp& m = w.model;
+  std::mt19937_64 rng(42);
+  auto draw = [&rng](const Eigen::VectorXd& p) {
+    std::discrete_distribution<std::size_t> d(p.data(), p.data() + p.size());
+    return d(rng);
+  };
+  Belief b = m.start;
+  double touched = 0.0;
+  for (int t = 0; t < 64; ++t) {
+    const std::size_t a = rng() % m.num_joint_actions();
+    const Belief pred = predict(m, b, a);
+    const std::size_t z = draw(observation_likelihoods(m, pred, a));
+    for (Eigen::Index q = 0; q < b.size(); ++q)
+      if (b[q] != 0.0) touched += static_cast<double>(m.transitions[a].row(q).nonZeros());
+    touched += static_cast<double>(m.observations[a].col(static_cast<Eigen::Index>(z)).nonZeros());
+    w.beliefs.push_back(b);
+    w.steps.emplace_back(a, z);
+    b = update(m, b, a, z);
+  }
+  w.mean_touched = touched / 64.0;
+  return w;
+}
+
+std::vector<Workload>& workloads() {
+  static std::vector<Workload> all;
+  return all;
+}
+
+void bm_update(benchmark::State& state, const Workload* w) {
+  Belief pred, out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    predict_into(w->model, w->beliefs[i], a, pred);
+    benchmark::DoNotOptimize(correct_into(w->model, pred, a, z, out));
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+  state.counters["nnz_touched"] = w->mean_touched;
+  state.counters["per_nnz"] = benchmark::Counter(w->mean_touched * static_cast<double>(state.iterations()),
+                                                 benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+// Baseline 1: one sparse matrix–vector product Tᵀ_a b with Eigen, the floor of any exact update.
+void bm_spmv(benchmark::State& state, const Workload* w) {
+  Eigen::VectorXd out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    out.noalias() = w->model.transitions[a].transpose() * w->beliefs[i];
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+}
+
+// Baseline 2: the same update with dense T and O (what a naive implementation does).
+void bm_dense_update(benchmark::State& state, const Workload* w) {
+  const std::size_t na = w->model.num_joint_actions();
+  std::vector<Eigen::MatrixXd> t(na), o(na);
+  for (std::size_t a = 0; a < na; ++a) {
+    t[a] = Eigen::MatrixXd(w->model.transitions[a]);
+    o[a] = Eigen::MatrixXd(w->model.observations[a]);
+  }
+  Eigen::VectorXd out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    out.noalias() = t[a].transpose() * w->beliefs[i];
+    out.array() *= o[a].col(static_cast<Eigen::Index>(z)).array();
+    out /= out.sum();
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+}
+
+// One Algorithm 1 decision: predicted lookahead for every joint action, a two-atom barrier.
+void bm_decision(benchmark::State& state, const Workload* w, Lookahead lookahead) {
+  const std::size_t n = w->model.num_states();
+  std::vector<std::size_t> first_half, last_quarter;
+  for (std::size_t q = 0; q < n; ++q) (q < n / 2 ? first_half : last_quarter).push_back(q);
+  last_quarter.erase(last_quarter.begin(), last_quarter.begin() + static_cast<std::ptrdiff_t>(last_quarter.size() / 2));
+  const Barrier barrier = Barrier::any({Barrier::at_least(first_half, 0.2), Barrier::at_most(last_quarter, 0.9)});
+  const std::vector<NamedBarrier> constraints{{"", barrier}};
+  DecisionOptions options;
+  options.algorithm = Algorithm::kGreedy;
+  options.alpha0 = 0.3;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const FlatOracle oracle(w->model, constraints, lookahead, w->beliefs[i], nullptr);
+    benchmark::DoNotOptimize(decide(oracle, options, std::nullopt));
+    i = (i + 1) % w->beliefs.size();
+  }
+  state.counters["joint_actions"] = static_cast<double>(w->model.num_joint_actions());
+}
+
+/// Console output plus a closing table of ratios to the baselines of the same run.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) ns_[r.benchmark_name()] = r.GetAdjustedRealTime();
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::cout << "\nratios in this run (time / baseline):\n";
+    std::cout << std::left << std::setw(22) << "model" << std::setw(16) << "update ns" << std::setw(20)
+              << "update / SpMV" << std::setw(20) << "dense / update" << std::setw(20) << "decision ns"
+              << "decision / update\n";
+    for (const Workload& w : workloads()) {
+      const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name], de = ns_["dense_update/" + w.name],
+                   dc = ns_["decision_predicted/" + w.name];
+      std::cout << std::left << std::setw(22) << w.name << std::setw(16) << up << std::setw(20) << up / sp
+                << std::setw(20) << de / up << std::setw(20) << dc << dc / up << '\n';
+    }
+  }
+
+ private:
+  std::map<std::string, double> ns_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path data = shared_data();
+  const std::vector<std::pair<std::string, fs::path>> models{
+      {"Hallway2", data / "pomdp/sarsop/Hallway2.pomdp"},
+      {"TagAvoid", data / "pomdp/sarsop/TagAvoid.pomdp"},
+      {"Mars", data / "dpomdp/madp/Mars.dpomdp"},
+      {"fireFighting_2_4_3", data / "dpomdp/madp/fireFighting_2_4_3.dpomdp"},
+  };
+  for (const auto& [name, path] : models) {
+    if (!fs::exists(path)) {
+      std::cerr << "belief_bench: " << path << " not found, skipping " << name << " (set BELIEFGUARD_SHARED_DATA)\n";
+      continue;
+    }
+    workloads().push_back(make_workload(name, path));
+  }
+  for (const Workload& w : workloads()) {
+    benchmark::RegisterBenchmark(("update/" + w.name).c_str(), bm_update, &w);
+    benchmark::RegisterBenchmark(("spmv/" + w.name).c_str(), bm_spmv, &w);
+    benchmark::RegisterBenchmark(("dense_update/" + w.name).c_str(), bm_dense_update, &w);
+    benchmark::RegisterBenchmark(("decision_predicted/" + w.name).c_str(), bm_decision, &w, Lookahead::kPredicted);
+    benchmark::RegisterBenchmark(("decision_worst_case/" + w.name).c_str(), bm_decision, &w, Lookahead::kWorstCase);
+  }
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
