@@ -37,5 +37,5 @@ beliefguard_test(safety_spec_test
   SOURCES ${unit}/config/safety_spec_test.cpp
   LIBS beliefguard_config beliefguard_io)
 beliefguard_test(cli_test
-  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "beliefguard/model/model_builder.hpp"
+#include "beliefguard/io/model_loader.hpp"
 #include "random_model.hpp"
+#include "test_paths.hpp"
 
 namespace beliefguard {
 namespace {
@@ -84,6 +86,27 @@ TEST(BeliefFilter, LikelihoodsSumToOneAndMatchTheNormaliser) {
   const std::optional<double> norm = correct_into(m, pred, 0, 0, out);
   ASSERT_TRUE(norm);
   EXPECT_DOUBLE_EQ(*norm, p[0]);
+}
+
+TEST(BeliefFilter, DecTigerBothListenBothHearLeft) {
+  BELIEFGUARD_REQUIRE_SHARED_DATA(data);
+  const Mpomdp m = load_model((data / "dpomdp/madp/dectiger.dpomdp").string()).model;
+  std::string why;
+  const std::optional<std::size_t> listen = m.find_joint_action("listen,listen", &why);
+  const std::optional<std::size_t> hl = m.find_joint_observation("hear-left,hear-left", &why);
+  const std::optional<std::size_t> hlr = m.find_joint_observation("hear-left,hear-right", &why);
+  ASSERT_TRUE(listen && hl && hlr) << why;
+  ASSERT_EQ(m.states[0], "tiger-left");
+  // Independent 0.85-accurate ears: P(HL,HL | TL) = 0.85², P(HL,HL | TR) = 0.15².
+  const Belief b = update(m, m.start, *listen, *hl);
+  EXPECT_NEAR(b[0], 0.7225 / (0.7225 + 0.0225), 1e-15);
+  // Contradicting ears leave the uniform belief unchanged.
+  const Belief c = update(m, m.start, *listen, *hlr);
+  EXPECT_NEAR(c[0], 0.5, 1e-15);
+  // Then the two agreeing readings again: 0.9698… → 0.9988…
+  const Belief d = update(m, b, *listen, *hl);
+  const double l = 0.7225 * b[0], r = 0.0225 * b[1];
+  EXPECT_NEAR(d[0], l / (l + r), 1e-15);
 }
 
 TEST(BeliefFilter, ImpossibleObservationIsATypedErrorNamingActionAndObservation) {
