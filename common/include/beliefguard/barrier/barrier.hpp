@@ -13,6 +13,11 @@
 
 namespace beliefguard {
 
+namespace detail {
+struct BarrierNode;
+struct BarrierIndex;
+}  // namespace detail
+
 /// One linear atom: `at_least` is P_b(S) − p, `at_most` is p − P_b(S).
 struct BarrierAtom {
   enum class Kind { kAtLeast, kAtMost };
@@ -27,22 +32,25 @@ struct BarrierAtom {
 /// A composed barrier h: B → ℝ. Immutable value type (cheap to copy: shares its tree).
 class Barrier {
  public:
+  /// `states` may be given in any order and with repeats (stored sorted, unique).
+  /// Throws std::invalid_argument unless 0 ≤ p ≤ 1.
   static Barrier at_least(std::vector<std::size_t> states, double p);
   static Barrier at_most(std::vector<std::size_t> states, double p);
-  /// AND: min of the parts (at least one part).
+  /// AND: min of the parts. Throws std::invalid_argument when `parts` is empty.
   static Barrier all(std::vector<Barrier> parts);
-  /// OR: max of the parts (at least one part).
+  /// OR: max of the parts. Throws std::invalid_argument when `parts` is empty.
   static Barrier any(std::vector<Barrier> parts);
   /// NOT: −h.
   static Barrier negate(Barrier part);
 
-  /// h(b) for a flat belief.
+  /// h(b) for a flat belief (|Q|). Throws std::invalid_argument when b.size() < min_states().
   double evaluate(const Eigen::Ref<const Eigen::VectorXd>& b) const;
 
   /// The distinct atoms, in a fixed order (depth-first, first occurrence).
   const std::vector<BarrierAtom>& atoms() const;
   /// h from the atoms' masses P_b(S_i) (same order as atoms()); lets a model compute the
   /// masses its own way (e.g. for all observations at once) and compose them here.
+  /// Asserts atom_masses.size() == atoms().size(); allocates nothing.
   double compose(std::span<const double> atom_masses) const;
 
   /// e.g. `all(at_least({0}, 0.2), not(at_most({3,4}, 0.1)))`.
@@ -52,10 +60,9 @@ class Barrier {
   std::size_t min_states() const;
 
  private:
-  struct Node;
-  explicit Barrier(std::shared_ptr<const Node> root);
-  std::shared_ptr<const Node> root_;
-  std::shared_ptr<const std::vector<BarrierAtom>> atoms_;
+  explicit Barrier(std::shared_ptr<const detail::BarrierNode> root);
+  std::shared_ptr<const detail::BarrierNode> root_;
+  std::shared_ptr<const detail::BarrierIndex> index_;  // atoms, leaf → atom map, min_states
 };
 
 /// Linear class-K function α(r) = α0·r with 0 < α0 < 1 (so α(r) < r for r > 0).

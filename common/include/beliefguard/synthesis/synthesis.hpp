@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "beliefguard/barrier/barrier.hpp"
@@ -72,7 +73,14 @@ struct DecisionReport {
 };
 
 /// Runs the chosen algorithm. Throws std::invalid_argument for bad options (α0 outside (0,1),
-/// filter without a nominal, nominal/fallback out of range).
+/// filter without a nominal, nominal/fallback out of range, an oracle with no actions, or
+/// greedy/filter given more than one constraint: those must be composed into one h first,
+/// since eq. (10)/(11) judge the composed h, not each part).
+///
+/// Every candidate is evaluated (the report is complete). A constraint's margin is
+/// h_k(b⁺) − h_k(b) + α0·h_k(b); a nullopt h_next (candidate cannot be judged) is not admissible
+/// and counts as −∞. With zero constraints every action is admissible, h = h_next = margin = +∞.
+/// Rewards are compared as utilities (utility_sign()·reward), so cost models are minimised.
 DecisionReport decide(const DecisionOracle& oracle,
                       const DecisionOptions& options,
                       std::optional<std::size_t> nominal);
