@@ -546,6 +546,7 @@ class DpomdpParser {
   // segment; an empty segment elsewhere is an error naming what belongs there.
   void split(const Line& line, const char* const* roles, std::size_t num_roles) {
     segments_.clear();
+    trailing_colon_ = line.tokens.size() > 2 && line.tokens.back().text == ":";
     std::size_t start = 2;
     for (std::size_t i = 2; i <= line.tokens.size(); ++i) {
       const bool at_end = i == line.tokens.size();
@@ -638,6 +639,7 @@ class DpomdpParser {
   // The final number of an entry: its own segment after ':', or the last token of the previous
   // segment when the writer left the ':' out (Cassandra style). Returns the tokens left for the
   // previous segment.
+  // `number_where_` is set to the number's place, where "outside [0, 1]" should point.
   std::size_t final_number(const Line& line, std::size_t full, const char* what, double& value) {
     if (segments_.size() == full) {
       const Segment& s = segments_.back();
@@ -646,10 +648,16 @@ class DpomdpParser {
                 std::string("expected the end of the line after ") + what + ", found " +
                     describe(line.tokens[s.begin + 1].text));
       value = number_token(line, line.tokens[s.begin], what);
+      number_where_ = {line.number, line.tokens[s.begin].column};
       return segments_[full - 2].count;
     }
     const Segment& s = segments_.back();  // segments_.size() == full - 1
-    value = number_token(line, line.tokens[s.begin + s.count - 1], what);
+    if (trailing_colon_) fail_end_of_line(line, std::string("expected ") + what);
+    // One token cannot be both the last position and the number: the number is missing.
+    if (s.count == 1) fail_end_of_line(line, std::string("expected ':' and ") + what);
+    const Token& t = line.tokens[s.begin + s.count - 1];
+    value = number_token(line, t, what);
+    number_where_ = {line.number, t.column};
     return s.count - 1;
   }
 
@@ -679,7 +687,6 @@ class DpomdpParser {
     const Segment& sja = segments_[0];
     joint_tokens(line, sja.begin, sja.count, true, ja_);
     const std::size_t nq = builder_->num_states();
-    const SourceLocation where{line.number, head_column(line)};
     if (segments_.size() == 1) {  // T: ja  + matrix | uniform | identity
       const int header = line.number;
       reader_.consume();
@@ -714,12 +721,11 @@ class DpomdpParser {
     }
     double p = 0.0;
     const std::size_t left = final_number(line, 4, "the probability", p);
-    if (left == 0) fail_at(line, line.tokens[segments_[2].begin], "expected a successor state before the probability");
     if (left > 1)
       fail_at(line, line.tokens[segments_[2].begin + 1],
               "expected ':' after the successor state, found " + describe(line.tokens[segments_[2].begin + 1].text));
     const std::size_t q2 = resolve_state(line, line.tokens[segments_[2].begin], "successor state", true);
-    each_ja([&](std::size_t a) { builder_->set_transition(a, q, q2, p, where); });
+    each_ja([&](std::size_t a) { builder_->set_transition(a, q, q2, p, number_where_); });
     reader_.consume();
   }
 
@@ -731,7 +737,6 @@ class DpomdpParser {
     joint_tokens(line, sja.begin, sja.count, true, ja_);
     const std::size_t nq = builder_->num_states();
     const std::size_t nz = builder_->num_joint_observations();
-    const SourceLocation where{line.number, head_column(line)};
     if (segments_.size() == 1) {  // O: ja  + matrix | uniform
       const int header = line.number;
       reader_.consume();
@@ -761,10 +766,9 @@ class DpomdpParser {
     }
     double p = 0.0;
     const std::size_t left = final_number(line, 4, "the probability", p);
-    if (left == 0) fail_at(line, line.tokens[segments_[2].begin], "expected a joint observation before the probability");
     joint_tokens(line, segments_[2].begin, left, false, jo_);
     each_ja([&](std::size_t a) {
-      jo_.for_each(builder_->joint_observations(), [&](std::size_t z) { builder_->set_observation(a, q2, z, p, where); });
+      jo_.for_each(builder_->joint_observations(), [&](std::size_t z) { builder_->set_observation(a, q2, z, p, number_where_); });
     });
     reader_.consume();
   }
@@ -803,10 +807,9 @@ class DpomdpParser {
     const std::size_t q2 = state_segment(line, segments_[2], "successor state");
     double value = 0.0;
     const std::size_t left = final_number(line, 5, "the value", value);
-    if (left == 0) fail_at(line, line.tokens[segments_[3].begin], "expected a joint observation before the value");
     joint_tokens(line, segments_[3].begin, left, false, jo_);
     add_rewards(jo_.calls(builder_->joint_observations()), [&](std::size_t a) {
-      jo_.for_each(builder_->joint_observations(), [&](std::size_t z) { builder_->set_reward(a, q, q2, z, value, where); });
+      jo_.for_each(builder_->joint_observations(), [&](std::size_t z) { builder_->set_reward(a, q, q2, z, value, number_where_); });
     });
     reader_.consume();
   }
@@ -912,6 +915,8 @@ class DpomdpParser {
   JointPattern ja_;
   JointPattern jo_;
   SourceLocation uniform_where_;
+  SourceLocation number_where_;
+  bool trailing_colon_ = false;
   std::size_t reward_rules_ = 0;
 };
 
