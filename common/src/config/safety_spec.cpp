@@ -1,1 +1,252 @@
-// (being written)
+// Safety spec files: a strict reader over yaml-cpp that resolves names against the model and
+// points every error at FILE:LINE:COL of the offending key or value (yaml-cpp marks are 0-based).
+#include "beliefguard/config/safety_spec.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "beliefguard/model/diagnostic.hpp"
+
+namespace beliefguard {
+namespace {
+
+// Deeper trees than this are certainly a mistake (or hostile input); refuse before the stack suffers.
+constexpr int kMaxDepth = 64;
+
+struct Entry {
+  std::string key;
+  YAML::Node key_node;
+  YAML::Node value;
+};
+
+class SpecReader {
+ public:
+  SpecReader(const std::string& file, const Mpomdp& model) : file_(file), model_(model) {}
+
+  SafetySpec read(const YAML::Node& root) {
+    if (!root.IsMap()) fail(root, "expected a mapping of safety spec keys (alpha, lookahead, algorithm, barrier, barriers, fallback)");
+    SafetySpec spec;
+    bool has_alpha = false;
+    for (const Entry& e : entries(root, "safety spec")) {
+      if (e.key == "alpha") {
+        const double alpha = number(e.value, "alpha");
+        if (!(alpha > 0.0 && alpha < 1.0))
+          fail(e.value, "alpha: must be in (0, 1) (α(r) = alpha·r), found " + e.value.Scalar());
+        spec.alpha0 = alpha;
+        has_alpha = true;
+      } else if (e.key == "lookahead") {
+        const std::optional<Lookahead> l = lookahead_from_string(scalar(e.value, "lookahead"));
+        if (!l) fail(e.value, "lookahead: expected predicted, worst_case or paper, found '" + e.value.Scalar() + "'");
+        spec.lookahead = *l;
+      } else if (e.key == "algorithm") {
+        const std::optional<Algorithm> a = algorithm_from_string(scalar(e.value, "algorithm"));
+        if (!a) fail(e.value, "algorithm: expected greedy, per-agent or filter, found '" + e.value.Scalar() + "'");
+        spec.algorithm = *a;
+      } else if (e.key == "barrier") {
+        spec.barrier = expression(e.value, "barrier", 0);
+      } else if (e.key == "barriers") {
+        spec.agent_barriers = agent_barriers(e.value);
+      } else if (e.key == "fallback") {
+        const std::string text = scalar(e.value, "fallback");
+        std::string why;
+        const std::optional<std::size_t> ja = model_.find_joint_action(text, &why);
+        if (!ja) fail(e.value, "fallback: " + why);
+        spec.fallback = *ja;
+      } else {
+        fail(e.key_node, "unknown key '" + e.key +
+                             "' (expected alpha, lookahead, algorithm, barrier, barriers or fallback)");
+      }
+    }
+    if (!has_alpha) fail(root, "missing required key 'alpha' (α(r) = alpha·r, 0 < alpha < 1)");
+    return spec;
+  }
+
+ private:
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& message) const {
+    SourceLocation where{1, 1};
+    if (at.IsDefined()) {
+      const YAML::Mark mark = at.Mark();
+      if (mark.line >= 0 && mark.column >= 0) where = {mark.line + 1, mark.column + 1};
+    }
+    throw_input_error(file_, where, message);
+  }
+
+  // The map's entries in file order; duplicate keys are errors (yaml-cpp would keep both).
+  std::vector<Entry> entries(const YAML::Node& map, const std::string& what) const {
+    if (!map.IsMap()) fail(map, what + ": expected a mapping");
+    std::vector<Entry> out;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      if (!it->first.IsScalar()) fail(it->first, what + ": expected a plain key");
+      const std::string key = it->first.Scalar();
+      for (const Entry& seen : out)
+        if (seen.key == key)
+          fail(it->first, what + ": duplicate key '" + key + "' (first at line " +
+                              std::to_string(seen.key_node.Mark().line + 1) + ")");
+      // A null value would otherwise be reported where the parser noticed it: the next line.
+      if (it->second.IsNull()) fail(it->first, key + ": missing value");
+      out.push_back(Entry{key, it->first, it->second});
+    }
+    return out;
+  }
+
+  std::string scalar(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key + ": expected a single value");
+    return node.Scalar();
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    const std::string text = scalar(node, key);
+    double value = 0.0;
+    try {
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, key + ": expected a number, found '" + text + "'");
+    }
+    if (!std::isfinite(value)) fail(node, key + ": expected a finite number, found '" + text + "'");
+    return value;
+  }
+
+  Barrier expression(const YAML::Node& node, const std::string& key, int depth) const {
+    if (depth > kMaxDepth) fail(node, key + ": barrier nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (!node.IsMap())
+      fail(node, key + ": expected a barrier expression (a mapping with one of at_least, at_most, all, any, not)");
+    const std::vector<Entry> ops = entries(node, key);
+    if (ops.empty()) fail(node, key + ": empty barrier expression (expected one of at_least, at_most, all, any, not)");
+    if (ops.size() > 1)
+      fail(ops[1].key_node, key + ": barrier node has two operators ('" + ops[0].key + "' and '" + ops[1].key +
+                                "'); combine them under all: or any:");
+    const Entry& op = ops.front();
+    if (op.key == "at_least" || op.key == "at_most") return atom(op);
+    if (op.key == "not") return Barrier::negate(expression(op.value, "not", depth + 1));
+    if (op.key == "all" || op.key == "any") {
+      if (!op.value.IsSequence()) fail(op.value, op.key + ": expected a list of barrier expressions");
+      if (op.value.size() == 0) fail(op.value, op.key + ": needs at least one barrier expression");
+      std::vector<Barrier> parts;
+      for (const YAML::Node& part : op.value) parts.push_back(expression(part, op.key, depth + 1));
+      return op.key == "all" ? Barrier::all(std::move(parts)) : Barrier::any(std::move(parts));
+    }
+    fail(op.key_node, key + ": unknown barrier operator '" + op.key + "' (expected at_least, at_most, all, any or not)");
+  }
+
+  Barrier atom(const Entry& op) const {
+    std::optional<std::vector<std::size_t>> states;
+    std::optional<double> p;
+    for (const Entry& e : entries(op.value, op.key)) {
+      if (e.key == "states") {
+        states = state_list(e.value);
+      } else if (e.key == "p") {
+        const double value = number(e.value, "p");
+        if (!(value >= 0.0 && value <= 1.0)) fail(e.value, "p: must be in [0, 1], found " + e.value.Scalar());
+        p = value;
+      } else {
+        fail(e.key_node, op.key + ": unknown key '" + e.key + "' (expected states and p)");
+      }
+    }
+    if (!states) fail(op.key_node, op.key + ": missing 'states'");
+    if (!p) fail(op.key_node, op.key + ": missing 'p'");
+    return op.key == "at_least" ? Barrier::at_least(std::move(*states), *p) : Barrier::at_most(std::move(*states), *p);
+  }
+
+  std::vector<std::size_t> state_list(const YAML::Node& node) const {
+    if (!node.IsSequence()) fail(node, "states: expected a list of state names or indices");
+    if (node.size() == 0) fail(node, "states: needs at least one state");
+    std::vector<std::size_t> out;
+    for (const YAML::Node& item : node) {
+      const std::string text = scalar(item, "states");
+      const std::optional<std::size_t> q = model_.find_state(text);
+      if (!q) {
+        const bool numeric = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        fail(item, numeric ? "states: state index " + text + " out of range (the model has " +
+                                 std::to_string(model_.num_states()) + " states)"
+                           : "states: unknown state '" + text + "'");
+      }
+      out.push_back(*q);
+    }
+    return out;
+  }
+
+  std::vector<NamedBarrier> agent_barriers(const YAML::Node& node) const {
+    const std::vector<Entry> items = entries(node, "barriers");
+    if (items.empty()) fail(node, "barriers: names no agent (expected one barrier expression per agent)");
+    std::vector<std::pair<std::size_t, NamedBarrier>> found;
+    for (const Entry& e : items) {
+      const std::optional<std::size_t> agent = find_agent(e.key);
+      if (!agent) fail(e.key_node, "barriers: unknown agent '" + e.key + "' (" + agent_list() + ")");
+      for (const auto& [seen, named] : found)
+        if (seen == *agent) fail(e.key_node, "barriers: agent '" + e.key + "' has two barriers");
+      const std::string& name = model_.agents[*agent].name;
+      found.emplace_back(*agent, NamedBarrier{name.empty() ? std::to_string(*agent) : name,
+                                              expression(e.value, "barriers: " + e.key, 0)});
+    }
+    std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<NamedBarrier> out;
+    for (auto& [agent, named] : found) out.push_back(std::move(named));
+    return out;
+  }
+
+  std::optional<std::size_t> find_agent(const std::string& text) const {
+    for (std::size_t i = 0; i < model_.num_agents(); ++i)
+      if (model_.agents[i].name == text) return i;
+    if (text.empty() || !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      return std::nullopt;
+    if (text.size() > 6) return std::nullopt;  // no model has a million agents; avoids overflow
+    const std::size_t index = std::stoul(text);
+    return index < model_.num_agents() ? std::optional<std::size_t>(index) : std::nullopt;
+  }
+
+  std::string agent_list() const {
+    std::string out = "the model has " + std::to_string(model_.num_agents()) + " agent" +
+                      (model_.num_agents() == 1 ? "" : "s");
+    for (std::size_t i = 0; i < model_.num_agents(); ++i) {
+      out += i == 0 ? ": " : ", ";
+      out += model_.agents[i].name.empty() ? std::to_string(i) : model_.agents[i].name;
+    }
+    return out;
+  }
+
+  const std::string& file_;
+  const Mpomdp& model_;
+};
+
+}  // namespace
+
+SafetySpec parse_safety_spec(const std::string& text, const std::string& file, const Mpomdp& model) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw_input_error(file, {e.mark.line + 1, e.mark.column + 1}, "malformed YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw_input_error(file, {}, std::string("malformed YAML: ") + e.what());
+  }
+  return SpecReader(file, model).read(root);
+}
+
+SafetySpec load_safety_spec(const std::string& path, const Mpomdp& model) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw_input_error(path, {}, std::string("cannot open safety spec: ") + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw_input_error(path, {}, "cannot read safety spec");
+  return parse_safety_spec(text.str(), path, model);
+}
+
+std::vector<NamedBarrier> constraints_for(const SafetySpec& spec, Algorithm algorithm, const std::string& file) {
+  if (algorithm == Algorithm::kPerAgent) {
+    if (spec.agent_barriers.empty())
+      throw_input_error(file, {}, "algorithm 'per-agent' needs a 'barriers:' mapping (one barrier expression per agent)");
+    return spec.agent_barriers;
+  }
+  if (!spec.barrier)
+    throw_input_error(file, {}, std::string("algorithm '") + to_string(algorithm) +
+                                    "' needs a 'barrier:' expression (the team barrier)");
+  return {NamedBarrier{"", *spec.barrier}};
+}
+
+}  // namespace beliefguard
