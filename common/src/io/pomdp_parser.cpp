@@ -69,7 +69,11 @@ bool is_keyword(std::string_view w) {
 /// One token of lookahead, produced on demand so memory does not grow with the input.
 class Lexer {
  public:
-  Lexer(std::string_view text, const std::string& file) : text_(text), file_(file) { advance(); }
+  Lexer(std::string_view text, const std::string& file) : text_(text), file_(file) {
+    // A UTF-8 byte-order mark (editors on Windows add one) is not part of the first token.
+    if (text_.starts_with("\xEF\xBB\xBF")) pos_ = line_start_ = 3;
+    advance();
+  }
 
   const Token& peek() const { return ahead_; }
   Token next() {

@@ -177,6 +177,14 @@ TEST(PomdpParser, FreeFormTokensCommentsAndNumbers) {
   EXPECT_EQ(m.reward, rows({{-0.5}, {2.5}}));
 }
 
+TEST(PomdpParser, ByteOrderMarkAndCrLfAreBlank) {
+  std::string text = "\xEF\xBB\xBF" + kPreamble + kBody;
+  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 2)) text.insert(at, "\r");
+  const Mpomdp m = parse(text).model;
+  EXPECT_EQ(m.states, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(error_of("\xEF\xBB\xBF" + std::string("agents: 2")).rfind("m.pomdp:1:1: error: ", 0), 0u);
+}
+
 TEST(PomdpParser, StartForms) {
   auto start_of = [](const std::string& start) {
     return parse("discount: 1\nvalues: reward\nstates: p q r\nactions: 1\nobservations: 1\n" + start +
