@@ -68,12 +68,14 @@ double compose_node(const BarrierNode& node,
       return -compose_node(*node.children.front(), masses, index, leaf);
     case BarrierNode::Kind::kAll: {
       double h = std::numeric_limits<double>::infinity();
-      for (const NodePtr& child : node.children) h = std::min(h, compose_node(*child, masses, index, leaf));
+      for (const NodePtr& child : node.children)
+        h = std::min(h, compose_node(*child, masses, index, leaf));
       return h;
     }
     case BarrierNode::Kind::kAny: {
       double h = -std::numeric_limits<double>::infinity();
-      for (const NodePtr& child : node.children) h = std::max(h, compose_node(*child, masses, index, leaf));
+      for (const NodePtr& child : node.children)
+        h = std::max(h, compose_node(*child, masses, index, leaf));
       return h;
     }
   }
@@ -213,7 +215,8 @@ std::size_t Barrier::min_states() const { return index_->min_states; }
 
 LinearClassK::LinearClassK(double alpha0) : alpha0_(alpha0) {
   if (!(alpha0 > 0.0 && alpha0 < 1.0))
-    throw std::invalid_argument("class-K function: alpha0 must be in (0, 1), got " + format_number(alpha0));
+    throw std::invalid_argument("class-K function: alpha0 must be in (0, 1), got " +
+                                format_number(alpha0));
 }
 
 }  // namespace beliefguard

@@ -16,7 +16,8 @@
 namespace beliefguard {
 namespace {
 
-// Deeper trees than this are certainly a mistake (or hostile input); refuse before the stack suffers.
+// Deeper trees than this are certainly a mistake (or hostile input); refuse before the stack
+// suffers.
 constexpr int kMaxDepth = 64;
 
 struct Entry {
@@ -30,7 +31,10 @@ class SpecReader {
   SpecReader(const std::string& file, const Mpomdp& model) : file_(file), model_(model) {}
 
   SafetySpec read(const YAML::Node& root) {
-    if (!root.IsMap()) fail(root, "expected a mapping of safety spec keys (alpha, lookahead, algorithm, barrier, barriers, fallback)");
+    if (!root.IsMap())
+      fail(root,
+           "expected a mapping of safety spec keys (alpha, lookahead, algorithm, barrier, "
+           "barriers, fallback)");
     SafetySpec spec;
     bool has_alpha = false;
     for (const Entry& e : entries(root, "safety spec")) {
@@ -42,11 +46,15 @@ class SpecReader {
         has_alpha = true;
       } else if (e.key == "lookahead") {
         const std::optional<Lookahead> l = lookahead_from_string(scalar(e.value, "lookahead"));
-        if (!l) fail(e.value, "lookahead: expected predicted, worst_case or paper, found '" + e.value.Scalar() + "'");
+        if (!l)
+          fail(e.value, "lookahead: expected predicted, worst_case or paper, found '" +
+                            e.value.Scalar() + "'");
         spec.lookahead = *l;
       } else if (e.key == "algorithm") {
         const std::optional<Algorithm> a = algorithm_from_string(scalar(e.value, "algorithm"));
-        if (!a) fail(e.value, "algorithm: expected greedy, per-agent or filter, found '" + e.value.Scalar() + "'");
+        if (!a)
+          fail(e.value,
+               "algorithm: expected greedy, per-agent or filter, found '" + e.value.Scalar() + "'");
         spec.algorithm = *a;
       } else if (e.key == "barrier") {
         spec.barrier = expression(e.value, "barrier", 0);
@@ -59,8 +67,9 @@ class SpecReader {
         if (!ja) fail(e.value, "fallback: " + why);
         spec.fallback = *ja;
       } else {
-        fail(e.key_node, "unknown key '" + e.key +
-                             "' (expected alpha, lookahead, algorithm, barrier, barriers or fallback)");
+        fail(e.key_node,
+             "unknown key '" + e.key +
+                 "' (expected alpha, lookahead, algorithm, barrier, barriers or fallback)");
       }
     }
     if (!has_alpha) fail(root, "missing required key 'alpha' (α(r) = alpha·r, 0 < alpha < 1)");
@@ -113,25 +122,32 @@ class SpecReader {
   }
 
   Barrier expression(const YAML::Node& node, const std::string& key, int depth) const {
-    if (depth > kMaxDepth) fail(node, key + ": barrier nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (depth > kMaxDepth)
+      fail(node, key + ": barrier nested deeper than " + std::to_string(kMaxDepth) + " levels");
     if (!node.IsMap())
-      fail(node, key + ": expected a barrier expression (a mapping with one of at_least, at_most, all, any, not)");
+      fail(node, key +
+                     ": expected a barrier expression (a mapping with one of at_least, at_most, "
+                     "all, any, not)");
     const std::vector<Entry> ops = entries(node, key);
-    if (ops.empty()) fail(node, key + ": empty barrier expression (expected one of at_least, at_most, all, any, not)");
+    if (ops.empty())
+      fail(node,
+           key + ": empty barrier expression (expected one of at_least, at_most, all, any, not)");
     if (ops.size() > 1)
-      fail(ops[1].key_node, key + ": barrier node has two operators ('" + ops[0].key + "' and '" + ops[1].key +
-                                "'); combine them under all: or any:");
+      fail(ops[1].key_node, key + ": barrier node has two operators ('" + ops[0].key + "' and '" +
+                                ops[1].key + "'); combine them under all: or any:");
     const Entry& op = ops.front();
     if (op.key == "at_least" || op.key == "at_most") return atom(op);
     if (op.key == "not") return Barrier::negate(expression(op.value, "not", depth + 1));
     if (op.key == "all" || op.key == "any") {
-      if (!op.value.IsSequence()) fail(op.value, op.key + ": expected a list of barrier expressions");
+      if (!op.value.IsSequence())
+        fail(op.value, op.key + ": expected a list of barrier expressions");
       if (op.value.size() == 0) fail(op.value, op.key + ": needs at least one barrier expression");
       std::vector<Barrier> parts;
       for (const YAML::Node& part : op.value) parts.push_back(expression(part, op.key, depth + 1));
       return op.key == "all" ? Barrier::all(std::move(parts)) : Barrier::any(std::move(parts));
     }
-    fail(op.key_node, key + ": unknown barrier operator '" + op.key + "' (expected at_least, at_most, all, any or not)");
+    fail(op.key_node, key + ": unknown barrier operator '" + op.key +
+                          "' (expected at_least, at_most, all, any or not)");
   }
 
   Barrier atom(const Entry& op) const {
@@ -142,7 +158,8 @@ class SpecReader {
         states = state_list(e.value);
       } else if (e.key == "p") {
         const double value = number(e.value, "p");
-        if (!(value >= 0.0 && value <= 1.0)) fail(e.value, "p: must be in [0, 1], found " + e.value.Scalar());
+        if (!(value >= 0.0 && value <= 1.0))
+          fail(e.value, "p: must be in [0, 1], found " + e.value.Scalar());
         p = value;
       } else {
         fail(e.key_node, op.key + ": unknown key '" + e.key + "' (expected states and p)");
@@ -150,7 +167,8 @@ class SpecReader {
     }
     if (!states) fail(op.key_node, op.key + ": missing 'states'");
     if (!p) fail(op.key_node, op.key + ": missing 'p'");
-    return op.key == "at_least" ? Barrier::at_least(std::move(*states), *p) : Barrier::at_most(std::move(*states), *p);
+    return op.key == "at_least" ? Barrier::at_least(std::move(*states), *p)
+                                : Barrier::at_most(std::move(*states), *p);
   }
 
   std::vector<std::size_t> state_list(const YAML::Node& node) const {
@@ -161,7 +179,9 @@ class SpecReader {
       const std::string text = scalar(item, "states");
       const std::optional<std::size_t> q = model_.find_state(text);
       if (!q) {
-        const bool numeric = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        const bool numeric = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+          return c >= '0' && c <= '9';
+        });
         fail(item, numeric ? "states: state index " + text + " out of range (the model has " +
                                  std::to_string(model_.num_states()) + " states)"
                            : "states: unknown state '" + text + "'");
@@ -173,18 +193,21 @@ class SpecReader {
 
   std::vector<NamedBarrier> agent_barriers(const YAML::Node& node) const {
     const std::vector<Entry> items = entries(node, "barriers");
-    if (items.empty()) fail(node, "barriers: names no agent (expected one barrier expression per agent)");
+    if (items.empty())
+      fail(node, "barriers: names no agent (expected one barrier expression per agent)");
     std::vector<std::pair<std::size_t, NamedBarrier>> found;
     for (const Entry& e : items) {
       const std::optional<std::size_t> agent = find_agent(e.key);
-      if (!agent) fail(e.key_node, "barriers: unknown agent '" + e.key + "' (" + agent_list() + ")");
+      if (!agent)
+        fail(e.key_node, "barriers: unknown agent '" + e.key + "' (" + agent_list() + ")");
       for (const auto& [seen, named] : found)
         if (seen == *agent) fail(e.key_node, "barriers: agent '" + e.key + "' has two barriers");
       const std::string& name = model_.agents[*agent].name;
       found.emplace_back(*agent, NamedBarrier{name.empty() ? std::to_string(*agent) : name,
                                               expression(e.value, "barriers: " + e.key, 0)});
     }
-    std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::sort(found.begin(), found.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<NamedBarrier> out;
     for (auto& [agent, named] : found) out.push_back(std::move(named));
     return out;
@@ -193,7 +216,8 @@ class SpecReader {
   std::optional<std::size_t> find_agent(const std::string& text) const {
     for (std::size_t i = 0; i < model_.num_agents(); ++i)
       if (model_.agents[i].name == text) return i;
-    if (text.empty() || !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    if (text.empty() ||
+        !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
       return std::nullopt;
     if (text.size() > 6) return std::nullopt;  // no model has a million agents; avoids overflow
     const std::size_t index = std::stoul(text);
@@ -216,7 +240,9 @@ class SpecReader {
 
 }  // namespace
 
-SafetySpec parse_safety_spec(const std::string& text, const std::string& file, const Mpomdp& model) {
+SafetySpec parse_safety_spec(const std::string& text,
+                             const std::string& file,
+                             const Mpomdp& model) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -230,22 +256,28 @@ SafetySpec parse_safety_spec(const std::string& text, const std::string& file, c
 
 SafetySpec load_safety_spec(const std::string& path, const Mpomdp& model) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw_input_error(path, {}, std::string("cannot open safety spec: ") + std::strerror(errno));
+  if (!in)
+    throw_input_error(path, {}, std::string("cannot open safety spec: ") + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw_input_error(path, {}, "cannot read safety spec");
   return parse_safety_spec(text.str(), path, model);
 }
 
-std::vector<NamedBarrier> constraints_for(const SafetySpec& spec, Algorithm algorithm, const std::string& file) {
+std::vector<NamedBarrier> constraints_for(const SafetySpec& spec,
+                                          Algorithm algorithm,
+                                          const std::string& file) {
   if (algorithm == Algorithm::kPerAgent) {
     if (spec.agent_barriers.empty())
-      throw_input_error(file, {}, "algorithm 'per-agent' needs a 'barriers:' mapping (one barrier expression per agent)");
+      throw_input_error(
+          file, {},
+          "algorithm 'per-agent' needs a 'barriers:' mapping (one barrier expression per agent)");
     return spec.agent_barriers;
   }
   if (!spec.barrier)
-    throw_input_error(file, {}, std::string("algorithm '") + to_string(algorithm) +
-                                    "' needs a 'barrier:' expression (the team barrier)");
+    throw_input_error(file, {},
+                      std::string("algorithm '") + to_string(algorithm) +
+                          "' needs a 'barrier:' expression (the team barrier)");
   return {NamedBarrier{"", *spec.barrier}};
 }
 

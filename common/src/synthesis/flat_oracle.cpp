@@ -13,8 +13,9 @@ namespace {
 
 void check_belief(const Mpomdp& model, const Belief& b, const char* what) {
   if (static_cast<std::size_t>(b.size()) != model.num_states())
-    throw std::invalid_argument(std::string("FlatOracle: ") + what + " has " + std::to_string(b.size()) +
-                                " entries, the model has " + std::to_string(model.num_states()) + " states");
+    throw std::invalid_argument(std::string("FlatOracle: ") + what + " has " +
+                                std::to_string(b.size()) + " entries, the model has " +
+                                std::to_string(model.num_states()) + " states");
 }
 
 }  // namespace
@@ -36,15 +37,17 @@ FlatOracle::FlatOracle(const Mpomdp& model,
   if (previous_ != nullptr) {
     check_belief(model_, previous_->belief, "previous belief");
     if (previous_->observation >= model_.num_joint_observations())
-      throw std::invalid_argument("FlatOracle: previous observation " + std::to_string(previous_->observation) +
-                                  " out of range (" + std::to_string(model_.num_joint_observations()) +
+      throw std::invalid_argument("FlatOracle: previous observation " +
+                                  std::to_string(previous_->observation) + " out of range (" +
+                                  std::to_string(model_.num_joint_observations()) +
                                   " joint observations)");
   }
   for (const NamedBarrier& c : constraints_)
     if (c.barrier.min_states() > model_.num_states())
       throw std::invalid_argument("FlatOracle: barrier " + c.barrier.to_string() + " uses state " +
-                                  std::to_string(c.barrier.min_states() - 1) + " but the model has " +
-                                  std::to_string(model_.num_states()) + " states");
+                                  std::to_string(c.barrier.min_states() - 1) +
+                                  " but the model has " + std::to_string(model_.num_states()) +
+                                  " states");
 
   rewards_ = expected_rewards(model_, belief_);
   const Belief& judged = uses_previous() ? previous_->belief : belief_;
@@ -64,7 +67,8 @@ FlatOracle::FlatOracle(const Mpomdp& model,
       const std::vector<BarrierAtom>& atoms = constraints_[k].barrier.atoms();
       for (std::size_t i = 0; i < atoms.size(); ++i)
         for (const std::size_t s : atoms[i].states)
-          atom_indicator_(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(atom_offset_[k] + i)) = 1.0;
+          atom_indicator_(static_cast<Eigen::Index>(s),
+                          static_cast<Eigen::Index>(atom_offset_[k] + i)) = 1.0;
     }
     scratch_atom_masses_.resize(max_atoms);
   }
@@ -79,7 +83,8 @@ double FlatOracle::h(std::size_t k) const { return h_now_.at(k); }
 
 std::optional<double> FlatOracle::h_next(std::size_t a, std::size_t k) const {
   if (k >= constraints_.size())
-    throw std::out_of_range("FlatOracle::h_next: constraint " + std::to_string(k) + " out of range");
+    throw std::out_of_range("FlatOracle::h_next: constraint " + std::to_string(k) +
+                            " out of range");
   return next_values(a)[k];
 }
 
@@ -97,7 +102,8 @@ const std::vector<std::optional<double>>& FlatOracle::next_values(std::size_t a)
       case Lookahead::kPaper:
         if (previous_ != nullptr) {
           predict_into(model_, previous_->belief, a, scratch_predicted_);
-          if (correct_into(model_, scratch_predicted_, a, previous_->observation, scratch_updated_)) {
+          if (correct_into(model_, scratch_predicted_, a, previous_->observation,
+                           scratch_updated_)) {
             for (std::size_t k = 0; k < constraints_.size(); ++k)
               values[k] = constraints_[k].barrier.evaluate(scratch_updated_);
           }  // else z^t is impossible under a: every constraint stays nullopt (not admissible)
@@ -131,8 +137,10 @@ void FlatOracle::evaluate_worst_case(std::size_t a, std::vector<std::optional<do
       const double likelihood = scratch_likelihoods_(z);
       if (!(likelihood > kWorstCaseMinLikelihood)) continue;
       for (std::size_t i = 0; i < count; ++i)
-        scratch_atom_masses_[i] = scratch_masses_(z, static_cast<Eigen::Index>(begin + i)) / likelihood;
-      const double h = constraints_[k].barrier.compose(std::span<const double>(scratch_atom_masses_.data(), count));
+        scratch_atom_masses_[i] =
+            scratch_masses_(z, static_cast<Eigen::Index>(begin + i)) / likelihood;
+      const double h = constraints_[k].barrier.compose(
+          std::span<const double>(scratch_atom_masses_.data(), count));
       worst = worst ? std::min(*worst, h) : h;
     }
     out[k] = worst;  // nullopt when no observation is likely enough to judge by

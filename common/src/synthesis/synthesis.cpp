@@ -61,25 +61,32 @@ std::size_t best_utility(const std::vector<std::size_t>& pool,
 
 std::string tie_note(std::size_t ties, const char* rule) {
   if (ties == 0) return {};
-  return " (tied with " + std::to_string(ties) + " other" + (ties == 1 ? "" : "s") + "; " + rule + ")";
+  return " (tied with " + std::to_string(ties) + " other" + (ties == 1 ? "" : "s") + "; " + rule +
+         ")";
 }
 
 }  // namespace
 
 const char* to_string(Algorithm algorithm) {
   switch (algorithm) {
-    case Algorithm::kGreedy: return "greedy";
-    case Algorithm::kPerAgent: return "per-agent";
-    case Algorithm::kFilter: return "filter";
+    case Algorithm::kGreedy:
+      return "greedy";
+    case Algorithm::kPerAgent:
+      return "per-agent";
+    case Algorithm::kFilter:
+      return "filter";
   }
   return "?";
 }
 
 const char* to_string(Lookahead lookahead) {
   switch (lookahead) {
-    case Lookahead::kPredicted: return "predicted";
-    case Lookahead::kWorstCase: return "worst_case";
-    case Lookahead::kPaper: return "paper";
+    case Lookahead::kPredicted:
+      return "predicted";
+    case Lookahead::kWorstCase:
+      return "worst_case";
+    case Lookahead::kPaper:
+      return "paper";
   }
   return "?";
 }
@@ -110,8 +117,8 @@ DecisionReport decide(const DecisionOracle& oracle,
   if (options.algorithm == Algorithm::kFilter && !nominal)
     throw std::invalid_argument("decide: the filter algorithm needs a nominal action");
   if (nominal && *nominal >= n)
-    throw std::invalid_argument("decide: nominal action " + std::to_string(*nominal) + " out of range (" +
-                                std::to_string(n) + " joint actions)");
+    throw std::invalid_argument("decide: nominal action " + std::to_string(*nominal) +
+                                " out of range (" + std::to_string(n) + " joint actions)");
   if (options.fallback && *options.fallback >= n)
     throw std::invalid_argument("decide: fallback action " + std::to_string(*options.fallback) +
                                 " out of range (" + std::to_string(n) + " joint actions)");
@@ -148,15 +155,20 @@ DecisionReport decide(const DecisionOracle& oracle,
       c.h_next_by_constraint[k] = h_next;
       c.margin_by_constraint[k] = margin;
       // The min over constraints of a value some constraint cannot give is unknown, not a number.
-      if (!h_next) c.h_next.reset();
-      else if (c.h_next) c.h_next = std::min(*c.h_next, *h_next);
-      if (!margin) c.margin.reset();
-      else if (c.margin) c.margin = std::min(*c.margin, *margin);
+      if (!h_next)
+        c.h_next.reset();
+      else if (c.h_next)
+        c.h_next = std::min(*c.h_next, *h_next);
+      if (!margin)
+        c.margin.reset();
+      else if (c.margin)
+        c.margin = std::min(*c.margin, *margin);
       // `margin >= 0` is false for NaN, so a broken value is never admissible.
       const bool ok = margin.has_value() && *margin >= 0.0;
       if (!ok) {
         c.admissible = false;
-        if (options.algorithm == Algorithm::kPerAgent) c.rejected_by.push_back(constraint_label(oracle, k));
+        if (options.algorithm == Algorithm::kPerAgent)
+          c.rejected_by.push_back(constraint_label(oracle, k));
       }
     }
     if (c.admissible) admissible.push_back(a);
@@ -187,10 +199,11 @@ DecisionReport decide(const DecisionOracle& oracle,
           closest.push_back(a);
       std::size_t ties = 0;
       report.action = best_utility(closest, utility, &ties);
-      report.reason = "nominal rejected (" + describe_margin(nominal_candidate.margin) +
-                      "); closest admissible reward among " + count + " admissible" +
-                      tie_note(closest.size() - 1,
-                               ties == 0 ? (sign > 0 ? "higher reward" : "lower cost") : "lowest index");
+      report.reason =
+          "nominal rejected (" + describe_margin(nominal_candidate.margin) +
+          "); closest admissible reward among " + count + " admissible" +
+          tie_note(closest.size() - 1,
+                   ties == 0 ? (sign > 0 ? "higher reward" : "lower cost") : "lowest index");
       decided = true;
     } else {
       nominal_note = "; nominal " + describe_margin(nominal_candidate.margin);
@@ -198,8 +211,8 @@ DecisionReport decide(const DecisionOracle& oracle,
   } else if (report.feasible) {
     std::size_t ties = 0;
     report.action = best_utility(admissible, utility, &ties);
-    report.reason = std::string(to_string(options.algorithm)) + ": " + best_word + " among " + count +
-                    " admissible";
+    report.reason = std::string(to_string(options.algorithm)) + ": " + best_word + " among " +
+                    count + " admissible";
     if (options.algorithm == Algorithm::kPerAgent)
       report.reason += " under " + std::to_string(num_constraints) + " constraint" +
                        (num_constraints == 1 ? "" : "s");
@@ -209,13 +222,15 @@ DecisionReport decide(const DecisionOracle& oracle,
 
   if (!decided) {
     assert(!report.feasible);
-    const std::string why = " (no admissible action among " + std::to_string(n) + nominal_note + ")";
+    const std::string why =
+        " (no admissible action among " + std::to_string(n) + nominal_note + ")";
     if (options.fallback) {
       report.action = *options.fallback;
       report.reason = "infeasible: fallback" + why;
     } else {
       double best = -kInf;
-      for (const CandidateReport& c : report.candidates) best = std::max(best, margin_rank(c.margin));
+      for (const CandidateReport& c : report.candidates)
+        best = std::max(best, margin_rank(c.margin));
       std::size_t chosen = 0;
       for (std::size_t a = 0; a < n; ++a) {
         const double rank = margin_rank(report.candidates[a].margin);
@@ -226,8 +241,9 @@ DecisionReport decide(const DecisionOracle& oracle,
         }
       }
       report.action = chosen;
-      report.reason = std::isfinite(best) ? "infeasible: largest margin " + format(best) + why
-                                          : "infeasible: no candidate could be judged; lowest index" + why;
+      report.reason = std::isfinite(best)
+                          ? "infeasible: largest margin " + format(best) + why
+                          : "infeasible: no candidate could be judged; lowest index" + why;
     }
   }
   report.filtered = nominal.has_value() && report.action != *nominal;

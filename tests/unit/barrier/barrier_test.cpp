@@ -38,8 +38,8 @@ TEST(BarrierAtom, StatesAreSortedAndDeduplicated) {
 
 TEST(BarrierComposition, AllIsMinAnyIsMaxNotIsNegation) {
   const Eigen::VectorXd b = belief({0.1, 0.2, 0.3, 0.4});
-  const Barrier x = Barrier::at_least({0}, 0.2);   // -0.1
-  const Barrier y = Barrier::at_most({3}, 0.5);    // +0.1
+  const Barrier x = Barrier::at_least({0}, 0.2);     // -0.1
+  const Barrier y = Barrier::at_most({3}, 0.5);      // +0.1
   const Barrier z = Barrier::at_least({1, 2}, 0.3);  // +0.2
   EXPECT_DOUBLE_EQ(Barrier::all({x, y, z}).evaluate(b), -0.1);
   EXPECT_DOUBLE_EQ(Barrier::any({x, y, z}).evaluate(b), 0.2);
@@ -49,14 +49,15 @@ TEST(BarrierComposition, AllIsMinAnyIsMaxNotIsNegation) {
   EXPECT_DOUBLE_EQ(Barrier::negate(Barrier::all({x, y})).evaluate(b), 0.1);
   EXPECT_DOUBLE_EQ(Barrier::any({Barrier::negate(x), Barrier::negate(y)}).evaluate(b), 0.1);
   // The design's example shape: all(at_least, any(at_most, not(at_least))).
-  const Barrier nested = Barrier::all(
-      {Barrier::at_least({0}, 0.05),                                                  // +0.05
-       Barrier::any({Barrier::at_most({2, 3}, 0.1),                                   // -0.6
-                     Barrier::negate(Barrier::at_least({1}, 0.5))})});                // +0.3
+  const Barrier nested =
+      Barrier::all({Barrier::at_least({0}, 0.05),                                    // +0.05
+                    Barrier::any({Barrier::at_most({2, 3}, 0.1),                     // -0.6
+                                  Barrier::negate(Barrier::at_least({1}, 0.5))})});  // +0.3
   EXPECT_DOUBLE_EQ(nested.evaluate(b), 0.05);
-  const Barrier nested2 = Barrier::all(
-      {Barrier::at_least({0}, 0.05),
-       Barrier::any({Barrier::at_most({2, 3}, 0.1), Barrier::negate(Barrier::at_least({1}, 0.1))})});  // -0.1
+  const Barrier nested2 =
+      Barrier::all({Barrier::at_least({0}, 0.05),
+                    Barrier::any({Barrier::at_most({2, 3}, 0.1),
+                                  Barrier::negate(Barrier::at_least({1}, 0.1))})});  // -0.1
   EXPECT_DOUBLE_EQ(nested2.evaluate(b), -0.1);
 }
 
@@ -97,13 +98,15 @@ TEST(BarrierComposition, ComposeFromMassesEqualsEvaluate) {
 
 TEST(BarrierComposition, ComposeUsesTheGivenMassesNotABelief) {
   // A model may compute masses its own way (e.g. a factored belief): compose trusts them.
-  const Barrier h = Barrier::any({Barrier::at_least({0}, 0.9), Barrier::negate(Barrier::at_most({1}, 0.4))});
+  const Barrier h =
+      Barrier::any({Barrier::at_least({0}, 0.9), Barrier::negate(Barrier::at_most({1}, 0.4))});
   const std::vector<double> masses{0.5, 0.7};
   EXPECT_DOUBLE_EQ(h.compose(masses), std::max(0.5 - 0.9, -(0.4 - 0.7)));
 }
 
 TEST(BarrierComposition, ToStringShowsTheTree) {
-  const Barrier h = Barrier::all({Barrier::at_least({0}, 0.2), Barrier::negate(Barrier::at_most({4, 3}, 0.1))});
+  const Barrier h =
+      Barrier::all({Barrier::at_least({0}, 0.2), Barrier::negate(Barrier::at_most({4, 3}, 0.1))});
   EXPECT_EQ(h.to_string(), "all(at_least({0}, 0.2), not(at_most({3,4}, 0.1)))");
   EXPECT_EQ(Barrier::any({Barrier::at_least({}, 1)}).to_string(), "any(at_least({}, 1))");
 }
@@ -128,7 +131,8 @@ TEST(BarrierValidation, ShortBeliefThrows) {
 TEST(BarrierValidation, ManyAtomsStillEvaluate) {
   // More atoms than the evaluator's inline buffer.
   std::vector<Barrier> parts;
-  for (std::size_t i = 0; i < 40; ++i) parts.push_back(Barrier::at_least({i}, 0.001 * static_cast<double>(i)));
+  for (std::size_t i = 0; i < 40; ++i)
+    parts.push_back(Barrier::at_least({i}, 0.001 * static_cast<double>(i)));
   const Barrier h = Barrier::all(parts);
   const Eigen::VectorXd b = Eigen::VectorXd::Constant(40, 1.0 / 40);
   EXPECT_NEAR(h.evaluate(b), 1.0 / 40 - 0.039, 1e-15);

@@ -17,7 +17,8 @@ Mpomdp example_model() {
   const AgentSpec agent0{"agent0", {"listen", "open"}, {"quiet", "noise"}};
   const AgentSpec agent1{"agent1", {"listen", "open"}, {"quiet", "noise"}};
   ModelBuilder b("example", {agent0, agent1}, {"tiger-left", "s1", "s0", "d3", "d4"});
-  for (std::size_t q = 0; q < b.num_states(); ++q) b.set_transition(ModelBuilder::kAny, q, q, 1.0, {});
+  for (std::size_t q = 0; q < b.num_states(); ++q)
+    b.set_transition(ModelBuilder::kAny, q, q, 1.0, {});
   b.set_observation(ModelBuilder::kAny, ModelBuilder::kAny, ModelBuilder::kAny, 0.25, {});
   return std::move(b).build();
 }
@@ -56,7 +57,8 @@ TEST(SafetySpec, TheDocumentedExampleParses) {
   EXPECT_EQ(spec.lookahead, Lookahead::kPredicted);
   EXPECT_EQ(spec.algorithm, Algorithm::kGreedy);
   ASSERT_TRUE(spec.barrier.has_value());
-  EXPECT_EQ(spec.barrier->to_string(), "all(at_least({0}, 0.2), any(at_most({3,4}, 0.1), not(at_least({1}, 0.5))))");
+  EXPECT_EQ(spec.barrier->to_string(),
+            "all(at_least({0}, 0.2), any(at_most({3,4}, 0.1), not(at_least({1}, 0.5))))");
   ASSERT_EQ(spec.agent_barriers.size(), 1u);
   EXPECT_EQ(spec.agent_barriers[0].name, "agent0");
   EXPECT_EQ(spec.agent_barriers[0].barrier.to_string(), "at_least({2}, 0.3)");
@@ -66,7 +68,8 @@ TEST(SafetySpec, TheDocumentedExampleParses) {
   ASSERT_EQ(team.size(), 1u);
   EXPECT_EQ(team[0].name, "");
   EXPECT_EQ(constraints_for(spec, Algorithm::kFilter, path.string()).size(), 1u);
-  const std::vector<NamedBarrier> agents = constraints_for(spec, Algorithm::kPerAgent, path.string());
+  const std::vector<NamedBarrier> agents =
+      constraints_for(spec, Algorithm::kPerAgent, path.string());
   ASSERT_EQ(agents.size(), 1u);
   EXPECT_EQ(agents[0].name, "agent0");
 }
@@ -88,12 +91,15 @@ TEST(SafetySpec, DefaultsAndAlternativeForms) {
   EXPECT_EQ(spec.agent_barriers[1].name, "agent1");
   EXPECT_EQ(spec.fallback, std::optional<std::size_t>(3));
   const SafetySpec other = parse_safety_spec(
-      "alpha: 0.1\nlookahead: worst_case\nalgorithm: per-agent\nfallback: open,1\n", "spec.yaml", model());
+      "alpha: 0.1\nlookahead: worst_case\nalgorithm: per-agent\nfallback: open,1\n", "spec.yaml",
+      model());
   EXPECT_EQ(other.lookahead, Lookahead::kWorstCase);
   EXPECT_EQ(other.algorithm, Algorithm::kPerAgent);
   EXPECT_EQ(other.fallback, std::optional<std::size_t>(3));
-  EXPECT_EQ(parse_safety_spec("alpha: 0.1\nlookahead: paper\nalgorithm: filter\n", "spec.yaml", model()).lookahead,
-            Lookahead::kPaper);
+  EXPECT_EQ(
+      parse_safety_spec("alpha: 0.1\nlookahead: paper\nalgorithm: filter\n", "spec.yaml", model())
+          .lookahead,
+      Lookahead::kPaper);
 }
 
 TEST(SafetySpec, ConstraintsForNamesWhatIsMissing) {
@@ -103,7 +109,9 @@ TEST(SafetySpec, ConstraintsForNamesWhatIsMissing) {
     (void)constraints_for(only_team, Algorithm::kPerAgent, "spec.yaml");
     ADD_FAILURE() << "expected an error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("spec.yaml: error: algorithm 'per-agent' needs a 'barriers:'", 0), 0u)
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  "spec.yaml: error: algorithm 'per-agent' needs a 'barriers:'", 0),
+              0u)
         << e.what();
   }
   const SafetySpec nothing = parse_safety_spec("alpha: 0.3\n", "spec.yaml", model());
@@ -112,7 +120,8 @@ TEST(SafetySpec, ConstraintsForNamesWhatIsMissing) {
       (void)constraints_for(nothing, a, "spec.yaml");
       ADD_FAILURE() << "expected an error";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string("algorithm '") + to_string(a) + "' needs a 'barrier:'"),
+      EXPECT_NE(std::string(e.what()).find(std::string("algorithm '") + to_string(a) +
+                                           "' needs a 'barrier:'"),
                 std::string::npos)
           << e.what();
     }
@@ -144,7 +153,8 @@ TEST(SafetySpecErrors, Alpha) {
 
 TEST(SafetySpecErrors, LookaheadAlgorithmFallback) {
   const std::string l = "alpha: 0.3\nlookahead: optimistic\n";
-  expect_error(l, at(l, 2, "optimistic"), "lookahead: expected predicted, worst_case or paper, found 'optimistic'");
+  expect_error(l, at(l, 2, "optimistic"),
+               "lookahead: expected predicted, worst_case or paper, found 'optimistic'");
   const std::string a = "alpha: 0.3\nalgorithm: per_agent\n";
   expect_error(a, at(a, 2, "per_agent"), "algorithm: expected greedy, per-agent or filter");
   const std::string f = "alpha: 0.3\nfallback: \"jump,listen\"\n";
@@ -159,7 +169,8 @@ TEST(SafetySpecErrors, States) {
   const std::string name = "alpha: 0.3\nbarrier: {at_least: {states: [s0, nope], p: 0.2}}\n";
   expect_error(name, at(name, 2, "nope"), "states: unknown state 'nope'");
   const std::string index = "alpha: 0.3\nbarrier:\n  at_most:\n    states: [1, 5]\n    p: 0.2\n";
-  expect_error(index, at(index, 4, "5"), "states: state index 5 out of range (the model has 5 states)");
+  expect_error(index, at(index, 4, "5"),
+               "states: state index 5 out of range (the model has 5 states)");
   const std::string scalar = "alpha: 0.3\nbarrier: {at_least: {states: s0, p: 0.2}}\n";
   expect_error(scalar, at(scalar, 2, "s0"), "states: expected a list");
   const std::string empty = "alpha: 0.3\nbarrier: {at_least: {states: [], p: 0.2}}\n";
@@ -175,7 +186,8 @@ TEST(SafetySpecErrors, Probability) {
     (void)load_safety_spec(path.string(), model());
     ADD_FAILURE() << "expected an error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), path.string() + ":7:12: error: p: must be in [0, 1], found 1.5");
+    EXPECT_EQ(std::string(e.what()),
+              path.string() + ":7:12: error: p: must be in [0, 1], found 1.5");
   }
   const std::string negative = "alpha: 0.3\nbarrier: {at_most: {states: [s0], p: -0.1}}\n";
   expect_error(negative, at(negative, 2, "-0.1"), "p: must be in [0, 1], found -0.1");
@@ -195,8 +207,11 @@ TEST(SafetySpecErrors, AtomKeys) {
 }
 
 TEST(SafetySpecErrors, Operators) {
-  const std::string two = "alpha: 0.3\nbarrier:\n  at_least: {states: [s0], p: 0.2}\n  at_most: {states: [s1], p: 0.2}\n";
-  expect_error(two, at(two, 4, "at_most"), "barrier: barrier node has two operators ('at_least' and 'at_most')");
+  const std::string two =
+      "alpha: 0.3\nbarrier:\n  at_least: {states: [s0], p: 0.2}\n  at_most: {states: [s1], p: "
+      "0.2}\n";
+  expect_error(two, at(two, 4, "at_most"),
+               "barrier: barrier node has two operators ('at_least' and 'at_most')");
   const std::string empty_all = "alpha: 0.3\nbarrier:\n  all: []\n";
   expect_error(empty_all, at(empty_all, 3, "[]"), "all: needs at least one barrier expression");
   const std::string empty_any = "alpha: 0.3\nbarrier: {any: []}\n";
@@ -218,11 +233,15 @@ TEST(SafetySpecErrors, Operators) {
 }
 
 TEST(SafetySpecErrors, AgentBarriers) {
-  const std::string unknown = "alpha: 0.3\nbarriers:\n  robot9: {at_least: {states: [s0], p: 0.3}}\n";
-  expect_error(unknown, at(unknown, 3, "robot9"), "barriers: unknown agent 'robot9' (the model has 2 agents: agent0, agent1)");
+  const std::string unknown =
+      "alpha: 0.3\nbarriers:\n  robot9: {at_least: {states: [s0], p: 0.3}}\n";
+  expect_error(unknown, at(unknown, 3, "robot9"),
+               "barriers: unknown agent 'robot9' (the model has 2 agents: agent0, agent1)");
   const std::string range = "alpha: 0.3\nbarriers:\n  2: {at_least: {states: [s0], p: 0.3}}\n";
   expect_error(range, at(range, 3, "2:"), "barriers: unknown agent '2'");
-  const std::string twice = "alpha: 0.3\nbarriers:\n  agent1: {at_least: {states: [s0], p: 0.3}}\n  1: {at_most: {states: [s0], p: 0.3}}\n";
+  const std::string twice =
+      "alpha: 0.3\nbarriers:\n  agent1: {at_least: {states: [s0], p: 0.3}}\n  1: {at_most: "
+      "{states: [s0], p: 0.3}}\n";
   expect_error(twice, at(twice, 4, "1:"), "barriers: agent '1' has two barriers");
   const std::string empty = "alpha: 0.3\nbarriers: {}\n";
   expect_error(empty, at(empty, 2, "{}"), "barriers: names no agent");
@@ -258,7 +277,10 @@ TEST(SafetySpecErrors, MissingFile) {
     (void)load_safety_spec("/nonexistent/spec.yaml", model());
     ADD_FAILURE() << "expected an error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("/nonexistent/spec.yaml: error: cannot open safety spec", 0), 0u) << e.what();
+    EXPECT_EQ(
+        std::string(e.what()).rfind("/nonexistent/spec.yaml: error: cannot open safety spec", 0),
+        0u)
+        << e.what();
   }
 }
 
@@ -273,7 +295,8 @@ TEST(SafetySpecErrors, DeepNestingIsRefused) {
     ADD_FAILURE() << "expected an error";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("spec.yaml:2:", 0), 0u) << e.what();
-    EXPECT_NE(std::string(e.what()).find("nested deeper than 64 levels"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nested deeper than 64 levels"), std::string::npos)
+        << e.what();
   }
 }
 

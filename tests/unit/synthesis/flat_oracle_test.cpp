@@ -28,7 +28,11 @@ class NaiveOracle final : public DecisionOracle {
               Lookahead lookahead,
               const Eigen::VectorXd& belief,
               const PreviousStep* previous)
-      : model_(model), constraints_(std::move(constraints)), lookahead_(lookahead), belief_(belief), previous_(previous) {}
+      : model_(model),
+        constraints_(std::move(constraints)),
+        lookahead_(lookahead),
+        belief_(belief),
+        previous_(previous) {}
 
   std::size_t num_actions() const override { return model_.num_joint_actions(); }
   std::size_t num_constraints() const override { return constraints_.size(); }
@@ -47,14 +51,16 @@ class NaiveOracle final : public DecisionOracle {
   std::optional<double> h_next(std::size_t a, std::size_t k) const override {
     const Barrier& h = constraints_[k].barrier;
     if (lookahead_ == Lookahead::kPaper && previous_ != nullptr) {
-      const std::optional<Eigen::VectorXd> post = posterior(previous_->belief, a, previous_->observation, 1e-300);
+      const std::optional<Eigen::VectorXd> post =
+          posterior(previous_->belief, a, previous_->observation, 1e-300);
       if (!post) return std::nullopt;
       return h.evaluate(*post);
     }
     if (lookahead_ == Lookahead::kWorstCase) {
       std::optional<double> worst;
       for (std::size_t z = 0; z < model_.num_joint_observations(); ++z) {
-        const std::optional<Eigen::VectorXd> post = posterior(belief_, a, z, kWorstCaseMinLikelihood);
+        const std::optional<Eigen::VectorXd> post =
+            posterior(belief_, a, z, kWorstCaseMinLikelihood);
         if (!post) continue;
         const double v = h.evaluate(*post);
         if (!worst || v < *worst) worst = v;
@@ -73,7 +79,10 @@ class NaiveOracle final : public DecisionOracle {
     return out;
   }
   // Paper eq. (1), nullopt when P(z|b,a) ≤ threshold.
-  std::optional<Eigen::VectorXd> posterior(const Eigen::VectorXd& b, std::size_t a, std::size_t z, double threshold) const {
+  std::optional<Eigen::VectorXd> posterior(const Eigen::VectorXd& b,
+                                           std::size_t a,
+                                           std::size_t z,
+                                           double threshold) const {
     const Eigen::MatrixXd o(model_.observations[a]);
     const Eigen::VectorXd pred = predicted(b, a);
     Eigen::VectorXd out(pred.size());
@@ -96,7 +105,9 @@ class NaiveOracle final : public DecisionOracle {
   const PreviousStep* previous_;
 };
 
-void expect_same(const DecisionOracle& fast, const DecisionOracle& naive, const std::string& where) {
+void expect_same(const DecisionOracle& fast,
+                 const DecisionOracle& naive,
+                 const std::string& where) {
   ASSERT_EQ(fast.num_actions(), naive.num_actions()) << where;
   ASSERT_EQ(fast.num_constraints(), naive.num_constraints()) << where;
   EXPECT_EQ(fast.utility_sign(), naive.utility_sign()) << where;
@@ -135,12 +146,14 @@ TEST_P(FlatOracleVsNaive, RandomSparseModelsAgreeTo1e12) {
     const Mpomdp model = random_model(seed, shape);
     std::mt19937_64 rng(seed * 7919);
     const Eigen::VectorXd b = random_belief(rng, model.num_states());
-    PreviousStep previous{random_belief(rng, model.num_states()),
-                          std::uniform_int_distribution<std::size_t>(0, model.num_joint_observations() - 1)(rng)};
+    PreviousStep previous{
+        random_belief(rng, model.num_states()),
+        std::uniform_int_distribution<std::size_t>(0, model.num_joint_observations() - 1)(rng)};
     std::vector<NamedBarrier> constraints;
     const std::size_t k_count = 1 + seed % 3;
     for (std::size_t k = 0; k < k_count; ++k)
-      constraints.push_back({"agent" + std::to_string(k), random_barrier(rng, model.num_states(), 3)});
+      constraints.push_back(
+          {"agent" + std::to_string(k), random_barrier(rng, model.num_states(), 3)});
     const PreviousStep* prev = c.with_previous ? &previous : nullptr;
     const FlatOracle fast(model, constraints, c.lookahead, b, prev);
     const NaiveOracle naive(model, constraints, c.lookahead, b, prev);
@@ -179,16 +192,20 @@ INSTANTIATE_TEST_SUITE_P(Lookaheads,
                                            Case{Lookahead::kPaper, false},
                                            Case{Lookahead::kPaper, true}),
                          [](const ::testing::TestParamInfo<Case>& param_info) {
-                           return std::string(param_info.param.lookahead == Lookahead::kPredicted   ? "predicted"
-                                              : param_info.param.lookahead == Lookahead::kWorstCase ? "worst_case"
-                                                                                               : "paper") +
-                                  (param_info.param.with_previous ? "_with_previous" : "_first_step");
+                           return std::string(param_info.param.lookahead == Lookahead::kPredicted
+                                                  ? "predicted"
+                                              : param_info.param.lookahead == Lookahead::kWorstCase
+                                                  ? "worst_case"
+                                                  : "paper") +
+                                  (param_info.param.with_previous ? "_with_previous"
+                                                                  : "_first_step");
                          });
 
 // Two states, a perfect-memory "listen" (T = I, 85% correct) and a "reset" that mixes.
 // Under `peek`, observation `right` never occurs (O(·, peek, right) = 0).
 Mpomdp listen_model() {
-  ModelBuilder b("listen", {AgentSpec{"robot", {"listen", "reset", "peek"}, {"left", "right"}}}, {"sl", "sr"});
+  ModelBuilder b("listen", {AgentSpec{"robot", {"listen", "reset", "peek"}, {"left", "right"}}},
+                 {"sl", "sr"});
   constexpr std::size_t kAny = ModelBuilder::kAny;
   b.set_transition(0, 0, 0, 1.0, {});
   b.set_transition(0, 1, 1, 1.0, {});
@@ -219,7 +236,7 @@ TEST(FlatOracle, HandComputedLookaheads) {
   const FlatOracle worst(model, team, Lookahead::kWorstCase, b, nullptr);
   EXPECT_NEAR(*worst.h_next(0, 0), 0.15 - 0.3, 1e-15);  // hearing `right`
   EXPECT_NEAR(*worst.h_next(1, 0), 0.2, 1e-15);         // reset: uninformative
-  EXPECT_NEAR(*worst.h_next(2, 0), 0.2, 1e-15);         // peek: only `left` is possible, skipped `right`
+  EXPECT_NEAR(*worst.h_next(2, 0), 0.2, 1e-15);  // peek: only `left` is possible, skipped `right`
 }
 
 TEST(FlatOracle, PaperJudgesFromThePreviousBeliefAndRejectsImpossibleObservations) {
@@ -229,9 +246,9 @@ TEST(FlatOracle, PaperJudgesFromThePreviousBeliefAndRejectsImpossibleObservation
   const PreviousStep previous{previous_belief, 1};
   const std::vector<NamedBarrier> team{{"", Barrier::at_least({0}, 0.1)}};
   const FlatOracle oracle(model, team, Lookahead::kPaper, now, &previous);
-  EXPECT_DOUBLE_EQ(oracle.h(0), 0.4);                      // h(b^{t−1})
-  EXPECT_NEAR(*oracle.h_next(0, 0), 0.15 - 0.1, 1e-15);    // update(b^{t−1}, listen, right)
-  EXPECT_FALSE(oracle.h_next(2, 0).has_value());           // right is impossible under peek
+  EXPECT_DOUBLE_EQ(oracle.h(0), 0.4);                       // h(b^{t−1})
+  EXPECT_NEAR(*oracle.h_next(0, 0), 0.15 - 0.1, 1e-15);     // update(b^{t−1}, listen, right)
+  EXPECT_FALSE(oracle.h_next(2, 0).has_value());            // right is impossible under peek
   EXPECT_DOUBLE_EQ(oracle.reward(1), 0.15 * 4 - 0.85 * 2);  // rewards at b^t
   DecisionOptions options;
   options.alpha0 = 0.5;
@@ -276,7 +293,8 @@ TEST(FlatOracle, CostModelsReportTheirSign) {
   EXPECT_EQ(oracle.num_constraints(), 0u);
   // With no constraints, greedy on a cost model picks the lowest expected cost.
   const DecisionReport r = decide(oracle, DecisionOptions{}, std::nullopt);
-  for (std::size_t a = 0; a < model.num_joint_actions(); ++a) EXPECT_LE(oracle.reward(r.action), oracle.reward(a));
+  for (std::size_t a = 0; a < model.num_joint_actions(); ++a)
+    EXPECT_LE(oracle.reward(r.action), oracle.reward(a));
 }
 
 TEST(FlatOracle, RejectsMismatchedInputs) {
@@ -285,8 +303,9 @@ TEST(FlatOracle, RejectsMismatchedInputs) {
   const Eigen::VectorXd wrong = Eigen::Vector3d(0.2, 0.3, 0.5);
   const std::vector<NamedBarrier> ok{{"", Barrier::at_least({1}, 0.3)}};
   EXPECT_THROW(FlatOracle(model, ok, Lookahead::kPredicted, wrong, nullptr), std::invalid_argument);
-  EXPECT_THROW(FlatOracle(model, {{"", Barrier::at_least({2}, 0.3)}}, Lookahead::kPredicted, b, nullptr),
-               std::invalid_argument);
+  EXPECT_THROW(
+      FlatOracle(model, {{"", Barrier::at_least({2}, 0.3)}}, Lookahead::kPredicted, b, nullptr),
+      std::invalid_argument);
   const PreviousStep bad_z{b, 2};
   EXPECT_THROW(FlatOracle(model, ok, Lookahead::kPaper, b, &bad_z), std::invalid_argument);
   const PreviousStep bad_b{wrong, 0};
@@ -302,10 +321,11 @@ TEST(FlatOracle, TigerAgreesWithTheNaiveReference) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
   const Mpomdp model = load_model(path.string()).model;
   const std::size_t left = *model.find_state("tiger-left");
-  const std::vector<NamedBarrier> team{{"", Barrier::all({Barrier::at_least({left}, 0.2),
-                                                          Barrier::at_most({left}, 0.8)})}};
+  const std::vector<NamedBarrier> team{
+      {"", Barrier::all({Barrier::at_least({left}, 0.2), Barrier::at_most({left}, 0.8)})}};
   const Eigen::VectorXd b = model.start;
-  const PreviousStep previous{Eigen::Vector2d(0.5, 0.5), *model.find_joint_observation("tiger-left", nullptr)};
+  const PreviousStep previous{Eigen::Vector2d(0.5, 0.5),
+                              *model.find_joint_observation("tiger-left", nullptr)};
   for (const Lookahead l : {Lookahead::kPredicted, Lookahead::kWorstCase, Lookahead::kPaper}) {
     const FlatOracle fast(model, team, l, b, &previous);
     const NaiveOracle naive(model, team, l, b, &previous);

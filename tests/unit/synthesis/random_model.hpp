@@ -25,7 +25,9 @@ struct RandomModelShape {
 };
 
 // `count` distinct indices of [0, n) with random positive weights summing to 1.
-inline std::vector<std::pair<std::size_t, double>> random_row(std::mt19937_64& rng, std::size_t n, std::size_t count) {
+inline std::vector<std::pair<std::size_t, double>> random_row(std::mt19937_64& rng,
+                                                              std::size_t n,
+                                                              std::size_t count) {
   std::vector<std::size_t> all(n);
   std::iota(all.begin(), all.end(), std::size_t{0});
   std::shuffle(all.begin(), all.end(), rng);
@@ -45,8 +47,10 @@ inline Mpomdp random_model(std::uint64_t seed, const RandomModelShape& shape = {
   std::vector<AgentSpec> agents;
   for (std::size_t i = 0; i < shape.actions.size(); ++i) {
     AgentSpec agent{"agent" + std::to_string(i), {}, {}};
-    for (std::size_t a = 0; a < shape.actions[i]; ++a) agent.actions.push_back("a" + std::to_string(a));
-    for (std::size_t z = 0; z < shape.observations[i]; ++z) agent.observations.push_back("z" + std::to_string(z));
+    for (std::size_t a = 0; a < shape.actions[i]; ++a)
+      agent.actions.push_back("a" + std::to_string(a));
+    for (std::size_t z = 0; z < shape.observations[i]; ++z)
+      agent.observations.push_back("z" + std::to_string(z));
     agents.push_back(agent);
   }
   std::vector<std::string> states;
@@ -58,13 +62,16 @@ inline Mpomdp random_model(std::uint64_t seed, const RandomModelShape& shape = {
   std::uniform_real_distribution<double> value(-10.0, 10.0);
   for (std::size_t ja = 0; ja < na; ++ja) {
     for (std::size_t q = 0; q < shape.states; ++q) {
-      std::uniform_int_distribution<std::size_t> count(1, std::min(shape.max_successors, shape.states));
-      for (const auto& [q2, p] : random_row(rng, shape.states, count(rng))) b.set_transition(ja, q, q2, p, {});
+      std::uniform_int_distribution<std::size_t> count(
+          1, std::min(shape.max_successors, shape.states));
+      for (const auto& [q2, p] : random_row(rng, shape.states, count(rng)))
+        b.set_transition(ja, q, q2, p, {});
       b.set_reward(ja, q, ModelBuilder::kAny, ModelBuilder::kAny, value(rng), {});
     }
     for (std::size_t q2 = 0; q2 < shape.states; ++q2) {
       std::uniform_int_distribution<std::size_t> count(1, std::min(shape.max_observations, nz));
-      for (const auto& [z, p] : random_row(rng, nz, count(rng))) b.set_observation(ja, q2, z, p, {});
+      for (const auto& [z, p] : random_row(rng, nz, count(rng)))
+        b.set_observation(ja, q2, z, p, {});
     }
   }
   return std::move(b).build();
@@ -93,14 +100,18 @@ inline Barrier random_barrier(std::mt19937_64& rng, std::size_t n, int depth) {
   std::uniform_int_distribution<int> kind(0, depth > 0 ? 4 : 1);
   std::uniform_real_distribution<double> p(0.0, 1.0);
   switch (kind(rng)) {
-    case 0: return Barrier::at_least(random_set(rng, n), p(rng));
-    case 1: return Barrier::at_most(random_set(rng, n), p(rng));
-    case 2: return Barrier::negate(random_barrier(rng, n, depth - 1));
+    case 0:
+      return Barrier::at_least(random_set(rng, n), p(rng));
+    case 1:
+      return Barrier::at_most(random_set(rng, n), p(rng));
+    case 2:
+      return Barrier::negate(random_barrier(rng, n, depth - 1));
     default: {
       std::uniform_int_distribution<int> parts(1, 3);
       std::vector<Barrier> children;
       for (int i = parts(rng); i > 0; --i) children.push_back(random_barrier(rng, n, depth - 1));
-      return std::bernoulli_distribution(0.5)(rng) ? Barrier::all(std::move(children)) : Barrier::any(std::move(children));
+      return std::bernoulli_distribution(0.5)(rng) ? Barrier::all(std::move(children))
+                                                   : Barrier::any(std::move(children));
     }
   }
 }

@@ -34,7 +34,9 @@ class TableOracle final : public DecisionOracle {
   double reward(std::size_t a) const override { return rewards_.at(a); }
   double utility_sign() const override { return sign_; }
   double h(std::size_t k) const override { return h_now_.at(k); }
-  std::optional<double> h_next(std::size_t a, std::size_t k) const override { return next_.at(a).at(k); }
+  std::optional<double> h_next(std::size_t a, std::size_t k) const override {
+    return next_.at(a).at(k);
+  }
 
  private:
   std::vector<double> rewards_;
@@ -47,10 +49,12 @@ class TableOracle final : public DecisionOracle {
 // One team barrier with h(b) = 0.5 and α0 = 0.5, so margin = h_next − 0.25: h_next values
 // ≥ 0.25 are admissible, and every number here is exact in binary.
 constexpr double kH = 0.5;
-constexpr double kSafe = 0.5;     // margin +0.25
-constexpr double kUnsafe = 0.0;   // margin −0.25
+constexpr double kSafe = 0.5;    // margin +0.25
+constexpr double kUnsafe = 0.0;  // margin −0.25
 
-TableOracle team(std::vector<double> rewards, std::vector<std::optional<double>> next, double sign = 1.0) {
+TableOracle team(std::vector<double> rewards,
+                 std::vector<std::optional<double>> next,
+                 double sign = 1.0) {
   std::vector<std::vector<std::optional<double>>> table;
   for (const auto& v : next) table.push_back({v});
   return TableOracle(std::move(rewards), {kH}, std::move(table), {}, sign);
@@ -178,15 +182,16 @@ TEST(Infeasible, FallbackWhenDeclared) {
   EXPECT_EQ(r2.action, 1u);
 }
 
-TableOracle agents(std::vector<double> rewards, std::vector<std::vector<std::optional<double>>> next) {
+TableOracle agents(std::vector<double> rewards,
+                   std::vector<std::vector<std::optional<double>>> next) {
   // Two constraints: uav with h = 0.5 (margin = h_next − 0.25), flipper with h = 0.25
   // (margin = h_next − 0.125), plus an unnamed third with h = 1 (margin = h_next − 0.5).
   return TableOracle(std::move(rewards), {0.5, 0.25, 1.0}, std::move(next), {"uav", "flipper", ""});
 }
 
 TEST(PerAgent, AdmissibleOnlyWhenEveryConstraintAdmitsAndNamesTheRejecters) {
-  const TableOracle oracle = agents({10.0, 8.0, 6.0, 1.0},
-                                    {{0.0, 0.5, 1.0},     // uav rejects
+  const TableOracle oracle =
+      agents({10.0, 8.0, 6.0, 1.0}, {{0.0, 0.5, 1.0},     // uav rejects
                                      {0.5, 0.0, 0.0},     // flipper and constraint 2 reject
                                      {0.25, 0.125, 0.5},  // all exactly at the limit
                                      {1.0, 1.0, 1.0}});
@@ -247,12 +252,14 @@ TEST(Filter, NominalPassesUnchangedWhenAdmissible) {
 
 TEST(Filter, RejectedNominalIsReplacedByTheClosestAdmissibleReward) {
   // r_n = 5: distances 4, 1.5, 0.5 (inadmissible), 2.
-  const TableOracle oracle = team({5.0, 1.0, 6.5, 5.5, 3.0}, {kUnsafe, kSafe, kSafe, kUnsafe, kSafe});
+  const TableOracle oracle =
+      team({5.0, 1.0, 6.5, 5.5, 3.0}, {kUnsafe, kSafe, kSafe, kUnsafe, kSafe});
   const DecisionReport r = decide(oracle, options(Algorithm::kFilter), 0);
   EXPECT_TRUE(r.feasible);
   EXPECT_EQ(r.action, 2u);
   EXPECT_TRUE(r.filtered);
-  EXPECT_EQ(r.reason, "nominal rejected (margin -0.25); closest admissible reward among 3 admissible");
+  EXPECT_EQ(r.reason,
+            "nominal rejected (margin -0.25); closest admissible reward among 3 admissible");
 }
 
 TEST(Filter, DistanceTiesGoToHigherRewardThenLowestIndex) {

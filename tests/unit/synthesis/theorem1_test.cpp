@@ -31,9 +31,10 @@ std::size_t sample(std::mt19937_64& rng, const Eigen::Ref<const Eigen::VectorXd>
 struct LoopStats {
   std::size_t worlds_all_feasible = 0;
   std::size_t feasible_steps = 0;
-  std::size_t constrained_steps = 0;   // the barrier changed greedy's choice
-  std::size_t bound_violations = 0;    // h(b^t) < (1−α0)^t h(b^0) − 1e-9 while every step was feasible
-  std::size_t unsafe_posteriors = 0;   // h(b^t) < 0 from h(b^0) ≥ 0 while every step was feasible
+  std::size_t constrained_steps = 0;  // the barrier changed greedy's choice
+  std::size_t bound_violations =
+      0;  // h(b^t) < (1−α0)^t h(b^0) − 1e-9 while every step was feasible
+  std::size_t unsafe_posteriors = 0;  // h(b^t) < 0 from h(b^0) ≥ 0 while every step was feasible
   double worst_slack = std::numeric_limits<double>::infinity();
 };
 
@@ -44,14 +45,19 @@ Barrier barrier_for(std::mt19937_64& rng, const Eigen::VectorXd& b0, std::size_t
     const std::vector<std::size_t> s = testing::random_set(rng, n);
     double mass = 0.0;
     for (const std::size_t q : s) mass += b0(static_cast<Eigen::Index>(q));
-    if (std::bernoulli_distribution(0.5)(rng)) return Barrier::at_least(s, std::max(0.0, mass - slack(rng)));
+    if (std::bernoulli_distribution(0.5)(rng))
+      return Barrier::at_least(s, std::max(0.0, mass - slack(rng)));
     return Barrier::at_most(s, std::min(1.0, mass + slack(rng)));
   };
   if (!composed) return atom();
-  return Barrier::all({atom(), Barrier::any({atom(), Barrier::negate(Barrier::at_most({0}, 1.0))})});
+  return Barrier::all(
+      {atom(), Barrier::any({atom(), Barrier::negate(Barrier::at_most({0}, 1.0))})});
 }
 
-LoopStats run_loops(Lookahead lookahead, std::uint64_t first_seed, std::size_t worlds, std::size_t steps) {
+LoopStats run_loops(Lookahead lookahead,
+                    std::uint64_t first_seed,
+                    std::size_t worlds,
+                    std::size_t steps) {
   LoopStats stats;
   for (std::uint64_t seed = first_seed; seed < first_seed + worlds; ++seed) {
     testing::RandomModelShape shape;
@@ -85,9 +91,11 @@ LoopStats run_loops(Lookahead lookahead, std::uint64_t first_seed, std::size_t w
       if (report.action != unconstrained) ++stats.constrained_steps;
 
       const std::size_t a = report.action;
-      const Eigen::VectorXd next_row = Eigen::VectorXd(model.transitions[a].row(static_cast<Eigen::Index>(q)).transpose());
+      const Eigen::VectorXd next_row =
+          Eigen::VectorXd(model.transitions[a].row(static_cast<Eigen::Index>(q)).transpose());
       q = sample(rng, next_row);
-      const Eigen::VectorXd z_row = Eigen::VectorXd(model.observations[a].row(static_cast<Eigen::Index>(q)).transpose());
+      const Eigen::VectorXd z_row =
+          Eigen::VectorXd(model.observations[a].row(static_cast<Eigen::Index>(q)).transpose());
       const std::size_t z = sample(rng, z_row);
       b = update(model, b, a, z);
 
@@ -136,11 +144,13 @@ TEST(Theorem1, PredictedAdmitsAStepThatWorstCaseRejects) {
   const std::vector<NamedBarrier> team{{"", Barrier::at_least({0}, 0.4)}};
   DecisionOptions options;
   options.alpha0 = 0.3;
-  const DecisionReport predicted = decide(FlatOracle(model, team, Lookahead::kPredicted, b, nullptr), options, {});
+  const DecisionReport predicted =
+      decide(FlatOracle(model, team, Lookahead::kPredicted, b, nullptr), options, {});
   EXPECT_TRUE(predicted.feasible);
   const double realised = team[0].barrier.evaluate(update(model, b, 0, 1));
   EXPECT_LT(realised, 0.0);
-  const DecisionReport worst = decide(FlatOracle(model, team, Lookahead::kWorstCase, b, nullptr), options, {});
+  const DecisionReport worst =
+      decide(FlatOracle(model, team, Lookahead::kWorstCase, b, nullptr), options, {});
   EXPECT_FALSE(worst.feasible);
   EXPECT_EQ(worst.reason.rfind("infeasible:", 0), 0u);
 }

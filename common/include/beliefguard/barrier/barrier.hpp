@@ -2,14 +2,13 @@
 // composed with AND = min, OR = max, NOT = −h (Proposition 1), and the class-K function α.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace beliefguard {
 
@@ -23,7 +22,7 @@ struct BarrierAtom {
   enum class Kind { kAtLeast, kAtMost };
   Kind kind = Kind::kAtLeast;
   std::vector<std::size_t> states;  // S, sorted, unique
-  double p = 0.0;                    // in [0, 1]
+  double p = 0.0;                   // in [0, 1]
 
   /// The atom's value given P_b(S).
   double value(double mass) const { return kind == Kind::kAtLeast ? mass - p : p - mass; }

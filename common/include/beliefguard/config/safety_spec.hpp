@@ -30,6 +30,8 @@ SafetySpec load_safety_spec(const std::string& path, const Mpomdp& model);
 
 /// The constraints an algorithm uses: the team barrier for greedy/filter, the per-agent ones
 /// for per-agent. Throws InputError (naming `file`) when the spec lacks what the algorithm needs.
-std::vector<NamedBarrier> constraints_for(const SafetySpec& spec, Algorithm algorithm, const std::string& file);
+std::vector<NamedBarrier> constraints_for(const SafetySpec& spec,
+                                          Algorithm algorithm,
+                                          const std::string& file);
 
 }  // namespace beliefguard

@@ -49,7 +49,8 @@ class FlatOracle final : public DecisionOracle {
   double h(std::size_t k) const override;
   /// predicted: h_k(Tᵀ_a b); worst_case: min over z with P(z|b,a) > kWorstCaseMinLikelihood of
   /// h_k(update(b,a,z)) (nullopt if no z is that likely); paper: h_k(update(b^{t−1}, a, z^t)),
-  /// nullopt when z^t is impossible under a. All constraints of `a` are computed together on first use.
+  /// nullopt when z^t is impossible under a. All constraints of `a` are computed together on first
+  /// use.
   std::optional<double> h_next(std::size_t a, std::size_t k) const override;
 
  private:
@@ -72,9 +73,9 @@ class FlatOracle final : public DecisionOracle {
   mutable std::vector<std::optional<std::vector<std::optional<double>>>> cache_;
   mutable Belief scratch_predicted_;
   mutable Belief scratch_updated_;
-  mutable Eigen::VectorXd scratch_likelihoods_;  // P(z|b,a) (|Z|)
-  mutable Eigen::MatrixXd scratch_weighted_;     // pred ⊙ indicator (|Q| × all atoms)
-  mutable Eigen::MatrixXd scratch_masses_;       // Oᵀ(pred ⊙ 1_S) (|Z| × all atoms)
+  mutable Eigen::VectorXd scratch_likelihoods_;      // P(z|b,a) (|Z|)
+  mutable Eigen::MatrixXd scratch_weighted_;         // pred ⊙ indicator (|Q| × all atoms)
+  mutable Eigen::MatrixXd scratch_masses_;           // Oᵀ(pred ⊙ 1_S) (|Z| × all atoms)
   mutable std::vector<double> scratch_atom_masses_;  // one z's posterior masses, one constraint
 };
 

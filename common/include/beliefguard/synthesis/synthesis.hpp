@@ -23,7 +23,8 @@ std::optional<Algorithm> algorithm_from_string(std::string_view text);
 std::optional<Lookahead> lookahead_from_string(std::string_view text);
 
 /// Everything a decision needs about the current belief, computed by the model's side.
-/// Constraint k is one barrier h_k (one for greedy/filter; one per constrained agent for per-agent).
+/// Constraint k is one barrier h_k (one for greedy/filter; one per constrained agent for
+/// per-agent).
 class DecisionOracle {
  public:
   virtual ~DecisionOracle() = default;
@@ -55,20 +56,20 @@ struct CandidateReport {
   std::optional<double> margin;  // min over constraints: h(b⁺) − h(b) + α(h(b))
   double reward = 0.0;           // model's own values
   bool admissible = false;
-  std::vector<std::string> rejected_by;              // per-agent only: names of rejecting constraints
+  std::vector<std::string> rejected_by;  // per-agent only: names of rejecting constraints
   std::vector<std::optional<double>> h_next_by_constraint;
   std::vector<std::optional<double>> margin_by_constraint;
 };
 
 struct DecisionReport {
   Algorithm algorithm = Algorithm::kGreedy;
-  double h = 0.0;                    // min over constraints (0 constraints: +inf)
+  double h = 0.0;  // min over constraints (0 constraints: +inf)
   std::vector<double> h_by_constraint;
   std::optional<std::size_t> nominal;
   std::size_t action = 0;
-  bool filtered = false;             // nominal present and action != nominal
-  bool feasible = false;             // some candidate admissible
-  std::string reason;                // why this action, in words
+  bool filtered = false;                    // nominal present and action != nominal
+  bool feasible = false;                    // some candidate admissible
+  std::string reason;                       // why this action, in words
   std::vector<CandidateReport> candidates;  // one per joint action, index order
 };
 
