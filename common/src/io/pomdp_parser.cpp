@@ -25,6 +25,9 @@ constexpr std::size_t kMaxCount = 10'000'000;
 /// file size: a real model with N states spells out far more than N/64 bytes of rows.
 constexpr std::size_t kCountFloor = 65'536;
 constexpr std::size_t kCountPerInputByte = 64;
+/// The builder visits every R rule whose action or state is `*` once per (state, action) pair when
+/// it reduces R; their product is bounded so a small file cannot make that take minutes (~2 s here).
+constexpr std::size_t kMaxRewardWork = 200'000'000;
 
 enum class TokenKind { kWord, kColon, kEnd };
 
@@ -502,6 +505,17 @@ class PomdpParser {
     o_touched_.touch(a);
   }
 
+  void put_r(std::size_t a, std::size_t q, std::size_t q2, std::size_t z, double v, SourceLocation where) {
+    if (a == kAny || q == kAny) {
+      const std::size_t pairs = states_.names.size() * actions_.names.size();  // ≤ kMaxEntries / 2
+      if (++wildcard_rewards_ > kMaxRewardWork / pairs)
+        fail(where, "model too large: more than " + std::to_string(kMaxRewardWork / pairs) +
+                        " R entries with '*' for the action or state over " + std::to_string(pairs) +
+                        " (state, action) pairs");
+    }
+    builder_->set_reward(a, q, q2, z, v, where);
+  }
+
   /// Reads `count` numbers, calling `put(i, value, where)` for the i-th; `what()` names the entry
   /// when it is short (built only then: names can be long).
   template <typename What, typename Put>
@@ -635,7 +649,7 @@ class PomdpParser {
             return entry_name(kw, {{&actions_, a}, {&states_, q}},
                               matrix_of(nq, nz) + " over successor states and observations");
           },
-          [&](std::size_t i, double v, SourceLocation where) { builder_->set_reward(a, q, i / nz, i % nz, v, where); });
+          [&](std::size_t i, double v, SourceLocation where) { put_r(a, q, i / nz, i % nz, v, where); });
       return;
     }
     lex_.next();
@@ -646,14 +660,14 @@ class PomdpParser {
           [&] {
             return entry_name(kw, {{&actions_, a}, {&states_, q}, {&states_, q2}}, row_of(nz) + " over observations");
           },
-          [&](std::size_t i, double v, SourceLocation where) { builder_->set_reward(a, q, q2, i, v, where); });
+          [&](std::size_t i, double v, SourceLocation where) { put_r(a, q, q2, i, v, where); });
       return;
     }
     lex_.next();
     const std::size_t z = parse_ref(observations_);
     skip_optional_colon();
     const double v = expect_number("a reward value");
-    builder_->set_reward(a, q, q2, z, v, kw.where);
+    put_r(a, q, q2, z, v, kw.where);
   }
 
   std::string_view text_;
@@ -678,6 +692,7 @@ class PomdpParser {
   SourceLocation first_entry_;
   Touched t_touched_;
   Touched o_touched_;
+  std::size_t wildcard_rewards_ = 0;
 };
 
 }  // namespace

@@ -384,6 +384,19 @@ TEST(PomdpParser, LongTokensAreShortenedInMessages) {
   EXPECT_NE(what.find("...'"), std::string::npos) << what;
 }
 
+TEST(PomdpParser, WildcardRewardRulesAreBoundedByTheReductionCost) {
+  // 10000 (state, action) pairs: at most 20000 rules with '*' for the action or state.
+  const std::string head = "discount: 1\nvalues: reward\nstates: 1000\nactions: 10\nobservations: 1\n";
+  std::string rules;
+  for (int i = 0; i < 20000; ++i) rules += "R: * : 0 : 0 : 0 1\n";
+  // The 20000th passes (the model then fails in the builder, for its missing T, before any reduction runs).
+  EXPECT_NE(error_of(head + rules).find("T row for action '0', state '0' is never given"), std::string::npos);
+  const std::string what = error_of(head + rules + "R: 0 : * : 0 : 0 1\n");
+  EXPECT_EQ(what.rfind("m.pomdp:20006:1: error: ", 0), 0u) << what;
+  EXPECT_NE(what.find("more than 20000 R entries with '*' for the action or state over 10000"), std::string::npos)
+      << what;
+}
+
 TEST(PomdpParser, ErrorCarriesItsDiagnostic) {
   try {
     parse_pomdp(kPreamble + "T: x : c : a 1\n", "dir/model.POMDP");
