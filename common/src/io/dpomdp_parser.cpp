@@ -27,8 +27,6 @@ constexpr std::size_t kMaxJoint = 1'000'000;  // joint actions or joint observat
 // The builder keeps per-(state, joint action) bookkeeping and a dense |Q|×|A| reward: bound that product
 // (and |Z|·|A| for the observation matrices) so memory stays in the low hundreds of MB at worst.
 constexpr std::size_t kMaxPairs = 4'000'000;
-// Bound on (wildcard reward rules) × |Q|·|A|; see add_rewards. fireFighting_2_4_3 needs 6.5e7.
-constexpr std::size_t kMaxRewardWork = 2'000'000'000;
 
 constexpr std::size_t kAny = ModelBuilder::kAny;
 
@@ -878,31 +876,16 @@ class DpomdpParser {
   }
 
   // The builder bounds T and O entries itself; reward rules are bounded here, per-agent wildcards
-  // being the one way a short line turns into many rules.
+  // being the one way a short line turns into many rules. (The builder's reduction indexes rules
+  // by how they name the row, so their cost no longer grows with wildcard rules × |Q|·|A|.)
   template <typename Fn>
-  //
-  // Rules whose joint action or state is `*` are visited by the builder's reduction once per
-  // (q, a) pair, so their number times |Q|·|A| is the reduction's cost: bounded too, so that a
-  // few MB of `R: * : * : k : * : v` lines cannot keep build() busy for hours.
-  void add_rewards(std::size_t per_ja, std::size_t q, Fn&& fn) {
+  void add_rewards(std::size_t per_ja, std::size_t /*q*/, Fn&& fn) {
     const std::size_t calls = ja_.calls(builder_->joint_actions());
     const std::size_t room = ModelBuilder::kMaxEntries - reward_rules_;
     if (per_ja > room || calls > room / per_ja)
       fail(current_where(), "model too large: more than " + std::to_string(ModelBuilder::kMaxEntries) +
                                 " reward entries after expanding wildcards");
     reward_rules_ += calls * per_ja;
-    const bool any_ja = (!ja_.per_agent && ja_.joint == kAny) ||
-                        (ja_.per_agent && std::all_of(ja_.parts.begin(), ja_.parts.end(),
-                                                      [](std::size_t p) { return p == kAny; }));
-    if (any_ja || q == kAny) {
-      wildcard_reward_rules_ += calls * per_ja;
-      const std::size_t pairs = builder_->num_states() * builder_->num_joint_actions();  // ≤ kMaxPairs
-      if (wildcard_reward_rules_ > kMaxRewardWork / pairs)
-        fail(current_where(), "model too large: " + std::to_string(wildcard_reward_rules_) +
-                                  " reward entries with a '*' joint action or state over " + std::to_string(pairs) +
-                                  " (state, joint action) pairs (at most " + std::to_string(kMaxRewardWork) +
-                                  " rule visits when reducing R to R(q,a))");
-    }
     each_ja(fn);
   }
 
@@ -936,7 +919,6 @@ class DpomdpParser {
   SourceLocation number_where_;
   bool trailing_colon_ = false;
   std::size_t reward_rules_ = 0;
-  std::size_t wildcard_reward_rules_ = 0;
 };
 
 }  // namespace

@@ -189,6 +189,59 @@ Resolved resolve(std::vector<EntryT>& entries, std::size_t na, std::size_t nq, s
 
 }  // namespace
 
+namespace {
+
+// The reward rules that name one kind of row, in write order. Small groups are scanned from the
+// newest rule back; large ones index the newest rule per (q', z), per q', per z and for "all",
+// so the last match is the largest of four look-ups.
+struct RuleGroup {
+  static constexpr std::size_t kScanLimit = 8;
+  std::vector<std::uint32_t> rules;
+  std::int64_t cover_all = -1;  // newest rule with q' = * and z = *
+  bool indexed = false;
+  std::unordered_map<std::uint64_t, std::uint32_t> exact;
+  std::unordered_map<std::size_t, std::uint32_t> by_q2, by_z;
+
+  template <typename Rule>
+  void finalize(const std::vector<Rule>& all, std::size_t nz) {
+    for (std::uint32_t i : rules) {
+      const Rule& r = all[i];
+      const bool any_q2 = r.q2 == ModelBuilder::kAny, any_z = r.jz == ModelBuilder::kAny;
+      if (any_q2 && any_z) cover_all = i;
+    }
+    if (rules.size() <= kScanLimit) return;
+    indexed = true;
+    for (std::uint32_t i : rules) {  // in write order: later assignments overwrite, so the newest stays
+      const Rule& r = all[i];
+      const bool any_q2 = r.q2 == ModelBuilder::kAny, any_z = r.jz == ModelBuilder::kAny;
+      if (!any_q2 && !any_z)
+        exact[static_cast<std::uint64_t>(r.q2) * nz + r.jz] = i;
+      else if (!any_q2)
+        by_q2[r.q2] = i;
+      else if (!any_z)
+        by_z[r.jz] = i;
+    }
+  }
+
+  template <typename Rule>
+  std::int64_t last_match(const std::vector<Rule>& all, std::size_t q2, std::size_t z, std::size_t nz) const {
+    if (!indexed) {
+      for (std::size_t k = rules.size(); k-- > 0;) {
+        const Rule& r = all[rules[k]];
+        if ((r.q2 == ModelBuilder::kAny || r.q2 == q2) && (r.jz == ModelBuilder::kAny || r.jz == z)) return rules[k];
+      }
+      return -1;
+    }
+    std::int64_t best = cover_all;
+    if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end()) best = std::max<std::int64_t>(best, it->second);
+    if (auto it = by_q2.find(q2); it != by_q2.end()) best = std::max<std::int64_t>(best, it->second);
+    if (auto it = by_z.find(z); it != by_z.end()) best = std::max<std::int64_t>(best, it->second);
+    return best;
+  }
+};
+
+}  // namespace
+
 Mpomdp ModelBuilder::build() && {
   const std::size_t nq = states_.size();
   const std::size_t na = joint_actions_.size();
@@ -261,83 +314,60 @@ Mpomdp ModelBuilder::build() && {
   }
 
   // R(q,a) = Σ_q' T(q,a,q') Σ_z O(q',a,z) R(q,a,q',z), where R(q,a,q',z) is the value of the
-  // last rule matching (a,q,q',z). Rules naming a row (a,q) are indexed by row; wildcard rows
-  // are merged in by write order.
+  // last rule matching (a,q,q',z). Rules are grouped by how they name the row (a,q): the row
+  // itself, the action only, the state only, or neither; the last match is the newest of the
+  // groups' answers, and each group answers in O(1) once indexed (RuleGroup).
   m.reward = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(na));
-  std::vector<std::vector<std::uint32_t>> rules_by_row(na * nq);
-  std::vector<std::uint32_t> wildcard_row_rules;
+  if (reward_rules_.empty()) return m;
+  std::unordered_map<std::uint64_t, RuleGroup> by_row;
+  std::vector<RuleGroup> by_action(na), by_state(nq);
+  RuleGroup global;
   for (std::uint32_t i = 0; i < reward_rules_.size(); ++i) {
     const RewardRule& r = reward_rules_[i];
-    if (r.ja == kAny || r.q == kAny)
-      wildcard_row_rules.push_back(i);
-    else
-      rules_by_row[r.ja * nq + r.q].push_back(i);
+    RuleGroup& g = r.ja != kAny && r.q != kAny ? by_row[static_cast<std::uint64_t>(r.ja) * nq + r.q]
+                   : r.ja != kAny              ? by_action[r.ja]
+                   : r.q != kAny               ? by_state[r.q]
+                                               : global;
+    g.rules.push_back(i);
   }
-  std::vector<std::uint32_t> candidates;
-  std::unordered_map<std::uint64_t, std::uint32_t> exact;  // (q2, z) → rule, for long rule lists
-  std::vector<std::uint32_t> partial;
+  for (auto& [key, g] : by_row) g.finalize(reward_rules_, nz);
+  for (RuleGroup& g : by_action) g.finalize(reward_rules_, nz);
+  for (RuleGroup& g : by_state) g.finalize(reward_rules_, nz);
+  global.finalize(reward_rules_, nz);
+
+  std::vector<const RuleGroup*> groups;
   for (std::size_t a = 0; a < na; ++a) {
     const Eigen::SparseMatrix<double, Eigen::RowMajor> obs_rows = m.observations[a];
     const TransitionMatrix& trans = m.transitions[a];
     for (std::size_t q = 0; q < nq; ++q) {
-      candidates.clear();
-      const std::vector<std::uint32_t>& own = rules_by_row[a * nq + q];
-      std::size_t i = 0, j = 0;
-      while (i < own.size() || j < wildcard_row_rules.size()) {  // merge by write order
-        if (j == wildcard_row_rules.size() || (i < own.size() && own[i] < wildcard_row_rules[j])) {
-          candidates.push_back(own[i++]);
-        } else {
-          const RewardRule& r = reward_rules_[wildcard_row_rules[j]];
-          if ((r.ja == kAny || r.ja == a) && (r.q == kAny || r.q == q)) candidates.push_back(wildcard_row_rules[j]);
-          ++j;
-        }
+      groups.clear();
+      if (auto it = by_row.find(static_cast<std::uint64_t>(a) * nq + q); it != by_row.end()) groups.push_back(&it->second);
+      if (!by_action[a].rules.empty()) groups.push_back(&by_action[a]);
+      if (!by_state[q].rules.empty()) groups.push_back(&by_state[q]);
+      if (!global.rules.empty()) groups.push_back(&global);
+      if (groups.empty()) continue;
+      std::int64_t newest = -1, newest_cover_all = -1;
+      for (const RuleGroup* g : groups) {
+        newest = std::max<std::int64_t>(newest, g->rules.back());
+        newest_cover_all = std::max(newest_cover_all, g->cover_all);
       }
-      if (candidates.empty()) continue;
       double total = 0.0;
-      const RewardRule& last = reward_rules_[candidates.back()];
-      if (last.q2 == kAny && last.jz == kAny) {
-        // The latest rule covers every (q', z): R(q,a) = value · Σ_q' T Σ_z O.
+      if (newest_cover_all == newest) {
+        // The newest rule covers every (q', z): R(q,a) = value · Σ_q' T Σ_z O.
         for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t)
           total += t.value() * obs_rows.row(t.col()).sum();
-        m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) = last.value * total;
+        m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) =
+            reward_rules_[static_cast<std::size_t>(newest)].value * total;
         continue;
       }
-      const bool use_index = candidates.size() > 16;
-      if (use_index) {
-        exact.clear();
-        partial.clear();
-        for (std::uint32_t c : candidates) {
-          const RewardRule& r = reward_rules_[c];
-          if (r.q2 != kAny && r.jz != kAny)
-            exact[static_cast<std::uint64_t>(r.q2) * nz + r.jz] = c;
-          else
-            partial.push_back(c);
-        }
-      }
-      auto value_at = [&](std::size_t q2, std::size_t z) -> double {
-        auto matches = [&](const RewardRule& r) {
-          return (r.q2 == kAny || r.q2 == q2) && (r.jz == kAny || r.jz == z);
-        };
-        if (!use_index) {
-          for (std::size_t k = candidates.size(); k-- > 0;)
-            if (matches(reward_rules_[candidates[k]])) return reward_rules_[candidates[k]].value;
-          return 0.0;
-        }
-        std::int64_t best = -1;
-        if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end()) best = it->second;
-        for (std::size_t k = partial.size(); k-- > 0;) {
-          if (static_cast<std::int64_t>(partial[k]) < best) break;
-          if (matches(reward_rules_[partial[k]])) {
-            best = partial[k];
-            break;
-          }
-        }
-        return best < 0 ? 0.0 : reward_rules_[static_cast<std::size_t>(best)].value;
-      };
       for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t) {
+        const auto q2 = static_cast<std::size_t>(t.col());
         double inner = 0.0;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator o(obs_rows, t.col()); o; ++o)
-          inner += o.value() * value_at(static_cast<std::size_t>(t.col()), static_cast<std::size_t>(o.col()));
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator o(obs_rows, t.col()); o; ++o) {
+          std::int64_t best = -1;
+          for (const RuleGroup* g : groups) best = std::max(best, g->last_match(reward_rules_, q2, static_cast<std::size_t>(o.col()), nz));
+          if (best >= 0) inner += o.value() * reward_rules_[static_cast<std::size_t>(best)].value;
+        }
         total += t.value() * inner;
       }
       m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) = total;

@@ -336,14 +336,6 @@ std::vector<ErrorCase> error_cases() {
       {"pairs too large",
        "agents: 1\ndiscount: 1\nvalues: reward\nstates: 1000000\nstart: 0\nactions:\n100\nobservations:\n1\n",
        "t.dpomdp:4:1:", "model too large"},
-      {"too many wildcard reward rules",
-       "agents: 1\ndiscount: 1\nvalues: reward\nstates: 1000\nstart: 0\nactions:\n1000\nobservations:\n1\n" +
-           [] {
-             std::string r;
-             for (int k = 0; k < 2001; ++k) r += "R: * : * : " + std::to_string(k % 1000) + " : * : 1\n";
-             return r;
-           }(),
-       "t.dpomdp:2010:1:", "reward entries with a '*' joint action or state"},
       {"junk entry", ok + "X: 1\n", "t.dpomdp:17:1:", "expected 'T:', 'O:' or 'R:', found 'X'"},
       {"stray numbers", ok + "0.5 0.5\n", "t.dpomdp:17:1:", "found the number '0.5'"},
       {"entry without colon", ok + "T * : s0 : s0 : 1\n", "t.dpomdp:17:3:", "expected ':' after 'T'"},

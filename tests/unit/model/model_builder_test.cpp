@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 namespace beliefguard {
 namespace {
 
@@ -119,6 +121,47 @@ TEST(ModelBuilder, LongRuleListsUseTheIndexedLookup) {
   const Mpomdp m = std::move(b).build();
   EXPECT_NEAR(m.reward(0, 0), expected, 1e-12);
   EXPECT_DOUBLE_EQ(m.reward(1, 0), 0.0);  // no rule: 0
+}
+
+TEST(ModelBuilder, RewardReductionMatchesNaiveLastMatchOnRandomWildcardRules) {
+  // Random rules with every mix of wildcards, grouped by row, action, state or neither; the
+  // reduction must equal "scan every rule, newest first" evaluated cell by cell.
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    std::mt19937_64 rng(seed);
+    const std::size_t na = 3, nq = 4, nz = 3;
+    ModelBuilder b("r", {AgentSpec{"0", {"a0", "a1", "a2"}, {"z0", "z1", "z2"}}}, {"s0", "s1", "s2", "s3"});
+    b.set_transition(kAny, kAny, kAny, 0.25, {});
+    b.set_observation(kAny, kAny, kAny, 1.0 / 3.0, {});
+    struct Rule { std::size_t a, q, q2, z; double v; };
+    std::vector<Rule> rules;
+    const std::size_t count = 5 + rng() % 60;  // crosses the scan/index threshold of a group
+    for (std::size_t i = 0; i < count; ++i) {
+      auto pick = [&](std::size_t n) { return rng() % 3 == 0 ? kAny : static_cast<std::size_t>(rng() % n); };
+      const Rule r{pick(na), pick(nq), pick(nq), pick(nz), static_cast<double>(rng() % 1000) - 500.0};
+      rules.push_back(r);
+      b.set_reward(r.a, r.q, r.q2, r.z, r.v, {});
+    }
+    const Mpomdp m = std::move(b).build();
+    for (std::size_t a = 0; a < na; ++a)
+      for (std::size_t q = 0; q < nq; ++q) {
+        double expected = 0.0;
+        for (std::size_t q2 = 0; q2 < nq; ++q2)
+          for (std::size_t z = 0; z < nz; ++z) {
+            double v = 0.0;
+            for (std::size_t k = rules.size(); k-- > 0;) {
+              const Rule& r = rules[k];
+              auto hit = [](std::size_t pattern, std::size_t x) { return pattern == kAny || pattern == x; };
+              if (hit(r.a, a) && hit(r.q, q) && hit(r.q2, q2) && hit(r.z, z)) {
+                v = r.v;
+                break;
+              }
+            }
+            expected += 0.25 * (1.0 / 3.0) * v;
+          }
+        ASSERT_NEAR(m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)), expected, 1e-9)
+            << "seed " << seed << " a " << a << " q " << q;
+      }
+  }
 }
 
 TEST(ModelBuilder, StartMustBeADistribution) {
