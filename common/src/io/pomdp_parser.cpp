@@ -25,9 +25,6 @@ constexpr std::size_t kMaxCount = 10'000'000;
 /// file size: a real model with N states spells out far more than N/64 bytes of rows.
 constexpr std::size_t kCountFloor = 65'536;
 constexpr std::size_t kCountPerInputByte = 64;
-/// The builder visits every R rule whose action or state is `*` once per (state, action) pair when
-/// it reduces R; their product is bounded so a small file cannot make that take minutes (~2 s here).
-constexpr std::size_t kMaxRewardWork = 200'000'000;
 
 enum class TokenKind { kWord, kColon, kEnd };
 
@@ -505,14 +502,9 @@ class PomdpParser {
     o_touched_.touch(a);
   }
 
+  // R rules are one per number read, so the input's length bounds them; the builder indexes them
+  // by how they name the row, so many `*` rules do not multiply the reduction's cost.
   void put_r(std::size_t a, std::size_t q, std::size_t q2, std::size_t z, double v, SourceLocation where) {
-    if (a == kAny || q == kAny) {
-      const std::size_t pairs = states_.names.size() * actions_.names.size();  // ≤ kMaxEntries / 2
-      if (++wildcard_rewards_ > kMaxRewardWork / pairs)
-        fail(where, "model too large: more than " + std::to_string(kMaxRewardWork / pairs) +
-                        " R entries with '*' for the action or state over " + std::to_string(pairs) +
-                        " (state, action) pairs");
-    }
     builder_->set_reward(a, q, q2, z, v, where);
   }
 
@@ -692,7 +684,6 @@ class PomdpParser {
   SourceLocation first_entry_;
   Touched t_touched_;
   Touched o_touched_;
-  std::size_t wildcard_rewards_ = 0;
 };
 
 }  // namespace

@@ -384,17 +384,14 @@ TEST(PomdpParser, LongTokensAreShortenedInMessages) {
   EXPECT_NE(what.find("...'"), std::string::npos) << what;
 }
 
-TEST(PomdpParser, WildcardRewardRulesAreBoundedByTheReductionCost) {
-  // 10000 (state, action) pairs: at most 20000 rules with '*' for the action or state.
-  const std::string head = "discount: 1\nvalues: reward\nstates: 1000\nactions: 10\nobservations: 1\n";
-  std::string rules;
-  for (int i = 0; i < 20000; ++i) rules += "R: * : 0 : 0 : 0 1\n";
-  // The 20000th passes (the model then fails in the builder, for its missing T, before any reduction runs).
-  EXPECT_NE(error_of(head + rules).find("T row for action '0', state '0' is never given"), std::string::npos);
-  const std::string what = error_of(head + rules + "R: 0 : * : 0 : 0 1\n");
-  EXPECT_EQ(what.rfind("m.pomdp:20006:1: error: ", 0), 0u) << what;
-  EXPECT_NE(what.find("more than 20000 R entries with '*' for the action or state over 10000"), std::string::npos)
-      << what;
+TEST(PomdpParser, ManyWildcardRewardRulesLastOneWins) {
+  // 1000 (state, action) pairs x 100000 rules with '*' for the action: the last one wins everywhere.
+  std::string text = "discount: 1\nvalues: reward\nstates: 100\nactions: 10\nobservations: 2\n"
+                     "T: * uniform\nO: * uniform\n";
+  for (int i = 0; i < 100'000; ++i) text += "R: * : * : 0 : 0 " + std::to_string(i % 7) + "\n";
+  const Mpomdp m = parse(text).model;
+  // R(q,a) = T(q,a,0)·O(0,a,0)·v = 0.01 · 0.5 · (99999 mod 7 = 4)
+  EXPECT_NEAR(m.reward(42, 3), 0.02, 1e-15);
 }
 
 TEST(PomdpParser, ErrorCarriesItsDiagnostic) {
