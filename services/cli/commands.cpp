@@ -144,7 +144,7 @@ int run_check_model(const CheckModelOptions& options, std::ostream& out, std::os
       out << "states:             " << m.num_states() << '\n';
       out << "joint actions:      " << m.num_joint_actions() << '\n';
       out << "joint observations: " << m.num_joint_observations() << '\n';
-      out << "discount:           " << format_double(m.discount) << '\n';
+      out << "discount:           " << m.discount << '\n';
       out << "values:             " << (m.values == ValueSense::kReward ? "reward" : "cost") << '\n';
       out << "non-zeros:          T " << t_nnz << ", O " << o_nnz << '\n';
     }

@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out, err;
 };
@@ -31,13 +31,13 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-Run run_cli(const std::string& args) {
+CliRun run_cli(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("beliefguard-cliconf-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < /dev/null > '" +
                               (dir / "out").string() + "' 2> '" + (dir / "err").string() + "'";
   const int status = std::system(command.c_str());
-  return Run{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
+  return CliRun{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
 }
 
 std::vector<fs::path> model_files(const fs::path& data) {
@@ -61,7 +61,7 @@ TEST(CliConformance, EveryRealFile) {
   for (const fs::path& file : model_files(data)) {
     SCOPED_TRACE(file.string());
     const std::string quoted = "'" + file.string() + "'";
-    const Run check = run_cli("check-model --json " + quoted);
+    const CliRun check = run_cli("check-model --json " + quoted);
     if (is_invalid(file)) {
       EXPECT_EQ(check.exit_code, 2);
       EXPECT_NE(check.err.find(file.string() + ":"), std::string::npos) << check.err;
@@ -100,7 +100,7 @@ TEST(CliConformance, EveryRealFile) {
     }
     const fs::path trace2 = dir / "trace2";
     std::ofstream(trace2) << two_fields.str();
-    const Run filter = run_cli("filter " + quoted + " --trace '" + trace2.string() + "'");
+    const CliRun filter = run_cli("filter " + quoted + " --trace '" + trace2.string() + "'");
     ASSERT_EQ(filter.exit_code, 0) << filter.err;
     std::istringstream lines(filter.out);
     std::size_t step = 0;
@@ -116,7 +116,7 @@ TEST(CliConformance, EveryRealFile) {
 
     const fs::path spec = dir / "spec.yaml";
     std::ofstream(spec) << "alpha: 0.5\nalgorithm: filter\nbarrier:\n  at_least: {states: [0], p: 0.0}\n";
-    const Run shield = run_cli("shield " + quoted + " --spec '" + spec.string() + "' --trace '" + trace.string() + "'");
+    const CliRun shield = run_cli("shield " + quoted + " --spec '" + spec.string() + "' --trace '" + trace.string() + "'");
     ASSERT_EQ(shield.exit_code, 0) << shield.err;
     std::istringstream decisions(shield.out);
     std::size_t n = 0;

@@ -17,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out;
   std::string err;
@@ -44,14 +44,14 @@ fs::path scratch_dir() {
 }
 
 /// Runs the CLI with `args` (already shell-quoted), optional stdin text.
-Run run_cli(const std::string& args, const std::string& stdin_text = "") {
+CliRun run_cli(const std::string& args, const std::string& stdin_text = "") {
   const fs::path dir = scratch_dir();
   const fs::path in = dir / "stdin", out = dir / "stdout", err = dir / "stderr";
   std::ofstream(in) << stdin_text;
   const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < '" + in.string() +
                               "' > '" + out.string() + "' 2> '" + err.string() + "'";
   const int status = std::system(command.c_str());
-  Run r;
+  CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
@@ -70,7 +70,7 @@ fs::path write_temp(const std::string& name, const std::string& text) {
 
 // ------------------------------------------------------------------------------------------ check-model
 TEST(CheckModel, TextSummary) {
-  const Run r = run_cli("check-model " + fixture("tiger.pomdp"));
+  const CliRun r = run_cli("check-model " + fixture("tiger.pomdp"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("states:             2"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("listen open-left open-right"), std::string::npos) << r.out;
@@ -78,7 +78,7 @@ TEST(CheckModel, TextSummary) {
 }
 
 TEST(CheckModel, JsonSummaryOfAMultiAgentCostModel) {
-  const Run r = run_cli("check-model --json " + fixture("relay.dpomdp"));
+  const CliRun r = run_cli("check-model --json " + fixture("relay.dpomdp"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   ASSERT_EQ(j["agents"].size(), 2u);
@@ -96,7 +96,7 @@ TEST(CheckModel, JsonSummaryOfAMultiAgentCostModel) {
 TEST(CheckModel, InvalidFileExitsTwoWithLocatedError) {
   const fs::path bad = write_temp("bad.pomdp", "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
                                                "T: 0 : 0 : 1 0.5\nT: 0 : 1 : 1 1.0\nO: * : * : 0 1.0\n");
-  const Run r = run_cli("check-model '" + bad.string() + "'");
+  const CliRun r = run_cli("check-model '" + bad.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(bad.string() + ":6:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(": error: "), std::string::npos) << r.err;
@@ -104,14 +104,14 @@ TEST(CheckModel, InvalidFileExitsTwoWithLocatedError) {
 }
 
 TEST(CheckModel, MissingFileExitsTwo) {
-  const Run r = run_cli("check-model /nonexistent/model.pomdp");
+  const CliRun r = run_cli("check-model /nonexistent/model.pomdp");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/nonexistent/model.pomdp: error: cannot open file"), std::string::npos) << r.err;
 }
 
 // ------------------------------------------------------------------------------------------ filter
 TEST(Filter, TigerTraceFromFile) {
-  const Run r = run_cli("filter " + fixture("tiger.pomdp") + " --trace " + fixture("tiger.trace"));
+  const CliRun r = run_cli("filter " + fixture("tiger.pomdp") + " --trace " + fixture("tiger.trace"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 4u);
@@ -133,7 +133,7 @@ TEST(Filter, TigerTraceFromFile) {
 }
 
 TEST(Filter, ReadsStandardInputAndJointIndices) {
-  const Run r = run_cli("filter " + fixture("relay.dpomdp"), "send,wait ok,ok\n3 0\n");
+  const CliRun r = run_cli("filter " + fixture("relay.dpomdp"), "send,wait ok,ok\n3 0\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 3u);
@@ -144,7 +144,7 @@ TEST(Filter, ReadsStandardInputAndJointIndices) {
 
 TEST(Filter, ImpossibleObservationExitsThreeAfterEarlierLines) {
   const fs::path trace = write_temp("det.trace", "# comment\nlook see-red\n\nlook see-blue\nlook see-red\n");
-  const Run r = run_cli("filter " + fixture("det.pomdp") + " --trace '" + trace.string() + "'");
+  const CliRun r = run_cli("filter " + fixture("det.pomdp") + " --trace '" + trace.string() + "'");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.lines().size(), 2u);  // start + the first data line
   EXPECT_NE(r.err.find(trace.string() + ":4: error: impossible observation 1 (see-blue) after action 0 (look)"),
@@ -158,21 +158,21 @@ TEST(Filter, BadTraceLinesExitTwoNamingTheLine) {
            {"listen hear-left extra\n", "expected 'ACTION OBSERVATION'"},
            {"shout hear-left\n", "unknown action 'shout'"},
            {"listen hear-up\n", "unknown observation 'hear-up'"},
-           {"7 0\n", "out of range"},
-           {"listen,listen hear-left\n", "more actions than there are agents"}}) {
-    const Run r = run_cli("filter " + fixture("tiger.pomdp"), "listen hear-left\n" + text);
+           {"7 0\n", "joint action index 7 out of range (there are 3)"},
+           {"listen,listen hear-left\n", "'listen,listen' names more actions than there are agents (1)"}}) {
+    const CliRun r = run_cli("filter " + fixture("tiger.pomdp"), "listen hear-left\n" + text);
     EXPECT_EQ(r.exit_code, 2) << text;
     EXPECT_NE(r.err.find("<stdin>:2: error: " + phrase), std::string::npos) << text << " → " << r.err;
     EXPECT_EQ(r.lines().size(), 2u) << text;
   }
-  const Run missing = run_cli("filter " + fixture("tiger.pomdp") + " --trace /nonexistent.trace");
+  const CliRun missing = run_cli("filter " + fixture("tiger.pomdp") + " --trace /nonexistent.trace");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("/nonexistent.trace: error: cannot open trace file"), std::string::npos);
 }
 
 // ------------------------------------------------------------------------------------------ shield
 TEST(Shield, GreedyOnTigerReportsEveryCandidate) {
-  const Run r = run_cli("shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml"),
+  const CliRun r = run_cli("shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml"),
                         "listen hear-left\nlisten hear-left\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
@@ -198,11 +198,11 @@ TEST(Shield, GreedyOnTigerReportsEveryCandidate) {
 
 TEST(Shield, FilterNeedsANominalAndReportsFiltering) {
   const std::string base = "shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml");
-  const Run missing = run_cli(base + " --algorithm filter", "listen hear-left\n");
+  const CliRun missing = run_cli(base + " --algorithm filter", "listen hear-left\n");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("<stdin>:1: error: algorithm 'filter' needs a NOMINAL"), std::string::npos)
       << missing.err;
-  const Run r = run_cli(base + " --algorithm filter", "listen hear-left open-left\nlisten hear-right listen\n");
+  const CliRun r = run_cli(base + " --algorithm filter", "listen hear-left open-left\nlisten hear-right listen\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 2u);
@@ -218,7 +218,7 @@ TEST(Shield, FilterNeedsANominalAndReportsFiltering) {
 }
 
 TEST(Shield, PerAgentNamesTheRejectingAgentsAndMinimisesCost) {
-  const Run r = run_cli("shield " + fixture("relay.dpomdp") + " --spec " + fixture("relay-safety.yaml") +
+  const CliRun r = run_cli("shield " + fixture("relay.dpomdp") + " --spec " + fixture("relay-safety.yaml") +
                             " --trace /dev/stdin",
                         "wait,wait ok,ok wait,wait\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -238,7 +238,7 @@ TEST(Shield, PerAgentNamesTheRejectingAgentsAndMinimisesCost) {
 }
 
 TEST(Shield, PaperLookaheadMarksCandidatesUnderWhichTheObservationIsImpossible) {
-  const Run r = run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml"),
+  const CliRun r = run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml"),
                         "look see-red\nlook see-red\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
@@ -256,36 +256,38 @@ TEST(Shield, PaperLookaheadMarksCandidatesUnderWhichTheObservationIsImpossible) 
 
 TEST(Shield, ImpossibleObservationAndBadInputs) {
   const std::string base = "shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml");
-  const Run impossible = run_cli(base, "look see-red\nlook see-blue\nlook see-red\n");
+  const CliRun impossible = run_cli(base, "look see-red\nlook see-blue\nlook see-red\n");
   EXPECT_EQ(impossible.exit_code, 3);
   EXPECT_EQ(impossible.lines().size(), 2u);  // the decision at line 2 is printed before applying it
   EXPECT_NE(impossible.err.find("<stdin>:2: error: impossible observation"), std::string::npos) << impossible.err;
 
-  const Run bad_line = run_cli(base, "look\n");
+  const CliRun bad_line = run_cli(base, "look\n");
   EXPECT_EQ(bad_line.exit_code, 2);
   EXPECT_NE(bad_line.err.find("<stdin>:1: error: expected 'EXECUTED OBSERVATION [NOMINAL]'"), std::string::npos);
 
   const fs::path spec = write_temp("bad-spec.yaml", "alpha: 1.5\nbarrier:\n  at_least: {states: [red], p: 0.5}\n");
-  const Run bad_spec = run_cli("shield " + fixture("det.pomdp") + " --spec '" + spec.string() + "'", "look see-red\n");
+  const CliRun bad_spec = run_cli("shield " + fixture("det.pomdp") + " --spec '" + spec.string() + "'", "look see-red\n");
   EXPECT_EQ(bad_spec.exit_code, 2);
   EXPECT_NE(bad_spec.err.find(spec.string() + ":1:"), std::string::npos) << bad_spec.err;
   EXPECT_NE(bad_spec.err.find("alpha"), std::string::npos) << bad_spec.err;
 
-  const Run bad_algorithm = run_cli(base + " --algorithm fastest", "look see-red\n");
+  const CliRun bad_algorithm = run_cli(base + " --algorithm fastest", "look see-red\n");
   EXPECT_EQ(bad_algorithm.exit_code, 2);
   EXPECT_NE(bad_algorithm.err.find("unknown algorithm 'fastest'"), std::string::npos) << bad_algorithm.err;
 }
 
 TEST(Shield, ClosedLoopOnTheShippedModelKeepsTheBeliefSafe) {
   const fs::path models = fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "models";
-  const Run r = run_cli("shield '" + (models / "two_lane.dpomdp").string() + "' --spec '" +
+  const CliRun r = run_cli("shield '" + (models / "two_lane.dpomdp").string() + "' --spec '" +
                         (models / "two_lane-safety.yaml").string() + "' --closed-loop 25 --seed 3 --lookahead worst_case");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 26u);
   const json& summary = lines.back()["summary"];
   EXPECT_EQ(summary["steps"], 25);
-  if (summary["infeasible_steps"] == 0) EXPECT_EQ(summary["belief_safety_violations"], 0);  // Theorem 1
+  if (summary["infeasible_steps"] == 0) {
+    EXPECT_EQ(summary["belief_safety_violations"], 0);  // Theorem 1
+  }
   EXPECT_GT(summary["interventions"].get<int>(), 0);
   EXPECT_GT(summary["unshielded_belief_safety_violations"].get<int>(), 0);  // the nominal alone is unsafe
 }
@@ -293,7 +295,7 @@ TEST(Shield, ClosedLoopOnTheShippedModelKeepsTheBeliefSafe) {
 // ------------------------------------------------------------------------------------------ usage
 TEST(Usage, HelpForEverySubcommandAndUsageErrors) {
   for (const std::string sub : {"", "check-model ", "filter ", "shield "}) {
-    const Run r = run_cli(sub + "--help");
+    const CliRun r = run_cli(sub + "--help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
   }
@@ -301,7 +303,7 @@ TEST(Usage, HelpForEverySubcommandAndUsageErrors) {
   EXPECT_EQ(run_cli("frobnicate").exit_code, 2);
   EXPECT_EQ(run_cli("check-model").exit_code, 2);
   EXPECT_EQ(run_cli("shield " + fixture("det.pomdp")).exit_code, 2);  // --spec is required
-  const Run both = run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml") +
+  const CliRun both = run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml") +
                            " --closed-loop 3 --trace x");
   EXPECT_EQ(both.exit_code, 2);
 }

@@ -16,7 +16,9 @@ void replay(const std::filesystem::path& trace_path) {
   std::ifstream in(trace_path);
   ASSERT_TRUE(in) << trace_path;
   const nlohmann::json trace = nlohmann::json::parse(in);
-  const std::filesystem::path model_path = trace_path.parent_path() / trace.at("model_path").get<std::string>();
+  // model_path is relative to the data folder (the reference folder's parent).
+  const std::filesystem::path model_path =
+      trace_path.parent_path().parent_path() / trace.at("model_path").get<std::string>();
   const LoadedModel loaded = load_model(model_path.string());
   const Mpomdp& m = loaded.model;
   ASSERT_EQ(m.num_states(), trace.at("num_states").get<std::size_t>());
