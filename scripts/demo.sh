@@ -4,8 +4,8 @@
 # Usage: scripts/demo.sh [SEED] [STEPS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seed="${1:-1}"
-steps="${2:-25}"
+seed="${1:-3}"
+steps="${2:-16}"
 ./scripts/install-deps.sh >/dev/null
 cmake --preset release >/dev/null
 cmake --build --preset release --target beliefguard >/dev/null

@@ -5,7 +5,8 @@ A drone (uav) scouts a two-lane corridor of 4 columns ahead of a ground vehicle 
 reach column 3. One of the four cells in columns 1-2 is soft ground (the hazard); a ugv entering it
 is stuck there. The drone senses the hazard in its own cell (hit 0.9, false alarm 0.1); the ugv
 reads its column with a noisy GPS (0.8 correct, else a neighbouring column). The ugv's moves
-succeed w.p. 0.85, the drone's w.p. 0.95. Rewards favour progress and escorting, and only mildly
+succeed w.p. 0.85, the drone's always; the ugv goes forward in its lane or crosses to the other
+lane one column on. Rewards favour progress and escorting, and only mildly
 penalise the hazard, so a myopic reward-maximiser drives in blind: the barrier
 P(ugv on the hazard) <= 0.05 is what keeps it out.
 
@@ -18,7 +19,7 @@ LANES, COLS = 2, 4
 CELLS = [(l, c) for l in range(LANES) for c in range(COLS)]
 HAZARDS = [(l, c) for c in (1, 2) for l in range(LANES)]
 UAV_ACTIONS = ["stay", "forward", "back", "switch"]
-UGV_ACTIONS = ["stay", "forward", "switch"]
+UGV_ACTIONS = ["stay", "forward", "cross"]  # cross: to the other lane, one column on
 UAV_OBS = ["clear", "hazard"]
 UGV_OBS = [f"col{c}" for c in range(COLS)]
 
@@ -39,6 +40,8 @@ def target(cell, action):
         return (l, max(c - 1, 0))
     if action == "switch":
         return (1 - l, c)
+    if action == "cross":
+        return (1 - l, min(c + 1, COLS - 1))
     return cell
 
 
@@ -52,7 +55,7 @@ def moves(cell, action, success):
 def transition(state, ua, ga):
     uav, ugv, haz = state
     out = {}
-    uav_next = moves(uav, ua, 0.95)
+    uav_next = moves(uav, ua, 1.0)
     ugv_next = {ugv: 1.0} if ugv == haz else moves(ugv, ga, 0.85)  # stuck in soft ground
     for u2, pu in uav_next.items():
         for g2, pg in ugv_next.items():
@@ -86,14 +89,14 @@ def reward(state, ua, ga, state2):
     uav2, ugv2, _ = state2
     r = 0.0
     if ugv != haz and ugv2 == haz:
-        r -= 10.0
+        r -= 12.0
     elif ugv2[1] > ugv[1]:
-        r += 4.0
+        r += 6.0
     if ugv2[1] == COLS - 1 and ugv[1] < COLS - 1 and ugv2 != haz:
         r += 20.0
     if uav2 == (ugv2[0], ugv2[1] + 1):
-        r += 1.0
-    r -= 0.2 * (ua != "stay") + 0.2 * (ga != "stay")
+        r += 0.5
+    r -= 0.1 * (ua != "stay") + 0.1 * (ga != "stay")
     return r
 
 

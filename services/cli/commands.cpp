@@ -210,6 +210,7 @@ void write_decision(std::ostream& out,
                     std::size_t step,
                     const DecisionReport& report,
                     std::optional<std::size_t> true_state,
+                    std::optional<std::size_t> observation,
                     std::optional<double> h_posterior) {
   JsonWriter w;
   w.begin_object()
@@ -227,7 +228,8 @@ void write_decision(std::ostream& out,
       .value(report.filtered)
       .key("feasible")
       .value(report.feasible);
-  if (true_state) w.key("true_state").value(*true_state).key("h_posterior").value(h_posterior);
+  if (true_state)
+    w.key("true_state").value(*true_state).key("observation").value(observation).key("h_posterior").value(h_posterior);
   w.key("reason").value(report.reason).key("candidates").begin_array();
   for (const CandidateReport& c : report.candidates) {
     w.begin_object()
@@ -250,15 +252,19 @@ void write_decision(std::ostream& out,
   out << w.str() << '\n';
 }
 
-std::string table_header() {
+std::string table_header(bool with_state) {
   std::ostringstream s;
   s << std::left << std::setw(5) << "step" << std::setw(12) << "h" << std::setw(22) << "nominal" << std::setw(22)
     << "action" << std::setw(9) << "filtered" << std::setw(9) << "feasible" << std::setw(11) << "admissible"
-    << "reason";
+    << (with_state ? "state after     " : "") << "reason";
   return s.str();
 }
 
-void write_table_row(std::ostream& out, const Mpomdp& m, std::size_t step, const DecisionReport& report) {
+void write_table_row(std::ostream& out,
+                     const Mpomdp& m,
+                     std::size_t step,
+                     const DecisionReport& report,
+                     const std::string& true_state = {}) {
   const std::size_t admissible = static_cast<std::size_t>(std::count_if(
       report.candidates.begin(), report.candidates.end(), [](const CandidateReport& c) { return c.admissible; }));
   std::ostringstream h;
@@ -267,7 +273,9 @@ void write_table_row(std::ostream& out, const Mpomdp& m, std::size_t step, const
       << (report.nominal ? m.joint_action_name(*report.nominal) : std::string("-")) << std::setw(22)
       << m.joint_action_name(report.action) << std::setw(9) << (report.filtered ? "yes" : "") << std::setw(9)
       << (report.feasible ? "yes" : "NO") << std::setw(11)
-      << (std::to_string(admissible) + "/" + std::to_string(report.candidates.size())) << report.reason << '\n';
+      << (std::to_string(admissible) + "/" + std::to_string(report.candidates.size()));
+  if (!true_state.empty()) out << std::setw(16) << true_state;
+  out << report.reason << '\n';
 }
 
 DecisionReport decide_at(const ShieldSetup& s,
@@ -304,6 +312,7 @@ struct LoopSummary {
   std::size_t infeasible = 0;
   std::size_t unsafe_beliefs = 0;  // realised posteriors with h < 0
   double min_h = std::numeric_limits<double>::infinity();
+  std::size_t final_state = 0;
 };
 
 /// One closed-loop run; `shielded` false executes the nominal action unchecked (for comparison).
@@ -347,8 +356,8 @@ LoopSummary closed_loop(const ShieldSetup& s,
     Belief next = update(m, b, action, z);
     const double h_after = team_h(s, next);
     if (shielded) {
-      if (json) write_decision(*json, t, report, state, h_after);
-      if (table) write_table_row(*table, m, t, report);
+      if (json) write_decision(*json, t, report, state, z, h_after);
+      if (table) write_table_row(*table, m, t, report, m.states[state]);
     }
     summary.min_h = std::min(summary.min_h, h_after);
     summary.unsafe_beliefs += h_after < 0.0 ? 1 : 0;
@@ -356,6 +365,7 @@ LoopSummary closed_loop(const ShieldSetup& s,
     b = std::move(next);
     ++summary.steps;
   }
+  summary.final_state = state;
   return summary;
 }
 
@@ -392,7 +402,7 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
   const bool table = options.format == OutputFormat::kTable;
 
   if (options.closed_loop_steps) {
-    if (table) out << table_header() << '\n';
+    if (table) out << table_header(true) << '\n';
     const LoopSummary shielded =
         closed_loop(s, *options.closed_loop_steps, options.seed, true, table ? nullptr : &out, table ? &out : nullptr);
     const LoopSummary bare = closed_loop(s, *options.closed_loop_steps, options.seed, false, nullptr, nullptr);
@@ -401,8 +411,9 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
           << to_string(s.algorithm) << ", lookahead " << to_string(s.lookahead) << ", alpha " << s.spec.alpha0 << '\n';
       out << "  shielded:   " << shielded.interventions << " interventions, " << shielded.infeasible
           << " infeasible steps, min h(b_t) = " << std::setprecision(4) << shielded.min_h << ", steps with h(b_t) < 0: "
-          << shielded.unsafe_beliefs << '\n';
+          << shielded.unsafe_beliefs << ", final true state " << s.model.states[shielded.final_state] << '\n';
       out << "  unshielded: min h(b_t) = " << bare.min_h << ", steps with h(b_t) < 0: " << bare.unsafe_beliefs
+          << ", final true state " << s.model.states[bare.final_state]
           << "  (the nominal planner's actions executed unchecked, same seed)\n";
     } else {
       JsonWriter w;
@@ -419,10 +430,14 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
           .value(shielded.min_h)
           .key("belief_safety_violations")
           .value(shielded.unsafe_beliefs)
+          .key("final_state")
+          .value(s.model.states[shielded.final_state])
           .key("unshielded_min_h")
           .value(bare.min_h)
           .key("unshielded_belief_safety_violations")
           .value(bare.unsafe_beliefs)
+          .key("unshielded_final_state")
+          .value(s.model.states[bare.final_state])
           .end_object()
           .end_object();
       out << w.str() << '\n';
@@ -434,7 +449,7 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
     TraceSource source;
     open_trace(source, options.trace, in);
     TraceReader reader(*source.stream, source.name);
-    if (table) out << table_header() << '\n';
+    if (table) out << table_header(false) << '\n';
     const Mpomdp& m = s.model;
     Belief b = m.start;
     std::optional<PreviousStep> previous;
@@ -455,7 +470,7 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
       if (table)
         write_table_row(out, m, step, report);
       else
-        write_decision(out, step, report, std::nullopt, std::nullopt);
+        write_decision(out, step, report, std::nullopt, std::nullopt, std::nullopt);
       std::optional<Belief> next = try_update(m, b, executed, z);
       if (!next) {
         try {
