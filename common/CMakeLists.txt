@@ -8,6 +8,13 @@ add_library(beliefguard_math
   src/barrier/barrier.cpp
   src/synthesis/synthesis.cpp
   src/synthesis/flat_oracle.cpp
+  src/grid/grid_map.cpp
+  src/grid/grid_model.cpp
+  src/grid/grid_oracle.cpp
+  src/grid/nominal_planner.cpp
+  src/sim/mission.cpp
+  src/sim/mission_svg.cpp
+  src/sim/evaluation.cpp
 )
 target_include_directories(beliefguard_math PUBLIC include)
 target_link_libraries(beliefguard_math PUBLIC Eigen3::Eigen PRIVATE beliefguard_flags)
@@ -30,6 +37,7 @@ target_link_libraries(beliefguard_io PUBLIC beliefguard_pomdp beliefguard_dpomdp
 # beliefguard_config: safety spec files (YAML); kept out of the maths so that stays Eigen-only.
 add_library(beliefguard_config
   src/config/safety_spec.cpp
+  src/config/scenario.cpp
 )
 target_include_directories(beliefguard_config PUBLIC include)
 target_link_libraries(beliefguard_config PUBLIC beliefguard_math PRIVATE yaml-cpp beliefguard_flags)

@@ -36,6 +36,16 @@ beliefguard_test(synthesis_test
 beliefguard_test(safety_spec_test
   SOURCES ${unit}/config/safety_spec_test.cpp
   LIBS beliefguard_config beliefguard_io)
+beliefguard_test(grid_test
+  SOURCES ${unit}/grid/grid_map_test.cpp ${unit}/grid/grid_model_test.cpp ${unit}/grid/grid_brute_force_test.cpp
+          ${unit}/grid/grid_oracle_test.cpp
+  LIBS beliefguard_math)
+beliefguard_test(sim_test
+  SOURCES ${unit}/grid/nominal_planner_test.cpp ${unit}/sim/mission_test.cpp ${unit}/config/scenario_test.cpp
+  LIBS beliefguard_config)
+beliefguard_test(evaluation_test
+  SOURCES ${unit}/sim/evaluation_test.cpp
+  LIBS beliefguard_config)
 beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)

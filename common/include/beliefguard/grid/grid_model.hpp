@@ -1,0 +1,152 @@
+// The case study's MPOMDP (paper §V, DESIGN §2) kept factored: per-robot position distributions,
+// a Bernoulli per cell for habitability and a categorical for the sample. Detections are reported
+// in the map frame, so every factor updates exactly and the joint belief is never formed.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "beliefguard/grid/grid_map.hpp"
+#include "beliefguard/model/joint_space.hpp"
+
+namespace beliefguard::grid {
+
+/// Detects the sample in every free cell of its footprint: P(positive | sample there) = hit,
+/// P(positive | sample elsewhere) = false_alarm.
+struct SampleSensor {
+  double radius = 2.0;
+  double hit = 0.9;
+  double false_alarm = 0.05;
+};
+
+/// Reads habitable / uninhabitable for every free cell of its footprint, correct w.p. accuracy.
+struct HabitabilitySensor {
+  double radius = 1.0;
+  double accuracy = 0.95;
+};
+
+/// Scouts explore; carriers (Segways) are safety-constrained and succeed on the sample cell.
+enum class RobotRole { kScout, kCarrier };
+
+struct RobotSpec {
+  std::string name;
+  RobotRole role = RobotRole::kScout;
+  Cell start = 0;
+  std::optional<SampleSensor> sample_sensor;
+  std::optional<HabitabilitySensor> habitability_sensor;
+};
+
+/// Weights of the expected immediate reward r(b, a) (DESIGN §2): information gain for scouts;
+/// for carriers attraction to likely sample cells, progress toward the most likely one, and a
+/// large cost on likely uninhabitable cells.
+struct RewardWeights {
+  double habitability_information = 1.0;  // scouts: Σ entropy of habitability in the footprint
+  double sample_information = 4.0;        // scouts: Σ entropy of "sample here" in the footprint
+  double carrier_sample = 50.0;           // carriers: P(on the sample cell) after the move
+  double carrier_progress = 2.0;          // carriers: −E[path length to the most likely sample cell]
+  double carrier_danger = 100.0;          // carriers: P(on an uninhabitable cell) after the move
+};
+
+/// How ground-truth worlds are drawn (a scenario setting; the belief never sees it).
+struct WorldGeneration {
+  double habitable_fraction = 0.8;  // each free cell habitable independently with this probability
+};
+
+struct GridParams {
+  GridMap map{1, 1, {false}, 0.9};
+  std::vector<RobotSpec> robots;     // agent order; every robot has the five moves
+  double position_accuracy = 0.8;    // position sensor: true cell, else a uniform neighbour
+  double habitability_prior = 0.5;   // belief prior of every free cell except start cells (known habitable)
+  double safety_threshold = 0.95;    // h_k(b) = P(carrier k's cell habitable) − threshold
+  RewardWeights rewards;
+  WorldGeneration world;
+
+  /// Robot indices of the carriers, in order.
+  std::vector<std::size_t> carriers() const;
+};
+
+/// The ground truth the world simulator keeps.
+struct GridWorld {
+  std::vector<bool> habitable;  // per cell (walls: false)
+  Cell sample = 0;
+};
+
+/// Draws a world: habitability per free cell, start cells habitable, the sample on a habitable
+/// cell reachable from the first carrier's start over habitable cells. Deterministic in `seed`.
+GridWorld generate_world(const GridParams& params, std::uint64_t seed);
+
+/// One map-frame reading of one cell.
+struct CellReading {
+  Cell cell = 0;
+  bool positive = false;  // sample: "seen here"; habitability: "habitable"
+};
+
+struct RobotObservation {
+  Cell position_reading = 0;
+  std::vector<CellReading> sample;        // one per cell of the sample sensor's footprint, sorted by cell
+  std::vector<CellReading> habitability;  // one per cell of the habitability sensor's footprint, sorted by cell
+};
+
+/// z^t: every robot's local observation, in robot order.
+struct GridObservation {
+  std::vector<RobotObservation> robots;
+};
+
+/// The factored joint belief.
+struct GridBelief {
+  std::vector<Eigen::VectorXd> position;  // per robot, over cells
+  Eigen::VectorXd habitable;              // P(cell habitable)
+  Eigen::VectorXd sample;                 // P(sample in cell), sums to 1
+};
+
+class GridModel {
+ public:
+  /// Validates the parameters (std::invalid_argument naming the field).
+  explicit GridModel(GridParams params);
+
+  const GridParams& params() const { return params_; }
+  const GridMap& map() const { return params_.map; }
+  std::size_t num_robots() const { return params_.robots.size(); }
+  /// 5^robots joint actions, first robot most significant.
+  const JointSpace& joint_actions() const { return joint_actions_; }
+  Move move_of(std::size_t joint_action, std::size_t robot) const;
+
+  GridBelief initial_belief() const;
+
+  /// Tᵀ_m p for one robot's position distribution.
+  void predict_position(std::size_t robot, const Eigen::VectorXd& p, Move m, Eigen::VectorXd& out) const;
+  /// The prediction step of every factor (habitability and sample are static).
+  GridBelief predict(const GridBelief& b, std::size_t joint_action) const;
+  /// Eq. (1) per factor. Returns nullopt for an impossible observation (a position reading or a
+  /// footprint inconsistent with every cell the robot can be in, or a zero-likelihood detection).
+  std::optional<GridBelief> update(const GridBelief& b, std::size_t joint_action, const GridObservation& z) const;
+
+  /// P(carrier robot's cell habitable) = Σ_c p(c) P(habitable c), and h = that − threshold.
+  double habitable_probability(const GridBelief& b, std::size_t robot) const;
+  double h(const GridBelief& b, std::size_t robot) const;
+
+  /// r(b, a) for every joint action (|A| = 5^robots), computed per robot and summed.
+  Eigen::VectorXd expected_rewards(const GridBelief& b) const;
+
+  /// Ground truth: one step of true motion and the observation it produces.
+  std::vector<Cell> move(const std::vector<Cell>& positions, std::size_t joint_action, std::mt19937_64& rng) const;
+  GridObservation sense(const std::vector<Cell>& positions, const GridWorld& world, std::mt19937_64& rng) const;
+
+  /// Footprint cells of a robot's sensors when it stands on `c` (cached).
+  const std::vector<Cell>& sample_footprint(std::size_t robot, Cell c) const;
+  const std::vector<Cell>& habitability_footprint(std::size_t robot, Cell c) const;
+
+ private:
+  GridParams params_;
+  JointSpace joint_actions_;
+  std::vector<std::vector<std::vector<Cell>>> sample_footprints_;        // [robot][cell]
+  std::vector<std::vector<std::vector<Cell>>> habitability_footprints_;  // [robot][cell]
+};
+
+}  // namespace beliefguard::grid
