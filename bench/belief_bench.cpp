@@ -132,6 +132,11 @@ void bm_decision(benchmark::State& state, const Workload* w, Lookahead lookahead
   state.counters["joint_actions"] = static_cast<double>(w->model.num_joint_actions());
 }
 
+// Loading (read + parse + build, including the R(q,a) reduction) of the model file itself.
+void bm_load(benchmark::State& state, std::string path) {
+  for (auto _ : state) benchmark::DoNotOptimize(load_model(path));
+}
+
 /// Console output plus a closing table of ratios to the baselines of the same run.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
@@ -148,6 +153,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Workload& w : workloads()) {
       const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name], de = ns_["dense_update/" + w.name],
                    dc = ns_["decision_predicted/" + w.name];
+      if (up == 0.0 || sp == 0.0 || de == 0.0 || dc == 0.0) continue;  // filtered out of this run
       std::cout << std::left << std::setw(22) << w.name << std::setw(16) << up << std::setw(20) << up / sp
                 << std::setw(20) << de / up << std::setw(20) << dc << dc / up << '\n';
     }
@@ -174,6 +180,9 @@ int main(int argc, char** argv) {
     }
     workloads().push_back(make_workload(name, path));
   }
+  for (const auto& [name, path] : models)
+    if (fs::exists(path))
+      benchmark::RegisterBenchmark(("load/" + name).c_str(), bm_load, path.string())->Unit(benchmark::kMillisecond);
   for (const Workload& w : workloads()) {
     benchmark::RegisterBenchmark(("update/" + w.name).c_str(), bm_update, &w);
     benchmark::RegisterBenchmark(("spmv/" + w.name).c_str(), bm_spmv, &w);
