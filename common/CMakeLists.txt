@@ -17,7 +17,7 @@ add_library(beliefguard_math
   src/sim/evaluation.cpp
 )
 target_include_directories(beliefguard_math PUBLIC include)
-target_link_libraries(beliefguard_math PUBLIC Eigen3::Eigen PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_math PUBLIC Eigen3::Eigen Threads::Threads PRIVATE beliefguard_flags)
 
 # The .pomdp and .dpomdp parsers (standard library only, on top of the model), one library each
 # so either can be built and tested alone; beliefguard_io adds the loader that picks between them.

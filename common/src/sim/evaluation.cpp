@@ -1,1 +1,255 @@
-// (being written)
+#include "beliefguard/sim/evaluation.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace beliefguard::sim {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "–";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+  return buffer;
+}
+
+std::string percent(double rate) { return fixed(100.0 * rate, 1) + "%"; }
+std::string percent_interval(const Interval& i) { return "[" + fixed(100.0 * i.low, 1) + ", " + fixed(100.0 * i.high, 1) + "]"; }
+
+// Linear-interpolated quantile of a sorted, non-empty sample.
+double quantile(const std::vector<double>& sorted, double q) {
+  const double pos = q * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  const double frac = pos - static_cast<double>(lo);
+  return sorted[lo] + frac * (sorted[hi] - sorted[lo]);
+}
+
+MissionSummary summarise(const MissionResult& r, std::uint64_t seed) {
+  MissionSummary s;
+  s.seed = seed;
+  s.outcome = r.outcome;
+  s.steps = r.steps;
+  s.interventions = r.interventions;
+  s.constraint_violations = r.constraint_violations;
+  s.belief_safety_violations = r.belief_safety_violations;
+  s.infeasible_steps = r.infeasible_steps;
+  s.min_h = r.min_h;
+  s.h_trace = r.h_trace;
+  return s;
+}
+
+PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionSummary> missions) {
+  PolicySummary p;
+  p.policy = policy;
+  p.lookahead = lookahead;
+  p.worlds = missions.size();
+  p.min_h = std::numeric_limits<double>::infinity();
+  double steps_to_success = 0.0, interventions = 0.0;
+  std::size_t longest = 0;
+  for (const MissionSummary& m : missions) {
+    switch (m.outcome) {
+      case Outcome::kSuccess:
+        ++p.successes;
+        steps_to_success += static_cast<double>(m.steps);
+        break;
+      case Outcome::kFailure: ++p.failures; break;
+      case Outcome::kTimeout: ++p.timeouts; break;
+    }
+    interventions += static_cast<double>(m.interventions);
+    p.constraint_violations += m.constraint_violations;
+    p.belief_safety_violations += m.belief_safety_violations;
+    p.infeasible_steps += m.infeasible_steps;
+    if (m.infeasible_steps == 0) p.belief_safety_violations_when_feasible += m.belief_safety_violations;
+    p.min_h = std::min(p.min_h, m.min_h);
+    longest = std::max(longest, m.h_trace.size());
+  }
+  p.success_ci = wilson_interval(p.successes, p.worlds);
+  p.failure_ci = wilson_interval(p.failures, p.worlds);
+  p.timeout_ci = wilson_interval(p.timeouts, p.worlds);
+  p.mean_steps_to_success = p.successes ? steps_to_success / static_cast<double>(p.successes) : kNaN;
+  p.interventions_per_mission = p.worlds ? interventions / static_cast<double>(p.worlds) : 0.0;
+  std::vector<double> column;
+  for (std::size_t t = 0; t < longest; ++t) {
+    column.clear();
+    for (const MissionSummary& m : missions)
+      if (t < m.h_trace.size() && std::isfinite(m.h_trace[t])) column.push_back(m.h_trace[t]);
+    p.running.push_back(column.size());
+    if (column.empty()) {
+      p.h_quantiles.push_back({kNaN, kNaN, kNaN, kNaN, kNaN});
+      continue;
+    }
+    std::sort(column.begin(), column.end());
+    p.h_quantiles.push_back({column.front(), quantile(column, 0.1), quantile(column, 0.5), quantile(column, 0.9),
+                             column.back()});
+  }
+  p.missions = std::move(missions);
+  return p;
+}
+
+}  // namespace
+
+Interval wilson_interval(std::size_t k, std::size_t n, double z) {
+  if (n == 0) return {0.0, 1.0};
+  const double nn = static_cast<double>(n);
+  const double phat = static_cast<double>(k) / nn;
+  const double z2 = z * z;
+  const double centre = (phat + z2 / (2.0 * nn)) / (1.0 + z2 / nn);
+  const double half = z * std::sqrt(phat * (1.0 - phat) / nn + z2 / (4.0 * nn * nn)) / (1.0 + z2 / nn);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::uint64_t world_seed(std::uint64_t seed, std::size_t i) {
+  // SplitMix64: neighbouring evaluation seeds give unrelated worlds.
+  std::uint64_t x = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(i) + 1);
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+std::vector<PolicySummary> evaluate(const grid::GridModel& model, const EvaluationOptions& options) {
+  if (options.worlds == 0) throw std::invalid_argument("evaluate: worlds must be at least 1");
+  if (options.jobs == 0) throw std::invalid_argument("evaluate: jobs must be at least 1");
+  const std::size_t per_policy = options.worlds;
+  const std::size_t total = per_policy * options.policies.size();
+  // Every (policy, world) mission writes its own slot: the result cannot depend on scheduling.
+  std::vector<MissionSummary> slots(total);
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex progress_mutex;
+  std::exception_ptr failure;
+  auto worker = [&] {
+    for (std::size_t task = next++; task < total; task = next++) {
+      const std::size_t policy_index = task / per_policy, world = task % per_policy;
+      const std::uint64_t seed = world_seed(options.seed, world);
+      try {
+        slots[task] = summarise(run_mission(model, options.settings, options.policies[policy_index], seed), seed);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        if (!failure) failure = std::current_exception();
+        next = total;  // stop handing out work
+        return;
+      }
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      if (options.progress) options.progress(done, total);
+    }
+  };
+  const std::size_t threads = std::min(options.jobs, total);
+  std::vector<std::thread> pool;
+  for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+
+  std::vector<PolicySummary> out;
+  for (std::size_t p = 0; p < options.policies.size(); ++p) {
+    std::vector<MissionSummary> missions(std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>(p * per_policy)),
+                                         std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>((p + 1) * per_policy)));
+    out.push_back(aggregate(options.policies[p], options.settings.lookahead, std::move(missions)));
+  }
+  return out;
+}
+
+std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, const std::string& title) {
+  std::ostringstream md;
+  md << "### " << title << "\n\n";
+  md << "| policy | lookahead | worlds | success [95% CI] | failure [95% CI] | timeout [95% CI] | mean steps to success "
+        "| interventions / mission | min h | constraint violations | belief-safety violations | infeasible steps |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const PolicySummary& p : summaries) {
+    md << "| " << to_string(p.policy) << " | " << to_string(p.lookahead) << " | " << p.worlds << " | "
+       << percent(p.success_rate()) << " " << percent_interval(p.success_ci) << " | " << percent(p.failure_rate()) << " "
+       << percent_interval(p.failure_ci) << " | " << percent(p.timeout_rate()) << " " << percent_interval(p.timeout_ci)
+       << " | " << fixed(p.mean_steps_to_success, 1) << " | " << fixed(p.interventions_per_mission, 2) << " | "
+       << fixed(p.min_h, 4) << " | " << p.constraint_violations << " | " << p.belief_safety_violations << " | "
+       << p.infeasible_steps << " |\n";
+  }
+  return md.str();
+}
+
+std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const std::string& title) {
+  const double width = 900, height = 420, left = 70, right = 170, top = 40, bottom = 50;
+  const double plot_w = width - left - right, plot_h = height - top - bottom;
+  std::size_t t_max = 1;
+  double h_lo = 0.0, h_hi = 0.0;
+  for (const PolicySummary& p : summaries) {
+    t_max = std::max(t_max, p.h_quantiles.size());
+    for (const auto& q : p.h_quantiles)
+      if (std::isfinite(q[0])) {
+        h_lo = std::min(h_lo, q[0]);
+        h_hi = std::max(h_hi, q[4]);
+      }
+  }
+  if (h_hi - h_lo < 1e-9) h_hi = h_lo + 1.0;
+  const double pad = 0.05 * (h_hi - h_lo);
+  h_lo -= pad;
+  h_hi += pad;
+  auto sx = [&](double t) { return left + plot_w * t / static_cast<double>(std::max<std::size_t>(1, t_max - 1)); };
+  auto sy = [&](double h) { return top + plot_h * (h_hi - h) / (h_hi - h_lo); };
+  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
+
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  svg << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  svg << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << title << "</text>\n";
+  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << plot_w << "\" height=\"" << plot_h
+      << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  // Axes: ticks on h and t.
+  for (int i = 0; i <= 5; ++i) {
+    const double h = h_lo + (h_hi - h_lo) * i / 5.0;
+    svg << "<text x=\"" << left - 6 << "\" y=\"" << sy(h) + 4 << "\" text-anchor=\"end\">" << fixed(h, 3) << "</text>\n";
+    const double t = static_cast<double>(t_max - 1) * i / 5.0;
+    svg << "<text x=\"" << sx(t) << "\" y=\"" << top + plot_h + 18 << "\" text-anchor=\"middle\">" << fixed(t, 0)
+        << "</text>\n";
+  }
+  svg << "<text x=\"" << left + plot_w / 2 << "\" y=\"" << height - 12 << "\" text-anchor=\"middle\">step t</text>\n";
+  svg << "<text x=\"16\" y=\"" << top + plot_h / 2 << "\" transform=\"rotate(-90 16 " << top + plot_h / 2
+      << ")\" text-anchor=\"middle\">h(b_t)</text>\n";
+  svg << "<line x1=\"" << left << "\" x2=\"" << left + plot_w << "\" y1=\"" << sy(0) << "\" y2=\"" << sy(0)
+      << "\" stroke=\"black\" stroke-dasharray=\"6,4\"/>\n";
+  for (std::size_t k = 0; k < summaries.size(); ++k) {
+    const PolicySummary& p = summaries[k];
+    const char* colour = colours[k % 5];
+    std::ostringstream band_top, band_bottom, median, minimum;
+    bool first = true;
+    for (std::size_t t = 0; t < p.h_quantiles.size(); ++t) {
+      const auto& q = p.h_quantiles[t];
+      if (!std::isfinite(q[0])) continue;
+      band_top << (first ? "M" : "L") << sx(static_cast<double>(t)) << "," << sy(q[3]) << " ";
+      median << (first ? "M" : "L") << sx(static_cast<double>(t)) << "," << sy(q[2]) << " ";
+      minimum << (first ? "M" : "L") << sx(static_cast<double>(t)) << "," << sy(q[0]) << " ";
+      first = false;
+    }
+    for (std::size_t t = p.h_quantiles.size(); t-- > 0;) {
+      const auto& q = p.h_quantiles[t];
+      if (!std::isfinite(q[0])) continue;
+      band_bottom << "L" << sx(static_cast<double>(t)) << "," << sy(q[1]) << " ";
+    }
+    if (first) continue;
+    svg << "<path d=\"" << band_top.str() << band_bottom.str() << "Z\" fill=\"" << colour
+        << "\" fill-opacity=\"0.18\" stroke=\"none\"/>\n";
+    svg << "<path d=\"" << median.str() << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
+    svg << "<path d=\"" << minimum.str() << "\" fill=\"none\" stroke=\"" << colour
+        << "\" stroke-width=\"1\" stroke-dasharray=\"3,3\"/>\n";
+    const double ly = top + 20.0 + 44.0 * static_cast<double>(k);
+    svg << "<rect x=\"" << left + plot_w + 14 << "\" y=\"" << ly - 10 << "\" width=\"14\" height=\"10\" fill=\""
+        << colour << "\"/>\n";
+    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly << "\">" << to_string(p.policy) << "</text>\n";
+    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly + 15 << "\" font-size=\"10\">median, 10–90%, min</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+}  // namespace beliefguard::sim

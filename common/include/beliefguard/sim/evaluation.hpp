@@ -1,0 +1,85 @@
+// Monte Carlo evaluation of the case study: K seeded worlds, the same worlds for every policy,
+// success/failure/timeout rates with 95% Wilson intervals, safety counters and the distribution of
+// h(b_t) over time. Deterministic for a given seed whatever the number of worker threads.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/sim/mission.hpp"
+
+namespace beliefguard::sim {
+
+struct Interval {
+  double low = 0.0;
+  double high = 0.0;
+};
+
+/// Wilson score interval for k successes in n trials (95% for z = 1.96); [0, 1] when n = 0.
+Interval wilson_interval(std::size_t k, std::size_t n, double z = 1.96);
+
+/// The seed of world i of an evaluation seeded with `seed` (SplitMix64 of seed and i).
+std::uint64_t world_seed(std::uint64_t seed, std::size_t i);
+
+/// What one mission contributes (MissionResult without the per-step records).
+struct MissionSummary {
+  std::uint64_t seed = 0;
+  Outcome outcome = Outcome::kTimeout;
+  std::size_t steps = 0;
+  std::size_t interventions = 0;
+  std::size_t constraint_violations = 0;
+  std::size_t belief_safety_violations = 0;
+  std::size_t infeasible_steps = 0;
+  double min_h = 0.0;
+  std::vector<double> h_trace;  // min over carriers of h_k(b_t), t = 0..steps
+};
+
+struct PolicySummary {
+  Policy policy = Policy::kNominal;
+  Lookahead lookahead = Lookahead::kPredicted;
+  std::size_t worlds = 0;
+  std::size_t successes = 0, failures = 0, timeouts = 0;
+  Interval success_ci, failure_ci, timeout_ci;
+  double mean_steps_to_success = 0.0;  // NaN when no mission succeeded
+  double interventions_per_mission = 0.0;
+  double min_h = 0.0;                  // over every world and step
+  std::size_t constraint_violations = 0;     // totals over all worlds
+  std::size_t belief_safety_violations = 0;
+  std::size_t infeasible_steps = 0;
+  /// Belief-safety violations in missions where every step was feasible (Theorem 1's premise).
+  std::size_t belief_safety_violations_when_feasible = 0;
+  /// Per step t: min, 10%, 50%, 90% and max of h(b_t) over the missions still running at t.
+  std::vector<std::array<double, 5>> h_quantiles;
+  std::vector<std::size_t> running;  // missions still running at each t
+  std::vector<MissionSummary> missions;  // in world order
+
+  double success_rate() const { return worlds ? static_cast<double>(successes) / static_cast<double>(worlds) : 0.0; }
+  double failure_rate() const { return worlds ? static_cast<double>(failures) / static_cast<double>(worlds) : 0.0; }
+  double timeout_rate() const { return worlds ? static_cast<double>(timeouts) / static_cast<double>(worlds) : 0.0; }
+};
+
+struct EvaluationOptions {
+  std::size_t worlds = 100;
+  std::uint64_t seed = 1;
+  std::size_t jobs = 1;  // worker threads; results do not depend on it
+  std::vector<Policy> policies{Policy::kNominal, Policy::kFilter, Policy::kSynthesize};
+  MissionSettings settings;
+  /// Called after each finished mission with (done, total), from worker threads, one call at a time.
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// Runs every (policy, world) mission and summarises per policy, in `options.policies` order.
+/// Throws std::invalid_argument for worlds == 0 or jobs == 0.
+std::vector<PolicySummary> evaluate(const grid::GridModel& model, const EvaluationOptions& options);
+
+/// The table as Markdown (one row per policy).
+std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, const std::string& title);
+/// A plot of the h(b_t) distribution over time per policy (median line, 10–90% band, min line, the 0 line).
+std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const std::string& title);
+
+}  // namespace beliefguard::sim
