@@ -127,6 +127,22 @@ class GridModel {
   /// footprint inconsistent with every cell the robot can be in, or a zero-likelihood detection).
   std::optional<GridBelief> update(const GridBelief& b, std::size_t joint_action, const GridObservation& z) const;
 
+  /// The factors of update() one at a time (the oracle's lookaheads reuse them). Each returns the
+  /// factor's posterior normalised by its own likelihood, nullopt when that likelihood is zero.
+  /// Position: p'(x) ∝ predicted(x)·L(reading | x)·[the robot's footprints at x are the cells its
+  /// readings name] (a footprint is a function of the position, so the product stays exact).
+  std::optional<Eigen::VectorXd> update_position(std::size_t robot,
+                                                 const Eigen::VectorXd& predicted,
+                                                 const RobotObservation& z) const;
+  std::optional<Eigen::VectorXd> update_habitability(const Eigen::VectorXd& habitable,
+                                                     const GridObservation& z) const;
+  std::optional<Eigen::VectorXd> update_sample(const Eigen::VectorXd& sample,
+                                               const GridObservation& z) const;
+  /// The position sensor's L(reading | true cell x).
+  double position_likelihood(Cell reading, Cell x) const;
+  /// Whether a robot standing on x would report readings on exactly the cells `z` names.
+  bool footprint_matches(std::size_t robot, Cell x, const RobotObservation& z) const;
+
   /// P(carrier robot's cell habitable) = Σ_c p(c) P(habitable c), and h = that − threshold.
   double habitable_probability(const GridBelief& b, std::size_t robot) const;
   double h(const GridBelief& b, std::size_t robot) const;
