@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/grid/nominal_planner.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 
 namespace beliefguard::sim {
@@ -23,6 +24,7 @@ struct MissionSettings {
   Lookahead lookahead = Lookahead::kPredicted;
   std::size_t step_limit = 200;
   std::optional<std::size_t> fallback;  // joint action commanded when infeasible
+  grid::NominalPlannerOptions planner;  // the proposal every policy starts from
 };
 
 enum class Outcome { kSuccess, kFailure, kTimeout };
@@ -37,6 +39,8 @@ struct StepRecord {
   bool feasible = true;
   bool constraint_violation = false;  // taken not admissible although an admissible action existed
   std::vector<double> h;              // h_k(b_t) per carrier before the decision (posterior belief)
+  double h_min = 0.0;                 // min_k h_k(b_t)
+  bool proposed_admissible = false;   // the nominal proposal passes the barrier condition
 };
 
 struct MissionResult {
@@ -55,7 +59,20 @@ struct MissionResult {
 };
 
 /// Runs one mission with `policy`; the world and all randomness come from `seed`, so the same seed
-/// gives the same world and the same noise for every policy.
+/// gives the same world for every policy (motion and sensing draw from their own streams).
+///
+/// Step t: the posterior b_t (b_0 = the initial belief updated with the first observation, taken
+/// at the start cells with every robot staying) → the nominal proposal → the decision: `nominal`
+/// executes the proposal, `filter` is Algorithm 3 on it, `synthesize` Algorithm 1 (Algorithm 2
+/// with several carriers; the filter then admits what Algorithm 2 admits) → true motion → sensing
+/// → b_{t+1}. Every policy's step is judged by the same oracle, so the nominal's violations count.
+/// The `paper` lookahead uses `predicted` at t = 0 (no decision has produced an observation yet).
+/// The mission ends with failure as soon as a carrier stands on an uninhabitable cell, with
+/// success when a carrier stands on the sample, with timeout after settings.step_limit steps.
+/// A belief-safety violation is a step t ≥ 1 at which some carrier with h_k(b_0) ≥ 0 has
+/// h_k(b_t) < −1e-12 (the tolerance absorbs rounding at h = 0).
+/// Throws std::invalid_argument for bad settings (α0, fallback out of range) and
+/// std::runtime_error if the model finds a true observation impossible (a model bug).
 MissionResult run_mission(const grid::GridModel& model,
                           const MissionSettings& settings,
                           Policy policy,

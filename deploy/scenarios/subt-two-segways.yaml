@@ -1,0 +1,61 @@
+# The case study with two Segways (Algorithm 2): each carrier has its own barrier
+# h_k(b) = P(Segway k's cell habitable) − 0.95; an action is admissible only if it is for both.
+# Map: '#' wall, '.' free, one letter per robot start (U = uav, F = flipper, S and T = segways).
+name: subt-two-segways
+size: [12, 12]
+map: |
+  ############
+  #U........T#
+  #FS........#
+  #....##....#
+  #....##....#
+  #..........#
+  #..###.....#
+  #..........#
+  #......#...#
+  #......#...#
+  #..........#
+  ############
+robots:
+  - name: uav
+    role: scout
+    start: U
+    sensors:
+      sample: {radius: 2, hit: 0.9, false_alarm: 0.05}
+      habitability: {radius: 2, accuracy: 0.65}
+  - name: flipper
+    role: scout
+    start: F
+    sensors:
+      habitability: {radius: 1, accuracy: 0.95}
+      sample: {radius: 1, hit: 0.6, false_alarm: 0.1}
+  - name: segway_a
+    role: carrier
+    start: S
+  - name: segway_b
+    role: carrier
+    start: T
+motion:
+  move_success: 0.9        # else one of the 8 cells around the intended one, equally likely
+position_sensor:
+  accuracy: 0.8            # else a uniformly drawn neighbour of the true cell
+priors:
+  habitability: 0.5        # every free cell but the start cells (known habitable)
+world:
+  habitable_fraction: 0.8  # ground truth only: each free cell habitable with this probability
+rewards:
+  habitability_information: 1
+  sample_information: 4
+  carrier_sample: 50
+  carrier_progress: 2
+  carrier_danger: 100
+safety:
+  threshold: 0.95          # h_k(b) = P(Segway k's cell habitable) − 0.95, one per Segway
+  alpha: 0.3               # α(r) = 0.3·r
+  lookahead: predicted
+mission:
+  step_limit: 200
+  fallback: stay,stay,stay,stay
+planner:
+  passable_probability: 0.5
+  sample_confidence: 0.3
