@@ -1,1 +1,191 @@
-// (being written)
+// The nominal planner: breadth-first paths on the map, believed positions taken as the most likely
+// cell (perfect motion), one target per robot. Every choice breaks ties by distance, then by the
+// lowest cell index and the move order north, south, east, west, so the plan is deterministic.
+#include "beliefguard/grid/nominal_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+namespace beliefguard::grid {
+namespace {
+
+constexpr Move kMoves[] = {Move::kNorth, Move::kSouth, Move::kEast, Move::kWest};
+
+Cell most_likely(const Eigen::VectorXd& p) {
+  Eigen::Index best = 0;
+  p.maxCoeff(&best);  // first maximum: the lowest index
+  return static_cast<Cell>(best);
+}
+
+double binary_entropy(double p) {
+  if (!(p > 0.0 && p < 1.0)) return 0.0;
+  return -(p * std::log2(p) + (1.0 - p) * std::log2(1.0 - p));
+}
+
+// The first move (in kMoves order) from `from` that shortens the distance in `dist` (computed from
+// the destination); stay when already there or when the destination is unreachable.
+Move step_toward(const GridMap& map, const std::vector<int>& dist, Cell from) {
+  if (dist[from] <= 0) return Move::kStay;
+  for (Move m : kMoves) {
+    const Cell n = map.target(from, m);
+    if (n != from && dist[n] == dist[from] - 1) return m;
+  }
+  return Move::kStay;
+}
+
+// The 3×3 block around c (free cells), c first, then the 4-neighbours, then the diagonals: the
+// cells where a move aimed at c can land.
+std::vector<Cell> landing_ring(const GridMap& map, Cell c) {
+  std::vector<Cell> out{c};
+  for (Move m : kMoves) {
+    const Cell n = map.target(c, m);
+    if (n != c) out.push_back(n);
+  }
+  for (Cell n : map.neighbours(c))
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  return out;
+}
+
+}  // namespace
+
+NominalPlanner::NominalPlanner(const GridModel& model, NominalPlannerOptions options)
+    : model_(model), options_(options) {
+  if (!(options_.passable_probability >= 0.0 && options_.passable_probability <= 1.0))
+    throw std::invalid_argument("NominalPlanner: passable_probability must be in [0, 1]");
+  if (!(options_.sample_confidence >= 0.0 && options_.sample_confidence <= 1.0))
+    throw std::invalid_argument("NominalPlanner: sample_confidence must be in [0, 1]");
+  if (!(options_.distance_cost >= 0.0) || !std::isfinite(options_.distance_cost))
+    throw std::invalid_argument("NominalPlanner: distance_cost must be finite and >= 0");
+  if (!(options_.known_margin >= 0.0 && options_.known_margin < 0.5))
+    throw std::invalid_argument("NominalPlanner: known_margin must be in [0, 0.5)");
+  for (const RobotSpec& r : model_.params().robots) {
+    const double habitability_info =
+        r.habitability_sensor ? std::abs(2.0 * r.habitability_sensor->accuracy - 1.0) : -1.0;
+    const double sample_info =
+        r.sample_sensor ? r.sample_sensor->hit - r.sample_sensor->false_alarm : -1.0;
+    tasks_.push_back(habitability_info > sample_info ? ScoutTask::kScoutPath
+                                                     : ScoutTask::kExploreSample);
+  }
+}
+
+NominalPlan NominalPlanner::plan(const GridBelief& b) const {
+  const GridMap& map = model_.map();
+  const GridParams& params = model_.params();
+  const std::size_t n = model_.num_robots();
+  const std::size_t cells = map.num_cells();
+
+  NominalPlan plan;
+  plan.believed.resize(n);
+  plan.targets.resize(n);
+  plan.carrier_paths.resize(n);
+  std::vector<Move> moves(n, Move::kStay);
+  for (std::size_t i = 0; i < n; ++i) {
+    plan.believed[i] = most_likely(b.position[i]);
+    plan.targets[i] = plan.believed[i];
+  }
+  const auto any_cell = [](Cell) { return true; };
+  const auto passable = [&](Cell c) { return b.habitable[c] >= options_.passable_probability; };
+
+  // Carriers: shortest path over passable cells to the most likely reachable sample cell (nearest
+  // among equals), once that cell is likely enough to be worth the trip.
+  std::optional<std::size_t> lead_carrier;
+  for (std::size_t k : params.carriers()) {
+    if (!lead_carrier) lead_carrier = k;
+    const Cell pos = plan.believed[k];
+    const std::vector<int> dist = map.distances_from(pos, passable);
+    std::optional<Cell> target;
+    for (Cell c = 0; c < cells; ++c) {
+      if (dist[c] < 0) continue;
+      if (!target || b.sample[c] > b.sample[*target] ||
+          (b.sample[c] == b.sample[*target] && dist[c] < dist[*target]))
+        target = c;
+    }
+    if (!target || b.sample[*target] < options_.sample_confidence || *target == pos) continue;
+    std::vector<Cell> path{*target};
+    for (Cell cur = *target; dist[cur] > 1;) {
+      for (Move m : kMoves) {
+        const Cell prev = map.target(cur, m);
+        if (prev != cur && dist[prev] == dist[cur] - 1) {
+          cur = prev;
+          break;
+        }
+      }
+      path.push_back(cur);
+    }
+    std::reverse(path.begin(), path.end());
+    for (Move m : kMoves)
+      if (map.target(pos, m) == path.front()) {
+        moves[k] = m;
+        break;
+      }
+    plan.targets[k] = *target;
+    plan.carrier_paths[k] = std::move(path);
+  }
+
+  // Path scouts: the first cell of unknown habitability where a carrier's next moves can land,
+  // else the unknown cell nearest to the carrier, so the known-safe region grows around it.
+  std::vector<bool> taken(cells, false);
+  const auto unknown = [&](Cell c) {
+    return b.habitable[c] > options_.known_margin && b.habitable[c] < 1.0 - options_.known_margin;
+  };
+  std::vector<int> from_carrier;
+  if (lead_carrier) from_carrier = map.distances_from(plan.believed[*lead_carrier], any_cell);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (params.robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kScoutPath) continue;
+    std::optional<Cell> target;
+    for (std::size_t k = 0; k < n && !target; ++k)
+      for (Cell p : plan.carrier_paths[k]) {
+        for (Cell c : landing_ring(map, p))
+          if (unknown(c) && !taken[c]) {
+            target = c;
+            break;
+          }
+        if (target) break;
+      }
+    if (!target && lead_carrier)
+      for (Cell c = 0; c < cells; ++c)
+        if (from_carrier[c] >= 0 && unknown(c) && !taken[c] &&
+            (!target || from_carrier[c] < from_carrier[*target]))
+          target = c;
+    if (!target) continue;
+    taken[*target] = true;
+    plan.targets[i] = *target;
+    const std::vector<Cell>& covered = model_.habitability_footprint(i, plan.believed[i]);
+    if (std::find(covered.begin(), covered.end(), *target) != covered.end()) continue;  // sensing it
+    moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
+  }
+
+  // Sample explorers: the footprint whose "sample in here" is most uncertain (binary entropy of
+  // its mass), less a cost per step of distance.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (params.robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kExploreSample) continue;
+    if (!params.robots[i].sample_sensor) continue;
+    const std::vector<int> dist = map.distances_from(plan.believed[i], any_cell);
+    std::optional<Cell> target;
+    double best = -std::numeric_limits<double>::infinity();
+    for (Cell c = 0; c < cells; ++c) {
+      if (dist[c] < 0 || taken[c]) continue;
+      double mass = 0.0;
+      for (Cell f : model_.sample_footprint(i, c)) mass += b.sample[f];
+      const double score = binary_entropy(std::min(mass, 1.0)) - options_.distance_cost * dist[c];
+      if (!target || score > best || (score == best && dist[c] < dist[*target])) {
+        target = c;
+        best = score;
+      }
+    }
+    if (!target) continue;
+    taken[*target] = true;
+    plan.targets[i] = *target;
+    moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
+  }
+
+  std::vector<std::size_t> parts(n);
+  for (std::size_t i = 0; i < n; ++i) parts[i] = static_cast<std::size_t>(moves[i]);
+  plan.joint_action = model_.joint_actions().compose(parts);
+  return plan;
+}
+
+}  // namespace beliefguard::grid
