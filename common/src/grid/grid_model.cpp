@@ -354,6 +354,13 @@ std::optional<GridBelief> GridModel::update(const GridBelief& b,
   if (joint_action >= joint_actions_.size())
     throw std::invalid_argument("GridModel::update: joint action " + std::to_string(joint_action) +
                                 " out of range");
+  for (std::size_t i = 0; i < num_robots(); ++i) {
+    const RobotSpec& robot = params_.robots[i];
+    if ((!robot.sample_sensor && !z.robots[i].sample.empty()) ||
+        (!robot.habitability_sensor && !z.robots[i].habitability.empty()))
+      throw std::invalid_argument("GridModel::update: robot " + robot.name +
+                                  " reports readings of a sensor it does not have");
+  }
   GridBelief post;
   post.position.resize(num_robots());
   Eigen::VectorXd predicted;

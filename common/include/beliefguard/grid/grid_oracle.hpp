@@ -16,10 +16,13 @@ struct PreviousGridStep {
   GridObservation observation;
 };
 
+/// Every h_next value is computed in the constructor (decide() asks for all of them), so the
+/// oracle is immutable afterwards and safe to share between threads.
 class GridOracle final : public DecisionOracle {
  public:
   /// One constraint per carrier (Algorithm 2 with several carriers; one carrier = the team barrier).
   /// `model`, `belief`, `previous` must outlive the oracle; previous == nullptr before the first observation.
+  /// Throws std::invalid_argument when a belief or the previous observation does not fit the model.
   GridOracle(const GridModel& model, Lookahead lookahead, const GridBelief& belief, const PreviousGridStep* previous);
 
   std::size_t num_actions() const override;
@@ -27,6 +30,7 @@ class GridOracle final : public DecisionOracle {
   std::string constraint_name(std::size_t k) const override;
   double reward(std::size_t a) const override;
   double utility_sign() const override { return 1.0; }
+  /// h_k(b^t), or h_k(b^{t−1}) under the `paper` lookahead once there is a previous step.
   double h(std::size_t k) const override;
   /// predicted: depends on carrier k's move only (5 predictions, not 125). worst_case: exact minimum
   /// over every joint observation with positive likelihood (landing cells of the sensing robots,
@@ -35,6 +39,11 @@ class GridOracle final : public DecisionOracle {
   std::optional<double> h_next(std::size_t a, std::size_t k) const override;
 
  private:
+  void build_predicted(std::size_t k);
+  void build_worst_case(std::size_t k);
+  void build_paper();
+  std::size_t key_of(std::size_t a, std::size_t k) const;
+
   const GridModel& model_;
   Lookahead lookahead_;
   const GridBelief& belief_;
@@ -42,7 +51,11 @@ class GridOracle final : public DecisionOracle {
   std::vector<std::size_t> carriers_;
   Eigen::VectorXd rewards_;
   std::vector<double> h_now_;
-  mutable std::vector<std::optional<std::vector<std::optional<double>>>> cache_;  // per joint action
+  // Per constraint: the robots whose moves h_next depends on (robot order), and h_next indexed
+  // by their moves (mixed radix, first most significant): 5 entries for predicted, 5^(1+scouts
+  // with a habitability sensor) for worst_case, 5^robots for paper.
+  std::vector<std::vector<std::size_t>> key_robots_;
+  std::vector<std::vector<std::optional<double>>> table_;
 };
 
 }  // namespace beliefguard::grid
