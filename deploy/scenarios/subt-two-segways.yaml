@@ -42,16 +42,16 @@ position_sensor:
 priors:
   habitability: 0.5        # every free cell but the start cells (known habitable)
 world:
-  habitable_fraction: 0.8  # ground truth only: each free cell habitable with this probability
+  habitable_fraction: 0.9  # ground truth only: each free cell habitable with this probability
 rewards:
   habitability_information: 1
   sample_information: 4
-  carrier_sample: 50
+  carrier_sample: 10
   carrier_progress: 2
-  carrier_danger: 100
+  carrier_danger: 2
 safety:
   threshold: 0.95          # h_k(b) = P(Segway k's cell habitable) − 0.95, one per Segway
-  alpha: 0.3               # α(r) = 0.3·r
+  alpha: 0.5               # α(r) = 0.5·r: at 0.3 a cell with two uninhabitable neighbours cannot be entered
   lookahead: predicted
 mission:
   step_limit: 200

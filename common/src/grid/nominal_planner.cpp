@@ -104,15 +104,34 @@ NominalPlan NominalPlanner::plan(const GridBelief& b) const {
         target = c;
     }
     if (!target || b.sample[*target] < options_.sample_confidence || *target == pos) continue;
+    // Among the shortest paths, the one whose landing cells are least likely uninhabitable: still
+    // optimal under perfect motion, and it spares the filter needless vetoes. risk[c] is the least
+    // summed ring risk of a shortest path from pos to c, filled in breadth-first order.
+    std::vector<Cell> order;
+    for (Cell c = 0; c < cells; ++c)
+      if (dist[c] >= 0) order.push_back(c);
+    std::stable_sort(order.begin(), order.end(), [&](Cell x, Cell y) { return dist[x] < dist[y]; });
+    std::vector<double> risk(cells, std::numeric_limits<double>::infinity());
+    for (Cell c : order) {
+      if (c == pos) {
+        risk[c] = 0.0;
+        continue;
+      }
+      double ring = 0.0;
+      for (Cell l : landing_ring(map, c)) ring += 1.0 - b.habitable[l];
+      for (Move m : kMoves) {
+        const Cell prev = map.target(c, m);
+        if (prev != c && dist[prev] == dist[c] - 1) risk[c] = std::min(risk[c], risk[prev] + ring);
+      }
+    }
     std::vector<Cell> path{*target};
     for (Cell cur = *target; dist[cur] > 1;) {
+      std::optional<Cell> best;
       for (Move m : kMoves) {
         const Cell prev = map.target(cur, m);
-        if (prev != cur && dist[prev] == dist[cur] - 1) {
-          cur = prev;
-          break;
-        }
+        if (prev != cur && dist[prev] == dist[cur] - 1 && (!best || risk[prev] < risk[*best])) best = prev;
       }
+      cur = *best;  // a breadth-first distance always has a predecessor
       path.push_back(cur);
     }
     std::reverse(path.begin(), path.end());
