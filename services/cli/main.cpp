@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "simulate_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
@@ -44,6 +45,21 @@ int main(int argc, char** argv) {
   loop_opt->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))->excludes(trace_opt);
   shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")->needs(loop_opt);
 
+  SimulateOptions simulate;
+  CLI::App* simulate_cmd = app.add_subcommand(
+      "simulate",
+      "One closed-loop mission of the grid case study: true world, sensing, joint belief, decision, true motion");
+  simulate_cmd->add_option("--scenario", simulate.scenario, "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
+      ->required();
+  simulate_cmd->add_option("--seed", simulate.seed, "world and noise seed (default 1)");
+  simulate_cmd->add_option("--policy", simulate.policy, "nominal | filter | synthesize (default filter)")
+      ->check(CLI::IsMember({"nominal", "filter", "synthesize"}));
+  simulate_cmd->add_option("--svg", simulate.svg, "write the mission picture (map, trajectory, interventions, h) here");
+  simulate_cmd->add_flag("--json", simulate.json, "one JSON line per step and a final summary line");
+  simulate_cmd->add_option("--lookahead", simulate.lookahead, "predicted | worst_case | paper (overrides the scenario)");
+  simulate_cmd->add_option("--step-limit", simulate.step_limit, "steps before timeout (overrides the scenario)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -65,6 +81,7 @@ int main(int argc, char** argv) {
       if (*loop_opt) shield.closed_loop_steps = closed_loop;
       return run_shield(shield, std::cin, std::cout, std::cerr);
     }
+    if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
   } catch (const std::exception& e) {
     std::cerr << "beliefguard: internal error: " << e.what() << '\n';
     return kExitFailure;
