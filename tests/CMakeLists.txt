@@ -48,4 +48,5 @@ beliefguard_test(evaluation_test
   LIBS beliefguard_config)
 beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)

@@ -1,0 +1,173 @@
+// `beliefguard simulate` as other tools drive it: the real binary on the shipped scenarios, the
+// JSON-lines contract (one line per step, the exact final line), the picture and the error exits.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct SimRun {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+  std::vector<std::string> lines() const {
+    std::vector<std::string> result;
+    std::istringstream in(out);
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) result.push_back(line);
+    return result;
+  }
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch() {
+  const fs::path dir = fs::temp_directory_path() / ("beliefguard-simulate-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+SimRun simulate(const std::string& args) {
+  const fs::path dir = scratch();
+  const fs::path out = dir / "stdout", err = dir / "stderr";
+  const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' simulate " + args + " < /dev/null > '" +
+                              out.string() + "' 2> '" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  SimRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::string scenario(const std::string& name) {
+  return "'" + (fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" / name).string() +
+         "'";
+}
+
+const std::regex kFinalLine(
+    R"re(\{"outcome":"(success|failure|timeout)","steps":\d+,"interventions":\d+,"constraint_violations":\d+,)re"
+    R"re("belief_safety_violations":\d+,"infeasible_steps":\d+\})re");
+
+TEST(SimulateCli, JsonLinesContract) {
+  const SimRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 3 --policy filter --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const std::vector<std::string> lines = r.lines();
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_TRUE(std::regex_match(lines.back(), kFinalLine)) << lines.back();
+  const json final_line = json::parse(lines.back());
+  ASSERT_EQ(final_line["steps"].get<std::size_t>(), lines.size() - 1);
+  std::size_t interventions = 0, violations = 0, infeasible = 0;
+  for (std::size_t t = 0; t + 1 < lines.size(); ++t) {
+    const json step = json::parse(lines[t]);
+    EXPECT_EQ(step["step"].get<std::size_t>(), t);
+    for (const char* robot : {"uav", "flipper", "segway"}) {
+      ASSERT_TRUE(step["positions"].contains(robot)) << lines[t];
+      const json& xy = step["positions"][robot];
+      ASSERT_EQ(xy.size(), 2u);
+      EXPECT_GE(xy[0].get<int>(), 1);
+      EXPECT_LE(xy[0].get<int>(), 10);  // interior of the 12×12 map
+    }
+    EXPECT_TRUE(step["proposed"].is_string());
+    const std::string taken = step["taken"].get<std::string>();
+    EXPECT_EQ(std::count(taken.begin(), taken.end(), ','), 2);
+    EXPECT_TRUE(step["h"]["segway"].is_number());
+    EXPECT_EQ(step["intervened"].get<bool>(), step["proposed"] != step["taken"]);
+    interventions += step["intervened"].get<bool>();
+    violations += step["constraint_violation"].get<bool>();
+    infeasible += !step["feasible"].get<bool>();
+  }
+  EXPECT_EQ(final_line["interventions"].get<std::size_t>(), interventions);
+  EXPECT_EQ(final_line["constraint_violations"].get<std::size_t>(), violations);
+  EXPECT_EQ(final_line["constraint_violations"].get<std::size_t>(), 0u);
+  EXPECT_EQ(final_line["infeasible_steps"].get<std::size_t>(), infeasible);
+}
+
+TEST(SimulateCli, SameSeedSameOutputAndTheNominalNeverIntervenes) {
+  const std::string args = "--scenario " + scenario("subt-12x12.yaml") + " --seed 11 --json --policy ";
+  const SimRun a = simulate(args + "nominal"), b = simulate(args + "nominal");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  const json final_line = json::parse(a.lines().back());
+  EXPECT_EQ(final_line["interventions"].get<int>(), 0);
+  const SimRun s = simulate(args + "synthesize --step-limit 15");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_LE(json::parse(s.lines().back())["steps"].get<int>(), 15);
+}
+
+TEST(SimulateCli, TwoSegwaysReportBothBarriers) {
+  const SimRun r = simulate("--scenario " + scenario("subt-two-segways.yaml") + " --seed 2 --json --step-limit 5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json first = json::parse(r.lines().front());
+  EXPECT_TRUE(first["h"]["segway_a"].is_number());
+  EXPECT_TRUE(first["h"]["segway_b"].is_number());
+}
+
+TEST(SimulateCli, SummaryAndPicture) {
+  const fs::path svg = scratch() / "mission.svg";
+  const SimRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 4 --policy filter --lookahead worst_case "
+                         "--step-limit 20 --svg '" + svg.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("policy filter, seed 4, lookahead worst_case"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("outcome:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("constraint violations:    0"), std::string::npos) << r.out;
+  const std::string picture = slurp(svg);
+  EXPECT_EQ(picture.rfind("<?xml", 0), 0u);
+  EXPECT_NE(picture.find("</svg>"), std::string::npos);
+}
+
+TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
+  SimRun r = simulate("--scenario /nonexistent/s.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/s.yaml: error: cannot open scenario"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
+
+  const fs::path bad = scratch() / "bad.yaml";
+  std::string text = slurp(fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" /
+                           "subt-12x12.yaml");
+  const std::string from = "move_success: 0.9";
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "move_success: 2");
+  int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  std::ofstream(bad) << text;
+  r = simulate("--scenario '" + bad.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(bad.string() + ":" + std::to_string(line) + ":17: error: motion.move_success: must be a probability"),
+            std::string::npos)
+      << r.err;
+
+  r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --policy greedy");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--policy"), std::string::npos) << r.err;
+  r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --lookahead optimistic");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--lookahead: error: unknown lookahead 'optimistic'"), std::string::npos) << r.err;
+  r = simulate("--seed 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;
+  r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed minus-one");
+  EXPECT_EQ(r.exit_code, 2);
+  r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --svg /nonexistent/dir/x.svg --step-limit 2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/dir/x.svg: error: cannot write the SVG"), std::string::npos) << r.err;
+}
+
+}  // namespace
