@@ -230,9 +230,12 @@ class Canvas {
            << fixed(v, 3) << "</text>\n";
     }
     // x ticks
-    const int ticks = 5;
-    for (int i = 0; i <= ticks; ++i) {
-      const double t = std::round(t_max * i / ticks);
+    // Round steps of 1, 2 or 5 × 10^k, at most six of them.
+    double tick = 1.0;
+    for (double scale = 1.0; tick * 5.0 < t_max; scale *= 10.0)
+      for (double m : {1.0, 2.0, 5.0})
+        if (tick * 5.0 < t_max) tick = m * scale;
+    for (double t = 0.0; t <= t_max + 1e-9; t += tick) {
       out_ << "<text x=\"" << num(px(t)) << "\" y=\"" << num(y0 + ht + 15) << "\" text-anchor=\"middle\" "
            << "font-size=\"11\">" << static_cast<long long>(t) << "</text>\n";
     }
