@@ -4,6 +4,7 @@ add_executable(beliefguard
   cli/trace_reader.cpp
   cli/commands.cpp
   cli/simulate_command.cpp
+  cli/evaluate_command.cpp
 )
 target_include_directories(beliefguard PRIVATE cli)
 target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config CLI11::CLI11 beliefguard_flags)

@@ -10,7 +10,11 @@ function(beliefguard_test name)
     BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     BELIEFGUARD_CLI_PATH="$<TARGET_FILE:beliefguard>")
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main beliefguard_flags)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(labels unit)
+  if(name STREQUAL "property_test")
+    set(labels property)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS "${labels}")
 endfunction()
 
 set(unit ${CMAKE_CURRENT_SOURCE_DIR}/unit)
@@ -46,6 +50,12 @@ beliefguard_test(sim_test
 beliefguard_test(evaluation_test
   SOURCES ${unit}/sim/evaluation_test.cpp
   LIBS beliefguard_config)
+# Seeded Monte Carlo properties of the case study (200 worlds each): labelled so the sanitizer
+# run, ~20× slower, can leave them to the optimised build.
+beliefguard_test(property_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/property/grid_safety_test.cpp
+  LIBS beliefguard_config)
+target_compile_definitions(property_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp

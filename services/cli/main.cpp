@@ -3,8 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include <thread>
+
 #include "commands.hpp"
 #include "simulate_command.hpp"
+#include "evaluate_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
@@ -45,6 +48,25 @@ int main(int argc, char** argv) {
   loop_opt->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))->excludes(trace_opt);
   shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")->needs(loop_opt);
 
+  EvaluateOptions evaluate;
+  evaluate.jobs = std::max(1u, std::thread::hardware_concurrency());
+  CLI::App* evaluate_cmd = app.add_subcommand(
+      "evaluate",
+      "Monte Carlo evaluation of the grid case study: K seeded worlds per policy (the same worlds for each), "
+      "rates with 95% intervals, safety counters; deterministic for a seed whatever --jobs");
+  evaluate_cmd->add_option("--scenario", evaluate.scenario, "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
+      ->required();
+  evaluate_cmd->add_option("--worlds", evaluate.worlds, "worlds per policy (default 100)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}));
+  evaluate_cmd->add_option("--seed", evaluate.seed, "evaluation seed (default 1)");
+  evaluate_cmd->add_option("--jobs", evaluate.jobs, "worker threads (default: the number of cores)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
+  evaluate_cmd->add_flag("--json", evaluate.json, "one JSON line per policy instead of the table");
+  evaluate_cmd->add_option("--out", evaluate.out_dir, "write evaluation.md and h_distribution.svg into this folder");
+  evaluate_cmd->add_option("--lookahead", evaluate.lookahead, "predicted | worst_case | paper (overrides the scenario)");
+  evaluate_cmd->add_option("--policies", evaluate.policies, "comma-separated subset of nominal,filter,synthesize");
+  evaluate_cmd->add_flag("!--no-progress", evaluate.progress, "no progress bar on stderr");
+
   SimulateOptions simulate;
   CLI::App* simulate_cmd = app.add_subcommand(
       "simulate",
@@ -81,6 +103,7 @@ int main(int argc, char** argv) {
       if (*loop_opt) shield.closed_loop_steps = closed_loop;
       return run_shield(shield, std::cin, std::cout, std::cerr);
     }
+    if (*evaluate_cmd) return run_evaluate(evaluate, std::cout, std::cerr);
     if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
   } catch (const std::exception& e) {
     std::cerr << "beliefguard: internal error: " << e.what() << '\n';
