@@ -58,5 +58,5 @@ beliefguard_test(property_test
 target_compile_definitions(property_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
-          ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)

@@ -34,16 +34,18 @@ void print_table(std::ostream& out, const std::vector<sim::PolicySummary>& summa
   out << std::left << std::setw(11) << "policy" << std::setw(7) << "worlds" << std::setw(20) << "success [95% CI]"
       << std::setw(20) << "failure [95% CI]" << std::setw(20) << "timeout [95% CI]" << std::setw(8) << "steps"
       << std::setw(8) << "interv." << std::setw(10) << "min h" << std::setw(11) << "constraint" << std::setw(14)
-      << "belief-safety" << "infeasible\n";
+      << "belief-safety" << std::setw(16) << "(feasible runs)" << "infeasible\n";
   for (const sim::PolicySummary& p : summaries) {
     out << std::left << std::setw(11) << sim::to_string(p.policy) << std::setw(7) << p.worlds << std::setw(20)
         << rate(p.success_rate(), p.success_ci) << std::setw(20) << rate(p.failure_rate(), p.failure_ci)
         << std::setw(20) << rate(p.timeout_rate(), p.timeout_ci) << std::setw(8) << cell(p.mean_steps_to_success, 1)
         << std::setw(8) << cell(p.interventions_per_mission, 2) << std::setw(10) << cell(p.min_h, 4) << std::setw(11)
-        << p.constraint_violations << std::setw(14) << p.belief_safety_violations << p.infeasible_steps << '\n';
+        << p.constraint_violations << std::setw(14) << p.belief_safety_violations << std::setw(16)
+        << p.belief_safety_violations_when_feasible << p.infeasible_steps << '\n';
   }
   out << "(steps = mean steps to success; interv. = interventions per mission; constraint / belief-safety "
-         "violations and infeasible steps are totals over all worlds)\n";
+         "violations and infeasible steps are totals over all worlds; '(feasible runs)' counts belief-safety "
+         "violations only in missions where every step had an admissible action, Theorem 1's premise)\n";
 }
 
 std::string json_line(const sim::PolicySummary& p) {

@@ -12,6 +12,7 @@
 
 #include "beliefguard/belief/belief_filter.hpp"
 #include "beliefguard/io/model_loader.hpp"
+#include "cli_runner.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -19,26 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CliRun run_cli(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path() / ("beliefguard-cliconf-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < /dev/null > '" +
-                              (dir / "out").string() + "' 2> '" + (dir / "err").string() + "'";
-  const int status = std::system(command.c_str());
-  return CliRun{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
-}
+using beliefguard::testing::CliRun;
+using beliefguard::testing::run_cli;
 
 std::vector<fs::path> model_files(const fs::path& data) {
   std::vector<fs::path> files;
@@ -55,8 +38,7 @@ bool is_invalid(const fs::path& p) {
 
 TEST(CliConformance, EveryRealFile) {
   BELIEFGUARD_REQUIRE_SHARED_DATA(data);
-  const fs::path dir = fs::temp_directory_path() / ("beliefguard-cliconf-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = beliefguard::testing::scratch_dir();
   std::size_t checked = 0;
   for (const fs::path& file : model_files(data)) {
     SCOPED_TRACE(file.string());

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -17,55 +18,15 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-  std::vector<json> lines() const {
-    std::vector<json> result;
-    std::istringstream in(out);
-    for (std::string line; std::getline(in, line);)
-      if (!line.empty()) result.push_back(json::parse(line));
-    return result;
-  }
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("beliefguard-cli-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-/// Runs the CLI with `args` (already shell-quoted), optional stdin text.
-CliRun run_cli(const std::string& args, const std::string& stdin_text = "") {
-  const fs::path dir = scratch_dir();
-  const fs::path in = dir / "stdin", out = dir / "stdout", err = dir / "stderr";
-  std::ofstream(in) << stdin_text;
-  const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < '" + in.string() +
-                              "' > '" + out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+using beliefguard::testing::CliRun;
+using beliefguard::testing::run_cli;
 
 std::string fixture(const std::string& name) {
   return "'" + (beliefguard::testing::project_data_dir() / "cli" / name).string() + "'";
 }
 
 fs::path write_temp(const std::string& name, const std::string& text) {
-  const fs::path p = scratch_dir() / name;
-  std::ofstream(p) << text;
-  return p;
+  return beliefguard::testing::write_scratch(name, text);
 }
 
 // ------------------------------------------------------------------------------------------ check-model

@@ -12,49 +12,18 @@
 #include <regex>
 #include <sstream>
 
+#include "cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct SimRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-  std::vector<std::string> lines() const {
-    std::vector<std::string> result;
-    std::istringstream in(out);
-    for (std::string line; std::getline(in, line);)
-      if (!line.empty()) result.push_back(line);
-    return result;
-  }
-};
+using beliefguard::testing::CliRun;
+using beliefguard::testing::scratch_dir;
+using beliefguard::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / ("beliefguard-simulate-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-SimRun simulate(const std::string& args) {
-  const fs::path dir = scratch();
-  const fs::path out = dir / "stdout", err = dir / "stderr";
-  const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' simulate " + args + " < /dev/null > '" +
-                              out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  SimRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+CliRun simulate(const std::string& args) { return beliefguard::testing::run_cli("simulate " + args); }
 
 std::string scenario(const std::string& name) {
   return "'" + (fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" / name).string() +
@@ -66,10 +35,10 @@ const std::regex kFinalLine(
     R"re("belief_safety_violations":\d+,"infeasible_steps":\d+\})re");
 
 TEST(SimulateCli, JsonLinesContract) {
-  const SimRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 3 --policy filter --json");
+  const CliRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 3 --policy filter --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  const std::vector<std::string> lines = r.lines();
+  const std::vector<std::string> lines = r.text_lines();
   ASSERT_GE(lines.size(), 2u);
   EXPECT_TRUE(std::regex_match(lines.back(), kFinalLine)) << lines.back();
   const json final_line = json::parse(lines.back());
@@ -102,27 +71,27 @@ TEST(SimulateCli, JsonLinesContract) {
 
 TEST(SimulateCli, SameSeedSameOutputAndTheNominalNeverIntervenes) {
   const std::string args = "--scenario " + scenario("subt-12x12.yaml") + " --seed 11 --json --policy ";
-  const SimRun a = simulate(args + "nominal"), b = simulate(args + "nominal");
+  const CliRun a = simulate(args + "nominal"), b = simulate(args + "nominal");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
-  const json final_line = json::parse(a.lines().back());
+  const json final_line = json::parse(a.text_lines().back());
   EXPECT_EQ(final_line["interventions"].get<int>(), 0);
-  const SimRun s = simulate(args + "synthesize --step-limit 15");
+  const CliRun s = simulate(args + "synthesize --step-limit 15");
   ASSERT_EQ(s.exit_code, 0) << s.err;
-  EXPECT_LE(json::parse(s.lines().back())["steps"].get<int>(), 15);
+  EXPECT_LE(json::parse(s.text_lines().back())["steps"].get<int>(), 15);
 }
 
 TEST(SimulateCli, TwoSegwaysReportBothBarriers) {
-  const SimRun r = simulate("--scenario " + scenario("subt-two-segways.yaml") + " --seed 2 --json --step-limit 5");
+  const CliRun r = simulate("--scenario " + scenario("subt-two-segways.yaml") + " --seed 2 --json --step-limit 5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const json first = json::parse(r.lines().front());
+  const json first = json::parse(r.text_lines().front());
   EXPECT_TRUE(first["h"]["segway_a"].is_number());
   EXPECT_TRUE(first["h"]["segway_b"].is_number());
 }
 
 TEST(SimulateCli, SummaryAndPicture) {
-  const fs::path svg = scratch() / "mission.svg";
-  const SimRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 4 --policy filter --lookahead worst_case "
+  const fs::path svg = scratch_dir() / "mission.svg";
+  const CliRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 4 --policy filter --lookahead worst_case "
                          "--step-limit 20 --svg '" + svg.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("policy filter, seed 4, lookahead worst_case"), std::string::npos) << r.out;
@@ -134,12 +103,12 @@ TEST(SimulateCli, SummaryAndPicture) {
 }
 
 TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
-  SimRun r = simulate("--scenario /nonexistent/s.yaml");
+  CliRun r = simulate("--scenario /nonexistent/s.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/nonexistent/s.yaml: error: cannot open scenario"), std::string::npos) << r.err;
   EXPECT_EQ(r.out, "");
 
-  const fs::path bad = scratch() / "bad.yaml";
+  const fs::path bad = scratch_dir() / "bad.yaml";
   std::string text = slurp(fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" /
                            "subt-12x12.yaml");
   const std::string from = "move_success: 0.9";

@@ -164,15 +164,16 @@ std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, con
   std::ostringstream md;
   md << "### " << title << "\n\n";
   md << "| policy | lookahead | worlds | success [95% CI] | failure [95% CI] | timeout [95% CI] | mean steps to success "
-        "| interventions / mission | min h | constraint violations | belief-safety violations | infeasible steps |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| interventions / mission | min h | constraint violations | belief-safety violations | belief-safety violations "
+        "in missions feasible throughout | infeasible steps |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const PolicySummary& p : summaries) {
     md << "| " << to_string(p.policy) << " | " << to_string(p.lookahead) << " | " << p.worlds << " | "
        << percent(p.success_rate()) << " " << percent_interval(p.success_ci) << " | " << percent(p.failure_rate()) << " "
        << percent_interval(p.failure_ci) << " | " << percent(p.timeout_rate()) << " " << percent_interval(p.timeout_ci)
        << " | " << fixed(p.mean_steps_to_success, 1) << " | " << fixed(p.interventions_per_mission, 2) << " | "
        << fixed(p.min_h, 4) << " | " << p.constraint_violations << " | " << p.belief_safety_violations << " | "
-       << p.infeasible_steps << " |\n";
+       << p.belief_safety_violations_when_feasible << " | " << p.infeasible_steps << " |\n";
   }
   return md.str();
 }
