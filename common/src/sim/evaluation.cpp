@@ -84,6 +84,8 @@ PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionS
     for (const MissionSummary& m : missions)
       if (t < m.h_trace.size() && std::isfinite(m.h_trace[t])) column.push_back(m.h_trace[t]);
     p.running.push_back(column.size());
+    const auto unsafe = std::count_if(column.begin(), column.end(), [](double h) { return h < 0.0; });
+    p.unsafe_share.push_back(column.empty() ? 0.0 : static_cast<double>(unsafe) / static_cast<double>(column.size()));
     if (column.empty()) {
       p.h_quantiles.push_back({kNaN, kNaN, kNaN, kNaN, kNaN});
       continue;
@@ -179,57 +181,67 @@ std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, con
 }
 
 std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const std::string& title) {
-  const double width = 900, height = 420, left = 70, right = 170, top = 40, bottom = 50;
-  const double plot_w = width - left - right, plot_h = height - top - bottom;
+  const double width = 940, left = 70, right = 210, top = 40, plot_h = 300, gap = 60, share_h = 130, bottom = 45;
+  const double plot_w = width - left - right, height = top + plot_h + gap + share_h + bottom;
+  const double share_top = top + plot_h + gap;
   std::size_t t_max = 1;
   double h_lo = 0.0, h_hi = 0.0;
   for (const PolicySummary& p : summaries) {
     t_max = std::max(t_max, p.h_quantiles.size());
     for (const auto& q : p.h_quantiles)
       if (std::isfinite(q[0])) {
-        h_lo = std::min(h_lo, q[0]);
+        h_lo = std::min(h_lo, q[1]);  // the 10% quantile sets the scale; minima are clipped
         h_hi = std::max(h_hi, q[4]);
       }
   }
   if (h_hi - h_lo < 1e-9) h_hi = h_lo + 1.0;
-  const double pad = 0.05 * (h_hi - h_lo);
+  const double pad = 0.08 * (h_hi - h_lo);
   h_lo -= pad;
   h_hi += pad;
   auto sx = [&](double t) { return left + plot_w * t / static_cast<double>(std::max<std::size_t>(1, t_max - 1)); };
   auto sy = [&](double h) { return top + plot_h * (h_hi - h) / (h_hi - h_lo); };
+  auto sy_share = [&](double f) { return share_top + share_h * (1.0 - f); };
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
 
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  svg << "<defs><clipPath id=\"plot\"><rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << plot_w
+      << "\" height=\"" << plot_h << "\"/></clipPath></defs>\n";
   svg << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   svg << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << title << "</text>\n";
-  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << plot_w << "\" height=\"" << plot_h
-      << "\" fill=\"none\" stroke=\"#444\"/>\n";
-  // Axes: ticks on h and t.
+  for (const auto& [y0, h] : {std::pair{top, plot_h}, std::pair{share_top, share_h}})
+    svg << "<rect x=\"" << left << "\" y=\"" << y0 << "\" width=\"" << plot_w << "\" height=\"" << h
+        << "\" fill=\"none\" stroke=\"#444\"/>\n";
   for (int i = 0; i <= 5; ++i) {
     const double h = h_lo + (h_hi - h_lo) * i / 5.0;
     svg << "<text x=\"" << left - 6 << "\" y=\"" << sy(h) + 4 << "\" text-anchor=\"end\">" << fixed(h, 3) << "</text>\n";
     const double t = static_cast<double>(t_max - 1) * i / 5.0;
-    svg << "<text x=\"" << sx(t) << "\" y=\"" << top + plot_h + 18 << "\" text-anchor=\"middle\">" << fixed(t, 0)
-        << "</text>\n";
+    svg << "<text x=\"" << sx(t) << "\" y=\"" << share_top + share_h + 18 << "\" text-anchor=\"middle\">"
+        << fixed(t, 0) << "</text>\n";
   }
-  svg << "<text x=\"" << left + plot_w / 2 << "\" y=\"" << height - 12 << "\" text-anchor=\"middle\">step t</text>\n";
+  for (int i = 0; i <= 2; ++i)
+    svg << "<text x=\"" << left - 6 << "\" y=\"" << sy_share(i / 2.0) + 4 << "\" text-anchor=\"end\">" << 50 * i
+        << "%</text>\n";
+  svg << "<text x=\"" << left + plot_w / 2 << "\" y=\"" << height - 10 << "\" text-anchor=\"middle\">step t</text>\n";
   svg << "<text x=\"16\" y=\"" << top + plot_h / 2 << "\" transform=\"rotate(-90 16 " << top + plot_h / 2
       << ")\" text-anchor=\"middle\">h(b_t)</text>\n";
+  svg << "<text x=\"" << left << "\" y=\"" << share_top - 8 << "\">share of running missions with h(b_t) &lt; 0</text>\n";
   svg << "<line x1=\"" << left << "\" x2=\"" << left + plot_w << "\" y1=\"" << sy(0) << "\" y2=\"" << sy(0)
       << "\" stroke=\"black\" stroke-dasharray=\"6,4\"/>\n";
   for (std::size_t k = 0; k < summaries.size(); ++k) {
     const PolicySummary& p = summaries[k];
     const char* colour = colours[k % 5];
-    std::ostringstream band_top, band_bottom, median, minimum;
+    std::ostringstream band_top, band_bottom, median, minimum, share;
     bool first = true;
     for (std::size_t t = 0; t < p.h_quantiles.size(); ++t) {
       const auto& q = p.h_quantiles[t];
       if (!std::isfinite(q[0])) continue;
-      band_top << (first ? "M" : "L") << sx(static_cast<double>(t)) << "," << sy(q[3]) << " ";
-      median << (first ? "M" : "L") << sx(static_cast<double>(t)) << "," << sy(q[2]) << " ";
-      minimum << (first ? "M" : "L") << sx(static_cast<double>(t)) << "," << sy(q[0]) << " ";
+      const char* op = first ? "M" : "L";
+      band_top << op << sx(static_cast<double>(t)) << "," << sy(q[3]) << " ";
+      median << op << sx(static_cast<double>(t)) << "," << sy(q[2]) << " ";
+      minimum << op << sx(static_cast<double>(t)) << "," << sy(q[0]) << " ";
+      share << op << sx(static_cast<double>(t)) << "," << sy_share(p.unsafe_share[t]) << " ";
       first = false;
     }
     for (std::size_t t = p.h_quantiles.size(); t-- > 0;) {
@@ -238,16 +250,19 @@ std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const st
       band_bottom << "L" << sx(static_cast<double>(t)) << "," << sy(q[1]) << " ";
     }
     if (first) continue;
+    svg << "<g clip-path=\"url(#plot)\">\n";
     svg << "<path d=\"" << band_top.str() << band_bottom.str() << "Z\" fill=\"" << colour
         << "\" fill-opacity=\"0.18\" stroke=\"none\"/>\n";
-    svg << "<path d=\"" << median.str() << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
     svg << "<path d=\"" << minimum.str() << "\" fill=\"none\" stroke=\"" << colour
-        << "\" stroke-width=\"1\" stroke-dasharray=\"3,3\"/>\n";
+        << "\" stroke-width=\"0.8\" stroke-opacity=\"0.45\" stroke-dasharray=\"2,3\"/>\n";
+    svg << "<path d=\"" << median.str() << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
+    svg << "</g>\n";
+    svg << "<path d=\"" << share.str() << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/>\n";
     const double ly = top + 20.0 + 44.0 * static_cast<double>(k);
     svg << "<rect x=\"" << left + plot_w + 14 << "\" y=\"" << ly - 10 << "\" width=\"14\" height=\"10\" fill=\""
         << colour << "\"/>\n";
     svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly << "\">" << to_string(p.policy) << "</text>\n";
-    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly + 15 << "\" font-size=\"10\">median, 10–90%, min</text>\n";
+    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly + 15 << "\" font-size=\"10\">median, 10–90%, min (dotted)</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();

@@ -56,6 +56,7 @@ struct PolicySummary {
   /// Per step t: min, 10%, 50%, 90% and max of h(b_t) over the missions still running at t.
   std::vector<std::array<double, 5>> h_quantiles;
   std::vector<std::size_t> running;  // missions still running at each t
+  std::vector<double> unsafe_share;  // share of the running missions with h(b_t) < 0, per t
   std::vector<MissionSummary> missions;  // in world order
 
   double success_rate() const { return worlds ? static_cast<double>(successes) / static_cast<double>(worlds) : 0.0; }
@@ -79,7 +80,8 @@ std::vector<PolicySummary> evaluate(const grid::GridModel& model, const Evaluati
 
 /// The table as Markdown (one row per policy).
 std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, const std::string& title);
-/// A plot of the h(b_t) distribution over time per policy (median line, 10–90% band, min line, the 0 line).
+/// A plot of the h(b_t) distribution over time per policy (median line, 10–90% band, the 0 line; the
+/// minimum faintly, clipped to the plot) above a panel with the share of running missions with h(b_t) < 0.
 std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const std::string& title);
 
 }  // namespace beliefguard::sim
