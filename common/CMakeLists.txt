@@ -41,3 +41,12 @@ add_library(beliefguard_config
 )
 target_include_directories(beliefguard_config PUBLIC include)
 target_link_libraries(beliefguard_config PUBLIC beliefguard_math PRIVATE yaml-cpp beliefguard_flags)
+
+# beliefguard_transport: the transport interface, receipt validation and the in-memory transport
+# (standard library only). The vendor transports (Fast DDS, Cyclone DDS) live in transport/ beside it.
+add_library(beliefguard_transport STATIC
+  src/transport/transport_common.cpp
+  src/transport/memory_transport.cpp
+)
+target_include_directories(beliefguard_transport PUBLIC include)
+target_link_libraries(beliefguard_transport PUBLIC Threads::Threads PRIVATE beliefguard_flags)

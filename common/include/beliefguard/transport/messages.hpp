@@ -1,0 +1,77 @@
+// The service's messages as plain C++ values: what crosses DDS, independent of any vendor's
+// generated types. Each mirrors one IDL struct in idl/beliefguard/msg/ field for field.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace beliefguard::transport {
+
+/// world → agent: the raw sensing of one robot at step t (what its sensors read this step).
+struct SensingMsg {
+  std::uint32_t step = 0;
+  std::uint32_t agent = 0;                    // robot index
+  std::uint32_t position_reading = 0;         // cell
+  std::vector<std::uint32_t> sample_cells;    // map-frame footprint of the sample sensor
+  std::vector<std::uint8_t> sample_positive;  // one 0/1 per sample cell
+  std::vector<std::uint32_t> habitability_cells;
+  std::vector<std::uint8_t> habitability_positive;
+};
+
+/// agent → belief replicas: the local observation z_i^t (paper §II: shared with every agent).
+struct ObservationMsg {
+  std::uint32_t step = 0;
+  std::uint32_t agent = 0;
+  std::uint32_t position_reading = 0;
+  std::vector<std::uint32_t> sample_cells;
+  std::vector<std::uint8_t> sample_positive;
+  std::vector<std::uint32_t> habitability_cells;
+  std::vector<std::uint8_t> habitability_positive;
+};
+
+/// belief replica → planner, arbiter: b^t, the grid's factors flattened in robot order
+/// (position of robot 0..n−1, then habitability, then sample; each `cells` long).
+struct BeliefMsg {
+  std::uint32_t step = 0;
+  std::int32_t last_command = -1;   // the joint action a^{t−1} consumed (−1 at t = 0)
+  std::uint32_t replica = 0;
+  std::uint32_t cells = 0;
+  std::uint32_t robots = 0;
+  std::vector<double> values;       // (robots + 2)·cells
+  std::uint64_t digest = 0;         // FNV-1a of the bytes of `values`: replicas must agree bit for bit
+};
+
+/// planner (or an outside ROS 2 planner) → arbiter: the nominal joint action for step t.
+struct ProposalMsg {
+  std::uint32_t step = 0;
+  std::uint32_t joint_action = 0;
+  std::string source;
+};
+
+/// arbiter → agents (and the world): the approved joint action for step t with its decision report.
+struct CommandMsg {
+  std::uint32_t step = 0;
+  std::uint32_t joint_action = 0;
+  std::int32_t proposed = -1;  // −1: no proposal arrived in time
+  double h = 0.0;
+  double margin = 0.0;
+  bool filtered = false;
+  bool feasible = true;
+  bool fallback = false;       // the scenario's fallback was commanded (late / missing / inconsistent input)
+  std::string reason;
+};
+
+/// agent → world: the move a robot executed for step t.
+struct ActuationMsg {
+  std::uint32_t step = 0;
+  std::uint32_t agent = 0;
+  std::uint8_t move = 0;
+};
+
+/// Every process: liveliness and state, ROS `std_msgs/String` compatible (keyless, one `data` field).
+struct StatusMsg {
+  std::string data;
+};
+
+}  // namespace beliefguard::transport

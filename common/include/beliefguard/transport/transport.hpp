@@ -1,0 +1,91 @@
+// The narrow transport interface the services use (rclcpp's rmw idea): typed publish and take per
+// topic, nothing vendor-specific. Implementations: in-memory (single-process tests), Fast DDS,
+// Cyclone DDS — the latter two are the only code that includes vendor headers.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "beliefguard/transport/messages.hpp"
+
+namespace beliefguard::transport {
+
+/// ROS 2 naming: topic `rt/beliefguard/<name>`, type `beliefguard::msg::dds_::<Name>_`
+/// (status: `rt/beliefguard/status` with type `std_msgs::msg::dds_::String_`).
+enum class Topic { kSensing, kObservation, kBelief, kProposal, kCommand, kActuation, kStatus };
+const char* topic_name(Topic t);  // "rt/beliefguard/observation", …
+const char* type_name(Topic t);   // "beliefguard::msg::dds_::Observation_", …
+
+/// A vendor call failed: the vendor's return code, turned into an exception at the boundary.
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Samples dropped on receipt because they failed validation (sizes, finiteness, indices), per topic.
+struct ReceiveCounters {
+  std::uint64_t accepted = 0;
+  std::uint64_t malformed = 0;
+};
+
+struct TransportOptions {
+  std::uint32_t domain = 0;
+  std::string participant_name;     // e.g. "agent-uav", "belief-0"
+  std::string qos_file;             // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
+  std::uint32_t belief_strength = 0;  // exclusive-ownership strength of this process's belief writer
+};
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+
+  // Publishing: returns when the vendor accepted the sample; throws TransportError on failure.
+  virtual void publish(const SensingMsg& m) = 0;
+  virtual void publish(const ObservationMsg& m) = 0;
+  virtual void publish(const BeliefMsg& m) = 0;
+  virtual void publish(const ProposalMsg& m) = 0;
+  virtual void publish(const CommandMsg& m) = 0;
+  virtual void publish(const ActuationMsg& m) = 0;
+  virtual void publish(const StatusMsg& m) = 0;
+
+  /// Subscribing is explicit so a process only matches the topics it reads.
+  virtual void subscribe(Topic t) = 0;
+
+  // Taking: every valid sample received since the last call, in arrival order (never blocks).
+  virtual std::vector<SensingMsg> take_sensing() = 0;
+  virtual std::vector<ObservationMsg> take_observations() = 0;
+  virtual std::vector<BeliefMsg> take_beliefs() = 0;
+  virtual std::vector<ProposalMsg> take_proposals() = 0;
+  virtual std::vector<CommandMsg> take_commands() = 0;
+  virtual std::vector<ActuationMsg> take_actuations() = 0;
+  virtual std::vector<StatusMsg> take_status() = 0;
+
+  /// Blocks until a sample of any subscribed topic arrives or `timeout` passes; true if one did.
+  virtual bool wait(std::chrono::milliseconds timeout) = 0;
+
+  virtual ReceiveCounters counters(Topic t) const = 0;
+  /// "fastdds" | "cyclonedds" | "memory".
+  virtual std::string vendor() const = 0;
+};
+
+/// Validation applied on receipt by every implementation; returns "" when valid, else why not.
+std::string validate(const SensingMsg& m);
+std::string validate(const ObservationMsg& m);
+std::string validate(const BeliefMsg& m);
+std::string validate(const ProposalMsg& m);
+std::string validate(const CommandMsg& m);
+std::string validate(const ActuationMsg& m);
+std::string validate(const StatusMsg& m);
+
+/// FNV-1a 64 over the bytes of `values` (what BeliefMsg::digest carries).
+std::uint64_t belief_digest(const std::vector<double>& values);
+
+/// Creates the vendor's transport: "fastdds" | "cyclonedds" (throws TransportError for others or
+/// when the vendor fails). Defined in the transport library that links both vendors.
+std::unique_ptr<Transport> make_transport(const std::string& vendor, const TransportOptions& options);
+
+}  // namespace beliefguard::transport

@@ -1,0 +1,114 @@
+// Topic and type names, receipt validation and the belief digest, shared by every transport.
+#include <cmath>
+#include <cstring>
+
+#include "beliefguard/transport/transport.hpp"
+
+namespace beliefguard::transport {
+namespace {
+
+// Bounds a well-formed sample can never exceed (a 256×256 grid, 16 robots): anything larger is
+// a corrupt or hostile sample and is dropped before it reaches a service.
+constexpr std::size_t kMaxCells = 65536;
+constexpr std::size_t kMaxReadings = 4096;
+constexpr std::size_t kMaxRobots = 16;
+constexpr std::size_t kMaxText = 4096;
+
+std::string check_readings(const std::vector<std::uint32_t>& cells, const std::vector<std::uint8_t>& positive,
+                           const char* what) {
+  if (cells.size() != positive.size())
+    return std::string(what) + ": " + std::to_string(cells.size()) + " cells but " + std::to_string(positive.size()) +
+           " readings";
+  if (cells.size() > kMaxReadings) return std::string(what) + ": " + std::to_string(cells.size()) + " readings";
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (cells[i] >= kMaxCells) return std::string(what) + ": cell " + std::to_string(cells[i]) + " out of range";
+    if (positive[i] > 1) return std::string(what) + ": reading " + std::to_string(positive[i]) + " is not 0 or 1";
+    if (i > 0 && cells[i] <= cells[i - 1]) return std::string(what) + ": cells not strictly increasing";
+  }
+  return {};
+}
+
+template <typename M>
+std::string check_readings_of(const M& m) {
+  if (m.agent >= kMaxRobots) return "agent " + std::to_string(m.agent) + " out of range";
+  if (m.position_reading >= kMaxCells) return "position reading " + std::to_string(m.position_reading) + " out of range";
+  if (std::string why = check_readings(m.sample_cells, m.sample_positive, "sample"); !why.empty()) return why;
+  return check_readings(m.habitability_cells, m.habitability_positive, "habitability");
+}
+
+}  // namespace
+
+const char* topic_name(Topic t) {
+  switch (t) {
+    case Topic::kSensing: return "rt/beliefguard/sensing";
+    case Topic::kObservation: return "rt/beliefguard/observation";
+    case Topic::kBelief: return "rt/beliefguard/belief";
+    case Topic::kProposal: return "rt/beliefguard/proposal";
+    case Topic::kCommand: return "rt/beliefguard/command";
+    case Topic::kActuation: return "rt/beliefguard/actuation";
+    case Topic::kStatus: return "rt/beliefguard/status";
+  }
+  return "?";
+}
+
+const char* type_name(Topic t) {
+  switch (t) {
+    case Topic::kSensing: return "beliefguard::msg::dds_::Sensing_";
+    case Topic::kObservation: return "beliefguard::msg::dds_::Observation_";
+    case Topic::kBelief: return "beliefguard::msg::dds_::Belief_";
+    case Topic::kProposal: return "beliefguard::msg::dds_::Proposal_";
+    case Topic::kCommand: return "beliefguard::msg::dds_::Command_";
+    case Topic::kActuation: return "beliefguard::msg::dds_::Actuation_";
+    case Topic::kStatus: return "std_msgs::msg::dds_::String_";
+  }
+  return "?";
+}
+
+std::string validate(const SensingMsg& m) { return check_readings_of(m); }
+std::string validate(const ObservationMsg& m) { return check_readings_of(m); }
+
+std::string validate(const BeliefMsg& m) {
+  if (m.cells == 0 || m.cells > kMaxCells) return "cells " + std::to_string(m.cells) + " out of range";
+  if (m.robots == 0 || m.robots > kMaxRobots) return "robots " + std::to_string(m.robots) + " out of range";
+  const std::size_t expected = (static_cast<std::size_t>(m.robots) + 2) * m.cells;
+  if (m.values.size() != expected)
+    return std::to_string(m.values.size()) + " values, expected " + std::to_string(expected);
+  for (double v : m.values)
+    if (!std::isfinite(v) || v < 0.0 || v > 1.0) return "a value outside [0, 1] or not finite";
+  if (belief_digest(m.values) != m.digest) return "digest does not match the values";
+  return {};
+}
+
+std::string validate(const ProposalMsg& m) {
+  if (m.source.size() > kMaxText) return "source too long";
+  return {};
+}
+
+std::string validate(const CommandMsg& m) {
+  if (!std::isfinite(m.h) || !std::isfinite(m.margin)) return "h or margin not finite";
+  if (m.reason.size() > kMaxText) return "reason too long";
+  return {};
+}
+
+std::string validate(const ActuationMsg& m) {
+  if (m.agent >= kMaxRobots) return "agent " + std::to_string(m.agent) + " out of range";
+  if (m.move > 4) return "move " + std::to_string(m.move) + " out of range";
+  return {};
+}
+
+std::string validate(const StatusMsg& m) { return m.data.size() > kMaxText ? "status too long" : std::string(); }
+
+std::uint64_t belief_digest(const std::vector<double>& values) {
+  std::uint64_t hash = 14695981039346656037ULL;
+  for (double v : values) {
+    unsigned char bytes[sizeof(double)];
+    std::memcpy(bytes, &v, sizeof v);
+    for (unsigned char b : bytes) {
+      hash ^= b;
+      hash *= 1099511628211ULL;
+    }
+  }
+  return hash;
+}
+
+}  // namespace beliefguard::transport
