@@ -8,3 +8,53 @@ add_executable(beliefguard
 )
 target_include_directories(beliefguard PRIVATE cli)
 target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config CLI11::CLI11 beliefguard_flags)
+
+# --- The distributed mission (DESIGN §3): service libraries (transport-agnostic, testable over the
+# in-memory transport) and one executable per process. Executables land beside `beliefguard` so
+# the launcher finds them next to itself.
+find_package(spdlog REQUIRED)
+
+add_library(beliefguard_service_common STATIC
+  common/grid_codec.cpp
+  common/status.cpp
+  common/node.cpp
+  common/json_text.cpp
+  common/transport_factory.cpp
+)
+target_include_directories(beliefguard_service_common PUBLIC common)
+target_link_libraries(beliefguard_service_common PUBLIC beliefguard_math beliefguard_transport PRIVATE beliefguard_flags)
+# OFF builds the services over the in-memory transport only (their --dds then refuses to start).
+option(BELIEFGUARD_SERVICES_DDS "Link the service processes with beliefguard_dds when it exists" ON)
+if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
+  target_link_libraries(beliefguard_service_common PUBLIC beliefguard_dds)
+  target_compile_definitions(beliefguard_service_common PRIVATE BELIEFGUARD_HAVE_DDS=1)
+endif()
+
+# The executables' shared main() plumbing (flags, spdlog logger, signals).
+add_library(beliefguard_process STATIC common/process_main.cpp)
+target_link_libraries(beliefguard_process PUBLIC beliefguard_service_common beliefguard_config CLI11::CLI11 spdlog::spdlog
+  PRIVATE beliefguard_flags)
+
+add_library(beliefguard_belief_service STATIC belief/belief_service.cpp)
+target_include_directories(beliefguard_belief_service PUBLIC belief)
+target_link_libraries(beliefguard_belief_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
+
+add_library(beliefguard_planner_service STATIC planner/planner_service.cpp)
+target_include_directories(beliefguard_planner_service PUBLIC planner)
+target_link_libraries(beliefguard_planner_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
+
+add_library(beliefguard_arbiter_service STATIC arbiter/arbiter_service.cpp)
+target_include_directories(beliefguard_arbiter_service PUBLIC arbiter)
+target_link_libraries(beliefguard_arbiter_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
+
+function(beliefguard_service_executable name source lib)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${lib} beliefguard_process beliefguard_flags)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/services)
+endfunction()
+beliefguard_service_executable(beliefguard-belief belief/main.cpp beliefguard_belief_service)
+beliefguard_service_executable(beliefguard-planner planner/main.cpp beliefguard_planner_service)
+beliefguard_service_executable(beliefguard-arbiter arbiter/main.cpp beliefguard_arbiter_service)
+
+# agents/ (robot agents, the world) sit beside services/ in the layout but build with it.
+add_subdirectory(${PROJECT_SOURCE_DIR}/agents ${PROJECT_BINARY_DIR}/agents)

@@ -63,3 +63,6 @@ beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
+
+# The distributed mission's integration tests (tests/integration/CMakeLists.txt).
+add_subdirectory(integration)

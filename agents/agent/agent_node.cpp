@@ -1,0 +1,86 @@
+// A robot agent: sensing → observation for step t; command of step t → its own move.
+#include "agent_node.hpp"
+
+#include <stdexcept>
+
+#include "grid_codec.hpp"
+
+namespace beliefguard::agents {
+
+using services::Clock;
+
+namespace {
+std::size_t find_robot(const grid::GridModel& model, const std::string& name) {
+  const auto i = services::robot_index(model, name);
+  if (!i) {
+    std::string names;
+    for (const grid::RobotSpec& r : model.params().robots) names += (names.empty() ? "" : ", ") + r.name;
+    throw std::invalid_argument("--agent " + name + ": the scenario's robots are " + names);
+  }
+  return *i;
+}
+}  // namespace
+
+AgentNode::AgentNode(const grid::GridModel& model, AgentOptions options, transport::Transport& transport)
+    : model_(model),
+      options_(std::move(options)),
+      transport_(transport),
+      robot_(find_robot(model, options_.name)),
+      beacon_("agent-" + options_.name) {
+  transport_.subscribe(transport::Topic::kSensing);
+  transport_.subscribe(transport::Topic::kCommand);
+  transport_.subscribe(transport::Topic::kStatus);
+}
+
+bool AgentNode::done() const {
+  // The last sensing (of the final positions) is still turned into an observation: the final
+  // belief is judged by the safety counters.
+  return end_steps_ && last_sensed_ && *last_sensed_ >= *end_steps_;
+}
+
+void AgentNode::poll(Clock::time_point now) {
+  for (const transport::StatusMsg& s : transport_.take_status()) {
+    const auto fields = services::parse_status(s.data);
+    if (!fields) continue;
+    const auto world = services::world_status(*fields);
+    if (!world) continue;
+    started_ = true;
+    if (world->end && !end_steps_) end_steps_ = world->step;
+  }
+  if (started_) beacon_.stop();
+  beacon_.tick(transport_, now);
+
+  for (const transport::SensingMsg& m : transport_.take_sensing()) {
+    if (m.agent != robot_) continue;  // another robot's sensors
+    if (last_sensed_ && m.step <= *last_sensed_) {
+      events_.warn("sensing for step " + std::to_string(m.step) + " again: dropped");
+      continue;
+    }
+    started_ = true;
+    last_sensed_ = m.step;
+    progressed(now);
+    if (options_.skip_observation_steps.count(m.step)) {
+      events_.warn("fault injection: observation of step " + std::to_string(m.step) + " not published");
+      continue;
+    }
+    transport_.publish(services::to_observation(m));
+    ++observations_published_;
+  }
+
+  for (const transport::CommandMsg& c : transport_.take_commands()) {
+    if (last_actuated_ && c.step <= *last_actuated_) continue;  // a repeat or an old command
+    if (c.joint_action >= model_.joint_actions().size()) {
+      events_.error("command for step " + std::to_string(c.step) + " names joint action " +
+                    std::to_string(c.joint_action) + ": out of range, not executed");
+      continue;
+    }
+    last_actuated_ = c.step;
+    progressed(now);
+    const grid::Move move = model_.move_of(c.joint_action, robot_);
+    if (c.fallback) events_.warn("step " + std::to_string(c.step) + ": fallback commanded (" + c.reason + ")");
+    transport_.publish(transport::ActuationMsg{c.step, static_cast<std::uint32_t>(robot_), static_cast<std::uint8_t>(move)});
+    ++actuations_published_;
+  }
+}
+
+}  // namespace beliefguard::agents

@@ -1,0 +1,163 @@
+// The world simulator's step: apply the joint action once every robot's actuation arrived, move,
+// sense, judge the outcome exactly as run_mission does.
+#include "world_node.hpp"
+
+#include "grid_codec.hpp"
+#include "status.hpp"
+
+namespace beliefguard::agents {
+
+using services::Clock;
+
+std::uint64_t derive_stream_seed(std::uint64_t seed, std::uint64_t stream) {
+  // Must stay bit-identical to derive_seed in common/src/sim/mission.cpp.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+namespace {
+std::optional<std::string> outcome_at(const grid::GridModel& model,
+                                      const grid::GridWorld& world,
+                                      const std::vector<grid::Cell>& positions) {
+  const std::vector<std::size_t> carriers = model.params().carriers();
+  for (std::size_t k : carriers)
+    if (!world.habitable[positions[k]]) return std::string("failure");
+  for (std::size_t k : carriers)
+    if (positions[k] == world.sample) return std::string("success");
+  return std::nullopt;
+}
+}  // namespace
+
+WorldNode::WorldNode(const grid::GridModel& model,
+                     const sim::MissionSettings& settings,
+                     WorldOptions options,
+                     transport::Transport& transport)
+    : model_(model),
+      settings_(settings),
+      options_(std::move(options)),
+      transport_(transport),
+      world_(grid::generate_world(model.params(), options_.seed)),
+      motion_rng_(derive_stream_seed(options_.seed, 1)),
+      sensing_rng_(derive_stream_seed(options_.seed, 2)),
+      moves_(model.num_robots()),
+      created_(Clock::now()) {
+  for (const grid::RobotSpec& r : model.params().robots) positions_.push_back(r.start);
+  trajectory_.push_back(positions_);
+  transport_.subscribe(transport::Topic::kActuation);
+  transport_.subscribe(transport::Topic::kStatus);
+}
+
+void WorldNode::poll(Clock::time_point now) {
+  for (const transport::StatusMsg& s : transport_.take_status()) {
+    const auto fields = services::parse_status(s.data);
+    if (!fields || services::status_text(*fields, "event") != "ready") continue;
+    const std::string who = services::status_text(*fields, "process");
+    if (options_.expect.count(who) && ready_.insert(who).second) events_.info(who + " is ready");
+  }
+  if (ended_) return;
+  if (!started_) {
+    bool all = true;
+    for (const std::string& name : options_.expect) all = all && ready_.count(name) > 0;
+    if (all) {
+      start(now);
+    } else if (now - created_ > options_.start_timeout) {
+      std::string missing;
+      for (const std::string& name : options_.expect)
+        if (!ready_.count(name)) missing += (missing.empty() ? "" : ", ") + name;
+      events_.error("not every process came up within " + std::to_string(options_.start_timeout.count()) +
+                    " ms: missing " + missing);
+      end("aborted");
+      return;
+    }
+  }
+  if (started_ && now - last_progress() > options_.idle_timeout) {
+    events_.error("no complete actuation for step " + std::to_string(step_) + " within " +
+                  std::to_string(options_.idle_timeout.count()) + " ms: aborting the mission");
+    end("aborted");
+    return;
+  }
+  for (const transport::ActuationMsg& m : transport_.take_actuations()) {
+    if (!started_ || m.step != step_) {
+      ++counters_.out_of_order;
+      events_.warn("actuation of robot " + std::to_string(m.agent) + " for step " + std::to_string(m.step) +
+                   " while step " + std::to_string(step_) + " is open: dropped");
+      continue;
+    }
+    if (m.agent >= model_.num_robots()) {
+      ++counters_.malformed;
+      events_.warn("actuation of robot " + std::to_string(m.agent) + ": no such robot, dropped");
+      continue;
+    }
+    if (moves_[m.agent]) {
+      ++counters_.duplicate;
+      events_.warn("second actuation of robot " + std::to_string(m.agent) + " for step " + std::to_string(m.step) +
+                   ": dropped");
+      continue;
+    }
+    ++counters_.accepted;
+    moves_[m.agent] = static_cast<grid::Move>(m.move);
+    bool complete = true;
+    for (const auto& mv : moves_) complete = complete && mv.has_value();
+    if (complete) {
+      std::vector<grid::Move> joint;
+      for (const auto& mv : moves_) joint.push_back(*mv);
+      apply(services::compose_joint_action(joint), now);
+      if (ended_) return;
+    }
+  }
+}
+
+void WorldNode::start(Clock::time_point now) {
+  started_ = true;
+  progressed(now);
+  events_.info("every process is up: starting the mission (seed " + std::to_string(options_.seed) + ")");
+  // b_0's observation is taken where the robots start, as in run_mission.
+  z_ = model_.sense(positions_, world_, sensing_rng_);
+  if (const auto outcome = outcome_at(model_, world_, positions_)) {
+    end(*outcome);
+    publish_step();
+    return;
+  }
+  transport_.publish(transport::StatusMsg{
+      services::format_status({{"process", "world"}, {"event", "step"}, {"step", std::to_string(step_)}})});
+  publish_step();
+}
+
+void WorldNode::publish_step() {
+  for (std::size_t i = 0; i < z_.robots.size(); ++i)
+    transport_.publish(services::to_sensing(step_, static_cast<std::uint32_t>(i), z_.robots[i]));
+}
+
+void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
+  progressed(now);
+  executed_.push_back(joint_action);
+  positions_ = model_.move(positions_, joint_action, motion_rng_);
+  trajectory_.push_back(positions_);
+  z_ = model_.sense(positions_, world_, sensing_rng_);
+  ++step_;
+  for (auto& mv : moves_) mv.reset();
+  std::optional<std::string> outcome = outcome_at(model_, world_, positions_);
+  if (!outcome && step_ >= settings_.step_limit) outcome = "timeout";
+  if (outcome) {
+    // The end first, then the last sensing: the belief of the final positions still gets computed
+    // (the safety counters judge it, as run_mission does), but nobody decides on it.
+    end(*outcome);
+    publish_step();
+    return;
+  }
+  transport_.publish(transport::StatusMsg{
+      services::format_status({{"process", "world"}, {"event", "step"}, {"step", std::to_string(step_)}})});
+  publish_step();
+}
+
+void WorldNode::end(const std::string& outcome) {
+  ended_ = true;
+  outcome_ = outcome;
+  events_.info("mission ended: " + outcome + " after " + std::to_string(step_) + " steps");
+  transport_.publish(transport::StatusMsg{services::format_status(
+      {{"process", "world"}, {"event", "end"}, {"outcome", outcome}, {"steps", std::to_string(step_)}})});
+}
+
+}  // namespace beliefguard::agents

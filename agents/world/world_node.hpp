@@ -1,0 +1,86 @@
+// The world simulator: the mission's ground truth (the world generate_world draws, true positions)
+// with run_mission's motion and sensing streams, so a seed gives the same mission in one process
+// and across processes. It stands in for the robots' physics (ROS/Gazebo in the field).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/transport/transport.hpp"
+#include "node.hpp"
+
+namespace beliefguard::agents {
+
+struct WorldOptions {
+  std::uint64_t seed = 1;
+  /// Processes whose ready beacon the world waits for before step 0 ("agent-uav", "belief-0", …).
+  std::set<std::string> expect;
+  std::chrono::milliseconds start_timeout{30000};
+  /// No complete set of actuations for this long: the mission is aborted (a robot process died).
+  std::chrono::milliseconds idle_timeout{60000};
+};
+
+struct ActuationCounters {
+  std::uint64_t accepted = 0;
+  std::uint64_t duplicate = 0;    // a second actuation of a robot for the open step
+  std::uint64_t out_of_order = 0; // for a step other than the open one
+  std::uint64_t malformed = 0;    // robot index out of range
+};
+
+class WorldNode final : public services::Node {
+ public:
+  /// Subscribes to actuations and status. `model` must outlive the node.
+  WorldNode(const grid::GridModel& model,
+            const sim::MissionSettings& settings,
+            WorldOptions options,
+            transport::Transport& transport);
+
+  void poll(services::Clock::time_point now) override;
+  bool done() const override { return ended_; }
+  int exit_code() const override { return outcome_ == "aborted" ? 1 : 0; }
+
+  const std::string& outcome() const { return outcome_; }  // "" while running
+  std::uint32_t steps() const { return step_; }
+  const std::vector<std::vector<grid::Cell>>& trajectory() const { return trajectory_; }
+  const std::vector<std::size_t>& executed() const { return executed_; }  // joint action per step
+  const grid::GridWorld& world() const { return world_; }
+  const ActuationCounters& counters() const { return counters_; }
+
+ private:
+  void start(services::Clock::time_point now);
+  void publish_step();
+  void apply(std::size_t joint_action, services::Clock::time_point now);
+  void end(const std::string& outcome);
+
+  const grid::GridModel& model_;
+  sim::MissionSettings settings_;
+  WorldOptions options_;
+  transport::Transport& transport_;
+  grid::GridWorld world_;
+  std::mt19937_64 motion_rng_;
+  std::mt19937_64 sensing_rng_;
+  std::vector<grid::Cell> positions_;
+  std::vector<std::vector<grid::Cell>> trajectory_;
+  std::vector<std::size_t> executed_;
+  grid::GridObservation z_;  // the sensing of the open step
+  std::set<std::string> ready_;
+  bool started_ = false;
+  bool ended_ = false;
+  std::string outcome_;
+  std::uint32_t step_ = 0;  // the open step
+  std::vector<std::optional<grid::Move>> moves_;  // actuations received for the open step
+  ActuationCounters counters_;
+  services::Clock::time_point created_;
+};
+
+/// run_mission's stream derivation (splitmix64 over seed and stream id): 1 = motion, 2 = sensing.
+std::uint64_t derive_stream_seed(std::uint64_t seed, std::uint64_t stream);
+
+}  // namespace beliefguard::agents

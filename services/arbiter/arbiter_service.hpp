@@ -1,0 +1,104 @@
+// The safety arbiter: for each step, the belief b^t and a proposal in, Algorithm 3 (or 1/2) through
+// the grid oracle, the command with its report out, one decision-log line per step. It never
+// guesses: a late, missing or inconsistent input gets the scenario's fallback, with the reason.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/grid/grid_oracle.hpp"
+#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/synthesis/synthesis.hpp"
+#include "beliefguard/transport/transport.hpp"
+#include "node.hpp"
+#include "status.hpp"
+
+namespace beliefguard::services {
+
+struct ArbiterOptions {
+  Algorithm algorithm = Algorithm::kFilter;
+  std::chrono::milliseconds step_timeout{5000};
+  std::uint64_t seed = 1;       // for the decision log's header (replay)
+  std::string scenario;         // file or name, for the header
+};
+
+/// What the arbiter did over the mission (the end line of the decision log carries it too).
+struct ArbiterSummary {
+  std::string outcome;  // the world's, "" until it ended
+  std::uint32_t steps = 0;
+  std::uint64_t decisions = 0;
+  std::uint64_t interventions = 0;           // commanded != proposed (a fallback without proposal counts)
+  std::uint64_t constraint_violations = 0;   // commanded inadmissible although some action was admissible
+  std::uint64_t belief_safety_violations = 0;
+  std::uint64_t fallbacks = 0;
+  std::uint64_t dropped_proposals = 0;       // out of range, duplicate, or for a decided step
+};
+
+class ArbiterService final : public Node {
+ public:
+  /// Throws std::invalid_argument when the algorithm cannot judge the scenario (greedy with several
+  /// carriers: Algorithm 1 needs one composed barrier) or the fallback is out of range.
+  /// `decision_log` (nullable) gets the JSON lines; it must outlive the node.
+  ArbiterService(const grid::GridModel& model,
+                 const sim::MissionSettings& settings,
+                 ArbiterOptions options,
+                 transport::Transport& transport,
+                 std::ostream* decision_log);
+
+  void poll(Clock::time_point now) override;
+  bool done() const override { return finished_; }
+  int exit_code() const override { return summary_.outcome == "aborted" ? 1 : 0; }
+
+  const ArbiterSummary& summary() const { return summary_; }
+  /// The commanded joint action of every decided step, in step order.
+  const std::vector<std::uint32_t>& commanded() const { return commanded_; }
+  const std::vector<std::int32_t>& proposed() const { return proposed_; }
+
+ private:
+  struct StepInputs {
+    std::optional<transport::BeliefMsg> belief;       // the first that arrived
+    std::map<std::uint32_t, std::uint64_t> digests;   // replica → digest (beliefs and status)
+    std::optional<transport::ProposalMsg> proposal;
+    std::vector<std::optional<grid::RobotObservation>> observations;  // paper lookahead only
+    std::optional<Clock::time_point> opened;          // when the world opened the step
+  };
+
+  void take_inputs(Clock::time_point now);
+  void note_digest(std::uint32_t step, std::uint32_t replica, std::uint64_t digest);
+  void on_belief(const transport::BeliefMsg& m);
+  bool try_decide(Clock::time_point now);
+  void decide_step(StepInputs& in, const grid::GridBelief& b);
+  void command_fallback(StepInputs& in, const std::string& reason);
+  void finish();
+  void write_header();
+
+  const grid::GridModel& model_;
+  sim::MissionSettings settings_;
+  ArbiterOptions options_;
+  transport::Transport& transport_;
+  std::ostream* log_;
+  bool paper_ = false;
+  std::uint32_t step_ = 0;  // the step to decide
+  std::map<std::uint32_t, StepInputs> inputs_;
+  std::map<std::uint32_t, std::uint64_t> used_digest_;  // decided step → digest of the belief used
+  std::optional<grid::GridBelief> previous_belief_;     // b^{t−1} (paper lookahead)
+  std::optional<std::uint32_t> previous_step_;
+  std::optional<std::string> inconsistent_;             // latched: every later step gets the fallback
+  std::vector<bool> safe_at_start_;
+  std::map<std::uint32_t, bool> judged_;                // belief steps counted for belief safety
+  std::optional<std::uint32_t> end_steps_;
+  std::optional<Clock::time_point> end_seen_;
+  bool started_ = false;
+  bool finished_ = false;
+  ArbiterSummary summary_;
+  std::vector<std::uint32_t> commanded_;
+  std::vector<std::int32_t> proposed_;
+  ReadyBeacon beacon_;
+};
+
+}  // namespace beliefguard::services

@@ -1,0 +1,36 @@
+// beliefguard-belief: one belief replica (--replica K).
+#include "belief_service.hpp"
+#include "beliefguard/config/scenario.hpp"
+#include "process_main.hpp"
+
+int main(int argc, char** argv) {
+  using namespace beliefguard;
+  CLI::App app{"beliefguard-belief: a belief replica — b^t from z^t and a^(t-1), with its digest", "beliefguard-belief"};
+  services::CommonOptions common;
+  services::add_common_options(app, common);
+  services::BeliefOptions options;
+  app.add_option("--replica", options.replica, "replica id (default 0; replica 0 owns the topic)")
+      ->check(CLI::Range(0u, 15u));
+  return services::run_process(app, argc, argv, [&] {
+    const std::string process = "belief-" + std::to_string(options.replica);
+    auto log = services::make_logger(process);
+    services::log_startup(*log, process, common);
+    services::install_stop_handlers();
+    const GridScenario scenario = load_scenario(common.scenario);
+    const grid::GridModel model(scenario.params);
+    // Exclusive ownership: the lowest replica id is the strongest writer (hot standby after it).
+    options.end_grace = std::chrono::milliseconds(common.step_timeout_ms);
+    auto transport = services::open_for(process, common, 100 - options.replica);
+    services::BeliefService node(model, options, *transport);
+    services::RunLoopOptions loop;
+    loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
+    loop.linger = services::kExitLinger;
+    const int code = services::run_node(
+        node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
+        services::g_stop_requested);
+    const auto& c = node.counters();
+    log->info("exit {}: {} updates; observations {} accepted, {} malformed, {} duplicate, {} out of order", code,
+              node.updates(), c.accepted, c.malformed, c.duplicate, c.out_of_order);
+    return code;
+  });
+}

@@ -1,0 +1,50 @@
+// The shape every service shares: a node reacts to what its transport received (poll), says when
+// it is finished, and reports events. run_node is the loop around it, the same in a process and in
+// a test thread.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+
+#include "beliefguard/transport/transport.hpp"
+#include "node_events.hpp"
+
+namespace beliefguard::services {
+
+using Clock = std::chrono::steady_clock;
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  /// Takes every received sample, acts on it, publishes; never blocks. Exceptions are the node's
+  /// own bugs or a failing transport: the loop turns them into a failed exit (fail closed).
+  virtual void poll(Clock::time_point now) = 0;
+  virtual bool done() const = 0;
+  /// 0 when the node finished its job, non-zero when it gave up.
+  virtual int exit_code() const { return 0; }
+  /// When the node last made progress (the idle timeout counts from here).
+  Clock::time_point last_progress() const { return last_progress_; }
+  EventQueue& events() { return events_; }
+
+ protected:
+  void progressed(Clock::time_point now) { last_progress_ = now; }
+  EventQueue events_;
+  Clock::time_point last_progress_ = Clock::now();
+};
+
+struct RunLoopOptions {
+  std::chrono::milliseconds poll_period{20};
+  std::chrono::milliseconds idle_timeout{60000};
+  std::chrono::milliseconds linger{0};  // after done(), before returning
+};
+
+/// Polls `node` until it is done, `stop` is set, or it is idle too long. Returns the exit code:
+/// the node's when done, 1 when idle too long, 130 when stopped.
+int run_node(Node& node,
+             transport::Transport& transport,
+             const RunLoopOptions& options,
+             const std::function<void(const NodeEvent&)>& sink,
+             const std::atomic<bool>& stop);
+
+}  // namespace beliefguard::services

@@ -1,0 +1,75 @@
+// Shared plumbing of the service executables (flags, logger, signals, transport).
+#include "process_main.hpp"
+
+#include <csignal>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+#include "transport_factory.hpp"
+
+namespace beliefguard::services {
+
+std::atomic<bool> g_stop_requested{false};
+
+namespace {
+extern "C" void on_stop_signal(int) { g_stop_requested.store(true); }
+}  // namespace
+
+void add_common_options(CLI::App& app, CommonOptions& o) {
+  app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
+  app.add_option("--seed", o.seed, "world and noise seed (default 1)");
+  app.add_option("--dds", o.dds, "fastdds | cyclonedds")->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--domain", o.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)");
+  app.add_option("--step-timeout-ms", o.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+      ->check(CLI::Range(1u, 3600000u));
+  app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "give up after this long without progress (default 60000)")
+      ->check(CLI::Range(1u, 86400000u));
+}
+
+std::shared_ptr<spdlog::logger> make_logger(const std::string& process) {
+  auto log = spdlog::stderr_color_mt(process);
+  log->set_pattern("%Y-%m-%dT%H:%M:%S.%e [%n] %l: %v");
+  log->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(log);
+  return log;
+}
+
+void log_startup(spdlog::logger& log, const std::string& process, const CommonOptions& o) {
+  log.info("{} starting: scenario {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms", process, o.scenario,
+           o.seed, o.dds, o.domain, o.qos.empty() ? "(vendor defaults)" : o.qos, o.step_timeout_ms);
+}
+
+void log_events(spdlog::logger& log, const NodeEvent& e) {
+  {
+    switch (e.level) {
+      case EventLevel::kInfo:
+        log.info("{}", e.text);
+        break;
+      case EventLevel::kWarn:
+        log.warn("{}", e.text);
+        break;
+      case EventLevel::kError:
+        log.error("{}", e.text);
+        break;
+    }
+  }
+}
+
+void install_stop_handlers() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
+
+std::unique_ptr<transport::Transport> open_for(const std::string& process,
+                                               const CommonOptions& o,
+                                               std::uint32_t belief_strength) {
+  transport::TransportOptions t;
+  t.domain = o.domain;
+  t.participant_name = process;
+  t.qos_file = o.qos;
+  t.belief_strength = belief_strength;
+  return open_transport(o.dds, t);
+}
+
+}  // namespace beliefguard::services

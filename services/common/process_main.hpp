@@ -1,0 +1,69 @@
+// What every service executable shares: the common flags, the per-process spdlog logger, the
+// start-up log line, signal handling and the poll loop around a node.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/transport/transport.hpp"
+#include "node_events.hpp"
+
+namespace beliefguard::services {
+
+struct CommonOptions {
+  std::string scenario;
+  std::uint64_t seed = 1;
+  std::string dds = "fastdds";
+  std::uint32_t domain = 0;
+  std::string qos;                         // profile file, "" = the vendor's built-in defaults
+  std::uint32_t step_timeout_ms = 5000;    // a step's inputs must arrive within this
+  std::uint32_t idle_timeout_ms = 60000;   // no progress for this long: give up (never hang)
+};
+
+/// --scenario (required), --seed, --dds, --domain, --qos, --step-timeout-ms, --idle-timeout-ms.
+void add_common_options(CLI::App& app, CommonOptions& options);
+
+/// The process's one logger (stderr, named after the process).
+std::shared_ptr<spdlog::logger> make_logger(const std::string& process);
+void log_startup(spdlog::logger& log, const std::string& process, const CommonOptions& options);
+void log_events(spdlog::logger& log, const NodeEvent& event);
+
+/// Set by SIGINT/SIGTERM.
+extern std::atomic<bool> g_stop_requested;
+void install_stop_handlers();
+
+/// Opens the transport for `process` and subscribes nothing (the node does).
+std::unique_ptr<transport::Transport> open_for(const std::string& process,
+                                               const CommonOptions& options,
+                                               std::uint32_t belief_strength = 0);
+
+/// Linger after the last publish so reliable samples still in flight reach their readers before
+/// the writers are deleted.
+inline constexpr std::chrono::milliseconds kExitLinger{500};
+
+/// Parses flags, runs `body` and maps errors to exit codes: 0 ok, 1 failure, 2 bad input.
+/// `body` returns the exit code.
+template <typename Body>
+int run_process(CLI::App& app, int argc, char** argv, Body body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", app.get_name(), e.what());
+    return 1;
+  }
+}
+
+}  // namespace beliefguard::services

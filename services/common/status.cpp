@@ -1,0 +1,75 @@
+// The status topic's key=value text and the ready beacon every process sends at start-up.
+#include "status.hpp"
+
+#include <charconv>
+#include <sstream>
+
+namespace beliefguard::services {
+
+std::string format_status(const StatusFields& fields) {
+  std::string out;
+  // The process first: it is what a person scanning `ros2 topic echo` looks for.
+  if (auto it = fields.find("process"); it != fields.end()) out = "process=" + it->second;
+  for (const auto& [key, value] : fields) {
+    if (key == "process") continue;
+    if (!out.empty()) out += ' ';
+    out += key + '=' + value;
+  }
+  return out;
+}
+
+std::optional<StatusFields> parse_status(const std::string& text) {
+  StatusFields fields;
+  std::istringstream in(text);
+  std::string token;
+  while (in >> token) {
+    const std::size_t eq = token.find('=');
+    if (eq == std::string::npos || eq == 0) return std::nullopt;
+    fields[token.substr(0, eq)] = token.substr(eq + 1);
+  }
+  return fields;
+}
+
+std::optional<std::uint64_t> status_uint(const StatusFields& fields, const std::string& key) {
+  const auto it = fields.find(key);
+  if (it == fields.end() || it->second.empty()) return std::nullopt;
+  std::uint64_t value = 0;
+  const char* end = it->second.data() + it->second.size();
+  const auto [ptr, ec] = std::from_chars(it->second.data(), end, value);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
+}
+
+std::string status_text(const StatusFields& fields, const std::string& key) {
+  const auto it = fields.find(key);
+  return it == fields.end() ? std::string() : it->second;
+}
+
+std::optional<WorldStatus> world_status(const StatusFields& fields) {
+  if (status_text(fields, "process") != "world") return std::nullopt;
+  const std::string event = status_text(fields, "event");
+  WorldStatus s;
+  if (event == "step") {
+    const auto step = status_uint(fields, "step");
+    if (!step || *step > 0xFFFFFFFFu) return std::nullopt;
+    s.step = static_cast<std::uint32_t>(*step);
+    return s;
+  }
+  if (event == "end") {
+    const auto steps = status_uint(fields, "steps");
+    if (!steps || *steps > 0xFFFFFFFFu) return std::nullopt;
+    s.end = true;
+    s.step = static_cast<std::uint32_t>(*steps);
+    s.outcome = status_text(fields, "outcome");
+    return s;
+  }
+  return std::nullopt;
+}
+
+void ReadyBeacon::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
+  if (stopped_ || (last_ && now - *last_ < period_)) return;
+  last_ = now;
+  t.publish(transport::StatusMsg{format_status({{"process", process_}, {"event", "ready"}})});
+}
+
+}  // namespace beliefguard::services

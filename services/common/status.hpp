@@ -1,0 +1,49 @@
+// The status topic's text (ROS std_msgs/String): space-separated key=value pairs, readable with
+// `ros2 topic echo`, e.g. "process=world event=end outcome=success steps=14".
+#pragma once
+
+#include <chrono>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "beliefguard/transport/transport.hpp"
+
+namespace beliefguard::services {
+
+/// Parsed status text: key → value. Values cannot hold spaces or '='.
+using StatusFields = std::map<std::string, std::string>;
+
+std::string format_status(const StatusFields& fields);
+/// nullopt when a token is not key=value.
+std::optional<StatusFields> parse_status(const std::string& text);
+/// The field as an unsigned integer, nullopt when absent or not a number.
+std::optional<std::uint64_t> status_uint(const StatusFields& fields, const std::string& key);
+std::string status_text(const StatusFields& fields, const std::string& key);
+
+/// What the world announces: a step opened, or the mission's end.
+struct WorldStatus {
+  bool end = false;
+  std::uint32_t step = 0;  // the step opened, or the number of steps at the end
+  std::string outcome;     // end only: success | failure | timeout | aborted
+};
+/// nullopt unless `fields` is a well-formed world status.
+std::optional<WorldStatus> world_status(const StatusFields& fields);
+
+/// "I am up" sent every `period` until the process sees the world start the mission, so the world
+/// knows everybody's readers exist before it publishes step 0 (DDS discovery is asynchronous).
+class ReadyBeacon {
+ public:
+  explicit ReadyBeacon(std::string process, std::chrono::milliseconds period = std::chrono::milliseconds(200))
+      : process_(std::move(process)), period_(period) {}
+  void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
+  void stop() { stopped_ = true; }
+
+ private:
+  std::string process_;
+  std::chrono::milliseconds period_;
+  std::optional<std::chrono::steady_clock::time_point> last_;
+  bool stopped_ = false;
+};
+
+}  // namespace beliefguard::services

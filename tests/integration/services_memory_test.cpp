@@ -1,0 +1,341 @@
+// Every service of the distributed mission in one process, each on its own thread and endpoint of
+// the in-memory transport: the mission must be run_mission's, step for step, and bad inputs are
+// dropped, counted once, and answered by the fallback.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "agent_node.hpp"
+#include "arbiter_service.hpp"
+#include "belief_service.hpp"
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/transport/memory_transport.hpp"
+#include "grid_codec.hpp"
+#include "json_text.hpp"
+#include "planner_service.hpp"
+#include "world_node.hpp"
+
+namespace beliefguard::services {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
+
+GridScenario scenario(const std::string& name) { return load_scenario((kScenarios / (name + ".yaml")).string()); }
+
+struct MissionRun {
+  std::string outcome;
+  std::uint32_t steps = 0;
+  std::vector<std::uint32_t> commanded;
+  std::vector<std::int32_t> proposed;
+  std::vector<std::size_t> executed;  // what the world applied
+  ArbiterSummary summary;
+  std::vector<ObservationCounters> belief_counters;
+  std::vector<std::uint64_t> belief_updates;
+  std::string decision_log;
+  std::vector<int> exit_codes;
+};
+
+struct MissionSetup {
+  std::uint64_t seed = 1;
+  std::uint32_t replicas = 1;
+  Algorithm algorithm = Algorithm::kFilter;
+  std::chrono::milliseconds step_timeout{5000};
+  std::map<std::string, std::set<std::uint32_t>> skip_observations;  // agent → steps
+};
+
+// Runs the whole mission: one thread per process, as the launcher runs one OS process per service.
+MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
+  const grid::GridModel model(sc.params);
+  auto bus = transport::MemoryBus::create();
+  std::vector<std::unique_ptr<transport::MemoryTransport>> endpoints;
+  std::vector<std::unique_ptr<Node>> nodes;
+  std::ostringstream log;
+
+  agents::WorldOptions world_options;
+  world_options.seed = setup.seed;
+  for (const grid::RobotSpec& r : sc.params.robots) world_options.expect.insert("agent-" + r.name);
+  for (std::uint32_t k = 0; k < setup.replicas; ++k) world_options.expect.insert("belief-" + std::to_string(k));
+  world_options.expect.insert("planner");
+  world_options.expect.insert("arbiter");
+  world_options.idle_timeout = 20s;
+
+  endpoints.push_back(bus->endpoint("world"));
+  auto* world = new agents::WorldNode(model, sc.mission, world_options, *endpoints.back());
+  nodes.emplace_back(world);
+  for (const grid::RobotSpec& r : sc.params.robots) {
+    endpoints.push_back(bus->endpoint("agent-" + r.name));
+    agents::AgentOptions o;
+    o.name = r.name;
+    if (auto it = setup.skip_observations.find(r.name); it != setup.skip_observations.end())
+      o.skip_observation_steps = it->second;
+    nodes.push_back(std::make_unique<agents::AgentNode>(model, o, *endpoints.back()));
+  }
+  std::vector<BeliefService*> beliefs;
+  for (std::uint32_t k = 0; k < setup.replicas; ++k) {
+    endpoints.push_back(bus->endpoint("belief-" + std::to_string(k)));
+    auto* b = new BeliefService(model, BeliefOptions{k, 8, setup.step_timeout}, *endpoints.back());
+    beliefs.push_back(b);
+    nodes.emplace_back(b);
+  }
+  endpoints.push_back(bus->endpoint("planner"));
+  nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
+  endpoints.push_back(bus->endpoint("arbiter"));
+  ArbiterOptions arbiter_options;
+  arbiter_options.algorithm = setup.algorithm;
+  arbiter_options.step_timeout = setup.step_timeout;
+  arbiter_options.seed = setup.seed;
+  arbiter_options.scenario = sc.name;
+  auto* arbiter = new ArbiterService(model, sc.mission, arbiter_options, *endpoints.back(), &log);
+  nodes.emplace_back(arbiter);
+
+  std::atomic<bool> stop{false};
+  std::vector<int> codes(nodes.size(), -1);
+  std::vector<std::thread> threads;
+  RunLoopOptions loop;
+  loop.idle_timeout = 30s;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    threads.emplace_back([&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
+  for (std::thread& t : threads) t.join();
+
+  MissionRun run;
+  run.outcome = world->outcome();
+  run.steps = world->steps();
+  run.executed = world->executed();
+  run.commanded = arbiter->commanded();
+  run.proposed = arbiter->proposed();
+  run.summary = arbiter->summary();
+  for (const BeliefService* b : beliefs) {
+    run.belief_counters.push_back(b->counters());
+    run.belief_updates.push_back(b->updates());
+  }
+  run.decision_log = log.str();
+  run.exit_codes = codes;
+  return run;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+void expect_same_as_run_mission(const GridScenario& sc, const MissionSetup& setup, sim::Policy policy) {
+  const grid::GridModel model(sc.params);
+  const sim::MissionResult ref = sim::run_mission(model, sc.mission, policy, setup.seed);
+  const MissionRun run = run_distributed(sc, setup);
+  SCOPED_TRACE(sc.name + " seed " + std::to_string(setup.seed));
+  for (int code : run.exit_codes) EXPECT_EQ(code, 0);
+  EXPECT_EQ(run.outcome, sim::to_string(ref.outcome));
+  EXPECT_EQ(run.steps, ref.steps);
+  ASSERT_EQ(run.commanded.size(), ref.steps_taken.size());
+  for (std::size_t t = 0; t < ref.steps_taken.size(); ++t) {
+    EXPECT_EQ(run.commanded[t], ref.steps_taken[t].taken) << "step " << t;
+    EXPECT_EQ(run.proposed[t], static_cast<std::int32_t>(ref.steps_taken[t].proposed)) << "step " << t;
+    EXPECT_EQ(run.executed[t], ref.steps_taken[t].taken) << "step " << t;
+  }
+  EXPECT_EQ(run.summary.interventions, ref.interventions);
+  EXPECT_EQ(run.summary.constraint_violations, ref.constraint_violations);
+  EXPECT_EQ(run.summary.belief_safety_violations, ref.belief_safety_violations);
+  EXPECT_EQ(run.summary.fallbacks, 0u);
+  for (std::size_t k = 0; k < run.belief_counters.size(); ++k) {
+    // b^0 … b^steps: one update per step plus the final positions' belief, nothing dropped.
+    EXPECT_EQ(run.belief_updates[k], ref.steps + 1);
+    EXPECT_EQ(run.belief_counters[k].accepted, (ref.steps + 1) * model.num_robots());
+    EXPECT_EQ(run.belief_counters[k].malformed + run.belief_counters[k].duplicate + run.belief_counters[k].out_of_order,
+              0u);
+  }
+  const std::vector<std::string> lines = lines_of(run.decision_log);
+  ASSERT_EQ(lines.size(), ref.steps + 2);  // header, one per step, end
+  EXPECT_EQ(json_field(lines.front(), "event"), "start");
+  EXPECT_EQ(json_field(lines.back(), "outcome"), sim::to_string(ref.outcome));
+  EXPECT_EQ(json_field(lines.back(), "steps"), std::to_string(ref.steps));
+  for (std::size_t t = 0; t < ref.steps; ++t)
+    EXPECT_EQ(json_field(lines[t + 1], "command"), std::to_string(ref.steps_taken[t].taken));
+}
+
+TEST(ServicesMemory, FilteredMissionIsRunMissionsForSeveralSeeds) {
+  const GridScenario sc = scenario("subt-12x12");
+  for (std::uint64_t seed : {1u, 2u, 3u, 7u}) {
+    MissionSetup setup;
+    setup.seed = seed;
+    expect_same_as_run_mission(sc, setup, sim::Policy::kFilter);
+  }
+}
+
+TEST(ServicesMemory, TwoReplicasAgreeAndTheMissionIsUnchanged) {
+  MissionSetup setup;
+  setup.seed = 4;
+  setup.replicas = 2;
+  expect_same_as_run_mission(scenario("subt-12x12"), setup, sim::Policy::kFilter);
+}
+
+TEST(ServicesMemory, SeveralCarriersFilterAndPerAgentSynthesis) {
+  const GridScenario sc = scenario("subt-two-segways");
+  MissionSetup setup;
+  setup.seed = 5;
+  expect_same_as_run_mission(sc, setup, sim::Policy::kFilter);
+  setup.algorithm = Algorithm::kPerAgent;
+  expect_same_as_run_mission(sc, setup, sim::Policy::kSynthesize);
+}
+
+TEST(ServicesMemory, GreedySynthesisWithOneCarrier) {
+  MissionSetup setup;
+  setup.seed = 2;
+  setup.algorithm = Algorithm::kGreedy;
+  expect_same_as_run_mission(scenario("subt-12x12"), setup, sim::Policy::kSynthesize);
+}
+
+TEST(ServicesMemory, GreedyWithSeveralCarriersIsRefused) {
+  const GridScenario sc = scenario("subt-two-segways");
+  const grid::GridModel model(sc.params);
+  auto bus = transport::MemoryBus::create();
+  auto endpoint = bus->endpoint("arbiter");
+  ArbiterOptions o;
+  o.algorithm = Algorithm::kGreedy;
+  EXPECT_THROW(ArbiterService(model, sc.mission, o, *endpoint, nullptr), std::invalid_argument);
+}
+
+// Drives one replica directly: what it publishes, what it counts.
+class BeliefReplica : public ::testing::Test {
+ protected:
+  BeliefReplica()
+      : sc_(scenario("subt-12x12")),
+        model_(sc_.params),
+        bus_(transport::MemoryBus::create()),
+        feed_(bus_->endpoint("feed")),
+        replica_endpoint_(bus_->endpoint("belief-0")),
+        replica_(model_, BeliefOptions{0, 8, 5000ms}, *replica_endpoint_) {
+    feed_->subscribe(transport::Topic::kBelief);
+    std::mt19937_64 rng(agents::derive_stream_seed(3, 2));
+    world_ = grid::generate_world(model_.params(), 3);
+    for (const grid::RobotSpec& r : model_.params().robots) positions_.push_back(r.start);
+    z0_ = model_.sense(positions_, world_, rng);
+    z1_ = model_.sense(positions_, world_, rng);
+  }
+  transport::ObservationMsg observation(std::uint32_t step, std::uint32_t agent, const grid::GridObservation& z) {
+    return to_observation(to_sensing(step, agent, z.robots[agent]));
+  }
+  void publish_all(std::uint32_t step, const grid::GridObservation& z) {
+    for (std::uint32_t i = 0; i < model_.num_robots(); ++i) feed_->publish(observation(step, i, z));
+  }
+  void poll() { replica_.poll(Clock::now()); }
+
+  GridScenario sc_;
+  grid::GridModel model_;
+  std::shared_ptr<transport::MemoryBus> bus_;
+  std::unique_ptr<transport::MemoryTransport> feed_;
+  std::unique_ptr<transport::MemoryTransport> replica_endpoint_;
+  BeliefService replica_;
+  grid::GridWorld world_;
+  std::vector<grid::Cell> positions_;
+  grid::GridObservation z0_, z1_;
+};
+
+TEST_F(BeliefReplica, NeverConsumesHalfAStep) {
+  feed_->publish(observation(0, 0, z0_));
+  feed_->publish(observation(0, 1, z0_));
+  poll();
+  EXPECT_EQ(replica_.updates(), 0u);
+  EXPECT_TRUE(feed_->take_beliefs().empty());
+  feed_->publish(observation(0, 2, z0_));
+  poll();
+  ASSERT_EQ(replica_.updates(), 1u);
+  const auto beliefs = feed_->take_beliefs();
+  ASSERT_EQ(beliefs.size(), 1u);
+  EXPECT_EQ(beliefs[0].step, 0u);
+  EXPECT_EQ(beliefs[0].last_command, -1);
+  // b^0 is run_mission's: the initial belief updated with z^0 under "all stay".
+  const auto expected = model_.update(model_.initial_belief(), 0, z0_);
+  ASSERT_TRUE(expected);
+  EXPECT_EQ(beliefs[0].values, flatten(*expected));
+  // Step 1 needs the command of step 0 as well as every observation.
+  publish_all(1, z1_);
+  poll();
+  EXPECT_EQ(replica_.updates(), 1u);
+  feed_->publish(transport::CommandMsg{0, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+  poll();
+  EXPECT_EQ(replica_.updates(), 2u);
+  const auto next = feed_->take_beliefs();
+  ASSERT_EQ(next.size(), 1u);
+  EXPECT_EQ(next[0].step, 1u);
+  EXPECT_EQ(next[0].last_command, 0);
+}
+
+TEST_F(BeliefReplica, BadObservationsAreDroppedAndCountedOnce) {
+  transport::ObservationMsg wrong_agent = observation(0, 0, z0_);
+  wrong_agent.agent = 7;  // valid for the transport (< 16 robots), not for this scenario
+  transport::ObservationMsg off_grid = observation(0, 1, z0_);
+  off_grid.position_reading = 100000 % 65536;  // the transport allows < 65536; the 12×12 grid does not
+  feed_->publish(wrong_agent);
+  feed_->publish(off_grid);
+  feed_->publish(observation(0, 0, z0_));
+  feed_->publish(observation(0, 0, z0_));    // duplicate of a held observation
+  feed_->publish(observation(40, 1, z0_));   // far beyond the window: out of order
+  poll();
+  EXPECT_EQ(replica_.counters().malformed, 2u);
+  EXPECT_EQ(replica_.counters().duplicate, 1u);
+  EXPECT_EQ(replica_.counters().out_of_order, 1u);
+  EXPECT_EQ(replica_.counters().accepted, 1u);
+  EXPECT_EQ(replica_.updates(), 0u);
+  feed_->publish(observation(0, 1, z0_));
+  feed_->publish(observation(0, 2, z0_));
+  poll();
+  EXPECT_EQ(replica_.updates(), 1u);
+  // A repeat of a consumed step is a duplicate, counted once, and changes nothing.
+  const std::vector<double> before = flatten(*replica_.belief());
+  publish_all(0, z0_);
+  poll();
+  EXPECT_EQ(replica_.counters().duplicate, 1u + model_.num_robots());
+  EXPECT_EQ(replica_.counters().accepted, model_.num_robots());
+  EXPECT_EQ(replica_.updates(), 1u);
+  EXPECT_EQ(flatten(*replica_.belief()), before);
+  EXPECT_EQ(feed_->take_beliefs().size(), 1u);
+}
+
+TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
+  GridScenario sc = scenario("subt-12x12");
+  sc.mission.step_limit = 5;
+  MissionSetup setup;
+  setup.seed = 1;
+  setup.step_timeout = 300ms;
+  setup.skip_observations["flipper"] = {2};
+  const MissionRun run = run_distributed(sc, setup);
+  const grid::GridModel model(sc.params);
+  const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, setup.seed);
+  ASSERT_GE(ref.steps, 3u) << "the reference mission must last past the skipped step";
+  const std::size_t fallback = sc.mission.fallback.value_or(0);
+  ASSERT_GE(run.commanded.size(), 3u);
+  // Steps before the skip are run_mission's; from the skip on the belief cannot be formed (never
+  // half a step), so every step is the fallback, and the mission ends on the step limit.
+  EXPECT_EQ(run.commanded[0], ref.steps_taken[0].taken);
+  EXPECT_EQ(run.commanded[1], ref.steps_taken[1].taken);
+  for (std::size_t t = 2; t < run.commanded.size(); ++t) EXPECT_EQ(run.commanded[t], fallback) << "step " << t;
+  EXPECT_EQ(run.summary.fallbacks, run.commanded.size() - 2);
+  const std::vector<std::string> lines = lines_of(run.decision_log);
+  ASSERT_GE(lines.size(), 4u);
+  EXPECT_EQ(json_field(lines[3], "step"), "2");
+  EXPECT_EQ(json_field(lines[3], "fallback"), "true");
+  const std::string reason = json_field(lines[3], "reason").value_or("");
+  EXPECT_NE(reason.find("late: the belief"), std::string::npos) << reason;
+  EXPECT_EQ(json_field(lines[2], "fallback"), "false");
+  if (run.outcome == "timeout") {
+    EXPECT_EQ(run.steps, 5u);
+  }
+  // Node order: world, agents, replica, planner, arbiter. The replica could never form the step
+  // and says so in its exit code; everybody else finished their job.
+  const std::size_t replica = 1 + model.num_robots();
+  for (std::size_t i = 0; i < run.exit_codes.size(); ++i) EXPECT_EQ(run.exit_codes[i], i == replica ? 1 : 0) << i;
+}
+
+}  // namespace
+}  // namespace beliefguard::services
