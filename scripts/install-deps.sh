@@ -11,6 +11,9 @@ packages=(
   nlohmann-json3-dev     # reading reference traces in tests
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools  # Fast DDS 2.9 transport, its IDL generator
+  cyclonedds-dev cyclonedds-tools                          # Cyclone DDS 0.10 transport, idlc, ddsperf
+  libspdlog-dev                                            # one logger per service process
 )
 
 sudo_cmd=()
