@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "simulate_command.hpp"
 #include "evaluate_command.hpp"
+#include "run_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
@@ -82,6 +83,27 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--step-limit", simulate.step_limit, "steps before timeout (overrides the scenario)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
 
+  RunOptions run;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run",
+      "The distributed mission: world, agents, belief replicas, planner and arbiter as separate processes over "
+      "DDS on loopback; the outcome, logs, decision log and mission picture in --out");
+  run_cmd->add_option("--scenario", run.scenario, "scenario file (default deploy/scenarios/subt-12x12.yaml)");
+  run_cmd->add_option("--seed", run.seed, "world and noise seed (default 1)");
+  run_cmd->add_option("--dds", run.dds, "fastdds | cyclonedds | mixed (agents Fast DDS, services Cyclone DDS)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
+  run_cmd->add_option("--replicas", run.replicas, "belief replicas (default 1)")->check(CLI::Range(1u, 16u));
+  run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  run_cmd->add_option("--out", run.out_dir, "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
+  run_cmd->add_flag("--json", run.json, "a final JSON line with the outcome and every process's exit");
+  run_cmd->add_option("--algorithm", run.algorithm, "filter | greedy | per-agent (default filter)")
+      ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
+  run_cmd->add_option("--step-timeout-ms", run.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+      ->check(CLI::Range(1u, 3600000u));
+  run_cmd->add_option("--timeout", run.timeout_s, "seconds before everything is stopped (default 600)")
+      ->check(CLI::Range(1u, 86400u));
+  run_cmd->add_option("--qos-dir", run.qos_dir, "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -105,6 +127,7 @@ int main(int argc, char** argv) {
     }
     if (*evaluate_cmd) return run_evaluate(evaluate, std::cout, std::cerr);
     if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
+    if (*run_cmd) return run_run(run, std::cout, std::cerr);
   } catch (const std::exception& e) {
     std::cerr << "beliefguard: internal error: " << e.what() << '\n';
     return kExitFailure;
