@@ -66,3 +66,11 @@ beliefguard_test(cli_test
 
 # The distributed mission's integration tests (tests/integration/CMakeLists.txt).
 add_subdirectory(integration)
+
+# The DDS transports over loopback (each test its own domain id, 40–79): both vendors and across them.
+add_executable(dds_transport_test ${CMAKE_CURRENT_SOURCE_DIR}/integration/dds_transport_test.cpp)
+target_compile_definitions(dds_transport_test PRIVATE BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
+# The test is itself a raw Cyclone participant (ROS-default readers/writers, built-in topics).
+target_link_libraries(dds_transport_test PRIVATE beliefguard_dds beliefguard_dds_cyclonedds_types
+  GTest::gtest GTest::gtest_main beliefguard_flags)
+gtest_discover_tests(dds_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS "integration")

@@ -37,6 +37,7 @@ struct TransportOptions {
   std::string participant_name;     // e.g. "agent-uav", "belief-0"
   std::string qos_file;             // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
   std::uint32_t belief_strength = 0;  // exclusive-ownership strength of this process's belief writer
+  bool loopback = false;  // pin discovery and data to 127.0.0.1 (the qos_file's loopback settings): tests, one host
 };
 
 class Transport {
@@ -68,6 +69,12 @@ class Transport {
   virtual bool wait(std::chrono::milliseconds timeout) = 0;
 
   virtual ReceiveCounters counters(Topic t) const = 0;
+  /// Matched writers of subscribed topic `t` whose liveliness holds; a drop means a peer died (its lease
+  /// ran out) or left. −1 when the transport does not track liveliness (in-memory).
+  virtual std::int32_t alive_writers(Topic t) const {
+    static_cast<void>(t);
+    return -1;
+  }
   /// "fastdds" | "cyclonedds" | "memory".
   virtual std::string vendor() const = 0;
 };

@@ -1,0 +1,90 @@
+# beliefguard_dds: the Fast DDS and Cyclone DDS transports behind transport.hpp, with the message types
+# generated at build time from idl/ by fastddsgen -typeros2 and idlc into separate folders (both write X.h).
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(CycloneDDS 0.10 REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+find_program(IDLC idlc REQUIRED)
+
+set(idl_root ${PROJECT_SOURCE_DIR}/idl)
+set(idl_files
+  beliefguard/msg/Sensing
+  beliefguard/msg/Observation
+  beliefguard/msg/Belief
+  beliefguard/msg/Proposal
+  beliefguard/msg/Command
+  beliefguard/msg/Actuation
+  std_msgs/msg/String
+)
+
+# Both generators write <Name>.h: the vendor folder is part of every include path
+# ("fastdds_types/beliefguard/msg/Belief.h", "cyclonedds_types/beliefguard/msg/Belief.h").
+set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(gen_fastdds ${gen_root}/fastdds_types)
+set(gen_cyclone ${gen_root}/cyclonedds_types)
+set(fastdds_sources)
+set(cyclone_sources)
+foreach(idl IN LISTS idl_files)
+  get_filename_component(dir ${idl} DIRECTORY)
+  get_filename_component(name ${idl} NAME)
+  set(src ${idl_root}/${idl}.idl)
+
+  # Fast DDS: -typeros2 registers beliefguard::msg::dds_::<Name>_ while the C++ type stays beliefguard::msg::<Name>.
+  set(out ${gen_fastdds}/${dir})
+  set(fast_outputs ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${fast_outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+    COMMAND ${FASTDDSGEN} -typeros2 -replace -d ${out} ${src}
+    DEPENDS ${src}
+    COMMENT "fastddsgen ${idl}.idl"
+    VERBATIM)
+  list(APPEND fastdds_sources ${out}/${name}.cxx ${out}/${name}PubSubTypes.cxx)
+
+  # Cyclone DDS: idlc reads a dds_-wrapped variant, so the registered type names agree across vendors.
+  set(out ${gen_cyclone}/${dir})
+  add_custom_command(
+    OUTPUT ${out}/${name}.idl
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${src} -DOUT=${out}/${name}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/dds_idl_variant.cmake
+    DEPENDS ${src} ${CMAKE_CURRENT_SOURCE_DIR}/dds_idl_variant.cmake
+    COMMENT "dds_ variant of ${idl}.idl"
+    VERBATIM)
+  add_custom_command(
+    OUTPUT ${out}/${name}.c ${out}/${name}.h
+    COMMAND ${IDLC} -l c -o ${out} ${out}/${name}.idl
+    DEPENDS ${out}/${name}.idl
+    COMMENT "idlc ${idl}.idl"
+    VERBATIM)
+  list(APPEND cyclone_sources ${out}/${name}.c)
+endforeach()
+
+# Generated code is compiled without the project's warning flags (it does not meet -Wconversion) and its
+# headers are SYSTEM includes, so -Werror stays on for the code written here.
+add_library(beliefguard_dds_fastdds_types STATIC ${fastdds_sources})
+target_include_directories(beliefguard_dds_fastdds_types SYSTEM PUBLIC ${gen_root})
+target_link_libraries(beliefguard_dds_fastdds_types PUBLIC fastrtps fastcdr)
+set_target_properties(beliefguard_dds_fastdds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(beliefguard_dds_cyclonedds_types STATIC ${cyclone_sources})
+target_include_directories(beliefguard_dds_cyclonedds_types SYSTEM PUBLIC ${gen_root})
+target_link_libraries(beliefguard_dds_cyclonedds_types PUBLIC CycloneDDS::ddsc)
+set_target_properties(beliefguard_dds_cyclonedds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(BELIEFGUARD_SANITIZE)
+  # The generated code runs inside the instrumented process too: sanitize it without the warnings.
+  foreach(t beliefguard_dds_fastdds_types beliefguard_dds_cyclonedds_types)
+    target_compile_options(${t} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  endforeach()
+endif()
+
+add_library(beliefguard_dds STATIC
+  make_transport.cpp
+  fastdds/fastdds_transport.cpp
+  cyclonedds/cyclonedds_transport.cpp
+  qos_file.cpp
+)
+target_include_directories(beliefguard_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(beliefguard_dds
+  PUBLIC beliefguard_transport
+  PRIVATE beliefguard_dds_fastdds_types beliefguard_dds_cyclonedds_types beliefguard_flags)

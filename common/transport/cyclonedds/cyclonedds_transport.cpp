@@ -1,0 +1,414 @@
+// Cyclone DDS 0.10 (C API) behind the Transport interface: idlc-generated types named like fastddsgen -typeros2's,
+// configuration and per-topic QoS from the Cyclone profile file, XCDR1 on the wire, RAII over entity handles.
+#include "cyclonedds/cyclonedds_transport.hpp"
+
+#include <dds/dds.h>
+
+#include <array>
+#include <map>
+#include <mutex>
+
+#include "cyclonedds_types/beliefguard/msg/Actuation.h"
+#include "cyclonedds_types/beliefguard/msg/Belief.h"
+#include "cyclonedds_types/beliefguard/msg/Command.h"
+#include "cyclonedds_types/beliefguard/msg/Observation.h"
+#include "cyclonedds_types/beliefguard/msg/Proposal.h"
+#include "cyclonedds_types/beliefguard/msg/Sensing.h"
+#include "inbox.hpp"
+#include "qos_file.hpp"
+#include "cyclonedds_types/std_msgs/msg/String.h"
+
+namespace beliefguard::transport {
+namespace {
+
+using detail::index_of;
+using detail::Inboxes;
+using detail::TopicQos;
+
+dds_entity_t check(dds_entity_t e, const std::string& what) {
+  if (e < 0) throw TransportError("Cyclone DDS: " + what + " failed: " + dds_strretcode(e));
+  return e;
+}
+
+/// Owns one entity handle; deleting a participant deletes its children (and waits for their listeners).
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t e) : e_(e) {}
+  ~Entity() {
+    if (e_ > 0) dds_delete(e_);
+  }
+  Entity(Entity&& o) noexcept : e_(o.e_) { o.e_ = 0; }
+  Entity& operator=(Entity&& o) noexcept {
+    std::swap(e_, o.e_);
+    return *this;
+  }
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return e_; }
+
+ private:
+  dds_entity_t e_ = 0;
+};
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+using Qos = std::unique_ptr<dds_qos_t, QosDeleter>;
+
+struct ListenerDeleter {
+  void operator()(dds_listener_t* l) const { dds_delete_listener(l); }
+};
+
+/// Domains are per process in Cyclone: the first transport on a domain id creates it with the profile's
+/// configuration, later ones share it, and the last one out deletes it.
+class DomainLease {
+ public:
+  DomainLease(std::uint32_t domain, const std::string& config) : domain_(domain) {
+    const std::lock_guard<std::mutex> lock(mutex());
+    Shared& s = registry()[domain_];
+    if (s.users == 0 && !config.empty())
+      s.handle = check(dds_create_domain(domain_, config.c_str()), "creating domain " + std::to_string(domain_));
+    ++s.users;
+  }
+  ~DomainLease() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    Shared& s = registry()[domain_];
+    if (--s.users == 0) {
+      if (s.handle > 0) dds_delete(s.handle);
+      registry().erase(domain_);
+    }
+  }
+  DomainLease(const DomainLease&) = delete;
+  DomainLease& operator=(const DomainLease&) = delete;
+
+ private:
+  struct Shared {
+    dds_entity_t handle = 0;
+    int users = 0;
+  };
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static std::map<std::uint32_t, Shared>& registry() {
+    static std::map<std::uint32_t, Shared> r;
+    return r;
+  }
+  std::uint32_t domain_;
+};
+
+// ---- conversions: the C types borrow the C++ buffers for writing (no copy), and are copied out on taking ------
+
+template <typename Seq, typename T>
+Seq borrow(const std::vector<T>& v) {
+  Seq s{};
+  s._maximum = static_cast<std::uint32_t>(v.size());
+  s._length = static_cast<std::uint32_t>(v.size());
+  s._buffer = const_cast<T*>(v.data());  // dds_write only reads it
+  s._release = false;
+  return s;
+}
+
+template <typename T, typename Seq>
+std::vector<T> copy_out(const Seq& s) {
+  if (s._buffer == nullptr) return {};
+  return std::vector<T>(s._buffer, s._buffer + s._length);
+}
+
+char* borrow(const std::string& s) { return const_cast<char*>(s.c_str()); }
+std::string copy_out(const char* s) { return s == nullptr ? std::string() : std::string(s); }
+
+template <typename C, typename Msg>
+C readings_to_c(const Msg& m) {
+  C c{};
+  c.step = m.step;
+  c.agent = m.agent;
+  c.position_reading = m.position_reading;
+  c.sample_cells = borrow<dds_sequence_uint32>(m.sample_cells);
+  c.sample_positive = borrow<dds_sequence_uint8>(m.sample_positive);
+  c.habitability_cells = borrow<dds_sequence_uint32>(m.habitability_cells);
+  c.habitability_positive = borrow<dds_sequence_uint8>(m.habitability_positive);
+  return c;
+}
+
+template <typename Msg, typename C>
+Msg readings_from_c(const C& c) {
+  Msg m;
+  m.step = c.step;
+  m.agent = c.agent;
+  m.position_reading = c.position_reading;
+  m.sample_cells = copy_out<std::uint32_t>(c.sample_cells);
+  m.sample_positive = copy_out<std::uint8_t>(c.sample_positive);
+  m.habitability_cells = copy_out<std::uint32_t>(c.habitability_cells);
+  m.habitability_positive = copy_out<std::uint8_t>(c.habitability_positive);
+  return m;
+}
+
+beliefguard_msg_dds__Sensing_ to_c(const SensingMsg& m) { return readings_to_c<beliefguard_msg_dds__Sensing_>(m); }
+beliefguard_msg_dds__Observation_ to_c(const ObservationMsg& m) {
+  return readings_to_c<beliefguard_msg_dds__Observation_>(m);
+}
+SensingMsg from_c(const beliefguard_msg_dds__Sensing_& c) { return readings_from_c<SensingMsg>(c); }
+ObservationMsg from_c(const beliefguard_msg_dds__Observation_& c) { return readings_from_c<ObservationMsg>(c); }
+
+beliefguard_msg_dds__Belief_ to_c(const BeliefMsg& m) {
+  beliefguard_msg_dds__Belief_ c{};
+  c.step = m.step;
+  c.last_command = m.last_command;
+  c.replica = m.replica;
+  c.cells = m.cells;
+  c.robots = m.robots;
+  c.values = borrow<dds_sequence_double>(m.values);
+  c.digest = m.digest;
+  return c;
+}
+BeliefMsg from_c(const beliefguard_msg_dds__Belief_& c) {
+  BeliefMsg m;
+  m.step = c.step;
+  m.last_command = c.last_command;
+  m.replica = c.replica;
+  m.cells = c.cells;
+  m.robots = c.robots;
+  m.values = copy_out<double>(c.values);
+  m.digest = c.digest;
+  return m;
+}
+
+beliefguard_msg_dds__Proposal_ to_c(const ProposalMsg& m) {
+  beliefguard_msg_dds__Proposal_ c{};
+  c.step = m.step;
+  c.joint_action = m.joint_action;
+  c.source = borrow(m.source);
+  return c;
+}
+ProposalMsg from_c(const beliefguard_msg_dds__Proposal_& c) {
+  ProposalMsg m;
+  m.step = c.step;
+  m.joint_action = c.joint_action;
+  m.source = copy_out(c.source);
+  return m;
+}
+
+beliefguard_msg_dds__Command_ to_c(const CommandMsg& m) {
+  beliefguard_msg_dds__Command_ c{};
+  c.step = m.step;
+  c.joint_action = m.joint_action;
+  c.proposed = m.proposed;
+  c.h = m.h;
+  c.margin = m.margin;
+  c.filtered = m.filtered;
+  c.feasible = m.feasible;
+  c.fallback = m.fallback;
+  c.reason = borrow(m.reason);
+  return c;
+}
+CommandMsg from_c(const beliefguard_msg_dds__Command_& c) {
+  CommandMsg m;
+  m.step = c.step;
+  m.joint_action = c.joint_action;
+  m.proposed = c.proposed;
+  m.h = c.h;
+  m.margin = c.margin;
+  m.filtered = c.filtered;
+  m.feasible = c.feasible;
+  m.fallback = c.fallback;
+  m.reason = copy_out(c.reason);
+  return m;
+}
+
+beliefguard_msg_dds__Actuation_ to_c(const ActuationMsg& m) {
+  beliefguard_msg_dds__Actuation_ c{};
+  c.step = m.step;
+  c.agent = m.agent;
+  c.move = m.move;
+  return c;
+}
+ActuationMsg from_c(const beliefguard_msg_dds__Actuation_& c) { return ActuationMsg{c.step, c.agent, c.move}; }
+
+std_msgs_msg_dds__String_ to_c(const StatusMsg& m) {
+  std_msgs_msg_dds__String_ c{};
+  c.data = borrow(m.data);
+  return c;
+}
+StatusMsg from_c(const std_msgs_msg_dds__String_& c) { return StatusMsg{copy_out(c.data)}; }
+
+// ---- QoS ---------------------------------------------------------------------------------------------------
+
+dds_duration_t duration_of(std::int64_t ms) { return ms == detail::kInfinite ? DDS_INFINITY : DDS_MSECS(ms); }
+
+Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
+  Qos qos(dds_create_qos());
+  dds_qset_reliability(qos.get(), q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_SECS(10));
+  dds_qset_durability(qos.get(), q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(qos.get(), q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
+  dds_qset_ownership(qos.get(), q.exclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
+  if (writer && q.exclusive) dds_qset_ownership_strength(qos.get(), static_cast<std::int32_t>(strength));
+  dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, duration_of(writer ? q.lease_ms : q.reader_lease_ms));
+  dds_qset_deadline(qos.get(), duration_of(writer ? q.deadline_ms : q.reader_deadline_ms));
+  // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the profile.
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos.get(), 1, &xcdr1);
+  return qos;
+}
+
+// ---- the transport -----------------------------------------------------------------------------------------
+
+using Drain = void (*)(dds_entity_t, Topic, Inboxes&);
+
+template <typename C>
+void drain(dds_entity_t reader, Topic topic, Inboxes& inboxes) {
+  constexpr int kBatch = 32;
+  for (;;) {
+    std::array<void*, kBatch> samples{};  // samples[0] == nullptr: Cyclone lends its own buffers
+    std::array<dds_sample_info_t, kBatch> infos{};
+    const dds_return_t n = dds_take(reader, samples.data(), infos.data(), kBatch, kBatch);
+    if (n <= 0) return;
+    try {
+      for (dds_return_t i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        if (infos[k].valid_data) inboxes.deliver(topic, from_c(*static_cast<const C*>(samples[k])));
+      }
+    } catch (...) {
+      dds_return_loan(reader, samples.data(), n);
+      throw;
+    }
+    dds_return_loan(reader, samples.data(), n);
+  }
+}
+
+struct ReaderContext {
+  Topic topic;
+  Inboxes* inboxes;
+  Drain drain;
+};
+
+extern "C" void on_data_available(dds_entity_t reader, void* arg) {
+  auto* ctx = static_cast<ReaderContext*>(arg);
+  try {
+    ctx->drain(reader, ctx->topic, *ctx->inboxes);
+  } catch (...) {
+    // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls back.
+  }
+}
+
+extern "C" void on_liveliness_changed(dds_entity_t /*reader*/, const dds_liveliness_changed_status_t status, void* arg) {
+  auto* ctx = static_cast<ReaderContext*>(arg);
+  try {
+    ctx->inboxes->set_alive_writers(ctx->topic, static_cast<std::int32_t>(status.alive_count));
+  } catch (...) {
+  }
+}
+
+struct Endpoint {
+  const dds_topic_descriptor_t* descriptor = nullptr;
+  dds_entity_t topic = 0;
+  dds_entity_t writer = 0;
+  dds_entity_t reader = 0;
+  ReaderContext context{};
+};
+
+class CycloneDdsTransport final : public Transport {
+ public:
+  explicit CycloneDdsTransport(const TransportOptions& options) : options_(options) {
+    detail::CycloneProfile profile;
+    if (!options.qos_file.empty()) {
+      profile = detail::read_cyclone_profile(options.qos_file, options.loopback);
+    } else if (options.loopback) {
+      throw TransportError("Cyclone DDS: loopback needs a qos_file with a <BeliefguardLoopback> section");
+    } else {
+      for (Topic t : detail::kAllTopics) profile.topics[index_of(t)] = detail::default_qos(t);
+    }
+    topics_ = profile.topics;
+    domain_ = std::make_unique<DomainLease>(options.domain, profile.config);
+
+    Qos pqos(dds_create_qos());
+    dds_qset_entity_name(pqos.get(), options.participant_name.c_str());
+    participant_ = Entity(check(dds_create_participant(options.domain, pqos.get(), nullptr), "creating the participant"));
+
+    add(Topic::kSensing, &beliefguard_msg_dds__Sensing__desc, &drain<beliefguard_msg_dds__Sensing_>);
+    add(Topic::kObservation, &beliefguard_msg_dds__Observation__desc, &drain<beliefguard_msg_dds__Observation_>);
+    add(Topic::kBelief, &beliefguard_msg_dds__Belief__desc, &drain<beliefguard_msg_dds__Belief_>);
+    add(Topic::kProposal, &beliefguard_msg_dds__Proposal__desc, &drain<beliefguard_msg_dds__Proposal_>);
+    add(Topic::kCommand, &beliefguard_msg_dds__Command__desc, &drain<beliefguard_msg_dds__Command_>);
+    add(Topic::kActuation, &beliefguard_msg_dds__Actuation__desc, &drain<beliefguard_msg_dds__Actuation_>);
+    add(Topic::kStatus, &std_msgs_msg_dds__String__desc, &drain<std_msgs_msg_dds__String_>);
+  }
+
+  ~CycloneDdsTransport() override {
+    // Deleting the participant deletes its readers, waiting for running listeners, before the inboxes go.
+    participant_ = Entity();
+    domain_.reset();
+  }
+
+  CycloneDdsTransport(const CycloneDdsTransport&) = delete;
+  CycloneDdsTransport& operator=(const CycloneDdsTransport&) = delete;
+
+  void publish(const SensingMsg& m) override { write(Topic::kSensing, to_c(m)); }
+  void publish(const ObservationMsg& m) override { write(Topic::kObservation, to_c(m)); }
+  void publish(const BeliefMsg& m) override { write(Topic::kBelief, to_c(m)); }
+  void publish(const ProposalMsg& m) override { write(Topic::kProposal, to_c(m)); }
+  void publish(const CommandMsg& m) override { write(Topic::kCommand, to_c(m)); }
+  void publish(const ActuationMsg& m) override { write(Topic::kActuation, to_c(m)); }
+  void publish(const StatusMsg& m) override { write(Topic::kStatus, to_c(m)); }
+
+  void subscribe(Topic t) override {
+    const std::lock_guard<std::mutex> lock(subscribe_mutex_);
+    Endpoint& e = endpoints_[index_of(t)];
+    if (e.reader != 0) return;
+    std::unique_ptr<dds_listener_t, ListenerDeleter> listener(dds_create_listener(&e.context));
+    dds_lset_data_available(listener.get(), &on_data_available);
+    dds_lset_liveliness_changed(listener.get(), &on_liveliness_changed);
+    const Qos qos = make_qos(topics_[index_of(t)], false, 0);
+    e.reader = check(dds_create_reader(participant_.get(), e.topic, qos.get(), listener.get()),
+                     std::string("creating the reader of ") + topic_name(t));
+  }
+
+  std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
+  std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }
+  std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
+  std::vector<ProposalMsg> take_proposals() override { return inboxes_.take<ProposalMsg>(); }
+  std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
+  std::vector<ActuationMsg> take_actuations() override { return inboxes_.take<ActuationMsg>(); }
+  std::vector<StatusMsg> take_status() override { return inboxes_.take<StatusMsg>(); }
+
+  bool wait(std::chrono::milliseconds timeout) override { return inboxes_.wait(timeout); }
+  ReceiveCounters counters(Topic t) const override { return inboxes_.counters(t); }
+  std::int32_t alive_writers(Topic t) const override { return inboxes_.alive_writers(t); }
+  std::string vendor() const override { return "cyclonedds"; }
+
+ private:
+  void add(Topic t, const dds_topic_descriptor_t* descriptor, Drain drain_fn) {
+    Endpoint& e = endpoints_[index_of(t)];
+    e.descriptor = descriptor;
+    e.context = ReaderContext{t, &inboxes_, drain_fn};
+    e.topic = check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
+                    std::string("creating the topic ") + topic_name(t));
+    const Qos qos = make_qos(topics_[index_of(t)], true, options_.belief_strength);
+    e.writer = check(dds_create_writer(participant_.get(), e.topic, qos.get(), nullptr),
+                     std::string("creating the writer of ") + topic_name(t));
+  }
+
+  template <typename C>
+  void write(Topic t, const C& sample) {
+    const dds_return_t rc = dds_write(endpoints_[index_of(t)].writer, &sample);
+    if (rc != DDS_RETCODE_OK)
+      throw TransportError(std::string("Cyclone DDS: writing to ") + topic_name(t) + " failed: " + dds_strretcode(rc));
+  }
+
+  TransportOptions options_;
+  std::array<TopicQos, detail::kTopicCount> topics_{};
+  Inboxes inboxes_;  // declared before the participant: outlives every listener callback
+  std::array<Endpoint, detail::kTopicCount> endpoints_{};
+  std::unique_ptr<DomainLease> domain_;
+  Entity participant_;
+  std::mutex subscribe_mutex_;
+};
+
+}  // namespace
+
+std::unique_ptr<Transport> make_cyclonedds_transport(const TransportOptions& options) {
+  return std::make_unique<CycloneDdsTransport>(options);
+}
+
+}  // namespace beliefguard::transport

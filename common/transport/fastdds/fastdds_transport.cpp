@@ -1,0 +1,377 @@
+// Fast DDS 2.9 behind the Transport interface: generated types (fastddsgen -typeros2), QoS from XML profiles,
+// type information never announced (Cyclone 0.10 would not match otherwise), XCDR1 on the wire.
+#include "fastdds/fastdds_transport.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <array>
+#include <mutex>
+
+#include "fastdds_types/beliefguard/msg/ActuationPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/BeliefPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/CommandPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/ObservationPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/ProposalPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
+#include "inbox.hpp"
+#include "qos_file.hpp"
+#include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
+
+namespace beliefguard::transport {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using detail::index_of;
+using detail::Inboxes;
+using detail::TopicQos;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+void check(const ReturnCode_t& rc, const std::string& what) {
+  if (rc != ReturnCode_t::RETCODE_OK) throw TransportError("Fast DDS: " + what + " failed (code " + std::to_string(rc()) + ")");
+}
+
+template <typename T>
+T* check_ptr(T* p, const std::string& what) {
+  if (p == nullptr) throw TransportError("Fast DDS: " + what + " failed");
+  return p;
+}
+
+// ---- conversions between the plain messages and the generated types -------------------------------------
+
+template <typename Dds, typename Msg>
+void readings_to_dds(const Msg& m, Dds& d) {
+  d.step(m.step);
+  d.agent(m.agent);
+  d.position_reading(m.position_reading);
+  d.sample_cells(m.sample_cells);
+  d.sample_positive(m.sample_positive);
+  d.habitability_cells(m.habitability_cells);
+  d.habitability_positive(m.habitability_positive);
+}
+
+template <typename Msg, typename Dds>
+Msg readings_from_dds(Dds& d) {
+  Msg m;
+  m.step = d.step();
+  m.agent = d.agent();
+  m.position_reading = d.position_reading();
+  m.sample_cells = std::move(d.sample_cells());
+  m.sample_positive = std::move(d.sample_positive());
+  m.habitability_cells = std::move(d.habitability_cells());
+  m.habitability_positive = std::move(d.habitability_positive());
+  return m;
+}
+
+void to_dds(const SensingMsg& m, beliefguard::msg::Sensing& d) { readings_to_dds(m, d); }
+void to_dds(const ObservationMsg& m, beliefguard::msg::Observation& d) { readings_to_dds(m, d); }
+SensingMsg from_dds(beliefguard::msg::Sensing& d) { return readings_from_dds<SensingMsg>(d); }
+ObservationMsg from_dds(beliefguard::msg::Observation& d) { return readings_from_dds<ObservationMsg>(d); }
+
+void to_dds(const BeliefMsg& m, beliefguard::msg::Belief& d) {
+  d.step(m.step);
+  d.last_command(m.last_command);
+  d.replica(m.replica);
+  d.cells(m.cells);
+  d.robots(m.robots);
+  d.values(m.values);
+  d.digest(m.digest);
+}
+BeliefMsg from_dds(beliefguard::msg::Belief& d) {
+  BeliefMsg m;
+  m.step = d.step();
+  m.last_command = d.last_command();
+  m.replica = d.replica();
+  m.cells = d.cells();
+  m.robots = d.robots();
+  m.values = std::move(d.values());
+  m.digest = d.digest();
+  return m;
+}
+
+void to_dds(const ProposalMsg& m, beliefguard::msg::Proposal& d) {
+  d.step(m.step);
+  d.joint_action(m.joint_action);
+  d.source(m.source);
+}
+ProposalMsg from_dds(beliefguard::msg::Proposal& d) {
+  ProposalMsg m;
+  m.step = d.step();
+  m.joint_action = d.joint_action();
+  m.source = std::move(d.source());
+  return m;
+}
+
+void to_dds(const CommandMsg& m, beliefguard::msg::Command& d) {
+  d.step(m.step);
+  d.joint_action(m.joint_action);
+  d.proposed(m.proposed);
+  d.h(m.h);
+  d.margin(m.margin);
+  d.filtered(m.filtered);
+  d.feasible(m.feasible);
+  d.fallback(m.fallback);
+  d.reason(m.reason);
+}
+CommandMsg from_dds(beliefguard::msg::Command& d) {
+  CommandMsg m;
+  m.step = d.step();
+  m.joint_action = d.joint_action();
+  m.proposed = d.proposed();
+  m.h = d.h();
+  m.margin = d.margin();
+  m.filtered = d.filtered();
+  m.feasible = d.feasible();
+  m.fallback = d.fallback();
+  m.reason = std::move(d.reason());
+  return m;
+}
+
+void to_dds(const ActuationMsg& m, beliefguard::msg::Actuation& d) {
+  d.step(m.step);
+  d.agent(m.agent);
+  d.move(m.move);
+}
+ActuationMsg from_dds(beliefguard::msg::Actuation& d) {
+  ActuationMsg m;
+  m.step = d.step();
+  m.agent = d.agent();
+  m.move = d.move();
+  return m;
+}
+
+void to_dds(const StatusMsg& m, std_msgs::msg::String& d) { d.data(m.data); }
+StatusMsg from_dds(std_msgs::msg::String& d) { return StatusMsg{std::move(d.data())}; }
+
+// ---- QoS ---------------------------------------------------------------------------------------------------
+
+eprosima::fastrtps::Duration_t duration_of(std::int64_t ms) {
+  if (ms == detail::kInfinite) return eprosima::fastrtps::c_TimeInfinite;
+  return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>((ms % 1000) * 1000000));
+}
+
+// Used only without a profile file: the same table the Cyclone transport uses, so both vendors agree.
+template <typename Qos>
+void apply_common(const TopicQos& q, Qos& qos) {
+  qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = q.keep_all ? fdds::KEEP_ALL_HISTORY_QOS : fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = q.depth;
+  qos.ownership().kind = q.exclusive ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
+}
+
+fdds::DataWriterQos default_writer_qos(const TopicQos& q) {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  apply_common(q, qos);
+  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = duration_of(q.lease_ms);
+  if (q.lease_ms != detail::kInfinite) qos.liveliness().announcement_period = duration_of(q.lease_ms / 2);
+  qos.deadline().period = duration_of(q.deadline_ms);
+  qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  return qos;
+}
+
+fdds::DataReaderQos default_reader_qos(const TopicQos& q) {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  apply_common(q, qos);
+  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = duration_of(q.reader_lease_ms);
+  qos.deadline().period = duration_of(q.reader_deadline_ms);
+  return qos;
+}
+
+// ---- the transport -----------------------------------------------------------------------------------------
+
+/// Receives for one topic on Fast DDS's listener thread; nothing may escape it.
+class ReaderListener final : public fdds::DataReaderListener {
+ public:
+  using Drain = void (*)(fdds::DataReader*, Topic, Inboxes&);
+  ReaderListener(Topic topic, Inboxes& inboxes, Drain drain) : topic_(topic), inboxes_(inboxes), drain_(drain) {}
+
+  void on_data_available(fdds::DataReader* reader) override {
+    try {
+      drain_(reader, topic_, inboxes_);
+    } catch (...) {
+      // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls back.
+    }
+  }
+
+  void on_liveliness_changed(fdds::DataReader* /*reader*/, const fdds::LivelinessChangedStatus& status) override {
+    try {
+      inboxes_.set_alive_writers(topic_, status.alive_count);
+    } catch (...) {
+    }
+  }
+
+ private:
+  Topic topic_;
+  Inboxes& inboxes_;
+  Drain drain_;
+};
+
+template <typename Dds>
+void drain(fdds::DataReader* reader, Topic topic, Inboxes& inboxes) {
+  Dds data;
+  fdds::SampleInfo info;
+  while (reader->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) inboxes.deliver(topic, from_dds(data));
+  }
+}
+
+struct Endpoint {
+  fdds::TypeSupport type;
+  fdds::Topic* topic = nullptr;
+  fdds::DataWriter* writer = nullptr;
+  fdds::DataReader* reader = nullptr;
+  std::unique_ptr<ReaderListener> listener;
+  ReaderListener::Drain drain = nullptr;
+};
+
+/// Deletes everything the participant created, then the participant (Fast DDS refuses otherwise).
+struct ParticipantDeleter {
+  void operator()(fdds::DomainParticipant* p) const {
+    p->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
+  }
+};
+
+class FastDdsTransport final : public Transport {
+ public:
+  explicit FastDdsTransport(const TransportOptions& options) : options_(options) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantQos pqos = fdds::PARTICIPANT_QOS_DEFAULT;
+    use_profiles_ = !options.qos_file.empty();
+    if (use_profiles_) {
+      // Loading the same file again (a second transport in this process) is accepted by Fast DDS.
+      check(factory->load_XML_profiles_file(options.qos_file), "loading the QoS profiles " + options.qos_file);
+      const std::string profile = options.loopback ? "beliefguard.participant.loopback" : "beliefguard.participant";
+      check(factory->get_participant_qos_from_profile(profile, pqos),
+            "participant profile \"" + profile + "\" in " + options.qos_file);
+    } else if (options.loopback) {
+      throw TransportError("Fast DDS: loopback needs a qos_file with the beliefguard.participant.loopback profile");
+    }
+    pqos.name(options.participant_name);
+    participant_.reset(check_ptr(
+        factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), pqos), "creating the participant"));
+    publisher_ = check_ptr(participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT), "creating the publisher");
+    subscriber_ = check_ptr(participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT), "creating the subscriber");
+
+    add<beliefguard::msg::SensingPubSubType, beliefguard::msg::Sensing>(Topic::kSensing);
+    add<beliefguard::msg::ObservationPubSubType, beliefguard::msg::Observation>(Topic::kObservation);
+    add<beliefguard::msg::BeliefPubSubType, beliefguard::msg::Belief>(Topic::kBelief);
+    add<beliefguard::msg::ProposalPubSubType, beliefguard::msg::Proposal>(Topic::kProposal);
+    add<beliefguard::msg::CommandPubSubType, beliefguard::msg::Command>(Topic::kCommand);
+    add<beliefguard::msg::ActuationPubSubType, beliefguard::msg::Actuation>(Topic::kActuation);
+    add<std_msgs::msg::StringPubSubType, std_msgs::msg::String>(Topic::kStatus);
+  }
+
+  ~FastDdsTransport() override {
+    // Readers go before their listeners: no callback can then reach a destroyed listener or inbox.
+    for (Endpoint& e : endpoints_)
+      if (e.reader != nullptr) e.reader->set_listener(nullptr);
+    participant_.reset();
+  }
+
+  FastDdsTransport(const FastDdsTransport&) = delete;
+  FastDdsTransport& operator=(const FastDdsTransport&) = delete;
+
+  void publish(const SensingMsg& m) override { write<beliefguard::msg::Sensing>(Topic::kSensing, m); }
+  void publish(const ObservationMsg& m) override { write<beliefguard::msg::Observation>(Topic::kObservation, m); }
+  void publish(const BeliefMsg& m) override { write<beliefguard::msg::Belief>(Topic::kBelief, m); }
+  void publish(const ProposalMsg& m) override { write<beliefguard::msg::Proposal>(Topic::kProposal, m); }
+  void publish(const CommandMsg& m) override { write<beliefguard::msg::Command>(Topic::kCommand, m); }
+  void publish(const ActuationMsg& m) override { write<beliefguard::msg::Actuation>(Topic::kActuation, m); }
+  void publish(const StatusMsg& m) override { write<std_msgs::msg::String>(Topic::kStatus, m); }
+
+  void subscribe(Topic t) override {
+    const std::lock_guard<std::mutex> lock(subscribe_mutex_);
+    Endpoint& e = endpoints_[index_of(t)];
+    if (e.reader != nullptr) return;
+    fdds::DataReaderQos qos;
+    if (use_profiles_) {
+      const std::string profile = std::string(detail::short_name(t)) + ".reader";
+      check(subscriber_->get_datareader_qos_from_profile(profile, qos),
+            "reader profile \"" + profile + "\" in " + options_.qos_file);
+    } else {
+      qos = default_reader_qos(detail::default_qos(t));
+    }
+    // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the profile.
+    qos.type_consistency().representation.m_value = {fdds::XCDR_DATA_REPRESENTATION};
+    e.listener = std::make_unique<ReaderListener>(t, inboxes_, e.drain);
+    e.reader = check_ptr(subscriber_->create_datareader(e.topic, qos, e.listener.get(), fdds::StatusMask::all()),
+                         std::string("creating the reader of ") + topic_name(t));
+  }
+
+  std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
+  std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }
+  std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
+  std::vector<ProposalMsg> take_proposals() override { return inboxes_.take<ProposalMsg>(); }
+  std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
+  std::vector<ActuationMsg> take_actuations() override { return inboxes_.take<ActuationMsg>(); }
+  std::vector<StatusMsg> take_status() override { return inboxes_.take<StatusMsg>(); }
+
+  bool wait(std::chrono::milliseconds timeout) override { return inboxes_.wait(timeout); }
+  ReceiveCounters counters(Topic t) const override { return inboxes_.counters(t); }
+  std::int32_t alive_writers(Topic t) const override { return inboxes_.alive_writers(t); }
+  std::string vendor() const override { return "fastdds"; }
+
+ private:
+  template <typename PubSub, typename Dds>
+  void add(Topic t) {
+    Endpoint& e = endpoints_[index_of(t)];
+    e.type.reset(new PubSub());
+    // Announcing TypeObject/TypeInformation makes Cyclone 0.10 try type resolution and not match.
+    e.type->auto_fill_type_information(false);
+    e.type->auto_fill_type_object(false);
+    check(e.type.register_type(participant_.get()), std::string("registering ") + type_name(t));
+    e.topic = check_ptr(participant_->create_topic(topic_name(t), e.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+                        std::string("creating the topic ") + topic_name(t));
+    e.drain = &drain<Dds>;
+
+    fdds::DataWriterQos qos;
+    if (use_profiles_) {
+      const std::string profile = std::string(detail::short_name(t)) + ".writer";
+      check(publisher_->get_datawriter_qos_from_profile(profile, qos),
+            "writer profile \"" + profile + "\" in " + options_.qos_file);
+    } else {
+      qos = default_writer_qos(detail::default_qos(t));
+    }
+    qos.representation().m_value = {fdds::XCDR_DATA_REPRESENTATION};
+    if (t == Topic::kBelief) qos.ownership_strength().value = options_.belief_strength;
+    e.writer = check_ptr(publisher_->create_datawriter(e.topic, qos),
+                         std::string("creating the writer of ") + topic_name(t));
+  }
+
+  template <typename Dds, typename Msg>
+  void write(Topic t, const Msg& m) {
+    Dds d;
+    to_dds(m, d);
+    if (!endpoints_[index_of(t)].writer->write(&d))
+      throw TransportError(std::string("Fast DDS: writing to ") + topic_name(t) + " failed");
+  }
+
+  TransportOptions options_;
+  bool use_profiles_ = false;
+  Inboxes inboxes_;  // before the participant: destroyed after it, when no callback can run any more
+  std::array<Endpoint, detail::kTopicCount> endpoints_;
+  std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant_;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::mutex subscribe_mutex_;
+};
+
+}  // namespace
+
+std::unique_ptr<Transport> make_fastdds_transport(const TransportOptions& options) {
+  return std::make_unique<FastDdsTransport>(options);
+}
+
+}  // namespace beliefguard::transport

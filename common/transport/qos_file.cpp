@@ -1,0 +1,143 @@
+// Reads deploy/qos/cyclonedds.xml: the Cyclone configuration proper, plus the beliefguard sections
+// (per-topic QoS and the loopback domain) that Cyclone 0.10 would reject as unknown elements.
+#include "qos_file.hpp"
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace beliefguard::transport::detail {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& why) {
+  throw TransportError("QoS file " + path + ": " + why);
+}
+
+bool parse_bool_choice(const std::string& path, const std::string& attr, const std::string& value,
+                       const char* yes, const char* no) {
+  if (value == yes) return true;
+  if (value == no) return false;
+  fail(path, attr + "=\"" + value + "\": expected " + yes + " or " + no);
+}
+
+std::int64_t parse_ms(const std::string& path, const std::string& attr, const std::string& value) {
+  if (value == "infinite") return kInfinite;
+  try {
+    std::size_t used = 0;
+    const long long ms = std::stoll(value, &used);
+    if (used == value.size() && ms > 0) return ms;
+  } catch (const std::exception&) {
+  }
+  fail(path, attr + "=\"" + value + "\": expected a positive number of milliseconds or infinite");
+}
+
+/// Cuts the first <tag>…</tag> out of `text` and returns its inside ("" when absent).
+std::string cut_section(std::string& text, const std::string& tag) {
+  const std::string open = "<" + tag + ">";
+  const std::string close = "</" + tag + ">";
+  const std::size_t begin = text.find(open);
+  if (begin == std::string::npos) return {};
+  const std::size_t end = text.find(close, begin);
+  if (end == std::string::npos) throw TransportError("unterminated <" + tag + ">");
+  std::string inside = text.substr(begin + open.size(), end - begin - open.size());
+  text.erase(begin, end + close.size() - begin);
+  return inside;
+}
+
+TopicQos parse_topic(const std::string& path, const std::string& attrs, TopicQos q) {
+  static const std::regex attr_re(R"re(([a-z_]+)\s*=\s*"([^"]*)")re");
+  for (auto it = std::sregex_iterator(attrs.begin(), attrs.end(), attr_re); it != std::sregex_iterator(); ++it) {
+    const std::string key = (*it)[1];
+    const std::string value = (*it)[2];
+    if (key == "name") continue;
+    if (key == "reliability") {
+      q.reliable = parse_bool_choice(path, key, value, "reliable", "best_effort");
+    } else if (key == "durability") {
+      q.transient_local = parse_bool_choice(path, key, value, "transient_local", "volatile");
+    } else if (key == "history") {
+      q.keep_all = parse_bool_choice(path, key, value, "keep_all", "keep_last");
+    } else if (key == "depth") {
+      const std::int64_t d = parse_ms(path, key, value);
+      if (d == kInfinite || d > 1000000) fail(path, "depth=\"" + value + "\" out of range");
+      q.depth = static_cast<std::int32_t>(d);
+    } else if (key == "ownership") {
+      q.exclusive = parse_bool_choice(path, key, value, "exclusive", "shared");
+    } else if (key == "lease_ms") {
+      q.lease_ms = parse_ms(path, key, value);
+    } else if (key == "reader_lease_ms") {
+      q.reader_lease_ms = parse_ms(path, key, value);
+    } else if (key == "deadline_ms") {
+      q.deadline_ms = parse_ms(path, key, value);
+    } else if (key == "reader_deadline_ms") {
+      q.reader_deadline_ms = parse_ms(path, key, value);
+    } else {
+      fail(path, "unknown attribute " + key + " of <Topic>");
+    }
+  }
+  return q;
+}
+
+}  // namespace
+
+TopicQos default_qos(Topic t) {
+  TopicQos q;
+  if (t == Topic::kStatus || t == Topic::kBelief || t == Topic::kCommand) q.transient_local = true;
+  // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not ROS-facing)
+  // request one, since a requested lease would not match ROS 2's infinite-lease writers.
+  q.lease_ms = 1000;
+  if (t == Topic::kBelief) {
+    q.exclusive = true;
+    q.reader_lease_ms = 1000;
+    q.deadline_ms = 1000;
+    q.reader_deadline_ms = 1000;
+  }
+  return q;
+}
+
+CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
+  std::ifstream in(path);
+  if (!in) fail(path, "cannot be read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+
+  CycloneProfile profile;
+  for (Topic t : kAllTopics) profile.topics[index_of(t)] = default_qos(t);
+
+  std::string qos;
+  std::string loop;
+  try {
+    qos = cut_section(text, "BeliefguardQos");
+    loop = cut_section(text, "BeliefguardLoopback");
+  } catch (const TransportError& e) {
+    fail(path, e.what());
+  }
+  static const std::regex topic_re(R"re(<Topic\s([^>]*)/>)re");
+  static const std::regex name_re(R"re(name\s*=\s*"([^"]*)")re");
+  for (auto it = std::sregex_iterator(qos.begin(), qos.end(), topic_re); it != std::sregex_iterator(); ++it) {
+    const std::string attrs = (*it)[1];
+    std::smatch name;
+    if (!std::regex_search(attrs, name, name_re)) fail(path, "a <Topic> without a name");
+    bool known = false;
+    for (Topic t : kAllTopics) {
+      if (name[1] != short_name(t)) continue;
+      profile.topics[index_of(t)] = parse_topic(path, attrs, profile.topics[index_of(t)]);
+      known = true;
+    }
+    if (!known) fail(path, "unknown topic \"" + std::string(name[1]) + "\"");
+  }
+  if (loopback) {
+    if (loop.empty()) fail(path, "loopback requested but there is no <BeliefguardLoopback> section");
+    // A later <Domain> overrides the earlier one setting by setting, so the loopback pinning wins.
+    const std::size_t close = text.rfind("</CycloneDDS>");
+    if (close == std::string::npos) fail(path, "no </CycloneDDS>");
+    text.insert(close, loop);
+  }
+  // Cyclone reads its configuration from a string when it starts with '<': drop the XML declaration.
+  if (text.rfind("<?xml", 0) == 0) text.erase(0, text.find("?>") + 2);
+  const std::size_t first = text.find('<');
+  profile.config = first == std::string::npos ? std::string() : text.substr(first);
+  return profile;
+}
+
+}  // namespace beliefguard::transport::detail

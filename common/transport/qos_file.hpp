@@ -1,0 +1,38 @@
+// Vendor-neutral QoS per topic and the reader of the Cyclone DDS profile file (deploy/qos/cyclonedds.xml):
+// Cyclone 0.10 has no QoS profiles, so the file carries a <BeliefguardQos> section that is removed before Cyclone parses it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "inbox.hpp"
+
+namespace beliefguard::transport::detail {
+
+constexpr std::int64_t kInfinite = -1;
+
+struct TopicQos {
+  bool reliable = true;
+  bool transient_local = false;
+  bool keep_all = false;
+  std::int32_t depth = 1000;
+  bool exclusive = false;
+  std::int64_t lease_ms = kInfinite;            // offered by writers (AUTOMATIC liveliness)
+  std::int64_t reader_lease_ms = kInfinite;     // requested by readers: finite ones do not match ROS 2 writers
+  std::int64_t deadline_ms = kInfinite;         // offered by writers
+  std::int64_t reader_deadline_ms = kInfinite;  // requested by readers
+};
+
+/// What the deploy profiles say, for a transport started without a qos_file.
+TopicQos default_qos(Topic t);
+
+struct CycloneProfile {
+  std::string config;  // the Cyclone configuration XML (with the loopback domain merged in when asked)
+  std::array<TopicQos, kTopicCount> topics{};
+};
+
+/// Reads the file; throws TransportError naming the file and the offending element or attribute.
+CycloneProfile read_cyclone_profile(const std::string& path, bool loopback);
+
+}  // namespace beliefguard::transport::detail

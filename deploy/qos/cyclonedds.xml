@@ -1,0 +1,46 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Cyclone DDS profile of the beliefguard services, loaded from TransportOptions::qos_file (same semantics as fastdds.xml).
+     Cyclone 0.10 has no QoS profiles: the transport removes the two Beliefguard* sections and hands the rest to Cyclone. -->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain id="any">
+    <General>
+      <!-- Multicast discovery between hosts (netns veth bridges, real clusters). -->
+      <AllowMulticast>default</AllowMulticast>
+    </General>
+    <Discovery>
+      <!-- Unicast discovery ports, so Fast DDS initial peers and Cyclone peers find each other too. -->
+      <ParticipantIndex>auto</ParticipantIndex>
+      <MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>
+    </Discovery>
+  </Domain>
+
+  <!-- TransportOptions::loopback: everything on 127.0.0.1 (tests, one host). lo has no multicast, so peers
+       are found by unicast on the participant-index ports, which Fast DDS uses too. -->
+  <BeliefguardLoopback>
+    <Domain id="any">
+      <General>
+        <Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
+        <AllowMulticast>false</AllowMulticast>
+      </General>
+      <Discovery>
+        <Peers><Peer address="127.0.0.1"/></Peers>
+      </Discovery>
+    </Domain>
+  </BeliefguardLoopback>
+
+  <!-- The paper's communication assumption (shared, noise-free, delay-free), per topic:
+       reliable and deep history (nothing dropped); transient_local where a late joiner must catch up
+       (status, belief, command); writers offer a 1 s AUTOMATIC lease so readers notice a dead peer.
+       ROS-facing topics: shared ownership, readers request no lease and no deadline (a finite request
+       would not match ROS 2 writers). Belief: exclusive ownership for replica hand-over, ~1 s. -->
+  <BeliefguardQos>
+    <Topic name="sensing"     reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+    <Topic name="observation" reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+    <Topic name="belief"      reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="exclusive"
+           lease_ms="1000" reader_lease_ms="1000" deadline_ms="1000" reader_deadline_ms="1000"/>
+    <Topic name="proposal"    reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+    <Topic name="command"     reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+    <Topic name="actuation"   reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+    <Topic name="status"      reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+  </BeliefguardQos>
+</CycloneDDS>

@@ -1,0 +1,387 @@
+// The DDS transports on loopback: every topic within each vendor and across vendors in both directions,
+// malformed samples dropped and counted, ROS 2-style readers of the status topic, and the names on the wire.
+#include <dds/dds.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <tuple>
+
+#include "beliefguard/transport/transport.hpp"
+#include "cyclonedds_types/beliefguard/msg/Proposal.h"
+#include "cyclonedds_types/std_msgs/msg/String.h"
+
+namespace beliefguard::transport {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr std::array<Topic, 7> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief, Topic::kProposal,
+                                          Topic::kCommand,  Topic::kActuation,   Topic::kStatus};
+
+TransportOptions options(std::uint32_t domain, const std::string& vendor, const std::string& name) {
+  TransportOptions o;
+  o.domain = domain;
+  o.participant_name = name;
+  o.qos_file = std::string(BELIEFGUARD_QOS_DIR) + (vendor == "fastdds" ? "/fastdds.xml" : "/cyclonedds.xml");
+  o.loopback = true;
+  o.belief_strength = 10;
+  return o;
+}
+
+// ---- one valid sample per topic, distinguishable by `seq`, and field-by-field comparison -------------------
+
+SensingMsg sensing(std::uint32_t seq) { return {seq, 1, 7 + seq, {2, 3, 9}, {1, 0, 1}, {4}, {0}}; }
+ObservationMsg observation(std::uint32_t seq) { return {seq, 2, 11, {5, 6}, {0, 1}, {}, {}}; }
+BeliefMsg belief(std::uint32_t seq) {
+  BeliefMsg b{seq, static_cast<std::int32_t>(seq) - 1, 3, 4, 1, {}, 0};
+  for (int i = 0; i < 12; ++i) b.values.push_back(0.125 * (i % 8) + 1e-3 * seq);
+  b.digest = belief_digest(b.values);
+  return b;
+}
+ProposalMsg proposal(std::uint32_t seq) { return {seq, 17, "planner é"}; }
+CommandMsg command(std::uint32_t seq) { return {seq, 17, 16, 0.25, -1.5, true, false, true, "late observation"}; }
+ActuationMsg actuation(std::uint32_t seq) { return {seq, 2, 4}; }
+StatusMsg status(std::uint32_t seq) { return {"{\"process\":\"test\",\"seq\":" + std::to_string(seq) + "}"}; }
+
+auto fields(const SensingMsg& m) {
+  return std::tie(m.step, m.agent, m.position_reading, m.sample_cells, m.sample_positive, m.habitability_cells,
+                  m.habitability_positive);
+}
+auto fields(const ObservationMsg& m) {
+  return std::tie(m.step, m.agent, m.position_reading, m.sample_cells, m.sample_positive, m.habitability_cells,
+                  m.habitability_positive);
+}
+auto fields(const BeliefMsg& m) {
+  return std::tie(m.step, m.last_command, m.replica, m.cells, m.robots, m.values, m.digest);
+}
+auto fields(const ProposalMsg& m) { return std::tie(m.step, m.joint_action, m.source); }
+auto fields(const CommandMsg& m) {
+  return std::tie(m.step, m.joint_action, m.proposed, m.h, m.margin, m.filtered, m.feasible, m.fallback, m.reason);
+}
+auto fields(const ActuationMsg& m) { return std::tie(m.step, m.agent, m.move); }
+auto fields(const StatusMsg& m) { return std::tie(m.data); }
+
+/// Publishes through `pub` and takes from `sub`, per topic: a probe until discovery has matched the two
+/// (volatile topics lose what is written before), then a burst that must arrive whole, in order, unchanged.
+class Exchange {
+ public:
+  Exchange(Transport& pub, Transport& sub) : pub_(pub), sub_(sub) {}
+
+  template <typename Msg>
+  void check(Topic t, Msg (*make)(std::uint32_t), std::vector<Msg> (Transport::*take)()) {
+    SCOPED_TRACE(std::string(topic_name(t)) + " " + pub_.vendor() + " -> " + sub_.vendor());
+    const auto deadline = std::chrono::steady_clock::now() + 8s;
+    bool matched = false;
+    while (!matched && std::chrono::steady_clock::now() < deadline) {
+      pub_.publish(make(0));
+      sub_.wait(100ms);
+      matched = !(sub_.*take)().empty();
+    }
+    ASSERT_TRUE(matched) << "no sample arrived within 8 s";
+    std::this_thread::sleep_for(200ms);  // late probes in flight
+    (sub_.*take)();
+
+    constexpr std::uint32_t kBurst = 50;
+    for (std::uint32_t i = 1; i <= kBurst; ++i) pub_.publish(make(i));
+    std::vector<Msg> got;
+    while (got.size() < kBurst && std::chrono::steady_clock::now() < deadline + 4s) {
+      sub_.wait(100ms);
+      for (Msg& m : (sub_.*take)()) got.push_back(std::move(m));
+    }
+    ASSERT_EQ(got.size(), kBurst) << "reliable, deep history: nothing may be dropped";
+    for (std::uint32_t i = 0; i < kBurst; ++i) EXPECT_TRUE(fields(got[i]) == fields(make(i + 1))) << "sample " << i;
+    EXPECT_EQ(sub_.counters(t).malformed, 0U);
+  }
+
+  void every_topic() {
+    for (Topic t : kTopics) sub_.subscribe(t);
+    check(Topic::kSensing, &sensing, &Transport::take_sensing);
+    check(Topic::kObservation, &observation, &Transport::take_observations);
+    check(Topic::kBelief, &belief, &Transport::take_beliefs);
+    check(Topic::kProposal, &proposal, &Transport::take_proposals);
+    check(Topic::kCommand, &command, &Transport::take_commands);
+    check(Topic::kActuation, &actuation, &Transport::take_actuations);
+    check(Topic::kStatus, &status, &Transport::take_status);
+  }
+
+ private:
+  Transport& pub_;
+  Transport& sub_;
+};
+
+void exchange(const std::string& from, const std::string& to, std::uint32_t domain) {
+  auto pub = make_transport(from, options(domain, from, "test-pub"));
+  auto sub = make_transport(to, options(domain, to, "test-sub"));
+  ASSERT_EQ(pub->vendor(), from);
+  ASSERT_EQ(sub->vendor(), to);
+  Exchange(*pub, *sub).every_topic();
+}
+
+TEST(DdsTransport, FastDdsEveryTopic) { exchange("fastdds", "fastdds", 40); }
+TEST(DdsTransport, CycloneDdsEveryTopic) { exchange("cyclonedds", "cyclonedds", 41); }
+TEST(DdsTransport, FastDdsToCycloneDdsEveryTopic) { exchange("fastdds", "cyclonedds", 42); }
+TEST(DdsTransport, CycloneDdsToFastDdsEveryTopic) { exchange("cyclonedds", "fastdds", 43); }
+
+TEST(DdsTransport, UnknownVendorIsATransportError) {
+  EXPECT_THROW(make_transport("opendds", options(44, "fastdds", "x")), TransportError);
+}
+
+TEST(DdsTransport, MissingQosFileIsATransportError) {
+  TransportOptions o = options(44, "cyclonedds", "x");
+  o.qos_file = "/nonexistent/cyclonedds.xml";
+  EXPECT_THROW(make_transport("cyclonedds", o), TransportError);
+  o.qos_file = "/nonexistent/fastdds.xml";
+  EXPECT_THROW(make_transport("fastdds", o), TransportError);
+}
+
+// ---- malformed samples: publish() does not validate, so the test sends them through a transport, and the
+// receiving vendor must drop and count every one while still delivering the valid samples around them ----------
+
+template <typename Msg>
+void send_malformed(Transport& pub, Transport& sub, Topic t, Msg (*make)(std::uint32_t),
+                    std::vector<Msg> (Transport::*take)(), const std::vector<std::function<void(Msg&)>>& breakers) {
+  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
+  bool matched = false;
+  while (!matched && std::chrono::steady_clock::now() < deadline) {
+    pub.publish(make(0));
+    sub.wait(100ms);
+    matched = !(sub.*take)().empty();
+  }
+  ASSERT_TRUE(matched);
+  std::this_thread::sleep_for(200ms);
+  (sub.*take)();
+  const ReceiveCounters before = sub.counters(t);
+  for (const auto& brk : breakers) {
+    Msg m = make(1);
+    brk(m);
+    ASSERT_FALSE(validate(m).empty()) << "the test's malformed sample is valid";
+    pub.publish(m);
+  }
+  pub.publish(make(2));  // a valid sample after the bad ones: it arrives after them (reliable, in order)
+  std::vector<Msg> got;
+  while (got.empty() && std::chrono::steady_clock::now() < deadline + 4s) {
+    sub.wait(100ms);
+    got = (sub.*take)();
+  }
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_TRUE(fields(got[0]) == fields(make(2)));
+  const ReceiveCounters after = sub.counters(t);
+  EXPECT_EQ(after.malformed - before.malformed, breakers.size());
+  EXPECT_EQ(after.accepted - before.accepted, 1U);
+}
+
+void malformed_every_topic(const std::string& from, const std::string& to, std::uint32_t domain) {
+  auto pub = make_transport(from, options(domain, from, "test-bad-pub"));
+  auto sub = make_transport(to, options(domain, to, "test-bad-sub"));
+  for (Topic t : kTopics) sub->subscribe(t);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  send_malformed<SensingMsg>(*pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing,
+                             {[](SensingMsg& m) { m.sample_positive.pop_back(); },  // mismatched lengths
+                              [](SensingMsg& m) { m.agent = 99; }});
+  send_malformed<ObservationMsg>(*pub, *sub, Topic::kObservation, &observation, &Transport::take_observations,
+                                 {[](ObservationMsg& m) { m.sample_positive[0] = 2; },
+                                  [](ObservationMsg& m) { m.sample_cells = {6, 5}; },
+                                  [](ObservationMsg& m) { m.habitability_cells.push_back(1); }});
+  send_malformed<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take_beliefs,
+                            {[](BeliefMsg& m) { m.digest ^= 1; },  // wrong digest
+                             [nan](BeliefMsg& m) {
+                               m.values[3] = nan;
+                               m.digest = belief_digest(m.values);
+                             },
+                             [](BeliefMsg& m) {
+                               m.values.pop_back();  // length does not match (robots + 2)·cells
+                               m.digest = belief_digest(m.values);
+                             }});
+  send_malformed<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal, &Transport::take_proposals,
+                              {[](ProposalMsg& m) { m.source.assign(5000, 'x'); }});
+  send_malformed<CommandMsg>(*pub, *sub, Topic::kCommand, &command, &Transport::take_commands,
+                             {[nan](CommandMsg& m) { m.h = nan; },
+                              [](CommandMsg& m) { m.margin = std::numeric_limits<double>::infinity(); }});
+  send_malformed<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation, &Transport::take_actuations,
+                               {[](ActuationMsg& m) { m.move = 7; }});
+  send_malformed<StatusMsg>(*pub, *sub, Topic::kStatus, &status, &Transport::take_status,
+                            {[](StatusMsg& m) { m.data.assign(5000, 's'); }});
+}
+
+TEST(DdsTransport, MalformedSamplesDroppedAndCountedCycloneDdsToFastDds) {
+  malformed_every_topic("cyclonedds", "fastdds", 45);
+}
+TEST(DdsTransport, MalformedSamplesDroppedAndCountedFastDdsToCycloneDds) {
+  malformed_every_topic("fastdds", "cyclonedds", 46);
+}
+
+// ---- raw Cyclone participants: what a ROS 2 node (rmw_cyclonedds) would see -----------------------------------
+
+/// A bare Cyclone participant on a domain that a Cyclone transport in this process has already configured.
+class RawParticipant {
+ public:
+  explicit RawParticipant(std::uint32_t domain) : pp_(dds_create_participant(domain, nullptr, nullptr)) {
+    if (pp_ < 0) throw std::runtime_error(std::string("dds_create_participant: ") + dds_strretcode(pp_));
+  }
+  ~RawParticipant() { dds_delete(pp_); }
+  RawParticipant(const RawParticipant&) = delete;
+  RawParticipant& operator=(const RawParticipant&) = delete;
+  dds_entity_t get() const { return pp_; }
+
+ private:
+  dds_entity_t pp_;
+};
+
+/// ROS 2 defaults (rmw_qos_profile_default): reliable, volatile, keep last 10, shared, infinite lease and deadline.
+dds_qos_t* ros_default_qos() {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+  return q;
+}
+
+void status_as_ros_string(const std::string& vendor, std::uint32_t domain) {
+  // The Cyclone transport holds the domain's loopback configuration for the raw participant.
+  auto holder = make_transport("cyclonedds", options(domain, "cyclonedds", "test-domain-holder"));
+  auto pub = make_transport(vendor, options(domain, vendor, "test-status-pub"));
+  RawParticipant raw(domain);
+  const dds_entity_t topic =
+      dds_create_topic(raw.get(), &std_msgs_msg_dds__String__desc, "rt/beliefguard/status", nullptr, nullptr);
+  ASSERT_GT(topic, 0) << dds_strretcode(topic);
+  dds_qos_t* qos = ros_default_qos();
+  const dds_entity_t reader = dds_create_reader(raw.get(), topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(reader, 0) << dds_strretcode(reader);
+
+  std::set<std::string> seen;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  std::uint32_t seq = 0;
+  while (seen.empty() && std::chrono::steady_clock::now() < deadline) {
+    pub->publish(status(++seq));
+    std::this_thread::sleep_for(100ms);
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
+    for (dds_return_t i = 0; i < n; ++i)
+      if (infos[i].valid_data) seen.insert(static_cast<std_msgs_msg_dds__String_*>(samples[i])->data);
+    if (n > 0) dds_return_loan(reader, samples, n);
+  }
+  ASSERT_FALSE(seen.empty()) << "a ROS-default std_msgs/String reader did not match the " << vendor << " status writer";
+  std::set<std::string> sent;
+  for (std::uint32_t i = 1; i <= seq; ++i) sent.insert(status(i).data);
+  for (const std::string& s : seen) EXPECT_EQ(sent.count(s), 1U) << "unexpected status text " << s;
+}
+
+TEST(DdsTransport, StatusReadableAsRosStringFromFastDds) { status_as_ros_string("fastdds", 47); }
+TEST(DdsTransport, StatusReadableAsRosStringFromCycloneDds) { status_as_ros_string("cyclonedds", 48); }
+
+/// A ROS-default writer (volatile, infinite lease, shared) on the proposal topic, as an outside ROS 2 planner
+/// would publish: the ROS-facing readers of both vendors must match it — why they request no lease and no deadline.
+TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
+  constexpr std::uint32_t kDomain = 49;
+  auto cyclone = make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-cyclone-sub"));
+  auto fast = make_transport("fastdds", options(kDomain, "fastdds", "test-fast-sub"));
+  cyclone->subscribe(Topic::kProposal);
+  fast->subscribe(Topic::kProposal);
+  RawParticipant raw(kDomain);
+  const dds_entity_t topic = dds_create_topic(raw.get(), &beliefguard_msg_dds__Proposal__desc,
+                                              "rt/beliefguard/proposal", nullptr, nullptr);
+  ASSERT_GT(topic, 0) << dds_strretcode(topic);
+  dds_qos_t* qos = ros_default_qos();
+  const dds_entity_t writer = dds_create_writer(raw.get(), topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(writer, 0) << dds_strretcode(writer);
+
+  const std::string source = "ros2-planner";
+  beliefguard_msg_dds__Proposal_ sample{};
+  sample.step = 3;
+  sample.joint_action = 5;
+  sample.source = const_cast<char*>(source.c_str());
+  std::vector<ProposalMsg> at_cyclone;
+  std::vector<ProposalMsg> at_fast;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((at_cyclone.empty() || at_fast.empty()) && std::chrono::steady_clock::now() < deadline) {
+    ASSERT_EQ(dds_write(writer, &sample), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(100ms);
+    for (ProposalMsg& m : cyclone->take_proposals()) at_cyclone.push_back(std::move(m));
+    for (ProposalMsg& m : fast->take_proposals()) at_fast.push_back(std::move(m));
+  }
+  ASSERT_FALSE(at_cyclone.empty()) << "the Cyclone transport's proposal reader did not match a ROS-default writer";
+  ASSERT_FALSE(at_fast.empty()) << "the Fast DDS transport's proposal reader did not match a ROS-default writer";
+  EXPECT_TRUE(fields(at_cyclone[0]) == fields(ProposalMsg{3, 5, source}));
+  EXPECT_TRUE(fields(at_fast[0]) == fields(ProposalMsg{3, 5, source}));
+}
+
+// ---- what each transport announces: DCPSPublication as a Cyclone participant sees it --------------------------
+
+TEST(DdsTransport, AnnouncedTopicAndTypeNamesAreRos2Names) {
+  constexpr std::uint32_t kDomain = 50;
+  auto cyclone = make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-announce-cyclone"));
+  auto fast = make_transport("fastdds", options(kDomain, "fastdds", "test-announce-fast"));
+  RawParticipant raw(kDomain);
+  const dds_entity_t builtin = dds_create_reader(raw.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  ASSERT_GT(builtin, 0) << dds_strretcode(builtin);
+
+  std::map<std::string, std::string> expected;  // topic → type
+  for (Topic t : kTopics) expected[topic_name(t)] = type_name(t);
+  std::map<std::string, std::set<std::string>> writers;  // topic → participant GUIDs announcing a writer
+  std::vector<std::string> wrong;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  auto complete = [&] {
+    for (const auto& [topic, type] : expected)
+      if (writers[topic].size() < 2) return false;
+    return true;
+  };
+  while (!complete() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(100ms);
+    void* samples[32] = {};
+    dds_sample_info_t infos[32];
+    const dds_return_t n = dds_take(builtin, samples, infos, 32, 32);
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      const std::string topic = ep->topic_name;
+      const auto it = expected.find(topic);
+      if (it == expected.end()) continue;
+      if (it->second != ep->type_name) wrong.push_back(topic + " announced as " + ep->type_name);
+      writers[topic].insert(std::string(reinterpret_cast<const char*>(ep->participant_key.v), 16));
+    }
+    if (n > 0) dds_return_loan(builtin, samples, n);
+  }
+  EXPECT_TRUE(wrong.empty()) << wrong.front();
+  for (const auto& [topic, type] : expected)
+    EXPECT_EQ(writers[topic].size(), 2U) << topic << ": a writer from each transport (Fast DDS and Cyclone DDS)";
+}
+
+/// Liveliness: a reader sees the writer of another participant alive, and notices when it goes away.
+void alive_writers_follow_peers(const std::string& from, const std::string& to, std::uint32_t domain) {
+  auto sub = make_transport(to, options(domain, to, "test-live-sub"));
+  sub->subscribe(Topic::kBelief);
+  auto pub = make_transport(from, options(domain, from, "test-live-pub"));
+  auto until = [&](std::int32_t n) {
+    const auto deadline = std::chrono::steady_clock::now() + 8s;
+    while (sub->alive_writers(Topic::kBelief) != n && std::chrono::steady_clock::now() < deadline) sub->wait(100ms);
+    return sub->alive_writers(Topic::kBelief);
+  };
+  // Every transport writes every topic, so the reader's own participant contributes one live writer.
+  pub->publish(belief(1));
+  EXPECT_EQ(until(2), 2) << "the peer's writer never became alive";
+  pub.reset();
+  EXPECT_EQ(until(1), 1) << "the peer's writer is still counted alive after it went away";
+}
+
+TEST(DdsTransport, AliveWritersFollowPeersFastDds) { alive_writers_follow_peers("fastdds", "fastdds", 51); }
+TEST(DdsTransport, AliveWritersFollowPeersCycloneDds) { alive_writers_follow_peers("cyclonedds", "cyclonedds", 52); }
+TEST(DdsTransport, AliveWritersFollowPeersFastDdsToCycloneDds) {
+  alive_writers_follow_peers("fastdds", "cyclonedds", 53);
+}
+TEST(DdsTransport, AliveWritersFollowPeersCycloneDdsToFastDds) {
+  alive_writers_follow_peers("cyclonedds", "fastdds", 54);
+}
+
+}  // namespace
+}  // namespace beliefguard::transport
