@@ -73,4 +73,11 @@ target_compile_definitions(dds_transport_test PRIVATE BELIEFGUARD_QOS_DIR="${PRO
 # The test is itself a raw Cyclone participant (ROS-default readers/writers, built-in topics).
 target_link_libraries(dds_transport_test PRIVATE beliefguard_dds beliefguard_dds_cyclonedds_types
   GTest::gtest GTest::gtest_main beliefguard_flags)
-gtest_discover_tests(dds_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS "integration")
+set(dds_test_env "")
+if(BELIEFGUARD_SANITIZE)
+  # libfastrtps 2.9 itself deletes RTPSWriter objects through a base pointer of the wrong size
+  # (~RTPSWriter, in delete_contained_entities): only that ASan check is off, only for this test.
+  set(dds_test_env "ASAN_OPTIONS=new_delete_type_mismatch=0")
+endif()
+gtest_discover_tests(dds_transport_test DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 30 LABELS "integration" ENVIRONMENT "${dds_test_env}")
