@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     options.seed = common.seed;
     options.start_timeout = std::chrono::milliseconds(start_timeout_ms);
     options.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
+    options.settle = std::chrono::milliseconds(500);
     for (const grid::RobotSpec& r : model.params().robots) options.expect.insert("agent-" + r.name);
     for (std::uint32_t k = 0; k < replicas; ++k) options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");

@@ -60,8 +60,11 @@ void WorldNode::poll(Clock::time_point now) {
   if (!started_) {
     bool all = true;
     for (const std::string& name : options_.expect) all = all && ready_.count(name) > 0;
-    if (all) {
+    if (all && !all_ready_) all_ready_ = now;
+    if (all && now - *all_ready_ >= options_.settle) {
       start(now);
+    } else if (all) {
+      return;
     } else if (now - created_ > options_.start_timeout) {
       std::string missing;
       for (const std::string& name : options_.expect)

@@ -23,6 +23,9 @@ struct WorldOptions {
   /// Processes whose ready beacon the world waits for before step 0 ("agent-uav", "belief-0", …).
   std::set<std::string> expect;
   std::chrono::milliseconds start_timeout{30000};
+  /// After the last ready beacon, wait this long before step 0: a beacon proves the status topic
+  /// matched, the other topics' endpoints may still be matching (DDS discovery is per endpoint).
+  std::chrono::milliseconds settle{0};
   /// No complete set of actuations for this long: the mission is aborted (a robot process died).
   std::chrono::milliseconds idle_timeout{60000};
 };
@@ -78,6 +81,7 @@ class WorldNode final : public services::Node {
   std::vector<std::optional<grid::Move>> moves_;  // actuations received for the open step
   ActuationCounters counters_;
   services::Clock::time_point created_;
+  std::optional<services::Clock::time_point> all_ready_;
 };
 
 /// run_mission's stream derivation (splitmix64 over seed and stream id): 1 = motion, 2 = sensing.

@@ -220,7 +220,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                "--seed", std::to_string(o.seed),
                                "--dds", vendor,
                                "--domain", std::to_string(o.domain),
-                               "--step-timeout-ms", std::to_string(o.step_timeout_ms)};
+                               "--step-timeout-ms", std::to_string(o.step_timeout_ms),
+                               "--loopback"};
     const fs::path qos = qos_dir / (vendor + ".xml");
     if (fs::exists(qos)) {
       a.push_back("--qos");

@@ -13,6 +13,18 @@ std::atomic<bool> g_stop_requested{false};
 
 namespace {
 extern "C" void on_stop_signal(int) { g_stop_requested.store(true); }
+
+// TransportOptions::loopback is newer than this file: set it when the interface has it, so the
+// services build against either version of transport.hpp.
+template <typename Options>
+void set_loopback(Options& t, bool on) {
+  if constexpr (requires { t.loopback; }) {
+    t.loopback = on;
+  } else {
+    (void)t;
+    (void)on;
+  }
+}
 }  // namespace
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
@@ -23,6 +35,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)");
   app.add_option("--step-timeout-ms", o.step_timeout_ms, "deadline of a step's inputs (default 5000)")
       ->check(CLI::Range(1u, 3600000u));
+  app.add_flag("--loopback", o.loopback, "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
   app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "give up after this long without progress (default 60000)")
       ->check(CLI::Range(1u, 86400000u));
 }
@@ -69,6 +82,7 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
   t.participant_name = process;
   t.qos_file = o.qos;
   t.belief_strength = belief_strength;
+  set_loopback(t, o.loopback);
   return open_transport(o.dds, t);
 }
 

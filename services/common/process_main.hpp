@@ -25,6 +25,7 @@ struct CommonOptions {
   std::string qos;                         // profile file, "" = the vendor's built-in defaults
   std::uint32_t step_timeout_ms = 5000;    // a step's inputs must arrive within this
   std::uint32_t idle_timeout_ms = 60000;   // no progress for this long: give up (never hang)
+  bool loopback = false;                   // pin the transport to 127.0.0.1
 };
 
 /// --scenario (required), --seed, --dds, --domain, --qos, --step-timeout-ms, --idle-timeout-ms.

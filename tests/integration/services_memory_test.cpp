@@ -337,5 +337,66 @@ TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
   for (std::size_t i = 0; i < run.exit_codes.size(); ++i) EXPECT_EQ(run.exit_codes[i], i == replica ? 1 : 0) << i;
 }
 
+TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
+  const GridScenario sc = scenario("subt-12x12");
+  const grid::GridModel model(sc.params);
+  auto bus = transport::MemoryBus::create();
+  auto feed = bus->endpoint("feed");
+  feed->subscribe(transport::Topic::kCommand);
+  auto endpoint = bus->endpoint("arbiter");
+  std::ostringstream log;
+  ArbiterService arbiter(model, sc.mission, ArbiterOptions{}, *endpoint, &log);
+  const grid::GridBelief b0 = model.initial_belief();
+  grid::GridBelief other = b0;
+  other.habitable[0] = 0.25;  // one value differs: a replica that diverged
+  feed->publish(transport::StatusMsg{"process=world event=step step=0"});
+  feed->publish(make_belief_msg(model, b0, 0, -1, 0));
+  feed->publish(make_belief_msg(model, other, 0, -1, 1));
+  feed->publish(transport::ProposalMsg{0, 7, "test"});
+  arbiter.poll(Clock::now());
+  const auto commands = feed->take_commands();
+  ASSERT_EQ(commands.size(), 1u);
+  EXPECT_TRUE(commands[0].fallback);
+  EXPECT_EQ(commands[0].joint_action, sc.mission.fallback.value_or(0));
+  EXPECT_NE(commands[0].reason.find("replicas disagree"), std::string::npos) << commands[0].reason;
+  EXPECT_EQ(commands[0].proposed, 7);
+  // Latched: the next step gets the fallback too, even with agreeing inputs (fail closed).
+  feed->publish(transport::StatusMsg{"process=world event=step step=1"});
+  feed->publish(make_belief_msg(model, b0, 1, 0, 0));
+  feed->publish(transport::ProposalMsg{1, 7, "test"});
+  arbiter.poll(Clock::now());
+  const auto next = feed->take_commands();
+  ASSERT_EQ(next.size(), 1u);
+  EXPECT_TRUE(next[0].fallback);
+  const std::vector<std::string> lines = lines_of(log.str());
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(json_field(lines[1], "fallback"), "true");
+  EXPECT_NE(json_field(lines[1], "reason").value_or("").find("inconsistent"), std::string::npos);
+}
+
+TEST(ServicesMemory, NoDecisionBeforeTheDeadlineWithoutAProposal) {
+  const GridScenario sc = scenario("subt-12x12");
+  const grid::GridModel model(sc.params);
+  auto bus = transport::MemoryBus::create();
+  auto feed = bus->endpoint("feed");
+  feed->subscribe(transport::Topic::kCommand);
+  auto endpoint = bus->endpoint("arbiter");
+  ArbiterOptions o;
+  o.step_timeout = 1000ms;
+  ArbiterService arbiter(model, sc.mission, o, *endpoint, nullptr);
+  const Clock::time_point t0 = Clock::now();
+  feed->publish(transport::StatusMsg{"process=world event=step step=0"});
+  feed->publish(make_belief_msg(model, model.initial_belief(), 0, -1, 0));
+  arbiter.poll(t0);
+  arbiter.poll(t0 + 500ms);
+  EXPECT_TRUE(feed->take_commands().empty());
+  arbiter.poll(t0 + 1500ms);
+  const auto commands = feed->take_commands();
+  ASSERT_EQ(commands.size(), 1u);
+  EXPECT_TRUE(commands[0].fallback);
+  EXPECT_EQ(commands[0].proposed, -1);
+  EXPECT_NE(commands[0].reason.find("late: the proposal"), std::string::npos) << commands[0].reason;
+}
+
 }  // namespace
 }  // namespace beliefguard::services
