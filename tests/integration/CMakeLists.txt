@@ -5,3 +5,15 @@ beliefguard_test(services_memory_test
   LIBS beliefguard_belief_service beliefguard_planner_service beliefguard_arbiter_service beliefguard_agent_node
        beliefguard_world_node beliefguard_config)
 target_compile_definitions(services_memory_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Real processes through `beliefguard run`, over each vendor and across them (needs beliefguard_dds).
+if(TARGET beliefguard_dds)
+  beliefguard_test(mission_process_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_test.cpp
+    LIBS beliefguard_config nlohmann_json::nlohmann_json)
+  target_compile_definitions(mission_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(mission_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  # The launcher spawns these (ctest TIMEOUT 900 from beliefguard_test, the launcher stops at 90 s).
+  add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+endif()
