@@ -1,23 +1,21 @@
 #!/usr/bin/env bash
-# The main job (until the distributed mission lands): the shield in closed loop on the shipped
-# two-robot model, printed as a table, with the unshielded nominal planner compared on the same seed;
-# then the grid case study (paper §V) under the safety filter, with its picture in out/
-# Usage: scripts/demo.sh [SEED] [STEPS]
+# The main job: the paper's case study as a distributed mission — world, one agent per robot, a
+# belief replica, the planner and the safety arbiter as separate processes over DDS on loopback
+# (agents on Fast DDS, services on Cyclone DDS) — then the flat-model shield in closed loop on the
+# shipped two-robot MPOMDP.
+# Usage: scripts/demo.sh [SEED]   (outcome on stdout; picture in out/run/mission.svg)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seed="${1:-3}"
-steps="${2:-16}"
+seed="${1:-10}"
 ./scripts/install-deps.sh >/dev/null
 cmake --preset release >/dev/null
-cmake --build --preset release --target beliefguard >/dev/null
-./build/release/services/beliefguard check-model deploy/models/two_lane.dpomdp
-echo
-./build/release/services/beliefguard shield deploy/models/two_lane.dpomdp \
-  --spec deploy/models/two_lane-safety.yaml --closed-loop "$steps" --seed "$seed" --format table
-
-# The paper's case study (§V) in one process: the default 12×12 mission under the safety filter,
-# with the paper's figures 3–4 as an SVG picture.
+cmake --build --preset release >/dev/null
 mkdir -p out
+./build/release/services/beliefguard run --scenario deploy/scenarios/subt-12x12.yaml --seed "$seed" \
+  --dds mixed --out out/run
+echo "picture: out/run/mission.svg (the same mission in one process: beliefguard simulate --seed $seed --policy filter)"
+
 echo
-./build/release/services/beliefguard simulate --scenario deploy/scenarios/subt-12x12.yaml \
-  --seed 10 --policy filter --svg out/mission-filter-seed10.svg
+echo "== the shield on the shipped two-robot MPOMDP (deploy/models/two_lane.dpomdp), closed loop =="
+./build/release/services/beliefguard shield deploy/models/two_lane.dpomdp \
+  --spec deploy/models/two_lane-safety.yaml --closed-loop 16 --seed 3 --format table
