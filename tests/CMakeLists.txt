@@ -2,7 +2,7 @@ include(GoogleTest)
 
 # One executable per test file, so a broken suite does not hide the others.
 function(beliefguard_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
@@ -14,7 +14,8 @@ function(beliefguard_test name)
   if(name STREQUAL "property_test")
     set(labels property)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS "${labels}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS "${labels}"
+    ENVIRONMENT "${ARG_ENVIRONMENT}")
 endfunction()
 
 set(unit ${CMAKE_CURRENT_SOURCE_DIR}/unit)

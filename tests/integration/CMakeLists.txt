@@ -8,9 +8,16 @@ target_compile_definitions(services_memory_test PRIVATE BELIEFGUARD_SOURCE_DIR="
 
 # Real processes through `beliefguard run`, over each vendor and across them (needs beliefguard_dds).
 if(TARGET beliefguard_dds)
+  # The spawned Fast DDS processes inherit the test's environment: under ASan they need the same
+  # narrow exception as dds_transport_test (libfastrtps 2.9's own ~RTPSWriter size mismatch).
+  set(process_test_env "")
+  if(BELIEFGUARD_SANITIZE)
+    set(process_test_env "ASAN_OPTIONS=new_delete_type_mismatch=0")
+  endif()
   beliefguard_test(mission_process_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_test.cpp
-    LIBS beliefguard_config nlohmann_json::nlohmann_json)
+    LIBS beliefguard_config nlohmann_json::nlohmann_json
+    ENVIRONMENT "${process_test_env}")
   target_compile_definitions(mission_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(mission_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   # The launcher spawns these (ctest TIMEOUT 900 from beliefguard_test, the launcher stops at 90 s).

@@ -23,7 +23,10 @@ void expect_run_is_simulate(const std::string& vendor, std::uint32_t domain, std
   const std::filesystem::path out = testing::scratch_dir() / ("run-" + vendor + "-" + std::to_string(domain));
   const testing::CliRun run = testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) +
                                                " --dds " + vendor + " --domain " + std::to_string(domain) +
-                                               " --replicas " + std::to_string(replicas) + " --timeout 90 --json --out " +
+                                               " --replicas " + std::to_string(replicas) +
+                                               // A generous step deadline: this test compares with simulate, so a
+                                               // slow sanitizer build on a loaded machine must not trigger fallbacks.
+                                               " --step-timeout-ms 30000 --timeout 90 --json --out " +
                                                out.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto lines = run.lines();
