@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "beliefguard/synthesis/all_constraints_oracle.hpp"
 #include "grid_codec.hpp"
 #include "json_text.hpp"
 
@@ -15,32 +16,6 @@ namespace {
 
 // Rounding at h = 0 must not count as leaving the safe set (as run_mission).
 constexpr double kSafetyTolerance = 1e-12;
-
-// Algorithm 2's admissible set as one constraint, so Algorithm 3 filters against several carriers:
-// the same composition run_mission uses (h = 0, h_next(a) = min_k margin_k(a)), so the decisions agree.
-class AllCarriersOracle final : public DecisionOracle {
- public:
-  AllCarriersOracle(const DecisionOracle& inner, double alpha0) : inner_(inner), alpha_(alpha0) {}
-  std::size_t num_actions() const override { return inner_.num_actions(); }
-  std::size_t num_constraints() const override { return 1; }
-  std::string constraint_name(std::size_t) const override { return "carriers"; }
-  double reward(std::size_t a) const override { return inner_.reward(a); }
-  double utility_sign() const override { return inner_.utility_sign(); }
-  double h(std::size_t) const override { return 0.0; }
-  std::optional<double> h_next(std::size_t a, std::size_t) const override {
-    double worst = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < inner_.num_constraints(); ++k) {
-      const std::optional<double> next = inner_.h_next(a, k);
-      if (!next) return std::nullopt;
-      worst = std::min(worst, barrier_margin(inner_.h(k), *next, alpha_));
-    }
-    return worst;
-  }
-
- private:
-  const DecisionOracle& inner_;
-  LinearClassK alpha_;
-};
 
 // CommandMsg carries finite numbers only (the transport rejects others).
 double finite_or(double x, double otherwise) { return std::isfinite(x) ? x : otherwise; }
@@ -288,7 +263,7 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   o.algorithm = options_.algorithm;
   DecisionReport report;
   if (options_.algorithm == Algorithm::kFilter && model_.params().carriers().size() > 1) {
-    const AllCarriersOracle all(oracle, settings_.alpha0);
+    const AllConstraintsOracle all(oracle, settings_.alpha0);
     report = decide(all, o, proposed);
   } else {
     report = decide(oracle, o, proposed);

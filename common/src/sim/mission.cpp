@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "beliefguard/synthesis/all_constraints_oracle.hpp"
 #include "beliefguard/grid/grid_oracle.hpp"
 
 namespace beliefguard::sim {
@@ -23,34 +24,6 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   return z ^ (z >> 31);
 }
-
-// Algorithm 2's admissible set as one constraint, so the core's Algorithm 3 can filter against
-// several carriers: h = 0 and h_next(a) = min_k margin_k(a), hence the core's margin
-// h_next − 0 + α(0) is exactly min_k margin_k(a). The h values it reports are not barriers;
-// the mission records the carriers' own h_k.
-class AllCarriersOracle final : public DecisionOracle {
- public:
-  AllCarriersOracle(const DecisionOracle& inner, double alpha0) : inner_(inner), alpha_(alpha0) {}
-  std::size_t num_actions() const override { return inner_.num_actions(); }
-  std::size_t num_constraints() const override { return 1; }
-  std::string constraint_name(std::size_t) const override { return "carriers"; }
-  double reward(std::size_t a) const override { return inner_.reward(a); }
-  double utility_sign() const override { return inner_.utility_sign(); }
-  double h(std::size_t) const override { return 0.0; }
-  std::optional<double> h_next(std::size_t a, std::size_t) const override {
-    double worst = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < inner_.num_constraints(); ++k) {
-      const std::optional<double> next = inner_.h_next(a, k);
-      if (!next) return std::nullopt;
-      worst = std::min(worst, barrier_margin(inner_.h(k), *next, alpha_));
-    }
-    return worst;
-  }
-
- private:
-  const DecisionOracle& inner_;
-  LinearClassK alpha_;
-};
 
 std::vector<double> carrier_h(const grid::GridModel& model, const grid::GridBelief& b) {
   std::vector<double> out;
@@ -169,7 +142,7 @@ MissionResult run_mission(const grid::GridModel& model,
       case Policy::kFilter:
         options.algorithm = Algorithm::kFilter;
         if (several) {
-          const AllCarriersOracle all(oracle, settings.alpha0);
+          const AllConstraintsOracle all(oracle, settings.alpha0);
           report = decide(all, options, record.proposed);
         } else {
           report = decide(oracle, options, record.proposed);
