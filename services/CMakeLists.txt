@@ -7,7 +7,8 @@ add_executable(beliefguard
   cli/evaluate_command.cpp
 )
 target_include_directories(beliefguard PRIVATE cli)
-target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config CLI11::CLI11 beliefguard_flags)
+target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config beliefguard_service_common CLI11::CLI11
+  beliefguard_flags)
 
 # --- The distributed mission (DESIGN §3): service libraries (transport-agnostic, testable over the
 # in-memory transport) and one executable per process. Executables land beside `beliefguard` so

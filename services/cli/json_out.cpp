@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "json_text.hpp"
+
 namespace beliefguard::cli {
 
 std::string format_double(double v) {
@@ -12,28 +14,7 @@ std::string format_double(double v) {
 }
 
 std::string json_escape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size() + 2);
-  out += '"';
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-          out += buffer;
-        } else {
-          out += c;
-        }
-    }
-  }
-  out += '"';
-  return out;
+  return services::json_quote(std::string(s));  // one escaping rule for the CLI and the decision log
 }
 
 void JsonWriter::separate() {

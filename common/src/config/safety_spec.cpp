@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "beliefguard/model/diagnostic.hpp"
+#include "yaml_reader.hpp"
 
 namespace beliefguard {
 namespace {
@@ -20,15 +21,12 @@ namespace {
 // suffers.
 constexpr int kMaxDepth = 64;
 
-struct Entry {
-  std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-};
+using config::YamlEntry;
+using Entry = YamlEntry;
 
-class SpecReader {
+class SpecReader : public config::YamlReader {
  public:
-  SpecReader(const std::string& file, const Mpomdp& model) : file_(file), model_(model) {}
+  SpecReader(const std::string& file, const Mpomdp& model) : YamlReader(file), model_(model) {}
 
   SafetySpec read(const YAML::Node& root) {
     if (!root.IsMap())
@@ -77,50 +75,6 @@ class SpecReader {
   }
 
  private:
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& message) const {
-    SourceLocation where{1, 1};
-    if (at.IsDefined()) {
-      const YAML::Mark mark = at.Mark();
-      if (mark.line >= 0 && mark.column >= 0) where = {mark.line + 1, mark.column + 1};
-    }
-    throw_input_error(file_, where, message);
-  }
-
-  // The map's entries in file order; duplicate keys are errors (yaml-cpp would keep both).
-  std::vector<Entry> entries(const YAML::Node& map, const std::string& what) const {
-    if (!map.IsMap()) fail(map, what + ": expected a mapping");
-    std::vector<Entry> out;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      if (!it->first.IsScalar()) fail(it->first, what + ": expected a plain key");
-      const std::string key = it->first.Scalar();
-      for (const Entry& seen : out)
-        if (seen.key == key)
-          fail(it->first, what + ": duplicate key '" + key + "' (first at line " +
-                              std::to_string(seen.key_node.Mark().line + 1) + ")");
-      // A null value would otherwise be reported where the parser noticed it: the next line.
-      if (it->second.IsNull()) fail(it->first, key + ": missing value");
-      out.push_back(Entry{key, it->first, it->second});
-    }
-    return out;
-  }
-
-  std::string scalar(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key + ": expected a single value");
-    return node.Scalar();
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    const std::string text = scalar(node, key);
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key + ": expected a number, found '" + text + "'");
-    }
-    if (!std::isfinite(value)) fail(node, key + ": expected a finite number, found '" + text + "'");
-    return value;
-  }
-
   Barrier expression(const YAML::Node& node, const std::string& key, int depth) const {
     if (depth > kMaxDepth)
       fail(node, key + ": barrier nested deeper than " + std::to_string(kMaxDepth) + " levels");
@@ -234,7 +188,6 @@ class SpecReader {
     return out;
   }
 
-  const std::string& file_;
   const Mpomdp& model_;
 };
 

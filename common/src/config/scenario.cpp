@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "beliefguard/model/diagnostic.hpp"
+#include "yaml_reader.hpp"
 
 namespace beliefguard {
 namespace {
@@ -26,11 +27,8 @@ constexpr int kMaxSide = 512;
 constexpr double kMaxRadius = 16.0;
 constexpr long long kMaxStepLimit = 1000000;
 
-struct Entry {
-  std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-};
+using config::YamlEntry;
+using Entry = YamlEntry;
 
 // A robot as written, before its start symbol is resolved against the map.
 struct RobotDraft {
@@ -39,9 +37,9 @@ struct RobotDraft {
   YAML::Node symbol_node;
 };
 
-class ScenarioReader {
+class ScenarioReader : public config::YamlReader {
  public:
-  ScenarioReader(const std::string& text, const std::string& file) : text_(text), file_(file) {}
+  ScenarioReader(const std::string& text, const std::string& file) : YamlReader(file), text_(text) {}
 
   GridScenario read(const YAML::Node& root) {
     if (!root.IsMap())
@@ -142,52 +140,8 @@ class ScenarioReader {
     std::map<char, std::size_t> starts;  // symbol → row-major cell
   };
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& message) const {
-    SourceLocation where{1, 1};
-    if (at.IsDefined()) {
-      const YAML::Mark mark = at.Mark();
-      if (mark.line >= 0 && mark.column >= 0) where = {mark.line + 1, mark.column + 1};
-    }
-    throw_input_error(file_, where, message);
-  }
-
   [[noreturn]] void unknown(const Entry& e, const std::string& where, const std::string& expected) const {
     fail(e.key_node, where + ": unknown key '" + e.key + "' (expected " + expected + ")");
-  }
-
-  // The map's entries in file order; duplicate keys are errors (yaml-cpp would keep both).
-  std::vector<Entry> entries(const YAML::Node& map, const std::string& what) const {
-    if (!map.IsMap()) fail(map, what + ": expected a mapping");
-    std::vector<Entry> out;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      if (!it->first.IsScalar()) fail(it->first, what + ": expected a plain key");
-      const std::string key = it->first.Scalar();
-      for (const Entry& seen : out)
-        if (seen.key == key)
-          fail(it->first, what + ": duplicate key '" + key + "' (first at line " +
-                              std::to_string(seen.key_node.Mark().line + 1) + ")");
-      // A null value would otherwise be reported where the parser noticed it: the next line.
-      if (it->second.IsNull()) fail(it->first, key + ": missing value");
-      out.push_back(Entry{key, it->first, it->second});
-    }
-    return out;
-  }
-
-  std::string scalar(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key + ": expected a single value");
-    return node.Scalar();
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    const std::string text = scalar(node, key);
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key + ": expected a number, found '" + text + "'");
-    }
-    if (!std::isfinite(value)) fail(node, key + ": expected a finite number, found '" + text + "'");
-    return value;
   }
 
   // Decimal integers only: yaml-cpp would also take 0x1F and 017, which nobody means in a map size.
@@ -594,7 +548,6 @@ class ScenarioReader {
   }
 
   const std::string& text_;
-  const std::string& file_;
   std::optional<YAML::Node> fallback_;
 };
 
