@@ -65,6 +65,10 @@ beliefguard_test(cli_test
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
 
+beliefguard_test(fault_plan_test
+  SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
+target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
+
 # The distributed mission's integration tests (tests/integration/CMakeLists.txt).
 add_subdirectory(integration)
 

@@ -1,5 +1,8 @@
 // beliefguard-world: the ground-truth simulator process (stands in for the robots' physics).
 #include <atomic>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "beliefguard/config/scenario.hpp"
 #include "process_main.hpp"
@@ -15,6 +18,8 @@ int main(int argc, char** argv) {
   app.add_option("--replicas", replicas, "belief replicas to wait for before step 0 (default 1)")
       ->check(CLI::Range(1u, 16u));
   app.add_option("--start-timeout-ms", start_timeout_ms, "how long to wait for every process (default 30000)");
+  std::vector<std::string> skip_ready;
+  app.add_option("--skip-ready", skip_ready, "a process not to wait for (started later, e.g. belief-2); repeatable");
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("world");
     services::log_startup(*log, "world", common);
@@ -30,6 +35,10 @@ int main(int argc, char** argv) {
     for (std::uint32_t k = 0; k < replicas; ++k) options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");
     options.expect.insert("arbiter");
+    for (const std::string& name : skip_ready) {
+      if (!options.expect.erase(name))
+        throw std::invalid_argument("--skip-ready " + name + ": the world does not wait for such a process");
+    }
     auto transport = services::open_for("world", common);
     agents::WorldNode node(model, scenario.mission, options, *transport);
     services::RunLoopOptions loop;

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--seed", run.seed, "world and noise seed (default 1)");
   run_cmd->add_option("--dds", run.dds, "fastdds | cyclonedds | mixed (agents Fast DDS, services Cyclone DDS)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
-  run_cmd->add_option("--replicas", run.replicas, "belief replicas (default 1)")->check(CLI::Range(1u, 16u));
+  run_cmd->add_option("--replicas", run.replicas, "belief replicas (default 2: one owner, one hot standby)")->check(CLI::Range(1u, 16u));
   run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
   run_cmd->add_option("--out", run.out_dir, "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
   run_cmd->add_flag("--json", run.json, "a final JSON line with the outcome and every process's exit");
@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--timeout", run.timeout_s, "seconds before everything is stopped (default 600)")
       ->check(CLI::Range(1u, 86400u));
   run_cmd->add_option("--qos-dir", run.qos_dir, "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
+  run_cmd->add_option("--fault", run.faults,
+                      "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. kill:belief-0@step=20); "
+                      "repeatable");
 
   try {
     app.parse(argc, argv);

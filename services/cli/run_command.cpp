@@ -25,6 +25,7 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
 #include "commands.hpp"
+#include "fault_plan.hpp"
 #include "json_text.hpp"
 #include "world_node.hpp"
 
@@ -45,7 +46,11 @@ struct Child {
   std::string name;
   std::vector<std::string> argv;
   pid_t pid = -1;
-  std::optional<int> exit;  // exit code, or 128 + signal
+  std::optional<int> exit;  // of the current incarnation: exit code, or 128 + signal
+  bool deferred = false;    // started by a `start` fault, not at launch
+  int starts = 0;
+  int killed = 0;           // incarnations ended by a `kill` fault
+  bool killed_last = false; // the current incarnation was ended by a fault (not a failure)
 };
 
 fs::path self_dir() {
@@ -63,7 +68,9 @@ fs::path default_source_path(const std::string& relative) {
 int spawn(Child& c, const fs::path& log, pid_t& group) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // A restarted process appends to its log: the crash and the recovery read as one story.
+  const int mode = c.starts == 0 ? O_TRUNC : O_APPEND;
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | mode, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
@@ -79,9 +86,62 @@ int spawn(Child& c, const fs::path& log, pid_t& group) {
   const int rc = posix_spawn(&c.pid, args[0], &actions, &attr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
-  if (rc == 0 && group == 0) group = c.pid;
+  if (rc == 0) {
+    if (group == 0) group = c.pid;
+    ++c.starts;
+    c.exit.reset();
+    c.killed_last = false;
+  }
   return rc;
 }
+
+// The pids of the current incarnations, so a user (or a test) can find and signal them.
+void write_pids(const fs::path& file, const std::vector<Child>& children, pid_t group) {
+  std::ofstream out(file, std::ios::trunc);
+  out << "group " << group << '\n';
+  for (const Child& c : children)
+    if (c.pid > 0 && !c.exit) out << c.name << ' ' << c.pid << '\n';
+}
+
+// Follows the decision log as the arbiter appends to it: the highest decided step so far.
+class DecisionLogTail {
+ public:
+  explicit DecisionLogTail(fs::path path) : path_(std::move(path)) {}
+  std::optional<std::uint64_t> poll() {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) return highest_;
+    in.seekg(static_cast<std::streamoff>(offset_));
+    std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    pending_ += chunk;
+    offset_ += chunk.size();
+    for (std::size_t nl; (nl = pending_.find('\n')) != std::string::npos;) {
+      const std::string line = pending_.substr(0, nl);
+      pending_.erase(0, nl + 1);
+      if (!services::json_field(line, "command")) continue;
+      const auto step = services::json_field(line, "step");
+      if (!step) continue;
+      try {
+        const std::uint64_t t = std::stoull(*step);
+        highest_ = highest_ ? std::max(*highest_, t) : t;
+      } catch (const std::exception&) {
+      }
+    }
+    return highest_;
+  }
+
+ private:
+  fs::path path_;
+  std::size_t offset_ = 0;
+  std::string pending_;
+  std::optional<std::uint64_t> highest_;
+};
+
+struct FiredFault {
+  std::string spec;
+  std::optional<std::uint64_t> step;  // the highest decided step when it fired
+  std::int64_t ms = 0;                // since launch
+  std::string note;                   // why it could not be carried out ("" = carried out)
+};
 
 void reap(std::vector<Child>& children) {
   for (Child& c : children) {
@@ -252,6 +312,35 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     children.push_back(a);
   }
 
+  // Faults: checked against the processes before anything starts (a typo must not cost a mission).
+  std::vector<FaultSpec> plan;
+  {
+    std::vector<std::string> names;
+    for (const Child& c : children) names.push_back(c.name);
+    try {
+      for (const std::string& text : o.faults) plan.push_back(parse_fault(text));
+    } catch (const std::exception& e) {
+      err << "beliefguard run: " << e.what() << '\n';
+      return kExitBadInput;
+    }
+    if (const std::string why = check_fault_plan(plan, names); !why.empty()) {
+      err << "beliefguard run: " << why << '\n';
+      return kExitBadInput;
+    }
+    for (const FaultSpec& f : plan) {
+      if (f.action != FaultSpec::Action::kStart) continue;
+      for (Child& c : children) {
+        if (c.name != f.process) continue;
+        if (c.name == "world") {
+          err << "beliefguard run: --fault " << f.text << ": the world opens the mission, it cannot start late\n";
+          return kExitBadInput;
+        }
+        c.deferred = true;
+        children[0].argv.insert(children[0].argv.end(), {"--skip-ready", c.name});
+      }
+    }
+  }
+
   g_interrupted.store(false);
   struct sigaction sa {};
   sa.sa_handler = on_interrupt;
@@ -262,14 +351,21 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
 
   pid_t group = 0;
   bool spawn_failed = false;
+  const fs::path pids_file = out_dir / "pids.txt";
   for (Child& c : children) {
+    if (c.deferred) continue;
     if (const int rc = spawn(c, out_dir / (c.name + ".log"), group); rc != 0) {
       err << "beliefguard run: cannot start " << c.argv[0] << ": " << std::strerror(rc) << '\n';
       spawn_failed = true;
       break;
     }
   }
-  const auto deadline = Clock::now() + std::chrono::seconds(o.timeout_s);
+  write_pids(pids_file, children, group);
+  const auto launched = Clock::now();
+  const auto deadline = launched + std::chrono::seconds(o.timeout_s);
+  FaultSchedule schedule(plan, launched);
+  DecisionLogTail tail(decision_log);
+  std::vector<FiredFault> fired;
   std::optional<Clock::time_point> world_exited;
   bool timed_out = false;
   while (!spawn_failed && !all_exited(children)) {
@@ -277,6 +373,35 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (Clock::now() > deadline) {
       timed_out = true;
       break;
+    }
+    const std::optional<std::uint64_t> decided = tail.poll();
+    while (const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided)) {
+      Child* c = nullptr;
+      for (Child& x : children)
+        if (x.name == f->process) c = &x;
+      FiredFault record{f->text, decided,
+                        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - launched).count(), ""};
+      reap(children);
+      if (f->action == FaultSpec::Action::kKill) {
+        if (c->pid <= 0 || c->exit) {
+          record.note = c->name + " had already exited";
+        } else {
+          ::kill(c->pid, SIGKILL);
+          int status = 0;
+          waitpid(c->pid, &status, 0);
+          c->exit = 128 + SIGKILL;
+          c->killed_last = true;
+          ++c->killed;
+        }
+      } else if (const int rc = spawn(*c, out_dir / (c->name + ".log"), group); rc != 0) {
+        record.note = "cannot start " + c->argv[0] + ": " + std::strerror(rc);
+      }
+      err << "beliefguard run: fault " << f->text << (record.note.empty() ? "" : " not carried out: " + record.note)
+          << " (" << record.ms << " ms after launch"
+          << (decided ? ", last decided step " + std::to_string(*decided) : std::string()) << ")\n";
+      fired.push_back(std::move(record));
+      schedule.fired(Clock::now());
+      write_pids(pids_file, children, group);
     }
     // Once the world has gone, the others must follow soon (they only finish the last step).
     if (children[0].exit) {
@@ -316,11 +441,20 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   }
 
   bool failed = spawn_failed || timed_out || g_interrupted.load() || outcome == "none";
-  for (const Child& c : children) failed = failed || !c.exit || *c.exit != 0;
+  // A process ended by a kill fault and not restarted is the fault's doing, not a failure.
+  for (const Child& c : children) {
+    if (c.deferred && c.starts == 0) continue;
+    failed = failed || (!c.killed_last && (!c.exit || *c.exit != 0));
+  }
+  for (const FiredFault& f : fired) failed = failed || !f.note.empty();
+  for (std::size_t i = schedule.fired_count(); i < plan.size(); ++i) {
+    failed = true;
+    err << "beliefguard run: fault " << plan[i].text << " never fired (the mission ended first)\n";
+  }
   if (timed_out) err << "beliefguard run: the mission did not finish within " << o.timeout_s << " s: stopped\n";
   if (g_interrupted.load()) err << "beliefguard run: interrupted: every process stopped\n";
   for (const Child& c : children)
-    if (c.exit && *c.exit != 0)
+    if (c.exit && *c.exit != 0 && !c.killed_last)
       err << "beliefguard run: " << c.name << " exited with " << *c.exit << " (log: " << (out_dir / (c.name + ".log")).string()
           << ")\n";
 
@@ -330,15 +464,28 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         << ",\"belief_safety_violations\":" << belief_violations << ",\"processes\":[";
     for (std::size_t i = 0; i < children.size(); ++i)
       out << (i ? "," : "") << "{\"name\":" << services::json_quote(children[i].name)
-          << ",\"exit\":" << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null")) << "}";
+          << ",\"exit\":" << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null"))
+          << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed << "}";
+    out << "],\"faults\":[";
+    for (std::size_t i = 0; i < fired.size(); ++i)
+      out << (i ? "," : "") << "{\"spec\":" << services::json_quote(fired[i].spec)
+          << ",\"step\":" << (fired[i].step ? std::to_string(*fired[i].step) : std::string("null"))
+          << ",\"ms\":" << fired[i].ms << ",\"carried_out\":" << (fired[i].note.empty() ? "true" : "false") << "}";
     out << "]}\n";
   } else {
     out << scenario.name << " over " << o.dds << " (domain " << o.domain << ", seed " << o.seed << ", " << o.replicas
         << (o.replicas == 1 ? " replica" : " replicas") << "): " << outcome << " after " << steps << " steps, "
         << interventions << " interventions, " << violations << " constraint violations, " << belief_violations
         << " belief-safety violations\n";
-    for (const Child& c : children)
-      out << "  " << c.name << ": exit " << (c.exit ? std::to_string(*c.exit) : std::string("?")) << '\n';
+    for (const Child& c : children) {
+      out << "  " << c.name << ": exit " << (c.exit ? std::to_string(*c.exit) : std::string("?"));
+      if (c.starts > 1 || c.killed > 0 || c.deferred)
+        out << " (started " << c.starts << "×, killed " << c.killed << "× by faults)";
+      out << '\n';
+    }
+    for (const FiredFault& f : fired)
+      out << "  fault " << f.spec << ": " << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at "
+          << f.ms << " ms" << (f.step ? ", after step " + std::to_string(*f.step) : std::string()) << '\n';
     out << "logs, decisions.jsonl and mission.svg in " << out_dir.string() << '\n';
   }
   return failed ? kExitFailure : kExitOk;

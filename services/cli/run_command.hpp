@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace beliefguard::cli {
 
@@ -12,7 +13,7 @@ struct RunOptions {
   std::string scenario;                // default: deploy/scenarios/subt-12x12.yaml
   std::uint64_t seed = 1;
   std::string dds = "fastdds";         // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)
-  std::uint32_t replicas = 1;
+  std::uint32_t replicas = 2;          // hot standby by default (issue 5)
   std::uint32_t domain = 0;
   std::string out_dir = "beliefguard-run";
   bool json = false;
@@ -20,10 +21,12 @@ struct RunOptions {
   std::uint32_t step_timeout_ms = 5000;
   std::uint32_t timeout_s = 600;       // the whole mission, start-up included
   std::string qos_dir;                 // default: deploy/qos of the source tree
+  std::vector<std::string> faults;     // --fault SPEC, in order (fault_plan.hpp)
 };
 
 /// Exit codes: 0 every process exited 0 and the mission ended (whatever its outcome), 1 a process
-/// failed, was killed or the mission timed out globally, 2 bad arguments or scenario.
+/// failed, was killed (other than by a --fault), a --fault never fired, or the mission timed out
+/// globally, 2 bad arguments, scenario or fault spec.
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace beliefguard::cli

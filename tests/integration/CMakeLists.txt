@@ -23,4 +23,14 @@ if(TARGET beliefguard_dds)
   # The launcher spawns these (ctest TIMEOUT 900 from beliefguard_test, the launcher stops at 90 s).
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
+
+  # The launcher as a user drives it: --fault, Ctrl-C.
+  beliefguard_test(launcher_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.cpp
+    LIBS beliefguard_config nlohmann_json::nlohmann_json
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(launcher_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  add_dependencies(launcher_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
 endif()

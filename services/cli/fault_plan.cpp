@@ -1,0 +1,105 @@
+// Fault specs: ACTION:PROCESS@step=N | ACTION:PROCESS@after=MS.
+#include "fault_plan.hpp"
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+
+namespace beliefguard::cli {
+namespace {
+
+std::uint64_t parse_count(const std::string& spec, const std::string& digits) {
+  if (digits.empty() || digits.size() > 12 || !std::all_of(digits.begin(), digits.end(), [](char c) {
+        return c >= '0' && c <= '9';
+      }))
+    throw std::invalid_argument("--fault " + spec + ": '" + digits + "' is not a non-negative integer");
+  return std::stoull(digits);
+}
+
+}  // namespace
+
+FaultSpec parse_fault(const std::string& text) {
+  const std::string usage = " (expected ACTION:PROCESS@step=N or ACTION:PROCESS@after=MS, ACTION kill|restart|start)";
+  const auto colon = text.find(':');
+  const auto at = text.find('@');
+  if (colon == std::string::npos || at == std::string::npos || at < colon)
+    throw std::invalid_argument("--fault " + text + ": not a fault spec" + usage);
+  FaultSpec f;
+  f.text = text;
+  const std::string action = text.substr(0, colon);
+  if (action == "kill") {
+    f.action = FaultSpec::Action::kKill;
+  } else if (action == "restart") {
+    f.action = FaultSpec::Action::kRestart;
+  } else if (action == "start") {
+    f.action = FaultSpec::Action::kStart;
+  } else {
+    throw std::invalid_argument("--fault " + text + ": unknown action '" + action + "'" + usage);
+  }
+  f.process = text.substr(colon + 1, at - colon - 1);
+  if (f.process.empty()) throw std::invalid_argument("--fault " + text + ": no process named" + usage);
+  const std::string trigger = text.substr(at + 1);
+  const auto eq = trigger.find('=');
+  const std::string kind = trigger.substr(0, eq);
+  if (eq == std::string::npos || (kind != "step" && kind != "after"))
+    throw std::invalid_argument("--fault " + text + ": unknown trigger '" + trigger + "'" + usage);
+  f.trigger = kind == "step" ? FaultSpec::Trigger::kStep : FaultSpec::Trigger::kAfterMs;
+  f.value = parse_count(text, trigger.substr(eq + 1));
+  return f;
+}
+
+std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vector<std::string>& processes) {
+  const std::set<std::string> known(processes.begin(), processes.end());
+  std::set<std::string> down;     // killed and not restarted yet
+  std::set<std::string> started;  // named by a start fault
+  for (const FaultSpec& f : plan) {
+    if (!known.count(f.process)) {
+      std::string names;
+      for (const std::string& p : processes) names += (names.empty() ? "" : ", ") + p;
+      return "--fault " + f.text + ": no process '" + f.process + "' in this run (processes: " + names + ")";
+    }
+    switch (f.action) {
+      case FaultSpec::Action::kKill:
+        if (down.count(f.process))
+          return "--fault " + f.text + ": " + f.process + " is already killed";
+        down.insert(f.process);
+        break;
+      case FaultSpec::Action::kRestart:
+        if (!down.count(f.process)) return "--fault " + f.text + ": restart without an earlier kill of " + f.process;
+        down.erase(f.process);
+        break;
+      case FaultSpec::Action::kStart:
+        if (started.count(f.process) || down.count(f.process))
+          return "--fault " + f.text + ": start must be the first fault naming " + f.process;
+        for (const FaultSpec& g : plan) {
+          if (&g == &f) break;
+          if (g.process == f.process) return "--fault " + f.text + ": start must be the first fault naming " + f.process;
+        }
+        started.insert(f.process);
+        break;
+    }
+  }
+  return "";
+}
+
+FaultSchedule::FaultSchedule(std::vector<FaultSpec> plan, Clock::time_point launched)
+    : plan_(std::move(plan)), last_fired_(launched) {}
+
+std::optional<FaultSpec> FaultSchedule::due(Clock::time_point now, std::optional<std::uint64_t> decided_step) const {
+  if (finished()) return std::nullopt;
+  const FaultSpec& f = plan_[next_];
+  if (f.trigger == FaultSpec::Trigger::kStep) {
+    if (decided_step && *decided_step >= f.value) return f;
+    return std::nullopt;
+  }
+  if (now - last_fired_ >= std::chrono::milliseconds(f.value)) return f;
+  return std::nullopt;
+}
+
+void FaultSchedule::fired(Clock::time_point now) {
+  if (finished()) return;
+  ++next_;
+  last_fired_ = now;
+}
+
+}  // namespace beliefguard::cli

@@ -1,0 +1,160 @@
+// `beliefguard run` as a user drives it: faults injected with --fault, a fault that never fires,
+// a bad spec, and Ctrl-C stopping every process (each test its own DDS domain id, 180–189).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fcntl.h>
+
+#include <cerrno>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/mission.hpp"
+#include "cli_runner.hpp"
+
+extern char** environ;
+
+namespace beliefguard {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kScenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
+
+std::map<std::string, pid_t> read_pids(const fs::path& file) {
+  std::map<std::string, pid_t> pids;
+  std::ifstream in(file);
+  std::string name;
+  pid_t pid = 0;
+  while (in >> name >> pid) pids[name] = pid;
+  return pids;
+}
+
+std::vector<nlohmann::json> decisions(const fs::path& log) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j.contains("command")) out.push_back(j);
+  }
+  return out;
+}
+
+TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
+  const std::uint64_t seed = 7;  // a 27-step mission: the kill lands mid-mission
+  const GridScenario sc = load_scenario(kScenario);
+  const grid::GridModel model(sc.params);
+  const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
+  const fs::path out = testing::scratch_dir() / "kill-standby";
+  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) +
+                                               " --dds cyclonedds --domain 180 --replicas 2 --fault kill:belief-1@step=5"
+                                               " --step-timeout-ms 30000 --timeout 120 --json --out " +
+                                               out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json last = run.lines().back();
+  EXPECT_EQ(last["outcome"], sim::to_string(ref.outcome));
+  EXPECT_EQ(last["steps"], ref.steps);
+  ASSERT_EQ(last["faults"].size(), 1u);
+  EXPECT_EQ(last["faults"][0]["spec"], "kill:belief-1@step=5");
+  EXPECT_EQ(last["faults"][0]["carried_out"], true);
+  EXPECT_GE(last["faults"][0]["step"].get<int>(), 5);
+  for (const auto& p : last["processes"]) {
+    if (p["name"] == "belief-1") {
+      EXPECT_EQ(p["killed"], 1);
+      EXPECT_EQ(p["exit"], 128 + SIGKILL);
+    } else {
+      EXPECT_EQ(p["exit"], 0) << p["name"];
+      EXPECT_EQ(p["killed"], 0) << p["name"];
+    }
+  }
+  const std::vector<nlohmann::json> d = decisions(out / "decisions.jsonl");
+  ASSERT_EQ(d.size(), ref.steps_taken.size());
+  for (std::size_t t = 0; t < d.size(); ++t) {
+    EXPECT_EQ(d[t]["step"], t);
+    EXPECT_EQ(d[t]["command"], ref.steps_taken[t].taken) << "step " << t;
+    EXPECT_EQ(d[t]["fallback"], false) << "step " << t;
+  }
+}
+
+TEST(Launcher, AFaultThatNeverFiresFailsTheRun) {
+  const fs::path out = testing::scratch_dir() / "never-fires";
+  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario +
+                                               " --seed 3 --dds cyclonedds --domain 181 --replicas 2"
+                                               " --fault kill:belief-1@step=100000 --timeout 120 --json --out " +
+                                               out.string());
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find("fault kill:belief-1@step=100000 never fired"), std::string::npos) << run.err;
+  EXPECT_EQ(run.lines().back()["outcome"], "success");
+}
+
+TEST(Launcher, ABadFaultSpecStartsNothing) {
+  const fs::path out = testing::scratch_dir() / "bad-spec";
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + kScenario + " --domain 182 --fault kill:belief-9@step=1 --out " + out.string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--fault kill:belief-9@step=1: no process 'belief-9'"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(out / "pids.txt"));
+  const testing::CliRun world =
+      testing::run_cli("run --scenario " + kScenario + " --domain 182 --fault start:world@step=1 --out " + out.string());
+  EXPECT_EQ(world.exit_code, 2);
+  EXPECT_NE(world.err.find("the world opens the mission"), std::string::npos) << world.err;
+}
+
+TEST(Launcher, CtrlCStopsEveryProcess) {
+  // An agent killed for good stalls the mission (the world waits for its move): the launcher is
+  // then interrupted as a user would, and every child must be gone when it returns.
+  const fs::path out = testing::scratch_dir() / "ctrl-c";
+  fs::create_directories(out);
+  const fs::path err_file = out / "launcher.err";
+  std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "run",      "--scenario", kScenario, "--seed",  "7",
+                                "--dds",              "fastdds",  "--domain",   "183",     "--fault", "kill:agent-uav@step=2",
+                                "--timeout",          "120",      "--out",      out.string()};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t launcher = -1;
+  ASSERT_EQ(posix_spawn(&launcher, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+
+  // Wait until the fault has fired (the agent's pid leaves pids.txt), with a bound.
+  std::map<std::string, pid_t> pids;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    pids = read_pids(out / "pids.txt");
+    if (pids.count("world") && !pids.count("agent-uav")) break;
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_TRUE(pids.count("world")) << testing::slurp(err_file);
+  ASSERT_FALSE(pids.count("agent-uav")) << "the fault did not fire: " << testing::slurp(err_file);
+  ASSERT_EQ(::kill(launcher, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(launcher, &status, 0), launcher);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = testing::slurp(err_file);
+  EXPECT_NE(err.find("interrupted: every process stopped"), std::string::npos) << err;
+  for (const auto& [name, pid] : pids) {
+    if (name == "group") continue;
+    errno = 0;
+    EXPECT_EQ(::kill(pid, 0), -1) << name << " (pid " << pid << ") still runs";
+    EXPECT_EQ(errno, ESRCH) << name;
+  }
+}
+
+}  // namespace
+}  // namespace beliefguard
