@@ -1,5 +1,6 @@
 // beliefguard-world: the ground-truth simulator process (stands in for the robots' physics).
 #include <atomic>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +19,9 @@ int main(int argc, char** argv) {
   app.add_option("--replicas", replicas, "belief replicas to wait for before step 0 (default 1)")
       ->check(CLI::Range(1u, 16u));
   app.add_option("--start-timeout-ms", start_timeout_ms, "how long to wait for every process (default 30000)");
+  std::string executed_log;
+  app.add_option("--executed-log", executed_log,
+                 "at exit, write the joint action executed at each step (\"STEP JOINT_ACTION\" lines) here");
   std::vector<std::string> skip_ready;
   app.add_option("--skip-ready", skip_ready, "a process not to wait for (started later, e.g. belief-2); repeatable");
   return services::run_process(app, argc, argv, [&] {
@@ -48,6 +52,12 @@ int main(int argc, char** argv) {
         node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
     log->info("exit {}: outcome {}, {} steps", code, node.outcome().empty() ? "none" : node.outcome(), node.steps());
+    // What the robots really did, for the launcher's check that every executed command was checked.
+    if (!executed_log.empty()) {
+      std::ofstream out(executed_log, std::ios::trunc);
+      for (std::size_t t = 0; t < node.executed().size(); ++t) out << t << ' ' << node.executed()[t] << '\n';
+      if (!out) log->error("cannot write --executed-log {}", executed_log);
+    }
     return code;
   });
 }

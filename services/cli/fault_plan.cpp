@@ -2,6 +2,7 @@
 #include "fault_plan.hpp"
 
 #include <algorithm>
+#include <random>
 #include <set>
 #include <stdexcept>
 
@@ -80,6 +81,26 @@ std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vect
     }
   }
   return "";
+}
+
+std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
+                                         std::uint32_t count,
+                                         const std::vector<std::string>& targets,
+                                         std::uint64_t first_step,
+                                         std::uint64_t last_step) {
+  std::vector<FaultSpec> plan;
+  if (targets.empty() || count == 0 || last_step < first_step) return plan;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, targets.size() - 1);
+  std::uniform_int_distribution<std::uint64_t> pause(300, 1500);
+  const std::uint64_t span = last_step - first_step;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::string& who = targets[pick(rng)];
+    const std::uint64_t step = first_step + span * i / std::max<std::uint32_t>(1, count - 1 + (count == 1));
+    plan.push_back(parse_fault("kill:" + who + "@step=" + std::to_string(step)));
+    plan.push_back(parse_fault("restart:" + who + "@after=" + std::to_string(pause(rng))));
+  }
+  return plan;
 }
 
 FaultSchedule::FaultSchedule(std::vector<FaultSpec> plan, Clock::time_point launched)

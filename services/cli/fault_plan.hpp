@@ -35,6 +35,16 @@ FaultSpec parse_fault(const std::string& text);
 /// of the same process, a start names a process that is started nowhere else. Returns "" or why not.
 std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vector<std::string>& processes);
 
+/// A soak's faults, drawn from `seed`: `count` kill/restart pairs of processes drawn from
+/// `targets`, the kills spread evenly over steps [first_step, last_step], each restart 300–1500 ms
+/// after its kill. Only one process is down at a time, and each restarted process has the span
+/// between two kills to recover before the next one.
+std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
+                                         std::uint32_t count,
+                                         const std::vector<std::string>& targets,
+                                         std::uint64_t first_step,
+                                         std::uint64_t last_step);
+
 /// Faults fire one after another: fault i is due when fault i−1 has fired and its own trigger holds.
 class FaultSchedule {
  public:

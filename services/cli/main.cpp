@@ -107,6 +107,31 @@ int main(int argc, char** argv) {
                       "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. kill:belief-0@step=20); "
                       "repeatable");
 
+  RunOptions soak;
+  soak.soak = true;
+  soak.seed = 4;  // with the soak scenario: the filter holds the robots back for the whole step limit
+  soak.random_faults = 12;
+  soak.out_dir = "beliefguard-soak";
+  std::uint32_t soak_minutes = 10;
+  CLI::App* soak_cmd = app.add_subcommand(
+      "soak",
+      "A long distributed mission (default 10 000 steps or 10 minutes, whichever first) with random kill -9 / "
+      "restart faults drawn from a seed; reports steps, faults survived, commands without a check, memory");
+  soak_cmd->add_option("--scenario", soak.scenario, "scenario file (default deploy/scenarios/soak-12x12.yaml)");
+  soak_cmd->add_option("--seed", soak.seed, "world and noise seed (default 4)");
+  soak_cmd->add_option("--fault-seed", soak.fault_seed, "seed of the fault plan (default 1)");
+  soak_cmd->add_option("--faults", soak.random_faults, "kill/restart pairs (default 12)")->check(CLI::Range(0u, 1000u));
+  soak_cmd->add_option("--minutes", soak_minutes, "time bound (default 10)")->check(CLI::Range(1u, 1440u));
+  soak_cmd->add_option("--dds", soak.dds, "fastdds | cyclonedds | mixed (default fastdds)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
+  soak_cmd->add_option("--replicas", soak.replicas, "belief replicas (default 2)")->check(CLI::Range(1u, 16u));
+  soak_cmd->add_option("--domain", soak.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  soak_cmd->add_option("--out", soak.out_dir, "folder for logs and decisions.jsonl (default beliefguard-soak)");
+  soak_cmd->add_option("--step-timeout-ms", soak.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+      ->check(CLI::Range(1u, 3600000u));
+  soak_cmd->add_option("--fault", soak.faults, "an extra fault before the random ones (as for run); repeatable");
+  soak_cmd->add_flag("--json", soak.json, "a final JSON line (as run's, with memory and fault figures)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -131,6 +156,11 @@ int main(int argc, char** argv) {
     if (*evaluate_cmd) return run_evaluate(evaluate, std::cout, std::cerr);
     if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
     if (*run_cmd) return run_run(run, std::cout, std::cerr);
+    if (*soak_cmd) {
+      soak.stop_after_s = soak_minutes * 60;
+      soak.timeout_s = soak.stop_after_s + 120;
+      return run_run(soak, std::cout, std::cerr);
+    }
   } catch (const std::exception& e) {
     std::cerr << "beliefguard: internal error: " << e.what() << '\n';
     return kExitFailure;

@@ -16,8 +16,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -51,7 +53,49 @@ struct Child {
   int starts = 0;
   int killed = 0;           // incarnations ended by a `kill` fault
   bool killed_last = false; // the current incarnation was ended by a fault (not a failure)
+  // Memory of the current incarnation, sampled from /proc as the mission runs: (decided step, RSS).
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> rss_kb;
+  std::uint64_t peak_kb = 0;  // VmHWM, the largest over every incarnation
+  std::uint64_t longest_early_kb = 0, longest_late_kb = 0, longest_span = 0;  // growth over the longest-lived one
 };
+
+// "VmRSS:  1234 kB" → 1234, from /proc/PID/status (0 when the process is gone).
+std::uint64_t proc_status_kb(pid_t pid, const std::string& key) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key + ":", 0) != 0) continue;
+    try {
+      return std::stoull(line.substr(key.size() + 1));
+    } catch (const std::exception&) {
+      return 0;
+    }
+  }
+  return 0;
+}
+
+// Closes an incarnation's memory record: RSS once a fifth of its steps had passed (histories and
+// caches warmed up) against its last sample; kept for the longest-lived incarnation.
+void close_memory_record(Child& c) {
+  if (c.rss_kb.size() < 2) {
+    c.rss_kb.clear();
+    return;
+  }
+  const std::uint64_t first = c.rss_kb.front().first, last = c.rss_kb.back().first;
+  const std::uint64_t span = last - first;
+  if (span >= c.longest_span) {
+    const std::uint64_t warm = first + span / 5;
+    std::uint64_t early = c.rss_kb.back().second;
+    for (const auto& [step, kb] : c.rss_kb)
+      if (step >= warm) {
+        early = kb;
+        break;
+      }
+    c.longest_span = span;
+    c.longest_early_kb = early;
+    c.longest_late_kb = c.rss_kb.back().second;
+  }
+  c.rss_kb.clear();
+}
 
 fs::path self_dir() {
   if (const char* env = std::getenv("BELIEFGUARD_BIN_DIR"); env && *env) return env;
@@ -88,6 +132,7 @@ int spawn(Child& c, const fs::path& log, pid_t& group) {
   posix_spawnattr_destroy(&attr);
   if (rc == 0) {
     if (group == 0) group = c.pid;
+    close_memory_record(c);
     ++c.starts;
     c.exit.reset();
     c.killed_last = false;
@@ -245,7 +290,8 @@ sim::MissionResult replay(const grid::GridModel& model,
 }  // namespace
 
 int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
-  const fs::path scenario_path = o.scenario.empty() ? default_source_path("deploy/scenarios/subt-12x12.yaml")
+  const fs::path scenario_path = o.scenario.empty() ? default_source_path(o.soak ? "deploy/scenarios/soak-12x12.yaml"
+                                                                             : "deploy/scenarios/subt-12x12.yaml")
                                                     : fs::absolute(o.scenario);
   GridScenario scenario;
   try {
@@ -270,6 +316,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const fs::path bin = self_dir();
   const fs::path decision_log = out_dir / "decisions.jsonl";
   fs::remove(decision_log, ec);  // the arbiter appends: one mission per log
+  const fs::path executed_log = out_dir / "executed.txt";
+  fs::remove(executed_log, ec);
 
   // mixed: every agent ↔ service hop crosses vendors (agents Fast DDS, world and services Cyclone DDS).
   const std::string agents_vendor = o.dds == "mixed" ? "fastdds" : o.dds;
@@ -292,7 +340,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<Child> children;
   {
     Child w{"world", common("beliefguard-world", services_vendor)};
-    w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas)});
+    w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log", executed_log.string()});
     children.push_back(w);
   }
   for (const grid::RobotSpec& r : scenario.params.robots) {
@@ -319,6 +367,15 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     for (const Child& c : children) names.push_back(c.name);
     try {
       for (const std::string& text : o.faults) plan.push_back(parse_fault(text));
+      if (o.random_faults > 0) {
+        // Any process but the world (the ground truth) may die; the kills spread over the steps.
+        std::vector<std::string> targets;
+        for (const Child& c : children)
+          if (c.name != "world") targets.push_back(c.name);
+        const std::uint64_t last = scenario.mission.step_limit > 20 ? scenario.mission.step_limit * 9 / 10 : 10;
+        for (FaultSpec& f : random_fault_plan(o.fault_seed, o.random_faults, targets, 10, last))
+          plan.push_back(std::move(f));
+      }
     } catch (const std::exception& e) {
       err << "beliefguard run: " << e.what() << '\n';
       return kExitBadInput;
@@ -363,6 +420,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   write_pids(pids_file, children, group);
   const auto launched = Clock::now();
   const auto deadline = launched + std::chrono::seconds(o.timeout_s);
+  const bool has_bound = o.stop_after_s > 0;
+  const auto bound = launched + std::chrono::seconds(o.stop_after_s);
+  bool bounded_stop = false;
+  auto last_sample = launched;
   FaultSchedule schedule(plan, launched);
   DecisionLogTail tail(decision_log);
   std::vector<FiredFault> fired;
@@ -374,7 +435,21 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       timed_out = true;
       break;
     }
+    if (has_bound && Clock::now() > bound) {
+      bounded_stop = true;
+      break;
+    }
     const std::optional<std::uint64_t> decided = tail.poll();
+    if (Clock::now() - last_sample >= 500ms) {
+      last_sample = Clock::now();
+      for (Child& c : children) {
+        if (c.pid <= 0 || c.exit) continue;
+        const std::uint64_t rss = proc_status_kb(c.pid, "VmRSS");
+        if (rss == 0) continue;
+        c.rss_kb.emplace_back(decided.value_or(0), rss);
+        c.peak_kb = std::max(c.peak_kb, proc_status_kb(c.pid, "VmHWM"));
+      }
+    }
     while (const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided)) {
       Child* c = nullptr;
       for (Child& x : children)
@@ -386,12 +461,14 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         if (c->pid <= 0 || c->exit) {
           record.note = c->name + " had already exited";
         } else {
+          c->peak_kb = std::max(c->peak_kb, proc_status_kb(c->pid, "VmHWM"));
           ::kill(c->pid, SIGKILL);
           int status = 0;
           waitpid(c->pid, &status, 0);
           c->exit = 128 + SIGKILL;
           c->killed_last = true;
           ++c->killed;
+          close_memory_record(*c);
         }
       } else if (const int rc = spawn(*c, out_dir / (c->name + ".log"), group); rc != 0) {
         record.note = "cannot start " + c->argv[0] + ": " + std::strerror(rc);
@@ -411,7 +488,9 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     std::this_thread::sleep_for(50ms);
     reap(children);
   }
+  const std::optional<std::uint64_t> decided_at_stop = tail.poll();
   stop_all(children, group);
+  for (Child& c : children) close_memory_record(c);
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 
@@ -440,18 +519,59 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     std::ofstream(out_dir / "mission.svg") << sim::mission_svg(model, picture, svg);
   }
 
-  bool failed = spawn_failed || timed_out || g_interrupted.load() || outcome == "none";
+  // Every joint action the world executed must be in the decision log for its step, with its
+  // check or as a fallback with its reason: anything else is a command issued without a check.
+  std::uint64_t executed_steps = 0, unchecked = 0;
+  {
+    std::map<std::uint64_t, std::set<std::uint64_t>> logged;
+    for (const std::string& line : lines) {
+      if (!services::json_field(line, "command")) continue;
+      const auto feasible = services::json_field(line, "feasible");
+      const bool checked = feasible && *feasible != "null";
+      const bool fallback = services::json_field(line, "fallback") == "true" &&
+                            !services::json_field(line, "reason").value_or("").empty();
+      if (checked || fallback) logged[field_uint(line, "step")].insert(field_uint(line, "command"));
+    }
+    std::ifstream in(executed_log);
+    std::uint64_t step = 0, action = 0;
+    while (in >> step >> action) {
+      ++executed_steps;
+      const auto it = logged.find(step);
+      if (it == logged.end() || !it->second.count(action)) {
+        ++unchecked;
+        err << "beliefguard run: step " << step << ": the robots executed joint action " << action
+            << ", which the decision log does not show checked\n";
+      }
+    }
+  }
+
+  // A time-bounded run (soak) stops every process on purpose: that is not a failure.
+  bool failed = spawn_failed || timed_out || g_interrupted.load() || (outcome == "none" && !bounded_stop) || unchecked > 0;
   // A process ended by a kill fault and not restarted is the fault's doing, not a failure.
   for (const Child& c : children) {
     if (c.deferred && c.starts == 0) continue;
-    failed = failed || (!c.killed_last && (!c.exit || *c.exit != 0));
+    const bool stopped_by_bound = bounded_stop && c.exit && (*c.exit == 130 || *c.exit == 128 + SIGTERM);
+    failed = failed || (!c.killed_last && !stopped_by_bound && (!c.exit || *c.exit != 0));
   }
   for (const FiredFault& f : fired) failed = failed || !f.note.empty();
   for (std::size_t i = schedule.fired_count(); i < plan.size(); ++i) {
+    if (o.soak) break;  // a soak's plan outlasting the run is expected; the report says how many fired
     failed = true;
     err << "beliefguard run: fault " << plan[i].text << " never fired (the mission ended first)\n";
   }
+  // A kill is survived when the mission decided further steps after the process came back.
+  std::uint64_t kills = 0, survived = 0;
+  for (std::size_t i = 0; i < fired.size(); ++i) {
+    if (plan[i].action != FaultSpec::Action::kKill || !fired[i].note.empty()) continue;
+    ++kills;
+    for (std::size_t j = i + 1; j < fired.size(); ++j) {
+      if (plan[j].process != plan[i].process || plan[j].action != FaultSpec::Action::kRestart) continue;
+      if (fired[j].note.empty() && decided_at_stop && (!fired[j].step || *decided_at_stop > *fired[j].step)) ++survived;
+      break;
+    }
+  }
   if (timed_out) err << "beliefguard run: the mission did not finish within " << o.timeout_s << " s: stopped\n";
+  if (bounded_stop) err << "beliefguard run: time bound of " << o.stop_after_s << " s reached: every process stopped\n";
   if (g_interrupted.load()) err << "beliefguard run: interrupted: every process stopped\n";
   for (const Child& c : children)
     if (c.exit && *c.exit != 0 && !c.killed_last)
@@ -459,19 +579,23 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
           << ")\n";
 
   if (o.json) {
-    out << "{\"outcome\":" << services::json_quote(outcome) << ",\"steps\":" << steps
+    out << "{\"outcome\":" << services::json_quote(bounded_stop && outcome == "none" ? "stopped" : outcome)
+        << ",\"steps\":" << (bounded_stop && outcome == "none" ? executed_steps : steps)
         << ",\"interventions\":" << interventions << ",\"constraint_violations\":" << violations
         << ",\"belief_safety_violations\":" << belief_violations << ",\"processes\":[";
     for (std::size_t i = 0; i < children.size(); ++i)
       out << (i ? "," : "") << "{\"name\":" << services::json_quote(children[i].name)
           << ",\"exit\":" << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null"))
-          << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed << "}";
+          << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed
+          << ",\"peak_rss_kb\":" << children[i].peak_kb << ",\"rss_kb_early\":" << children[i].longest_early_kb
+          << ",\"rss_kb_late\":" << children[i].longest_late_kb << "}";
     out << "],\"faults\":[";
     for (std::size_t i = 0; i < fired.size(); ++i)
       out << (i ? "," : "") << "{\"spec\":" << services::json_quote(fired[i].spec)
           << ",\"step\":" << (fired[i].step ? std::to_string(*fired[i].step) : std::string("null"))
           << ",\"ms\":" << fired[i].ms << ",\"carried_out\":" << (fired[i].note.empty() ? "true" : "false") << "}";
-    out << "]}\n";
+    out << "],\"executed_steps\":" << executed_steps << ",\"unchecked_commands\":" << unchecked
+        << ",\"kills\":" << kills << ",\"kills_survived\":" << survived << "}\n";
   } else {
     out << scenario.name << " over " << o.dds << " (domain " << o.domain << ", seed " << o.seed << ", " << o.replicas
         << (o.replicas == 1 ? " replica" : " replicas") << "): " << outcome << " after " << steps << " steps, "
@@ -482,6 +606,14 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       if (c.starts > 1 || c.killed > 0 || c.deferred)
         out << " (started " << c.starts << "×, killed " << c.killed << "× by faults)";
       out << '\n';
+    }
+    if (o.soak || !fired.empty())
+      out << "steps executed " << executed_steps << ", kills " << kills << " (survived " << survived
+          << "), commands executed without a check " << unchecked << '\n';
+    if (o.soak) {
+      out << "memory (RSS, kB): process | peak | after a fifth of its longest run | at its end\n";
+      for (const Child& c : children)
+        out << "  " << c.name << " | " << c.peak_kb << " | " << c.longest_early_kb << " | " << c.longest_late_kb << '\n';
     }
     for (const FiredFault& f : fired)
       out << "  fault " << f.spec << ": " << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at "

@@ -22,6 +22,12 @@ struct RunOptions {
   std::uint32_t timeout_s = 600;       // the whole mission, start-up included
   std::string qos_dir;                 // default: deploy/qos of the source tree
   std::vector<std::string> faults;     // --fault SPEC, in order (fault_plan.hpp)
+  // Soak (`beliefguard soak`): random kill/restart faults drawn from fault_seed, a time bound that
+  // ends the run without counting as a failure, and a report of memory and unchecked commands.
+  bool soak = false;
+  std::uint32_t random_faults = 0;
+  std::uint64_t fault_seed = 1;
+  std::uint32_t stop_after_s = 0;      // 0: no time bound (the mission's own end)
 };
 
 /// Exit codes: 0 every process exited 0 and the mission ended (whatever its outcome), 1 a process
