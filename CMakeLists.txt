@@ -32,13 +32,14 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+# JSON: the CLI's check-log reads decision logs; the tests read the CLI's output.
+find_package(nlohmann_json 3 REQUIRED)
 add_subdirectory(common)
 add_subdirectory(services)
 
 if(BELIEFGUARD_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  find_package(nlohmann_json 3 REQUIRED)
   add_subdirectory(tests)
 endif()
 

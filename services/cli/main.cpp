@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "simulate_command.hpp"
 #include "evaluate_command.hpp"
+#include "decision_log_check.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
@@ -107,6 +108,16 @@ int main(int argc, char** argv) {
                       "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. kill:belief-0@step=20); "
                       "repeatable");
 
+  CheckLogOptions check_log;
+  CLI::App* check_log_cmd = app.add_subcommand(
+      "check-log",
+      "Audit a mission's decision log: every step decided once, every command checked (or a fallback with its "
+      "reason), replicas agreeing, and every joint action the robots executed among the checked ones");
+  check_log_cmd->add_option("PATH", check_log.path, "decisions.jsonl, or a `beliefguard run --out` folder")->required();
+  check_log_cmd->add_option("--executed", check_log.executed,
+                            "the world's executed log (default: executed.txt beside the decision log)");
+  check_log_cmd->add_flag("--json", check_log.json, "one JSON object with the figures and every problem");
+
   RunOptions soak;
   soak.soak = true;
   soak.seed = 4;  // with the soak scenario: the filter holds the robots back for the whole step limit
@@ -156,6 +167,7 @@ int main(int argc, char** argv) {
     if (*evaluate_cmd) return run_evaluate(evaluate, std::cout, std::cerr);
     if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
     if (*run_cmd) return run_run(run, std::cout, std::cerr);
+    if (*check_log_cmd) return run_check_log(check_log, std::cout, std::cerr);
     if (*soak_cmd) {
       soak.stop_after_s = soak_minutes * 60;
       soak.timeout_s = soak.stop_after_s + 120;

@@ -27,6 +27,7 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
 #include "commands.hpp"
+#include "decision_log_check.hpp"
 #include "fault_plan.hpp"
 #include "json_text.hpp"
 #include "world_node.hpp"
@@ -520,33 +521,21 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   }
 
   // Every joint action the world executed must be in the decision log for its step, with its
-  // check or as a fallback with its reason: anything else is a command issued without a check.
-  std::uint64_t executed_steps = 0, unchecked = 0;
-  {
-    std::map<std::uint64_t, std::set<std::uint64_t>> logged;
-    for (const std::string& line : lines) {
-      if (!services::json_field(line, "command")) continue;
-      const auto feasible = services::json_field(line, "feasible");
-      const bool checked = feasible && *feasible != "null";
-      const bool fallback = services::json_field(line, "fallback") == "true" &&
-                            !services::json_field(line, "reason").value_or("").empty();
-      if (checked || fallback) logged[field_uint(line, "step")].insert(field_uint(line, "command"));
-    }
-    std::ifstream in(executed_log);
-    std::uint64_t step = 0, action = 0;
-    while (in >> step >> action) {
-      ++executed_steps;
-      const auto it = logged.find(step);
-      if (it == logged.end() || !it->second.count(action)) {
-        ++unchecked;
-        err << "beliefguard run: step " << step << ": the robots executed joint action " << action
-            << ", which the decision log does not show checked\n";
-      }
+  // check or as a fallback with its reason; every step decided once; replicas agreeing.
+  DecisionLogAudit audit;
+  if (fs::exists(decision_log)) {
+    try {
+      audit = audit_decision_log(decision_log.string(), fs::exists(executed_log) ? executed_log.string() : "");
+    } catch (const std::exception& e) {
+      audit.problems.push_back(e.what());
     }
   }
+  for (const std::string& p : audit.problems) err << "beliefguard run: decision log: " << p << '\n';
+  const std::uint64_t executed_steps = audit.executed_steps, unchecked = audit.unchecked;
 
   // A time-bounded run (soak) stops every process on purpose: that is not a failure.
-  bool failed = spawn_failed || timed_out || g_interrupted.load() || (outcome == "none" && !bounded_stop) || unchecked > 0;
+  bool failed = spawn_failed || timed_out || g_interrupted.load() || (outcome == "none" && !bounded_stop) ||
+                !audit.problems.empty();
   // A process ended by a kill fault and not restarted is the fault's doing, not a failure.
   for (const Child& c : children) {
     if (c.deferred && c.starts == 0) continue;
