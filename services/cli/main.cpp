@@ -10,6 +10,7 @@
 #include "evaluate_command.hpp"
 #include "decision_log_check.hpp"
 #include "run_command.hpp"
+#include "watch_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
@@ -118,6 +119,20 @@ int main(int argc, char** argv) {
                             "the world's executed log (default: executed.txt beside the decision log)");
   check_log_cmd->add_flag("--json", check_log.json, "one JSON object with the figures and every problem");
 
+  WatchOptions watch;
+  CLI::App* watch_cmd = app.add_subcommand(
+      "watch",
+      "Follow the belief replicas' digests on the status topic (a read-only DDS participant) and report any "
+      "step where replicas diverge");
+  watch_cmd->add_option("--dds", watch.dds, "fastdds | cyclonedds (default cyclonedds)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  watch_cmd->add_option("--domain", watch.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  watch_cmd->add_option("--qos", watch.qos, "QoS file (default deploy/qos/<vendor>.xml)");
+  watch_cmd->add_flag("--loopback", watch.loopback, "pin discovery and data to 127.0.0.1 (as `beliefguard run` does)");
+  watch_cmd->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
+      ->check(CLI::Range(1u, 86400u));
+  watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
+
   RunOptions soak;
   soak.soak = true;
   soak.seed = 4;  // with the soak scenario: the filter holds the robots back for the whole step limit
@@ -168,6 +183,7 @@ int main(int argc, char** argv) {
     if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
     if (*run_cmd) return run_run(run, std::cout, std::cerr);
     if (*check_log_cmd) return run_check_log(check_log, std::cout, std::cerr);
+    if (*watch_cmd) return run_watch(watch, std::cout, std::cerr);
     if (*soak_cmd) {
       soak.stop_after_s = soak_minutes * 60;
       soak.timeout_s = soak.stop_after_s + 120;

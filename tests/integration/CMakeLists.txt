@@ -24,10 +24,10 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
-  # The launcher as a user drives it: --fault, Ctrl-C.
+  # The launcher as a user drives it: --fault, Ctrl-C; `beliefguard watch`.
   beliefguard_test(launcher_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.cpp
-    LIBS beliefguard_config nlohmann_json::nlohmann_json
+    LIBS beliefguard_config beliefguard_service_common nlohmann_json::nlohmann_json
     ENVIRONMENT "${process_test_env}")
   target_compile_definitions(launcher_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

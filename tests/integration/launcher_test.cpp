@@ -1,5 +1,6 @@
 // `beliefguard run` as a user drives it: faults injected with --fault, a fault that never fires,
-// a bad spec, and Ctrl-C stopping every process (each test its own DDS domain id, 180–189).
+// a bad spec, Ctrl-C stopping every process; `beliefguard watch` beside a run and against a
+// replica that publishes a wrong digest (each test its own DDS domain id, 180–189).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -20,7 +21,9 @@
 
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
+#include "beliefguard/transport/transport.hpp"
 #include "cli_runner.hpp"
+#include "status.hpp"
 
 extern char** environ;
 
@@ -154,6 +157,96 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
     EXPECT_EQ(::kill(pid, 0), -1) << name << " (pid " << pid << ") still runs";
     EXPECT_EQ(errno, ESRCH) << name;
   }
+}
+
+// Starts `beliefguard watch` in the background; returns its pid, output in `out_file`.
+pid_t start_watch(const std::vector<std::string>& extra, const fs::path& out_file) {
+  std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "watch", "--dds", "cyclonedds", "--loopback", "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  EXPECT_EQ(waitpid(pid, &status, 0), pid);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::vector<nlohmann::json> json_lines(const fs::path& file) {
+  std::vector<nlohmann::json> lines;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+TEST(Watch, FollowsEveryReplicasDigestOfARealRun) {
+  const fs::path dir = testing::scratch_dir() / "watch-run";
+  fs::create_directories(dir);
+  const pid_t watch = start_watch({"--domain", "184"}, dir / "watch.out");
+  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario +
+                                               " --seed 7 --dds cyclonedds --domain 184 --replicas 2 --timeout 120"
+                                               " --step-timeout-ms 30000 --out " +
+                                               (dir / "run").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(wait_exit(watch), 0);
+  const std::vector<nlohmann::json> lines = json_lines(dir / "watch.out");
+  ASSERT_EQ(lines.size(), 1u) << "no divergence expected";
+  EXPECT_EQ(lines[0]["event"], "summary");
+  EXPECT_EQ(lines[0]["replicas"], 2);
+  EXPECT_EQ(lines[0]["steps"], 28);  // b^0 .. b^27 of the 27-step mission
+  EXPECT_EQ(lines[0]["steps_compared"], 28);
+  EXPECT_EQ(lines[0]["divergences"], 0);
+  EXPECT_EQ(lines[0]["outcome"], "success");
+}
+
+TEST(Watch, NamesTheStepWhereAReplicaPublishesADifferentDigest) {
+  // Two replicas as a faulty deployment would have them: they agree on step 0, not on step 1.
+  transport::TransportOptions o;
+  o.domain = 185;
+  o.participant_name = "test-replicas";
+  o.qos_file = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos/cyclonedds.xml";
+  o.loopback = true;
+  auto t = transport::make_transport("cyclonedds", o);
+  auto digest = [&](int replica, int step, const std::string& d) {
+    t->publish(transport::StatusMsg{services::format_status({{"process", "belief-" + std::to_string(replica)},
+                                                              {"event", "belief"},
+                                                              {"replica", std::to_string(replica)},
+                                                              {"step", std::to_string(step)},
+                                                              {"digest", d}})});
+  };
+  digest(0, 0, "00000000000000aa");
+  digest(1, 0, "00000000000000aa");
+  digest(0, 1, "00000000000000bb");
+  digest(1, 1, "00000000000000cc");
+  const fs::path dir = testing::scratch_dir() / "watch-divergence";
+  fs::create_directories(dir);
+  const pid_t watch = start_watch({"--domain", "185", "--seconds", "4"}, dir / "watch.out");
+  EXPECT_EQ(wait_exit(watch), 1);
+  const std::vector<nlohmann::json> lines = json_lines(dir / "watch.out");
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["event"], "divergence");
+  EXPECT_EQ(lines[0]["step"], 1);
+  EXPECT_EQ(lines[0]["replicas"]["0"], "00000000000000bb");
+  EXPECT_EQ(lines[0]["replicas"]["1"], "00000000000000cc");
+  EXPECT_EQ(lines[1]["divergences"], 1);
+  EXPECT_EQ(lines[1]["steps_compared"], 2);
+}
+
+TEST(Watch, SaysSoWhenNothingIsHeard) {
+  const fs::path dir = testing::scratch_dir() / "watch-silence";
+  fs::create_directories(dir);
+  const pid_t watch = start_watch({"--domain", "186", "--seconds", "1"}, dir / "watch.out");
+  EXPECT_EQ(wait_exit(watch), 1);
 }
 
 }  // namespace
