@@ -7,3 +7,22 @@ target_compile_definitions(belief_bench PRIVATE
 
 add_executable(grid_bench grid_bench.cpp)
 target_link_libraries(grid_bench PRIVATE beliefguard_math benchmark::benchmark beliefguard_flags)
+
+# Per-step latency of the distributed mission over DDS (issue 4): spawns the real service processes,
+# plays the world and the agents, and measures ddsperf ping/pong in the same run (bench/step_latency.sh).
+if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
+  add_executable(step_latency_bench step_latency_bench.cpp)
+  target_link_libraries(step_latency_bench PRIVATE beliefguard_belief_service beliefguard_planner_service
+    beliefguard_arbiter_service beliefguard_config benchmark::benchmark beliefguard_flags)
+  target_compile_definitions(step_latency_bench PRIVATE
+    BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BELIEFGUARD_SERVICES_DIR="$<TARGET_FILE_DIR:beliefguard-belief>")
+  add_dependencies(step_latency_bench beliefguard-belief beliefguard-planner beliefguard-arbiter)
+  if(BELIEFGUARD_BUILD_TESTS)
+    # Smoke run so the benchmark cannot rot: 50 steps per vendor and a short ddsperf; it asserts that
+    # every step completed and every process exited 0, never a timing (domains 104–107).
+    add_test(NAME step_latency_smoke
+      COMMAND step_latency_bench --steps=50 --domain-base=104 --ddsperf-seconds=1)
+    set_tests_properties(step_latency_smoke PROPERTIES TIMEOUT 600 LABELS "bench")
+  endif()
+endif()

@@ -1,0 +1,1054 @@
+// Per-step latency of the distributed mission (issue 4, item 8): the real belief, planner and arbiter
+// processes over each vendor, this program playing the world and the agents, beside ddsperf ping/pong.
+//
+// One step: the world opens step t, the agents publish z^t; the latency is from the publish of the
+// last agent's observation to the moment the last agent holds the command of step t (four one-way hops:
+// observation → belief → planner → arbiter → agents). Times come from steady_clock, system-wide on
+// Linux, so the processes' clocks agree. The same services' code run in this process over the
+// in-memory transport (no DDS, no thread wake-ups) gives the compute floor of a step.
+#include <benchmark/benchmark.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "arbiter_service.hpp"
+#include "belief_service.hpp"
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/transport/memory_transport.hpp"
+#include "grid_codec.hpp"
+#include "planner_service.hpp"
+#include "status.hpp"
+#include "transport_factory.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace beliefguard;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// ---- settings (flags of this program, taken out of argv before Google Benchmark sees it) ----------------
+
+struct Settings {
+  std::uint32_t steps = 1000;
+  std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
+  std::uint32_t domain_base = 100;  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3
+  std::chrono::microseconds gap{1000};  // between a step's command and the next step (the world's own work)
+  double ddsperf_seconds = 5.0;
+  bool ddsperf = true;
+  bool breakdown = false;
+  std::string pong_vendor;  // --pong=VENDOR: this process is the far end of transport_rtt (internal)
+  std::uint32_t pong_domain = 0;  // this process also reads b^t and the proposals and stamps their arrival (one more reader each)
+  std::uint32_t step_timeout_ms = 30000;  // the services' deadline: generous, a loaded machine must not fall back
+  std::string out;                        // Markdown table file ("" = stdout only)
+  std::string scenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
+  std::uint64_t seed = 7;
+};
+Settings g_settings;
+bool g_failed = false;  // any benchmark failed: the program exits 1 (the smoke ctest relies on it)
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, sep);)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// Returns false (with a message) on a bad flag of ours; leaves Google Benchmark's flags in argv.
+bool parse_settings(int& argc, char** argv) {
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    const std::string key = a.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : a.substr(eq + 1);
+    try {
+      if (key == "--steps") {
+        g_settings.steps = static_cast<std::uint32_t>(std::stoul(value));
+        if (g_settings.steps == 0) throw std::invalid_argument("0");
+      } else if (key == "--vendors") {
+        g_settings.vendors = split(value, ',');
+        for (const std::string& v : g_settings.vendors)
+          if (v != "fastdds" && v != "cyclonedds" && v != "mixed") throw std::invalid_argument(v);
+      } else if (key == "--domain-base") {
+        g_settings.domain_base = static_cast<std::uint32_t>(std::stoul(value));
+        if (g_settings.domain_base > 222) throw std::invalid_argument(value);
+      } else if (key == "--gap-us") {
+        g_settings.gap = std::chrono::microseconds(std::stoul(value));
+      } else if (key == "--ddsperf-seconds") {
+        g_settings.ddsperf_seconds = std::stod(value);
+        if (!(g_settings.ddsperf_seconds >= 1.0)) throw std::invalid_argument(value);
+      } else if (key == "--breakdown") {
+        g_settings.breakdown = true;
+      } else if (key == "--pong") {
+        g_settings.pong_vendor = value;
+      } else if (key == "--pong-domain") {
+        g_settings.pong_domain = static_cast<std::uint32_t>(std::stoul(value));
+      } else if (key == "--no-ddsperf") {
+        g_settings.ddsperf = false;
+      } else if (key == "--step-timeout-ms") {
+        g_settings.step_timeout_ms = static_cast<std::uint32_t>(std::stoul(value));
+      } else if (key == "--out") {
+        g_settings.out = value;
+      } else if (key == "--scenario") {
+        g_settings.scenario = value;
+      } else if (key == "--seed") {
+        g_settings.seed = std::stoull(value);
+      } else {
+        rest.push_back(argv[i]);
+        continue;
+      }
+    } catch (const std::exception&) {
+      std::cerr << "step_latency_bench: " << key << ": bad value '" << value << "'\n";
+      return false;
+    }
+  }
+  argc = static_cast<int>(rest.size());
+  for (int i = 0; i < argc; ++i) argv[i] = rest[static_cast<std::size_t>(i)];
+  return true;
+}
+
+// ---- statistics ----------------------------------------------------------------------------------------------
+
+struct Stats {
+  std::size_t n = 0;
+  double p50 = 0, p99 = 0, mean = 0, max = 0;  // µs
+};
+
+Stats stats_of(std::vector<double> us) {
+  Stats s;
+  s.n = us.size();
+  if (us.empty()) return s;
+  std::sort(us.begin(), us.end());
+  // Nearest rank: the smallest value with at least q of the samples at or below it.
+  auto rank = [&](double q) { return us[static_cast<std::size_t>(std::ceil(q * static_cast<double>(us.size()))) - 1]; };
+  s.p50 = rank(0.50);
+  s.p99 = rank(0.99);
+  double sum = 0;
+  for (double v : us) sum += v;
+  s.mean = sum / static_cast<double>(us.size());
+  s.max = us.back();
+  return s;
+}
+
+double us_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+// ---- child processes -----------------------------------------------------------------------------------------
+
+/// The processes this program started, in one process group of their own; the destructor stops
+/// whatever is still running (SIGTERM, then SIGKILL) and reaps it.
+class Children {
+ public:
+  ~Children() { stop(); }
+
+  /// posix_spawn with stdout and stderr into `log`; `env` replaces the environment when not empty.
+  bool spawn(const std::string& name, std::vector<std::string> argv, const fs::path& log,
+             const std::vector<std::string>& env = {}) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setpgroup(&attr, group_);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    std::vector<char*> args;
+    for (std::string& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    std::vector<std::string> env_copy = env;
+    std::vector<char*> envp;
+    for (std::string& e : env_copy) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(), env.empty() ? environ : envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    posix_spawnattr_destroy(&attr);
+    if (rc != 0) {
+      error_ = "cannot start " + argv[0] + ": " + std::strerror(rc);
+      return false;
+    }
+    if (group_ == 0) group_ = pid;
+    procs_.push_back({name, pid, std::nullopt, log});
+    return true;
+  }
+
+  /// Waits until every child exited or `timeout` passed; true when all did.
+  bool wait_all(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      reap();
+      if (all_exited()) return true;
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+
+  /// Exit code of child `name` (128 + signal), nullopt while running.
+  std::optional<int> exit_of(const std::string& name) {
+    reap();
+    for (const Proc& p : procs_)
+      if (p.name == name) return p.exit;
+    return std::nullopt;
+  }
+
+  /// "" when every child exited 0, else which did not, with its log.
+  std::string failures() {
+    reap();
+    std::string out;
+    for (const Proc& p : procs_) {
+      if (p.exit && *p.exit == 0) continue;
+      out += (out.empty() ? "" : "; ") + p.name + (p.exit ? " exited " + std::to_string(*p.exit) : " still running") +
+             " (log " + p.log.string() + ")";
+    }
+    return out;
+  }
+
+  void stop() {
+    if (group_ <= 0) return;
+    reap();
+    if (!all_exited()) {
+      killpg(group_, SIGTERM);
+      if (!wait_all(3000ms)) {
+        killpg(group_, SIGKILL);
+        for (Proc& p : procs_) {
+          if (p.exit) continue;
+          int status = 0;
+          waitpid(p.pid, &status, 0);
+          p.exit = 128 + SIGKILL;
+        }
+      }
+    }
+    group_ = 0;
+  }
+
+  const std::string& error() const { return error_; }
+
+ private:
+  struct Proc {
+    std::string name;
+    pid_t pid;
+    std::optional<int> exit;
+    fs::path log;
+  };
+  void reap() {
+    for (Proc& p : procs_) {
+      if (p.exit) continue;
+      int status = 0;
+      if (waitpid(p.pid, &status, WNOHANG) == p.pid)
+        p.exit = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+  }
+  bool all_exited() const {
+    return std::all_of(procs_.begin(), procs_.end(), [](const Proc& p) { return p.exit.has_value(); });
+  }
+  pid_t group_ = 0;
+  std::vector<Proc> procs_;
+  std::string error_;
+};
+
+fs::path scratch_root() {
+  static const fs::path root = [] {
+    const fs::path p = fs::temp_directory_path() / ("beliefguard-step-latency-" + std::to_string(getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return root;
+}
+
+// ---- ddsperf ping/pong: the round-trip floor of the machine, in this run ------------------------------------
+
+struct RttResult {
+  bool ok = false;
+  std::string error;
+  std::string ping_command, pong_command;
+  Stats rtt;  // p50: median of the per-second medians; p99: median of the per-second 99th percentiles
+  std::uint64_t roundtrips = 0;
+};
+
+// ddsperf prints one line per second: "... size 12 mean 6.2us min 4.1us 50% 4.3us 90% 4.8us 99% 12.1us max ... cnt N".
+RttResult parse_ddsperf(const fs::path& file) {
+  RttResult r;
+  std::ifstream in(file);
+  const std::regex line_re(R"(size (\d+) mean ([0-9.]+)us min ([0-9.]+)us 50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt (\d+))");
+  std::vector<double> p50s, p99s, maxes;
+  double weighted_mean = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (!std::regex_search(line, m, line_re)) continue;
+    const std::uint64_t cnt = std::stoull(m[8]);
+    if (cnt == 0) continue;
+    p50s.push_back(std::stod(m[4]));
+    p99s.push_back(std::stod(m[6]));
+    maxes.push_back(std::stod(m[7]));
+    weighted_mean += std::stod(m[2]) * static_cast<double>(cnt);
+    r.roundtrips += cnt;
+  }
+  if (p50s.empty()) {
+    r.error = "no round-trip line in " + file.string();
+    return r;
+  }
+  r.rtt.n = p50s.size();
+  r.rtt.p50 = stats_of(p50s).p50;
+  r.rtt.p99 = stats_of(p99s).p50;
+  r.rtt.max = *std::max_element(maxes.begin(), maxes.end());
+  r.rtt.mean = weighted_mean / static_cast<double>(r.roundtrips);
+  r.ok = true;
+  return r;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const std::string& s : v) out += (out.empty() ? "" : " ") + s;
+  return out;
+}
+
+/// ping and pong as two processes on a private domain, pinned to 127.0.0.1 (no multicast needed).
+/// `rate` "" = the next ping as soon as the pong is back (hot threads); "1kHz" = a ping per ms, as the steps.
+RttResult run_ddsperf(const std::string& rate) {
+  const std::string domain = std::to_string(g_settings.domain_base + 3);
+  const std::string uri =
+      "CYCLONEDDS_URI=<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/>"
+      "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+      "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::strncmp(*e, "CYCLONEDDS_URI=", 15) != 0) env.emplace_back(*e);
+  env.push_back(uri);
+  const auto secs = static_cast<long>(std::ceil(g_settings.ddsperf_seconds));
+  const std::vector<std::string> pong{"ddsperf", "-i", domain, "-D", std::to_string(secs + 12), "pong"};
+  std::vector<std::string> ping{"ddsperf", "-i", domain, "-D", std::to_string(secs + 1), "-Qminmatch:1",
+                                "-Qinitwait:10", "ping"};
+  if (!rate.empty()) ping.push_back(rate);
+  RttResult r;
+  r.pong_command = join(pong);
+  r.ping_command = join(ping);
+  const fs::path dir = scratch_root() / ("ddsperf" + (rate.empty() ? std::string() : "-" + rate));
+  fs::create_directories(dir);
+  Children children;
+  if (!children.spawn("pong", pong, dir / "pong.log", env) || !children.spawn("ping", ping, dir / "ping.log", env)) {
+    r.error = children.error() + " (ddsperf is in the Debian package cyclonedds-tools)";
+    return r;
+  }
+  // ping ends by itself (-D); pong is stopped once ping is done.
+  const auto ping_deadline = std::chrono::milliseconds(static_cast<long>((static_cast<double>(secs) + 14) * 1000));
+  const auto until = Clock::now() + ping_deadline;
+  while (!children.exit_of("ping") && Clock::now() < until) std::this_thread::sleep_for(50ms);
+  const std::optional<int> ping_exit = children.exit_of("ping");
+  children.stop();
+  if (!ping_exit || *ping_exit != 0) {
+    r.error = "ddsperf ping " + (ping_exit ? "exited " + std::to_string(*ping_exit) : std::string("did not finish")) +
+              " (log " + (dir / "ping.log").string() + ")";
+    return r;
+  }
+  RttResult parsed = parse_ddsperf(dir / "ping.log");
+  parsed.ping_command = r.ping_command;
+  parsed.pong_command = r.pong_command;
+  return parsed;
+}
+
+std::map<std::string, RttResult>& rtt_results() {
+  static std::map<std::string, RttResult> results;
+  return results;
+}
+
+/// Measured once per run (the first benchmark that needs it), then shared by every ratio.
+const RttResult& rtt(const std::string& mode) {
+  auto& all = rtt_results();
+  auto it = all.find(mode);
+  if (it == all.end()) it = all.emplace(mode, run_ddsperf(mode == "back-to-back" ? "" : mode)).first;
+  return it->second;
+}
+
+void bm_ddsperf(benchmark::State& state, const std::string& mode) {
+  const RttResult& r = rtt(mode);
+  for (auto _ : state) state.SetIterationTime(r.rtt.p50 * 1e-6);
+  if (!r.ok) {
+    g_failed = true;
+    state.SkipWithError(r.error.c_str());
+    return;
+  }
+  state.counters["p50_us"] = r.rtt.p50;
+  state.counters["p99_us"] = r.rtt.p99;
+  state.counters["mean_us"] = r.rtt.mean;
+  state.counters["max_us"] = r.rtt.max;
+  state.counters["roundtrips"] = static_cast<double>(r.roundtrips);
+}
+
+// ---- the pipeline over DDS: real service processes, this process as the world and the agents ----------------
+
+struct Model {
+  GridScenario scenario;
+  grid::GridModel model;
+  explicit Model(const std::string& path) : scenario(load_scenario(path)), model(scenario.params) {}
+};
+const Model& model() {
+  static const Model m(g_settings.scenario);
+  return m;
+}
+
+/// The ground truth the observations are drawn from: the robots move as commanded (the model's own
+/// motion noise) and sense the world generate_world drew, so every observation is possible under the
+/// model. Outcomes are not judged: the carrier may reach the sample and the mission goes on, so any
+/// number of steps can be driven.
+class Truth {
+ public:
+  Truth(const grid::GridModel& m, std::uint64_t seed)
+      : m_(m), world_(grid::generate_world(m.params(), seed)), motion_(seed * 2 + 1), sensing_(seed * 2 + 2) {
+    for (const grid::RobotSpec& r : m.params().robots) positions_.push_back(r.start);
+  }
+  std::vector<transport::ObservationMsg> observe(std::uint32_t step) {
+    const grid::GridObservation z = m_.sense(positions_, world_, sensing_);
+    std::vector<transport::ObservationMsg> out;
+    for (std::size_t i = 0; i < z.robots.size(); ++i)
+      out.push_back(services::to_observation(services::to_sensing(step, static_cast<std::uint32_t>(i), z.robots[i])));
+    return out;
+  }
+  void move(std::size_t joint_action) { positions_ = m_.move(positions_, joint_action, motion_); }
+
+ private:
+  const grid::GridModel& m_;
+  grid::GridWorld world_;
+  std::mt19937_64 motion_;
+  std::mt19937_64 sensing_;
+  std::vector<grid::Cell> positions_;
+};
+
+transport::StatusMsg world_status(const std::string& event, const std::string& key, std::uint32_t value) {
+  services::StatusFields f{{"process", "world"}, {"event", event}, {key, std::to_string(value)}};
+  if (event == "end") f["outcome"] = "timeout";  // the bench's step limit; "aborted" would fail the services
+  return transport::StatusMsg{services::format_status(f)};
+}
+
+/// One agent: its own participant (as its own process would have) and a thread blocked in the
+/// transport's wait(), stamping each command when the agent takes it, as AgentNode's loop does.
+class AgentEndpoint {
+ public:
+  struct Received {
+    std::uint32_t step;
+    std::uint32_t joint_action;
+    bool fallback;
+    Clock::time_point at;
+  };
+
+  AgentEndpoint(std::unique_ptr<transport::Transport> t, std::mutex& m, std::condition_variable& cv)
+      : t_(std::move(t)), m_(m), cv_(cv) {
+    t_->subscribe(transport::Topic::kCommand);
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~AgentEndpoint() {
+    stop_ = true;
+    thread_.join();
+  }
+  AgentEndpoint(const AgentEndpoint&) = delete;
+  AgentEndpoint& operator=(const AgentEndpoint&) = delete;
+
+  transport::Transport& transport() { return *t_; }
+  /// Under the shared mutex.
+  const std::optional<Received>& last() const { return last_; }
+
+ private:
+  void loop() {
+    while (!stop_) {
+      (void)t_->wait(20ms);
+      std::vector<transport::CommandMsg> cmds = t_->take_commands();
+      if (cmds.empty()) continue;
+      const Clock::time_point now = Clock::now();
+      const std::lock_guard<std::mutex> lock(m_);
+      for (const transport::CommandMsg& c : cmds)
+        if (!last_ || c.step > last_->step) last_ = Received{c.step, c.joint_action, c.fallback, now};
+      cv_.notify_all();
+    }
+  }
+  std::unique_ptr<transport::Transport> t_;
+  std::mutex& m_;
+  std::condition_variable& cv_;
+  std::optional<Received> last_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+class Pipeline {
+ public:
+  Pipeline(const std::string& vendor, std::uint32_t domain)
+      : vendor_(vendor), domain_(domain), dir_(scratch_root() / vendor), truth_(model().model, g_settings.seed) {}
+
+  /// Starts the services and waits until they are up and matched; "" or why not.
+  std::string start() {
+    fs::create_directories(dir_);
+    // mixed, as `beliefguard run --dds mixed`: agents on Fast DDS, world and services on Cyclone DDS.
+    const std::string agents_vendor = vendor_ == "mixed" ? "fastdds" : vendor_;
+    const std::string services_vendor = vendor_ == "mixed" ? "cyclonedds" : vendor_;
+    const fs::path qos_dir = fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos";
+    const fs::path bin = BELIEFGUARD_SERVICES_DIR;
+    auto common = [&](const std::string& exe) {
+      return std::vector<std::string>{(bin / exe).string(), "--scenario", g_settings.scenario, "--seed",
+                                      std::to_string(g_settings.seed), "--dds", services_vendor, "--domain",
+                                      std::to_string(domain_), "--step-timeout-ms",
+                                      std::to_string(g_settings.step_timeout_ms), "--loopback", "--qos",
+                                      (qos_dir / (services_vendor + ".xml")).string()};
+    };
+    auto belief = common("beliefguard-belief");
+    belief.insert(belief.end(), {"--replica", "0"});
+    auto arbiter = common("beliefguard-arbiter");
+    arbiter.insert(arbiter.end(), {"--algorithm", "filter", "--decision-log", (dir_ / "decisions.jsonl").string()});
+    fs::remove(dir_ / "decisions.jsonl");
+    if (!children_.spawn("belief-0", belief, dir_ / "belief-0.log") ||
+        !children_.spawn("planner", common("beliefguard-planner"), dir_ / "planner.log") ||
+        !children_.spawn("arbiter", arbiter, dir_ / "arbiter.log"))
+      return children_.error();
+
+    auto open = [&](const std::string& v, const std::string& name) {
+      transport::TransportOptions o;
+      o.domain = domain_;
+      o.participant_name = name;
+      o.qos_file = (qos_dir / (v + ".xml")).string();
+      o.loopback = true;
+      return services::open_transport(v, o);
+    };
+    world_ = open(services_vendor, "world");
+    world_->subscribe(transport::Topic::kStatus);
+    if (g_settings.breakdown) {
+      world_->subscribe(transport::Topic::kBelief);
+      world_->subscribe(transport::Topic::kProposal);
+    }
+    for (const grid::RobotSpec& r : model().model.params().robots)
+      agents_.push_back(std::make_unique<AgentEndpoint>(open(agents_vendor, "agent-" + r.name), mutex_, cv_));
+
+    // The services announce themselves until the world's first status: wait for all three.
+    std::set<std::string> ready;
+    const std::set<std::string> expect{"belief-0", "planner", "arbiter"};
+    const auto deadline = Clock::now() + 30s;
+    while (ready != expect) {
+      if (Clock::now() > deadline) return "the services did not come up within 30 s: " + children_.failures();
+      if (const std::string f = children_.failures(); f.find("exited") != std::string::npos) return f;
+      (void)world_->wait(100ms);
+      for (const transport::StatusMsg& s : world_->take_status()) {
+        const auto fields = services::parse_status(s.data);
+        if (fields && services::status_text(*fields, "event") == "ready")
+          if (const std::string who = services::status_text(*fields, "process"); expect.count(who)) ready.insert(who);
+      }
+    }
+    // The endpoints of the other topics may still be matching (DDS discovery is per endpoint): settle,
+    // as the world does; step 0 (untimed) then re-sends its observations until its command comes back.
+    std::this_thread::sleep_for(500ms);
+    if (g_settings.breakdown) observer_ = std::thread([this] { observe(); });
+    return "";
+  }
+
+  ~Pipeline() {
+    stop_observer_ = true;
+    if (observer_.joinable()) observer_.join();
+  }
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  /// Drives step t; the latency in µs, or nullopt with `why`. `resend`: publish the observations
+  /// again every second until the command comes (the belief drops the duplicates): for step 0, whose
+  /// samples may meet readers that are still matching.
+  std::optional<double> step(std::uint32_t t, std::string& why, bool resend = false) {
+    world_->publish(world_status("step", "step", t));
+    const std::vector<transport::ObservationMsg> z = truth_.observe(t);
+    Clock::time_point sent;
+    auto publish = [&] {
+      for (std::size_t i = 0; i < z.size(); ++i) {
+        if (i + 1 == z.size()) sent = Clock::now();
+        agents_[i]->transport().publish(z[i]);
+      }
+    };
+    publish();
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto deadline = Clock::now() + std::chrono::milliseconds(g_settings.step_timeout_ms) + 10s;
+    auto arrived = [&] {
+      return std::all_of(agents_.begin(), agents_.end(), [&](const auto& a) { return a->last() && a->last()->step >= t; });
+    };
+    bool all = false;
+    while (!(all = cv_.wait_for(lock, resend ? 1s : deadline - Clock::now(), arrived)) && Clock::now() < deadline) {
+      lock.unlock();
+      publish();
+      lock.lock();
+    }
+    if (!all) {
+      why = "step " + std::to_string(t) + ": not every agent received its command: " + children_.failures();
+      return std::nullopt;
+    }
+    Clock::time_point last_received = sent;
+    for (const auto& a : agents_) {
+      if (a->last()->step != t || a->last()->joint_action != agents_[0]->last()->joint_action) {
+        why = "step " + std::to_string(t) + ": the agents hold different commands";
+        return std::nullopt;
+      }
+      last_received = std::max(last_received, a->last()->at);
+    }
+    if (g_settings.breakdown) {
+      const auto b = belief_at_.find(t);
+      const auto p = proposal_at_.find(t);
+      if (b != belief_at_.end() && p != proposal_at_.end()) {
+        to_belief_.push_back(us_between(sent, b->second));
+        to_proposal_.push_back(us_between(b->second, p->second));
+        to_command_.push_back(us_between(p->second, last_received));
+      }
+      belief_at_.erase(belief_at_.begin(), belief_at_.upper_bound(t));
+      proposal_at_.erase(proposal_at_.begin(), proposal_at_.upper_bound(t));
+    }
+    fallbacks_ += agents_[0]->last()->fallback ? 1 : 0;
+    const std::size_t action = agents_[0]->last()->joint_action;
+    lock.unlock();
+    truth_.move(action);
+    return us_between(sent, last_received);
+  }
+
+  /// The world's end after `steps` steps, the final observation, and every service's exit; "" or why not.
+  std::string finish(std::uint32_t steps) {
+    world_->publish(world_status("end", "steps", steps));
+    const std::vector<transport::ObservationMsg> z = truth_.observe(steps);
+    for (std::size_t i = 0; i < z.size(); ++i) agents_[i]->transport().publish(z[i]);
+    (void)children_.wait_all(std::chrono::milliseconds(g_settings.step_timeout_ms) + 15s);
+    std::string f = children_.failures();
+    children_.stop();
+    return f;
+  }
+
+  std::uint64_t fallbacks() const { return fallbacks_; }
+  const fs::path& dir() const { return dir_; }
+  /// --breakdown: last observation → b^t here, b^t → proposal here, proposal here → last command (µs per step).
+  const std::vector<double>& to_belief() const { return to_belief_; }
+  const std::vector<double>& to_proposal() const { return to_proposal_; }
+  const std::vector<double>& to_command() const { return to_command_; }
+
+ private:
+  void observe() {
+    while (!stop_observer_) {
+      (void)world_->wait(20ms);
+      const auto beliefs = world_->take_beliefs();
+      const auto proposals = world_->take_proposals();
+      (void)world_->take_status();
+      const Clock::time_point now = Clock::now();
+      const std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& b : beliefs) belief_at_.emplace(b.step, now);
+      for (const auto& p : proposals) proposal_at_.emplace(p.step, now);
+    }
+  }
+
+  std::string vendor_;
+  std::uint32_t domain_;
+  fs::path dir_;
+  Truth truth_;
+  Children children_;  // declared before the transports: they are closed before the children are stopped
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::unique_ptr<transport::Transport> world_;
+  std::vector<std::unique_ptr<AgentEndpoint>> agents_;
+  std::uint64_t fallbacks_ = 0;
+  std::map<std::uint32_t, Clock::time_point> belief_at_, proposal_at_;  // under mutex_
+  std::vector<double> to_belief_, to_proposal_, to_command_;
+  std::atomic<bool> stop_observer_{false};
+  std::thread observer_;
+};
+
+struct StepResult {
+  bool ok = false;
+  std::string error;
+  Stats latency;
+  std::uint64_t fallbacks = 0;
+};
+std::map<std::string, StepResult>& step_results() {
+  static std::map<std::string, StepResult> results;
+  return results;
+}
+
+void bm_step_latency(benchmark::State& state, const std::string& vendor, std::uint32_t domain) {
+  StepResult& result = step_results()[vendor];
+  auto fail = [&](const std::string& why) {
+    g_failed = true;
+    result.error = why;
+    state.SkipWithError(why.c_str());
+  };
+  if (!services::dds_available()) return fail("this build has no DDS transport");
+  Pipeline p(vendor, domain);
+  // An error set before the loop keeps Google Benchmark from entering it.
+  if (const std::string why = p.start(); !why.empty()) return fail(why);
+  std::string why;
+  if (!p.step(0, why, true)) return fail(why + " (" + p.finish(1) + ")");
+  std::vector<double> us;
+  us.reserve(g_settings.steps);
+  std::uint32_t t = 1;  // step 0 was the warm-up: the timed steps are 1..steps
+  for (auto _ : state) {
+    const std::optional<double> lat = p.step(t, why);
+    if (!lat) break;
+    state.SetIterationTime(*lat * 1e-6);
+    us.push_back(*lat);
+    ++t;
+    std::this_thread::sleep_for(g_settings.gap);
+  }
+  if (!why.empty()) {
+    (void)p.finish(t);
+    return fail(why);
+  }
+  if (const std::string f = p.finish(t); !f.empty()) return fail("a service did not exit cleanly: " + f);
+  result.ok = true;
+  result.latency = stats_of(us);
+  result.fallbacks = p.fallbacks();
+  state.counters["steps"] = static_cast<double>(us.size());
+  state.counters["p50_us"] = result.latency.p50;
+  state.counters["p99_us"] = result.latency.p99;
+  state.counters["mean_us"] = result.latency.mean;
+  state.counters["max_us"] = result.latency.max;
+  state.counters["fallbacks"] = static_cast<double>(result.fallbacks);
+  if (g_settings.breakdown) {
+    state.counters["to_belief_p50_us"] = stats_of(p.to_belief()).p50;
+    state.counters["to_proposal_p50_us"] = stats_of(p.to_proposal()).p50;
+    state.counters["to_command_p50_us"] = stats_of(p.to_command()).p50;
+  }
+  if (g_settings.ddsperf) {
+    for (const std::string mode : {"back-to-back", "1kHz"}) {
+      const RttResult& r = rtt(mode);
+      if (r.ok) state.counters["p50_over_rtt_" + mode] = result.latency.p50 / r.rtt.p50;
+    }
+  }
+  if (const auto it = rtt_results().find("transport-" + vendor); it != rtt_results().end() && it->second.ok)
+    state.counters["p50_over_transport_rtt"] = result.latency.p50 / it->second.rtt.p50;
+  fs::remove_all(p.dir());
+}
+
+// ---- one round trip over the project's transport: a service's receive path (listener → inbox → wait()) -------
+
+transport::TransportOptions transport_options(const std::string& vendor, std::uint32_t domain, const std::string& name) {
+  transport::TransportOptions o;
+  o.domain = domain;
+  o.participant_name = name;
+  o.qos_file = (fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos" / (vendor + ".xml")).string();
+  o.loopback = true;
+  return o;
+}
+
+/// The far end: answers each proposal with a command of the same step from its poll loop, as a
+/// service does (wait, take, publish); a proposal from "end" stops it.
+int run_pong() {
+  auto t = services::open_transport(g_settings.pong_vendor,
+                                    transport_options(g_settings.pong_vendor, g_settings.pong_domain, "pong"));
+  t->subscribe(transport::Topic::kProposal);
+  const auto deadline = Clock::now() + 300s;
+  while (Clock::now() < deadline) {
+    (void)t->wait(20ms);
+    for (const transport::ProposalMsg& p : t->take_proposals()) {
+      if (p.source == "end") {
+        std::this_thread::sleep_for(200ms);
+        return 0;
+      }
+      transport::CommandMsg c;
+      c.step = p.step;
+      c.joint_action = p.joint_action;
+      t->publish(c);
+    }
+  }
+  return 1;
+}
+
+void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::uint32_t domain) {
+  auto fail = [&](const std::string& why) {
+    g_failed = true;
+    state.SkipWithError(why.c_str());
+  };
+  if (!services::dds_available()) return fail("this build has no DDS transport");
+  const fs::path dir = scratch_root() / ("transport-rtt-" + vendor);
+  fs::create_directories(dir);
+  // mixed as the pipeline's mixed: this end (the agents') on Fast DDS, the far end on Cyclone DDS.
+  const std::string near = vendor == "mixed" ? "fastdds" : vendor;
+  const std::string far = vendor == "mixed" ? "cyclonedds" : vendor;
+  Children children;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec || !children.spawn("pong", {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
+                            dir / "pong.log"))
+    return fail("cannot start the pong process: " + children.error());
+  auto t = services::open_transport(near, transport_options(near, domain, "ping"));
+  t->subscribe(transport::Topic::kCommand);
+  // One round trip (with a resend each 100 ms until the first answer: discovery is asynchronous).
+  auto round_trip = [&](std::uint32_t step, std::chrono::milliseconds resend) -> std::optional<double> {
+    const auto deadline = Clock::now() + 20s;
+    Clock::time_point sent = Clock::now();
+    t->publish(transport::ProposalMsg{step, 0, "ping"});
+    auto last = sent;
+    while (Clock::now() < deadline) {
+      (void)t->wait(10ms);
+      for (const transport::CommandMsg& c : t->take_commands())
+        if (c.step == step) return us_between(sent, Clock::now());
+      if (Clock::now() - last > resend) {
+        last = sent = Clock::now();
+        t->publish(transport::ProposalMsg{step, 0, "ping"});
+      }
+    }
+    return std::nullopt;
+  };
+  if (!round_trip(0, 100ms)) return fail("no answer from the pong process (log " + (dir / "pong.log").string() + ")");
+  std::this_thread::sleep_for(200ms);
+  std::vector<double> us;
+  std::uint32_t step = 1;
+  for (auto _ : state) {
+    const std::optional<double> rt = round_trip(step++, 60s);
+    if (!rt) {
+      fail("round trip " + std::to_string(step - 1) + " got no answer");
+      break;
+    }
+    state.SetIterationTime(*rt * 1e-6);
+    us.push_back(*rt);
+    std::this_thread::sleep_for(g_settings.gap);
+  }
+  t->publish(transport::ProposalMsg{0, 0, "end"});
+  if (!children.wait_all(10s) || !children.failures().empty()) fail("pong: " + children.failures());
+  const Stats s = stats_of(us);
+  rtt_results()["transport-" + vendor].rtt = s;
+  rtt_results()["transport-" + vendor].ok = !us.empty();
+  state.counters["p50_us"] = s.p50;
+  state.counters["p99_us"] = s.p99;
+  state.counters["mean_us"] = s.mean;
+  state.counters["max_us"] = s.max;
+}
+
+// ---- the same nodes in this process over the in-memory transport: what a step costs without DDS -----------
+
+void bm_step_compute(benchmark::State& state) {
+  const Model& m = model();
+  auto bus = transport::MemoryBus::create();
+  auto world = bus->endpoint("world");
+  auto agent = bus->endpoint("agents");
+  auto tb = bus->endpoint("belief-0");
+  auto tp = bus->endpoint("planner");
+  auto ta = bus->endpoint("arbiter");
+  agent->subscribe(transport::Topic::kCommand);
+  services::BeliefService belief(m.model, services::BeliefOptions{}, *tb);
+  services::PlannerOptions po;
+  po.nominal = m.scenario.mission.planner;
+  services::PlannerService planner(m.model, po, *tp);
+  services::ArbiterOptions ao;
+  ao.algorithm = Algorithm::kFilter;
+  ao.step_timeout = std::chrono::milliseconds(g_settings.step_timeout_ms);
+  services::ArbiterService arbiter(m.model, m.scenario.mission, ao, *ta, nullptr);
+  Truth truth(m.model, g_settings.seed);
+  std::vector<double> us, belief_us, planner_us, arbiter_us;
+  std::uint32_t t = 0;
+  for (auto _ : state) {
+    world->publish(world_status("step", "step", t));
+    const auto z = truth.observe(t);
+    const Clock::time_point start = Clock::now();
+    for (const auto& o : z) agent->publish(o);
+    const Clock::time_point now = Clock::now();
+    belief.poll(now);
+    const Clock::time_point believed = Clock::now();
+    planner.poll(now);
+    const Clock::time_point proposed = Clock::now();
+    arbiter.poll(now);
+    const std::vector<transport::CommandMsg> cmds = agent->take_commands();
+    const Clock::time_point end = Clock::now();
+    belief_us.push_back(us_between(now, believed));
+    planner_us.push_back(us_between(believed, proposed));
+    arbiter_us.push_back(us_between(proposed, end));
+    if (cmds.size() != 1 || cmds[0].step != t) {
+      g_failed = true;
+      state.SkipWithError(("in-process step " + std::to_string(t) + ": no command").c_str());
+      break;
+    }
+    belief.poll(end);  // takes the command a^t before step t+1 (outside the timed span, as over DDS)
+    state.SetIterationTime(us_between(start, end) * 1e-6);
+    us.push_back(us_between(start, end));
+    truth.move(cmds[0].joint_action);
+    ++t;
+  }
+  const Stats s = stats_of(us);
+  step_results()["in-process"] = StepResult{true, "", s, 0};
+  state.counters["belief_p50_us"] = stats_of(belief_us).p50;
+  state.counters["planner_p50_us"] = stats_of(planner_us).p50;
+  state.counters["arbiter_p50_us"] = stats_of(arbiter_us).p50;
+  state.counters["p50_us"] = s.p50;
+  state.counters["p99_us"] = s.p99;
+  state.counters["mean_us"] = s.mean;
+  state.counters["max_us"] = s.max;
+}
+
+// ---- the table ---------------------------------------------------------------------------------------------
+
+std::string fixed(double v, int digits = 1) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  return buf;
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+std::string machine() {
+  utsname u{};
+  uname(&u);
+  std::string cpu;
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return std::string(u.sysname) + " " + u.release + ", " + std::to_string(std::thread::hardware_concurrency()) +
+         " cores" + (cpu.empty() ? "" : " (" + cpu + ")");
+}
+
+std::string table(const std::string& load_before) {
+  std::ostringstream o;
+  auto find = [](const std::string& key) -> const RttResult* {
+    const auto it = rtt_results().find(key);
+    return it == rtt_results().end() || !it->second.ok ? nullptr : &it->second;
+  };
+  const RttResult* hot = find("back-to-back");
+  const RttResult* paced = find("1kHz");
+  auto cell = [](const RttResult* r) { return r ? fixed(r->rtt.p50) : std::string("–"); };
+  auto ratio = [](double p50, const RttResult* r) { return r ? fixed(p50 / r->rtt.p50, 1) + "×" : std::string("–"); };
+  o << "| vendor | steps | p50 µs | p99 µs | mean µs | max µs | ddsperf RTT p50 µs | ratio | ddsperf RTT p50 µs, 1 kHz | ratio "
+       "| transport RTT p50 µs, 1 kHz | ratio |\n"
+    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const std::string vendor : {"fastdds", "cyclonedds", "mixed", "in-process"}) {
+    const auto it = step_results().find(vendor);
+    if (it == step_results().end()) continue;
+    const StepResult& r = it->second;
+    const std::string name = vendor == "in-process" ? "in-process (no DDS)" : vendor;
+    if (!r.ok) {
+      o << "| " << name << " | failed: " << r.error << " |||||||||||\n";
+      continue;
+    }
+    const RttResult* tr = find("transport-" + vendor);
+    o << "| " << name << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | " << fixed(r.latency.p99) << " | "
+      << fixed(r.latency.mean) << " | " << fixed(r.latency.max) << " | " << cell(hot) << " | " << ratio(r.latency.p50, hot)
+      << " | " << cell(paced) << " | " << ratio(r.latency.p50, paced) << " | " << cell(tr) << " | "
+      << ratio(r.latency.p50, tr) << " |\n";
+  }
+  o << "\n";
+  o << "- " << utc_now() << "; " << machine() << "; load average " << load_before << " before, " << load_average()
+    << " after (the machine is shared: figures move with its load).\n";
+  o << "- Step latency: publish of the last agent's observation of step t → the last agent holds the command of step t; "
+    << "scenario " << fs::path(g_settings.scenario).filename().string() << ", seed " << g_settings.seed << ", "
+    << "Algorithm 3 (filter), one belief replica, " << g_settings.gap.count()
+    << " µs between a command and the next step; mixed = agents on Fast DDS, world and services on Cyclone DDS.\n";
+  o << "- in-process = the same belief, planner and arbiter nodes polled in one thread over the in-memory transport: "
+    << "the compute floor of a step, no DDS and no thread wake-ups.\n";
+  o << "- transport RTT = one round trip over this project's transport (proposal out, command back) between this process and "
+    << "a second one answering from a service's poll loop, one a ms, same profiles as the services: what two of the "
+    << "pipeline's hops cost without the services' work.\n";
+  for (const RttResult* r : {hot, paced}) {
+    if (!r) continue;
+    o << "- `" << r->pong_command << "` and `" << r->ping_command << "` (CYCLONEDDS_URI: 127.0.0.1, no multicast): ";
+    if (r->ok)
+      o << r->roundtrips << " round trips of 12 bytes; p50 " << fixed(r->rtt.p50) << " µs is the median of the per-second medians, p99 "
+        << fixed(r->rtt.p99) << " µs the median of the per-second 99th percentiles.\n";
+    else
+      o << "failed: " << r->error << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (!parse_settings(argc, argv)) return 2;
+  if (!g_settings.pong_vendor.empty()) {
+    try {
+      return run_pong();
+    } catch (const std::exception& e) {
+      std::cerr << "step_latency_bench --pong: " << e.what() << '\n';
+      return 1;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  try {
+    (void)model();
+  } catch (const std::exception& e) {
+    std::cerr << "step_latency_bench: --scenario " << g_settings.scenario << ": " << e.what() << '\n';
+    return 2;
+  }
+  const std::string load_before = load_average();
+  if (g_settings.ddsperf) {
+    for (const std::string mode : {"back-to-back", "1kHz"})
+      benchmark::RegisterBenchmark(("ddsperf_rtt/" + mode).c_str(), bm_ddsperf, mode)
+          ->Iterations(1)
+          ->UseManualTime()
+          ->Unit(benchmark::kMicrosecond);
+  }
+  benchmark::RegisterBenchmark("step_compute/in-process", bm_step_compute)
+      ->Iterations(g_settings.steps)
+      ->UseManualTime()
+      ->Unit(benchmark::kMicrosecond);
+  const std::vector<std::string> order{"fastdds", "cyclonedds", "mixed"};
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) == g_settings.vendors.end()) continue;
+    benchmark::RegisterBenchmark(("transport_rtt/" + order[k]).c_str(), bm_transport_rtt, order[k],
+                                 g_settings.domain_base + static_cast<std::uint32_t>(k))
+        ->Iterations(g_settings.steps)
+        ->UseManualTime()
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) == g_settings.vendors.end()) continue;
+    benchmark::RegisterBenchmark(("step_latency/" + order[k]).c_str(), bm_step_latency, order[k],
+                                 g_settings.domain_base + static_cast<std::uint32_t>(k))
+        ->Iterations(g_settings.steps)
+        ->UseManualTime()
+        ->Unit(benchmark::kMicrosecond);
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  const std::string t = table(load_before);
+  std::cout << '\n' << t;
+  if (!g_settings.out.empty()) {
+    std::ofstream out(g_settings.out);
+    out << "# Per-step latency of the distributed mission\n\n"
+        << "Measured by `bench/step_latency.sh` (bench/step_latency_bench.cpp); DESIGN §4's target: p50 within 4× the "
+           "ddsperf round trip (the pipeline has four one-way hops).\n\n"
+        << t;
+    if (!out) {
+      std::cerr << "step_latency_bench: --out " << g_settings.out << ": cannot write\n";
+      return 1;
+    }
+  }
+  if (!g_failed) fs::remove_all(scratch_root());
+  return g_failed ? 1 : 0;
+}
