@@ -70,6 +70,8 @@ struct Settings {
   std::uint32_t pong_domain = 0;  // this process also reads b^t and the proposals and stamps their arrival (one more reader each)
   std::uint32_t step_timeout_ms = 30000;  // the services' deadline: generous, a loaded machine must not fall back
   std::string out;                        // Markdown table file ("" = stdout only)
+  std::string services_dir = BELIEFGUARD_SERVICES_DIR;  // where beliefguard-belief etc. are
+  std::string fastdds_library_file;  // set in main: bench/fastdds_library.xml unless the caller set its own
   std::string scenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
   std::uint64_t seed = 7;
 };
@@ -118,6 +120,8 @@ bool parse_settings(int& argc, char** argv) {
         g_settings.ddsperf = false;
       } else if (key == "--step-timeout-ms") {
         g_settings.step_timeout_ms = static_cast<std::uint32_t>(std::stoul(value));
+      } else if (key == "--services-dir") {
+        g_settings.services_dir = value;
       } else if (key == "--out") {
         g_settings.out = value;
       } else if (key == "--scenario") {
@@ -287,6 +291,22 @@ fs::path scratch_root() {
   return root;
 }
 
+constexpr const char* kFastDdsDefaultProfiles = "FASTRTPS_DEFAULT_PROFILES_FILE";
+
+/// This process's environment, less `drop` (NAME=…) and plus `add` (NAME=value) when given.
+std::vector<std::string> environment(const std::string& drop, const std::string& add = "") {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e)
+    if (drop.empty() || std::strncmp(*e, (drop + "=").c_str(), drop.size() + 1) != 0) env.emplace_back(*e);
+  if (!add.empty()) env.push_back(add);
+  return env;
+}
+
+/// The environment of the service processes: as this one's, without the bench's own Fast DDS library settings.
+std::vector<std::string> service_environment() {
+  return environment(g_settings.fastdds_library_file.empty() ? std::string() : kFastDdsDefaultProfiles);
+}
+
 // ---- ddsperf ping/pong: the round-trip floor of the machine, in this run ------------------------------------
 
 struct RttResult {
@@ -336,25 +356,29 @@ std::string join(const std::vector<std::string>& v) {
 
 /// ping and pong as two processes on a private domain, pinned to 127.0.0.1 (no multicast needed).
 /// `rate` "" = the next ping as soon as the pong is back (hot threads); "1kHz" = a ping per ms, as the steps.
-RttResult run_ddsperf(const std::string& rate) {
+/// `trigger` "" = ddsperf's default, answering from the listener; "waitset": from a thread woken by the
+/// listener's data, the hand-off every service makes (listener → inbox → the poll loop's wait()).
+RttResult run_ddsperf(const std::string& rate, const std::string& trigger) {
   const std::string domain = std::to_string(g_settings.domain_base + 3);
   const std::string uri =
       "CYCLONEDDS_URI=<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/>"
       "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
       "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e)
-    if (std::strncmp(*e, "CYCLONEDDS_URI=", 15) != 0) env.emplace_back(*e);
-  env.push_back(uri);
+  const std::vector<std::string> env = environment("CYCLONEDDS_URI", uri);
   const auto secs = static_cast<long>(std::ceil(g_settings.ddsperf_seconds));
-  const std::vector<std::string> pong{"ddsperf", "-i", domain, "-D", std::to_string(secs + 12), "pong"};
+  std::vector<std::string> pong{"ddsperf", "-i", domain, "-D", std::to_string(secs + 12), "pong"};
   std::vector<std::string> ping{"ddsperf", "-i", domain, "-D", std::to_string(secs + 1), "-Qminmatch:1",
                                 "-Qinitwait:10", "ping"};
   if (!rate.empty()) ping.push_back(rate);
+  if (!trigger.empty()) {
+    ping.push_back(trigger);
+    pong.push_back(trigger);
+  }
   RttResult r;
   r.pong_command = join(pong);
   r.ping_command = join(ping);
-  const fs::path dir = scratch_root() / ("ddsperf" + (rate.empty() ? std::string() : "-" + rate));
+  const fs::path dir = scratch_root() / ("ddsperf" + (rate.empty() ? std::string() : "-" + rate) +
+                                         (trigger.empty() ? std::string() : "-" + trigger));
   fs::create_directories(dir);
   Children children;
   if (!children.spawn("pong", pong, dir / "pong.log", env) || !children.spawn("ping", ping, dir / "ping.log", env)) {
@@ -387,7 +411,11 @@ std::map<std::string, RttResult>& rtt_results() {
 const RttResult& rtt(const std::string& mode) {
   auto& all = rtt_results();
   auto it = all.find(mode);
-  if (it == all.end()) it = all.emplace(mode, run_ddsperf(mode == "back-to-back" ? "" : mode)).first;
+  if (it == all.end()) {
+    if (mode == "back-to-back") it = all.emplace(mode, run_ddsperf("", "")).first;
+    else if (mode == "1kHz") it = all.emplace(mode, run_ddsperf("1kHz", "")).first;
+    else it = all.emplace(mode, run_ddsperf("1kHz", "waitset")).first;  // "1kHz-waitset"
+  }
   return it->second;
 }
 
@@ -511,7 +539,7 @@ class Pipeline {
     const std::string agents_vendor = vendor_ == "mixed" ? "fastdds" : vendor_;
     const std::string services_vendor = vendor_ == "mixed" ? "cyclonedds" : vendor_;
     const fs::path qos_dir = fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos";
-    const fs::path bin = BELIEFGUARD_SERVICES_DIR;
+    const fs::path bin = g_settings.services_dir;
     auto common = [&](const std::string& exe) {
       return std::vector<std::string>{(bin / exe).string(), "--scenario", g_settings.scenario, "--seed",
                                       std::to_string(g_settings.seed), "--dds", services_vendor, "--domain",
@@ -524,9 +552,10 @@ class Pipeline {
     auto arbiter = common("beliefguard-arbiter");
     arbiter.insert(arbiter.end(), {"--algorithm", "filter", "--decision-log", (dir_ / "decisions.jsonl").string()});
     fs::remove(dir_ / "decisions.jsonl");
-    if (!children_.spawn("belief-0", belief, dir_ / "belief-0.log") ||
-        !children_.spawn("planner", common("beliefguard-planner"), dir_ / "planner.log") ||
-        !children_.spawn("arbiter", arbiter, dir_ / "arbiter.log"))
+    const std::vector<std::string> env = service_environment();
+    if (!children_.spawn("belief-0", belief, dir_ / "belief-0.log", env) ||
+        !children_.spawn("planner", common("beliefguard-planner"), dir_ / "planner.log", env) ||
+        !children_.spawn("arbiter", arbiter, dir_ / "arbiter.log", env))
       return children_.error();
 
     auto open = [&](const std::string& v, const std::string& name) {
@@ -791,7 +820,7 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec || !children.spawn("pong", {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
-                            dir / "pong.log"))
+                            dir / "pong.log", service_environment()))
     return fail("cannot start the pong process: " + children.error());
   auto t = services::open_transport(near, transport_options(near, domain, "ping"));
   t->subscribe(transport::Topic::kCommand);
@@ -941,28 +970,37 @@ std::string table(const std::string& load_before) {
   };
   const RttResult* hot = find("back-to-back");
   const RttResult* paced = find("1kHz");
-  auto cell = [](const RttResult* r) { return r ? fixed(r->rtt.p50) : std::string("–"); };
+  const RttResult* handed = find("1kHz-waitset");
   auto ratio = [](double p50, const RttResult* r) { return r ? fixed(p50 / r->rtt.p50, 1) + "×" : std::string("–"); };
-  o << "| vendor | steps | p50 µs | p99 µs | mean µs | max µs | ddsperf RTT p50 µs | ratio | ddsperf RTT p50 µs, 1 kHz | ratio "
-       "| transport RTT p50 µs, 1 kHz | ratio |\n"
-    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const std::string vendor : {"fastdds", "cyclonedds", "mixed", "in-process"}) {
+  o << "| vendor | steps | p50 µs | p99 µs | mean µs | max µs | ddsperf RTT p50 µs | ratio | ratio to ddsperf at 1 kHz "
+       "| ratio to transport RTT |\n"
+    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const std::string vendor : {"fastdds", "cyclonedds", "mixed"}) {
     const auto it = step_results().find(vendor);
     if (it == step_results().end()) continue;
     const StepResult& r = it->second;
-    const std::string name = vendor == "in-process" ? "in-process (no DDS)" : vendor;
     if (!r.ok) {
-      o << "| " << name << " | failed: " << r.error << " |||||||||||\n";
+      o << "| " << vendor << " | failed: " << r.error << " |||||||||\n";
       continue;
     }
-    const RttResult* tr = find("transport-" + vendor);
-    o << "| " << name << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | " << fixed(r.latency.p99) << " | "
-      << fixed(r.latency.mean) << " | " << fixed(r.latency.max) << " | " << cell(hot) << " | " << ratio(r.latency.p50, hot)
-      << " | " << cell(paced) << " | " << ratio(r.latency.p50, paced) << " | " << cell(tr) << " | "
-      << ratio(r.latency.p50, tr) << " |\n";
+    o << "| " << vendor << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | " << fixed(r.latency.p99) << " | "
+      << fixed(r.latency.mean) << " | " << fixed(r.latency.max) << " | " << (hot ? fixed(hot->rtt.p50) : "–") << " | "
+      << ratio(r.latency.p50, hot) << " | " << ratio(r.latency.p50, paced) << " | "
+      << ratio(r.latency.p50, find("transport-" + vendor)) << " |\n";
   }
-  o << "\n";
-  o << "- " << utc_now() << "; " << machine() << "; load average " << load_before << " before, " << load_average()
+  o << "\n| baseline, same run | p50 µs | p99 µs | mean µs | max µs | samples |\n|---|---:|---:|---:|---:|---:|\n";
+  auto row = [&](const std::string& name, const Stats& st, std::uint64_t n) {
+    o << "| " << name << " | " << fixed(st.p50) << " | " << fixed(st.p99) << " | " << fixed(st.mean) << " | "
+      << fixed(st.max) << " | " << n << " |\n";
+  };
+  if (hot) row("ddsperf ping/pong RTT, back to back (listener)", hot->rtt, hot->roundtrips);
+  if (paced) row("ddsperf ping/pong RTT, 1 kHz (listener)", paced->rtt, paced->roundtrips);
+  if (handed) row("ddsperf ping/pong RTT, 1 kHz (waitset)", handed->rtt, handed->roundtrips);
+  for (const std::string vendor : {"fastdds", "cyclonedds", "mixed"})
+    if (const RttResult* r = find("transport-" + vendor)) row("transport RTT, " + vendor + ", 1 kHz", r->rtt, r->rtt.n);
+  if (const auto it = step_results().find("in-process"); it != step_results().end() && it->second.ok)
+    row("one step in-process (no DDS)", it->second.latency, it->second.latency.n);
+  o << "\n- " << utc_now() << "; " << machine() << "; load average " << load_before << " before, " << load_average()
     << " after (the machine is shared: figures move with its load).\n";
   o << "- Step latency: publish of the last agent's observation of step t → the last agent holds the command of step t; "
     << "scenario " << fs::path(g_settings.scenario).filename().string() << ", seed " << g_settings.seed << ", "
@@ -973,7 +1011,7 @@ std::string table(const std::string& load_before) {
   o << "- transport RTT = one round trip over this project's transport (proposal out, command back) between this process and "
     << "a second one answering from a service's poll loop, one a ms, same profiles as the services: what two of the "
     << "pipeline's hops cost without the services' work.\n";
-  for (const RttResult* r : {hot, paced}) {
+  for (const RttResult* r : {hot, paced, handed}) {
     if (!r) continue;
     o << "- `" << r->pong_command << "` and `" << r->ping_command << "` (CYCLONEDDS_URI: 127.0.0.1, no multicast): ";
     if (r->ok)
@@ -989,6 +1027,11 @@ std::string table(const std::string& load_before) {
 
 int main(int argc, char** argv) {
   if (!parse_settings(argc, argv)) return 2;
+  // Before the first Fast DDS participant: the factory reads this file once (see the file for why).
+  if (std::getenv(kFastDdsDefaultProfiles) == nullptr) {
+    g_settings.fastdds_library_file = std::string(BELIEFGUARD_SOURCE_DIR) + "/bench/fastdds_library.xml";
+    setenv(kFastDdsDefaultProfiles, g_settings.fastdds_library_file.c_str(), 1);
+  }
   if (!g_settings.pong_vendor.empty()) {
     try {
       return run_pong();
@@ -1007,7 +1050,7 @@ int main(int argc, char** argv) {
   }
   const std::string load_before = load_average();
   if (g_settings.ddsperf) {
-    for (const std::string mode : {"back-to-back", "1kHz"})
+    for (const std::string mode : {"back-to-back", "1kHz", "1kHz-waitset"})
       benchmark::RegisterBenchmark(("ddsperf_rtt/" + mode).c_str(), bm_ddsperf, mode)
           ->Iterations(1)
           ->UseManualTime()
