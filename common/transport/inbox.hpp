@@ -28,15 +28,19 @@ class Inboxes {
   template <typename Msg>
   void deliver(Topic topic, Msg&& m) {
     const bool valid = validate(m).empty();
-    const std::lock_guard<std::mutex> lock(mutex_);
-    ReceiveCounters& c = counters_[index_of(topic)];
-    if (!valid) {
-      ++c.malformed;
-      return;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      ReceiveCounters& c = counters_[index_of(topic)];
+      if (!valid) {
+        ++c.malformed;
+        return;
+      }
+      ++c.accepted;
+      inbox<std::decay_t<Msg>>().push_back(std::forward<Msg>(m));
+      pending_ = true;
     }
-    ++c.accepted;
-    inbox<std::decay_t<Msg>>().push_back(std::forward<Msg>(m));
-    pending_ = true;
+    // After unlocking: a waiter woken while the lock is held blocks again on the mutex, one more
+    // sleep and wake-up on every sample's path.
     arrived_.notify_all();
   }
 
@@ -61,10 +65,12 @@ class Inboxes {
   }
 
   void set_alive_writers(Topic t, std::int32_t alive) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    alive_[index_of(t)] = alive;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      alive_[index_of(t)] = alive;
+      pending_ = true;
+    }
     // A peer's death is news too: wake a waiting service so it can react within its step deadline.
-    pending_ = true;
     arrived_.notify_all();
   }
 
