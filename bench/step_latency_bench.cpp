@@ -367,7 +367,8 @@ RttResult run_ddsperf(const std::string& rate, const std::string& trigger) {
   const std::vector<std::string> env = environment("CYCLONEDDS_URI", uri);
   const auto secs = static_cast<long>(std::ceil(g_settings.ddsperf_seconds));
   std::vector<std::string> pong{"ddsperf", "-i", domain, "-D", std::to_string(secs + 12), "pong"};
-  std::vector<std::string> ping{"ddsperf", "-i", domain, "-D", std::to_string(secs + 1), "-Qminmatch:1",
+  // One more second than asked: the first one may go to discovery and print no round-trip line.
+  std::vector<std::string> ping{"ddsperf", "-i", domain, "-D", std::to_string(secs + 2), "-Qminmatch:1",
                                 "-Qinitwait:10", "ping"};
   if (!rate.empty()) ping.push_back(rate);
   if (!trigger.empty()) {
