@@ -61,6 +61,6 @@ beliefguard_service_executable(beliefguard-arbiter arbiter/main.cpp beliefguard_
 add_subdirectory(${PROJECT_SOURCE_DIR}/agents ${PROJECT_BINARY_DIR}/agents)
 
 # `beliefguard run` (the launcher) lives in the CLI; it replays the decision log with the world's streams.
-target_sources(beliefguard PRIVATE cli/run_command.cpp)
+target_sources(beliefguard PRIVATE cli/run_command.cpp cli/placement.cpp)
 target_link_libraries(beliefguard PRIVATE beliefguard_world_node)
 target_compile_definitions(beliefguard PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

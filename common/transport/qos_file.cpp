@@ -2,6 +2,8 @@
 // (per-topic QoS and the loopback domain) that Cyclone 0.10 would reject as unknown elements.
 #include "qos_file.hpp"
 
+#include <arpa/inet.h>
+
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -138,6 +140,31 @@ CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
   const std::size_t first = text.find('<');
   profile.config = first == std::string::npos ? std::string() : text.substr(first);
   return profile;
+}
+
+void check_peers(const std::vector<std::string>& peers, bool loopback) {
+  if (!peers.empty() && loopback) throw TransportError("discovery peers and loopback exclude each other");
+  for (const std::string& p : peers) {
+    in_addr a{};
+    if (inet_pton(AF_INET, p.c_str(), &a) != 1)
+      throw TransportError("discovery peer \"" + p + "\": expected an IPv4 address such as 10.77.0.10");
+  }
+}
+
+std::string with_cyclone_peers(std::string config, const std::vector<std::string>& peers) {
+  if (peers.empty()) return config;
+  // Without multicast a participant must have a participant index, so peers know which ports to try
+  // (the same ports Fast DDS's initial peers cover: participant ids 0..40).
+  std::string domain =
+      "<Domain id=\"any\"><General><AllowMulticast>false</AllowMulticast></General><Discovery><Peers>";
+  for (const std::string& p : peers) domain += "<Peer address=\"" + p + "\"/>";
+  domain += "</Peers><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
+            "</Discovery></Domain>";
+  if (config.empty()) return "<CycloneDDS>" + domain + "</CycloneDDS>";
+  const std::size_t close = config.rfind("</CycloneDDS>");
+  if (close == std::string::npos) throw TransportError("Cyclone DDS configuration without </CycloneDDS>");
+  config.insert(close, domain);
+  return config;
 }
 
 }  // namespace beliefguard::transport::detail

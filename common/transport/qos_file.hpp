@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "inbox.hpp"
 
@@ -34,5 +35,12 @@ struct CycloneProfile {
 
 /// Reads the file; throws TransportError naming the file and the offending element or attribute.
 CycloneProfile read_cyclone_profile(const std::string& path, bool loopback);
+
+/// TransportOptions::peers must be dotted IPv4 addresses and exclude loopback; throws TransportError naming the value.
+void check_peers(const std::vector<std::string>& peers, bool loopback);
+
+/// Appends to a Cyclone configuration (or makes one, from "") a <Domain> that discovers by unicast on `peers`
+/// only: a later <Domain> overrides the earlier ones setting by setting.
+std::string with_cyclone_peers(std::string config, const std::vector<std::string>& peers);
 
 }  // namespace beliefguard::transport::detail

@@ -5,7 +5,7 @@
   <Domain id="any">
     <General>
       <!-- Multicast discovery between hosts (netns veth bridges, real clusters). -->
-      <AllowMulticast>default</AllowMulticast>
+      <AllowMulticast>spdp</AllowMulticast>
     </General>
     <Discovery>
       <!-- Unicast discovery ports, so Fast DDS initial peers and Cyclone peers find each other too. -->

@@ -13,6 +13,14 @@
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
         <maxInitialPeersRange>40</maxInitialPeersRange>
       </transport_descriptor>
+      <!-- Between hosts (network namespaces, a cluster): UDP on every interface, no shared memory (it does not cross
+           hosts, and one data path keeps Fast DDS and Cyclone peers alike). maxInitialPeersRange covers the ports of
+           participant ids 0..40 on each unicast peer (networks without multicast: the peers option of beliefguard run). -->
+      <transport_descriptor>
+        <transport_id>beliefguard_udp</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>40</maxInitialPeersRange>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="beliefguard.participant">
@@ -24,6 +32,8 @@
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
           </discovery_config>
         </builtin>
+        <userTransports><transport_id>beliefguard_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
     <participant profile_name="beliefguard.participant.loopback">

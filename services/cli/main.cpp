@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--timeout", run.timeout_s, "seconds before everything is stopped (default 600)")
       ->check(CLI::Range(1u, 86400u));
   run_cmd->add_option("--qos-dir", run.qos_dir, "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
+  run_cmd->add_option("--placement", run.placement,
+                      "file of PROCESS NAMESPACE lines: each process in its host's network namespace (deploy/netns)");
+  run_cmd->add_option("--peers", run.peers, "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)");
 
   try {
     app.parse(argc, argv);

@@ -26,6 +26,7 @@
 #include "beliefguard/sim/mission_svg.hpp"
 #include "commands.hpp"
 #include "json_text.hpp"
+#include "placement.hpp"
 #include "world_node.hpp"
 
 extern char** environ;
@@ -220,8 +221,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                "--seed", std::to_string(o.seed),
                                "--dds", vendor,
                                "--domain", std::to_string(o.domain),
-                               "--step-timeout-ms", std::to_string(o.step_timeout_ms),
-                               "--loopback"};
+                               "--step-timeout-ms", std::to_string(o.step_timeout_ms)};
+    // On one host everything is pinned to 127.0.0.1; across hosts the vendors discover by multicast or peers.
+    if (o.placement.empty() && o.peers.empty()) a.push_back("--loopback");
+    if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
     const fs::path qos = qos_dir / (vendor + ".xml");
     if (fs::exists(qos)) {
       a.push_back("--qos");
@@ -250,6 +253,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     Child a{"arbiter", common("beliefguard-arbiter", services_vendor)};
     a.argv.insert(a.argv.end(), {"--algorithm", o.algorithm, "--decision-log", decision_log.string()});
     children.push_back(a);
+  }
+
+  if (!o.placement.empty()) {
+    try {
+      const Placement placement = read_placement(o.placement);
+      for (Child& c : children) place(placement, c.name, c.argv);
+    } catch (const std::exception& e) {
+      err << "beliefguard run: --placement: " << e.what() << '\n';
+      return kExitBadInput;
+    }
   }
 
   g_interrupted.store(false);

@@ -20,6 +20,9 @@ struct RunOptions {
   std::uint32_t step_timeout_ms = 5000;
   std::uint32_t timeout_s = 600;       // the whole mission, start-up included
   std::string qos_dir;                 // default: deploy/qos of the source tree
+  // Multi-host (deploy/netns): each child in its host's network namespace, no --loopback; peers: unicast discovery.
+  std::string placement;               // file of "PROCESS NAMESPACE" lines ("" = every process on loopback)
+  std::string peers;                   // A,B,… passed to every child as --peers
 };
 
 /// Exit codes: 0 every process exited 0 and the mission ended (whatever its outcome), 1 a process

@@ -35,7 +35,12 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)");
   app.add_option("--step-timeout-ms", o.step_timeout_ms, "deadline of a step's inputs (default 5000)")
       ->check(CLI::Range(1u, 3600000u));
-  app.add_flag("--loopback", o.loopback, "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
+  CLI::Option* loopback =
+      app.add_flag("--loopback", o.loopback, "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
+  app.add_option("--peers", o.peers, "discover by unicast on these hosts' IPv4 addresses, A,B,… (no multicast)")
+      ->delimiter(',')
+      ->check(CLI::ValidIPV4)
+      ->excludes(loopback);
   app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "give up after this long without progress (default 60000)")
       ->check(CLI::Range(1u, 86400000u));
 }
@@ -49,8 +54,14 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& process) {
 }
 
 void log_startup(spdlog::logger& log, const std::string& process, const CommonOptions& o) {
-  log.info("{} starting: scenario {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms", process, o.scenario,
-           o.seed, o.dds, o.domain, o.qos.empty() ? "(vendor defaults)" : o.qos, o.step_timeout_ms);
+  std::string discovery = o.loopback ? "loopback" : "multicast";
+  if (!o.peers.empty()) {
+    discovery = "unicast peers";
+    for (std::size_t i = 0; i < o.peers.size(); ++i) discovery += (i ? "," : " ") + o.peers[i];
+  }
+  log.info("{} starting: scenario {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms, discovery {}", process,
+           o.scenario, o.seed, o.dds, o.domain, o.qos.empty() ? "(vendor defaults)" : o.qos, o.step_timeout_ms,
+           discovery);
 }
 
 void log_events(spdlog::logger& log, const NodeEvent& e) {
@@ -83,6 +94,7 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
   t.qos_file = o.qos;
   t.belief_strength = belief_strength;
   set_loopback(t, o.loopback);
+  t.peers = o.peers;
   return open_transport(o.dds, t);
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -26,9 +27,10 @@ struct CommonOptions {
   std::uint32_t step_timeout_ms = 5000;    // a step's inputs must arrive within this
   std::uint32_t idle_timeout_ms = 60000;   // no progress for this long: give up (never hang)
   bool loopback = false;                   // pin the transport to 127.0.0.1
+  std::vector<std::string> peers;          // unicast discovery on these hosts, no multicast (--peers A,B,…)
 };
 
-/// --scenario (required), --seed, --dds, --domain, --qos, --step-timeout-ms, --idle-timeout-ms.
+/// --scenario (required), --seed, --dds, --domain, --qos, --step-timeout-ms, --loopback, --peers, --idle-timeout-ms.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 /// The process's one logger (stderr, named after the process).

@@ -311,6 +311,7 @@ struct Endpoint {
 class CycloneDdsTransport final : public Transport {
  public:
   explicit CycloneDdsTransport(const TransportOptions& options) : options_(options) {
+    detail::check_peers(options.peers, options.loopback);
     detail::CycloneProfile profile;
     if (!options.qos_file.empty()) {
       profile = detail::read_cyclone_profile(options.qos_file, options.loopback);
@@ -320,6 +321,7 @@ class CycloneDdsTransport final : public Transport {
       for (Topic t : detail::kAllTopics) profile.topics[index_of(t)] = detail::default_qos(t);
     }
     topics_ = profile.topics;
+    profile.config = detail::with_cyclone_peers(std::move(profile.config), options.peers);
     domain_ = std::make_unique<DomainLease>(options.domain, profile.config);
 
     Qos pqos(dds_create_qos());

@@ -12,6 +12,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastrtps/utils/IPLocator.h>
 
 #include <array>
 #include <mutex>
@@ -243,6 +244,25 @@ struct ParticipantDeleter {
   }
 };
 
+/// Discovery by unicast only: the peers' well-known ports (participant ids 0..maxInitialPeersRange of the
+/// transport, port 0 = all of them) and a unicast metatraffic locator, so no multicast group is joined.
+void use_unicast_peers(const std::vector<std::string>& peers, fdds::DomainParticipantQos& pqos) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  auto& builtin = pqos.wire_protocol().builtin;
+  builtin.initialPeersList.clear();
+  for (const std::string& p : peers) {
+    rtps::Locator_t peer;
+    peer.kind = LOCATOR_KIND_UDPv4;
+    rtps::IPLocator::setIPv4(peer, p);
+    builtin.initialPeersList.push_back(peer);
+  }
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  rtps::Locator_t any;  // any address, port 0: Fast DDS fills in the participant's well-known unicast port
+  any.kind = LOCATOR_KIND_UDPv4;
+  builtin.metatrafficUnicastLocatorList.push_back(any);
+}
+
 class FastDdsTransport final : public Transport {
  public:
   explicit FastDdsTransport(const TransportOptions& options) : options_(options) {
@@ -258,6 +278,8 @@ class FastDdsTransport final : public Transport {
     } else if (options.loopback) {
       throw TransportError("Fast DDS: loopback needs a qos_file with the beliefguard.participant.loopback profile");
     }
+    detail::check_peers(options.peers, options.loopback);
+    if (!options.peers.empty()) use_unicast_peers(options.peers, pqos);
     pqos.name(options.participant_name);
     participant_.reset(check_ptr(
         factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), pqos), "creating the participant"));

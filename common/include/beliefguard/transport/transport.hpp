@@ -38,6 +38,9 @@ struct TransportOptions {
   std::string qos_file;             // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
   std::uint32_t belief_strength = 0;  // exclusive-ownership strength of this process's belief writer
   bool loopback = false;  // pin discovery and data to 127.0.0.1 (the qos_file's loopback settings): tests, one host
+  // Unicast discovery (networks without multicast): the IPv4 addresses of every host. Non-empty: no multicast at
+  // all (Cyclone <Peers> with AllowMulticast false; Fast DDS initial peers, unicast metatraffic). Not with loopback.
+  std::vector<std::string> peers;
 };
 
 class Transport {
