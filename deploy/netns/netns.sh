@@ -80,6 +80,9 @@ cmd_up() {
       ipc -n "$ns" link set eth0 up
     fi
     ipc -n "$br" link set "$dev" up
+    # The interface flag alone does not stop a socket that names its outgoing interface (Fast DDS does):
+    # the bridge forwards no multicast frame to any host, as a network without multicast would.
+    [ "$multicast" = on ] || ipc -n "$br" link set dev "$dev" type bridge_slave mcast_flood off
     i=$((i + 1))
   done
   trap - EXIT

@@ -4,7 +4,11 @@
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
     <General>
-      <!-- Multicast discovery between hosts (netns veth bridges, real clusters). -->
+      <!-- Between hosts (netns veth bridges, real clusters) participants discover each other by multicast; data
+           and endpoint discovery go unicast. Not "default" (which adds a multicast data locator to every reader on
+           a wired interface): matching such readers, libfastrtps 2.9 as Debian builds it (statistics on, asserts
+           kept) sends to a reader locator it never opened and aborts in
+           OutputTrafficManager::set_statistics_message_data (deploy/netns/README.md). -->
       <AllowMulticast>spdp</AllowMulticast>
     </General>
     <Discovery>
