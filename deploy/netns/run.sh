@@ -3,10 +3,13 @@
 # with every process on its host (--placement), prints the outcome, and removes the namespaces whatever happens.
 #
 #   run.sh --dds fastdds|cyclonedds|mixed [--no-multicast] [--seed N] [--domain D] [--out DIR] [--json]
-#          [--prefix P] [--timeout S] [--topology FILE] [--bin PATH/TO/beliefguard] [-- MORE RUN OPTIONS]
+#          [--prefix P] [--timeout S] [--topology FILE] [--bin PATH/TO/beliefguard] [--hosts] [-- MORE RUN OPTIONS]
 #
-# --no-multicast: multicast off on every interface and no multicast route; discovery by unicast peers
-# (the topology's addresses, `beliefguard run --peers`). The replicas are the topology's belief-<k> processes.
+# --no-multicast: no multicast on the network (see netns.sh); discovery by unicast peers (the topology's
+# addresses, `beliefguard run --peers`). The replicas are the topology's belief-<k> processes.
+# --hosts: instead of `beliefguard run`, start deploy/docker/host.sh on every host as docker compose would
+# (the compose file's command lines, run in the namespaces; BG_STEP_TIMEOUT_MS passes through); prints the
+# arbiter's end line.
 # Exit code: that of `beliefguard run` (0 ok, 1 a process failed or the mission timed out, 2 bad input).
 set -euo pipefail
 
@@ -21,7 +24,7 @@ usage() {
 }
 
 dds="" multicast=on seed=1 domain=0 out="" json=() prefix="bg$$" timeout_s=300 topology="$here/topology.conf" bin=""
-extra=()
+extra=() hosts_mode=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --dds) dds=${2:?}; shift ;;
@@ -34,6 +37,7 @@ while [ $# -gt 0 ]; do
     --timeout) timeout_s=${2:?}; shift ;;
     --topology) topology=${2:?}; shift ;;
     --bin) bin=${2:?}; shift ;;
+    --hosts) hosts_mode=1 ;;
     --) shift; extra=("$@"); break ;;
     -h | --help) usage ;;
     *) echo "run.sh: unknown argument $1" >&2; usage ;;
@@ -73,8 +77,26 @@ run_args=(run --dds "$dds" --seed "$seed" --domain "$domain" --replicas "$replic
 [ "$multicast" = on ] || run_args+=(--peers "$(topology_peers)")
 start=$(date +%s.%N)
 status=0
-# The launcher stops its children at --timeout; the outer bound only guards against the launcher itself hanging.
-timeout --kill-after=10 $((timeout_s + 30)) "$bin" "${run_args[@]}" "${extra[@]}" || status=$?
+if [ "$hosts_mode" -eq 0 ]; then
+  # The launcher stops its children at --timeout; the outer bound only guards against the launcher itself hanging.
+  timeout --kill-after=10 $((timeout_s + 30)) "$bin" "${run_args[@]}" "${extra[@]}" || status=$?
+else
+  # What compose.yml does, one host.sh per host, each in its namespace (the containers' stand-in).
+  rm -f "$out/decisions.jsonl"
+  host_env=(BG_DDS="$dds" BG_SEED="$seed" BG_DOMAIN="$domain" BG_REPLICAS="$replicas" BG_STEP_TIMEOUT_MS="${BG_STEP_TIMEOUT_MS:-5000}" BG_OUT="$(cd "$out" && pwd)"
+    BG_BIN="$(cd "$(dirname "$bin")" && pwd)" BG_PEERS="$([ "$multicast" = on ] || topology_peers)")
+  host_pids=()
+  for h in "${TOPO_HOSTS[@]}"; do
+    # shellcheck disable=SC2086
+    timeout --kill-after=10 "$timeout_s" ip netns exec "$prefix-$h" env "${host_env[@]}" "$root/deploy/docker/host.sh" \
+      ${TOPO_PROCS[$h]} 2>"$out/host-$h.log" &
+    host_pids+=($!)
+  done
+  for pid in "${host_pids[@]}"; do wait "$pid" || status=1; done
+  end_line=$(grep '"event":"end"' "$out/decisions.jsonl" 2>/dev/null | tail -1 || true)
+  echo "${end_line:-no end line in $out/decisions.jsonl}"
+  [ -n "$end_line" ] || status=1
+fi
 end=$(date +%s.%N)
 echo "run.sh: $dds, multicast $multicast, ${#TOPO_HOSTS[@]} hosts: exit $status in $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s" >&2
 exit "$status"

@@ -39,6 +39,7 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 std::atomic<bool> g_interrupted{false};
+constexpr auto kHostsDiscoveryHeadStart = 3s;  // --placement: the others' start before the world's
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 struct Child {
@@ -275,7 +276,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
 
   pid_t group = 0;
   bool spawn_failed = false;
-  for (Child& c : children) {
+  // Across hosts, endpoint discovery between every pair of processes takes longer than on loopback, and the
+  // world starts the mission once it has seen every process's status, not every pair matched: there the others
+  // start first and discover each other before the world (children[0]) joins.
+  std::vector<std::size_t> order(children.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = o.placement.empty() ? i : (i + 1) % order.size();
+  for (std::size_t i : order) {
+    Child& c = children[i];
+    if (i == 0 && !o.placement.empty())
+      for (auto until = Clock::now() + kHostsDiscoveryHeadStart; Clock::now() < until && !g_interrupted.load();)
+        std::this_thread::sleep_for(50ms);
     if (const int rc = spawn(c, out_dir / (c.name + ".log"), group); rc != 0) {
       err << "beliefguard run: cannot start " << c.argv[0] << ": " << std::strerror(rc) << '\n';
       spawn_failed = true;

@@ -24,3 +24,25 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 endif()
+
+# Multi-host: deploy/netns/run.sh puts every process in its own network namespace, each vendor and mixed,
+# with multicast and with unicast peers only (domains 110–115). Needs root for `ip netns add` and skips
+# itself, saying why, where that is refused. Label "multihost" (ctest -L multihost); about 30 s a run.
+if(TARGET beliefguard_dds)
+  add_executable(multihost_test ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.cpp)
+  target_include_directories(multihost_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(multihost_test PRIVATE
+    BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BELIEFGUARD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    BELIEFGUARD_CLI_PATH="$<TARGET_FILE:beliefguard>")
+  target_link_libraries(multihost_test PRIVATE beliefguard_config nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main beliefguard_flags)
+  add_dependencies(multihost_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+  gtest_discover_tests(multihost_test DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 400 LABELS "multihost" ENVIRONMENT "${process_test_env}")
+endif()
+
+# deploy/docker/compose.yml is generated from deploy/netns/topology.conf: the committed file must be in step.
+add_test(NAME compose_in_step COMMAND ${PROJECT_SOURCE_DIR}/deploy/docker/gen-compose.sh --check)
+set_tests_properties(compose_in_step PROPERTIES TIMEOUT 30 LABELS "unit")
