@@ -1,7 +1,10 @@
 // `beliefguard`: the command line over the library — check a model, filter a trace, shield a
 // trace or a closed loop with the DTBF algorithms. Exit codes: 0 ok, 2 bad input, 3 impossible observation.
+#include <arpa/inet.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <sstream>
 
 #include <thread>
 
@@ -105,7 +108,18 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--qos-dir", run.qos_dir, "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
   run_cmd->add_option("--placement", run.placement,
                       "file of PROCESS NAMESPACE lines: each process in its host's network namespace (deploy/netns)");
-  run_cmd->add_option("--peers", run.peers, "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)");
+  run_cmd->add_option("--peers", run.peers, "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)")
+      ->check(CLI::Validator(
+          [](std::string& list) {
+            std::stringstream s(list);
+            for (std::string peer; std::getline(s, peer, ',');) {
+              in_addr a{};
+              if (inet_pton(AF_INET, peer.c_str(), &a) != 1)
+                return "'" + peer + "' is not an IPv4 address (expected e.g. 10.77.0.10)";
+            }
+            return std::string();
+          },
+          "A,B,…"));
 
   try {
     app.parse(argc, argv);

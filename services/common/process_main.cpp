@@ -1,6 +1,8 @@
 // Shared plumbing of the service executables (flags, logger, signals, transport).
 #include "process_main.hpp"
 
+#include <arpa/inet.h>
+
 #include <csignal>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -39,7 +41,14 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       app.add_flag("--loopback", o.loopback, "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
   app.add_option("--peers", o.peers, "discover by unicast on these hosts' IPv4 addresses, A,B,… (no multicast)")
       ->delimiter(',')
-      ->check(CLI::ValidIPV4)
+      ->check(CLI::Validator(
+          [](std::string& peer) {
+            in_addr a{};
+            return inet_pton(AF_INET, peer.c_str(), &a) == 1
+                       ? std::string()
+                       : "'" + peer + "' is not an IPv4 address (expected e.g. 10.77.0.10)";
+          },
+          "IPV4"))
       ->excludes(loopback);
   app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "give up after this long without progress (default 60000)")
       ->check(CLI::Range(1u, 86400000u));

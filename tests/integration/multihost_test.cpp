@@ -132,6 +132,19 @@ TEST(Placement, MalformedLineIsRefused) {
   EXPECT_NE(run.err.find(placement.string() + ":1: 'world': expected PROCESS NAMESPACE"), std::string::npos) << run.err;
 }
 
+TEST(Peers, ABadAddressOrPeersWithLoopbackAreRefused) {
+  const std::string agent = fs::path(BELIEFGUARD_CLI_PATH).parent_path() / "beliefguard-agent";
+  const fs::path err = testing::scratch_dir() / "peers.err";
+  const std::string common = "'" + agent + "' --agent uav --scenario '" + kScenario + "' --dds cyclonedds";
+  EXPECT_EQ(shell(common + " --peers 10.77.0.10,10.77.0.300 2> '" + err.string() + "'"), 2);
+  EXPECT_NE(testing::slurp(err).find("'10.77.0.300' is not an IPv4 address"), std::string::npos) << testing::slurp(err);
+  EXPECT_EQ(shell(common + " --peers 10.77.0.10 --loopback 2> '" + err.string() + "'"), 2);
+  EXPECT_NE(testing::slurp(err).find("excludes"), std::string::npos) << testing::slurp(err);
+  const testing::CliRun run = testing::run_cli("run --peers 10.77.0.10,x --out '" + (testing::scratch_dir() / "peers-run").string() + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("'x' is not an IPv4 address"), std::string::npos) << run.err;
+}
+
 TEST(Topology, BadAddressIsRefusedWithFileAndLine) {
   const fs::path topo = testing::write_scratch("topology-bad.conf", "subnet 10.9.0.0/24\nhost a 10.9.1.4 world\n");
   const fs::path err = testing::scratch_dir() / "topology-bad.err";
