@@ -7,7 +7,7 @@
 # Settings from the environment (compose.yml sets them): BG_DDS (fastdds | cyclonedds | mixed: agents on
 # Fast DDS, the rest on Cyclone DDS), BG_SEED, BG_DOMAIN, BG_REPLICAS, BG_STEP_TIMEOUT_MS, BG_PEERS
 # (A,B,…: unicast discovery, no multicast), BG_SCENARIO, BG_OUT (logs and decisions.jsonl), BG_BIN, BG_QOS,
-# BG_WORLD_DELAY_S (seconds the world waits before it starts, default 3).
+# BG_WORLD_DELAY_S (seconds the world waits before it starts, default 5).
 set -uo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -35,7 +35,7 @@ procs=()
 for p in "$@"; do [ "$p" = world ] || procs+=("$p"); done
 for p in "$@"; do [ "$p" != world ] || procs+=("$p"); done
 for p in "${procs[@]}"; do
-  [ "$p" != world ] || sleep "${BG_WORLD_DELAY_S:-3}"
+  [ "$p" != world ] || sleep "${BG_WORLD_DELAY_S:-5}"
   vendor=$dds
   [ "$dds" != mixed ] || { [[ $p == agent-* ]] && vendor=fastdds || vendor=cyclonedds; }
   case "$p" in

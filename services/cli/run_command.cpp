@@ -39,7 +39,7 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 std::atomic<bool> g_interrupted{false};
-constexpr auto kHostsDiscoveryHeadStart = 3s;  // --placement: the others' start before the world's
+constexpr auto kHostsDiscoveryHeadStart = 5s;  // --placement: the others' start before the world's
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 struct Child {
