@@ -30,16 +30,17 @@ check_prefix() {
 namespaces_of() { ipc netns list | awk -v p="$1-" 'index($1, p) == 1 { print $1 }'; }
 
 cmd_down() {
-  local prefix=$1 ns pids
+  local prefix=$1 ns
+  local -a pids
   check_prefix "$prefix"
   for ns in $(namespaces_of "$prefix"); do
     # Only processes inside this run's own namespaces: what run.sh or a test started there.
-    pids=$(ipc netns pids "$ns" 2>/dev/null || true)
-    if [ -n "$pids" ]; then
-      kill -TERM $pids 2>/dev/null || true
+    read -r -d '' -a pids < <(ipc netns pids "$ns" 2>/dev/null) || true
+    if [ ${#pids[@]} -gt 0 ]; then
+      kill -TERM "${pids[@]}" 2>/dev/null || true
       sleep 1
-      pids=$(ipc netns pids "$ns" 2>/dev/null || true)
-      [ -z "$pids" ] || kill -KILL $pids 2>/dev/null || true
+      read -r -d '' -a pids < <(ipc netns pids "$ns" 2>/dev/null) || true
+      [ ${#pids[@]} -eq 0 ] || kill -KILL "${pids[@]}" 2>/dev/null || true
     fi
     ipc netns delete "$ns" || echo "netns.sh: could not delete namespace $ns" >&2
   done
@@ -52,7 +53,8 @@ cmd_up() {
     echo "netns.sh: namespaces with prefix $prefix- exist already (netns.sh down $prefix)" >&2
     exit 1
   fi
-  trap 'status=$?; if [ $status -ne 0 ]; then echo "netns.sh: up failed, removing $prefix-*" >&2; cmd_down "$prefix"; fi' EXIT
+  # shellcheck disable=SC2154  # rc is set inside the trap
+  trap 'rc=$?; if [ $rc -ne 0 ]; then echo "netns.sh: up failed, removing $prefix-*" >&2; cmd_down "$prefix"; fi' EXIT
   local br="$prefix-br" len=${TOPO_SUBNET#*/} i=0 h ns dev
   ipc netns add "$br"
   ipc -n "$br" link set lo up
