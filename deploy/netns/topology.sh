@@ -1,7 +1,7 @@
-# shellcheck shell=bash disable=SC2034  # TOPO_* are read by the scripts that source this file
 # Reads deploy/netns/topology.conf (sourced by netns.sh, run.sh and deploy/docker/gen-compose.sh).
 # After topology_read FILE: TOPO_SUBNET, TOPO_HOSTS (names in file order), TOPO_ADDR[name],
 # TOPO_PROCS[name] (space-separated) and TOPO_HOST_OF[process]. A bad line stops with FILE:LINE and the value.
+# shellcheck shell=bash disable=SC2034  # TOPO_* are read by the scripts that source this file
 
 declare -g TOPO_SUBNET=""
 declare -ga TOPO_HOSTS=()
