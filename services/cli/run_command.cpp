@@ -30,6 +30,7 @@
 #include "decision_log_check.hpp"
 #include "fault_plan.hpp"
 #include "json_text.hpp"
+#include "placement.hpp"
 #include "world_node.hpp"
 
 extern char** environ;
@@ -42,6 +43,7 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 std::atomic<bool> g_interrupted{false};
+constexpr auto kHostsDiscoveryHeadStart = 5s;  // --placement: the others' start before the world's
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 struct Child {
@@ -329,8 +331,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                "--seed", std::to_string(o.seed),
                                "--dds", vendor,
                                "--domain", std::to_string(o.domain),
-                               "--step-timeout-ms", std::to_string(o.step_timeout_ms),
-                               "--loopback"};
+                               "--step-timeout-ms", std::to_string(o.step_timeout_ms)};
+    // On one host everything is pinned to 127.0.0.1; across hosts the vendors discover by multicast or peers.
+    if (o.placement.empty() && o.peers.empty()) a.push_back("--loopback");
+    if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
     const fs::path qos = qos_dir / (vendor + ".xml");
     if (fs::exists(qos)) {
       a.push_back("--qos");
@@ -399,6 +403,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     }
   }
 
+  if (!o.placement.empty()) {
+    try {
+      const Placement placement = read_placement(o.placement);
+      for (Child& c : children) place(placement, c.name, c.argv);
+    } catch (const std::exception& e) {
+      err << "beliefguard run: --placement: " << e.what() << '\n';
+      return kExitBadInput;
+    }
+  }
+
   g_interrupted.store(false);
   struct sigaction sa {};
   sa.sa_handler = on_interrupt;
@@ -410,8 +424,17 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   pid_t group = 0;
   bool spawn_failed = false;
   const fs::path pids_file = out_dir / "pids.txt";
-  for (Child& c : children) {
+  // Across hosts, endpoint discovery between every pair of processes takes longer than on loopback, and the
+  // world starts the mission once it has seen every process's status, not every pair matched: there the others
+  // start first and discover each other before the world (children[0]) joins.
+  std::vector<std::size_t> order(children.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = o.placement.empty() ? i : (i + 1) % order.size();
+  for (std::size_t i : order) {
+    Child& c = children[i];
     if (c.deferred) continue;
+    if (i == 0 && !o.placement.empty())
+      for (auto until = Clock::now() + kHostsDiscoveryHeadStart; Clock::now() < until && !g_interrupted.load();)
+        std::this_thread::sleep_for(50ms);
     if (const int rc = spawn(c, out_dir / (c.name + ".log"), group); rc != 0) {
       err << "beliefguard run: cannot start " << c.argv[0] << ": " << std::strerror(rc) << '\n';
       spawn_failed = true;
