@@ -44,7 +44,7 @@ add_library(beliefguard_planner_service STATIC planner/planner_service.cpp)
 target_include_directories(beliefguard_planner_service PUBLIC planner)
 target_link_libraries(beliefguard_planner_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
 
-add_library(beliefguard_arbiter_service STATIC arbiter/arbiter_service.cpp)
+add_library(beliefguard_arbiter_service STATIC arbiter/arbiter_service.cpp arbiter/decision_log.cpp)
 target_include_directories(beliefguard_arbiter_service PUBLIC arbiter)
 target_link_libraries(beliefguard_arbiter_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
 

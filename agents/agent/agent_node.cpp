@@ -1,6 +1,7 @@
 // A robot agent: sensing → observation for step t; command of step t → its own move.
 #include "agent_node.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "grid_codec.hpp"
@@ -26,7 +27,8 @@ AgentNode::AgentNode(const grid::GridModel& model, AgentOptions options, transpo
       options_(std::move(options)),
       transport_(transport),
       robot_(find_robot(model, options_.name)),
-      beacon_("agent-" + options_.name) {
+      beacon_("agent-" + options_.name),
+      heartbeat_("agent-" + options_.name) {
   transport_.subscribe(transport::Topic::kSensing);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
@@ -45,15 +47,24 @@ void AgentNode::poll(Clock::time_point now) {
     const auto world = services::world_status(*fields);
     if (!world) continue;
     started_ = true;
-    if (world->end && !end_steps_) end_steps_ = world->step;
+    if (world->end) {
+      if (!end_steps_) end_steps_ = world->step;
+    } else if (!open_step_ || world->step > *open_step_) {
+      open_step_ = world->step;
+    }
   }
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
+  heartbeat_.tick(transport_, now);
 
   for (const transport::SensingMsg& m : transport_.take_sensing()) {
     if (m.agent != robot_) continue;  // another robot's sensors
     if (last_sensed_ && m.step <= *last_sensed_) {
-      events_.warn("sensing for step " + std::to_string(m.step) + " again: dropped");
+      // The world re-sends the open step's sensing until the step completes; the observation goes
+      // out again with it, so a process that restarted and lost the volatile sample gets it (the
+      // replicas count the repeat as a duplicate and consume it once).
+      if (m.step == *last_sensed_ && last_observation_ && last_observation_->step == m.step)
+        transport_.publish(*last_observation_);
       continue;
     }
     started_ = true;
@@ -63,24 +74,51 @@ void AgentNode::poll(Clock::time_point now) {
       events_.warn("fault injection: observation of step " + std::to_string(m.step) + " not published");
       continue;
     }
-    transport_.publish(services::to_observation(m));
+    last_observation_ = services::to_observation(m);
+    transport_.publish(*last_observation_);
     ++observations_published_;
   }
 
   for (const transport::CommandMsg& c : transport_.take_commands()) {
-    if (last_actuated_ && c.step <= *last_actuated_) continue;  // a repeat or an old command
+    if (last_actuated_ && c.step <= *last_actuated_) continue;  // a repeat of an executed command
     if (c.joint_action >= model_.joint_actions().size()) {
       events_.error("command for step " + std::to_string(c.step) + " names joint action " +
                     std::to_string(c.joint_action) + ": out of range, not executed");
       continue;
     }
-    last_actuated_ = c.step;
-    progressed(now);
-    const grid::Move move = model_.move_of(c.joint_action, robot_);
-    if (c.fallback) events_.warn("step " + std::to_string(c.step) + ": fallback commanded (" + c.reason + ")");
-    transport_.publish(transport::ActuationMsg{c.step, static_cast<std::uint32_t>(robot_), static_cast<std::uint8_t>(move)});
-    ++actuations_published_;
+    const auto [it, inserted] = pending_.emplace(c.step, c);
+    if (!inserted && it->second.joint_action != c.joint_action)
+      events_.error("two different commands for step " + std::to_string(c.step) + " (" +
+                    std::to_string(it->second.joint_action) + ", " + std::to_string(c.joint_action) +
+                    "): keeping the first");
   }
+  execute_open_command(now);
+}
+
+void AgentNode::execute_open_command(Clock::time_point now) {
+  // Only the open step's command is executed. The world sends sensing of its open step only, so
+  // the step last sensed is the open one unless the world's status already announced a later one;
+  // commands of earlier steps (a restarted agent gets them from the transient-local history) are
+  // dropped unexecuted.
+  if (!last_sensed_) return;
+  const std::uint32_t open = open_step_ ? std::max(*open_step_, *last_sensed_) : *last_sensed_;
+  for (auto it = pending_.begin(); it != pending_.end() && it->first < open;) {
+    ++stale_commands_;
+    events_.info("command for step " + std::to_string(it->first) + " arrived after the world closed that step (open: " +
+                 std::to_string(open) + "): not executed");
+    it = pending_.erase(it);
+  }
+  if (open != *last_sensed_) return;  // the open step's sensing has not arrived yet
+  const auto it = pending_.find(open);
+  if (it == pending_.end()) return;
+  const transport::CommandMsg c = it->second;
+  pending_.erase(it);
+  last_actuated_ = c.step;
+  progressed(now);
+  const grid::Move move = model_.move_of(c.joint_action, robot_);
+  if (c.fallback) events_.warn("step " + std::to_string(c.step) + ": fallback commanded (" + c.reason + ")");
+  transport_.publish(transport::ActuationMsg{c.step, static_cast<std::uint32_t>(robot_), static_cast<std::uint8_t>(move)});
+  ++actuations_published_;
 }
 
 }  // namespace beliefguard::agents

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -31,19 +32,31 @@ class AgentNode final : public services::Node {
   std::size_t robot() const { return robot_; }
   std::uint64_t observations_published() const { return observations_published_; }
   std::uint64_t actuations_published() const { return actuations_published_; }
+  /// Commands of steps the world had already closed when they arrived (a restarted agent gets the
+  /// earlier steps' commands from the transient-local history): never executed.
+  std::uint64_t stale_commands() const { return stale_commands_; }
+  /// The step the world has open, as far as this agent knows.
+  std::optional<std::uint32_t> open_step() const { return open_step_; }
 
  private:
   const grid::GridModel& model_;
   AgentOptions options_;
   transport::Transport& transport_;
   std::size_t robot_ = 0;
+  void execute_open_command(services::Clock::time_point now);
+
   std::optional<std::uint32_t> last_sensed_;    // highest step whose sensing was handled
+  std::optional<std::uint32_t> open_step_;      // the world's latest "step" status
+  std::optional<transport::ObservationMsg> last_observation_;  // of last_sensed_, re-sent with the sensing
+  std::map<std::uint32_t, transport::CommandMsg> pending_;     // commands waiting for their step to open
   std::optional<std::uint32_t> last_actuated_;  // highest step actuated
   std::optional<std::uint32_t> end_steps_;      // the world's final step count, once it ended
   bool started_ = false;
   std::uint64_t observations_published_ = 0;
   std::uint64_t actuations_published_ = 0;
+  std::uint64_t stale_commands_ = 0;
   services::ReadyBeacon beacon_;
+  services::Heartbeat heartbeat_;
 };
 
 }  // namespace beliefguard::agents

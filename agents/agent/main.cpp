@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
     const int code = services::run_node(
         node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: {} observations, {} actuations", code, node.observations_published(), node.actuations_published());
+    log->info("exit {}: {} observations, {} actuations, {} stale commands not executed", code,
+              node.observations_published(), node.actuations_published(), node.stale_commands());
     return code;
   });
 }

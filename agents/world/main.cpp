@@ -38,7 +38,11 @@ int main(int argc, char** argv) {
     const int code = services::run_node(
         node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: outcome {}, {} steps", code, node.outcome().empty() ? "none" : node.outcome(), node.steps());
+    const agents::ActuationCounters& c = node.counters();
+    log->info("exit {}: outcome {}, {} steps; actuations {} accepted, {} duplicate, {} out of order, {} malformed; "
+              "sensing re-sent {} times",
+              code, node.outcome().empty() ? "none" : node.outcome(), node.steps(), c.accepted, c.duplicate,
+              c.out_of_order, c.malformed, node.resends());
     return code;
   });
 }

@@ -81,6 +81,10 @@ void WorldNode::poll(Clock::time_point now) {
     end("aborted");
     return;
   }
+  if (started_ && now - sensing_sent_ >= options_.resend_period) {
+    ++resends_;
+    publish_step();
+  }
   for (const transport::ActuationMsg& m : transport_.take_actuations()) {
     if (!started_ || m.step != step_) {
       ++counters_.out_of_order;
@@ -129,6 +133,7 @@ void WorldNode::start(Clock::time_point now) {
 }
 
 void WorldNode::publish_step() {
+  sensing_sent_ = Clock::now();
   for (std::size_t i = 0; i < z_.robots.size(); ++i)
     transport_.publish(services::to_sensing(step_, static_cast<std::uint32_t>(i), z_.robots[i]));
 }

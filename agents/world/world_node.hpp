@@ -28,6 +28,9 @@ struct WorldOptions {
   std::chrono::milliseconds settle{0};
   /// No complete set of actuations for this long: the mission is aborted (a robot process died).
   std::chrono::milliseconds idle_timeout{60000};
+  /// Sensing is volatile: the open step's sensing goes out again this often until the step
+  /// completes, so an agent that restarted mid-step gets it and the mission resumes.
+  std::chrono::milliseconds resend_period{1000};
 };
 
 struct ActuationCounters {
@@ -55,6 +58,8 @@ class WorldNode final : public services::Node {
   const std::vector<std::size_t>& executed() const { return executed_; }  // joint action per step
   const grid::GridWorld& world() const { return world_; }
   const ActuationCounters& counters() const { return counters_; }
+  /// How often the open step's sensing was sent again (resend_period elapsed before it completed).
+  std::uint64_t resends() const { return resends_; }
 
  private:
   void start(services::Clock::time_point now);
@@ -80,6 +85,8 @@ class WorldNode final : public services::Node {
   std::uint32_t step_ = 0;  // the open step
   std::vector<std::optional<grid::Move>> moves_;  // actuations received for the open step
   ActuationCounters counters_;
+  std::uint64_t resends_ = 0;
+  services::Clock::time_point sensing_sent_{};
   services::Clock::time_point created_;
   std::optional<services::Clock::time_point> all_ready_;
 };

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "beliefguard/synthesis/all_constraints_oracle.hpp"
 #include "grid_codec.hpp"
@@ -49,7 +50,8 @@ ArbiterService::ArbiterService(const grid::GridModel& model,
                                const sim::MissionSettings& settings,
                                ArbiterOptions options,
                                transport::Transport& transport,
-                               std::ostream* decision_log)
+                               std::ostream* decision_log,
+                               const DecisionLogState* resume)
     : model_(model),
       settings_(settings),
       options_(std::move(options)),
@@ -68,7 +70,109 @@ ArbiterService::ArbiterService(const grid::GridModel& model,
   transport_.subscribe(transport::Topic::kProposal);
   transport_.subscribe(transport::Topic::kStatus);
   if (paper_) transport_.subscribe(transport::Topic::kObservation);
-  write_header();
+  agents_.resize(model_.num_robots());
+  if (resume) {
+    resume_from(*resume);
+  } else {
+    write_header();
+  }
+}
+
+void ArbiterService::write_line(const std::string& line) {
+  if (!log_) return;
+  *log_ << line << '\n';
+  log_->flush();
+  if (!*log_) throw std::runtime_error("the decision log cannot be written: nothing is commanded without its log line");
+}
+
+void ArbiterService::resume_from(const DecisionLogState& state) {
+  const auto differs = [&](const std::string& what, const std::string& logged, const std::string& mine) {
+    if (logged != mine)
+      throw std::invalid_argument("the decision log was written for " + what + " " + logged + ", this arbiter has " +
+                                  mine + ": refusing to resume from it");
+  };
+  differs("scenario", state.scenario, options_.scenario);
+  differs("seed", std::to_string(state.seed), std::to_string(options_.seed));
+  differs("algorithm", state.algorithm, to_string(options_.algorithm));
+  differs("lookahead", state.lookahead, to_string(settings_.lookahead));
+  for (const LoggedDecision& d : state.decisions) {
+    const transport::CommandMsg& c = d.command;
+    ++summary_.decisions;
+    summary_.interventions += c.filtered ? 1 : 0;
+    summary_.constraint_violations += d.constraint_violation ? 1 : 0;
+    summary_.fallbacks += c.fallback ? 1 : 0;
+    if (d.belief_digest) used_digest_[c.step] = *d.belief_digest;
+    // Fail closed stays latched across a restart.
+    if (c.fallback && c.reason.rfind("inconsistent", 0) == 0 && !inconsistent_) inconsistent_ = c.reason;
+    commanded_.push_back(c.joint_action);
+    proposed_.push_back(c.proposed);
+  }
+  summary_.agents_lost = state.agents_lost;
+  step_ = static_cast<std::uint32_t>(state.decisions.size());
+  resumed_ = true;
+  republish_.clear();
+  for (const LoggedDecision& d : state.decisions) republish_.push_back(d.command);
+  if (paper_ && !state.decisions.empty() && !state.decisions.back().command.fallback)
+    resume_previous_ = state.decisions.back().command.step;
+  if (state.ended) {
+    finished_ = true;
+    events_.info("the decision log already holds the mission's end: nothing left to decide");
+    return;
+  }
+  events_.info("resuming from the decision log: " + std::to_string(state.decisions.size()) +
+               " decisions logged, next step " + std::to_string(step_) +
+               (inconsistent_ ? " (latched: " + *inconsistent_ + ")" : std::string()));
+  write_line("{\"event\":\"resume\",\"next_step\":" + std::to_string(step_) +
+             ",\"decisions\":" + std::to_string(summary_.decisions) + ",\"resumes\":" +
+             std::to_string(state.resumes + 1) + "}");
+}
+
+std::vector<std::string> ArbiterService::lost_agents() const {
+  std::vector<std::string> out;
+  for (std::size_t r = 0; r < agents_.size(); ++r)
+    if (agents_[r].lost) out.push_back(model_.params().robots[r].name);
+  return out;
+}
+
+void ArbiterService::note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now) {
+  AgentLife& a = agents_[robot];
+  a.last_seen = now;
+  const bool new_incarnation = !incarnation.empty() && incarnation != a.incarnation;
+  if (!incarnation.empty()) a.incarnation = incarnation;
+  if (!a.lost) return;
+  a.lost = false;
+  const std::string& name = model_.params().robots[robot].name;
+  events_.info("agent " + name + " is back" + (new_incarnation ? " (a new incarnation " + incarnation + ")" : ""));
+  write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
+             ",\"incarnation\":" + json_quote(a.incarnation) + "}");
+}
+
+void ArbiterService::check_agents(Clock::time_point now) {
+  const std::int32_t alive = transport_.alive_writers(transport::Topic::kStatus);
+  peak_alive_ = std::max(peak_alive_, alive);
+  // Where the transport tracks liveliness, a silent agent is lost only once some writer's lease
+  // lapsed as well: two independent signs, so a loaded machine does not stop a healthy mission.
+  const bool liveliness_lapsed = alive < 0 || alive < peak_alive_;
+  if (!started_ || finished_) return;
+  // A resumed arbiter counts an agent it never heard from since it came up: one that died while
+  // the arbiter was down must be noticed too. (A first start waits for the agents' first status.)
+  if (resumed_)
+    for (AgentLife& a : agents_)
+      if (!a.last_seen) a.last_seen = now;
+  if (!liveliness_lapsed) return;
+  for (std::size_t r = 0; r < agents_.size(); ++r) {
+    AgentLife& a = agents_[r];
+    if (a.lost || !a.last_seen || now - *a.last_seen <= options_.agent_lease) continue;
+    a.lost = true;
+    ++summary_.agents_lost;
+    const auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
+    const std::string& name = model_.params().robots[r].name;
+    events_.error("agent " + name + " lost: silent for " + std::to_string(silent) + " ms" +
+                  (alive >= 0 ? " and its liveliness lapsed" : "") + "; every step gets the fallback until it is back");
+    write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
+               ",\"silent_ms\":" + std::to_string(silent) + ",\"alive_status_writers\":" + std::to_string(alive) +
+               "}");
+  }
 }
 
 void ArbiterService::write_header() {
@@ -89,7 +193,11 @@ void ArbiterService::poll(Clock::time_point now) {
   take_inputs(now);
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
+  // Resumed: every logged command again (the new writer's transient-local history is empty; agents
+  // and replicas ignore repeats), so a late joiner still gets the open step's command.
+  for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
   if (finished_) return;
+  check_agents(now);
   while (try_decide(now)) progressed(now);
   if (end_steps_ && step_ >= *end_steps_) {
     // Wait for the belief of the final positions (the safety counters judge it), within a deadline.
@@ -106,6 +214,11 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
     if (!fields) continue;
+    if (const std::string process = status_text(*fields, "process"); process.rfind("agent-", 0) == 0) {
+      if (const auto robot = robot_index(model_, process.substr(6)))
+        note_alive(*robot, status_text(*fields, "incarnation"), now);
+      continue;
+    }
     if (const auto world = world_status(*fields)) {
       started_ = true;
       if (world->end) {
@@ -137,6 +250,13 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   }
   for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m);
   for (const transport::ProposalMsg& p : transport_.take_proposals()) {
+    // The planner sends its proposal again until it sees the command: an identical repeat is no news.
+    if (p.step < step_ && p.step < proposed_.size() && proposed_[p.step] == static_cast<std::int32_t>(p.joint_action))
+      continue;
+    if (const auto it = inputs_.find(p.step);
+        it != inputs_.end() && it->second.proposal && it->second.proposal->joint_action == p.joint_action &&
+        it->second.proposal->source == p.source)
+      continue;
     if (p.step < step_ || p.joint_action >= model_.joint_actions().size()) {
       ++summary_.dropped_proposals;
       events_.warn("proposal for step " + std::to_string(p.step) + " (joint action " + std::to_string(p.joint_action) +
@@ -193,6 +313,14 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
       }
     }
   }
+  if (resume_previous_ && m.step == *resume_previous_ && used_digest_.count(m.step) &&
+      used_digest_[m.step] == m.digest) {
+    if (auto b = unflatten(model_, m)) {
+      previous_belief_ = std::move(*b);
+      previous_step_ = m.step;
+      resume_previous_.reset();
+    }
+  }
   if (m.step < step_) return;
   auto& in = inputs_[m.step];
   if (!in.belief) in.belief = m;
@@ -205,6 +333,13 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   StepInputs& in = it->second;
   if (inconsistent_) {
     command_fallback(in, *inconsistent_);
+    return true;
+  }
+  if (const std::vector<std::string> lost = lost_agents(); !lost.empty()) {
+    std::string names;
+    for (const std::string& n : lost) names += (names.empty() ? "" : ", ") + n;
+    command_fallback(in, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names + " silent longer than the " +
+                             std::to_string(options_.agent_lease.count()) + " ms lease");
     return true;
   }
   // Replicas must agree bit for bit before anything is decided on their belief.
@@ -285,6 +420,21 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   c.feasible = report.feasible;
   c.fallback = false;
   c.reason = report.reason;
+
+  // Write-ahead: the line (with its check) is on disk before anyone can act on the command.
+  if (log_) {
+    std::ostringstream line;
+    line << "{\"step\":" << step_ << ",\"proposed\":" << proposed << ",\"source\":" << json_quote(in.proposal->source)
+         << ",\"command\":" << taken << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
+         << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":" << (report.feasible ? "true" : "false")
+         << ",\"proposal_admissible\":" << (report.candidates[proposed].admissible ? "true" : "false")
+         << ",\"constraint_violation\":" << (violation ? "true" : "false") << ",\"h\":" << json_doubles(h)
+         << ",\"h_min\":" << json_number(h_min) << ",\"margin\":" << (margin ? json_number(*margin) : "null")
+         << ",\"reason\":" << json_quote(report.reason) << ",\"belief_replica\":" << in.belief->replica
+         << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
+         << ",\"digests\":" << json_digests(in.digests) << "}";
+    write_line(line.str());
+  }
   transport_.publish(c);
 
   ++summary_.decisions;
@@ -293,18 +443,6 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   used_digest_[step_] = in.belief->digest;
   commanded_.push_back(c.joint_action);
   proposed_.push_back(c.proposed);
-  if (log_) {
-    *log_ << "{\"step\":" << step_ << ",\"proposed\":" << proposed << ",\"source\":" << json_quote(in.proposal->source)
-          << ",\"command\":" << taken << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
-          << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":" << (report.feasible ? "true" : "false")
-          << ",\"proposal_admissible\":" << (report.candidates[proposed].admissible ? "true" : "false")
-          << ",\"constraint_violation\":" << (violation ? "true" : "false") << ",\"h\":" << json_doubles(h)
-          << ",\"h_min\":" << json_number(h_min) << ",\"margin\":" << (margin ? json_number(*margin) : "null")
-          << ",\"reason\":" << json_quote(report.reason) << ",\"belief_replica\":" << in.belief->replica
-          << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
-          << ",\"digests\":" << json_digests(in.digests) << "}\n";
-    log_->flush();
-  }
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
   ++step_;
 }
@@ -319,6 +457,17 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   c.feasible = false;
   c.fallback = true;
   c.reason = reason;
+  if (log_) {  // write-ahead, as every decision
+    std::ostringstream line;
+    line << "{\"step\":" << step_ << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
+         << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null") << ",\"command\":" << fallback
+         << ",\"moves\":" << json_moves(model_, fallback) << ",\"fallback\":true"
+         << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
+         << ",\"reason\":" << json_quote(reason)
+         << ",\"belief_digest\":" << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
+         << ",\"digests\":" << json_digests(in.digests) << "}";
+    write_line(line.str());
+  }
   transport_.publish(c);
   events_.warn("step " + std::to_string(step_) + ": fallback commanded: " + reason);
 
@@ -328,16 +477,6 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   if (in.belief) used_digest_[step_] = in.belief->digest;
   commanded_.push_back(c.joint_action);
   proposed_.push_back(c.proposed);
-  if (log_) {
-    *log_ << "{\"step\":" << step_ << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
-          << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null") << ",\"command\":" << fallback
-          << ",\"moves\":" << json_moves(model_, fallback) << ",\"fallback\":true"
-          << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
-          << ",\"reason\":" << json_quote(reason)
-          << ",\"belief_digest\":" << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
-          << ",\"digests\":" << json_digests(in.digests) << "}\n";
-    log_->flush();
-  }
   // The belief used next step must be b^{t} of a decided step; a fallback breaks the chain.
   previous_belief_.reset();
   previous_step_.reset();
@@ -352,7 +491,8 @@ void ArbiterService::finish() {
           << ",\"decisions\":" << summary_.decisions << ",\"interventions\":" << summary_.interventions
           << ",\"constraint_violations\":" << summary_.constraint_violations
           << ",\"belief_safety_violations\":" << summary_.belief_safety_violations
-          << ",\"fallbacks\":" << summary_.fallbacks << ",\"dropped_proposals\":" << summary_.dropped_proposals << "}\n";
+          << ",\"fallbacks\":" << summary_.fallbacks << ",\"dropped_proposals\":" << summary_.dropped_proposals
+          << ",\"agents_lost\":" << summary_.agents_lost << "}\n";
     log_->flush();
   }
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) + " steps, " +

@@ -15,6 +15,7 @@
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 #include "beliefguard/transport/transport.hpp"
+#include "decision_log.hpp"
 #include "node.hpp"
 #include "status.hpp"
 
@@ -25,6 +26,10 @@ struct ArbiterOptions {
   std::chrono::milliseconds step_timeout{5000};
   std::uint64_t seed = 1;       // for the decision log's header (replay)
   std::string scenario;         // file or name, for the header
+  /// An agent silent (no status, heartbeats every 250 ms) for longer than this is lost — when the
+  /// transport tracks liveliness, only once a status writer's lease has lapsed too, so a slow agent
+  /// is not mistaken for a dead one. 1 s: the writers' liveliness lease in deploy/qos.
+  std::chrono::milliseconds agent_lease{1000};
 };
 
 /// What the arbiter did over the mission (the end line of the decision log carries it too).
@@ -36,19 +41,25 @@ struct ArbiterSummary {
   std::uint64_t constraint_violations = 0;   // commanded inadmissible although some action was admissible
   std::uint64_t belief_safety_violations = 0;
   std::uint64_t fallbacks = 0;
-  std::uint64_t dropped_proposals = 0;       // out of range, duplicate, or for a decided step
+  std::uint64_t dropped_proposals = 0;       // out of range, a different second one, or for a decided step
+  std::uint64_t agents_lost = 0;             // times an agent was declared lost
 };
 
 class ArbiterService final : public Node {
  public:
   /// Throws std::invalid_argument when the algorithm cannot judge the scenario (greedy with several
   /// carriers: Algorithm 1 needs one composed barrier) or the fallback is out of range.
-  /// `decision_log` (nullable) gets the JSON lines; it must outlive the node.
+  /// `decision_log` (nullable) gets the JSON lines, each flushed before its command is published
+  /// (write-ahead); it must outlive the node. `resume` (nullable): what an earlier arbiter of this
+  /// mission logged — the counters and the next step are rebuilt from it, its commands published
+  /// again (receivers ignore repeats) and the mission continues; throws std::invalid_argument when
+  /// it was written for another scenario, seed, algorithm or lookahead.
   ArbiterService(const grid::GridModel& model,
                  const sim::MissionSettings& settings,
                  ArbiterOptions options,
                  transport::Transport& transport,
-                 std::ostream* decision_log);
+                 std::ostream* decision_log,
+                 const DecisionLogState* resume = nullptr);
 
   void poll(Clock::time_point now) override;
   bool done() const override { return finished_; }
@@ -58,6 +69,8 @@ class ArbiterService final : public Node {
   /// The commanded joint action of every decided step, in step order.
   const std::vector<std::uint32_t>& commanded() const { return commanded_; }
   const std::vector<std::int32_t>& proposed() const { return proposed_; }
+  /// Robots whose agent is lost now.
+  std::vector<std::string> lost_agents() const;
 
  private:
   struct StepInputs {
@@ -76,6 +89,17 @@ class ArbiterService final : public Node {
   void command_fallback(StepInputs& in, const std::string& reason);
   void finish();
   void write_header();
+  void resume_from(const DecisionLogState& state);
+  /// Writes one line and flushes; throws when the log cannot take it (the command then stays unpublished).
+  void write_line(const std::string& line);
+  void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
+  void check_agents(Clock::time_point now);
+
+  struct AgentLife {
+    std::optional<Clock::time_point> last_seen;  // none before the mission started and it was heard from
+    std::string incarnation;
+    bool lost = false;
+  };
 
   const grid::GridModel& model_;
   sim::MissionSettings settings_;
@@ -98,6 +122,11 @@ class ArbiterService final : public Node {
   ArbiterSummary summary_;
   std::vector<std::uint32_t> commanded_;
   std::vector<std::int32_t> proposed_;
+  std::vector<AgentLife> agents_;                       // per robot
+  std::int32_t peak_alive_ = -1;                        // most live status writers seen at once
+  std::vector<transport::CommandMsg> republish_;        // resumed: the logged commands, sent once
+  std::optional<std::uint32_t> resume_previous_;        // resumed (paper): the step whose belief is b^{t−1}
+  bool resumed_ = false;
   ReadyBeacon beacon_;
 };
 

@@ -1,5 +1,8 @@
 // beliefguard-arbiter: the safety arbiter process and its decision log.
+#include <filesystem>
 #include <fstream>
+#include <optional>
+#include <sstream>
 
 #include "arbiter_service.hpp"
 #include "beliefguard/config/scenario.hpp"
@@ -14,7 +17,13 @@ int main(int argc, char** argv) {
   std::string decision_log;
   app.add_option("--algorithm", algorithm, "filter (Algorithm 3, default) | greedy (1) | per-agent (2)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
-  app.add_option("--decision-log", decision_log, "append-only JSON lines, one per step (default: none)");
+  app.add_option("--decision-log", decision_log,
+                 "append-only JSON lines, one per step, each written before its command; a log that already has "
+                 "lines is resumed from (default: none)");
+  std::uint32_t agent_lease_ms = 1000;
+  app.add_option("--agent-lease-ms", agent_lease_ms,
+                 "an agent silent this long (and a lapsed liveliness lease) is lost: fallback (default 1000)")
+      ->check(CLI::Range(100u, 600000u));
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("arbiter");
     services::log_startup(*log, "arbiter", common);
@@ -23,7 +32,31 @@ int main(int argc, char** argv) {
     const GridScenario scenario = load_scenario(common.scenario);
     const grid::GridModel model(scenario.params);
     std::ofstream file;
+    std::optional<services::DecisionLogState> resume;
     if (!decision_log.empty()) {
+      // A log with lines: this arbiter replaces one that died; it continues that mission.
+      std::string text;
+      if (std::ifstream in(decision_log); in) {
+        std::ostringstream all;
+        all << in.rdbuf();
+        text = all.str();
+      }
+      if (const std::size_t whole = services::complete_prefix(text); whole != text.size()) {
+        // Cut off mid-line by the crash: that command was never published (the line comes first).
+        log->warn("--decision-log {}: dropping a last line cut off mid-write ({} bytes)", decision_log, text.size() - whole);
+        std::filesystem::resize_file(decision_log, whole);
+        text.resize(whole);
+      }
+      if (!text.empty()) {
+        std::istringstream in(text);
+        try {
+          resume = services::read_decision_log(in, decision_log, model.joint_actions().size());
+        } catch (const std::invalid_argument& e) {
+          log->error("{}", e.what());
+          return 2;
+        }
+        log->info("--decision-log {} has {} decisions: resuming", decision_log, resume->decisions.size());
+      }
       file.open(decision_log, std::ios::app);
       if (!file) throw std::runtime_error("--decision-log " + decision_log + ": cannot open for appending");
     }
@@ -32,8 +65,10 @@ int main(int argc, char** argv) {
     options.step_timeout = std::chrono::milliseconds(common.step_timeout_ms);
     options.seed = common.seed;
     options.scenario = common.scenario;
+    options.agent_lease = std::chrono::milliseconds(agent_lease_ms);
     auto transport = services::open_for("arbiter", common);
-    services::ArbiterService node(model, scenario.mission, options, *transport, file.is_open() ? &file : nullptr);
+    services::ArbiterService node(model, scenario.mission, options, *transport, file.is_open() ? &file : nullptr,
+                                  resume ? &*resume : nullptr);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;

@@ -2,6 +2,8 @@
 #include "status.hpp"
 
 #include <charconv>
+#include <cstdio>
+#include <random>
 #include <sstream>
 
 namespace beliefguard::services {
@@ -70,6 +72,27 @@ void ReadyBeacon::tick(transport::Transport& t, std::chrono::steady_clock::time_
   if (stopped_ || (last_ && now - *last_ < period_)) return;
   last_ = now;
   t.publish(transport::StatusMsg{format_status({{"process", process_}, {"event", "ready"}})});
+}
+
+Heartbeat::Heartbeat(std::string process, std::chrono::milliseconds period)
+    : process_(std::move(process)), period_(period) {
+  std::random_device device;  // only tells incarnations apart; never part of the mission's maths
+  const std::uint64_t r = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(r));
+  incarnation_ = hex;
+}
+
+void Heartbeat::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
+  if (last_ && now - *last_ < period_) return;
+  last_ = now;
+  t.publish(transport::StatusMsg{
+      format_status({{"process", process_}, {"event", "alive"}, {"incarnation", incarnation_}})});
+}
+
+std::string status_process(const std::string& text) {
+  const auto fields = parse_status(text);
+  return fields ? status_text(*fields, "process") : std::string();
 }
 
 }  // namespace beliefguard::services

@@ -46,4 +46,23 @@ class ReadyBeacon {
   bool stopped_ = false;
 };
 
+/// A process's sign of life for the whole run ("process=agent-uav event=alive incarnation=…"), every
+/// `period`: the arbiter tells a dead agent (silent longer than the liveliness lease) from a live
+/// one by it, and a restarted process by its new incarnation.
+class Heartbeat {
+ public:
+  explicit Heartbeat(std::string process, std::chrono::milliseconds period = std::chrono::milliseconds(250));
+  void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
+  const std::string& incarnation() const { return incarnation_; }
+
+ private:
+  std::string process_;
+  std::chrono::milliseconds period_;
+  std::string incarnation_;  // random per process start, hex
+  std::optional<std::chrono::steady_clock::time_point> last_;
+};
+
+/// The process a status text names ("" when it names none or is not key=value text).
+std::string status_process(const std::string& text);
+
 }  // namespace beliefguard::services

@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
   std::string source = "nominal";
   app.add_option("--source", source, "nominal (propose) | external (an outside planner publishes the proposals)")
       ->check(CLI::IsMember({"nominal", "external"}));
+  app.add_option("--unsafe-every", options.unsafe_every,
+                 "fault injection: every N-th step propose an inadmissible joint action on purpose (default 0: never)")
+      ->check(CLI::Range(0u, 1000000u));
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("planner");
     services::log_startup(*log, "planner", common);
@@ -20,6 +23,10 @@ int main(int argc, char** argv) {
     const grid::GridModel model(scenario.params);
     options.nominal = scenario.mission.planner;
     options.external = source == "external";
+    options.alpha0 = scenario.mission.alpha0;
+    options.lookahead = scenario.mission.lookahead;
+    if (options.unsafe_every > 0)
+      log->warn("fault injection: every {} step(s) an inadmissible proposal on purpose", options.unsafe_every);
     auto transport = services::open_for("planner", common);
     services::PlannerService node(model, options, *transport);
     services::RunLoopOptions loop;
@@ -28,7 +35,8 @@ int main(int argc, char** argv) {
     const int code = services::run_node(
         node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: {} proposals", code, node.proposals());
+    log->info("exit {}: {} proposals, {} unsafe on purpose ({} of them commanded), {} re-sent", code, node.proposals(),
+              node.unsafe_proposals(), node.unsafe_commanded(), node.resent());
     return code;
   });
 }

@@ -1,12 +1,16 @@
 // The planner process: for each step's belief, the nominal planner's joint action as a proposal. In
 // external mode it stays silent and an outside planner (e.g. a ROS 2 node) publishes the proposals.
+// For fault tests it can also propose unsafe actions on purpose, which the arbiter must replace.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
+#include <set>
 
 #include "beliefguard/grid/grid_model.hpp"
 #include "beliefguard/grid/nominal_planner.hpp"
+#include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
 #include "status.hpp"
@@ -16,6 +20,16 @@ namespace beliefguard::services {
 struct PlannerOptions {
   grid::NominalPlannerOptions nominal;
   bool external = false;  // proposals come from outside on the proposal topic
+  /// Proposals are volatile: the latest one goes out again this often until its step's command is
+  /// seen, so an arbiter that restarted mid-step gets it.
+  std::chrono::milliseconds resend_period{500};
+  /// Fault injection: every `unsafe_every`-th step (0 = never, 1 = every step) propose, on purpose,
+  /// the highest-reward joint action that is NOT admissible, whenever one exists (source
+  /// "unsafe-planner"). Judged with `alpha0` and `lookahead` (paper: predicted, as the planner has
+  /// no observations).
+  std::uint32_t unsafe_every = 0;
+  double alpha0 = 0.3;
+  Lookahead lookahead = Lookahead::kPredicted;
 };
 
 class PlannerService final : public Node {
@@ -26,16 +40,31 @@ class PlannerService final : public Node {
   bool done() const override { return ended_; }
 
   std::uint64_t proposals() const { return proposals_; }
+  /// Proposals that were inadmissible on purpose (unsafe_every).
+  std::uint64_t unsafe_proposals() const { return unsafe_proposals_; }
+  /// Of those, the ones whose step was then commanded (the final belief's proposal never is).
+  std::uint64_t unsafe_commanded() const { return unsafe_commanded_; }
+  std::uint64_t resent() const { return resent_; }
 
  private:
+  /// The highest-reward inadmissible joint action at b, nullopt when every action is admissible.
+  std::optional<std::size_t> unsafe_action(const grid::GridBelief& b) const;
+
   const grid::GridModel& model_;
   PlannerOptions options_;
   transport::Transport& transport_;
   grid::NominalPlanner planner_;
   std::optional<std::uint32_t> last_step_;  // highest step proposed for
+  std::optional<std::uint32_t> commanded_;  // highest step whose command was seen
+  std::optional<transport::ProposalMsg> last_;
+  Clock::time_point last_sent_{};
   bool started_ = false;
   bool ended_ = false;
   std::uint64_t proposals_ = 0;
+  std::uint64_t unsafe_proposals_ = 0;
+  std::uint64_t unsafe_commanded_ = 0;
+  std::set<std::uint32_t> unsafe_steps_;  // proposed unsafe, command not seen yet
+  std::uint64_t resent_ = 0;
   ReadyBeacon beacon_;
 };
 

@@ -24,3 +24,19 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 endif()
+
+# Faults (issue 5): in one process over the in-memory transport, and real processes through
+# `beliefguard run --fault` over DDS (domain ids 150–179).
+beliefguard_test(faults_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.cpp
+  LIBS beliefguard_belief_service beliefguard_planner_service beliefguard_arbiter_service beliefguard_agent_node
+       beliefguard_world_node beliefguard_config nlohmann_json::nlohmann_json
+  ENVIRONMENT "${process_test_env}")
+target_compile_definitions(faults_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
+target_include_directories(faults_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+if(TARGET beliefguard_dds)
+  target_compile_definitions(faults_test PRIVATE BELIEFGUARD_FAULTS_WITH_DDS=1)
+  add_dependencies(faults_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+endif()

@@ -1,0 +1,43 @@
+// Reading back the arbiter's decision log: a restarted arbiter resumes from what its predecessor
+// logged (the log is written ahead of every command, so it holds every command ever published).
+#pragma once
+
+#include <cstdint>
+#include <istream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "beliefguard/transport/messages.hpp"
+
+namespace beliefguard::services {
+
+/// One logged decision: the command exactly as it was published, and what the counters need.
+struct LoggedDecision {
+  transport::CommandMsg command;
+  std::optional<std::uint64_t> belief_digest;  // the belief it was decided on (none for some fallbacks)
+  bool constraint_violation = false;
+};
+
+/// What an earlier arbiter of the same mission logged.
+struct DecisionLogState {
+  std::string scenario;  // from the start line
+  std::uint64_t seed = 0;
+  std::string algorithm;
+  std::string lookahead;
+  std::vector<LoggedDecision> decisions;  // steps 0, 1, … in order
+  bool ended = false;                     // the end line is there: the mission is over
+  std::size_t resumes = 0;                // earlier resume lines
+  std::uint64_t agents_lost = 0;          // agent_lost lines
+};
+
+/// Parses a decision log. Throws std::invalid_argument naming `where:LINE` when a line is not
+/// one this project writes, steps are not consecutive from 0, or there is no start line first.
+/// A final line without its newline must have been cut off by the crash: pass complete lines only
+/// (complete_prefix).
+DecisionLogState read_decision_log(std::istream& in, const std::string& where, std::size_t joint_actions);
+
+/// Length of the longest prefix of `text` that ends with a newline (the lines written whole).
+std::size_t complete_prefix(const std::string& text);
+
+}  // namespace beliefguard::services
