@@ -148,18 +148,27 @@ void ArbiterService::note_alive(std::size_t robot, const std::string& incarnatio
 }
 
 void ArbiterService::check_agents(Clock::time_point now) {
-  const std::int32_t alive = transport_.alive_writers(transport::Topic::kStatus);
+  // Logged for diagnosis: the belief topic's reader requests a lease (the ROS-facing status reader
+  // cannot, DESIGN §4) and every participant has a writer on it.
+  const std::int32_t alive = transport_.alive_writers(transport::Topic::kBelief);
+  if (alive != last_alive_) {
+    events_.info("liveliness: " + std::to_string(alive) + " live writers on the belief topic (most so far " +
+                 std::to_string(std::max(peak_alive_, alive)) + ")");
+    last_alive_ = alive;
+  }
   peak_alive_ = std::max(peak_alive_, alive);
-  // Where the transport tracks liveliness, a silent agent is lost only once some writer's lease
-  // lapsed as well: two independent signs, so a loaded machine does not stop a healthy mission.
-  const bool liveliness_lapsed = alive < 0 || alive < peak_alive_;
   if (!started_ || finished_) return;
   // A resumed arbiter counts an agent it never heard from since it came up: one that died while
   // the arbiter was down must be noticed too. (A first start waits for the agents' first status.)
   if (resumed_)
     for (AgentLife& a : agents_)
       if (!a.last_seen) a.last_seen = now;
-  if (!liveliness_lapsed) return;
+  // Two independent signs before an agent is declared lost: it is silent longer than the lease,
+  // and the mission is stalled as long (no step opened or decided) — a loaded machine that delays
+  // a heartbeat while the steps go on does not stop a healthy mission. (DDS liveliness is no
+  // quicker here: Fast DDS 2.9 counted a kill -9'd writer alive until the participant's 5 s
+  // lease, so its counts are only logged.)
+  if (now - activity_ <= options_.agent_lease) return;
   for (std::size_t r = 0; r < agents_.size(); ++r) {
     AgentLife& a = agents_[r];
     if (a.lost || !a.last_seen || now - *a.last_seen <= options_.agent_lease) continue;
@@ -167,11 +176,12 @@ void ArbiterService::check_agents(Clock::time_point now) {
     ++summary_.agents_lost;
     const auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
     const std::string& name = model_.params().robots[r].name;
-    events_.error("agent " + name + " lost: silent for " + std::to_string(silent) + " ms" +
-                  (alive >= 0 ? " and its liveliness lapsed" : "") + "; every step gets the fallback until it is back");
+    const auto stalled = std::chrono::duration_cast<std::chrono::milliseconds>(now - activity_).count();
+    events_.error("agent " + name + " lost: silent for " + std::to_string(silent) + " ms, the mission stalled for " +
+                  std::to_string(stalled) + " ms; every step gets the fallback until it is back");
     write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
-               ",\"silent_ms\":" + std::to_string(silent) + ",\"alive_status_writers\":" + std::to_string(alive) +
-               "}");
+               ",\"silent_ms\":" + std::to_string(silent) + ",\"stalled_ms\":" + std::to_string(stalled) +
+               ",\"alive_writers\":" + std::to_string(alive) + ",\"alive_writers_peak\":" + std::to_string(peak_alive_) + "}");
   }
 }
 
@@ -198,7 +208,10 @@ void ArbiterService::poll(Clock::time_point now) {
   for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
   if (finished_) return;
   check_agents(now);
-  while (try_decide(now)) progressed(now);
+  while (try_decide(now)) {
+    progressed(now);
+    activity_ = now;
+  }
   if (end_steps_ && step_ >= *end_steps_) {
     // Wait for the belief of the final positions (the safety counters judge it), within a deadline.
     const bool final_judged = judged_.count(*end_steps_) > 0;
@@ -230,7 +243,10 @@ void ArbiterService::take_inputs(Clock::time_point now) {
         }
       } else if (world->step >= step_) {
         auto& in = inputs_[world->step];
-        if (!in.opened) in.opened = now;
+        if (!in.opened) {
+          in.opened = now;
+          activity_ = now;
+        }
       }
       continue;
     }
@@ -367,9 +383,10 @@ bool ArbiterService::try_decide(Clock::time_point now) {
       command_fallback(in, "inconsistent: belief of step " + std::to_string(step_) + " does not fit the model: " + why);
       return true;
     }
-    decide_step(in, *b);
+    const std::uint32_t decided = step_;
+    decide_step(in, *b);  // advances step_ (and drops `in`)
     previous_belief_ = *b;
-    previous_step_ = step_;
+    previous_step_ = decided;
     return true;
   }
   if (now - *in.opened < options_.step_timeout) return false;

@@ -26,9 +26,9 @@ struct ArbiterOptions {
   std::chrono::milliseconds step_timeout{5000};
   std::uint64_t seed = 1;       // for the decision log's header (replay)
   std::string scenario;         // file or name, for the header
-  /// An agent silent (no status, heartbeats every 250 ms) for longer than this is lost — when the
-  /// transport tracks liveliness, only once a status writer's lease has lapsed too, so a slow agent
-  /// is not mistaken for a dead one. 1 s: the writers' liveliness lease in deploy/qos.
+  /// An agent silent (no status; heartbeats every 250 ms) for longer than this, while the mission
+  /// is stalled as long, is lost: a slow agent on a busy machine is not mistaken for a dead one.
+  /// 1 s: the writers' liveliness lease in deploy/qos.
   std::chrono::milliseconds agent_lease{1000};
 };
 
@@ -123,7 +123,9 @@ class ArbiterService final : public Node {
   std::vector<std::uint32_t> commanded_;
   std::vector<std::int32_t> proposed_;
   std::vector<AgentLife> agents_;                       // per robot
-  std::int32_t peak_alive_ = -1;                        // most live status writers seen at once
+  Clock::time_point activity_ = Clock::now();           // the last step opened or decided
+  std::int32_t last_alive_ = -2;
+  std::int32_t peak_alive_ = -1;                        // most live belief-topic writers seen at once
   std::vector<transport::CommandMsg> republish_;        // resumed: the logged commands, sent once
   std::optional<std::uint32_t> resume_previous_;        // resumed (paper): the step whose belief is b^{t−1}
   bool resumed_ = false;

@@ -3,6 +3,7 @@
 // faults at exact points); then real processes through `beliefguard run --fault` over DDS.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -587,6 +588,13 @@ namespace fs = std::filesystem;
 
 const std::string kScenario = (kScenarios / "subt-12x12.yaml").string();
 
+/// The runs' folders: beside the test binary's working directory, not in the shared /tmp.
+fs::path scratch() {
+  const fs::path dir = fs::current_path() / ("faults-scratch-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
 /// Everything a finished run left behind.
 struct RealRun {
   testing::CliRun cli;
@@ -601,7 +609,7 @@ struct RealRun {
 /// appended to the planner's (how a deployment wraps a process; the launcher stays unchanged).
 fs::path bin_dir_with_planner_args(const std::string& name, const std::string& planner_args) {
   const fs::path real = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
-  const fs::path dir = testing::scratch_dir() / ("bin-" + name);
+  const fs::path dir = scratch() / ("bin-" + name);
   fs::create_directories(dir);
   for (const char* exe : {"beliefguard-world", "beliefguard-agent", "beliefguard-belief", "beliefguard-arbiter"}) {
     std::error_code ec;
@@ -615,13 +623,14 @@ fs::path bin_dir_with_planner_args(const std::string& name, const std::string& p
   return dir;
 }
 
-RealRun run_real(const std::string& name, const std::string& args, const std::optional<fs::path>& bin_dir = {}) {
+RealRun run_real(const std::string& name, const std::string& args, const std::optional<fs::path>& bin_dir = {},
+                 const std::string& scenario_file = kScenario) {
   RealRun r;
-  r.out = testing::scratch_dir() / ("faults-" + name);
+  r.out = scratch() / ("faults-" + name);
   fs::remove_all(r.out);
   if (bin_dir) ::setenv("BELIEFGUARD_BIN_DIR", bin_dir->c_str(), 1);
   // A generous step deadline: only the injected faults may cause fallbacks, not a loaded machine.
-  r.cli = testing::run_cli("run --scenario " + kScenario + " --step-timeout-ms 30000 --timeout 150 --json --out " +
+  r.cli = testing::run_cli("run --scenario " + scenario_file + " --step-timeout-ms 30000 --timeout 150 --json --out " +
                            r.out.string() + " " + args);
   if (bin_dir) ::unsetenv("BELIEFGUARD_BIN_DIR");
   const auto lines = r.cli.text_lines();
@@ -659,6 +668,20 @@ sim::MissionResult reference(std::uint64_t seed, const GridScenario& sc = scenar
   return sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
 }
 
+/// The soak scenario (on seed 4 the filter holds the robots back until the step limit) cut to
+/// `steps`: a mission long enough for faults at a given step to land well inside it (a step takes
+/// about a millisecond, and the launcher watches the decision log every 50 ms).
+std::string long_scenario(std::size_t steps) {
+  std::string yaml = testing::slurp(kScenarios / "soak-12x12.yaml");
+  const std::string from = "step_limit: 10000";
+  if (yaml.find(from) == std::string::npos) return "";
+  yaml.replace(yaml.find(from), from.size(), "step_limit: " + std::to_string(steps));
+  const fs::path file = scratch() / ("soak-" + std::to_string(steps) + ".yaml");
+  std::ofstream(file) << yaml;
+  return file.string();
+}
+constexpr std::uint64_t kLongSeed = 4;
+
 void expect_decisions_are(const RealRun& r, const sim::MissionResult& ref, std::size_t from = 0,
                           std::size_t to = static_cast<std::size_t>(-1)) {
   to = std::min({to, r.decisions.size(), ref.steps_taken.size()});
@@ -670,16 +693,18 @@ void expect_decisions_are(const RealRun& r, const sim::MissionResult& ref, std::
 }
 
 TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumesAfterItsRestart) {
-  constexpr std::uint64_t kSeed = 3;
-  constexpr std::uint32_t kKillStep = 5;
-  const sim::MissionResult ref = reference(kSeed);
-  ASSERT_GT(ref.steps, kKillStep + 3);
-  const RealRun r = run_real("agent", "--dds cyclonedds --domain 150 --seed " + std::to_string(kSeed) +
+  constexpr std::uint32_t kKillStep = 20;
+  const std::string file = long_scenario(600);
+  ASSERT_FALSE(file.empty());
+  const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
+  ASSERT_EQ(ref.steps, 600u);
+  const RealRun r = run_real("agent", "--dds fastdds --domain 150 --seed " + std::to_string(kLongSeed) +
                                           " --fault kill:agent-uav@step=" + std::to_string(kKillStep) +
-                                          " --fault restart:agent-uav@after=3000");
+                                          " --fault restart:agent-uav@after=3000",
+                             std::nullopt, file);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   const std::string outcome = r.summary.value("outcome", "none");
-  EXPECT_TRUE(outcome == "success" || outcome == "failure" || outcome == "timeout") << outcome;
+  EXPECT_EQ(outcome, "timeout");  // the step limit, reached after the restart
   std::optional<std::size_t> lost, back;
   for (std::size_t i = 0; i < r.log.size(); ++i) {
     const auto event = json_field(r.log[i], "event");
@@ -711,7 +736,7 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
   std::cout << decided << " step(s) decided while the agent was dead\n";
   // Before the fault the mission is simulate's; the loss falls on the step after the kill.
   EXPECT_GE(first_after_loss, kKillStep + 1);
-  expect_decisions_are(r, ref, 0, kKillStep + 1);
+  expect_decisions_are(r, ref, 0, first_after_loss);
   // The restarted agent executed commands again but none of an earlier, closed step; the world
   // saw no actuation for a wrong step (an old command executed would be one).
   const std::string agent_log = r.text("agent-uav");
@@ -719,6 +744,12 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
   EXPECT_GT(number_before(agent_log, "actuations").value_or(0), 0u);
   const std::string world_log = r.text("world");
   EXPECT_EQ(number_before(world_log, "out of order"), 0u) << world_log;
+  const auto uav = processes_named(r, "agent-uav");
+  ASSERT_EQ(uav.size(), 1u) << r.summary.dump();
+  EXPECT_EQ(uav[0]["starts"], 2);
+  EXPECT_EQ(uav[0]["killed"], 1);
+  EXPECT_EQ(uav[0]["exit"], 0);
+  EXPECT_EQ(r.summary["unchecked_commands"], 0);
   // The mission ran to its end after the restart.
   ASSERT_FALSE(r.log.empty());
   EXPECT_EQ(json_field(r.log.back(), "event"), "end");
@@ -726,13 +757,15 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
 }
 
 TEST(FaultsRealProcesses, ArbiterKilledAndRestartedResumesFromTheLogAndTheMissionIsSimulates) {
-  constexpr std::uint64_t kSeed = 1;
-  constexpr std::uint32_t kKillStep = 6;
-  const sim::MissionResult ref = reference(kSeed);
-  ASSERT_GT(ref.steps, kKillStep + 3);
-  const RealRun r = run_real("arbiter", "--dds mixed --domain 151 --seed " + std::to_string(kSeed) +
+  constexpr std::uint32_t kKillStep = 30;
+  const std::string file = long_scenario(400);
+  ASSERT_FALSE(file.empty());
+  const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
+  ASSERT_EQ(ref.steps, 400u);
+  const RealRun r = run_real("arbiter", "--dds cyclonedds --domain 151 --seed " + std::to_string(kLongSeed) +
                                             " --fault kill:arbiter@step=" + std::to_string(kKillStep) +
-                                            " --fault restart:arbiter@after=1500");
+                                            " --fault restart:arbiter@after=1500",
+                             std::nullopt, file);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   EXPECT_EQ(r.summary.value("outcome", "none"), sim::to_string(ref.outcome));
   EXPECT_EQ(r.summary.value("steps", 0u), ref.steps);
@@ -750,7 +783,16 @@ TEST(FaultsRealProcesses, ArbiterKilledAndRestartedResumesFromTheLogAndTheMissio
       EXPECT_GE(std::stoul(json_field(line, "next_step").value_or("0")), kKillStep + 1u) << line;
     }
   EXPECT_EQ(resumes, 1u);
-  EXPECT_EQ(processes_named(r, "arbiter").size(), 2u) << r.summary.dump();
+  const auto arbiter = processes_named(r, "arbiter");
+  ASSERT_EQ(arbiter.size(), 1u) << r.summary.dump();
+  EXPECT_EQ(arbiter[0]["starts"], 2) << r.summary.dump();
+  EXPECT_EQ(arbiter[0]["killed"], 1);
+  EXPECT_EQ(arbiter[0]["exit"], 0);
+  EXPECT_EQ(r.summary["unchecked_commands"], 0);
+  for (const auto& p : r.summary["processes"])
+    if (p["name"] != "arbiter") {
+      EXPECT_EQ(p["exit"], 0) << p["name"];
+    }
 }
 
 TEST(FaultsRealProcesses, UnsafeProposalsOnPurposeAreEveryOneReplacedAndLogged) {
@@ -778,13 +820,14 @@ TEST(FaultsRealProcesses, PaperLookaheadInARealRunIsSimulates) {
   const std::string from = "lookahead: predicted";
   ASSERT_NE(yaml.find(from), std::string::npos);
   yaml.replace(yaml.find(from), from.size(), "lookahead: paper");
-  const fs::path file = testing::write_scratch("subt-12x12-paper.yaml", yaml);
+  const fs::path file = scratch() / "subt-12x12-paper.yaml";
+  std::ofstream(file) << yaml;
   sc = load_scenario(file.string());
   ASSERT_EQ(sc.mission.lookahead, Lookahead::kPaper);
   constexpr std::uint64_t kSeed = 3;
   const sim::MissionResult ref = reference(kSeed, sc);
   RealRun r;
-  r.out = testing::scratch_dir() / "faults-paper";
+  r.out = scratch() / "faults-paper";
   fs::remove_all(r.out);
   r.cli = testing::run_cli("run --scenario " + file.string() + " --dds cyclonedds --domain 154 --seed " +
                            std::to_string(kSeed) + " --step-timeout-ms 30000 --timeout 150 --json --out " + r.out.string());
@@ -872,17 +915,19 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
     EXPECT_EQ(json_field(d, "source"), "external-test-planner") << d;
     EXPECT_EQ(json_field(d, "fallback"), "false") << d;
   }
-  EXPECT_EQ(proposals, ref.steps);
+  EXPECT_GE(proposals, ref.steps);  // + the final belief's, which nobody decides
+  EXPECT_LE(proposals, ref.steps + 1);
   EXPECT_EQ(number_before(r.text("planner"), "proposals"), 0u) << "the planner process must stay silent";
 }
 
 TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
-  constexpr std::uint64_t kSeed = 3;
   constexpr std::uint32_t kDomain = 153;
-  const GridScenario sc = scenario("subt-12x12");
+  const std::string file = long_scenario(600);
+  ASSERT_FALSE(file.empty());
+  const GridScenario sc = load_scenario(file);
   const grid::GridModel model(sc.params);
-  const sim::MissionResult ref = reference(kSeed);
-  ASSERT_GT(ref.steps, 16u);
+  const sim::MissionResult ref = reference(kLongSeed, sc);
+  ASSERT_EQ(ref.steps, 600u);
   auto t = participant(kDomain, "misbehaving");
   t->subscribe(transport::Topic::kObservation);
   t->subscribe(transport::Topic::kBelief);
@@ -890,7 +935,9 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   std::atomic<bool> finished{false};
   RealRun r;
   std::thread run([&] {
-    r = run_real("misbehaving", "--dds cyclonedds --domain " + std::to_string(kDomain) + " --seed " + std::to_string(kSeed));
+    r = run_real("misbehaving", "--dds cyclonedds --domain " + std::to_string(kDomain) + " --seed " +
+                                    std::to_string(kLongSeed),
+                 std::nullopt, file);
     finished = true;
   });
   // What it sends, by what the replica must count it as. Only samples that cannot change the
@@ -901,8 +948,9 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   std::vector<std::pair<Clock::time_point, transport::ObservationMsg>> delayed;
   bool beliefs = false;
   std::uint32_t open = 0;
-  // Stop a few steps before the end, so every sample reaches the replica before it exits.
-  const std::uint32_t stop_at = static_cast<std::uint32_t>(ref.steps) - 8;
+  // Stop well before the end (steps take about a millisecond), so every sample reaches the replicas
+  // before they exit.
+  const std::uint32_t stop_at = static_cast<std::uint32_t>(ref.steps) - 250;
   while (!finished) {
     t->wait(10ms);
     beliefs = beliefs || !t->take_beliefs().empty();
@@ -910,14 +958,20 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
       if (const auto f = parse_status(s.data))
         if (const auto w = world_status(*f); w && !w->end) open = std::max(open, w->step);
     const bool inject = beliefs && open >= 2 && open < stop_at;
+    // Every 4th step only: the reliable history (1000 samples per writer) must never overflow.
     for (const auto& m : t->take_observations()) {
-      if (m.agent >= model.num_robots() || check_observation(model, m) != "") continue;  // its own junk
-      if (seen[m.step].size() >= model.num_robots()) continue;  // a copy (its own or the agents' re-send)
-      seen[m.step].push_back(m);
-      if (!inject) continue;
+      // An agent's real observation: for the open step (±1, status and samples travel apart), the
+      // first of its (step, agent). The participant hears its own samples too: its junk and its
+      // far-ahead copies never pass this, its other copies equal the real ones.
+      if (m.agent >= model.num_robots() || !check_observation(model, m).empty()) continue;
+      if (m.step > open + 1 || m.step + 1 < open) continue;
+      auto& held = seen[m.step];
+      if (std::any_of(held.begin(), held.end(), [&](const auto& o) { return o.agent == m.agent; })) continue;
+      held.push_back(m);
+      if (!inject || m.step % 4 != 0) continue;
       t->publish(m);  // duplicated at once
       ++copies;
-      delayed.emplace_back(Clock::now() + 150ms, m);  // and again, late
+      delayed.emplace_back(Clock::now() + 100ms, m);  // and again, late
       if (m.agent == 0 && m.step >= 2) {
         // Reordered: earlier steps, newest first.
         for (std::uint32_t back = 1; back <= 2; ++back)
@@ -972,15 +1026,19 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   expect_decisions_are(r, ref);
   for (const auto& p : r.summary["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
   // Each is counted, once, in its place: nothing consumed twice.
-  const std::string replica = r.text("belief-0");
-  EXPECT_EQ(number_before(replica, "accepted"), (ref.steps + 1) * model.num_robots()) << replica;
-  EXPECT_EQ(number_before(replica, "malformed"), misfit);
-  EXPECT_EQ(number_before(replica, "out of order"), far_ahead);
   // Duplicates: the copies, and any observation the agents re-sent with a re-sent sensing.
   const std::uint64_t world_resends = number_before(r.text("world"), "times").value_or(0);
-  EXPECT_GE(number_before(replica, "duplicate").value_or(0), copies);
-  EXPECT_LE(number_before(replica, "duplicate").value_or(0), copies + world_resends * model.num_robots());
-  EXPECT_EQ(number_before(replica, "updates"), ref.steps + 1);
+  for (const char* name : {"belief-0", "belief-1"}) {
+    SCOPED_TRACE(name);
+    const std::string replica = r.text(name);
+    const std::string exit_line = replica.substr(std::min(replica.size(), replica.rfind("exit ")));
+    EXPECT_EQ(number_before(exit_line, "accepted"), (ref.steps + 1) * model.num_robots()) << exit_line;
+    EXPECT_EQ(number_before(exit_line, "malformed"), misfit) << exit_line;
+    EXPECT_EQ(number_before(exit_line, "out of order"), far_ahead) << exit_line;
+    EXPECT_GE(number_before(exit_line, "duplicate").value_or(0), copies) << exit_line;
+    EXPECT_LE(number_before(exit_line, "duplicate").value_or(0), copies + world_resends * model.num_robots()) << exit_line;
+    EXPECT_EQ(number_before(exit_line, "updates"), ref.steps + 1) << exit_line;
+  }
 }
 #endif  // BELIEFGUARD_FAULTS_WITH_DDS
 
