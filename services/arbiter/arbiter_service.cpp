@@ -139,12 +139,18 @@ void ArbiterService::note_alive(std::size_t robot, const std::string& incarnatio
   a.last_seen = now;
   const bool new_incarnation = !incarnation.empty() && incarnation != a.incarnation;
   if (!incarnation.empty()) a.incarnation = incarnation;
-  if (!a.lost) return;
+  // Back on a heartbeat (it names its incarnation); a ready beacon alone could be a stale sample.
+  if (a.lost && !incarnation.empty())
+    mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again");
+}
+
+void ArbiterService::mark_back(std::size_t robot, const std::string& evidence) {
+  AgentLife& a = agents_[robot];
   a.lost = false;
   const std::string& name = model_.params().robots[robot].name;
-  events_.info("agent " + name + " is back" + (new_incarnation ? " (a new incarnation " + incarnation + ")" : ""));
+  events_.info("agent " + name + " is back: " + evidence);
   write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
-             ",\"incarnation\":" + json_quote(a.incarnation) + "}");
+             ",\"evidence\":" + json_quote(evidence) + ",\"incarnation\":" + json_quote(a.incarnation) + "}");
 }
 
 void ArbiterService::check_agents(Clock::time_point now) {
@@ -173,6 +179,7 @@ void ArbiterService::check_agents(Clock::time_point now) {
     AgentLife& a = agents_[r];
     if (a.lost || !a.last_seen || now - *a.last_seen <= options_.agent_lease) continue;
     a.lost = true;
+    a.lost_at = step_;
     ++summary_.agents_lost;
     const auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
     const std::string& name = model_.params().robots[r].name;
@@ -314,6 +321,12 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
 
 void ArbiterService::on_belief(const transport::BeliefMsg& m) {
   note_digest(m.step, m.replica, m.digest);
+  // b^t holds every agent's observation of step t, and no step from the one a lost agent was lost
+  // at can complete without it: the agent is back, even if its status has not reached us yet
+  // (discovery of a restarted process is per endpoint).
+  for (std::size_t r = 0; r < agents_.size(); ++r)
+    if (agents_[r].lost && m.step >= agents_[r].lost_at)
+      mark_back(r, "its observation of step " + std::to_string(m.step) + " is in the belief");
   // Belief safety (run_mission's count): every step's posterior, the final one included.
   if (!judged_.count(m.step)) {
     if (const auto b = unflatten(model_, m)) {

@@ -94,11 +94,13 @@ class ArbiterService final : public Node {
   void write_line(const std::string& line);
   void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
   void check_agents(Clock::time_point now);
+  void mark_back(std::size_t robot, const std::string& evidence);
 
   struct AgentLife {
     std::optional<Clock::time_point> last_seen;  // none before the mission started and it was heard from
     std::string incarnation;
     bool lost = false;
+    std::uint32_t lost_at = 0;  // the step awaited when it was declared lost
   };
 
   const grid::GridModel& model_;
