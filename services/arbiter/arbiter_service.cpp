@@ -18,6 +18,9 @@ namespace {
 // Rounding at h = 0 must not count as leaving the safe set (as run_mission).
 constexpr double kSafetyTolerance = 1e-12;
 
+constexpr std::size_t kRepublishDepth = 1000;
+constexpr std::chrono::milliseconds kResumeDiscoveryGrace{5000};
+
 // CommandMsg carries finite numbers only (the transport rejects others).
 double finite_or(double x, double otherwise) { return std::isfinite(x) ? x : otherwise; }
 
@@ -108,10 +111,16 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
     proposed_.push_back(c.proposed);
   }
   summary_.agents_lost = state.agents_lost;
+  summary_.belief_safety_violations = state.belief_safety_violations;
+  judged_through_ = state.judged_through;
+  for (double v : state.h_at_start) safe_at_start_.push_back(v >= 0.0);
   step_ = static_cast<std::uint32_t>(state.decisions.size());
   resumed_ = true;
+  // The last 1000 (the command writer's transient-local depth in deploy/qos): a late joiner could
+  // not get more from the first arbiter either.
   republish_.clear();
-  for (const LoggedDecision& d : state.decisions) republish_.push_back(d.command);
+  const std::size_t from = state.decisions.size() > kRepublishDepth ? state.decisions.size() - kRepublishDepth : 0;
+  for (std::size_t i = from; i < state.decisions.size(); ++i) republish_.push_back(state.decisions[i].command);
   if (paper_ && !state.decisions.empty() && !state.decisions.back().command.fallback)
     resume_previous_ = state.decisions.back().command.step;
   if (state.ended) {
@@ -125,6 +134,15 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
   write_line("{\"event\":\"resume\",\"next_step\":" + std::to_string(step_) +
              ",\"decisions\":" + std::to_string(summary_.decisions) + ",\"resumes\":" +
              std::to_string(state.resumes + 1) + "}");
+}
+
+std::string ArbiterService::safety_fields() const {
+  // The belief-safety count so far and the beliefs it covers: a resumed arbiter continues it (the
+  // beliefs' transient-local history holds only the last 1000).
+  std::optional<std::uint32_t> through = judged_through_;
+  if (!judged_.empty() && (!through || judged_.rbegin()->first > *through)) through = judged_.rbegin()->first;
+  return ",\"belief_safety_violations\":" + std::to_string(summary_.belief_safety_violations) +
+         ",\"judged_through\":" + (through ? std::to_string(*through) : std::string("null"));
 }
 
 std::vector<std::string> ArbiterService::lost_agents() const {
@@ -141,12 +159,13 @@ void ArbiterService::note_alive(std::size_t robot, const std::string& incarnatio
   if (!incarnation.empty()) a.incarnation = incarnation;
   // Back on a heartbeat (it names its incarnation); a ready beacon alone could be a stale sample.
   if (a.lost && !incarnation.empty())
-    mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again");
+    mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again", now);
 }
 
-void ArbiterService::mark_back(std::size_t robot, const std::string& evidence) {
+void ArbiterService::mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now) {
   AgentLife& a = agents_[robot];
   a.lost = false;
+  a.last_seen = now;
   const std::string& name = model_.params().robots[robot].name;
   events_.info("agent " + name + " is back: " + evidence);
   write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
@@ -163,12 +182,16 @@ void ArbiterService::check_agents(Clock::time_point now) {
     last_alive_ = alive;
   }
   peak_alive_ = std::max(peak_alive_, alive);
-  if (!started_ || finished_) return;
-  // A resumed arbiter counts an agent it never heard from since it came up: one that died while
-  // the arbiter was down must be noticed too. (A first start waits for the agents' first status.)
-  if (resumed_)
+  // After the world's end the agents finish and go quiet: that is no loss.
+  if (!started_ || finished_ || end_steps_) return;
+  // A resumed arbiter also counts an agent it never heard from (one that died while the arbiter
+  // was down must be noticed too), after a grace for discovery: a restarted participant can take
+  // seconds to match every endpoint (Fast DDS, DESIGN §4). A first start waits for the agents'
+  // first status instead.
+  if (!first_started_) first_started_ = now;
+  if (resumed_ && now - *first_started_ > kResumeDiscoveryGrace)
     for (AgentLife& a : agents_)
-      if (!a.last_seen) a.last_seen = now;
+      if (!a.last_seen) a.last_seen = *first_started_ + kResumeDiscoveryGrace - options_.agent_lease;
   // Two independent signs before an agent is declared lost: it is silent longer than the lease,
   // and the mission is stalled as long (no step opened or decided) — a loaded machine that delays
   // a heartbeat while the steps go on does not stop a healthy mission. (DDS liveliness is no
@@ -221,7 +244,7 @@ void ArbiterService::poll(Clock::time_point now) {
   }
   if (end_steps_ && step_ >= *end_steps_) {
     // Wait for the belief of the final positions (the safety counters judge it), within a deadline.
-    const bool final_judged = judged_.count(*end_steps_) > 0;
+    const bool final_judged = judged_.count(*end_steps_) > 0 || (judged_through_ && *end_steps_ <= *judged_through_);
     if (final_judged || now - *end_seen_ > options_.step_timeout) {
       if (!final_judged)
         events_.warn("no belief of the final step " + std::to_string(*end_steps_) + " before the deadline");
@@ -307,6 +330,18 @@ void ArbiterService::take_inputs(Clock::time_point now) {
 }
 
 void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std::uint64_t digest) {
+  // A replica formed b^step: every agent's observation of that step exists, so the mission is not
+  // stalled on a dead agent (a restarted arbiter may simply not have matched every endpoint yet),
+  // and an agent lost at or before that step is back.
+  if (step >= step_ && !digest_seen_.count(step)) {
+    digest_seen_.insert(step);
+    activity_ = Clock::now();
+  }
+  for (std::size_t r = 0; r < agents_.size(); ++r)
+    if (agents_[r].lost && step >= agents_[r].lost_at)
+      mark_back(r, "its observation of step " + std::to_string(step) + " is in replica " + std::to_string(replica) +
+                       "'s belief",
+                Clock::now());
   if (const auto used = used_digest_.find(step); used != used_digest_.end()) {
     if (used->second != digest && !inconsistent_) {
       inconsistent_ = "inconsistent: replica " + std::to_string(replica) + " reported digest " + hex_digest(digest) +
@@ -321,14 +356,9 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
 
 void ArbiterService::on_belief(const transport::BeliefMsg& m) {
   note_digest(m.step, m.replica, m.digest);
-  // b^t holds every agent's observation of step t, and no step from the one a lost agent was lost
-  // at can complete without it: the agent is back, even if its status has not reached us yet
-  // (discovery of a restarted process is per endpoint).
-  for (std::size_t r = 0; r < agents_.size(); ++r)
-    if (agents_[r].lost && m.step >= agents_[r].lost_at)
-      mark_back(r, "its observation of step " + std::to_string(m.step) + " is in the belief");
   // Belief safety (run_mission's count): every step's posterior, the final one included.
-  if (!judged_.count(m.step)) {
+  const bool judged_before_resume = judged_through_ && m.step <= *judged_through_;
+  if (!judged_.count(m.step) && !judged_before_resume) {
     if (const auto b = unflatten(model_, m)) {
       judged_[m.step] = true;
       std::vector<double> h;
@@ -462,7 +492,7 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
          << ",\"h_min\":" << json_number(h_min) << ",\"margin\":" << (margin ? json_number(*margin) : "null")
          << ",\"reason\":" << json_quote(report.reason) << ",\"belief_replica\":" << in.belief->replica
          << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
-         << ",\"digests\":" << json_digests(in.digests) << "}";
+         << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
     write_line(line.str());
   }
   transport_.publish(c);
@@ -474,6 +504,7 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   commanded_.push_back(c.joint_action);
   proposed_.push_back(c.proposed);
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
+  digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
 }
 
@@ -495,7 +526,7 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
          << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
          << ",\"reason\":" << json_quote(reason)
          << ",\"belief_digest\":" << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
-         << ",\"digests\":" << json_digests(in.digests) << "}";
+         << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
     write_line(line.str());
   }
   transport_.publish(c);
@@ -511,6 +542,7 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   previous_belief_.reset();
   previous_step_.reset();
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
+  digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
 }
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -94,7 +95,8 @@ class ArbiterService final : public Node {
   void write_line(const std::string& line);
   void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
   void check_agents(Clock::time_point now);
-  void mark_back(std::size_t robot, const std::string& evidence);
+  void mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now);
+  std::string safety_fields() const;
 
   struct AgentLife {
     std::optional<Clock::time_point> last_seen;  // none before the mission started and it was heard from
@@ -131,6 +133,9 @@ class ArbiterService final : public Node {
   std::vector<transport::CommandMsg> republish_;        // resumed: the logged commands, sent once
   std::optional<std::uint32_t> resume_previous_;        // resumed (paper): the step whose belief is b^{t−1}
   bool resumed_ = false;
+  std::set<std::uint32_t> digest_seen_;                 // undecided steps some replica reported a belief of
+  std::optional<Clock::time_point> first_started_;     // when this arbiter first saw the mission running
+  std::optional<std::uint32_t> judged_through_;         // resumed: beliefs up to here were counted already
   ReadyBeacon beacon_;
 };
 

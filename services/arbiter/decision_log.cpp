@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "json_text.hpp"
@@ -123,6 +124,24 @@ DecisionLogState read_decision_log(std::istream& in, const std::string& where, s
       if (digest->size() != 16 || ec != std::errc() || ptr != digest->data() + digest->size())
         r.fail("\"belief_digest\" is " + *digest + ", expected 16 hex digits");
       d.belief_digest = x;
+    }
+    if (r.raw("belief_safety_violations")) state.belief_safety_violations = r.uint("belief_safety_violations");
+    if (const auto j = r.raw("judged_through"); j && *j != "null") {
+      const std::uint64_t through = r.uint("judged_through");
+      if (through > 0xFFFFFFFFu) r.fail("\"judged_through\" out of range");
+      state.judged_through = static_cast<std::uint32_t>(through);
+    }
+    if (step == 0 && !c.fallback) {
+      const std::string h = r.text("h");
+      if (h.size() < 2 || h.front() != '[' || h.back() != ']') r.fail("\"h\" is " + h + ", expected an array");
+      std::istringstream items(h.substr(1, h.size() - 2));
+      for (std::string item; std::getline(items, item, ',');) {
+        char* end = nullptr;
+        const double v = std::strtod(item.c_str(), &end);
+        if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
+          r.fail("\"h\" holds " + item + ", expected numbers");
+        state.h_at_start.push_back(v);
+      }
     }
     state.decisions.push_back(std::move(d));
   }
