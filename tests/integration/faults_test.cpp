@@ -80,20 +80,26 @@ class Mortal final : public Node {
   std::atomic<bool> dead_{false};
 };
 
-/// The arbiter's transport with a crash between its log line and its command: the command of
-/// `crash_step` never leaves (the process "dies" there).
+/// A process's transport that "dies" just before it would publish the command (the arbiter:
+/// between its log line and its command) or the actuation (an agent: before executing) of
+/// `crash_step`: that sample and everything after never leave.
 class CrashBeforeCommand final : public transport::Transport {
  public:
   CrashBeforeCommand(transport::Transport& inner, std::uint32_t crash_step) : inner_(inner), crash_step_(crash_step) {}
   void publish(const transport::SensingMsg& m) override { inner_.publish(m); }
-  void publish(const transport::ObservationMsg& m) override { inner_.publish(m); }
+  void publish(const transport::ObservationMsg& m) override {
+    if (!crashed_) inner_.publish(m);
+  }
   void publish(const transport::BeliefMsg& m) override { inner_.publish(m); }
   void publish(const transport::ProposalMsg& m) override { inner_.publish(m); }
   void publish(const transport::CommandMsg& m) override {
     if (m.step == crash_step_) crashed_ = true;
     if (!crashed_) inner_.publish(m);
   }
-  void publish(const transport::ActuationMsg& m) override { inner_.publish(m); }
+  void publish(const transport::ActuationMsg& m) override {
+    if (m.step == crash_step_) crashed_ = true;
+    if (!crashed_) inner_.publish(m);
+  }
   void publish(const transport::StatusMsg& m) override {
     if (!crashed_) inner_.publish(m);
   }
@@ -386,6 +392,74 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   EXPECT_EQ(arbiter->summary().agents_lost, 1u);
   EXPECT_EQ(arbiter->summary().fallbacks, 1u);
   // Exit codes: the dead agent 137; everybody else (the restarted agent too) finished its job.
+  for (const auto& p : c.procs()) EXPECT_EQ(p->code, p->node.get() == mortal ? 137 : 0) << p->name;
+}
+
+// The other way an agent dies: with its step's command received but not executed. No step can
+// open without it, so nothing is decided while it is dead; its loss is logged; the restarted
+// agent executes that command (the world still waits for it) and the mission is run_mission's.
+TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestartedOneExecutesIt) {
+  const GridScenario sc = scenario("subt-12x12");
+  const FaultSetup setup;
+  Cluster c(sc);
+  const Services svc = spawn_services(c, sc, setup);
+  std::ostringstream log;
+  ArbiterService* arbiter = nullptr;
+  c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
+    auto n = std::make_unique<ArbiterService>(c.model(), sc.mission, arbiter_options(sc, setup), t, &log);
+    arbiter = n.get();
+    return n;
+  });
+  constexpr std::uint32_t kDeath = 3;
+  CrashBeforeCommand* crash = nullptr;
+  Mortal* mortal = nullptr;
+  for (const grid::RobotSpec& r : sc.params.robots) {
+    if (r.name != "uav") {
+      spawn_agent(c, r.name);
+      continue;
+    }
+    c.spawn(
+        "agent-uav",
+        [&](transport::Transport& t) -> std::unique_ptr<Node> {
+          agents::AgentOptions o;
+          o.name = "uav";
+          auto m = std::make_unique<Mortal>(std::make_unique<agents::AgentNode>(c.model(), o, t),
+                                            [&] { return crash->crashed(); });
+          mortal = m.get();
+          return m;
+        },
+        [&](transport::Transport& t) -> std::unique_ptr<transport::Transport> {
+          auto w = std::make_unique<CrashBeforeCommand>(t, kDeath);
+          crash = w.get();
+          return w;
+        });
+  }
+  ASSERT_TRUE(c.wait_for([&] { return mortal && mortal->dead(); }, 30s));
+  ASSERT_TRUE(c.wait_for([&] { return arbiter->summary().agents_lost > 0; }, 10s)) << log.str();
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(arbiter->commanded().size(), kDeath + 1) << "no step can open while the agent is dead";
+  agents::AgentNode* restarted = spawn_agent(c, "uav");
+  c.replay();
+  c.join();
+
+  const sim::MissionResult ref = sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
+  EXPECT_EQ(svc.world->outcome(), sim::to_string(ref.outcome));
+  ASSERT_EQ(svc.world->executed().size(), ref.steps_taken.size());
+  for (std::size_t t = 0; t < ref.steps_taken.size(); ++t)
+    EXPECT_EQ(svc.world->executed()[t], ref.steps_taken[t].taken) << "step " << t;
+  EXPECT_EQ(arbiter->summary().fallbacks, 0u);
+  EXPECT_EQ(restarted->stale_commands(), kDeath);  // steps 0..2 replayed, not executed; 3 executed
+  std::size_t lost = 0, back = 0;
+  for (const std::string& line : lines_of(log.str())) {
+    if (json_field(line, "event") == "agent_lost") {
+      ++lost;
+      EXPECT_EQ(json_field(line, "agent"), "uav");
+      EXPECT_EQ(json_field(line, "step"), std::to_string(kDeath + 1));
+    }
+    back += json_field(line, "event") == "agent_back" ? 1 : 0;
+  }
+  EXPECT_EQ(lost, 1u);
+  EXPECT_EQ(back, 1u);
   for (const auto& p : c.procs()) EXPECT_EQ(p->code, p->node.get() == mortal ? 137 : 0) << p->name;
 }
 
