@@ -193,7 +193,8 @@ void ArbiterService::check_agents(Clock::time_point now) {
     for (AgentLife& a : agents_)
       if (!a.last_seen) a.last_seen = *first_started_ + kResumeDiscoveryGrace - options_.agent_lease;
   // Two independent signs before an agent is declared lost: it is silent longer than the lease,
-  // and the mission is stalled as long (no step opened or decided) — a loaded machine that delays
+  // and the mission is stalled as long (no step opened or decided, no replica formed the awaited
+  // step's belief) — a loaded machine that delays
   // a heartbeat while the steps go on does not stop a healthy mission. (DDS liveliness is no
   // quicker here: Fast DDS 2.9 counted a kill -9'd writer alive until the participant's 5 s
   // lease, so its counts are only logged.)
@@ -233,7 +234,7 @@ void ArbiterService::poll(Clock::time_point now) {
   take_inputs(now);
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
-  // Resumed: every logged command again (the new writer's transient-local history is empty; agents
+  // Resumed: the logged commands again (the new writer's transient-local history is empty; agents
   // and replicas ignore repeats), so a late joiner still gets the open step's command.
   for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
   if (finished_) return;
