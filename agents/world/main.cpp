@@ -34,7 +34,11 @@ int main(int argc, char** argv) {
     options.seed = common.seed;
     options.start_timeout = std::chrono::milliseconds(start_timeout_ms);
     options.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
-    options.settle = std::chrono::milliseconds(500);
+    // A ready beacon proves the status topic matched between that process and the world, not that
+    // every agent's observation writer matched every replica (Fast DDS ↔ Cyclone DDS matching takes
+    // 1.5–4.5 s, DESIGN §4): at 500 ms a standby replica of a mixed run sometimes missed step 0's
+    // observations and could never form a belief.
+    options.settle = std::chrono::milliseconds(2000);
     for (const grid::RobotSpec& r : model.params().robots) options.expect.insert("agent-" + r.name);
     for (std::uint32_t k = 0; k < replicas; ++k) options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");
