@@ -662,10 +662,12 @@ namespace fs = std::filesystem;
 
 const std::string kScenario = (kScenarios / "subt-12x12.yaml").string();
 
-/// The runs' folders: beside the test binary's working directory, not in the shared /tmp.
+/// The runs' folders: beside the test binary's working directory, not in the shared /tmp (other
+/// suites on this machine clean their folders there). run_cli's own files follow via TMPDIR.
 fs::path scratch() {
   const fs::path dir = fs::current_path() / ("faults-scratch-" + std::to_string(::getpid()));
   fs::create_directories(dir);
+  ::setenv("TMPDIR", dir.c_str(), 1);
   return dir;
 }
 
