@@ -33,6 +33,7 @@
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 
 #include "beliefguard/grid/nominal_planner.hpp"
 #include "cli_runner.hpp"
@@ -998,12 +999,12 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
 
 TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   constexpr std::uint32_t kDomain = 153;
-  const std::string file = long_scenario(600);
+  const std::string file = long_scenario(1500);
   ASSERT_FALSE(file.empty());
   const GridScenario sc = load_scenario(file);
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = reference(kLongSeed, sc);
-  ASSERT_EQ(ref.steps, 600u);
+  ASSERT_EQ(ref.steps, 1500u);
   auto t = participant(kDomain, "misbehaving");
   t->subscribe(transport::Topic::kObservation);
   t->subscribe(transport::Topic::kBelief);
@@ -1024,16 +1025,25 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   std::vector<std::pair<Clock::time_point, transport::ObservationMsg>> delayed;
   bool beliefs = false;
   std::uint32_t open = 0;
+  std::set<std::string> replicas_heard;
+  std::optional<Clock::time_point> matched_at;
   // Stop well before the end (steps take about a millisecond), so every sample reaches the replicas
   // before they exit.
   const std::uint32_t stop_at = static_cast<std::uint32_t>(ref.steps) - 250;
   while (!finished) {
     t->wait(10ms);
     beliefs = beliefs || !t->take_beliefs().empty();
-    for (const auto& s : t->take_status())
-      if (const auto f = parse_status(s.data))
-        if (const auto w = world_status(*f); w && !w->end) open = std::max(open, w->step);
-    const bool inject = beliefs && open >= 2 && open < stop_at;
+    for (const auto& s : t->take_status()) {
+      const auto f = parse_status(s.data);
+      if (!f) continue;
+      if (const auto w = world_status(*f); w && !w->end) open = std::max(open, w->step);
+      if (status_text(*f, "event") == "belief") replicas_heard.insert(status_text(*f, "process"));
+    }
+    // Every replica must hear every sample, so none is missed for counting: start once both
+    // replicas were heard (their participants are discovered) and half a second more for the
+    // observation endpoints to match.
+    if (!matched_at && beliefs && replicas_heard.size() >= 2) matched_at = Clock::now();
+    const bool inject = matched_at && Clock::now() - *matched_at > 500ms && open < stop_at;
     // Every 4th step only: the reliable history (1000 samples per writer) must never overflow.
     for (const auto& m : t->take_observations()) {
       // An agent's real observation: for the open step (±1, status and samples travel apart), the
