@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "beliefguard/synthesis/all_constraints_oracle.hpp"
 #include "grid_codec.hpp"
@@ -16,6 +17,9 @@ namespace {
 
 // Rounding at h = 0 must not count as leaving the safe set (as run_mission).
 constexpr double kSafetyTolerance = 1e-12;
+
+constexpr std::size_t kRepublishDepth = 1000;
+constexpr std::chrono::milliseconds kResumeDiscoveryGrace{5000};
 
 // CommandMsg carries finite numbers only (the transport rejects others).
 double finite_or(double x, double otherwise) { return std::isfinite(x) ? x : otherwise; }
@@ -49,7 +53,8 @@ ArbiterService::ArbiterService(const grid::GridModel& model,
                                const sim::MissionSettings& settings,
                                ArbiterOptions options,
                                transport::Transport& transport,
-                               std::ostream* decision_log)
+                               std::ostream* decision_log,
+                               const DecisionLogState* resume)
     : model_(model),
       settings_(settings),
       options_(std::move(options)),
@@ -68,7 +73,147 @@ ArbiterService::ArbiterService(const grid::GridModel& model,
   transport_.subscribe(transport::Topic::kProposal);
   transport_.subscribe(transport::Topic::kStatus);
   if (paper_) transport_.subscribe(transport::Topic::kObservation);
-  write_header();
+  agents_.resize(model_.num_robots());
+  if (resume) {
+    resume_from(*resume);
+  } else {
+    write_header();
+  }
+}
+
+void ArbiterService::write_line(const std::string& line) {
+  if (!log_) return;
+  *log_ << line << '\n';
+  log_->flush();
+  if (!*log_) throw std::runtime_error("the decision log cannot be written: nothing is commanded without its log line");
+}
+
+void ArbiterService::resume_from(const DecisionLogState& state) {
+  const auto differs = [&](const std::string& what, const std::string& logged, const std::string& mine) {
+    if (logged != mine)
+      throw std::invalid_argument("the decision log was written for " + what + " " + logged + ", this arbiter has " +
+                                  mine + ": refusing to resume from it");
+  };
+  differs("scenario", state.scenario, options_.scenario);
+  differs("seed", std::to_string(state.seed), std::to_string(options_.seed));
+  differs("algorithm", state.algorithm, to_string(options_.algorithm));
+  differs("lookahead", state.lookahead, to_string(settings_.lookahead));
+  for (const LoggedDecision& d : state.decisions) {
+    const transport::CommandMsg& c = d.command;
+    ++summary_.decisions;
+    summary_.interventions += c.filtered ? 1 : 0;
+    summary_.constraint_violations += d.constraint_violation ? 1 : 0;
+    summary_.fallbacks += c.fallback ? 1 : 0;
+    if (d.belief_digest) used_digest_[c.step] = *d.belief_digest;
+    // Fail closed stays latched across a restart.
+    if (c.fallback && c.reason.rfind("inconsistent", 0) == 0 && !inconsistent_) inconsistent_ = c.reason;
+    commanded_.push_back(c.joint_action);
+    proposed_.push_back(c.proposed);
+  }
+  summary_.agents_lost = state.agents_lost;
+  summary_.belief_safety_violations = state.belief_safety_violations;
+  judged_through_ = state.judged_through;
+  for (double v : state.h_at_start) safe_at_start_.push_back(v >= 0.0);
+  step_ = static_cast<std::uint32_t>(state.decisions.size());
+  resumed_ = true;
+  // The last 1000 (the command writer's transient-local depth in deploy/qos): a late joiner could
+  // not get more from the first arbiter either.
+  republish_.clear();
+  const std::size_t from = state.decisions.size() > kRepublishDepth ? state.decisions.size() - kRepublishDepth : 0;
+  for (std::size_t i = from; i < state.decisions.size(); ++i) republish_.push_back(state.decisions[i].command);
+  if (paper_ && !state.decisions.empty() && !state.decisions.back().command.fallback)
+    resume_previous_ = state.decisions.back().command.step;
+  if (state.ended) {
+    finished_ = true;
+    events_.info("the decision log already holds the mission's end: nothing left to decide");
+    return;
+  }
+  events_.info("resuming from the decision log: " + std::to_string(state.decisions.size()) +
+               " decisions logged, next step " + std::to_string(step_) +
+               (inconsistent_ ? " (latched: " + *inconsistent_ + ")" : std::string()));
+  write_line("{\"event\":\"resume\",\"next_step\":" + std::to_string(step_) +
+             ",\"decisions\":" + std::to_string(summary_.decisions) + ",\"resumes\":" +
+             std::to_string(state.resumes + 1) + "}");
+}
+
+std::string ArbiterService::safety_fields() const {
+  // The belief-safety count so far and the beliefs it covers: a resumed arbiter continues it (the
+  // beliefs' transient-local history holds only the last 1000).
+  std::optional<std::uint32_t> through = judged_through_;
+  if (!judged_.empty() && (!through || judged_.rbegin()->first > *through)) through = judged_.rbegin()->first;
+  return ",\"belief_safety_violations\":" + std::to_string(summary_.belief_safety_violations) +
+         ",\"judged_through\":" + (through ? std::to_string(*through) : std::string("null"));
+}
+
+std::vector<std::string> ArbiterService::lost_agents() const {
+  std::vector<std::string> out;
+  for (std::size_t r = 0; r < agents_.size(); ++r)
+    if (agents_[r].lost) out.push_back(model_.params().robots[r].name);
+  return out;
+}
+
+void ArbiterService::note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now) {
+  AgentLife& a = agents_[robot];
+  a.last_seen = now;
+  const bool new_incarnation = !incarnation.empty() && incarnation != a.incarnation;
+  if (!incarnation.empty()) a.incarnation = incarnation;
+  // Back on a heartbeat (it names its incarnation); a ready beacon alone could be a stale sample.
+  if (a.lost && !incarnation.empty())
+    mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again", now);
+}
+
+void ArbiterService::mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now) {
+  AgentLife& a = agents_[robot];
+  a.lost = false;
+  a.last_seen = now;
+  const std::string& name = model_.params().robots[robot].name;
+  events_.info("agent " + name + " is back: " + evidence);
+  write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
+             ",\"evidence\":" + json_quote(evidence) + ",\"incarnation\":" + json_quote(a.incarnation) + "}");
+}
+
+void ArbiterService::check_agents(Clock::time_point now) {
+  // Logged for diagnosis: the belief topic's reader requests a lease (the ROS-facing status reader
+  // cannot, DESIGN §4) and every participant has a writer on it.
+  const std::int32_t alive = transport_.alive_writers(transport::Topic::kBelief);
+  if (alive != last_alive_) {
+    events_.info("liveliness: " + std::to_string(alive) + " live writers on the belief topic (most so far " +
+                 std::to_string(std::max(peak_alive_, alive)) + ")");
+    last_alive_ = alive;
+  }
+  peak_alive_ = std::max(peak_alive_, alive);
+  // After the world's end the agents finish and go quiet: that is no loss.
+  if (!started_ || finished_ || end_steps_) return;
+  // A resumed arbiter also counts an agent it never heard from (one that died while the arbiter
+  // was down must be noticed too), after a grace for discovery: a restarted participant can take
+  // seconds to match every endpoint (Fast DDS, DESIGN §4). A first start waits for the agents'
+  // first status instead.
+  if (!first_started_) first_started_ = now;
+  if (resumed_ && now - *first_started_ > kResumeDiscoveryGrace)
+    for (AgentLife& a : agents_)
+      if (!a.last_seen) a.last_seen = *first_started_ + kResumeDiscoveryGrace - options_.agent_lease;
+  // Two independent signs before an agent is declared lost: it is silent longer than the lease,
+  // and the mission is stalled as long (no step opened or decided, no replica formed the awaited
+  // step's belief) — a loaded machine that delays
+  // a heartbeat while the steps go on does not stop a healthy mission. (DDS liveliness is no
+  // quicker here: Fast DDS 2.9 counted a kill -9'd writer alive until the participant's 5 s
+  // lease, so its counts are only logged.)
+  if (now - activity_ <= options_.agent_lease) return;
+  for (std::size_t r = 0; r < agents_.size(); ++r) {
+    AgentLife& a = agents_[r];
+    if (a.lost || !a.last_seen || now - *a.last_seen <= options_.agent_lease) continue;
+    a.lost = true;
+    a.lost_at = step_;
+    ++summary_.agents_lost;
+    const auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
+    const std::string& name = model_.params().robots[r].name;
+    const auto stalled = std::chrono::duration_cast<std::chrono::milliseconds>(now - activity_).count();
+    events_.error("agent " + name + " lost: silent for " + std::to_string(silent) + " ms, the mission stalled for " +
+                  std::to_string(stalled) + " ms; every step gets the fallback until it is back");
+    write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
+               ",\"silent_ms\":" + std::to_string(silent) + ",\"stalled_ms\":" + std::to_string(stalled) +
+               ",\"alive_writers\":" + std::to_string(alive) + ",\"alive_writers_peak\":" + std::to_string(peak_alive_) + "}");
+  }
 }
 
 void ArbiterService::write_header() {
@@ -89,11 +234,18 @@ void ArbiterService::poll(Clock::time_point now) {
   take_inputs(now);
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
+  // Resumed: the logged commands again (the new writer's transient-local history is empty; agents
+  // and replicas ignore repeats), so a late joiner still gets the open step's command.
+  for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
   if (finished_) return;
-  while (try_decide(now)) progressed(now);
+  check_agents(now);
+  while (try_decide(now)) {
+    progressed(now);
+    activity_ = now;
+  }
   if (end_steps_ && step_ >= *end_steps_) {
     // Wait for the belief of the final positions (the safety counters judge it), within a deadline.
-    const bool final_judged = judged_.count(*end_steps_) > 0;
+    const bool final_judged = judged_.count(*end_steps_) > 0 || (judged_through_ && *end_steps_ <= *judged_through_);
     if (final_judged || now - *end_seen_ > options_.step_timeout) {
       if (!final_judged)
         events_.warn("no belief of the final step " + std::to_string(*end_steps_) + " before the deadline");
@@ -106,6 +258,11 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
     if (!fields) continue;
+    if (const std::string process = status_text(*fields, "process"); process.rfind("agent-", 0) == 0) {
+      if (const auto robot = robot_index(model_, process.substr(6)))
+        note_alive(*robot, status_text(*fields, "incarnation"), now);
+      continue;
+    }
     if (const auto world = world_status(*fields)) {
       started_ = true;
       if (world->end) {
@@ -117,7 +274,10 @@ void ArbiterService::take_inputs(Clock::time_point now) {
         }
       } else if (world->step >= step_) {
         auto& in = inputs_[world->step];
-        if (!in.opened) in.opened = now;
+        if (!in.opened) {
+          in.opened = now;
+          activity_ = now;
+        }
       }
       continue;
     }
@@ -137,6 +297,13 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   }
   for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m);
   for (const transport::ProposalMsg& p : transport_.take_proposals()) {
+    // The planner sends its proposal again until it sees the command: an identical repeat is no news.
+    if (p.step < step_ && p.step < proposed_.size() && proposed_[p.step] == static_cast<std::int32_t>(p.joint_action))
+      continue;
+    if (const auto it = inputs_.find(p.step);
+        it != inputs_.end() && it->second.proposal && it->second.proposal->joint_action == p.joint_action &&
+        it->second.proposal->source == p.source)
+      continue;
     if (p.step < step_ || p.joint_action >= model_.joint_actions().size()) {
       ++summary_.dropped_proposals;
       events_.warn("proposal for step " + std::to_string(p.step) + " (joint action " + std::to_string(p.joint_action) +
@@ -164,6 +331,18 @@ void ArbiterService::take_inputs(Clock::time_point now) {
 }
 
 void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std::uint64_t digest) {
+  // A replica formed b^step: every agent's observation of that step exists, so the mission is not
+  // stalled on a dead agent (a restarted arbiter may simply not have matched every endpoint yet),
+  // and an agent lost at or before that step is back.
+  if (step >= step_ && !digest_seen_.count(step)) {
+    digest_seen_.insert(step);
+    activity_ = Clock::now();
+  }
+  for (std::size_t r = 0; r < agents_.size(); ++r)
+    if (agents_[r].lost && step >= agents_[r].lost_at)
+      mark_back(r, "its observation of step " + std::to_string(step) + " is in replica " + std::to_string(replica) +
+                       "'s belief",
+                Clock::now());
   if (const auto used = used_digest_.find(step); used != used_digest_.end()) {
     if (used->second != digest && !inconsistent_) {
       inconsistent_ = "inconsistent: replica " + std::to_string(replica) + " reported digest " + hex_digest(digest) +
@@ -179,7 +358,8 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
 void ArbiterService::on_belief(const transport::BeliefMsg& m) {
   note_digest(m.step, m.replica, m.digest);
   // Belief safety (run_mission's count): every step's posterior, the final one included.
-  if (!judged_.count(m.step)) {
+  const bool judged_before_resume = judged_through_ && m.step <= *judged_through_;
+  if (!judged_.count(m.step) && !judged_before_resume) {
     if (const auto b = unflatten(model_, m)) {
       judged_[m.step] = true;
       std::vector<double> h;
@@ -191,6 +371,14 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
         for (std::size_t k = 0; k < h.size(); ++k) violated = violated || (safe_at_start_[k] && h[k] < -kSafetyTolerance);
         summary_.belief_safety_violations += violated ? 1 : 0;
       }
+    }
+  }
+  if (resume_previous_ && m.step == *resume_previous_ && used_digest_.count(m.step) &&
+      used_digest_[m.step] == m.digest) {
+    if (auto b = unflatten(model_, m)) {
+      previous_belief_ = std::move(*b);
+      previous_step_ = m.step;
+      resume_previous_.reset();
     }
   }
   if (m.step < step_) return;
@@ -205,6 +393,13 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   StepInputs& in = it->second;
   if (inconsistent_) {
     command_fallback(in, *inconsistent_);
+    return true;
+  }
+  if (const std::vector<std::string> lost = lost_agents(); !lost.empty()) {
+    std::string names;
+    for (const std::string& n : lost) names += (names.empty() ? "" : ", ") + n;
+    command_fallback(in, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names + " silent longer than the " +
+                             std::to_string(options_.agent_lease.count()) + " ms lease");
     return true;
   }
   // Replicas must agree bit for bit before anything is decided on their belief.
@@ -232,9 +427,10 @@ bool ArbiterService::try_decide(Clock::time_point now) {
       command_fallback(in, "inconsistent: belief of step " + std::to_string(step_) + " does not fit the model: " + why);
       return true;
     }
-    decide_step(in, *b);
+    const std::uint32_t decided = step_;
+    decide_step(in, *b);  // advances step_ (and drops `in`)
     previous_belief_ = *b;
-    previous_step_ = step_;
+    previous_step_ = decided;
     return true;
   }
   if (now - *in.opened < options_.step_timeout) return false;
@@ -285,6 +481,21 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   c.feasible = report.feasible;
   c.fallback = false;
   c.reason = report.reason;
+
+  // Write-ahead: the line (with its check) is on disk before anyone can act on the command.
+  if (log_) {
+    std::ostringstream line;
+    line << "{\"step\":" << step_ << ",\"proposed\":" << proposed << ",\"source\":" << json_quote(in.proposal->source)
+         << ",\"command\":" << taken << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
+         << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":" << (report.feasible ? "true" : "false")
+         << ",\"proposal_admissible\":" << (report.candidates[proposed].admissible ? "true" : "false")
+         << ",\"constraint_violation\":" << (violation ? "true" : "false") << ",\"h\":" << json_doubles(h)
+         << ",\"h_min\":" << json_number(h_min) << ",\"margin\":" << (margin ? json_number(*margin) : "null")
+         << ",\"reason\":" << json_quote(report.reason) << ",\"belief_replica\":" << in.belief->replica
+         << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
+         << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
+    write_line(line.str());
+  }
   transport_.publish(c);
 
   ++summary_.decisions;
@@ -293,19 +504,8 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   used_digest_[step_] = in.belief->digest;
   commanded_.push_back(c.joint_action);
   proposed_.push_back(c.proposed);
-  if (log_) {
-    *log_ << "{\"step\":" << step_ << ",\"proposed\":" << proposed << ",\"source\":" << json_quote(in.proposal->source)
-          << ",\"command\":" << taken << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
-          << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":" << (report.feasible ? "true" : "false")
-          << ",\"proposal_admissible\":" << (report.candidates[proposed].admissible ? "true" : "false")
-          << ",\"constraint_violation\":" << (violation ? "true" : "false") << ",\"h\":" << json_doubles(h)
-          << ",\"h_min\":" << json_number(h_min) << ",\"margin\":" << (margin ? json_number(*margin) : "null")
-          << ",\"reason\":" << json_quote(report.reason) << ",\"belief_replica\":" << in.belief->replica
-          << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
-          << ",\"digests\":" << json_digests(in.digests) << "}\n";
-    log_->flush();
-  }
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
+  digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
 }
 
@@ -319,6 +519,17 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   c.feasible = false;
   c.fallback = true;
   c.reason = reason;
+  if (log_) {  // write-ahead, as every decision
+    std::ostringstream line;
+    line << "{\"step\":" << step_ << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
+         << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null") << ",\"command\":" << fallback
+         << ",\"moves\":" << json_moves(model_, fallback) << ",\"fallback\":true"
+         << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
+         << ",\"reason\":" << json_quote(reason)
+         << ",\"belief_digest\":" << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
+         << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
+    write_line(line.str());
+  }
   transport_.publish(c);
   events_.warn("step " + std::to_string(step_) + ": fallback commanded: " + reason);
 
@@ -328,20 +539,11 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   if (in.belief) used_digest_[step_] = in.belief->digest;
   commanded_.push_back(c.joint_action);
   proposed_.push_back(c.proposed);
-  if (log_) {
-    *log_ << "{\"step\":" << step_ << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
-          << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null") << ",\"command\":" << fallback
-          << ",\"moves\":" << json_moves(model_, fallback) << ",\"fallback\":true"
-          << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
-          << ",\"reason\":" << json_quote(reason)
-          << ",\"belief_digest\":" << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
-          << ",\"digests\":" << json_digests(in.digests) << "}\n";
-    log_->flush();
-  }
   // The belief used next step must be b^{t} of a decided step; a fallback breaks the chain.
   previous_belief_.reset();
   previous_step_.reset();
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
+  digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
 }
 
@@ -352,7 +554,8 @@ void ArbiterService::finish() {
           << ",\"decisions\":" << summary_.decisions << ",\"interventions\":" << summary_.interventions
           << ",\"constraint_violations\":" << summary_.constraint_violations
           << ",\"belief_safety_violations\":" << summary_.belief_safety_violations
-          << ",\"fallbacks\":" << summary_.fallbacks << ",\"dropped_proposals\":" << summary_.dropped_proposals << "}\n";
+          << ",\"fallbacks\":" << summary_.fallbacks << ",\"dropped_proposals\":" << summary_.dropped_proposals
+          << ",\"agents_lost\":" << summary_.agents_lost << "}\n";
     log_->flush();
   }
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) + " steps, " +
