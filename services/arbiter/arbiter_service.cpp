@@ -507,6 +507,7 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
   digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
+  forget_old_steps();
 }
 
 void ArbiterService::command_fallback(StepInputs& in, const std::string& reason) {
@@ -545,6 +546,18 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
   digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
+  forget_old_steps();
+}
+
+void ArbiterService::forget_old_steps() {
+  // Memory must not grow with the steps: nothing older than the DDS histories (1000 samples) can
+  // still arrive, so steps this far back are forgotten (their digests and belief-safety judgement).
+  constexpr std::uint32_t kRemembered = 2048;
+  if (step_ <= kRemembered) return;
+  const std::uint32_t floor = step_ - kRemembered;
+  used_digest_.erase(used_digest_.begin(), used_digest_.lower_bound(floor));
+  judged_.erase(judged_.begin(), judged_.lower_bound(floor));
+  if (!judged_through_ || *judged_through_ < floor - 1) judged_through_ = floor - 1;
 }
 
 void ArbiterService::finish() {

@@ -88,6 +88,7 @@ class ArbiterService final : public Node {
   bool try_decide(Clock::time_point now);
   void decide_step(StepInputs& in, const grid::GridBelief& b);
   void command_fallback(StepInputs& in, const std::string& reason);
+  void forget_old_steps();
   void finish();
   void write_header();
   void resume_from(const DecisionLogState& state);
