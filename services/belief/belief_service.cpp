@@ -1,5 +1,8 @@
-// The belief replica's step: assemble z^t whole, then b^t = update(b^{t−1}, a^{t−1}, z^t) (eq. 1).
+// The belief replica's step: assemble z^t whole, then b^t = update(b^{t−1}, a^{t−1}, z^t) (eq. 1);
+// re-publish the newest b^t while waiting; catch up from another replica's snapshot when started late.
 #include "belief_service.hpp"
+
+#include <algorithm>
 
 #include "grid_codec.hpp"
 
@@ -9,10 +12,13 @@ BeliefService::BeliefService(const grid::GridModel& model, BeliefOptions options
     : model_(model),
       options_(options),
       transport_(transport),
+      newest_observation_(model.num_robots()),
       beacon_("belief-" + std::to_string(options.replica)) {
   transport_.subscribe(transport::Topic::kObservation);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
+  // The other replicas' snapshots, for catching up (TRANSIENT_LOCAL: a late reader gets the newest).
+  transport_.subscribe(transport::Topic::kBelief);
 }
 
 void BeliefService::poll(Clock::time_point now) {
@@ -25,6 +31,7 @@ void BeliefService::poll(Clock::time_point now) {
         end_steps_ = world->step;
         end_seen_ = now;
       }
+      if (!world->end) world_step_ = std::max(world_step_, world->step);
     }
   }
   if (started_) beacon_.stop();
@@ -32,11 +39,27 @@ void BeliefService::poll(Clock::time_point now) {
 
   for (const transport::ObservationMsg& m : transport_.take_observations()) on_observation(m);
   for (const transport::CommandMsg& c : transport_.take_commands()) on_command(c);
-  while (!failed_ && try_consume()) progressed(now);
-  if (end_steps_ && next_step_ <= *end_steps_ && !stalled_ && now - *end_seen_ > options_.end_grace) {
+  for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m, now);
+  while (!failed_ && (try_consume(now) || try_adopt(now))) progressed(now);
+  if (failed_ || stalled_) return;
+  if (end_steps_ && next_step_ > *end_steps_ && !own_belief_) {
+    stalled_ = true;
+    events_.error("the mission ended at step " + std::to_string(*end_steps_) +
+                  " before this replica caught up (it had only adopted the snapshot b^" + std::to_string(next_step_ - 1) +
+                  "): stopping");
+    return;
+  }
+  if (end_steps_ && next_step_ <= *end_steps_ && now - *end_seen_ > options_.end_grace) {
     stalled_ = true;
     events_.error("the mission ended at step " + std::to_string(*end_steps_) + " but this replica could not form b^" +
-                  std::to_string(next_step_) + " (inputs missing): stopping");
+                  std::to_string(next_step_) + " (inputs missing" +
+                  (own_belief_ ? std::string() : std::string(", and no snapshot to catch up from")) + "): stopping");
+    return;
+  }
+  if (published_ && options_.republish.count() > 0 && now - published_at_ >= options_.republish) {
+    transport_.publish(*published_);
+    published_at_ = now;
+    ++republished_;
   }
 }
 
@@ -47,12 +70,20 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
     events_.warn(where + " malformed (" + why + "): dropped");
     return;
   }
+  auto& newest = newest_observation_[m.agent];
+  if (!newest || m.step > *newest) newest = m.step;
+  if (catch_up_.snapshot_step && m.step <= *catch_up_.snapshot_step) {
+    ++counters_.superseded;  // the adopted snapshot already holds it
+    return;
+  }
   if (m.step < next_step_) {
     ++counters_.duplicate;
     events_.warn(where + ": that step was already consumed, dropped");
     return;
   }
-  if (m.step >= next_step_ + options_.window) {
+  // Catching up, the mission is at the world's step, not at this replica's.
+  const std::uint32_t base = own_belief_ ? next_step_ : std::max(next_step_, world_step_);
+  if (m.step >= base + options_.window) {
     ++counters_.out_of_order;
     events_.warn(where + " while assembling step " + std::to_string(next_step_) + ": too far ahead, dropped");
     return;
@@ -74,13 +105,69 @@ void BeliefService::on_command(const transport::CommandMsg& c) {
                  ": out of range, dropped");
     return;
   }
+  if (!newest_command_ || c.step > *newest_command_) newest_command_ = c.step;
+  if (c.step + 1 < next_step_) return;  // a^{t} is needed only for b^{t+1}; older ones arrive as history
   const auto [it, inserted] = commands_.emplace(c.step, c.joint_action);
   if (!inserted && it->second != c.joint_action)
     events_.error("two different commands for step " + std::to_string(c.step) + " (" + std::to_string(it->second) +
                   ", " + std::to_string(c.joint_action) + "): keeping the first");
 }
 
-bool BeliefService::try_consume() {
+void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point now) {
+  // Once it formed its own belief a replica never adopts one again; its own samples (a reader in the
+  // writer's participant receives them) are no snapshot either.
+  if (own_belief_ || m.replica == options_.replica) return;
+  if (m.step < next_step_ || (snapshot_ && m.step <= snapshot_->msg.step)) return;
+  std::string why;
+  std::optional<grid::GridBelief> b = unflatten(model_, m, &why);
+  if (b && transport::belief_digest(m.values) != m.digest)
+    why = "digest " + hex_digest(m.digest) + " does not match its values (" + hex_digest(transport::belief_digest(m.values)) +
+          ")";
+  if (!b || !why.empty()) {
+    ++catch_up_.snapshots_rejected;
+    events_.warn("snapshot b^" + std::to_string(m.step) + " of replica " + std::to_string(m.replica) + " rejected: " + why);
+    return;
+  }
+  snapshot_ = Snapshot{m, std::move(*b)};
+  if (!usable_since_) usable_since_ = now;
+}
+
+bool BeliefService::missed_input(std::uint32_t t) const {
+  const auto obs = observations_.find(t);
+  for (std::size_t i = 0; i < newest_observation_.size(); ++i) {
+    const bool held = obs != observations_.end() && obs->second[i].has_value();
+    if (!held && newest_observation_[i] && *newest_observation_[i] > t) return true;
+  }
+  return t > 0 && !commands_.count(t - 1) && newest_command_ && *newest_command_ > t - 1;
+}
+
+bool BeliefService::try_adopt(Clock::time_point now) {
+  if (own_belief_ || !snapshot_ || snapshot_->msg.step < next_step_ || !usable_since_) return false;
+  if (!missed_input(next_step_) && now - *usable_since_ < options_.catch_up_grace) return false;
+  const std::uint32_t s = snapshot_->msg.step;
+  belief_ = std::move(snapshot_->belief);
+  next_step_ = s + 1;
+  for (auto it = observations_.begin(); it != observations_.end() && it->first <= s;) {
+    for (const auto& slot : it->second) {
+      if (!slot) continue;
+      --counters_.accepted;
+      ++counters_.superseded;
+    }
+    it = observations_.erase(it);
+  }
+  commands_.erase(commands_.begin(), commands_.lower_bound(s));
+  ++catch_up_.snapshots_adopted;
+  catch_up_.from_replica = snapshot_->msg.replica;
+  catch_up_.snapshot_step = s;
+  events_.info("catching up: adopted replica " + std::to_string(snapshot_->msg.replica) + "'s snapshot b^" +
+               std::to_string(s) + " (digest " + hex_digest(snapshot_->msg.digest) + ", verified); next step " +
+               std::to_string(s + 1) + (catch_up_.snapshots_adopted > 1 ? " (retry: the step after the last one was missed)" : ""));
+  snapshot_.reset();
+  usable_since_.reset();
+  return true;
+}
+
+bool BeliefService::try_consume(Clock::time_point now) {
   const std::uint32_t t = next_step_;
   const auto obs = observations_.find(t);
   if (obs == observations_.end()) return false;
@@ -99,19 +186,37 @@ bool BeliefService::try_consume() {
     failed_ = true;
     events_.error("the observation of step " + std::to_string(t) + " is impossible under the model after joint action " +
                   std::to_string(action) + ": this replica stops publishing (fail closed)");
-    transport_.publish(transport::StatusMsg{format_status({{"process", "belief-" + std::to_string(options_.replica)},
-                                                           {"event", "error"},
-                                                           {"step", std::to_string(t)},
-                                                           {"reason", "impossible-observation"}})});
+    transport_.publish(transport::StatusMsg{format_status(
+        {{"process", name()}, {"event", "error"}, {"step", std::to_string(t)}, {"reason", "impossible-observation"}})});
     return false;
   }
   belief_ = std::move(next);
   const transport::BeliefMsg msg =
       make_belief_msg(model_, *belief_, t, t == 0 ? -1 : static_cast<std::int32_t>(action), options_.replica);
+  if (!own_belief_) {
+    own_belief_ = true;
+    snapshot_.reset();
+    usable_since_.reset();
+    if (catch_up_.snapshot_step) {
+      catch_up_.first_own_step = t;
+      events_.info("caught up: from replica " + std::to_string(*catch_up_.from_replica) + "'s snapshot b^" +
+                   std::to_string(*catch_up_.snapshot_step) + ", first own belief b^" + std::to_string(t) + " (digest " +
+                   hex_digest(msg.digest) + ")");
+      transport_.publish(transport::StatusMsg{format_status({{"process", name()},
+                                                             {"event", "caught-up"},
+                                                             {"replica", std::to_string(options_.replica)},
+                                                             {"from", std::to_string(*catch_up_.from_replica)},
+                                                             {"snapshot", std::to_string(*catch_up_.snapshot_step)},
+                                                             {"step", std::to_string(t)},
+                                                             {"digest", hex_digest(msg.digest)}})});
+    }
+  }
   transport_.publish(msg);
+  published_ = msg;
+  published_at_ = now;
   // The digest also travels on the shared status topic: with exclusive ownership on the belief
   // topic only the owner's samples arrive, yet the arbiter must see every replica's digest.
-  transport_.publish(transport::StatusMsg{format_status({{"process", "belief-" + std::to_string(options_.replica)},
+  transport_.publish(transport::StatusMsg{format_status({{"process", name()},
                                                          {"event", "belief"},
                                                          {"replica", std::to_string(options_.replica)},
                                                          {"step", std::to_string(t)},

@@ -1,5 +1,8 @@
 // A belief replica: a deterministic state machine over (observations of step t, command of step
 // t−1) → b^t. Replicas fed the same inputs publish the same bits, which the digest lets anyone check.
+// Hot standby: every replica publishes every step and re-publishes its newest belief while it waits,
+// so whichever replica the readers' exclusive ownership picks, the current b^t reaches them. A replica
+// started mid-mission catches up from another replica's newest snapshot (state transfer).
 #pragma once
 
 #include <chrono>
@@ -23,6 +26,14 @@ struct BeliefOptions {
   /// After the world's end, how long the replica may still take to publish the final belief; a
   /// replica stuck on an incomplete step then stops and reports failure.
   std::chrono::milliseconds end_grace{5000};
+  /// While waiting for the next step's inputs the newest belief is published again this often: after
+  /// an owner dies the readers' new owner must deliver the current step (readers drop repeats by step),
+  /// and the belief topic's deadline is met between slow steps. 0 = never.
+  std::chrono::milliseconds republish{200};
+  /// Catching up: a snapshot that could be adopted is adopted as soon as an input of the step being
+  /// assembled is known to be missed (a later sample of the same writer arrived: reliable DDS keeps
+  /// each writer's order), or once the replica has been unable to form the step for this long.
+  std::chrono::milliseconds catch_up_grace{1000};
 };
 
 /// Every received observation is counted exactly once, in exactly one of these.
@@ -31,6 +42,16 @@ struct ObservationCounters {
   std::uint64_t malformed = 0;     // does not fit the model (agent, cells, sensors)
   std::uint64_t duplicate = 0;     // (step, agent) already held or already consumed
   std::uint64_t out_of_order = 0;  // beyond the buffering window
+  std::uint64_t superseded = 0;    // of a step covered by an adopted snapshot (catching up)
+};
+
+/// How this replica caught up, when it did not start with the mission.
+struct CatchUp {
+  std::uint64_t snapshots_adopted = 0;   // > 1 when the step after a snapshot was missed and it retried
+  std::uint64_t snapshots_rejected = 0;  // digest or shape did not check out
+  std::optional<std::uint32_t> from_replica;    // the last adopted snapshot's publisher
+  std::optional<std::uint32_t> snapshot_step;   // … and its step s
+  std::optional<std::uint32_t> first_own_step;  // the first b^t this replica formed after adopting (s + 1)
 };
 
 class BeliefService final : public Node {
@@ -41,16 +62,30 @@ class BeliefService final : public Node {
   bool done() const override { return (end_steps_ && next_step_ > *end_steps_) || stalled_; }
   int exit_code() const override { return failed_ || stalled_ ? 1 : 0; }
 
-  /// The step whose belief is being assembled (every step below it has been published).
+  /// The step whose belief is being assembled (every step below it has been published or adopted).
   std::uint32_t next_step() const { return next_step_; }
   const ObservationCounters& counters() const { return counters_; }
+  const CatchUp& catch_up() const { return catch_up_; }
+  /// False until this replica formed a belief itself; it publishes nothing before.
+  bool caught_up() const { return own_belief_; }
   const std::optional<grid::GridBelief>& belief() const { return belief_; }
+  /// Beliefs this replica formed itself (adopted snapshots are not counted).
   std::uint64_t updates() const { return updates_; }
+  std::uint64_t republished() const { return republished_; }
 
  private:
+  struct Snapshot {
+    transport::BeliefMsg msg;
+    grid::GridBelief belief;
+  };
+
   void on_observation(const transport::ObservationMsg& m);
   void on_command(const transport::CommandMsg& c);
-  bool try_consume();
+  void on_belief(const transport::BeliefMsg& m, Clock::time_point now);
+  bool try_consume(Clock::time_point now);
+  bool try_adopt(Clock::time_point now);
+  bool missed_input(std::uint32_t t) const;
+  std::string name() const { return "belief-" + std::to_string(options_.replica); }
 
   const grid::GridModel& model_;
   BeliefOptions options_;
@@ -61,11 +96,21 @@ class BeliefService final : public Node {
   std::map<std::uint32_t, std::uint32_t> commands_;  // step → commanded joint action
   std::optional<std::uint32_t> end_steps_;
   std::optional<Clock::time_point> end_seen_;
+  std::vector<std::optional<std::uint32_t>> newest_observation_;  // per agent: the newest step received
+  std::optional<std::uint32_t> newest_command_;
+  std::uint32_t world_step_ = 0;  // the newest step the world opened (catching up: where the mission is)
   bool stalled_ = false;  // the mission ended with this replica's belief incomplete
   bool started_ = false;
   bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)
+  bool own_belief_ = false;  // formed a belief itself: from then on it never adopts a snapshot
+  std::optional<Snapshot> snapshot_;               // the newest verified snapshot of another replica
+  std::optional<Clock::time_point> usable_since_;  // since when some snapshot ≥ next_step_ was held
+  std::optional<transport::BeliefMsg> published_;  // the newest belief this replica published
+  Clock::time_point published_at_{};
   std::uint64_t updates_ = 0;
+  std::uint64_t republished_ = 0;
   ObservationCounters counters_;
+  CatchUp catch_up_;
   ReadyBeacon beacon_;
 };
 

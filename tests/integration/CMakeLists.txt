@@ -6,6 +6,13 @@ beliefguard_test(services_memory_test
        beliefguard_world_node beliefguard_config)
 target_compile_definitions(services_memory_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Belief replication in one process: re-publishing, catching up from a snapshot, a late replica.
+beliefguard_test(replication_memory_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replication_memory_test.cpp
+  LIBS beliefguard_belief_service beliefguard_planner_service beliefguard_arbiter_service beliefguard_agent_node
+       beliefguard_world_node beliefguard_config)
+target_compile_definitions(replication_memory_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Real processes through `beliefguard run`, over each vendor and across them (needs beliefguard_dds).
 if(TARGET beliefguard_dds)
   # The spawned Fast DDS processes inherit the test's environment: under ASan they need the same

@@ -1,0 +1,365 @@
+// Belief replication in one process over the in-memory transport: re-publishing while waiting, a late
+// replica catching up from another replica's snapshot (and retrying when it missed the next step),
+// what it refuses to adopt, and a whole mission with a replica that joins mid-way and agrees bit for bit.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "agent_node.hpp"
+#include "arbiter_service.hpp"
+#include "belief_service.hpp"
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/transport/memory_transport.hpp"
+#include "grid_codec.hpp"
+#include "json_text.hpp"
+#include "planner_service.hpp"
+#include "status.hpp"
+#include "world_node.hpp"
+
+namespace beliefguard::services {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
+
+GridScenario scenario(const std::string& name) { return load_scenario((kScenarios / (name + ".yaml")).string()); }
+
+std::vector<StatusFields> status_events(std::vector<transport::StatusMsg> msgs, const std::string& event) {
+  std::vector<StatusFields> out;
+  for (const auto& s : msgs)
+    if (auto f = parse_status(s.data); f && status_text(*f, "event") == event) out.push_back(*f);
+  return out;
+}
+
+// Two replicas driven by hand with a scripted mission (every robot stays: joint action 0), on an
+// injected clock so re-publishing and the catch-up grace are exact.
+class Replication : public ::testing::Test {
+ protected:
+  Replication()
+      : sc_(scenario("subt-12x12")),
+        model_(sc_.params),
+        bus_(transport::MemoryBus::create()),
+        feed_(bus_->endpoint("feed")),
+        a_endpoint_(bus_->endpoint("belief-0")),
+        a_(model_, BeliefOptions{0, 8, 5000ms}, *a_endpoint_),
+        t_(Clock::now()) {
+    feed_->subscribe(transport::Topic::kBelief);
+    feed_->subscribe(transport::Topic::kStatus);
+    std::mt19937_64 rng(agents::derive_stream_seed(3, 2));
+    const grid::GridWorld world = grid::generate_world(model_.params(), 3);
+    std::vector<grid::Cell> positions;
+    for (const grid::RobotSpec& r : model_.params().robots) positions.push_back(r.start);
+    for (int k = 0; k < 8; ++k) z_.push_back(model_.sense(positions, world, rng));
+  }
+
+  void start_b() {
+    b_endpoint_ = bus_->endpoint("belief-1");
+    b_ = std::make_unique<BeliefService>(model_, BeliefOptions{1, 8, 5000ms}, *b_endpoint_);
+  }
+  void observe(std::uint32_t step, std::uint32_t agent) {
+    feed_->publish(to_observation(to_sensing(step, agent, z_[step].robots[agent])));
+  }
+  // The world opens step t: a^{t−1} (all stay), then every robot's z^t.
+  void open_step(std::uint32_t t, bool observations = true) {
+    if (t > 0) feed_->publish(transport::CommandMsg{t - 1, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+    feed_->publish(transport::StatusMsg{"process=world event=step step=" + std::to_string(t)});
+    if (observations)
+      for (std::uint32_t i = 0; i < model_.num_robots(); ++i) observe(t, i);
+  }
+  void poll(Clock::duration advance = 0ms) {
+    t_ += advance;
+    a_.poll(t_);
+    if (b_) b_->poll(t_);
+  }
+  std::vector<transport::BeliefMsg> beliefs_of(std::uint32_t replica) {
+    std::vector<transport::BeliefMsg> out;
+    for (auto& m : feed_->take_beliefs())
+      if (m.replica == replica) out.push_back(std::move(m));
+    return out;
+  }
+
+  GridScenario sc_;
+  grid::GridModel model_;
+  std::shared_ptr<transport::MemoryBus> bus_;
+  std::unique_ptr<transport::MemoryTransport> feed_;
+  std::unique_ptr<transport::MemoryTransport> a_endpoint_;
+  BeliefService a_;
+  std::unique_ptr<transport::MemoryTransport> b_endpoint_;
+  std::unique_ptr<BeliefService> b_;
+  Clock::time_point t_;
+  std::vector<grid::GridObservation> z_;
+};
+
+TEST_F(Replication, RepublishesTheNewestBeliefWhileWaiting) {
+  open_step(0);
+  poll();
+  const auto first = beliefs_of(0);
+  ASSERT_EQ(first.size(), 1u);
+  poll(100ms);
+  EXPECT_TRUE(beliefs_of(0).empty()) << "not before the period";
+  poll(150ms);
+  const auto again = beliefs_of(0);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].step, 0u);
+  EXPECT_EQ(again[0].digest, first[0].digest);
+  EXPECT_EQ(again[0].values, first[0].values);
+  EXPECT_EQ(a_.republished(), 1u);
+  // The digest on the status topic is not repeated: one per formed belief.
+  EXPECT_EQ(status_events(feed_->take_status(), "belief").size(), 1u);
+  // A new step resets the period.
+  open_step(1);
+  poll(10ms);
+  const auto next = beliefs_of(0);
+  ASSERT_EQ(next.size(), 1u);
+  EXPECT_EQ(next[0].step, 1u);
+  EXPECT_EQ(a_.updates(), 2u);
+}
+
+TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit) {
+  for (std::uint32_t t = 0; t <= 3; ++t) {
+    open_step(t);
+    poll(5ms);
+  }
+  ASSERT_EQ(a_.next_step(), 4u);
+  start_b();  // missed z^0 … z^3 and b^0 … b^3
+  poll(250ms);  // a re-publishes b^3: b's first snapshot
+  EXPECT_FALSE(b_->caught_up());
+  EXPECT_EQ(b_->next_step(), 0u) << "no input known to be missed: nothing adopted within the grace";
+  poll(1000ms);
+  EXPECT_EQ(b_->next_step(), 4u) << "b^3 adopted after the grace";
+  EXPECT_EQ(b_->catch_up().snapshots_adopted, 1u);
+  EXPECT_EQ(b_->catch_up().from_replica, 0u);
+  EXPECT_EQ(b_->catch_up().snapshot_step, 3u);
+  EXPECT_FALSE(b_->caught_up());
+  EXPECT_TRUE(beliefs_of(1).empty()) << "a replica catching up publishes nothing";
+  feed_->take_status();
+  open_step(4);
+  poll(5ms);
+  ASSERT_TRUE(b_->caught_up());
+  EXPECT_EQ(b_->catch_up().first_own_step, 4u);
+  const auto mine = beliefs_of(1);
+  ASSERT_EQ(mine.size(), 1u);
+  EXPECT_EQ(mine[0].step, 4u);
+  ASSERT_TRUE(a_.belief());
+  EXPECT_EQ(mine[0].values, flatten(*a_.belief()));
+  EXPECT_EQ(mine[0].digest, transport::belief_digest(flatten(*a_.belief())));
+  const auto statuses = feed_->take_status();
+  const auto caught = status_events(statuses, "caught-up");
+  ASSERT_EQ(caught.size(), 1u);
+  EXPECT_EQ(status_text(caught[0], "process"), "belief-1");
+  EXPECT_EQ(status_text(caught[0], "from"), "0");
+  EXPECT_EQ(status_text(caught[0], "snapshot"), "3");
+  EXPECT_EQ(status_text(caught[0], "step"), "4");
+  const auto digests = status_events(statuses, "belief");
+  ASSERT_EQ(digests.size(), 2u);  // both replicas' b^4, equal
+  EXPECT_EQ(status_text(digests[0], "digest"), status_text(digests[1], "digest"));
+  // From now on it computes on its own and ignores snapshots.
+  open_step(5);
+  poll(5ms);
+  EXPECT_EQ(b_->updates(), 2u);
+  EXPECT_EQ(b_->catch_up().snapshots_adopted, 1u);
+  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  EXPECT_EQ(b_->counters().malformed + b_->counters().duplicate + b_->counters().out_of_order, 0u);
+}
+
+TEST_F(Replication, AReplicaThatKnowsItMissedAnInputAdoptsAtOnce) {
+  for (std::uint32_t t = 0; t <= 3; ++t) {
+    open_step(t);
+    poll(5ms);
+  }
+  start_b();
+  // z^4 of every agent and a^3 arrive, so z^0 is known to be missed (each writer's order is kept);
+  // a's b^4 is the snapshot, adopted without waiting for the grace.
+  open_step(4);
+  poll(5ms);
+  EXPECT_EQ(b_->next_step(), 5u);
+  EXPECT_EQ(b_->catch_up().snapshot_step, 4u);
+  EXPECT_FALSE(b_->caught_up());
+  open_step(5);
+  poll(5ms);
+  ASSERT_TRUE(b_->caught_up());
+  EXPECT_EQ(b_->catch_up().first_own_step, 5u);
+  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  const auto mine = beliefs_of(1);
+  ASSERT_EQ(mine.size(), 1u);
+  EXPECT_EQ(mine[0].step, 5u);
+}
+
+TEST_F(Replication, MissingTheStepAfterTheSnapshotRetriesWithTheNextOne) {
+  for (std::uint32_t t = 0; t <= 3; ++t) {
+    open_step(t);
+    poll(5ms);
+  }
+  open_step(4, false);
+  observe(4, 0);  // before b is there: b will never have all of z^4
+  start_b();
+  poll(250ms);
+  poll(1000ms);
+  ASSERT_EQ(b_->next_step(), 4u) << "b^3 adopted after the grace";
+  for (std::uint32_t i = 1; i < model_.num_robots(); ++i) observe(4, i);
+  poll(5ms);
+  EXPECT_EQ(a_.next_step(), 5u);
+  EXPECT_EQ(b_->next_step(), 4u) << "z^4 is incomplete at b: never half a step";
+  // z^5 of agent 0 shows its z^4 was missed: b adopts the newest snapshot (a's b^5) and goes on.
+  open_step(5);
+  poll(5ms);
+  EXPECT_EQ(b_->next_step(), 6u);
+  EXPECT_EQ(b_->catch_up().snapshots_adopted, 2u);
+  EXPECT_EQ(b_->catch_up().snapshot_step, 5u);
+  EXPECT_FALSE(b_->caught_up());
+  open_step(6);
+  poll(5ms);
+  ASSERT_TRUE(b_->caught_up());
+  EXPECT_EQ(b_->catch_up().first_own_step, 6u);
+  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  // Observations of adopted steps are counted once, as superseded.
+  EXPECT_EQ(b_->counters().malformed + b_->counters().duplicate + b_->counters().out_of_order, 0u);
+  EXPECT_EQ(b_->counters().superseded, 2u * model_.num_robots() - 1);
+  EXPECT_EQ(b_->counters().accepted, model_.num_robots());
+}
+
+TEST_F(Replication, OwnSamplesAndBadSnapshotsAreNeverAdopted) {
+  start_b();
+  const grid::GridBelief b0 = *model_.update(model_.initial_belief(), 0, z_[0]);
+  transport::BeliefMsg own = make_belief_msg(model_, b0, 2, 0, 1);  // b's own id
+  transport::BeliefMsg forged = make_belief_msg(model_, b0, 2, 0, 0);
+  forged.values[0] += 1e-9;  // the digest no longer matches
+  transport::BeliefMsg short_msg = make_belief_msg(model_, b0, 2, 0, 0);
+  short_msg.values.resize(short_msg.values.size() / 2);
+  short_msg.digest = transport::belief_digest(short_msg.values);
+  feed_->publish(own);
+  feed_->publish(forged);
+  feed_->publish(short_msg);
+  poll();
+  poll(1000ms);
+  EXPECT_EQ(b_->next_step(), 0u);
+  EXPECT_EQ(b_->catch_up().snapshots_adopted, 0u);
+  // The transport's receipt checks refuse the forged and the short one already; the replica checks again.
+  EXPECT_EQ(b_endpoint_->counters(transport::Topic::kBelief).malformed, 2u);
+  EXPECT_EQ(b_->catch_up().snapshots_rejected, 0u);
+  EXPECT_FALSE(b_->catch_up().from_replica);
+}
+
+TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
+  for (std::uint32_t t = 0; t <= 2; ++t) {
+    open_step(t);
+    poll(5ms);
+  }
+  feed_->publish(transport::CommandMsg{2, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+  feed_->publish(transport::StatusMsg{"process=world event=end outcome=timeout steps=2"});
+  poll(5ms);
+  ASSERT_TRUE(a_.done());
+  start_b();
+  feed_->publish(transport::StatusMsg{"process=world event=end outcome=timeout steps=2"});  // (history, in DDS)
+  feed_->publish(make_belief_msg(model_, *a_.belief(), 2, 0, 0));  // (a's transient-local snapshot, in DDS)
+  poll(5ms);
+  poll(1000ms);
+  EXPECT_TRUE(b_->done());
+  EXPECT_EQ(b_->exit_code(), 1);
+  EXPECT_FALSE(b_->caught_up());
+}
+
+// The whole mission with two replicas at launch and a third that joins once step `join` opened.
+TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesNothing) {
+  const GridScenario sc = scenario("subt-12x12");
+  const grid::GridModel model(sc.params);
+  const std::uint64_t seed = 4;
+  const std::uint32_t join = 5;
+  const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
+  ASSERT_GT(ref.steps, join + 3) << "the mission must outlast the join";
+  auto bus = transport::MemoryBus::create();
+  std::vector<std::unique_ptr<transport::MemoryTransport>> endpoints;
+  std::vector<std::unique_ptr<Node>> nodes;
+  std::ostringstream log;
+  agents::WorldOptions world_options;
+  world_options.seed = seed;
+  for (const grid::RobotSpec& r : sc.params.robots) world_options.expect.insert("agent-" + r.name);
+  for (const char* p : {"belief-0", "belief-1", "planner", "arbiter"}) world_options.expect.insert(p);
+  world_options.idle_timeout = 20s;
+  endpoints.push_back(bus->endpoint("world"));
+  auto* world = new agents::WorldNode(model, sc.mission, world_options, *endpoints.back());
+  nodes.emplace_back(world);
+  for (const grid::RobotSpec& r : sc.params.robots) {
+    endpoints.push_back(bus->endpoint("agent-" + r.name));
+    agents::AgentOptions o;
+    o.name = r.name;
+    nodes.push_back(std::make_unique<agents::AgentNode>(model, o, *endpoints.back()));
+  }
+  std::vector<BeliefService*> replicas;
+  for (std::uint32_t k = 0; k < 2; ++k) {
+    endpoints.push_back(bus->endpoint("belief-" + std::to_string(k)));
+    replicas.push_back(new BeliefService(model, BeliefOptions{k, 8, 5000ms}, *endpoints.back()));
+    nodes.emplace_back(replicas.back());
+  }
+  endpoints.push_back(bus->endpoint("planner"));
+  nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
+  endpoints.push_back(bus->endpoint("arbiter"));
+  ArbiterOptions arbiter_options;
+  arbiter_options.seed = seed;
+  arbiter_options.scenario = sc.name;
+  auto* arbiter = new ArbiterService(model, sc.mission, arbiter_options, *endpoints.back(), &log);
+  nodes.emplace_back(arbiter);
+  auto watch = bus->endpoint("watch");
+  watch->subscribe(transport::Topic::kStatus);
+
+  std::atomic<bool> stop{false};
+  std::vector<int> codes(nodes.size() + 1, -1);
+  std::vector<std::thread> threads;
+  RunLoopOptions loop;
+  loop.idle_timeout = 30s;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    threads.emplace_back([&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
+  // Join once the world opened step `join` (the memory bus keeps no history: the late replica has
+  // only what is published from now on, which is what a DDS late joiner has for observations).
+  std::vector<StatusFields> seen;
+  for (auto until = Clock::now() + 30s; Clock::now() < until;) {
+    watch->wait(50ms);
+    for (const auto& s : watch->take_status())
+      if (auto f = parse_status(s.data)) seen.push_back(*f);
+    const bool opened = std::any_of(seen.begin(), seen.end(), [&](const StatusFields& f) {
+      const auto w = world_status(f);
+      return w && !w->end && w->step >= join;
+    });
+    if (opened) break;
+  }
+  auto late_endpoint = bus->endpoint("belief-2");
+  BeliefService late(model, BeliefOptions{2, 8, 5000ms}, *late_endpoint);
+  threads.emplace_back([&] { codes.back() = run_node(late, *late_endpoint, loop, nullptr, stop); });
+  for (std::thread& t : threads) t.join();
+  for (const auto& s : watch->take_status())
+    if (auto f = parse_status(s.data)) seen.push_back(*f);
+
+  for (std::size_t i = 0; i < codes.size(); ++i) EXPECT_EQ(codes[i], 0) << "node " << i;
+  EXPECT_EQ(world->outcome(), sim::to_string(ref.outcome));
+  ASSERT_EQ(arbiter->commanded().size(), ref.steps_taken.size());
+  for (std::size_t t = 0; t < ref.steps_taken.size(); ++t)
+    EXPECT_EQ(arbiter->commanded()[t], ref.steps_taken[t].taken) << "step " << t;
+  EXPECT_EQ(arbiter->summary().fallbacks, 0u);
+  ASSERT_TRUE(late.caught_up());
+  const std::uint32_t first_own = *late.catch_up().first_own_step;
+  EXPECT_GT(first_own, join);
+  EXPECT_EQ(late.updates(), ref.steps + 1 - first_own);
+  EXPECT_EQ(flatten(*late.belief()), flatten(*replicas[0]->belief()));
+  // Every digest the late replica announced equals replica 0's for that step.
+  std::map<std::string, std::string> digest0;
+  std::vector<std::pair<std::string, std::string>> digest2;
+  for (const auto& f : seen) {
+    if (status_text(f, "event") != "belief") continue;
+    if (status_text(f, "replica") == "0") digest0[status_text(f, "step")] = status_text(f, "digest");
+    if (status_text(f, "replica") == "2") digest2.emplace_back(status_text(f, "step"), status_text(f, "digest"));
+  }
+  ASSERT_EQ(digest2.size(), late.updates());
+  for (const auto& [step, d] : digest2) EXPECT_EQ(d, digest0[step]) << "step " << step;
+}
+
+}  // namespace
+}  // namespace beliefguard::services
