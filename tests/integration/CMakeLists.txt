@@ -40,4 +40,14 @@ if(TARGET beliefguard_dds)
   target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   add_dependencies(launcher_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
+  # Hot standby and state transfer with real processes: the owner killed, a replica restarted and one
+  # started late (domains 130–149); a test participant reads the belief and status topics.
+  beliefguard_test(replication_process_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replication_process_test.cpp
+    LIBS beliefguard_config beliefguard_dds beliefguard_service_common beliefguard_world_node nlohmann_json::nlohmann_json
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(replication_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(replication_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  add_dependencies(replication_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
 endif()

@@ -1,0 +1,292 @@
+// Hot standby and state transfer with real processes: `beliefguard run --replicas 2` with belief-0 (the
+// owner) killed by SIGKILL mid-mission, over Fast DDS, Cyclone DDS and mixed vendors; a restarted and a
+// late replica catch up. A test participant watches the belief and status topics like the arbiter
+// does, which gives the failover time (owner killed → first belief from the standby).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/transport/transport.hpp"
+#include "cli_runner.hpp"
+#include "grid_codec.hpp"
+#include "status.hpp"
+#include "world_node.hpp"
+
+namespace beliefguard {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+const std::string kScenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
+const std::string kQosDir = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos";
+
+// b^0 … b^steps of the fault-free mission (run_mission's actions through the world's streams, as
+// `beliefguard run` replays its log), as the digests every replica must publish.
+std::vector<std::string> reference_digests(const grid::GridModel& model, std::uint64_t seed, const sim::MissionResult& ref) {
+  const grid::GridWorld world = grid::generate_world(model.params(), seed);
+  std::mt19937_64 motion(agents::derive_stream_seed(seed, 1));
+  std::mt19937_64 sensing(agents::derive_stream_seed(seed, 2));
+  std::vector<grid::Cell> positions;
+  for (const grid::RobotSpec& s : model.params().robots) positions.push_back(s.start);
+  std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, model.sense(positions, world, sensing));
+  std::vector<std::string> out;
+  out.push_back(services::hex_digest(transport::belief_digest(services::flatten(*b))));
+  for (const sim::StepRecord& rec : ref.steps_taken) {
+    positions = model.move(positions, rec.taken, motion);
+    b = model.update(*b, rec.taken, model.sense(positions, world, sensing));
+    if (!b) break;
+    out.push_back(services::hex_digest(transport::belief_digest(services::flatten(*b))));
+  }
+  return out;
+}
+
+/// A participant reading what the arbiter reads: beliefs (exclusive ownership, same profile) and status.
+class Watcher {
+ public:
+  struct Belief {
+    Clock::time_point at;
+    std::uint32_t replica, step;
+    std::string digest;
+  };
+  /// `pids` is the launcher's pids.txt: when `victim` leaves it, the kill fault has fired.
+  Watcher(const std::string& vendor, std::uint32_t domain, std::filesystem::path pids, std::string victim)
+      : pids_(std::move(pids)), victim_(std::move(victim)) {
+    transport::TransportOptions o;
+    o.domain = domain;
+    o.participant_name = "test-watcher";
+    o.qos_file = kQosDir + "/" + vendor + ".xml";
+    o.loopback = true;
+    t_ = transport::make_transport(vendor, o);
+    t_->subscribe(transport::Topic::kBelief);
+    t_->subscribe(transport::Topic::kStatus);
+    thread_ = std::thread([this] {
+      while (!stop_) {
+        t_->wait(20ms);
+        const auto now = Clock::now();
+        const std::lock_guard<std::mutex> lock(mutex_);
+        for (const auto& m : t_->take_beliefs())
+          beliefs_.push_back({now, m.replica, m.step, services::hex_digest(m.digest)});
+        for (const auto& s : t_->take_status())
+          if (auto f = services::parse_status(s.data)) status_.push_back(*f);
+        if (!killed_at_) {
+          // The launcher rewrites pids.txt right after the SIGKILL (and its waitpid).
+          const std::string listed = testing::slurp(pids_);
+          if (listed.find(victim_ + " ") != std::string::npos) seen_victim_ = true;
+          else if (seen_victim_ && listed.find("group ") != std::string::npos) killed_at_ = now;
+        }
+      }
+    });
+  }
+  ~Watcher() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::vector<Belief> beliefs() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return beliefs_;
+  }
+  std::vector<services::StatusFields> status() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return status_;
+  }
+  std::optional<Clock::time_point> killed_at() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return killed_at_;
+  }
+  /// replica → (step → digest) from the status topic's `event=belief`.
+  std::map<std::uint32_t, std::map<std::uint32_t, std::string>> digests() {
+    std::map<std::uint32_t, std::map<std::uint32_t, std::string>> out;
+    for (const auto& f : status()) {
+      if (services::status_text(f, "event") != "belief") continue;
+      out[static_cast<std::uint32_t>(*services::status_uint(f, "replica"))]
+         [static_cast<std::uint32_t>(*services::status_uint(f, "step"))] = services::status_text(f, "digest");
+    }
+    return out;
+  }
+
+ private:
+  std::unique_ptr<transport::Transport> t_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<Belief> beliefs_;
+  std::vector<services::StatusFields> status_;
+  std::filesystem::path pids_;
+  std::string victim_;
+  bool seen_victim_ = false;
+  std::optional<Clock::time_point> killed_at_;
+};
+
+struct FaultRun {
+  testing::CliRun cli;
+  nlohmann::json last;
+  std::vector<nlohmann::json> decisions;
+  std::vector<Watcher::Belief> beliefs;
+  std::map<std::uint32_t, std::map<std::uint32_t, std::string>> digests;
+  std::vector<services::StatusFields> status;
+  std::optional<Clock::time_point> killed_at;
+  std::filesystem::path out;
+};
+
+FaultRun run_with_faults(const std::string& vendor,
+                         std::uint32_t domain,
+                         std::uint64_t seed,
+                         std::uint32_t replicas,
+                         const std::string& faults) {
+  FaultRun r;
+  r.out = testing::scratch_dir() / ("replication-" + vendor + "-" + std::to_string(domain));
+  std::filesystem::remove_all(r.out);
+  const std::string services_vendor = vendor == "mixed" ? "cyclonedds" : vendor;
+  {
+    Watcher watcher(services_vendor, domain, r.out / "pids.txt", "belief-0");
+    r.cli = testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
+                             " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) + " " +
+                             faults +
+                             // Failover takes about a second; the step deadline keeps a margin for loaded machines.
+                             " --step-timeout-ms 10000 --timeout 120 --json --out " + r.out.string());
+    std::this_thread::sleep_for(200ms);
+    r.beliefs = watcher.beliefs();
+    r.digests = watcher.digests();
+    r.status = watcher.status();
+    r.killed_at = watcher.killed_at();
+  }
+  const auto lines = r.cli.lines();
+  if (!lines.empty()) r.last = lines.back();
+  std::ifstream in(r.out / "decisions.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j.contains("command")) r.decisions.push_back(j);
+  }
+  return r;
+}
+
+struct Reference {
+  sim::MissionResult mission;
+  std::vector<std::string> digests;  // b^0 … b^steps
+};
+
+Reference reference(std::uint64_t seed) {
+  const GridScenario sc = load_scenario(kScenario);
+  const grid::GridModel model(sc.params);
+  Reference ref;
+  ref.mission = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
+  ref.digests = reference_digests(model, seed, ref.mission);
+  return ref;
+}
+
+// The mission is the fault-free one: outcome, steps, every command once, no fallback, and every
+// belief the arbiter used is bit for bit the fault-free belief.
+void expect_mission_unchanged(const FaultRun& r, const Reference& ref) {
+  ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
+  EXPECT_EQ(r.last["outcome"], sim::to_string(ref.mission.outcome));
+  EXPECT_EQ(r.last["steps"], ref.mission.steps);
+  EXPECT_EQ(r.last["interventions"], ref.mission.interventions);
+  ASSERT_EQ(r.decisions.size(), ref.mission.steps_taken.size());
+  ASSERT_EQ(ref.digests.size(), ref.mission.steps + 1);
+  for (std::size_t t = 0; t < r.decisions.size(); ++t) {
+    EXPECT_EQ(r.decisions[t]["step"], t);
+    EXPECT_EQ(r.decisions[t]["command"], ref.mission.steps_taken[t].taken) << "step " << t;
+    EXPECT_EQ(r.decisions[t]["proposed"], ref.mission.steps_taken[t].proposed) << "step " << t;
+    EXPECT_EQ(r.decisions[t]["fallback"], false) << "step " << t << ": " << r.decisions[t]["reason"];
+    EXPECT_EQ(r.decisions[t]["belief_digest"], ref.digests[t]) << "step " << t;
+  }
+}
+
+// Every digest `replica` announced is the fault-free one; returns how many it announced.
+std::size_t expect_digests_are_reference(const FaultRun& r, std::uint32_t replica, const Reference& ref) {
+  const auto it = r.digests.find(replica);
+  if (it == r.digests.end()) return 0;
+  for (const auto& [step, d] : it->second) {
+    EXPECT_LT(step, ref.digests.size());
+    if (step < ref.digests.size()) {
+      EXPECT_EQ(d, ref.digests[step]) << "replica " << replica << " step " << step;
+    }
+  }
+  return it->second.size();
+}
+
+// Owner killed → first belief of the standby at a reader with the arbiter's QoS (the watcher). The
+// kill time is when the launcher rewrote pids.txt without the owner (polled every ≤ 20 ms).
+std::optional<double> failover_ms(const FaultRun& r) {
+  if (!r.killed_at) return std::nullopt;
+  for (const Watcher::Belief& b : r.beliefs)
+    if (b.replica == 1 && b.at > *r.killed_at) return std::chrono::duration<double, std::milli>(b.at - *r.killed_at).count();
+  return std::nullopt;
+}
+
+void kill_owner(const std::string& vendor, std::uint32_t domain) {
+  const std::uint64_t seed = 2;  // an 82-step mission: the kill lands mid-mission
+  const Reference ref = reference(seed);
+  ASSERT_GT(ref.mission.steps, 8u);
+  const FaultRun r = run_with_faults(vendor, domain, seed, 2, "--fault kill:belief-0@step=4");
+  SCOPED_TRACE(r.cli.err);
+  expect_mission_unchanged(r, ref);
+  // Before the kill the arbiter used the owner's beliefs, after it the standby's.
+  ASSERT_FALSE(r.decisions.empty());
+  EXPECT_TRUE(std::any_of(r.decisions.begin(), r.decisions.end(), [](const auto& d) { return d["belief_replica"] == 0; }));
+  EXPECT_EQ(r.decisions.back()["belief_replica"], 1);
+  // The standby published every step, bit for bit the fault-free beliefs (b^0 … b^steps).
+  EXPECT_EQ(expect_digests_are_reference(r, 1, ref), ref.mission.steps + 1);
+  EXPECT_LT(expect_digests_are_reference(r, 0, ref), ref.mission.steps + 1) << "the owner was killed";
+  for (const auto& p : r.last["processes"])
+    if (p["name"] != "belief-0") {
+      EXPECT_EQ(p["exit"], 0) << p["name"];
+    }
+  const auto f = failover_ms(r);
+  ASSERT_TRUE(f) << "no kill seen, or no belief of the standby after it";
+  std::cout << "[ failover ] " << vendor << ": owner killed → standby's first belief at the watcher: " << *f << " ms\n";
+  EXPECT_LT(*f, 5000.0) << "the default step deadline";
+}
+
+TEST(ReplicationProcesses, KillTheOwnerFastDds) { kill_owner("fastdds", 131); }
+TEST(ReplicationProcesses, KillTheOwnerCycloneDds) { kill_owner("cyclonedds", 132); }
+TEST(ReplicationProcesses, KillTheOwnerMixed) { kill_owner("mixed", 133); }
+
+// belief-0 killed and restarted, belief-2 started late: both catch up from a snapshot and then
+// publish the fault-free digests, and the mission is unchanged.
+void restart_and_late_start(const std::string& vendor, std::uint32_t domain) {
+  const std::uint64_t seed = 4;  // a 200-step mission (timeout): time for a restart and a late start
+  const Reference ref = reference(seed);
+  const FaultRun r = run_with_faults(vendor, domain, seed, 3,
+                                     "--fault kill:belief-0@step=3 --fault restart:belief-0@after=300 "
+                                     "--fault start:belief-2@step=6");
+  SCOPED_TRACE(r.cli.err);
+  expect_mission_unchanged(r, ref);
+  std::map<std::uint32_t, services::StatusFields> caught;
+  for (const auto& f : r.status)
+    if (services::status_text(f, "event") == "caught-up")
+      caught[static_cast<std::uint32_t>(*services::status_uint(f, "replica"))] = f;
+  for (std::uint32_t k : {0u, 2u}) {
+    ASSERT_TRUE(caught.count(k)) << "replica " << k << " did not say it caught up";
+    const std::uint32_t first = static_cast<std::uint32_t>(*services::status_uint(caught[k], "step"));
+    EXPECT_EQ(services::status_text(caught[k], "digest"), ref.digests.at(first)) << "replica " << k;
+    EXPECT_NE(services::status_text(caught[k], "from"), std::to_string(k));
+    // From its first own belief on, every step, equal to the fault-free digests (and so to the others').
+    const std::size_t announced = expect_digests_are_reference(r, k, ref);
+    if (k == 2) {
+      EXPECT_EQ(announced, ref.mission.steps + 1 - first);
+    }
+  }
+  EXPECT_EQ(expect_digests_are_reference(r, 1, ref), ref.mission.steps + 1);
+  for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
+}
+
+TEST(ReplicationProcesses, RestartAndLateStartCatchUpFastDds) { restart_and_late_start("fastdds", 134); }
+TEST(ReplicationProcesses, RestartAndLateStartCatchUpCycloneDds) { restart_and_late_start("cyclonedds", 135); }
+
+}  // namespace
+}  // namespace beliefguard
