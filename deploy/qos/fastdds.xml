@@ -47,7 +47,10 @@
          history (nothing dropped); transient_local where a late joiner must catch up (status, belief, command);
          writers offer a 1 s AUTOMATIC lease so readers notice a dead peer. ROS-facing topics: shared ownership,
          readers request no lease and no deadline (a finite request would not match ROS 2 writers).
-         Belief: exclusive ownership for replica hand-over (strength set from TransportOptions), 1 s deadline. -->
+         Belief: exclusive ownership for replica hand-over (strength set from TransportOptions). The owner's 500 ms
+         deadline hands the topic to the standby ~0.5 s after the owner dies (replicas re-publish every 200 ms while
+         they wait, so a live owner always meets it; a spurious miss under load only lets the standby's identical
+         samples through). -->
     <data_writer profile_name="sensing.writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
       <qos>
@@ -87,7 +90,7 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>1</sec></period></deadline>
+        <deadline><period><nanosec>500000000</nanosec></period></deadline>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
     </data_writer>
@@ -98,7 +101,7 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration></liveliness>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>1</sec></period></deadline>
+        <deadline><period><nanosec>500000000</nanosec></period></deadline>
       </qos>
     </data_reader>
     <data_writer profile_name="proposal.writer">

@@ -31,7 +31,6 @@ void BeliefService::poll(Clock::time_point now) {
         end_steps_ = world->step;
         end_seen_ = now;
       }
-      if (!world->end) world_step_ = std::max(world_step_, world->step);
     }
   }
   if (started_) beacon_.stop();
@@ -81,11 +80,19 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
     events_.warn(where + ": that step was already consumed, dropped");
     return;
   }
-  // Catching up, the mission is at the world's step, not at this replica's.
-  const std::uint32_t base = own_belief_ ? next_step_ : std::max(next_step_, world_step_);
-  if (m.step >= base + options_.window) {
+  // Catching up, the replica does not know where the mission is (the world's status history may still
+  // be arriving): it keeps the newest `catch_up_window` steps it heard of instead of dropping what is ahead.
+  // A replica that has not heard of any other replica's belief is at the mission's start: there, a
+  // step far ahead is out of order. One that is catching up keeps what is ahead until it has reached
+  // the live steps (its command history may arrive well behind the observations).
+  const bool catching_up = heard_snapshot_ && !live_;
+  if (!catching_up && m.step >= next_step_ + options_.window) {
     ++counters_.out_of_order;
     events_.warn(where + " while assembling step " + std::to_string(next_step_) + ": too far ahead, dropped");
+    return;
+  }
+  if (catching_up && m.step + options_.catch_up_window <= *newest) {
+    ++counters_.superseded;  // older than the newest steps kept: a snapshot will cover it
     return;
   }
   auto& slots = observations_[m.step];
@@ -97,6 +104,18 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
   }
   ++counters_.accepted;
   slots[m.agent] = to_robot_observation(m);
+  if (catching_up) {
+    // Bounded while catching up: steps older than the newest `catch_up_window` are given up.
+    const std::uint32_t newest_any = observations_.rbegin()->first;
+    while (!observations_.empty() && observations_.begin()->first + options_.catch_up_window <= newest_any) {
+      for (const auto& slot : observations_.begin()->second) {
+        if (!slot) continue;
+        --counters_.accepted;
+        ++counters_.superseded;
+      }
+      observations_.erase(observations_.begin());
+    }
+  }
 }
 
 void BeliefService::on_command(const transport::CommandMsg& c) {
@@ -129,6 +148,7 @@ void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point n
     return;
   }
   snapshot_ = Snapshot{m, std::move(*b)};
+  heard_snapshot_ = true;
   if (!usable_since_) usable_since_ = now;
 }
 
@@ -222,6 +242,8 @@ bool BeliefService::try_consume(Clock::time_point now) {
                                                          {"step", std::to_string(t)},
                                                          {"digest", hex_digest(msg.digest)}})});
   ++updates_;
+  // At the live edge once no observation beyond the next step is waiting.
+  if (!live_ && (observations_.empty() || observations_.rbegin()->first <= t + 1)) live_ = true;
   observations_.erase(observations_.begin(), observations_.upper_bound(t));
   commands_.erase(commands_.begin(), commands_.lower_bound(t));
   next_step_ = t + 1;

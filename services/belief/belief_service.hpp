@@ -34,6 +34,9 @@ struct BeliefOptions {
   /// assembled is known to be missed (a later sample of the same writer arrived: reliable DDS keeps
   /// each writer's order), or once the replica has been unable to form the step for this long.
   std::chrono::milliseconds catch_up_grace{1000};
+  /// Catching up, the newest this many steps of observations are kept: snapshots and the command
+  /// history may arrive well behind the live observations.
+  std::uint32_t catch_up_window = 256;
 };
 
 /// Every received observation is counted exactly once, in exactly one of these.
@@ -42,7 +45,7 @@ struct ObservationCounters {
   std::uint64_t malformed = 0;     // does not fit the model (agent, cells, sensors)
   std::uint64_t duplicate = 0;     // (step, agent) already held or already consumed
   std::uint64_t out_of_order = 0;  // beyond the buffering window
-  std::uint64_t superseded = 0;    // of a step covered by an adopted snapshot (catching up)
+  std::uint64_t superseded = 0;    // catching up: of a step an adopted snapshot covers, or older than the catch-up window
 };
 
 /// How this replica caught up, when it did not start with the mission.
@@ -98,11 +101,12 @@ class BeliefService final : public Node {
   std::optional<Clock::time_point> end_seen_;
   std::vector<std::optional<std::uint32_t>> newest_observation_;  // per agent: the newest step received
   std::optional<std::uint32_t> newest_command_;
-  std::uint32_t world_step_ = 0;  // the newest step the world opened (catching up: where the mission is)
   bool stalled_ = false;  // the mission ended with this replica's belief incomplete
   bool started_ = false;
   bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)
-  bool own_belief_ = false;  // formed a belief itself: from then on it never adopts a snapshot
+  bool own_belief_ = false;
+  bool heard_snapshot_ = false;  // another replica's belief arrived: this one may be late
+  bool live_ = false;            // formed a step with nothing beyond the next one waiting  // formed a belief itself: from then on it never adopts a snapshot
   std::optional<Snapshot> snapshot_;               // the newest verified snapshot of another replica
   std::optional<Clock::time_point> usable_since_;  // since when some snapshot ≥ next_step_ was held
   std::optional<transport::BeliefMsg> published_;  // the newest belief this replica published

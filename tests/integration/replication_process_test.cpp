@@ -285,6 +285,25 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain) {
   for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
 }
 
+// A replica started while the mission runs at full speed (no failover stall): it learns from the
+// observations it gets that it missed earlier ones, adopts the newest snapshot and agrees from then on.
+TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) {
+  const std::uint64_t seed = 4;
+  const Reference ref = reference(seed);
+  const FaultRun r = run_with_faults("cyclonedds", 136, seed, 3, "--fault start:belief-2@step=5");
+  SCOPED_TRACE(r.cli.err);
+  expect_mission_unchanged(r, ref);
+  std::optional<services::StatusFields> caught;
+  for (const auto& f : r.status)
+    if (services::status_text(f, "event") == "caught-up" && services::status_text(f, "replica") == "2") caught = f;
+  ASSERT_TRUE(caught) << "belief-2 did not say it caught up";
+  const std::uint32_t first = static_cast<std::uint32_t>(*services::status_uint(*caught, "step"));
+  EXPECT_GT(first, 5u);
+  EXPECT_EQ(expect_digests_are_reference(r, 2, ref), ref.mission.steps + 1 - first);
+  for (std::uint32_t k : {0u, 1u}) EXPECT_EQ(expect_digests_are_reference(r, k, ref), ref.mission.steps + 1);
+  for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
+}
+
 TEST(ReplicationProcesses, RestartAndLateStartCatchUpFastDds) { restart_and_late_start("fastdds", 134); }
 TEST(ReplicationProcesses, RestartAndLateStartCatchUpCycloneDds) { restart_and_late_start("cyclonedds", 135); }
 
