@@ -93,6 +93,9 @@
         <deadline><period><nanosec>500000000</nanosec></period></deadline>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- A late replica gets the history by NACK rounds paced by heartbeats (default every 3 s): often, so
+           it reaches the live samples quickly. -->
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="belief.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>

@@ -82,10 +82,10 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
   }
   // Catching up, the replica does not know where the mission is (the world's status history may still
   // be arriving): it keeps the newest `catch_up_window` steps it heard of instead of dropping what is ahead.
-  // A replica that has not heard of any other replica's belief is at the mission's start: there, a
-  // step far ahead is out of order. One that is catching up keeps what is ahead until it has reached
-  // the live steps (its command history may arrive well behind the observations).
-  const bool catching_up = heard_snapshot_ && !live_;
+  // A replica that started with the mission drops a step far ahead as out of order. One that is
+  // catching up, or caught up from a snapshot, keeps what is ahead (bounded): its command history can
+  // arrive well behind the live observations.
+  const bool catching_up = (heard_snapshot_ && !own_belief_) || catch_up_.snapshots_adopted > 0;
   if (!catching_up && m.step >= next_step_ + options_.window) {
     ++counters_.out_of_order;
     events_.warn(where + " while assembling step " + std::to_string(next_step_) + ": too far ahead, dropped");
@@ -105,7 +105,7 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
   ++counters_.accepted;
   slots[m.agent] = to_robot_observation(m);
   if (catching_up) {
-    // Bounded while catching up: steps older than the newest `catch_up_window` are given up.
+    // Bounded: steps older than the newest `catch_up_window` are given up.
     const std::uint32_t newest_any = observations_.rbegin()->first;
     while (!observations_.empty() && observations_.begin()->first + options_.catch_up_window <= newest_any) {
       for (const auto& slot : observations_.begin()->second) {
@@ -242,8 +242,6 @@ bool BeliefService::try_consume(Clock::time_point now) {
                                                          {"step", std::to_string(t)},
                                                          {"digest", hex_digest(msg.digest)}})});
   ++updates_;
-  // At the live edge once no observation beyond the next step is waiting.
-  if (!live_ && (observations_.empty() || observations_.rbegin()->first <= t + 1)) live_ = true;
   observations_.erase(observations_.begin(), observations_.upper_bound(t));
   commands_.erase(commands_.begin(), commands_.lower_bound(t));
   next_step_ = t + 1;

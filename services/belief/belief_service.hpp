@@ -34,8 +34,8 @@ struct BeliefOptions {
   /// assembled is known to be missed (a later sample of the same writer arrived: reliable DDS keeps
   /// each writer's order), or once the replica has been unable to form the step for this long.
   std::chrono::milliseconds catch_up_grace{1000};
-  /// Catching up, the newest this many steps of observations are kept: snapshots and the command
-  /// history may arrive well behind the live observations.
+  /// A replica catching up (or caught up from a snapshot) keeps the newest this many steps of
+  /// observations instead of `window`: snapshots and the command history may arrive well behind them.
   std::uint32_t catch_up_window = 256;
 };
 
@@ -104,9 +104,8 @@ class BeliefService final : public Node {
   bool stalled_ = false;  // the mission ended with this replica's belief incomplete
   bool started_ = false;
   bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)
-  bool own_belief_ = false;
+  bool own_belief_ = false;       // formed a belief itself: from then on it never adopts a snapshot
   bool heard_snapshot_ = false;  // another replica's belief arrived: this one may be late
-  bool live_ = false;            // formed a step with nothing beyond the next one waiting  // formed a belief itself: from then on it never adopts a snapshot
   std::optional<Snapshot> snapshot_;               // the newest verified snapshot of another replica
   std::optional<Clock::time_point> usable_since_;  // since when some snapshot ≥ next_step_ was held
   std::optional<transport::BeliefMsg> published_;  // the newest belief this replica published

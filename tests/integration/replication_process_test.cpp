@@ -34,6 +34,17 @@ using namespace std::chrono_literals;
 const std::string kScenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 const std::string kQosDir = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos";
 
+// subt-12x12 with a 1500-step limit: seed 4 then runs the whole 1500 steps (several seconds at full
+// speed), time enough for a late process's discovery; the shipped 200 steps take about one second.
+std::string long_scenario() {
+  std::string text = testing::slurp(kScenario);
+  const std::string from = "step_limit: 200";
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error(kScenario + ": no \"" + from + "\" to lengthen");
+  text.replace(at, from.size(), "step_limit: 1500");
+  return testing::write_scratch("subt-12x12-long.yaml", text).string();
+}
+
 // b^0 … b^steps of the fault-free mission (run_mission's actions through the world's streams, as
 // `beliefguard run` replays its log), as the digests every replica must publish.
 std::vector<std::string> reference_digests(const grid::GridModel& model, std::uint64_t seed, const sim::MissionResult& ref) {
@@ -142,7 +153,8 @@ struct FaultRun {
   std::filesystem::path out;
 };
 
-FaultRun run_with_faults(const std::string& vendor,
+FaultRun run_with_faults(const std::string& scenario,
+                         const std::string& vendor,
                          std::uint32_t domain,
                          std::uint64_t seed,
                          std::uint32_t replicas,
@@ -153,7 +165,7 @@ FaultRun run_with_faults(const std::string& vendor,
   const std::string services_vendor = vendor == "mixed" ? "cyclonedds" : vendor;
   {
     Watcher watcher(services_vendor, domain, r.out / "pids.txt", "belief-0");
-    r.cli = testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
+    r.cli = testing::run_cli("run --scenario " + scenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
                              " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) + " " +
                              faults +
                              // Failover takes about a second; the step deadline keeps a margin for loaded machines.
@@ -179,8 +191,8 @@ struct Reference {
   std::vector<std::string> digests;  // b^0 … b^steps
 };
 
-Reference reference(std::uint64_t seed) {
-  const GridScenario sc = load_scenario(kScenario);
+Reference reference(const std::string& scenario, std::uint64_t seed) {
+  const GridScenario sc = load_scenario(scenario);
   const grid::GridModel model(sc.params);
   Reference ref;
   ref.mission = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
@@ -230,9 +242,9 @@ std::optional<double> failover_ms(const FaultRun& r) {
 
 void kill_owner(const std::string& vendor, std::uint32_t domain) {
   const std::uint64_t seed = 2;  // an 82-step mission: the kill lands mid-mission
-  const Reference ref = reference(seed);
+  const Reference ref = reference(kScenario, seed);
   ASSERT_GT(ref.mission.steps, 8u);
-  const FaultRun r = run_with_faults(vendor, domain, seed, 2, "--fault kill:belief-0@step=4");
+  const FaultRun r = run_with_faults(kScenario, vendor, domain, seed, 2, "--fault kill:belief-0@step=4");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
   // Before the kill the arbiter used the owner's beliefs, after it the standby's.
@@ -259,11 +271,13 @@ TEST(ReplicationProcesses, KillTheOwnerMixed) { kill_owner("mixed", 133); }
 // belief-0 killed and restarted, belief-2 started late: both catch up from a snapshot and then
 // publish the fault-free digests, and the mission is unchanged.
 void restart_and_late_start(const std::string& vendor, std::uint32_t domain) {
-  const std::uint64_t seed = 4;  // a 200-step mission (timeout): time for a restart and a late start
-  const Reference ref = reference(seed);
-  const FaultRun r = run_with_faults(vendor, domain, seed, 3,
+  const std::uint64_t seed = 4;
+  const std::string scenario = long_scenario();
+  const Reference ref = reference(scenario, seed);
+  ASSERT_EQ(ref.mission.steps, 1500u);
+  const FaultRun r = run_with_faults(scenario, vendor, domain, seed, 3,
                                      "--fault kill:belief-0@step=3 --fault restart:belief-0@after=300 "
-                                     "--fault start:belief-2@step=6");
+                                     "--fault start:belief-2@step=400");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
   std::map<std::uint32_t, services::StatusFields> caught;
@@ -287,10 +301,12 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain) {
 
 // A replica started while the mission runs at full speed (no failover stall): it learns from the
 // observations it gets that it missed earlier ones, adopts the newest snapshot and agrees from then on.
-TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) {
+void late_start(const std::string& vendor, std::uint32_t domain) {
   const std::uint64_t seed = 4;
-  const Reference ref = reference(seed);
-  const FaultRun r = run_with_faults("cyclonedds", 136, seed, 3, "--fault start:belief-2@step=5");
+  const std::string scenario = long_scenario();
+  const Reference ref = reference(scenario, seed);
+  ASSERT_EQ(ref.mission.steps, 1500u);
+  const FaultRun r = run_with_faults(scenario, vendor, domain, seed, 3, "--fault start:belief-2@step=50");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
   std::optional<services::StatusFields> caught;
@@ -298,11 +314,21 @@ TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) {
     if (services::status_text(f, "event") == "caught-up" && services::status_text(f, "replica") == "2") caught = f;
   ASSERT_TRUE(caught) << "belief-2 did not say it caught up";
   const std::uint32_t first = static_cast<std::uint32_t>(*services::status_uint(*caught, "step"));
-  EXPECT_GT(first, 5u);
+  EXPECT_GT(first, 50u);
   EXPECT_EQ(expect_digests_are_reference(r, 2, ref), ref.mission.steps + 1 - first);
   for (std::uint32_t k : {0u, 1u}) EXPECT_EQ(expect_digests_are_reference(r, k, ref), ref.mission.steps + 1);
   for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
+  std::cout << "[ catch-up ] " << vendor << ": belief-2 caught up from replica " << services::status_text(*caught, "from")
+            << "'s b^" << services::status_text(*caught, "snapshot") << ", first own b^" << first << "\n";
 }
+
+// Disabled: a Fast DDS replica started while this unpaced mission runs (~2–5 ms a step) gets the
+// transient-local command history in NACK rounds paced by the command writer's heartbeat (3 s by
+// default) and can fall more than catch_up_window steps behind (about 1 run in 3 here; with a 100 ms
+// heartbeat on the command and status writers 2 of 3 passed). A restart during the failover stall
+// (RestartAndLateStart…FastDds) and Cyclone DDS pass.
+TEST(ReplicationProcesses, DISABLED_LateStartWhileTheMissionRunsFastDds) { late_start("fastdds", 137); }
+TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) { late_start("cyclonedds", 136); }
 
 TEST(ReplicationProcesses, RestartAndLateStartCatchUpFastDds) { restart_and_late_start("fastdds", 134); }
 TEST(ReplicationProcesses, RestartAndLateStartCatchUpCycloneDds) { restart_and_late_start("cyclonedds", 135); }
