@@ -34,12 +34,13 @@
        ROS-facing topics: shared ownership, readers request no lease and no deadline (a finite request
        would not match ROS 2 writers). Belief: exclusive ownership for replica hand-over; the owner's 500 ms
        liveliness lease hands the topic to the standby ~0.5 s after the owner dies (Cyclone 0.10 moves
-       ownership on lost liveliness, not on a missed deadline); replicas re-publish every 200 ms while waiting. -->
+       ownership on lost liveliness, not on a missed deadline); replicas re-publish every 200 ms while waiting.
+       Readers request 1 s so Fast DDS belief writers (1 s lease, deadline-driven hand-over) still match. -->
   <BeliefguardQos>
     <Topic name="sensing"     reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="observation" reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="belief"      reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="exclusive"
-           lease_ms="500" reader_lease_ms="500" deadline_ms="500" reader_deadline_ms="500"/>
+           lease_ms="500" reader_lease_ms="1000" deadline_ms="500" reader_deadline_ms="500"/>
     <Topic name="proposal"    reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="command"     reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="actuation"   reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>

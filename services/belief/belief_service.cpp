@@ -36,8 +36,11 @@ void BeliefService::poll(Clock::time_point now) {
   if (started_) beacon_.stop();
   // Ready only once every agent's observation writer has matched: observations are volatile, so one
   // published before that would be lost to this replica (the world starts on the ready beacons).
+  // Only Cyclone DDS counts the live writers of a reader that requests no lease (the observation
+  // reader, ROS-facing); Fast DDS 2.9 reports none there, so it is not waited for.
   if (!inputs_matched_) {
-    const std::int32_t writers = transport_.alive_writers(transport::Topic::kObservation);
+    const std::int32_t writers =
+        transport_.vendor() == "cyclonedds" ? transport_.alive_writers(transport::Topic::kObservation) : -1;
     if (writers < 0 || writers >= static_cast<std::int32_t>(model_.num_robots())) {
       inputs_matched_ = true;
       if (writers >= 0) events_.info("every agent's observation writer matched (" + std::to_string(writers) + ")");
@@ -142,9 +145,8 @@ void BeliefService::on_command(const transport::CommandMsg& c) {
 }
 
 void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point now) {
-  // Once it formed its own belief a replica never adopts one again; its own samples (a reader in the
-  // writer's participant receives them) are no snapshot either.
-  if (own_belief_ || m.replica == options_.replica) return;
+  // Its own samples (a reader in the writer's participant receives them) are no snapshot.
+  if (m.replica == options_.replica) return;
   if (m.step < next_step_ || (snapshot_ && m.step <= snapshot_->msg.step)) return;
   std::string why;
   std::optional<grid::GridBelief> b = unflatten(model_, m, &why);
@@ -171,8 +173,18 @@ bool BeliefService::missed_input(std::uint32_t t) const {
 }
 
 bool BeliefService::try_adopt(Clock::time_point now) {
-  if (own_belief_ || !snapshot_ || snapshot_->msg.step < next_step_ || !usable_since_) return false;
-  if (!missed_input(next_step_) && now - *usable_since_ < options_.catch_up_grace) return false;
+  if (!snapshot_ || snapshot_->msg.step < next_step_ || !usable_since_) return false;
+  const bool missed = missed_input(next_step_);
+  // A replica with a belief of its own adopts only when it can never form its next step (an input is
+  // known to be lost, e.g. dropped beyond the window while another input was late); it then catches up
+  // again and publishes nothing until it has formed a step itself.
+  if (own_belief_ && !missed) return false;
+  if (!missed && now - *usable_since_ < options_.catch_up_grace) return false;
+  if (own_belief_) {
+    own_belief_ = false;
+    published_.reset();  // nothing is published while catching up, not even a re-publish
+    events_.warn("an input of step " + std::to_string(next_step_) + " was lost: catching up again from a snapshot");
+  }
   const std::uint32_t s = snapshot_->msg.step;
   belief_ = std::move(snapshot_->belief);
   next_step_ = s + 1;
@@ -254,6 +266,10 @@ bool BeliefService::try_consume(Clock::time_point now) {
   observations_.erase(observations_.begin(), observations_.upper_bound(t));
   commands_.erase(commands_.begin(), commands_.lower_bound(t));
   next_step_ = t + 1;
+  if (snapshot_ && snapshot_->msg.step < next_step_) {
+    snapshot_.reset();
+    usable_since_.reset();
+  }
   return true;
 }
 

@@ -69,7 +69,8 @@ class BeliefService final : public Node {
   std::uint32_t next_step() const { return next_step_; }
   const ObservationCounters& counters() const { return counters_; }
   const CatchUp& catch_up() const { return catch_up_; }
-  /// False until this replica formed a belief itself; it publishes nothing before.
+  /// False until this replica formed a belief itself (and again while it re-catches up after a lost
+  /// input); it publishes nothing then.
   bool caught_up() const { return own_belief_; }
   const std::optional<grid::GridBelief>& belief() const { return belief_; }
   /// Beliefs this replica formed itself (adopted snapshots are not counted).
@@ -105,7 +106,7 @@ class BeliefService final : public Node {
   bool started_ = false;
   bool inputs_matched_ = false;  // every agent's observation writer matched (or untracked: in memory)
   bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)
-  bool own_belief_ = false;       // formed a belief itself: from then on it never adopts a snapshot
+  bool own_belief_ = false;       // formed its newest belief itself (not catching up)
   bool heard_snapshot_ = false;  // another replica's belief arrived: this one may be late
   std::optional<Snapshot> snapshot_;               // the newest verified snapshot of another replica
   std::optional<Clock::time_point> usable_since_;  // since when some snapshot ≥ next_step_ was held
