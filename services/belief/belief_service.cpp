@@ -34,19 +34,7 @@ void BeliefService::poll(Clock::time_point now) {
     }
   }
   if (started_) beacon_.stop();
-  // Ready only once every agent's observation writer has matched: observations are volatile, so one
-  // published before that would be lost to this replica (the world starts on the ready beacons).
-  // Only Cyclone DDS counts the live writers of a reader that requests no lease (the observation
-  // reader, ROS-facing); Fast DDS 2.9 reports none there, so it is not waited for.
-  if (!inputs_matched_) {
-    const std::int32_t writers =
-        transport_.vendor() == "cyclonedds" ? transport_.alive_writers(transport::Topic::kObservation) : -1;
-    if (writers < 0 || writers >= static_cast<std::int32_t>(model_.num_robots())) {
-      inputs_matched_ = true;
-      if (writers >= 0) events_.info("every agent's observation writer matched (" + std::to_string(writers) + ")");
-    }
-  }
-  if (inputs_matched_) beacon_.tick(transport_, now);
+  beacon_.tick(transport_, now);
 
   for (const transport::ObservationMsg& m : transport_.take_observations()) on_observation(m);
   for (const transport::CommandMsg& c : transport_.take_commands()) on_command(c);

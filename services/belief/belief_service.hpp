@@ -104,7 +104,6 @@ class BeliefService final : public Node {
   std::optional<std::uint32_t> newest_command_;
   bool stalled_ = false;  // the mission ended with this replica's belief incomplete
   bool started_ = false;
-  bool inputs_matched_ = false;  // every agent's observation writer matched (or untracked: in memory)
   bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)
   bool own_belief_ = false;       // formed its newest belief itself (not catching up)
   bool heard_snapshot_ = false;  // another replica's belief arrived: this one may be late
