@@ -1,14 +1,19 @@
 // `beliefguard`: the command line over the library — check a model, filter a trace, shield a
 // trace or a closed loop with the DTBF algorithms. Exit codes: 0 ok, 2 bad input, 3 impossible observation.
+#include <arpa/inet.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <sstream>
 
 #include <thread>
 
 #include "commands.hpp"
 #include "simulate_command.hpp"
 #include "evaluate_command.hpp"
+#include "decision_log_check.hpp"
 #include "run_command.hpp"
+#include "watch_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
@@ -106,6 +111,69 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--fault", run.faults,
                       "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. kill:belief-0@step=20); "
                       "repeatable");
+  run_cmd->add_option("--placement", run.placement,
+                      "file of PROCESS NAMESPACE lines: each process in its host's network namespace (deploy/netns)");
+  run_cmd->add_option("--peers", run.peers, "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)")
+      ->check(CLI::Validator(
+          [](std::string& list) {
+            std::stringstream s(list);
+            for (std::string peer; std::getline(s, peer, ',');) {
+              in_addr a{};
+              if (inet_pton(AF_INET, peer.c_str(), &a) != 1)
+                return "'" + peer + "' is not an IPv4 address (expected e.g. 10.77.0.10)";
+            }
+            return std::string();
+          },
+          "A,B,…"));
+
+  CheckLogOptions check_log;
+  CLI::App* check_log_cmd = app.add_subcommand(
+      "check-log",
+      "Audit a mission's decision log: every step decided once, every command checked (or a fallback with its "
+      "reason), replicas agreeing, and every joint action the robots executed among the checked ones");
+  check_log_cmd->add_option("PATH", check_log.path, "decisions.jsonl, or a `beliefguard run --out` folder")->required();
+  check_log_cmd->add_option("--executed", check_log.executed,
+                            "the world's executed log (default: executed.txt beside the decision log)");
+  check_log_cmd->add_flag("--json", check_log.json, "one JSON object with the figures and every problem");
+
+  WatchOptions watch;
+  CLI::App* watch_cmd = app.add_subcommand(
+      "watch",
+      "Follow the belief replicas' digests on the status topic (a read-only DDS participant) and report any "
+      "step where replicas diverge");
+  watch_cmd->add_option("--dds", watch.dds, "fastdds | cyclonedds (default cyclonedds)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  watch_cmd->add_option("--domain", watch.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  watch_cmd->add_option("--qos", watch.qos, "QoS file (default deploy/qos/<vendor>.xml)");
+  watch_cmd->add_flag("--loopback", watch.loopback, "pin discovery and data to 127.0.0.1 (as `beliefguard run` does)");
+  watch_cmd->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
+      ->check(CLI::Range(1u, 86400u));
+  watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
+
+  RunOptions soak;
+  soak.soak = true;
+  soak.seed = 4;  // with the soak scenario: the filter holds the robots back for the whole step limit
+  soak.random_faults = 12;
+  soak.out_dir = "beliefguard-soak";
+  std::uint32_t soak_minutes = 10;
+  CLI::App* soak_cmd = app.add_subcommand(
+      "soak",
+      "A long distributed mission (default 10 000 steps or 10 minutes, whichever first) with random kill -9 / "
+      "restart faults drawn from a seed; reports steps, faults survived, commands without a check, memory");
+  soak_cmd->add_option("--scenario", soak.scenario, "scenario file (default deploy/scenarios/soak-12x12.yaml)");
+  soak_cmd->add_option("--seed", soak.seed, "world and noise seed (default 4)");
+  soak_cmd->add_option("--fault-seed", soak.fault_seed, "seed of the fault plan (default 1)");
+  soak_cmd->add_option("--faults", soak.random_faults, "kill/restart pairs (default 12)")->check(CLI::Range(0u, 1000u));
+  soak_cmd->add_option("--minutes", soak_minutes, "time bound (default 10)")->check(CLI::Range(1u, 1440u));
+  soak_cmd->add_option("--dds", soak.dds, "fastdds | cyclonedds | mixed (default fastdds)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
+  soak_cmd->add_option("--replicas", soak.replicas, "belief replicas (default 2)")->check(CLI::Range(1u, 16u));
+  soak_cmd->add_option("--domain", soak.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  soak_cmd->add_option("--out", soak.out_dir, "folder for logs and decisions.jsonl (default beliefguard-soak)");
+  soak_cmd->add_option("--step-timeout-ms", soak.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+      ->check(CLI::Range(1u, 3600000u));
+  soak_cmd->add_option("--fault", soak.faults, "an extra fault before the random ones (as for run); repeatable");
+  soak_cmd->add_flag("--json", soak.json, "a final JSON line (as run's, with memory and fault figures)");
 
   try {
     app.parse(argc, argv);
@@ -131,6 +199,13 @@ int main(int argc, char** argv) {
     if (*evaluate_cmd) return run_evaluate(evaluate, std::cout, std::cerr);
     if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
     if (*run_cmd) return run_run(run, std::cout, std::cerr);
+    if (*check_log_cmd) return run_check_log(check_log, std::cout, std::cerr);
+    if (*watch_cmd) return run_watch(watch, std::cout, std::cerr);
+    if (*soak_cmd) {
+      soak.stop_after_s = soak_minutes * 60;
+      soak.timeout_s = soak.stop_after_s + 120;
+      return run_run(soak, std::cout, std::cerr);
+    }
   } catch (const std::exception& e) {
     std::cerr << "beliefguard: internal error: " << e.what() << '\n';
     return kExitFailure;

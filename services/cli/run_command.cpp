@@ -16,8 +16,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -25,8 +27,10 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
 #include "commands.hpp"
+#include "decision_log_check.hpp"
 #include "fault_plan.hpp"
 #include "json_text.hpp"
+#include "placement.hpp"
 #include "world_node.hpp"
 
 extern char** environ;
@@ -39,6 +43,7 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 std::atomic<bool> g_interrupted{false};
+constexpr auto kHostsDiscoveryHeadStart = 5s;  // --placement: the others' start before the world's
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 struct Child {
@@ -51,7 +56,49 @@ struct Child {
   int starts = 0;
   int killed = 0;           // incarnations ended by a `kill` fault
   bool killed_last = false; // the current incarnation was ended by a fault (not a failure)
+  // Memory of the current incarnation, sampled from /proc as the mission runs: (decided step, RSS).
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> rss_kb;
+  std::uint64_t peak_kb = 0;  // VmHWM, the largest over every incarnation
+  std::uint64_t longest_early_kb = 0, longest_late_kb = 0, longest_span = 0;  // growth over the longest-lived one
 };
+
+// "VmRSS:  1234 kB" → 1234, from /proc/PID/status (0 when the process is gone).
+std::uint64_t proc_status_kb(pid_t pid, const std::string& key) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key + ":", 0) != 0) continue;
+    try {
+      return std::stoull(line.substr(key.size() + 1));
+    } catch (const std::exception&) {
+      return 0;
+    }
+  }
+  return 0;
+}
+
+// Closes an incarnation's memory record: RSS once a fifth of its steps had passed (histories and
+// caches warmed up) against its last sample; kept for the longest-lived incarnation.
+void close_memory_record(Child& c) {
+  if (c.rss_kb.size() < 2) {
+    c.rss_kb.clear();
+    return;
+  }
+  const std::uint64_t first = c.rss_kb.front().first, last = c.rss_kb.back().first;
+  const std::uint64_t span = last - first;
+  if (span >= c.longest_span) {
+    const std::uint64_t warm = first + span / 5;
+    std::uint64_t early = c.rss_kb.back().second;
+    for (const auto& [step, kb] : c.rss_kb)
+      if (step >= warm) {
+        early = kb;
+        break;
+      }
+    c.longest_span = span;
+    c.longest_early_kb = early;
+    c.longest_late_kb = c.rss_kb.back().second;
+  }
+  c.rss_kb.clear();
+}
 
 fs::path self_dir() {
   if (const char* env = std::getenv("BELIEFGUARD_BIN_DIR"); env && *env) return env;
@@ -88,6 +135,7 @@ int spawn(Child& c, const fs::path& log, pid_t& group) {
   posix_spawnattr_destroy(&attr);
   if (rc == 0) {
     if (group == 0) group = c.pid;
+    close_memory_record(c);
     ++c.starts;
     c.exit.reset();
     c.killed_last = false;
@@ -245,7 +293,8 @@ sim::MissionResult replay(const grid::GridModel& model,
 }  // namespace
 
 int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
-  const fs::path scenario_path = o.scenario.empty() ? default_source_path("deploy/scenarios/subt-12x12.yaml")
+  const fs::path scenario_path = o.scenario.empty() ? default_source_path(o.soak ? "deploy/scenarios/soak-12x12.yaml"
+                                                                             : "deploy/scenarios/subt-12x12.yaml")
                                                     : fs::absolute(o.scenario);
   GridScenario scenario;
   try {
@@ -270,6 +319,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const fs::path bin = self_dir();
   const fs::path decision_log = out_dir / "decisions.jsonl";
   fs::remove(decision_log, ec);  // the arbiter appends: one mission per log
+  const fs::path executed_log = out_dir / "executed.txt";
+  fs::remove(executed_log, ec);
 
   // mixed: every agent ↔ service hop crosses vendors (agents Fast DDS, world and services Cyclone DDS).
   const std::string agents_vendor = o.dds == "mixed" ? "fastdds" : o.dds;
@@ -280,8 +331,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                "--seed", std::to_string(o.seed),
                                "--dds", vendor,
                                "--domain", std::to_string(o.domain),
-                               "--step-timeout-ms", std::to_string(o.step_timeout_ms),
-                               "--loopback"};
+                               "--step-timeout-ms", std::to_string(o.step_timeout_ms)};
+    // On one host everything is pinned to 127.0.0.1; across hosts the vendors discover by multicast or peers.
+    if (o.placement.empty() && o.peers.empty()) a.push_back("--loopback");
+    if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
     const fs::path qos = qos_dir / (vendor + ".xml");
     if (fs::exists(qos)) {
       a.push_back("--qos");
@@ -292,7 +345,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<Child> children;
   {
     Child w{"world", common("beliefguard-world", services_vendor)};
-    w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas)});
+    w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log", executed_log.string()});
     children.push_back(w);
   }
   for (const grid::RobotSpec& r : scenario.params.robots) {
@@ -319,6 +372,15 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     for (const Child& c : children) names.push_back(c.name);
     try {
       for (const std::string& text : o.faults) plan.push_back(parse_fault(text));
+      if (o.random_faults > 0) {
+        // Any process but the world (the ground truth) may die; the kills spread over the steps.
+        std::vector<std::string> targets;
+        for (const Child& c : children)
+          if (c.name != "world") targets.push_back(c.name);
+        const std::uint64_t last = scenario.mission.step_limit > 20 ? scenario.mission.step_limit * 9 / 10 : 10;
+        for (FaultSpec& f : random_fault_plan(o.fault_seed, o.random_faults, targets, 10, last))
+          plan.push_back(std::move(f));
+      }
     } catch (const std::exception& e) {
       err << "beliefguard run: " << e.what() << '\n';
       return kExitBadInput;
@@ -341,6 +403,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     }
   }
 
+  if (!o.placement.empty()) {
+    try {
+      const Placement placement = read_placement(o.placement);
+      for (Child& c : children) place(placement, c.name, c.argv);
+    } catch (const std::exception& e) {
+      err << "beliefguard run: --placement: " << e.what() << '\n';
+      return kExitBadInput;
+    }
+  }
+
   g_interrupted.store(false);
   struct sigaction sa {};
   sa.sa_handler = on_interrupt;
@@ -352,8 +424,17 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   pid_t group = 0;
   bool spawn_failed = false;
   const fs::path pids_file = out_dir / "pids.txt";
-  for (Child& c : children) {
+  // Across hosts, endpoint discovery between every pair of processes takes longer than on loopback, and the
+  // world starts the mission once it has seen every process's status, not every pair matched: there the others
+  // start first and discover each other before the world (children[0]) joins.
+  std::vector<std::size_t> order(children.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = o.placement.empty() ? i : (i + 1) % order.size();
+  for (std::size_t i : order) {
+    Child& c = children[i];
     if (c.deferred) continue;
+    if (i == 0 && !o.placement.empty())
+      for (auto until = Clock::now() + kHostsDiscoveryHeadStart; Clock::now() < until && !g_interrupted.load();)
+        std::this_thread::sleep_for(50ms);
     if (const int rc = spawn(c, out_dir / (c.name + ".log"), group); rc != 0) {
       err << "beliefguard run: cannot start " << c.argv[0] << ": " << std::strerror(rc) << '\n';
       spawn_failed = true;
@@ -363,6 +444,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   write_pids(pids_file, children, group);
   const auto launched = Clock::now();
   const auto deadline = launched + std::chrono::seconds(o.timeout_s);
+  const bool has_bound = o.stop_after_s > 0;
+  const auto bound = launched + std::chrono::seconds(o.stop_after_s);
+  bool bounded_stop = false;
+  auto last_sample = launched;
   FaultSchedule schedule(plan, launched);
   DecisionLogTail tail(decision_log);
   std::vector<FiredFault> fired;
@@ -374,7 +459,21 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       timed_out = true;
       break;
     }
+    if (has_bound && Clock::now() > bound) {
+      bounded_stop = true;
+      break;
+    }
     const std::optional<std::uint64_t> decided = tail.poll();
+    if (Clock::now() - last_sample >= 500ms) {
+      last_sample = Clock::now();
+      for (Child& c : children) {
+        if (c.pid <= 0 || c.exit) continue;
+        const std::uint64_t rss = proc_status_kb(c.pid, "VmRSS");
+        if (rss == 0) continue;
+        c.rss_kb.emplace_back(decided.value_or(0), rss);
+        c.peak_kb = std::max(c.peak_kb, proc_status_kb(c.pid, "VmHWM"));
+      }
+    }
     while (const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided)) {
       Child* c = nullptr;
       for (Child& x : children)
@@ -386,12 +485,14 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         if (c->pid <= 0 || c->exit) {
           record.note = c->name + " had already exited";
         } else {
+          c->peak_kb = std::max(c->peak_kb, proc_status_kb(c->pid, "VmHWM"));
           ::kill(c->pid, SIGKILL);
           int status = 0;
           waitpid(c->pid, &status, 0);
           c->exit = 128 + SIGKILL;
           c->killed_last = true;
           ++c->killed;
+          close_memory_record(*c);
         }
       } else if (const int rc = spawn(*c, out_dir / (c->name + ".log"), group); rc != 0) {
         record.note = "cannot start " + c->argv[0] + ": " + std::strerror(rc);
@@ -411,7 +512,9 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     std::this_thread::sleep_for(50ms);
     reap(children);
   }
+  const std::optional<std::uint64_t> decided_at_stop = tail.poll();
   stop_all(children, group);
+  for (Child& c : children) close_memory_record(c);
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 
@@ -440,18 +543,47 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     std::ofstream(out_dir / "mission.svg") << sim::mission_svg(model, picture, svg);
   }
 
-  bool failed = spawn_failed || timed_out || g_interrupted.load() || outcome == "none";
+  // Every joint action the world executed must be in the decision log for its step, with its
+  // check or as a fallback with its reason; every step decided once; replicas agreeing.
+  DecisionLogAudit audit;
+  if (fs::exists(decision_log)) {
+    try {
+      audit = audit_decision_log(decision_log.string(), fs::exists(executed_log) ? executed_log.string() : "");
+    } catch (const std::exception& e) {
+      audit.problems.push_back(e.what());
+    }
+  }
+  for (const std::string& p : audit.problems) err << "beliefguard run: decision log: " << p << '\n';
+  const std::uint64_t executed_steps = audit.executed_steps, unchecked = audit.unchecked;
+
+  // A time-bounded run (soak) stops every process on purpose: that is not a failure.
+  bool failed = spawn_failed || timed_out || g_interrupted.load() || (outcome == "none" && !bounded_stop) ||
+                !audit.problems.empty();
   // A process ended by a kill fault and not restarted is the fault's doing, not a failure.
   for (const Child& c : children) {
     if (c.deferred && c.starts == 0) continue;
-    failed = failed || (!c.killed_last && (!c.exit || *c.exit != 0));
+    const bool stopped_by_bound = bounded_stop && c.exit && (*c.exit == 130 || *c.exit == 128 + SIGTERM);
+    failed = failed || (!c.killed_last && !stopped_by_bound && (!c.exit || *c.exit != 0));
   }
   for (const FiredFault& f : fired) failed = failed || !f.note.empty();
   for (std::size_t i = schedule.fired_count(); i < plan.size(); ++i) {
+    if (o.soak) break;  // a soak's plan outlasting the run is expected; the report says how many fired
     failed = true;
     err << "beliefguard run: fault " << plan[i].text << " never fired (the mission ended first)\n";
   }
+  // A kill is survived when the mission decided further steps after the process came back.
+  std::uint64_t kills = 0, survived = 0;
+  for (std::size_t i = 0; i < fired.size(); ++i) {
+    if (plan[i].action != FaultSpec::Action::kKill || !fired[i].note.empty()) continue;
+    ++kills;
+    for (std::size_t j = i + 1; j < fired.size(); ++j) {
+      if (plan[j].process != plan[i].process || plan[j].action != FaultSpec::Action::kRestart) continue;
+      if (fired[j].note.empty() && decided_at_stop && (!fired[j].step || *decided_at_stop > *fired[j].step)) ++survived;
+      break;
+    }
+  }
   if (timed_out) err << "beliefguard run: the mission did not finish within " << o.timeout_s << " s: stopped\n";
+  if (bounded_stop) err << "beliefguard run: time bound of " << o.stop_after_s << " s reached: every process stopped\n";
   if (g_interrupted.load()) err << "beliefguard run: interrupted: every process stopped\n";
   for (const Child& c : children)
     if (c.exit && *c.exit != 0 && !c.killed_last)
@@ -459,19 +591,23 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
           << ")\n";
 
   if (o.json) {
-    out << "{\"outcome\":" << services::json_quote(outcome) << ",\"steps\":" << steps
+    out << "{\"outcome\":" << services::json_quote(bounded_stop && outcome == "none" ? "stopped" : outcome)
+        << ",\"steps\":" << (bounded_stop && outcome == "none" ? executed_steps : steps)
         << ",\"interventions\":" << interventions << ",\"constraint_violations\":" << violations
         << ",\"belief_safety_violations\":" << belief_violations << ",\"processes\":[";
     for (std::size_t i = 0; i < children.size(); ++i)
       out << (i ? "," : "") << "{\"name\":" << services::json_quote(children[i].name)
           << ",\"exit\":" << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null"))
-          << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed << "}";
+          << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed
+          << ",\"peak_rss_kb\":" << children[i].peak_kb << ",\"rss_kb_early\":" << children[i].longest_early_kb
+          << ",\"rss_kb_late\":" << children[i].longest_late_kb << "}";
     out << "],\"faults\":[";
     for (std::size_t i = 0; i < fired.size(); ++i)
       out << (i ? "," : "") << "{\"spec\":" << services::json_quote(fired[i].spec)
           << ",\"step\":" << (fired[i].step ? std::to_string(*fired[i].step) : std::string("null"))
           << ",\"ms\":" << fired[i].ms << ",\"carried_out\":" << (fired[i].note.empty() ? "true" : "false") << "}";
-    out << "]}\n";
+    out << "],\"executed_steps\":" << executed_steps << ",\"unchecked_commands\":" << unchecked
+        << ",\"kills\":" << kills << ",\"kills_survived\":" << survived << "}\n";
   } else {
     out << scenario.name << " over " << o.dds << " (domain " << o.domain << ", seed " << o.seed << ", " << o.replicas
         << (o.replicas == 1 ? " replica" : " replicas") << "): " << outcome << " after " << steps << " steps, "
@@ -482,6 +618,14 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       if (c.starts > 1 || c.killed > 0 || c.deferred)
         out << " (started " << c.starts << "×, killed " << c.killed << "× by faults)";
       out << '\n';
+    }
+    if (o.soak || !fired.empty())
+      out << "steps executed " << executed_steps << ", kills " << kills << " (survived " << survived
+          << "), commands executed without a check " << unchecked << '\n';
+    if (o.soak) {
+      out << "memory (RSS, kB): process | peak | after a fifth of its longest run | at its end\n";
+      for (const Child& c : children)
+        out << "  " << c.name << " | " << c.peak_kb << " | " << c.longest_early_kb << " | " << c.longest_late_kb << '\n';
     }
     for (const FiredFault& f : fired)
       out << "  fault " << f.spec << ": " << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at "
