@@ -349,12 +349,15 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   EXPECT_GT(first_own, join);
   EXPECT_EQ(late.updates(), ref.steps + 1 - first_own);
   EXPECT_EQ(flatten(*late.belief()), flatten(*replicas[0]->belief()));
-  // Every digest the late replica announced equals replica 0's for that step.
+  // Every digest the late replica announced equals the others' for that step.
   std::map<std::string, std::string> digest0;
   std::vector<std::pair<std::string, std::string>> digest2;
   for (const auto& f : seen) {
     if (status_text(f, "event") != "belief") continue;
-    if (status_text(f, "replica") == "0") digest0[status_text(f, "step")] = status_text(f, "digest");
+    // Replica 0's, or 1's where 0 skipped the step (a replica that fell behind its window under load
+    // catches up again and skips steps).
+    if (status_text(f, "replica") == "0" || status_text(f, "replica") == "1")
+      digest0[status_text(f, "step")] = status_text(f, "digest");
     if (status_text(f, "replica") == "2") digest2.emplace_back(status_text(f, "step"), status_text(f, "digest"));
   }
   ASSERT_EQ(digest2.size(), late.updates());
