@@ -6,6 +6,13 @@ beliefguard_test(services_memory_test
        beliefguard_world_node beliefguard_config)
 target_compile_definitions(services_memory_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Belief replication in one process: re-publishing, catching up from a snapshot, a late replica.
+beliefguard_test(replication_memory_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replication_memory_test.cpp
+  LIBS beliefguard_belief_service beliefguard_planner_service beliefguard_arbiter_service beliefguard_agent_node
+       beliefguard_world_node beliefguard_config)
+target_compile_definitions(replication_memory_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Real processes through `beliefguard run`, over each vendor and across them (needs beliefguard_dds).
 if(TARGET beliefguard_dds)
   # The spawned Fast DDS processes inherit the test's environment: under ASan they need the same
@@ -32,6 +39,16 @@ if(TARGET beliefguard_dds)
   target_compile_definitions(launcher_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   add_dependencies(launcher_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+  # Hot standby and state transfer with real processes: the owner killed, a replica restarted and one
+  # started late (domains 130–149); a test participant reads the belief and status topics.
+  beliefguard_test(replication_process_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replication_process_test.cpp
+    LIBS beliefguard_config beliefguard_dds beliefguard_service_common beliefguard_world_node nlohmann_json::nlohmann_json
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(replication_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(replication_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  add_dependencies(replication_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 endif()
 
