@@ -13,6 +13,8 @@ function(beliefguard_test name)
   set(labels unit)
   if(name STREQUAL "property_test")
     set(labels property)
+  elseif(name STREQUAL "soak_test")
+    set(labels soak)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS "${labels}"
     ENVIRONMENT "${ARG_ENVIRONMENT}")

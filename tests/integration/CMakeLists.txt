@@ -70,6 +70,17 @@ if(TARGET beliefguard_dds)
     PROPERTIES TIMEOUT 400 LABELS "multihost" ENVIRONMENT "${process_test_env}")
 endif()
 
+# The soak (issue 5): 10 000 steps with random kill -9 / restart faults (label soak; the ASan preset
+# leaves it out with the property tests).
+if(TARGET beliefguard_dds)
+  beliefguard_test(soak_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/soak_test.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  target_include_directories(soak_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  add_dependencies(soak_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+endif()
+
 # deploy/docker/compose.yml is generated from deploy/netns/topology.conf: the committed file must be in step.
 add_test(NAME compose_in_step COMMAND ${PROJECT_SOURCE_DIR}/deploy/docker/gen-compose.sh --check)
 set_tests_properties(compose_in_step PROPERTIES TIMEOUT 30 LABELS "unit")
