@@ -76,17 +76,19 @@ std::uint64_t proc_status_kb(pid_t pid, const std::string& key) {
   return 0;
 }
 
-// Closes an incarnation's memory record: RSS once a fifth of its steps had passed (histories and
-// caches warmed up) against its last sample; kept for the longest-lived incarnation.
+// Closes an incarnation's memory record: RSS once the DDS histories (1000 samples a topic) have
+// filled and a fifth of its steps had passed, against its last sample; kept for the longest-lived
+// incarnation that ran that long.
 void close_memory_record(Child& c) {
+  constexpr std::uint64_t kHistoryFilled = 1200;
   if (c.rss_kb.size() < 2) {
     c.rss_kb.clear();
     return;
   }
   const std::uint64_t first = c.rss_kb.front().first, last = c.rss_kb.back().first;
   const std::uint64_t span = last - first;
-  if (span >= c.longest_span) {
-    const std::uint64_t warm = first + span / 5;
+  if (span >= c.longest_span && span > 2 * kHistoryFilled) {
+    const std::uint64_t warm = first + std::max(span / 5, kHistoryFilled);
     std::uint64_t early = c.rss_kb.back().second;
     for (const auto& [step, kb] : c.rss_kb)
       if (step >= warm) {

@@ -27,7 +27,9 @@ TEST(Soak, RandomFaultsAreSurvivedAndEveryCommandIsChecked) {
   for (const auto& p : r["processes"]) {
     EXPECT_EQ(p["exit"], 0) << p.dump();
     // After the histories fill (depth 1000), memory stays flat: allow 5% and 2 MB of allocator noise.
+    // Every process has one incarnation long enough to judge (none is killed twice in a row early).
     const double early = p["rss_kb_early"].get<double>(), late = p["rss_kb_late"].get<double>();
+    EXPECT_GT(early, 0) << p.dump();
     EXPECT_LE(late, early * 1.05 + 2048) << p.dump();
   }
 }
