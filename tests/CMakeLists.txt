@@ -16,7 +16,11 @@ function(beliefguard_test name)
   elseif(name STREQUAL "soak_test")
     set(labels soak)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS "${labels}"
+  set(serial FALSE)
+  if(name STREQUAL "soak_test")
+    set(serial TRUE)  # its faults' timing must not compete with another real-process test
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS "${labels}" RUN_SERIAL ${serial}
     ENVIRONMENT "${ARG_ENVIRONMENT}")
 endfunction()
 
