@@ -71,7 +71,7 @@ struct Settings {
   std::uint32_t step_timeout_ms = 30000;  // the services' deadline: generous, a loaded machine must not fall back
   std::string out;                        // Markdown table file ("" = stdout only)
   std::string services_dir = BELIEFGUARD_SERVICES_DIR;  // where beliefguard-belief etc. are
-  std::string fastdds_library_file;  // set in main: bench/fastdds_library.xml unless the caller set its own
+  std::string fastdds_library_file;  // set in main: deploy/qos/fastdds_library.xml unless the caller set its own
   std::string scenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
   std::uint64_t seed = 7;
 };
@@ -1030,7 +1030,7 @@ int main(int argc, char** argv) {
   if (!parse_settings(argc, argv)) return 2;
   // Before the first Fast DDS participant: the factory reads this file once (see the file for why).
   if (std::getenv(kFastDdsDefaultProfiles) == nullptr) {
-    g_settings.fastdds_library_file = std::string(BELIEFGUARD_SOURCE_DIR) + "/bench/fastdds_library.xml";
+    g_settings.fastdds_library_file = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos/fastdds_library.xml";
     setenv(kFastDdsDefaultProfiles, g_settings.fastdds_library_file.c_str(), 1);
   }
   if (!g_settings.pong_vendor.empty()) {

@@ -31,6 +31,11 @@ void BeliefService::poll(Clock::time_point now) {
         end_steps_ = world->step;
         end_seen_ = now;
       }
+    } else if (status_text(*fields, "event") == "belief") {
+      const auto replica = status_uint(*fields, "replica");
+      const auto step = status_uint(*fields, "step");
+      if (replica && step && *replica <= 0xFFFFFFFFu && *step <= 0xFFFFFFFFu)
+        on_peer_belief(static_cast<std::uint32_t>(*replica), static_cast<std::uint32_t>(*step));
     }
   }
   if (started_) beacon_.stop();
@@ -41,6 +46,8 @@ void BeliefService::poll(Clock::time_point now) {
   for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m, now);
   while (!failed_ && (try_consume(now) || try_adopt(now))) progressed(now);
   if (failed_ || stalled_) return;
+  if (check_behind(now))
+    while (!failed_ && try_adopt(now)) progressed(now);
   if (end_steps_ && next_step_ > *end_steps_ && !own_belief_) {
     stalled_ = true;
     events_.error("the mission ended at step " + std::to_string(*end_steps_) +
@@ -151,6 +158,44 @@ void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point n
   if (!usable_since_) usable_since_ = now;
 }
 
+void BeliefService::on_peer_belief(std::uint32_t replica, std::uint32_t step) {
+  if (replica == options_.replica) return;  // its own (this or an earlier incarnation's)
+  if (!newest_peer_step_ || step > *newest_peer_step_) newest_peer_step_ = step;
+}
+
+bool BeliefService::check_behind(Clock::time_point now) {
+  if (!own_belief_ || !newest_peer_step_ || *newest_peer_step_ < next_step_ || (end_steps_ && next_step_ > *end_steps_)) {
+    behind_since_.reset();
+    return false;
+  }
+  // Measured per step: a replica that keeps forming steps a moment after a faster peer is not behind.
+  if (!behind_since_ || behind_step_ != next_step_) {
+    behind_since_ = now;
+    behind_step_ = next_step_;
+  }
+  if (now - *behind_since_ < options_.behind_grace) return false;
+  give_up_own_belief("behind: another replica announced b^" + std::to_string(*newest_peer_step_) +
+                     " while this one has not formed b^" + std::to_string(next_step_) + " for " +
+                     std::to_string(options_.behind_grace.count()) + " ms");
+  return true;
+}
+
+void BeliefService::give_up_own_belief(const std::string& why) {
+  own_belief_ = false;
+  behind_since_.reset();
+  published_.reset();  // nothing is published while catching up, not even a re-publish
+  ++catch_up_.fell_behind;
+  // Hand the belief topic to a replica that is current: the readers' exclusive ownership would keep
+  // this writer (Cyclone DDS until its lease lapses, i.e. never while the process lives), and this
+  // replica's own reader would keep dropping the other replicas' snapshots it now needs.
+  transport_.withdraw(transport::Topic::kBelief);
+  events_.warn(why + ": catching up again from a snapshot (belief writer withdrawn, nothing published meanwhile)");
+  transport_.publish(transport::StatusMsg{format_status({{"process", name()},
+                                                         {"event", "behind"},
+                                                         {"replica", std::to_string(options_.replica)},
+                                                         {"step", std::to_string(next_step_)}})});
+}
+
 bool BeliefService::missed_input(std::uint32_t t) const {
   const auto obs = observations_.find(t);
   for (std::size_t i = 0; i < newest_observation_.size(); ++i) {
@@ -168,11 +213,7 @@ bool BeliefService::try_adopt(Clock::time_point now) {
   // again and publishes nothing until it has formed a step itself.
   if (own_belief_ && !missed) return false;
   if (!missed && now - *usable_since_ < options_.catch_up_grace) return false;
-  if (own_belief_) {
-    own_belief_ = false;
-    published_.reset();  // nothing is published while catching up, not even a re-publish
-    events_.warn("an input of step " + std::to_string(next_step_) + " was lost: catching up again from a snapshot");
-  }
+  if (own_belief_) give_up_own_belief("an input of step " + std::to_string(next_step_) + " was lost");
   const std::uint32_t s = snapshot_->msg.step;
   belief_ = std::move(snapshot_->belief);
   next_step_ = s + 1;

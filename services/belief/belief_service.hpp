@@ -34,6 +34,11 @@ struct BeliefOptions {
   /// assembled is known to be missed (a later sample of the same writer arrived: reliable DDS keeps
   /// each writer's order), or once the replica has been unable to form the step for this long.
   std::chrono::milliseconds catch_up_grace{1000};
+  /// A replica that formed its own beliefs but has not formed step t while another replica announced b^t
+  /// for this long is behind (an input came late or was lost): it stops publishing, withdraws its belief
+  /// writer so the readers' exclusive ownership moves to a replica that is current (Cyclone DDS would
+  /// keep a silent owner for as long as its lease holds), and catches up from a snapshot.
+  std::chrono::milliseconds behind_grace{1000};
   /// A replica catching up (or caught up from a snapshot) keeps the newest this many steps of
   /// observations instead of `window`: snapshots and the command history may arrive well behind them.
   std::uint32_t catch_up_window = 256;
@@ -52,6 +57,7 @@ struct ObservationCounters {
 struct CatchUp {
   std::uint64_t snapshots_adopted = 0;   // > 1 when the step after a snapshot was missed and it retried
   std::uint64_t snapshots_rejected = 0;  // digest or shape did not check out
+  std::uint64_t fell_behind = 0;         // times it gave up its own beliefs (and the topic) to catch up again
   std::optional<std::uint32_t> from_replica;    // the last adopted snapshot's publisher
   std::optional<std::uint32_t> snapshot_step;   // … and its step s
   std::optional<std::uint32_t> first_own_step;  // the first b^t this replica formed after adopting (s + 1)
@@ -89,6 +95,9 @@ class BeliefService final : public Node {
   bool try_consume(Clock::time_point now);
   bool try_adopt(Clock::time_point now);
   bool missed_input(std::uint32_t t) const;
+  void on_peer_belief(std::uint32_t replica, std::uint32_t step);
+  bool check_behind(Clock::time_point now);  // true: it just gave up its own beliefs
+  void give_up_own_belief(const std::string& why);
   std::string name() const { return "belief-" + std::to_string(options_.replica); }
 
   const grid::GridModel& model_;
@@ -102,6 +111,9 @@ class BeliefService final : public Node {
   std::optional<Clock::time_point> end_seen_;
   std::vector<std::optional<std::uint32_t>> newest_observation_;  // per agent: the newest step received
   std::optional<std::uint32_t> newest_command_;
+  std::optional<std::uint32_t> newest_peer_step_;  // the newest b^t another replica announced (status)
+  std::optional<Clock::time_point> behind_since_;  // since when a peer has announced step behind_step_ …
+  std::uint32_t behind_step_ = 0;                  // … which this replica is still assembling
   bool stalled_ = false;  // the mission ended with this replica's belief incomplete
   bool started_ = false;
   bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)

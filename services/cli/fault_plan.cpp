@@ -106,8 +106,21 @@ std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
 FaultSchedule::FaultSchedule(std::vector<FaultSpec> plan, Clock::time_point launched)
     : plan_(std::move(plan)), last_fired_(launched) {}
 
-std::optional<FaultSpec> FaultSchedule::due(Clock::time_point now, std::optional<std::uint64_t> decided_step) const {
-  if (finished()) return std::nullopt;
+bool is_belief_replica(const std::string& process) { return process.rfind("belief-", 0) == 0; }
+
+std::string FaultSchedule::held_for(const std::vector<std::string>& catching_up) const {
+  if (finished()) return "";
+  const FaultSpec& f = plan_[next_];
+  if (f.action != FaultSpec::Action::kKill || !is_belief_replica(f.process)) return "";
+  for (const std::string& other : catching_up)
+    if (other != f.process) return other;
+  return "";
+}
+
+std::optional<FaultSpec> FaultSchedule::due(Clock::time_point now,
+                                            std::optional<std::uint64_t> decided_step,
+                                            const std::vector<std::string>& catching_up) const {
+  if (finished() || !held_for(catching_up).empty()) return std::nullopt;
   const FaultSpec& f = plan_[next_];
   if (f.trigger == FaultSpec::Trigger::kStep) {
     if (decided_step && *decided_step >= f.value) return f;

@@ -45,14 +45,24 @@ std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
                                          std::uint64_t first_step,
                                          std::uint64_t last_step);
 
+/// True for the belief replicas ("belief-K").
+bool is_belief_replica(const std::string& process);
+
 /// Faults fire one after another: fault i is due when fault i−1 has fired and its own trigger holds.
 class FaultSchedule {
  public:
   using Clock = std::chrono::steady_clock;
   FaultSchedule(std::vector<FaultSpec> plan, Clock::time_point launched);
 
-  /// The next fault if it is due now, given the highest decided step (nullopt: none decided yet).
-  std::optional<FaultSpec> due(Clock::time_point now, std::optional<std::uint64_t> decided_step) const;
+  /// The next fault if it is due now, given the highest decided step (nullopt: none decided yet) and the
+  /// belief replicas still catching up after a restart or late start (see held_for).
+  std::optional<FaultSpec> due(Clock::time_point now,
+                               std::optional<std::uint64_t> decided_step,
+                               const std::vector<std::string>& catching_up = {}) const;
+  /// Replicas survive one replica's death at a time: the next fault, if it kills a belief replica, is held
+  /// while another replica is still catching up (it would kill the last one with a current belief).
+  /// Returns the replica it waits for, or "".
+  std::string held_for(const std::vector<std::string>& catching_up) const;
   /// Marks the next fault fired at `now` (after the caller carried it out).
   void fired(Clock::time_point now);
   std::size_t fired_count() const { return next_; }

@@ -56,6 +56,8 @@ struct Child {
   int starts = 0;
   int killed = 0;           // incarnations ended by a `kill` fault
   bool killed_last = false; // the current incarnation was ended by a fault (not a failure)
+  // A belief replica restarted by a fault: where its log stood at the restart, until it logs that it caught up.
+  std::optional<std::uintmax_t> catching_up_from;
   // Memory of the current incarnation, sampled from /proc as the mission runs: (decided step, RSS).
   std::vector<std::pair<std::uint64_t, std::uint64_t>> rss_kb;
   std::uint64_t peak_kb = 0;  // VmHWM, the largest over every incarnation
@@ -185,6 +187,15 @@ class DecisionLogTail {
   std::string pending_;
   std::optional<std::uint64_t> highest_;
 };
+
+// A replica restarted by a fault has caught up once its log, since the restart, says so.
+bool caught_up_since(const fs::path& log, std::uintmax_t offset) {
+  std::ifstream in(log, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  for (std::string line; std::getline(in, line);)
+    if (line.find("] info: caught up: ") != std::string::npos) return true;
+  return false;
+}
 
 struct FiredFault {
   std::string spec;
@@ -453,6 +464,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   FaultSchedule schedule(plan, launched);
   DecisionLogTail tail(decision_log);
   std::vector<FiredFault> fired;
+  std::optional<std::size_t> held_fault;  // the fault whose hold was reported
   std::optional<Clock::time_point> world_exited;
   bool timed_out = false;
   while (!spawn_failed && !all_exited(children)) {
@@ -476,7 +488,20 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         c.peak_kb = std::max(c.peak_kb, proc_status_kb(c.pid, "VmHWM"));
       }
     }
-    while (const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided)) {
+    // Replicas restarted (or started late) by a fault are catching up until their log says they caught up.
+    std::vector<std::string> catching_up;
+    for (Child& x : children) {
+      if (x.catching_up_from && !x.exit && caught_up_since(out_dir / (x.name + ".log"), *x.catching_up_from))
+        x.catching_up_from.reset();
+      if (x.catching_up_from && !x.exit) catching_up.push_back(x.name);
+    }
+    if (const std::string waits_for = schedule.held_for(catching_up);
+        !waits_for.empty() && held_fault != schedule.fired_count()) {
+      held_fault = schedule.fired_count();
+      err << "beliefguard run: fault " << schedule.plan()[schedule.fired_count()].text << " held until " << waits_for
+          << " has caught up\n";
+    }
+    while (const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided, catching_up)) {
       Child* c = nullptr;
       for (Child& x : children)
         if (x.name == f->process) c = &x;
@@ -496,8 +521,13 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
           ++c->killed;
           close_memory_record(*c);
         }
-      } else if (const int rc = spawn(*c, out_dir / (c->name + ".log"), group); rc != 0) {
-        record.note = "cannot start " + c->argv[0] + ": " + std::strerror(rc);
+      } else {
+        std::error_code size_ec;
+        const std::uintmax_t log_size = fs::file_size(out_dir / (c->name + ".log"), size_ec);
+        if (const int rc = spawn(*c, out_dir / (c->name + ".log"), group); rc != 0)
+          record.note = "cannot start " + c->argv[0] + ": " + std::strerror(rc);
+        else if (is_belief_replica(c->name))
+          c->catching_up_from = size_ec ? 0 : log_size;
       }
       err << "beliefguard run: fault " << f->text << (record.note.empty() ? "" : " not carried out: " + record.note)
           << " (" << record.ms << " ms after launch"

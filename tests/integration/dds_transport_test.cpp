@@ -5,7 +5,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <set>
@@ -21,6 +23,13 @@ namespace beliefguard::transport {
 namespace {
 
 using namespace std::chrono_literals;
+
+// Several Fast DDS participants live in this one process: without intraprocess delivery, as separate
+// processes would be (Fast DDS 2.9 deadlocks now and then otherwise: see the file). Before any participant.
+const bool kFastDdsLibrarySettings = [] {
+  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", BELIEFGUARD_QOS_DIR "/fastdds_library.xml", 0);
+  return true;
+}();
 
 constexpr std::array<Topic, 7> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief, Topic::kProposal,
                                           Topic::kCommand,  Topic::kActuation,   Topic::kStatus};
@@ -384,6 +393,79 @@ TEST(DdsTransport, AliveWritersFollowPeersFastDdsToCycloneDds) {
 }
 TEST(DdsTransport, AliveWritersFollowPeersCycloneDdsToFastDds) {
   alive_writers_follow_peers("cyclonedds", "fastdds", 54);
+}
+
+
+/// Exclusive ownership of the belief topic: the strongest writer's samples reach the readers, and a
+/// writer that withdraws hands the topic over at once, although its participant stays alive (Cyclone DDS
+/// would otherwise keep it owner for as long as its lease holds); its next publish takes the topic back.
+/// The withdrawing participant's own reader, which is how a replica hears the others' snapshots, follows too.
+void withdrawn_owner_hands_over(const std::string& writers, const std::string& reader, std::uint32_t domain) {
+  TransportOptions strong_options = options(domain, writers, "test-strong");
+  strong_options.belief_strength = 100;
+  TransportOptions weak_options = options(domain, writers, "test-weak");
+  weak_options.belief_strength = 99;
+  auto strong = make_transport(writers, strong_options);
+  auto weak = make_transport(writers, weak_options);
+  auto sub = make_transport(reader, options(domain, reader, "test-owner-sub"));
+  sub->subscribe(Topic::kBelief);
+  strong->subscribe(Topic::kBelief);
+  auto tagged = [](std::uint32_t step, std::uint32_t replica) {
+    BeliefMsg b = belief(1);  // values stay probabilities (belief(seq) shifts them by seq)
+    b.step = step;
+    b.last_command = static_cast<std::int32_t>(step) - 1;
+    b.replica = replica;
+    return b;
+  };
+  struct Seen {
+    std::size_t strong = 0, weak = 0;
+  };
+  // Both writers publish every 50 ms for `span`; what each reader received from which, per phase.
+  std::uint32_t step = 1;
+  auto phase = [&](std::chrono::milliseconds span, bool strong_writes, auto done) {
+    Seen remote, own;
+    const auto deadline = std::chrono::steady_clock::now() + span;
+    while (std::chrono::steady_clock::now() < deadline && !done(remote, own)) {
+      if (strong_writes) strong->publish(tagged(step, 0));
+      weak->publish(tagged(step, 1));
+      ++step;
+      sub->wait(50ms);
+      for (const BeliefMsg& b : sub->take_beliefs()) ++(b.replica == 0 ? remote.strong : remote.weak);
+      for (const BeliefMsg& b : strong->take_beliefs()) ++(b.replica == 0 ? own.strong : own.weak);
+    }
+    return std::pair{remote, own};
+  };
+  const auto never = [](const Seen&, const Seen&) { return false; };
+  // Matching: until both readers get the strong writer's samples.
+  auto [remote0, own0] = phase(10s, true, [](const Seen& r, const Seen& o) { return r.strong >= 5 && o.strong >= 5; });
+  ASSERT_GE(remote0.strong, 5U) << "the strong writer's samples never reached the reader";
+  ASSERT_GE(own0.strong, 5U);
+  auto [remote1, own1] = phase(1500ms, true, never);
+  EXPECT_GT(remote1.strong, 0U);
+  EXPECT_EQ(remote1.weak, 0U) << "exclusive ownership: the weaker writer's samples must be dropped while the owner writes";
+  EXPECT_EQ(own1.weak, 0U);
+
+  strong->withdraw(Topic::kBelief);
+  const auto withdrawn = std::chrono::steady_clock::now();
+  auto [remote2, own2] = phase(8s, false, [](const Seen& r, const Seen& o) { return r.weak >= 3 && o.weak >= 3; });
+  EXPECT_GE(remote2.weak, 3U) << "the reader did not move to the next-strongest writer after the owner withdrew";
+  EXPECT_GE(own2.weak, 3U) << "the withdrawing participant's own reader did not hear the other writer";
+  std::cout << writers << " writers, " << reader << " reader: the other writer's samples flowed "
+            << std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - withdrawn).count()
+            << " ms after the owner withdrew\n";
+
+  // Publishing again creates the writer anew; once it has matched it owns the topic again.
+  auto [remote3, own3] = phase(10s, true, [](const Seen& r, const Seen&) { return r.strong >= 5; });
+  ASSERT_GE(remote3.strong, 5U) << "the re-created writer's samples never reached the reader";
+  auto [remote4, own4] = phase(1500ms, true, never);
+  EXPECT_GT(remote4.strong, 0U);
+  EXPECT_EQ(remote4.weak, 0U) << "the re-created strongest writer did not take the topic back";
+}
+
+TEST(DdsTransport, WithdrawnOwnerHandsOverFastDds) { withdrawn_owner_hands_over("fastdds", "fastdds", 55); }
+TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDds) { withdrawn_owner_hands_over("cyclonedds", "cyclonedds", 56); }
+TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDdsToFastDds) {
+  withdrawn_owner_hands_over("cyclonedds", "fastdds", 57);
 }
 
 }  // namespace

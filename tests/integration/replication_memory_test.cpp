@@ -268,6 +268,79 @@ TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
   EXPECT_FALSE(b_->caught_up());
 }
 
+// A replica with beliefs of its own that stops getting an input, with nothing later to show it is lost
+// (here: one agent's z^3 never reaches it and the mission pauses), while another replica announces b^3:
+// after the grace it gives up its own beliefs and the topic (withdraw), publishes nothing, and catches up
+// from the other's snapshot. Replica 0 is the one behind, as on Cyclone DDS where a silent owner keeps
+// the readers for as long as it lives. Replica 1 runs on a bus of its own, so inputs reach one and not
+// the other; its beliefs and status are relayed to replica 0's bus.
+TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
+  auto other_bus = transport::MemoryBus::create();
+  auto other_feed = other_bus->endpoint("feed");
+  auto relay = other_bus->endpoint("relay");
+  relay->subscribe(transport::Topic::kBelief);
+  relay->subscribe(transport::Topic::kStatus);
+  auto other_endpoint = other_bus->endpoint("belief-1");
+  BeliefService other(model_, BeliefOptions{1, 8, 5000ms}, *other_endpoint);
+  auto step_for_other = [&](std::uint32_t t) {
+    if (t > 0) other_feed->publish(transport::CommandMsg{t - 1, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+    other_feed->publish(transport::StatusMsg{"process=world event=step step=" + std::to_string(t)});
+    for (std::uint32_t i = 0; i < model_.num_robots(); ++i)
+      other_feed->publish(to_observation(to_sensing(t, i, z_[t].robots[i])));
+  };
+  auto poll_both = [&](Clock::duration advance) {
+    t_ += advance;
+    other.poll(t_);
+    for (const auto& m : relay->take_beliefs()) feed_->publish(m);
+    for (const auto& m : relay->take_status()) feed_->publish(m);
+    a_.poll(t_);
+  };
+  for (std::uint32_t t = 0; t <= 2; ++t) {
+    open_step(t);
+    step_for_other(t);
+    poll_both(5ms);
+  }
+  ASSERT_TRUE(a_.caught_up());
+  ASSERT_EQ(a_.next_step(), 3u);
+  // Step 3: replica 0 gets a^2 and every z^3 but the last agent's; replica 1 gets everything.
+  open_step(3, false);
+  for (std::uint32_t i = 0; i + 1 < model_.num_robots(); ++i) observe(3, i);
+  step_for_other(3);
+  poll_both(5ms);
+  ASSERT_EQ(other.next_step(), 4u);
+  poll_both(600ms);
+  EXPECT_TRUE(a_.caught_up()) << "not behind before the grace";
+  EXPECT_EQ(a_.catch_up().fell_behind, 0u);
+  feed_->take_beliefs();
+  feed_->take_status();
+  poll_both(500ms);
+  EXPECT_FALSE(a_.caught_up()) << "replica 1 announced b^3 1.1 s ago: replica 0 is behind";
+  EXPECT_EQ(a_.catch_up().fell_behind, 1u);
+  const auto behind = status_events(feed_->take_status(), "behind");
+  ASSERT_EQ(behind.size(), 1u);
+  EXPECT_EQ(status_text(behind[0], "process"), "belief-0");
+  EXPECT_EQ(status_text(behind[0], "step"), "3");
+  // It adopts replica 1's b^3 (held since it arrived, so the catch-up grace has run) and publishes nothing.
+  EXPECT_EQ(a_.next_step(), 4u);
+  EXPECT_EQ(a_.catch_up().snapshot_step, 3u);
+  EXPECT_EQ(a_.catch_up().from_replica, 1u);
+  const std::uint64_t republished = a_.republished();
+  poll_both(1000ms);
+  EXPECT_TRUE(beliefs_of(0).empty()) << "a replica catching up publishes nothing, not even its stale b^2";
+  EXPECT_EQ(a_.republished(), republished);
+  // The mission goes on: both get step 4, and replica 0's own b^4 is replica 1's, bit for bit.
+  open_step(4);
+  step_for_other(4);
+  poll_both(5ms);
+  ASSERT_TRUE(a_.caught_up());
+  EXPECT_EQ(a_.catch_up().first_own_step, 4u);
+  ASSERT_TRUE(other.belief());
+  EXPECT_EQ(flatten(*a_.belief()), flatten(*other.belief()));
+  const auto mine = beliefs_of(0);
+  ASSERT_FALSE(mine.empty());
+  EXPECT_EQ(mine.back().step, 4u);
+}
+
 // The whole mission with two replicas at launch and a third that joins once step `join` opened.
 TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesNothing) {
   const GridScenario sc = scenario("subt-12x12");

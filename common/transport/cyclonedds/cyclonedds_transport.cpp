@@ -308,7 +308,7 @@ extern "C" void on_liveliness_changed(dds_entity_t /*reader*/, const dds_livelin
 struct Endpoint {
   const dds_topic_descriptor_t* descriptor = nullptr;
   dds_entity_t topic = 0;
-  dds_entity_t writer = 0;
+  dds_entity_t writer = 0;  // 0 after withdraw(), until the next publish
   dds_entity_t reader = 0;
   ReaderContext context{};
 };
@@ -371,6 +371,13 @@ class CycloneDdsTransport final : public Transport {
                      std::string("creating the reader of ") + topic_name(t));
   }
 
+  void withdraw(Topic t) override {
+    Endpoint& e = endpoints_[index_of(t)];
+    if (e.writer == 0) return;
+    check(dds_delete(e.writer), std::string("deleting the writer of ") + topic_name(t));
+    e.writer = 0;
+  }
+
   std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
   std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }
   std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
@@ -391,6 +398,11 @@ class CycloneDdsTransport final : public Transport {
     e.context = ReaderContext{t, &inboxes_, drain_fn};
     e.topic = check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
                     std::string("creating the topic ") + topic_name(t));
+    create_writer(t);
+  }
+
+  void create_writer(Topic t) {
+    Endpoint& e = endpoints_[index_of(t)];
     const Qos qos = make_qos(topics_[index_of(t)], true, options_.belief_strength);
     e.writer = check(dds_create_writer(participant_.get(), e.topic, qos.get(), nullptr),
                      std::string("creating the writer of ") + topic_name(t));
@@ -398,6 +410,7 @@ class CycloneDdsTransport final : public Transport {
 
   template <typename C>
   void write(Topic t, const C& sample) {
+    if (endpoints_[index_of(t)].writer == 0) create_writer(t);
     const dds_return_t rc = dds_write(endpoints_[index_of(t)].writer, &sample);
     if (rc != DDS_RETCODE_OK)
       throw TransportError(std::string("Cyclone DDS: writing to ") + topic_name(t) + " failed: " + dds_strretcode(rc));

@@ -230,7 +230,8 @@ void drain(fdds::DataReader* reader, Topic topic, Inboxes& inboxes) {
 struct Endpoint {
   fdds::TypeSupport type;
   fdds::Topic* topic = nullptr;
-  fdds::DataWriter* writer = nullptr;
+  fdds::DataWriterQos writer_qos;
+  fdds::DataWriter* writer = nullptr;  // nullptr after withdraw(), until the next publish
   fdds::DataReader* reader = nullptr;
   std::unique_ptr<ReaderListener> listener;
   ReaderListener::Drain drain = nullptr;
@@ -332,6 +333,13 @@ class FastDdsTransport final : public Transport {
                          std::string("creating the reader of ") + topic_name(t));
   }
 
+  void withdraw(Topic t) override {
+    Endpoint& e = endpoints_[index_of(t)];
+    if (e.writer == nullptr) return;
+    check(publisher_->delete_datawriter(e.writer), std::string("deleting the writer of ") + topic_name(t));
+    e.writer = nullptr;
+  }
+
   std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
   std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }
   std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
@@ -368,7 +376,13 @@ class FastDdsTransport final : public Transport {
     }
     qos.representation().m_value = {fdds::XCDR_DATA_REPRESENTATION};
     if (t == Topic::kBelief) qos.ownership_strength().value = options_.belief_strength;
-    e.writer = check_ptr(publisher_->create_datawriter(e.topic, qos),
+    e.writer_qos = qos;
+    create_writer(t);
+  }
+
+  void create_writer(Topic t) {
+    Endpoint& e = endpoints_[index_of(t)];
+    e.writer = check_ptr(publisher_->create_datawriter(e.topic, e.writer_qos),
                          std::string("creating the writer of ") + topic_name(t));
   }
 
@@ -376,6 +390,7 @@ class FastDdsTransport final : public Transport {
   void write(Topic t, const Msg& m) {
     Dds d;
     to_dds(m, d);
+    if (endpoints_[index_of(t)].writer == nullptr) create_writer(t);
     if (!endpoints_[index_of(t)].writer->write(&d))
       throw TransportError(std::string("Fast DDS: writing to ") + topic_name(t) + " failed");
   }

@@ -75,5 +75,23 @@ TEST(FaultPlan, FaultsFireInOrderWhenTheirTriggerHolds) {
   EXPECT_EQ(s.fired_count(), 2u);
 }
 
+TEST(FaultPlan, AReplicaKillWaitsWhileAnotherReplicaCatchesUp) {
+  const Clock::time_point t0 = Clock::now();
+  FaultSchedule s({parse_fault("kill:belief-1@step=5"), parse_fault("kill:planner@step=6"),
+                   parse_fault("kill:belief-0@step=7")},
+                  t0);
+  const std::vector<std::string> catching_up{"belief-0"};
+  EXPECT_EQ(s.held_for(catching_up), "belief-0");
+  EXPECT_FALSE(s.due(t0 + 1s, 9u, catching_up)) << "belief-0 has no current belief yet: belief-1 is the last one";
+  ASSERT_TRUE(s.due(t0 + 1s, 9u, {}));
+  s.fired(t0 + 1s);
+  EXPECT_EQ(s.held_for(catching_up), "") << "other processes than replicas are not held";
+  ASSERT_TRUE(s.due(t0 + 1s, 9u, catching_up));
+  s.fired(t0 + 1s);
+  EXPECT_EQ(s.held_for(catching_up), "") << "killing the replica that catches up itself costs nothing";
+  EXPECT_TRUE(s.due(t0 + 1s, 9u, catching_up));
+  EXPECT_FALSE(s.due(t0 + 1s, 9u, {"belief-0", "belief-2"})) << "held for belief-2";
+}
+
 }  // namespace
 }  // namespace beliefguard::cli

@@ -58,6 +58,10 @@ class Transport {
 
   /// Subscribing is explicit so a process only matches the topics it reads.
   virtual void subscribe(Topic t) = 0;
+  /// Deletes this process's writer of `t`; the next publish on `t` creates it again. With exclusive
+  /// ownership (the belief topic) the readers then move to the next-strongest writer at once: a replica
+  /// that fell behind gives the topic up instead of holding it by its lease. No-op without ownership.
+  virtual void withdraw(Topic t) { static_cast<void>(t); }
 
   // Taking: every valid sample received since the last call, in arrival order (never blocks).
   virtual std::vector<SensingMsg> take_sensing() = 0;
