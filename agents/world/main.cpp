@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("--start-timeout-ms", start_timeout_ms, "how long to wait for every process (default 30000)");
   std::string executed_log;
   app.add_option("--executed-log", executed_log,
-                 "at exit, write the joint action executed at each step (\"STEP JOINT_ACTION\" lines) here");
+                 "write the joint action executed at each step here as it is executed (\"STEP JOINT_ACTION\" lines, "
+                 "flushed each: the file is complete up to the last executed step even after kill -9)");
   std::vector<std::string> skip_ready;
   app.add_option("--skip-ready", skip_ready, "a process not to wait for (started later, e.g. belief-2); repeatable");
   return services::run_process(app, argc, argv, [&] {
@@ -47,6 +48,17 @@ int main(int argc, char** argv) {
       if (!options.expect.erase(name))
         throw std::invalid_argument("--skip-ready " + name + ": the world does not wait for such a process");
     }
+    // What the robots really did, for the launcher's check that every executed command was checked.
+    std::ofstream executed;
+    if (!executed_log.empty()) {
+      executed.open(executed_log, std::ios::trunc);
+      if (!executed) throw std::runtime_error("--executed-log " + executed_log + ": cannot open for writing");
+      options.on_executed = [&](std::uint32_t step, std::size_t joint_action) {
+        executed << step << ' ' << joint_action << '\n';
+        executed.flush();
+        if (!executed) throw std::runtime_error("--executed-log " + executed_log + ": write failed");
+      };
+    }
     auto transport = services::open_for("world", common);
     agents::WorldNode node(model, scenario.mission, options, *transport);
     services::RunLoopOptions loop;
@@ -60,12 +72,6 @@ int main(int argc, char** argv) {
               "sensing re-sent {} times",
               code, node.outcome().empty() ? "none" : node.outcome(), node.steps(), c.accepted, c.duplicate,
               c.out_of_order, c.malformed, node.resends());
-    // What the robots really did, for the launcher's check that every executed command was checked.
-    if (!executed_log.empty()) {
-      std::ofstream out(executed_log, std::ios::trunc);
-      for (std::size_t t = 0; t < node.executed().size(); ++t) out << t << ' ' << node.executed()[t] << '\n';
-      if (!out) log->error("cannot write --executed-log {}", executed_log);
-    }
     return code;
   });
 }

@@ -44,7 +44,6 @@ WorldNode::WorldNode(const grid::GridModel& model,
       moves_(model.num_robots()),
       created_(Clock::now()) {
   for (const grid::RobotSpec& r : model.params().robots) positions_.push_back(r.start);
-  trajectory_.push_back(positions_);
   transport_.subscribe(transport::Topic::kActuation);
   transport_.subscribe(transport::Topic::kStatus);
 }
@@ -140,9 +139,8 @@ void WorldNode::publish_step() {
 
 void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
   progressed(now);
-  executed_.push_back(joint_action);
+  if (options_.on_executed) options_.on_executed(step_, joint_action);
   positions_ = model_.move(positions_, joint_action, motion_rng_);
-  trajectory_.push_back(positions_);
   z_ = model_.sense(positions_, world_, sensing_rng_);
   ++step_;
   for (auto& mv : moves_) mv.reset();

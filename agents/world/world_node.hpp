@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <random>
@@ -31,6 +32,10 @@ struct WorldOptions {
   /// Sensing is volatile: the open step's sensing goes out again this often until the step
   /// completes, so an agent that restarted mid-step gets it and the mission resumes.
   std::chrono::milliseconds resend_period{1000};
+  /// Called with (step, joint action) as each step's command is executed, before the next sensing
+  /// goes out: the node keeps no per-step history (its memory must not grow with the steps), so
+  /// whoever needs the executed list streams it (the process to --executed-log, tests to a vector).
+  std::function<void(std::uint32_t step, std::size_t joint_action)> on_executed;
 };
 
 struct ActuationCounters {
@@ -54,8 +59,6 @@ class WorldNode final : public services::Node {
 
   const std::string& outcome() const { return outcome_; }  // "" while running
   std::uint32_t steps() const { return step_; }
-  const std::vector<std::vector<grid::Cell>>& trajectory() const { return trajectory_; }
-  const std::vector<std::size_t>& executed() const { return executed_; }  // joint action per step
   const grid::GridWorld& world() const { return world_; }
   const ActuationCounters& counters() const { return counters_; }
   /// How often the open step's sensing was sent again (resend_period elapsed before it completed).
@@ -75,8 +78,6 @@ class WorldNode final : public services::Node {
   std::mt19937_64 motion_rng_;
   std::mt19937_64 sensing_rng_;
   std::vector<grid::Cell> positions_;
-  std::vector<std::vector<grid::Cell>> trajectory_;
-  std::vector<std::size_t> executed_;
   grid::GridObservation z_;  // the sensing of the open step
   std::set<std::string> ready_;
   bool started_ = false;

@@ -265,6 +265,8 @@ PlannerOptions planner_options(const GridScenario& sc, const FaultSetup& s) {
 // The processes that no test kills: world, one replica, planner.
 struct Services {
   agents::WorldNode* world = nullptr;
+  // The joint action the world executed at each step, in step order (its on_executed stream).
+  std::shared_ptr<std::vector<std::size_t>> executed = std::make_shared<std::vector<std::size_t>>();
   BeliefService* belief = nullptr;
   PlannerService* planner = nullptr;
 };
@@ -272,7 +274,12 @@ struct Services {
 Services spawn_services(Cluster& c, const GridScenario& sc, const FaultSetup& s) {
   Services out;
   c.spawn("world", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<agents::WorldNode>(c.model(), sc.mission, world_options(c.model(), s), t);
+    agents::WorldOptions o = world_options(c.model(), s);
+    o.on_executed = [executed = out.executed](std::uint32_t step, std::size_t joint_action) {
+      EXPECT_EQ(step, executed->size()) << "executed out of step order";
+      executed->push_back(joint_action);
+    };
+    auto n = std::make_unique<agents::WorldNode>(c.model(), sc.mission, std::move(o), t);
     out.world = n.get();
     return n;
   });
@@ -361,9 +368,9 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   EXPECT_EQ(commanded[kDeath], fallback);
   // What the world executed is what the arbiter commanded, step for step (nothing executed twice,
   // no old command executed by the restarted agent).
-  EXPECT_EQ(svc.world->executed().size(), commanded.size());
-  for (std::size_t t = 0; t < std::min(commanded.size(), svc.world->executed().size()); ++t)
-    EXPECT_EQ(svc.world->executed()[t], commanded[t]) << "step " << t;
+  EXPECT_EQ((*svc.executed).size(), commanded.size());
+  for (std::size_t t = 0; t < std::min(commanded.size(), (*svc.executed).size()); ++t)
+    EXPECT_EQ((*svc.executed)[t], commanded[t]) << "step " << t;
   EXPECT_EQ(restarted->stale_commands(), kDeath) << "the restarted agent must drop the commands of closed steps";
   EXPECT_GT(restarted->actuations_published(), 0u);
 
@@ -445,9 +452,9 @@ TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestarte
 
   const sim::MissionResult ref = sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
   EXPECT_EQ(svc.world->outcome(), sim::to_string(ref.outcome));
-  ASSERT_EQ(svc.world->executed().size(), ref.steps_taken.size());
+  ASSERT_EQ((*svc.executed).size(), ref.steps_taken.size());
   for (std::size_t t = 0; t < ref.steps_taken.size(); ++t)
-    EXPECT_EQ(svc.world->executed()[t], ref.steps_taken[t].taken) << "step " << t;
+    EXPECT_EQ((*svc.executed)[t], ref.steps_taken[t].taken) << "step " << t;
   EXPECT_EQ(arbiter->summary().fallbacks, 0u);
   EXPECT_EQ(restarted->stale_commands(), kDeath);  // steps 0..2 replayed, not executed; 3 executed
   std::size_t lost = 0, back = 0;
@@ -517,9 +524,9 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   const sim::MissionResult ref = sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
   ASSERT_GT(ref.steps, kCrash + 2);
   EXPECT_EQ(svc.world->outcome(), sim::to_string(ref.outcome));
-  EXPECT_EQ(svc.world->executed().size(), ref.steps_taken.size());
-  for (std::size_t t = 0; t < std::min(svc.world->executed().size(), ref.steps_taken.size()); ++t)
-    EXPECT_EQ(svc.world->executed()[t], ref.steps_taken[t].taken) << "step " << t;
+  EXPECT_EQ((*svc.executed).size(), ref.steps_taken.size());
+  for (std::size_t t = 0; t < std::min((*svc.executed).size(), ref.steps_taken.size()); ++t)
+    EXPECT_EQ((*svc.executed)[t], ref.steps_taken[t].taken) << "step " << t;
   // The log: every step once, a resume line where the second arbiter took over, the end line.
   const std::vector<std::string> lines = lines_of(before + second_log.str());
   std::vector<std::string> decisions;

@@ -67,6 +67,11 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   world_options.expect.insert("planner");
   world_options.expect.insert("arbiter");
   world_options.idle_timeout = 20s;
+  std::vector<std::size_t> executed;  // the world's on_executed stream, in step order
+  world_options.on_executed = [&](std::uint32_t step, std::size_t joint_action) {
+    EXPECT_EQ(step, executed.size()) << "executed out of step order";
+    executed.push_back(joint_action);
+  };
 
   endpoints.push_back(bus->endpoint("world"));
   auto* world = new agents::WorldNode(model, sc.mission, world_options, *endpoints.back());
@@ -109,7 +114,7 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   MissionRun run;
   run.outcome = world->outcome();
   run.steps = world->steps();
-  run.executed = world->executed();
+  run.executed = executed;
   run.commanded = arbiter->commanded();
   run.proposed = arbiter->proposed();
   run.summary = arbiter->summary();
