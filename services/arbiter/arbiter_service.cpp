@@ -107,14 +107,14 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
     if (d.belief_digest) used_digest_[c.step] = *d.belief_digest;
     // Fail closed stays latched across a restart.
     if (c.fallback && c.reason.rfind("inconsistent", 0) == 0 && !inconsistent_) inconsistent_ = c.reason;
-    commanded_.push_back(c.joint_action);
-    proposed_.push_back(c.proposed);
+    record_decision(c);
   }
   summary_.agents_lost = state.agents_lost;
   summary_.belief_safety_violations = state.belief_safety_violations;
   judged_through_ = state.judged_through;
   for (double v : state.h_at_start) safe_at_start_.push_back(v >= 0.0);
   step_ = static_cast<std::uint32_t>(state.decisions.size());
+  forget_old_steps();  // a long log: only the recent steps' digests and proposals are kept
   resumed_ = true;
   // The last 1000 (the command writer's transient-local depth in deploy/qos): a late joiner could
   // not get more from the first arbiter either.
@@ -298,7 +298,7 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m);
   for (const transport::ProposalMsg& p : transport_.take_proposals()) {
     // The planner sends its proposal again until it sees the command: an identical repeat is no news.
-    if (p.step < step_ && p.step < proposed_.size() && proposed_[p.step] == static_cast<std::int32_t>(p.joint_action))
+    if (const auto it = recent_proposals_.find(p.step); it != recent_proposals_.end() && it->second == p.joint_action)
       continue;
     if (const auto it = inputs_.find(p.step);
         it != inputs_.end() && it->second.proposal && it->second.proposal->joint_action == p.joint_action &&
@@ -502,8 +502,7 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
   summary_.interventions += taken != proposed ? 1 : 0;
   summary_.constraint_violations += violation ? 1 : 0;
   used_digest_[step_] = in.belief->digest;
-  commanded_.push_back(c.joint_action);
-  proposed_.push_back(c.proposed);
+  record_decision(c);
   inputs_.erase(inputs_.begin(), inputs_.upper_bound(step_));
   digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
@@ -538,8 +537,7 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   ++summary_.fallbacks;
   summary_.interventions += c.filtered ? 1 : 0;
   if (in.belief) used_digest_[step_] = in.belief->digest;
-  commanded_.push_back(c.joint_action);
-  proposed_.push_back(c.proposed);
+  record_decision(c);
   // The belief used next step must be b^{t} of a decided step; a fallback breaks the chain.
   previous_belief_.reset();
   previous_step_.reset();
@@ -547,6 +545,13 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   digest_seen_.erase(digest_seen_.begin(), digest_seen_.upper_bound(step_));
   ++step_;
   forget_old_steps();
+}
+
+void ArbiterService::record_decision(const transport::CommandMsg& c) {
+  if (c.proposed >= 0) recent_proposals_[c.step] = static_cast<std::uint32_t>(c.proposed);
+  if (!options_.keep_history) return;
+  commanded_.push_back(c.joint_action);
+  proposed_.push_back(c.proposed);
 }
 
 void ArbiterService::forget_old_steps() {
@@ -557,6 +562,7 @@ void ArbiterService::forget_old_steps() {
   const std::uint32_t floor = step_ - kRemembered;
   used_digest_.erase(used_digest_.begin(), used_digest_.lower_bound(floor));
   judged_.erase(judged_.begin(), judged_.lower_bound(floor));
+  recent_proposals_.erase(recent_proposals_.begin(), recent_proposals_.lower_bound(floor));
   if (!judged_through_ || *judged_through_ < floor - 1) judged_through_ = floor - 1;
 }
 

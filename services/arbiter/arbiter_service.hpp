@@ -31,6 +31,9 @@ struct ArbiterOptions {
   /// is stalled as long, is lost: a slow agent on a busy machine is not mistaken for a dead one.
   /// 1 s: the writers' liveliness lease in deploy/qos.
   std::chrono::milliseconds agent_lease{1000};
+  /// Keep every step's commanded and proposed joint action for commanded()/proposed() (tests): that
+  /// grows with the steps, so the process leaves it off (the decision log holds them all).
+  bool keep_history = false;
 };
 
 /// What the arbiter did over the mission (the end line of the decision log carries it too).
@@ -67,7 +70,7 @@ class ArbiterService final : public Node {
   int exit_code() const override { return summary_.outcome == "aborted" ? 1 : 0; }
 
   const ArbiterSummary& summary() const { return summary_; }
-  /// The commanded joint action of every decided step, in step order.
+  /// The commanded joint action of every decided step, in step order (empty unless keep_history).
   const std::vector<std::uint32_t>& commanded() const { return commanded_; }
   const std::vector<std::int32_t>& proposed() const { return proposed_; }
   /// Robots whose agent is lost now.
@@ -88,6 +91,7 @@ class ArbiterService final : public Node {
   bool try_decide(Clock::time_point now);
   void decide_step(StepInputs& in, const grid::GridBelief& b);
   void command_fallback(StepInputs& in, const std::string& reason);
+  void record_decision(const transport::CommandMsg& c);
   void forget_old_steps();
   void finish();
   void write_header();
@@ -125,8 +129,9 @@ class ArbiterService final : public Node {
   bool started_ = false;
   bool finished_ = false;
   ArbiterSummary summary_;
-  std::vector<std::uint32_t> commanded_;
-  std::vector<std::int32_t> proposed_;
+  std::vector<std::uint32_t> commanded_;                // keep_history only
+  std::vector<std::int32_t> proposed_;                  // keep_history only
+  std::map<std::uint32_t, std::uint32_t> recent_proposals_;  // decided step → its proposal (repeats dropped)
   std::vector<AgentLife> agents_;                       // per robot
   Clock::time_point activity_ = Clock::now();           // the last step opened or decided
   std::int32_t last_alive_ = -2;

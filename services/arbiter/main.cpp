@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
     auto transport = services::open_for("arbiter", common);
     services::ArbiterService node(model, scenario.mission, options, *transport, file.is_open() ? &file : nullptr,
                                   resume ? &*resume : nullptr);
+    resume.reset();  // every logged decision, parsed: the node has taken what it needs
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;

@@ -245,6 +245,7 @@ agents::WorldOptions world_options(const grid::GridModel& model, const FaultSetu
 
 ArbiterOptions arbiter_options(const GridScenario& sc, const FaultSetup& s) {
   ArbiterOptions o;
+  o.keep_history = true;  // commanded() is compared with the reference mission
   o.step_timeout = s.step_timeout;
   o.agent_lease = s.agent_lease;
   o.seed = s.seed;

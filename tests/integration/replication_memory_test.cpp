@@ -304,6 +304,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
   endpoints.push_back(bus->endpoint("arbiter"));
   ArbiterOptions arbiter_options;
+  arbiter_options.keep_history = true;  // commanded() is compared with the reference mission
   arbiter_options.seed = seed;
   arbiter_options.scenario = sc.name;
   auto* arbiter = new ArbiterService(model, sc.mission, arbiter_options, *endpoints.back(), &log);

@@ -95,6 +95,7 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
   endpoints.push_back(bus->endpoint("arbiter"));
   ArbiterOptions arbiter_options;
+  arbiter_options.keep_history = true;  // commanded() is compared with the reference mission
   arbiter_options.algorithm = setup.algorithm;
   arbiter_options.step_timeout = setup.step_timeout;
   arbiter_options.seed = setup.seed;
