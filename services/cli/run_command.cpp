@@ -10,6 +10,7 @@
 #include <fcntl.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstring>
 #include <chrono>
 #include <csignal>
@@ -22,6 +23,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "beliefguard/config/scenario.hpp"
@@ -46,6 +48,14 @@ std::atomic<bool> g_interrupted{false};
 constexpr auto kHostsDiscoveryHeadStart = 5s;  // --placement: the others' start before the world's
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
+// RSS over one incarnation's steps once the DDS histories have filled, for "memory does not grow".
+struct MemoryGrowth {
+  std::uint64_t from_step = 0, to_step = 0;  // the judged span
+  std::uint64_t rss_kb_filled = 0, rss_kb_mid = 0, rss_kb_end = 0;  // at its start, 50% and end
+  double kb_per_1000_steps = 0;  // least-squares slope of RSS against steps over its second half
+  std::size_t samples = 0;       // in the second half
+};
+
 struct Child {
   Child(std::string n, std::vector<std::string> a) : name(std::move(n)), argv(std::move(a)) {}
   std::string name;
@@ -59,7 +69,7 @@ struct Child {
   // Memory of the current incarnation, sampled from /proc as the mission runs: (decided step, RSS).
   std::vector<std::pair<std::uint64_t, std::uint64_t>> rss_kb;
   std::uint64_t peak_kb = 0;  // VmHWM, the largest over every incarnation
-  std::uint64_t longest_early_kb = 0, longest_late_kb = 0, longest_span = 0;  // growth over the longest-lived one
+  std::optional<MemoryGrowth> growth;  // of the incarnation with the longest judged span
 };
 
 // "VmRSS:  1234 kB" → 1234, from /proc/PID/status (0 when the process is gone).
@@ -76,30 +86,51 @@ std::uint64_t proc_status_kb(pid_t pid, const std::string& key) {
   return 0;
 }
 
-// Closes an incarnation's memory record: RSS once the DDS histories (1000 samples a topic) have
-// filled and a fifth of its steps had passed, against its last sample; kept for the longest-lived
-// incarnation that ran that long.
+constexpr std::uint64_t kHistoryFilled = 1200;
+
+// Closes an incarnation's memory record. The judged span starts once the DDS histories (1000 samples
+// a topic, some writers sending more than one a step) have filled, kHistoryFilled steps into the
+// incarnation, and ends at its last step; the growth is the slope of a least-squares line through the
+// RSS samples of its second half (half the span: a ramp still filling reads as growth, a plateau as
+// ~0). Samples taken after the last step was decided are dropped: they see the process shutting down.
+// Kept for the incarnation with the longest judged span.
 void close_memory_record(Child& c) {
-  constexpr std::uint64_t kHistoryFilled = 1200;
-  if (c.rss_kb.size() < 2) {
-    c.rss_kb.clear();
-    return;
+  constexpr std::uint64_t kShortestJudged = 1000;  // below this a slope says little
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> r = std::exchange(c.rss_kb, {});
+  while (r.size() >= 2 && r[r.size() - 2].first == r.back().first) r.pop_back();
+  if (r.size() < 2) return;
+  const std::uint64_t from = r.front().first + kHistoryFilled, to = r.back().first;
+  if (to < from + kShortestJudged || (c.growth && to - from <= c.growth->to_step - c.growth->from_step)) return;
+  const std::uint64_t mid = from + (to - from) / 2;
+  const auto at = [&](std::uint64_t step) {
+    for (const auto& [s, kb] : r)
+      if (s >= step) return kb;
+    return r.back().second;
+  };
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& [s, kb] : r) {
+    if (s < mid) continue;
+    const double x = static_cast<double>(s - mid), y = static_cast<double>(kb);
+    n += 1;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
   }
-  const std::uint64_t first = c.rss_kb.front().first, last = c.rss_kb.back().first;
-  const std::uint64_t span = last - first;
-  if (span >= c.longest_span && span > 2 * kHistoryFilled) {
-    const std::uint64_t warm = first + std::max(span / 5, kHistoryFilled);
-    std::uint64_t early = c.rss_kb.back().second;
-    for (const auto& [step, kb] : c.rss_kb)
-      if (step >= warm) {
-        early = kb;
-        break;
-      }
-    c.longest_span = span;
-    c.longest_early_kb = early;
-    c.longest_late_kb = c.rss_kb.back().second;
-  }
-  c.rss_kb.clear();
+  const double den = n * sxx - sx * sx;
+  if (n < 5 || den <= 0) return;  // too few samples in the second half to fit a line
+  c.growth = MemoryGrowth{from, to, at(from), at(mid), r.back().second, 1000.0 * (n * sxy - sx * sy) / den,
+                          static_cast<std::size_t>(n)};
+}
+
+std::string memory_json(const std::optional<MemoryGrowth>& g) {
+  if (!g) return "null";
+  char slope[32];
+  std::snprintf(slope, sizeof slope, "%.2f", g->kb_per_1000_steps);
+  return "{\"from_step\":" + std::to_string(g->from_step) + ",\"to_step\":" + std::to_string(g->to_step) +
+         ",\"rss_kb_filled\":" + std::to_string(g->rss_kb_filled) + ",\"rss_kb_mid\":" + std::to_string(g->rss_kb_mid) +
+         ",\"rss_kb_end\":" + std::to_string(g->rss_kb_end) + ",\"growth_kb_per_1000_steps\":" + slope +
+         ",\"samples\":" + std::to_string(g->samples) + "}";
 }
 
 fs::path self_dir() {
@@ -466,7 +497,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       break;
     }
     const std::optional<std::uint64_t> decided = tail.poll();
-    if (Clock::now() - last_sample >= 500ms) {
+    if (Clock::now() - last_sample >= 200ms) {
       last_sample = Clock::now();
       for (Child& c : children) {
         if (c.pid <= 0 || c.exit) continue;
@@ -601,8 +632,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       out << (i ? "," : "") << "{\"name\":" << services::json_quote(children[i].name)
           << ",\"exit\":" << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null"))
           << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed
-          << ",\"peak_rss_kb\":" << children[i].peak_kb << ",\"rss_kb_early\":" << children[i].longest_early_kb
-          << ",\"rss_kb_late\":" << children[i].longest_late_kb << "}";
+          << ",\"peak_rss_kb\":" << children[i].peak_kb << ",\"memory\":" << memory_json(children[i].growth) << "}";
     out << "],\"faults\":[";
     for (std::size_t i = 0; i < fired.size(); ++i)
       out << (i ? "," : "") << "{\"spec\":" << services::json_quote(fired[i].spec)
@@ -625,9 +655,21 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       out << "steps executed " << executed_steps << ", kills " << kills << " (survived " << survived
           << "), commands executed without a check " << unchecked << '\n';
     if (o.soak) {
-      out << "memory (RSS, kB): process | peak | after a fifth of its longest run | at its end\n";
-      for (const Child& c : children)
-        out << "  " << c.name << " | " << c.peak_kb << " | " << c.longest_early_kb << " | " << c.longest_late_kb << '\n';
+      out << "memory (RSS, kB) over each process's longest incarnation, from " << kHistoryFilled
+          << " steps into it (the DDS histories filled) to its end: process | peak | steps judged | RSS at their "
+             "start | 50% | end | growth in kB per 1000 steps (fit over the second half)\n";
+      for (const Child& c : children) {
+        out << "  " << c.name << " | " << c.peak_kb << " | ";
+        if (!c.growth) {
+          out << "no incarnation long enough to judge\n";
+          continue;
+        }
+        const MemoryGrowth& g = *c.growth;
+        char slope[32];
+        std::snprintf(slope, sizeof slope, "%+.1f", g.kb_per_1000_steps);
+        out << g.from_step << "–" << g.to_step << " | " << g.rss_kb_filled << " | " << g.rss_kb_mid << " | "
+            << g.rss_kb_end << " | " << slope << '\n';
+      }
     }
     for (const FiredFault& f : fired)
       out << "  fault " << f.spec << ": " << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at "
