@@ -1,4 +1,6 @@
 // beliefguard-arbiter: the safety arbiter process and its decision log.
+#include <malloc.h>  // malloc_trim (glibc)
+
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -69,7 +71,12 @@ int main(int argc, char** argv) {
     auto transport = services::open_for("arbiter", common);
     services::ArbiterService node(model, scenario.mission, options, *transport, file.is_open() ? &file : nullptr,
                                   resume ? &*resume : nullptr);
-    resume.reset();  // every logged decision, parsed: the node has taken what it needs
+    if (resume) {
+      // Every logged decision, parsed, and the log's text (~570 bytes a step) were freed into the
+      // heap, not to the system: hand those pages back, or a restarted arbiter's RSS keeps them.
+      resume.reset();
+      malloc_trim(0);
+    }
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;
