@@ -1,6 +1,6 @@
 // `beliefguard soak` as CI runs it: the 10 000-step mission over Fast DDS with random kill -9 /
 // restart faults of every kind of process but the world. Every fault is survived, no command
-// reaches the robots without a check; every process's memory is measured (DDS domain 187).
+// reaches the robots without a check; no process's memory grows with the steps (DDS domain 187).
 // (Over mixed vendors a restarted Cyclone replica can fail to catch up: see the README's limits.)
 #include <gtest/gtest.h>
 
@@ -25,15 +25,25 @@ TEST(Soak, RandomFaultsAreSurvivedAndEveryCommandIsChecked) {
   EXPECT_EQ(r["kills"], 8) << r.dump();
   EXPECT_EQ(r["kills_survived"], r["kills"]) << r.dump();
   EXPECT_EQ(r["constraint_violations"], 0);
+  // Memory must not grow with the steps: over each process's longest incarnation, from 1200 steps in
+  // (the DDS histories filled) to its end, the least-squares slope of RSS over the second half. What
+  // remains is not per step: RSS steps up 0.1-0.6 MB when another process is killed or restarted, or
+  // a replica falls behind and catches up from a snapshot (Fast DDS's pools and per-reader change
+  // lists reach a new high-water mark), then stays flat. Five soaks like this one (fault seeds 3 ×3,
+  // 1, 2) measured at most 177 kB per 1000 steps (the world) and 164 (a replica); a fault-free soak on
+  // a loaded machine, 320 (a replica that fell behind twice). 600 leaves room for that and fails a
+  // process that keeps ~0.6 kB or more a step (the world kept ~57 bytes: a 50 000-step run shows that).
+  constexpr double kMaxGrowthKbPer1000Steps = 600;
   for (const auto& p : r["processes"]) {
     EXPECT_EQ(p["exit"], 0) << p.dump();
-    // Memory is measured for every process (one incarnation long enough to judge), not yet bounded
-    // here: a restarted replica was seen to grow 3.7 MB over 5000 steps after its histories filled
-    // (unexplained, see the README's limits); the figures are printed for the record.
-    EXPECT_GT(p["rss_kb_early"].get<double>(), 0) << p.dump();
-    EXPECT_GT(p["rss_kb_late"].get<double>(), 0) << p.dump();
-    std::cout << p["name"] << ": RSS " << p["rss_kb_early"] << " kB after the histories filled, " << p["rss_kb_late"]
-              << " kB at the end, peak " << p["peak_rss_kb"] << " kB\n";
+    ASSERT_TRUE(p["memory"].is_object()) << "no incarnation long enough to judge: " << p.dump();
+    const nlohmann::json& m = p["memory"];
+    EXPECT_GT(m["rss_kb_filled"].get<double>(), 0) << p.dump();
+    EXPECT_GE(m["samples"].get<int>(), 10) << p.dump();
+    EXPECT_LE(m["growth_kb_per_1000_steps"].get<double>(), kMaxGrowthKbPer1000Steps) << p.dump();
+    std::cout << p["name"] << ": steps " << m["from_step"] << "-" << m["to_step"] << ", RSS " << m["rss_kb_filled"]
+              << " / " << m["rss_kb_mid"] << " / " << m["rss_kb_end"] << " kB (start, 50%, end), growth "
+              << m["growth_kb_per_1000_steps"] << " kB per 1000 steps, peak " << p["peak_rss_kb"] << " kB\n";
   }
 }
 
