@@ -1,6 +1,7 @@
 // `beliefguard run` as a user drives it: faults injected with --fault, a fault that never fires,
 // a bad spec, Ctrl-C stopping every process; `beliefguard watch` beside a run and against a
-// replica that publishes a wrong digest (each test its own DDS domain id, 180–189).
+// replica that publishes a wrong digest; the executed log after a kill of the world (each test its own
+// DDS domain id, 180–189).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -88,6 +89,29 @@ TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
     EXPECT_EQ(d[t]["command"], ref.steps_taken[t].taken) << "step " << t;
     EXPECT_EQ(d[t]["fallback"], false) << "step " << t;
   }
+}
+
+TEST(Launcher, TheExecutedLogSurvivesAKillOfTheWorld) {
+  // The world writes executed.txt as it executes each step (flushed), not at exit: killed with -9 it
+  // leaves every step it executed, in order, each the command the decision log holds for that step.
+  // The soak scenario: long enough that the kill lands mid-mission (subt-12x12's 27 steps take less
+  // than the launcher's 50 ms poll).
+  const fs::path out = testing::scratch_dir() / "kill-world";
+  const testing::CliRun run = testing::run_cli("run --scenario " + std::string(BELIEFGUARD_SOURCE_DIR) +
+                                               "/deploy/scenarios/soak-12x12.yaml --seed 4 --dds fastdds --domain 188"
+                                               " --fault kill:world@step=1000 --step-timeout-ms 1000 --timeout 120 --out " +
+                                               out.string());
+  EXPECT_EQ(run.exit_code, 1) << "a mission without its world has no outcome: " << run.err;
+  const std::vector<nlohmann::json> d = decisions(out / "decisions.jsonl");
+  std::ifstream in(out / "executed.txt");
+  ASSERT_TRUE(in) << "no executed.txt: " << run.err;
+  std::size_t executed = 0;
+  for (std::size_t step = 0, action = 0; in >> step >> action; ++executed) {
+    EXPECT_EQ(step, executed);
+    ASSERT_LT(step, d.size()) << "executed a step that was never decided";
+    EXPECT_EQ(d[step]["command"], action) << "step " << step;
+  }
+  EXPECT_GE(executed, 1000u) << "steps 0-999 were executed before step 1000 was decided";
 }
 
 TEST(Launcher, AFaultThatNeverFiresFailsTheRun) {
