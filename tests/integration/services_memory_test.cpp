@@ -67,6 +67,11 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   world_options.expect.insert("planner");
   world_options.expect.insert("arbiter");
   world_options.idle_timeout = 20s;
+  std::vector<std::size_t> executed;  // the world's on_executed stream, in step order
+  world_options.on_executed = [&](std::uint32_t step, std::size_t joint_action) {
+    EXPECT_EQ(step, executed.size()) << "executed out of step order";
+    executed.push_back(joint_action);
+  };
 
   endpoints.push_back(bus->endpoint("world"));
   auto* world = new agents::WorldNode(model, sc.mission, world_options, *endpoints.back());
@@ -90,6 +95,7 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
   endpoints.push_back(bus->endpoint("arbiter"));
   ArbiterOptions arbiter_options;
+  arbiter_options.keep_history = true;  // commanded() is compared with the reference mission
   arbiter_options.algorithm = setup.algorithm;
   arbiter_options.step_timeout = setup.step_timeout;
   arbiter_options.seed = setup.seed;
@@ -109,7 +115,7 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   MissionRun run;
   run.outcome = world->outcome();
   run.steps = world->steps();
-  run.executed = world->executed();
+  run.executed = executed;
   run.commanded = arbiter->commanded();
   run.proposed = arbiter->proposed();
   run.summary = arbiter->summary();
