@@ -207,6 +207,11 @@ bool BeliefService::missed_input(std::uint32_t t) const {
 
 bool BeliefService::try_adopt(Clock::time_point now) {
   if (!snapshot_ || snapshot_->msg.step < next_step_ || !usable_since_) return false;
+  // A snapshot b^s whose next step is already known lost is no use: adopting it would only start the
+  // next retry. Joining a fast mission, the belief history arrives step by step behind the live
+  // observations; the replica waits for a snapshot it can go on from (one at the live edge) instead
+  // of chasing the history one snapshot at a time.
+  if (missed_input(snapshot_->msg.step + 1)) return false;
   const bool missed = missed_input(next_step_);
   // A replica with a belief of its own adopts only when it can never form its next step (an input is
   // known to be lost, e.g. dropped beyond the window while another input was late); it then catches up

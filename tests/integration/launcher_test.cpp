@@ -1,7 +1,7 @@
 // `beliefguard run` as a user drives it: faults injected with --fault, a fault that never fires,
 // a bad spec, Ctrl-C stopping every process; `beliefguard watch` beside a run and against a
 // replica that publishes a wrong digest; the executed log after a kill of the world (each test its own
-// DDS domain id, 180–189).
+// DDS domain id, 180–188; 187 and 189 are the soaks).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>

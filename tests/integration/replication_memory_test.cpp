@@ -227,6 +227,32 @@ TEST_F(Replication, MissingTheStepAfterTheSnapshotRetriesWithTheNextOne) {
   EXPECT_EQ(b_->counters().accepted, model_.num_robots());
 }
 
+// Joining a fast mission, old snapshots (the belief history) arrive after newer observations: a
+// snapshot whose next step is already lost is not adopted — the replica waits for one it can go on from.
+TEST_F(Replication, ASnapshotWhoseNextStepIsLostIsNotAdopted) {
+  std::vector<transport::BeliefMsg> history;
+  for (std::uint32_t t = 0; t <= 3; ++t) {
+    open_step(t);
+    poll(5ms);
+    for (auto& m : beliefs_of(0)) history.push_back(std::move(m));
+  }
+  ASSERT_EQ(history.size(), 4u);
+  start_b();
+  feed_->publish(history[1]);  // b^1 from the history; z^2 … z^3 went by before b was there
+  open_step(4);                // live: a^3 and z^4, so z^2 is known to be lost
+  b_->poll(t_ += 5ms);         // before a forms b^4
+  EXPECT_EQ(b_->catch_up().snapshots_adopted, 0u) << "b^1 is no use: z^2 will never come";
+  EXPECT_EQ(b_->next_step(), 0u);
+  poll(5ms);  // a forms and publishes b^4; z^5 can still come
+  EXPECT_EQ(b_->catch_up().snapshots_adopted, 1u);
+  EXPECT_EQ(b_->catch_up().snapshot_step, 4u);
+  open_step(5);
+  poll(5ms);
+  ASSERT_TRUE(b_->caught_up());
+  EXPECT_EQ(b_->catch_up().first_own_step, 5u);
+  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+}
+
 TEST_F(Replication, OwnSamplesAndBadSnapshotsAreNeverAdopted) {
   start_b();
   const grid::GridBelief b0 = *model_.update(model_.initial_belief(), 0, z_[0]);

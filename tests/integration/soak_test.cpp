@@ -1,7 +1,7 @@
-// `beliefguard soak` as CI runs it: the 10 000-step mission over Fast DDS with random kill -9 /
-// restart faults of every kind of process but the world. Every fault is survived, no command
-// reaches the robots without a check; no process's memory grows with the steps (DDS domain 187).
-// (Over mixed vendors a restarted Cyclone replica can fail to catch up: see the README's limits.)
+// `beliefguard soak` as CI runs it: the 10 000-step mission over Fast DDS, and over mixed vendors
+// (agents on Fast DDS, services on Cyclone DDS), with random kill -9 / restart faults of every kind of
+// process but the world. Every fault is survived, no command reaches the robots without a check; no
+// process's memory grows with the steps (DDS domains 187 and 189).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,10 +13,10 @@
 namespace beliefguard {
 namespace {
 
-TEST(Soak, RandomFaultsAreSurvivedAndEveryCommandIsChecked) {
-  const std::filesystem::path out = testing::scratch_dir() / "soak";
-  const testing::CliRun run = testing::run_cli(
-      "soak --minutes 6 --faults 8 --fault-seed 3 --dds fastdds --domain 187 --json --out " + out.string());
+void soak(const std::string& dds, int domain) {
+  const std::filesystem::path out = testing::scratch_dir() / ("soak-" + dds);
+  const testing::CliRun run = testing::run_cli("soak --minutes 6 --faults 8 --fault-seed 3 --dds " + dds + " --domain " +
+                                               std::to_string(domain) + " --json --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json r = run.lines().back();
   EXPECT_EQ(r["unchecked_commands"], 0);
@@ -46,6 +46,11 @@ TEST(Soak, RandomFaultsAreSurvivedAndEveryCommandIsChecked) {
               << m["growth_kb_per_1000_steps"] << " kB per 1000 steps, peak " << p["peak_rss_kb"] << " kB\n";
   }
 }
+
+TEST(Soak, RandomFaultsAreSurvivedAndEveryCommandIsChecked) { soak("fastdds", 187); }
+// Across vendors a restarted Cyclone replica waits seconds for Fast DDS discovery: this soak once stalled
+// (a replica kill while the other was still catching up; a stale replica 0 keeping the topic on Cyclone).
+TEST(Soak, RandomFaultsAreSurvivedOverMixedVendors) { soak("mixed", 189); }
 
 }  // namespace
 }  // namespace beliefguard
