@@ -6,12 +6,16 @@
     <transport_descriptors>
       <!-- TransportOptions::loopback: UDP on 127.0.0.1 only (tests, one host); lo has no multicast, so peers are
            found by unicast on the participant-id ports (the same ports Cyclone DDS uses). No shared memory:
-           one data path for Fast DDS and Cyclone peers alike. -->
+           one data path for Fast DDS and Cyclone peers alike.
+           Both: 4 MiB socket receive buffers (the kernel caps them at net.core.rmem_max; Cyclone asks for
+           1 MiB by default). With the 208 KiB default a late joiner's transient-local burst overflowed its
+           socket (about 1000 datagrams dropped per late start, each repaired only by another NACK round). -->
       <transport_descriptor>
         <transport_id>beliefguard_udp_loopback</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
         <maxInitialPeersRange>40</maxInitialPeersRange>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
       <!-- Between hosts (network namespaces, a cluster): UDP on every interface, no shared memory (it does not cross
            hosts, and one data path keeps Fast DDS and Cyclone peers alike). maxInitialPeersRange covers the ports of
@@ -20,6 +24,7 @@
         <transport_id>beliefguard_udp</transport_id>
         <type>UDPv4</type>
         <maxInitialPeersRange>40</maxInitialPeersRange>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -60,7 +65,10 @@
          Belief: exclusive ownership for replica hand-over (strength set from TransportOptions). The owner's 500 ms
          deadline hands the topic to the standby ~0.5 s after the owner dies (replicas re-publish every 200 ms while
          they wait, so a live owner always meets it; a spurious miss under load only lets the standby's identical
-         samples through). -->
+         samples through).
+         Every writer heartbeats every 100 ms (default 3 s): a sample lost on loopback under load, or in the
+         transient-local burst a late joiner gets, is repaired only after the writer's next heartbeat, and a
+         process started mid-mission must not get a command or observation seconds late. -->
     <data_writer profile_name="sensing.writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
       <qos>
@@ -69,6 +77,7 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="sensing.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
@@ -85,6 +94,7 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="observation.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
@@ -103,8 +113,6 @@
         <deadline><period><nanosec>500000000</nanosec></period></deadline>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
-      <!-- A late replica gets the history by NACK rounds paced by heartbeats (default every 3 s): often, so
-           it reaches the live samples quickly. -->
       <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="belief.reader">
@@ -125,6 +133,7 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="proposal.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
@@ -141,6 +150,7 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="command.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
@@ -157,6 +167,7 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="actuation.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
@@ -173,6 +184,7 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>500000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="status.reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
