@@ -84,7 +84,9 @@ add_executable(dds_transport_test ${CMAKE_CURRENT_SOURCE_DIR}/integration/dds_tr
 target_compile_definitions(dds_transport_test PRIVATE BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
 # The test is itself a raw Cyclone participant (ROS-default readers/writers, built-in topics).
 target_link_libraries(dds_transport_test PRIVATE beliefguard_dds beliefguard_dds_cyclonedds_types
-  GTest::gtest GTest::gtest_main beliefguard_flags)
+  GTest::gtest GTest::gtest_main beliefguard_flags fastrtps)
+# It also compares the transports' built-in QoS (common/transport/*qos*) with the shipped profiles.
+target_include_directories(dds_transport_test PRIVATE ${PROJECT_SOURCE_DIR}/common/transport)
 set(dds_test_env "")
 if(BELIEFGUARD_SANITIZE)
   # libfastrtps 2.9 itself deletes RTPSWriter objects through a base pointer of the wrong size

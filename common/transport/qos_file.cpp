@@ -86,12 +86,15 @@ TopicQos default_qos(Topic t) {
   if (t == Topic::kStatus || t == Topic::kBelief || t == Topic::kCommand) q.transient_local = true;
   // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not ROS-facing)
   // request one, since a requested lease would not match ROS 2's infinite-lease writers.
+  // The rest as deploy/qos/cyclonedds.xml (dds_transport_test compares them): the belief owner's 500 ms
+  // lease and deadline hand the topic to the standby ~0.5 s after it dies.
   q.lease_ms = 1000;
   if (t == Topic::kBelief) {
     q.exclusive = true;
+    q.lease_ms = 500;
     q.reader_lease_ms = 1000;
-    q.deadline_ms = 1000;
-    q.reader_deadline_ms = 1000;
+    q.deadline_ms = 500;
+    q.reader_deadline_ms = 500;
   }
   return q;
 }

@@ -1,6 +1,10 @@
 // The DDS transports on loopback: every topic within each vendor and across vendors in both directions,
 // malformed samples dropped and counted, ROS 2-style readers of the status topic, and the names on the wire.
 #include <dds/dds.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -16,6 +20,8 @@
 #include "beliefguard/transport/transport.hpp"
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
+#include "fastdds/fastdds_qos.hpp"
+#include "qos_file.hpp"
 
 namespace beliefguard::transport {
 namespace {
@@ -384,6 +390,78 @@ TEST(DdsTransport, AliveWritersFollowPeersFastDdsToCycloneDds) {
 }
 TEST(DdsTransport, AliveWritersFollowPeersCycloneDdsToFastDds) {
   alive_writers_follow_peers("cyclonedds", "fastdds", 54);
+}
+
+// ---- the built-in QoS (no qos_file) is what the shipped profiles say ---------------------------------------
+
+TEST(DdsQos, BuiltInDefaultsAreTheCycloneProfile) {
+  const std::string file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
+  const detail::CycloneProfile shipped = detail::read_cyclone_profile(file, false);
+  for (Topic t : kTopics) {
+    SCOPED_TRACE(topic_name(t));
+    const detail::TopicQos& f = shipped.topics[detail::index_of(t)];
+    const detail::TopicQos d = detail::default_qos(t);
+    EXPECT_EQ(d.reliable, f.reliable);
+    EXPECT_EQ(d.transient_local, f.transient_local);
+    EXPECT_EQ(d.keep_all, f.keep_all);
+    EXPECT_EQ(d.depth, f.depth);
+    EXPECT_EQ(d.exclusive, f.exclusive);
+    EXPECT_EQ(d.lease_ms, f.lease_ms);
+    EXPECT_EQ(d.reader_lease_ms, f.reader_lease_ms);
+    EXPECT_EQ(d.deadline_ms, f.deadline_ms);
+    EXPECT_EQ(d.reader_deadline_ms, f.reader_deadline_ms);
+  }
+}
+
+TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
+  namespace fdds = eprosima::fastdds::dds;
+  using eprosima::fastrtps::types::ReturnCode_t;
+  const std::string file = std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml";
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  ASSERT_EQ(factory->load_XML_profiles_file(file), ReturnCode_t::RETCODE_OK) << file;
+  fdds::DomainParticipantQos pqos;
+  ASSERT_EQ(factory->get_participant_qos_from_profile("beliefguard.participant.loopback", pqos), ReturnCode_t::RETCODE_OK);
+  // Only to read the profiles: its own domain id, nothing is created on it.
+  fdds::DomainParticipant* participant = factory->create_participant(55, pqos);
+  ASSERT_NE(participant, nullptr);
+  fdds::Publisher* publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::Subscriber* subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  ASSERT_NE(publisher, nullptr);
+  ASSERT_NE(subscriber, nullptr);
+  for (Topic t : kTopics) {
+    SCOPED_TRACE(topic_name(t));
+    const std::string name = detail::short_name(t);
+    fdds::DataWriterQos w;
+    ASSERT_EQ(publisher->get_datawriter_qos_from_profile(name + ".writer", w), ReturnCode_t::RETCODE_OK);
+    const fdds::DataWriterQos dw = detail::fastdds_default_writer_qos(t);
+    EXPECT_EQ(dw.reliability().kind, w.reliability().kind);
+    EXPECT_EQ(dw.durability().kind, w.durability().kind);
+    EXPECT_EQ(dw.history().kind, w.history().kind);
+    EXPECT_EQ(dw.history().depth, w.history().depth);
+    EXPECT_EQ(dw.ownership().kind, w.ownership().kind);
+    EXPECT_EQ(dw.liveliness().kind, w.liveliness().kind);
+    EXPECT_EQ(dw.liveliness().lease_duration, w.liveliness().lease_duration);
+    EXPECT_EQ(dw.liveliness().announcement_period, w.liveliness().announcement_period);
+    EXPECT_EQ(dw.deadline().period, w.deadline().period);
+    EXPECT_EQ(dw.publish_mode().kind, w.publish_mode().kind);
+    EXPECT_EQ(dw.reliable_writer_qos().times.heartbeatPeriod, w.reliable_writer_qos().times.heartbeatPeriod);
+    EXPECT_TRUE(dw == w) << "another writer QoS differs";
+
+    fdds::DataReaderQos r;
+    ASSERT_EQ(subscriber->get_datareader_qos_from_profile(name + ".reader", r), ReturnCode_t::RETCODE_OK);
+    const fdds::DataReaderQos dr = detail::fastdds_default_reader_qos(t);
+    EXPECT_EQ(dr.reliability().kind, r.reliability().kind);
+    EXPECT_EQ(dr.durability().kind, r.durability().kind);
+    EXPECT_EQ(dr.history().kind, r.history().kind);
+    EXPECT_EQ(dr.history().depth, r.history().depth);
+    EXPECT_EQ(dr.ownership().kind, r.ownership().kind);
+    EXPECT_EQ(dr.liveliness().kind, r.liveliness().kind);
+    EXPECT_EQ(dr.liveliness().lease_duration, r.liveliness().lease_duration);
+    EXPECT_EQ(dr.deadline().period, r.deadline().period);
+    EXPECT_TRUE(dr == r) << "another reader QoS differs";
+  }
+  EXPECT_EQ(participant->delete_contained_entities(), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(factory->delete_participant(participant), ReturnCode_t::RETCODE_OK);
 }
 
 }  // namespace

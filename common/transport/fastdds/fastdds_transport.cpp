@@ -23,6 +23,7 @@
 #include "fastdds_types/beliefguard/msg/ObservationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/ProposalPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
+#include "fastdds/fastdds_qos.hpp"
 #include "inbox.hpp"
 #include "qos_file.hpp"
 #include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
@@ -169,18 +170,28 @@ void apply_common(const TopicQos& q, Qos& qos) {
   qos.ownership().kind = q.exclusive ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
 }
 
-fdds::DataWriterQos default_writer_qos(const TopicQos& q) {
+}  // namespace
+
+namespace detail {
+
+fdds::DataWriterQos fastdds_default_writer_qos(Topic t) {
+  TopicQos q = default_qos(t);
+  // Fast DDS hands the belief topic over on the missed deadline, so its writers keep the 1 s lease.
+  if (t == Topic::kBelief) q.lease_ms = 1000;
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   apply_common(q, qos);
   qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   qos.liveliness().lease_duration = duration_of(q.lease_ms);
-  if (q.lease_ms != detail::kInfinite) qos.liveliness().announcement_period = duration_of(q.lease_ms / 2);
+  if (q.lease_ms != kInfinite) qos.liveliness().announcement_period = duration_of(q.lease_ms / 2);
   qos.deadline().period = duration_of(q.deadline_ms);
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  // A lost sample is repaired after the writer's next heartbeat: 100 ms, not the default 3 s (fastdds.xml).
+  qos.reliable_writer_qos().times.heartbeatPeriod = duration_of(100);
   return qos;
 }
 
-fdds::DataReaderQos default_reader_qos(const TopicQos& q) {
+fdds::DataReaderQos fastdds_default_reader_qos(Topic t) {
+  const TopicQos q = default_qos(t);
   fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
   apply_common(q, qos);
   qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
@@ -188,6 +199,10 @@ fdds::DataReaderQos default_reader_qos(const TopicQos& q) {
   qos.deadline().period = duration_of(q.reader_deadline_ms);
   return qos;
 }
+
+}  // namespace detail
+
+namespace {
 
 // ---- the transport -----------------------------------------------------------------------------------------
 
@@ -277,6 +292,9 @@ class FastDdsTransport final : public Transport {
             "participant profile \"" + profile + "\" in " + options.qos_file);
     } else if (options.loopback) {
       throw TransportError("Fast DDS: loopback needs a qos_file with the beliefguard.participant.loopback profile");
+    } else {
+      // As fastdds.xml's transports: 4 MiB receive buffers, so a late joiner's history burst is not dropped.
+      pqos.transport().listen_socket_buffer_size = 4u << 20;
     }
     detail::check_peers(options.peers, options.loopback);
     if (!options.peers.empty()) use_unicast_peers(options.peers, pqos);
@@ -323,7 +341,7 @@ class FastDdsTransport final : public Transport {
       check(subscriber_->get_datareader_qos_from_profile(profile, qos),
             "reader profile \"" + profile + "\" in " + options_.qos_file);
     } else {
-      qos = default_reader_qos(detail::default_qos(t));
+      qos = detail::fastdds_default_reader_qos(t);
     }
     // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the profile.
     qos.type_consistency().representation.m_value = {fdds::XCDR_DATA_REPRESENTATION};
@@ -364,7 +382,7 @@ class FastDdsTransport final : public Transport {
       check(publisher_->get_datawriter_qos_from_profile(profile, qos),
             "writer profile \"" + profile + "\" in " + options_.qos_file);
     } else {
-      qos = default_writer_qos(detail::default_qos(t));
+      qos = detail::fastdds_default_writer_qos(t);
     }
     qos.representation().m_value = {fdds::XCDR_DATA_REPRESENTATION};
     if (t == Topic::kBelief) qos.ownership_strength().value = options_.belief_strength;
