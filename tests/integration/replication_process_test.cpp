@@ -307,12 +307,12 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain, boo
   for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
 }
 
-// Disabled (1 run in 4–5 failed here): with Fast DDS a process started mid-mission receives the
-// transient-local histories in bursts; a sample lost on loopback under load is repaired only at the
-// writer's next heartbeat (3 s by default), so a replica's command can come seconds late, and the
-// unpaced mission (2–5 ms a step) may end before it has caught up again. With a 100 ms heartbeat on
-// every Fast DDS writer (not only the belief writer) it passed 5 of 5.
-TEST(ReplicationProcesses, DISABLED_RestartCatchesUpFastDds) { restart_and_late_start("fastdds", 134, false); }
+// Fast DDS failed this 1 run in 4–5 until deploy/qos/fastdds.xml had 4 MiB socket receive buffers (a
+// restarted process's transient-local history burst overflowed the 208 KiB default) and a 100 ms
+// heartbeat on every writer (a lost sample waited for the 3 s default): a command came seconds late and
+// the unpaced mission (2–5 ms a step) ended first. Under heavy load any process test here can fail on
+// the arbiter's agent lease instead (services/belief/README.md, limits).
+TEST(ReplicationProcesses, RestartCatchesUpFastDds) { restart_and_late_start("fastdds", 134, false); }
 TEST(ReplicationProcesses, RestartAndLateStartCatchUpCycloneDds) { restart_and_late_start("cyclonedds", 135, true); }
 
 // A replica started while the mission runs at full speed (no failover stall): it learns from the
@@ -348,9 +348,8 @@ void late_start(const std::string& vendor, std::uint32_t domain) {
             << "'s b^" << services::status_text(*caught, "snapshot") << ", first own b^" << first << "\n";
 }
 
-// Disabled for the same reason as DISABLED_RestartCatchesUpFastDds (about 1 run in 3 failed; with a
-// 100 ms heartbeat on every Fast DDS writer 3 of 4 passed). Cyclone DDS passes.
-TEST(ReplicationProcesses, DISABLED_LateStartWhileTheMissionRunsFastDds) { late_start("fastdds", 137); }
+// Fast DDS: as for RestartCatchesUpFastDds (failed about 1 run in 3 before).
+TEST(ReplicationProcesses, LateStartWhileTheMissionRunsFastDds) { late_start("fastdds", 137); }
 TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) { late_start("cyclonedds", 136); }
 
 }  // namespace
