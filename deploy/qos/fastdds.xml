@@ -3,13 +3,13 @@
      The transport looks up "beliefguard.participant[.loopback]" and "<topic>.writer" / "<topic>.reader" for each topic. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- Both transports ask for 4 MiB socket receive buffers (the kernel caps them at net.core.rmem_max;
+         Cyclone asks for 1 MiB by default): with the 208 KiB default a late joiner's transient-local burst
+         overflowed its socket (up to 1800 datagrams dropped per late start, each waiting for a NACK round). -->
     <transport_descriptors>
       <!-- TransportOptions::loopback: UDP on 127.0.0.1 only (tests, one host); lo has no multicast, so peers are
            found by unicast on the participant-id ports (the same ports Cyclone DDS uses). No shared memory:
-           one data path for Fast DDS and Cyclone peers alike.
-           Both: 4 MiB socket receive buffers (the kernel caps them at net.core.rmem_max; Cyclone asks for
-           1 MiB by default). With the 208 KiB default a late joiner's transient-local burst overflowed its
-           socket (about 1000 datagrams dropped per late start, each repaired only by another NACK round). -->
+           one data path for Fast DDS and Cyclone peers alike. -->
       <transport_descriptor>
         <transport_id>beliefguard_udp_loopback</transport_id>
         <type>UDPv4</type>
