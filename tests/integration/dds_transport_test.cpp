@@ -464,5 +464,24 @@ TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
   EXPECT_EQ(factory->delete_participant(participant), ReturnCode_t::RETCODE_OK);
 }
 
+// Without a qos_file the transport runs on those defaults (and the 4 MiB receive buffers): its own
+// reader gets its writer's sample (same participant, so no discovery is needed in a bare namespace).
+TEST(DdsQos, FastDdsRunsWithoutAQosFile) {
+  TransportOptions o;
+  o.domain = 56;
+  o.participant_name = "test-defaults";
+  auto t = make_transport("fastdds", o);
+  t->subscribe(Topic::kStatus);
+  t->publish(status(7));
+  std::vector<StatusMsg> got;
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (got.empty() && std::chrono::steady_clock::now() < until) {
+    t->wait(50ms);
+    got = t->take_status();
+  }
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].data, status(7).data);
+}
+
 }  // namespace
 }  // namespace beliefguard::transport
