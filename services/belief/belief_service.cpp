@@ -164,6 +164,13 @@ void BeliefService::on_peer_belief(std::uint32_t replica, std::uint32_t step) {
 }
 
 bool BeliefService::check_behind(Clock::time_point now) {
+  // An input of the next step known lost (a later sample of its writer arrived, e.g. beyond the window
+  // after a hiccup): this replica can never form that step. Give up at once, snapshot in hand or not —
+  // withdrawn, its own reader hears the others' snapshots, and the readers take the standby's beliefs.
+  if (own_belief_ && missed_input(next_step_)) {
+    give_up_own_belief("an input of step " + std::to_string(next_step_) + " was lost");
+    return true;
+  }
   if (!own_belief_ || !newest_peer_step_ || *newest_peer_step_ < next_step_ || (end_steps_ && next_step_ > *end_steps_)) {
     behind_since_.reset();
     return false;
@@ -212,13 +219,11 @@ bool BeliefService::try_adopt(Clock::time_point now) {
   // observations; the replica waits for a snapshot it can go on from (one at the live edge) instead
   // of chasing the history one snapshot at a time.
   if (missed_input(snapshot_->msg.step + 1)) return false;
-  const bool missed = missed_input(next_step_);
-  // A replica with a belief of its own adopts only when it can never form its next step (an input is
-  // known to be lost, e.g. dropped beyond the window while another input was late); it then catches up
-  // again and publishes nothing until it has formed a step itself.
-  if (own_belief_ && !missed) return false;
-  if (!missed && now - *usable_since_ < options_.catch_up_grace) return false;
-  if (own_belief_) give_up_own_belief("an input of step " + std::to_string(next_step_) + " was lost");
+  // A replica with a belief of its own adopts nothing: it first gives its beliefs up (check_behind,
+  // when an input is known lost or the others are ahead) and then catches up, publishing nothing
+  // until it has formed a step itself.
+  if (own_belief_) return false;
+  if (!missed_input(next_step_) && now - *usable_since_ < options_.catch_up_grace) return false;
   const std::uint32_t s = snapshot_->msg.step;
   belief_ = std::move(snapshot_->belief);
   next_step_ = s + 1;
