@@ -33,6 +33,16 @@ std::int64_t parse_ms(const std::string& path, const std::string& attr, const st
   fail(path, attr + "=\"" + value + "\": expected a positive number of milliseconds or infinite");
 }
 
+std::int32_t parse_count(const std::string& path, const std::string& attr, const std::string& value) {
+  try {
+    std::size_t used = 0;
+    const long long n = std::stoll(value, &used);
+    if (used == value.size() && n >= 1 && n <= 1000000) return static_cast<std::int32_t>(n);
+  } catch (const std::exception&) {
+  }
+  fail(path, attr + "=\"" + value + "\": expected a whole number of samples, 1 to 1000000");
+}
+
 /// Cuts the first <tag>…</tag> out of `text` and returns its inside ("" when absent).
 std::string cut_section(std::string& text, const std::string& tag) {
   const std::string open = "<" + tag + ">";
@@ -59,9 +69,9 @@ TopicQos parse_topic(const std::string& path, const std::string& attrs, TopicQos
     } else if (key == "history") {
       q.keep_all = parse_bool_choice(path, key, value, "keep_all", "keep_last");
     } else if (key == "depth") {
-      const std::int64_t d = parse_ms(path, key, value);
-      if (d == kInfinite || d > 1000000) fail(path, "depth=\"" + value + "\" out of range");
-      q.depth = static_cast<std::int32_t>(d);
+      q.depth = parse_count(path, key, value);
+    } else if (key == "late_joiner_depth") {
+      q.late_joiner_depth = parse_count(path, key, value);
     } else if (key == "ownership") {
       q.exclusive = parse_bool_choice(path, key, value, "exclusive", "shared");
     } else if (key == "lease_ms") {
@@ -91,6 +101,7 @@ TopicQos default_qos(Topic t) {
   q.lease_ms = 1000;
   if (t == Topic::kBelief) {
     q.exclusive = true;
+    q.late_joiner_depth = 1;  // a late replica, planner or arbiter needs the newest belief only
     q.lease_ms = 500;
     q.reader_lease_ms = 1000;
     q.deadline_ms = 500;

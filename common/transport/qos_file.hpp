@@ -18,6 +18,9 @@ struct TopicQos {
   bool transient_local = false;
   bool keep_all = false;
   std::int32_t depth = 1000;
+  /// Transient-local: how many of the newest samples a writer keeps for late joiners (0 = depth). Cyclone
+  /// DDS only (durability_service); Fast DDS hands a late joiner its whole writer history.
+  std::int32_t late_joiner_depth = 0;
   bool exclusive = false;
   std::int64_t lease_ms = kInfinite;            // offered by writers (AUTOMATIC liveliness)
   std::int64_t reader_lease_ms = kInfinite;     // requested by readers: finite ones do not match ROS 2 writers

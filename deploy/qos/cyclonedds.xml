@@ -39,12 +39,15 @@
        would not match ROS 2 writers). Belief: exclusive ownership for replica hand-over; the owner's 500 ms
        liveliness lease hands the topic to the standby ~0.5 s after the owner dies (Cyclone 0.10 moves
        ownership on lost liveliness, not on a missed deadline); replicas re-publish every 200 ms while waiting.
-       Readers request 1 s so Fast DDS belief writers (1 s lease, deadline-driven hand-over) still match. -->
+       Readers request 1 s so Fast DDS belief writers (1 s lease, deadline-driven hand-over) still match.
+       late_joiner_depth: what a writer keeps for a late reader (default: depth). A late replica, planner or
+       arbiter needs the newest belief only; the whole 1000-belief history (~6 MB) took a restarted Cyclone
+       replica seconds to receive, behind which the live snapshots queued, and filled each replica's memory. -->
   <BeliefguardQos>
     <Topic name="sensing"     reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="observation" reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="belief"      reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="exclusive"
-           lease_ms="500" reader_lease_ms="1000" deadline_ms="500" reader_deadline_ms="500"/>
+           late_joiner_depth="1" lease_ms="500" reader_lease_ms="1000" deadline_ms="500" reader_deadline_ms="500"/>
     <Topic name="proposal"    reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="command"     reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
     <Topic name="actuation"   reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>

@@ -40,8 +40,9 @@ struct BeliefOptions {
   /// keep a silent owner for as long as its lease holds), and catches up from a snapshot.
   std::chrono::milliseconds behind_grace{1000};
   /// A replica catching up (or caught up from a snapshot) keeps the newest this many steps of
-  /// observations instead of `window`: snapshots and the command history may arrive well behind them.
-  std::uint32_t catch_up_window = 256;
+  /// observations instead of `window`: snapshots and the command history may arrive well behind them
+  /// (a restarted Cyclone replica got the owner's beliefs ~1 s, ~900 steps of an unpaced mission, late).
+  std::uint32_t catch_up_window = 2048;
 };
 
 /// Every received observation is counted exactly once, in exactly one of these.

@@ -509,7 +509,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       break;
     }
     const std::optional<std::uint64_t> decided = tail.poll();
-    if (Clock::now() - last_sample >= 200ms) {
+    if (Clock::now() - last_sample >= 100ms) {  // an unpaced soak runs ~1000 steps a second
       last_sample = Clock::now();
       for (Child& c : children) {
         if (c.pid <= 0 || c.exit) continue;

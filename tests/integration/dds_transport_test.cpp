@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -487,12 +488,34 @@ TEST(DdsQos, BuiltInDefaultsAreTheCycloneProfile) {
     EXPECT_EQ(d.transient_local, f.transient_local);
     EXPECT_EQ(d.keep_all, f.keep_all);
     EXPECT_EQ(d.depth, f.depth);
+    EXPECT_EQ(d.late_joiner_depth, f.late_joiner_depth);
     EXPECT_EQ(d.exclusive, f.exclusive);
     EXPECT_EQ(d.lease_ms, f.lease_ms);
     EXPECT_EQ(d.reader_lease_ms, f.reader_lease_ms);
     EXPECT_EQ(d.deadline_ms, f.deadline_ms);
     EXPECT_EQ(d.reader_deadline_ms, f.reader_deadline_ms);
   }
+}
+
+TEST(DdsQos, ABadCycloneProfileAttributeNamesTheFileAndTheValue) {
+  const std::string path = ::testing::TempDir() + "bad-cyclonedds.xml";
+  auto error_of = [&](const std::string& topic_attrs) {
+    std::ofstream(path) << "<CycloneDDS><BeliefguardQos><Topic name=\"belief\" " << topic_attrs
+                        << "/></BeliefguardQos></CycloneDDS>\n";
+    try {
+      detail::read_cyclone_profile(path, false);
+    } catch (const TransportError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string zero = error_of("late_joiner_depth=\"0\"");
+  EXPECT_NE(zero.find(path), std::string::npos) << zero;
+  EXPECT_NE(zero.find("late_joiner_depth=\"0\": expected a whole number of samples"), std::string::npos) << zero;
+  EXPECT_NE(error_of("late_joiner_depth=\"x\"").find("late_joiner_depth"), std::string::npos);
+  EXPECT_NE(error_of("late_depth=\"1\"").find("unknown attribute late_depth"), std::string::npos);
+  EXPECT_NE(error_of("depth=\"infinite\"").find("depth=\"infinite\": expected a whole number"), std::string::npos);
+  EXPECT_EQ(error_of("late_joiner_depth=\"8\""), "");
 }
 
 TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {

@@ -243,10 +243,14 @@ Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
   dds_qset_durability(qos.get(), q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos.get(), q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
   // Cyclone keeps for late joiners what durability_service's history says (default: the last
-  // sample only), not the writer history: make it the profile's history, as Fast DDS does.
-  if (writer && q.transient_local)
-    dds_qset_durability_service(qos.get(), 0, q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth,
-                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  // sample only), not the writer history: the profile's late_joiner_depth, else its whole history
+  // (as Fast DDS does). Acknowledged samples beyond it are freed.
+  if (writer && q.transient_local) {
+    const bool all = q.keep_all && q.late_joiner_depth == 0;
+    dds_qset_durability_service(qos.get(), 0, all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                                q.late_joiner_depth > 0 ? q.late_joiner_depth : q.depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
   dds_qset_ownership(qos.get(), q.exclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
   if (writer && q.exclusive) dds_qset_ownership_strength(qos.get(), static_cast<std::int32_t>(strength));
   dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, duration_of(writer ? q.lease_ms : q.reader_lease_ms));
