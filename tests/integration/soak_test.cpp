@@ -4,6 +4,7 @@
 // process's memory grows with the steps (DDS domains 187 and 189).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -33,17 +34,29 @@ void soak(const std::string& dds, int domain) {
   // 1, 2) measured at most 177 kB per 1000 steps (the world) and 164 (a replica); a fault-free soak on
   // a loaded machine, 320 (a replica that fell behind twice). 600 leaves room for that and fails a
   // process that keeps ~0.6 kB or more a step (the world kept ~57 bytes: a 50 000-step run shows that).
+  // Each fault carried out inside the judged half may add its step-up (0.6 MB) on top: the faults
+  // cluster there when a replica kill is held for a catch-up (seen: 350 with three faults in it).
   constexpr double kMaxGrowthKbPer1000Steps = 600;
+  constexpr double kStepUpPerFaultKb = 600;
+  auto allowance = [&](const nlohmann::json& m) {
+    const double from = m["from_step"].get<double>(), to = m["to_step"].get<double>(), mid = from + (to - from) / 2;
+    int faults = 0;
+    for (const auto& f : r["faults"])
+      if (f["carried_out"].get<bool>() && f["step"].is_number() && f["step"].get<double>() >= mid &&
+          f["step"].get<double>() <= to)
+        ++faults;
+    return kMaxGrowthKbPer1000Steps + kStepUpPerFaultKb * faults * 1000.0 / std::max(1.0, to - mid);
+  };
   for (const auto& p : r["processes"]) {
     EXPECT_EQ(p["exit"], 0) << p.dump();
     ASSERT_TRUE(p["memory"].is_object()) << "no incarnation long enough to judge: " << p.dump();
     const nlohmann::json& m = p["memory"];
     EXPECT_GT(m["rss_kb_filled"].get<double>(), 0) << p.dump();
     EXPECT_GE(m["samples"].get<int>(), 10) << p.dump();
-    EXPECT_LE(m["growth_kb_per_1000_steps"].get<double>(), kMaxGrowthKbPer1000Steps) << p.dump();
+    EXPECT_LE(m["growth_kb_per_1000_steps"].get<double>(), allowance(m)) << p.dump();
     std::cout << p["name"] << ": steps " << m["from_step"] << "-" << m["to_step"] << ", RSS " << m["rss_kb_filled"]
               << " / " << m["rss_kb_mid"] << " / " << m["rss_kb_end"] << " kB (start, 50%, end), growth "
-              << m["growth_kb_per_1000_steps"] << " kB per 1000 steps, peak " << p["peak_rss_kb"] << " kB\n";
+              << m["growth_kb_per_1000_steps"] << " kB per 1000 steps (allowed " << allowance(m) << "), peak " << p["peak_rss_kb"] << " kB\n";
   }
 }
 
