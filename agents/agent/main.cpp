@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
         services::g_stop_requested);
     log->info("exit {}: {} observations, {} actuations, {} stale commands not executed", code,
               node.observations_published(), node.actuations_published(), node.stale_commands());
+    services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });
 }

@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
               "sensing re-sent {} times",
               code, node.outcome().empty() ? "none" : node.outcome(), node.steps(), c.accepted, c.duplicate,
               c.out_of_order, c.malformed, node.resends());
+    services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });
 }

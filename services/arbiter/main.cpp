@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
     const auto& s = node.summary();
     log->info("exit {}: outcome {}, {} steps, {} interventions, {} fallbacks", code, s.outcome, s.steps, s.interventions,
               s.fallbacks);
+    services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });
 }

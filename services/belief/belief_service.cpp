@@ -77,7 +77,6 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
     return;
   }
   auto& newest = newest_observation_[m.agent];
-  if (!newest || m.step > *newest) newest = m.step;
   if (catch_up_.snapshot_step && m.step <= *catch_up_.snapshot_step) {
     ++counters_.superseded;  // the adopted snapshot already holds it
     return;
@@ -98,6 +97,11 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
     events_.warn(where + " while assembling step " + std::to_string(next_step_) + ": too far ahead, dropped");
     return;
   }
+  // Only a step this replica keeps is evidence that the agent's earlier ones are lost (each writer's
+  // order holds): one dropped as too far ahead proves nothing — a single such sample (a forged one)
+  // would otherwise make every replica give its belief up at once. A replica that is really that far
+  // behind learns it from the others' digests (check_behind).
+  if (!newest || m.step > *newest) newest = m.step;
   if (catching_up && m.step + options_.catch_up_window <= *newest) {
     ++counters_.superseded;  // older than the newest steps kept: a snapshot will cover it
     return;

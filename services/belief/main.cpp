@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
       log->info("caught up: {} snapshot(s) adopted, {} rejected; last from replica {} at step {}; first own belief {}",
                 u.snapshots_adopted, u.snapshots_rejected, u.from_replica.value_or(0), u.snapshot_step.value_or(0),
                 u.first_own_step ? std::to_string(*u.first_own_step) : std::string("none"));
+    services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });
 }

@@ -4,6 +4,9 @@
 #include <arpa/inet.h>
 
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <thread>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
@@ -87,6 +90,16 @@ void log_events(spdlog::logger& log, const NodeEvent& e) {
         break;
     }
   }
+}
+
+void arm_teardown_watchdog(int code, std::chrono::milliseconds limit) {
+  std::thread([code, limit] {
+    std::this_thread::sleep_for(limit);
+    std::fprintf(stderr, "deleting the DDS entities did not finish within %lld ms: exiting with %d without it\n",
+                 static_cast<long long>(limit.count()), code);
+    std::fflush(stderr);
+    std::_Exit(code);
+  }).detach();
 }
 
 void install_stop_handlers() {

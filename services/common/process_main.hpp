@@ -51,6 +51,11 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
 /// the writers are deleted.
 inline constexpr std::chrono::milliseconds kExitLinger{500};
 
+/// Deleting the DDS participant at exit can hang: Fast DDS 2.9 was seen, once in a CI soak, to hang
+/// a replica for 15 s after its last log line (then killed by the launcher). After the work is done
+/// and logged, a process that has not exited `limit` later exits anyway with `code`, saying so.
+void arm_teardown_watchdog(int code, std::chrono::milliseconds limit = std::chrono::milliseconds(5000));
+
 /// Parses flags, runs `body` and maps errors to exit codes: 0 ok, 1 failure, 2 bad input.
 /// `body` returns the exit code.
 template <typename Body>

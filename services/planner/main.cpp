@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
         services::g_stop_requested);
     log->info("exit {}: {} proposals, {} unsafe on purpose ({} of them commanded), {} re-sent", code, node.proposals(),
               node.unsafe_proposals(), node.unsafe_commanded(), node.resent());
+    services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });
 }
