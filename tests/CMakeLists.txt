@@ -75,6 +75,9 @@ beliefguard_test(cli_test
 beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
+beliefguard_test(teardown_watchdog_test
+  SOURCES ${unit}/services/teardown_watchdog_test.cpp
+  LIBS beliefguard_process)
 
 # The distributed mission's integration tests (tests/integration/CMakeLists.txt).
 add_subdirectory(integration)
