@@ -532,7 +532,13 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       err << "beliefguard run: fault " << schedule.plan()[schedule.fired_count()].text << " held until " << waits_for
           << " has caught up\n";
     }
-    while (const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided, catching_up)) {
+    // A soak's plan may outlast its mission: nothing more is injected once the mission is over (a replica
+    // restarted then has nothing to catch up with and would stop with exit code 1).
+    const bool mission_over = children[0].exit.has_value() ||
+                              (decided && scenario.mission.step_limit > 0 && *decided + 1 >= scenario.mission.step_limit);
+    while (!(o.soak && mission_over)) {
+      const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided, catching_up);
+      if (!f) break;
       Child* c = nullptr;
       for (Child& x : children)
         if (x.name == f->process) c = &x;
@@ -634,16 +640,21 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     failed = true;
     err << "beliefguard run: fault " << plan[i].text << " never fired (the mission ended first)\n";
   }
-  // A kill is survived when the mission decided further steps after the process came back.
+  // A kill is survived when the mission decided further steps after the process came back — or, when
+  // the mission ended before its restart was due, when it went on to its end after the kill.
   std::uint64_t kills = 0, survived = 0;
   for (std::size_t i = 0; i < fired.size(); ++i) {
     if (plan[i].action != FaultSpec::Action::kKill || !fired[i].note.empty()) continue;
     ++kills;
+    bool restarted = false;
     for (std::size_t j = i + 1; j < fired.size(); ++j) {
       if (plan[j].process != plan[i].process || plan[j].action != FaultSpec::Action::kRestart) continue;
+      restarted = true;
       if (fired[j].note.empty() && decided_at_stop && (!fired[j].step || *decided_at_stop > *fired[j].step)) ++survived;
       break;
     }
+    if (!restarted && outcome != "none" && decided_at_stop && fired[i].step && *decided_at_stop > *fired[i].step)
+      ++survived;
   }
   if (timed_out) err << "beliefguard run: the mission did not finish within " << o.timeout_s << " s: stopped\n";
   if (bounded_stop) err << "beliefguard run: time bound of " << o.stop_after_s << " s reached: every process stopped\n";
