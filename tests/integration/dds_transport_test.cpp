@@ -404,8 +404,10 @@ TEST(DdsTransport, AliveWritersFollowPeersCycloneDdsToFastDds) {
 
 
 /// Exclusive ownership of the belief topic: the strongest writer's samples reach the readers, and a
-/// writer that withdraws hands the topic over at once, although its participant stays alive (Cyclone DDS
-/// would otherwise keep it owner for as long as its lease holds); its next publish takes the topic back.
+/// writer that withdraws (and stops publishing) hands the topic over, although its participant stays
+/// alive: Cyclone DDS deletes the writer (it would otherwise keep it owner for as long as its lease
+/// holds); Fast DDS keeps it and the readers move on its missed 500 ms deadline. Its next publish takes
+/// the topic back.
 /// The withdrawing participant's own reader, which is how a replica hears the others' snapshots, follows too.
 void withdrawn_owner_hands_over(const std::string& writers, const std::string& reader, std::uint32_t domain) {
   TransportOptions strong_options = options(domain, writers, "test-strong");

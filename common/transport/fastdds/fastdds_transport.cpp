@@ -351,12 +351,10 @@ class FastDdsTransport final : public Transport {
                          std::string("creating the reader of ") + topic_name(t));
   }
 
-  void withdraw(Topic t) override {
-    Endpoint& e = endpoints_[index_of(t)];
-    if (e.writer == nullptr) return;
-    check(publisher_->delete_datawriter(e.writer), std::string("deleting the writer of ") + topic_name(t));
-    e.writer = nullptr;
-  }
+  // Not deleted: Fast DDS readers move ownership on the owner's missed deadline (500 ms in the profiles)
+  // once it stops publishing, and deleting the owner's writer once left a Fast DDS 2.9 reader on the
+  // deleted writer for good (1 run in ~14 under ASan). The caller stops publishing; that is the hand-over.
+  void withdraw(Topic t) override { static_cast<void>(t); }
 
   std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
   std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }

@@ -58,9 +58,10 @@ class Transport {
 
   /// Subscribing is explicit so a process only matches the topics it reads.
   virtual void subscribe(Topic t) = 0;
-  /// Deletes this process's writer of `t`; the next publish on `t` creates it again. With exclusive
-  /// ownership (the belief topic) the readers then move to the next-strongest writer at once: a replica
-  /// that fell behind gives the topic up instead of holding it by its lease. No-op without ownership.
+  /// Gives up this process's writer of `t` until its next publish: with exclusive ownership (the belief
+  /// topic) the readers move to the next-strongest writer, so a replica that fell behind does not hold the
+  /// topic by its lease. Cyclone DDS deletes the writer (readers move at once); Fast DDS keeps it (readers
+  /// move on its missed deadline once it is silent); no-op in memory.
   virtual void withdraw(Topic t) { static_cast<void>(t); }
 
   // Taking: every valid sample received since the last call, in arrival order (never blocks).
