@@ -22,7 +22,7 @@ if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
     # Smoke run so the benchmark cannot rot: 50 steps per vendor and a short ddsperf; it asserts that
     # every step completed and every process exited 0, never a timing (domains 104–107).
     add_test(NAME step_latency_smoke
-      COMMAND step_latency_bench --steps=50 --domain-base=104 --ddsperf-seconds=1)
+      COMMAND ${BELIEFGUARD_TEST_LAUNCHER} $<TARGET_FILE:step_latency_bench> --steps=50 --domain-base=104 --ddsperf-seconds=1)
     set_tests_properties(step_latency_smoke PROPERTIES TIMEOUT 600 LABELS "bench")
   endif()
 endif()

@@ -1,9 +1,15 @@
 include(GoogleTest)
 
 # One executable per test file, so a broken suite does not hide the others.
+# Every test runs in a network namespace of its own where the machine permits it (see the script):
+# another test suite running at the same time on the same domain ids cannot join its missions.
+set(BELIEFGUARD_TEST_LAUNCHER ${CMAKE_CURRENT_SOURCE_DIR}/support/own-network.sh CACHE INTERNAL "")
+
 function(beliefguard_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  # gtest_discover_tests runs the tests (and the listing) through the target's emulator.
+  set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     BELIEFGUARD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -76,7 +82,7 @@ beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(teardown_watchdog_test
-  SOURCES ${unit}/services/teardown_watchdog_test.cpp
+  SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
   LIBS beliefguard_process)
 
 # The distributed mission's integration tests (tests/integration/CMakeLists.txt).
@@ -96,5 +102,6 @@ if(BELIEFGUARD_SANITIZE)
   # (~RTPSWriter, in delete_contained_entities): only that ASan check is off, only for this test.
   set(dds_test_env "ASAN_OPTIONS=new_delete_type_mismatch=0")
 endif()
+set_target_properties(dds_transport_test PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})
 gtest_discover_tests(dds_transport_test DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 30 LABELS "integration" ENVIRONMENT "${dds_test_env}")

@@ -66,6 +66,7 @@ if(TARGET beliefguard_dds)
     GTest::gtest GTest::gtest_main beliefguard_flags)
   add_dependencies(multihost_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
+  set_target_properties(multihost_test PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})
   gtest_discover_tests(multihost_test DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 400 LABELS "multihost" ENVIRONMENT "${process_test_env}")
 endif()
