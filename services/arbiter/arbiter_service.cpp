@@ -20,6 +20,9 @@ constexpr double kSafetyTolerance = 1e-12;
 
 constexpr std::size_t kRepublishDepth = 1000;
 constexpr std::chrono::milliseconds kResumeDiscoveryGrace{5000};
+// Two incarnations of one agent both heard for this long are two live processes, not a restart (its
+// heartbeat period is 250 ms: a sample in flight from the killed one overlaps by far less).
+constexpr std::chrono::milliseconds kClashOverlap{750};
 
 // CommandMsg carries finite numbers only (the transport rejects others).
 double finite_or(double x, double otherwise) { return std::isfinite(x) ? x : otherwise; }
@@ -61,6 +64,7 @@ ArbiterService::ArbiterService(const grid::GridModel& model,
       transport_(transport),
       log_(decision_log),
       paper_(settings.lookahead == Lookahead::kPaper),
+      incarnations_(options_.agent_lease, kClashOverlap),
       beacon_("arbiter") {
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
   if (settings_.fallback && *settings_.fallback >= model_.joint_actions().size())
@@ -110,6 +114,7 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
     record_decision(c);
   }
   summary_.agents_lost = state.agents_lost;
+  summary_.agent_clashes = state.agent_clashes;
   summary_.belief_safety_violations = state.belief_safety_violations;
   judged_through_ = state.judged_through;
   for (double v : state.h_at_start) safe_at_start_.push_back(v >= 0.0);
@@ -184,6 +189,7 @@ void ArbiterService::check_agents(Clock::time_point now) {
   peak_alive_ = std::max(peak_alive_, alive);
   // After the world's end the agents finish and go quiet: that is no loss.
   if (!started_ || finished_ || end_steps_) return;
+  check_clashes(now);
   // A resumed arbiter also counts an agent it never heard from (one that died while the arbiter
   // was down must be noticed too), after a grace for discovery: a restarted participant can take
   // seconds to match every endpoint (Fast DDS, DESIGN §4). A first start waits for the agents'
@@ -213,6 +219,34 @@ void ArbiterService::check_agents(Clock::time_point now) {
     write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
                ",\"silent_ms\":" + std::to_string(silent) + ",\"stalled_ms\":" + std::to_string(stalled) +
                ",\"alive_writers\":" + std::to_string(alive) + ",\"alive_writers_peak\":" + std::to_string(peak_alive_) + "}");
+  }
+}
+
+void ArbiterService::check_clashes(Clock::time_point now) {
+  // Two live processes claiming one agent (a robot started twice, or another mission's agent on
+  // this domain): the replicas keep whichever observation of a step came first, so the joint belief
+  // may hold the other's. Latched like replicas that disagree: only a new mission can trust it again.
+  for (std::size_t r = 0; r < agents_.size(); ++r) {
+    AgentLife& a = agents_[r];
+    const std::string& name = model_.params().robots[r].name;
+    std::vector<std::string> clash = incarnations_.clashing("agent-" + name, now);
+    if (clash == a.clash) continue;
+    std::string list, json;
+    for (const std::string& i : clash) {
+      list += (list.empty() ? "" : ", ") + i;
+      json += (json.empty() ? "" : ",") + json_quote(i);
+    }
+    if (!clash.empty() && a.clash.empty()) {
+      ++summary_.agent_clashes;
+      const std::string what = "two processes claim agent " + name + " (incarnations " + list + ")";
+      events_.error(what + ": the joint belief may hold either's observations; every later step gets the fallback");
+      write_line("{\"event\":\"agent_clash\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
+                 ",\"incarnations\":[" + json + "]}");
+      if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
+    } else if (clash.empty()) {
+      events_.info("agent " + name + ": one live process again (incarnation " + a.incarnation + ")");
+    }
+    a.clash = std::move(clash);
   }
 }
 
@@ -259,8 +293,10 @@ void ArbiterService::take_inputs(Clock::time_point now) {
     const auto fields = parse_status(s.data);
     if (!fields) continue;
     if (const std::string process = status_text(*fields, "process"); process.rfind("agent-", 0) == 0) {
-      if (const auto robot = robot_index(model_, process.substr(6)))
+      if (const auto robot = robot_index(model_, process.substr(6))) {
+        incarnations_.heard(process, status_text(*fields, "incarnation"), now);
         note_alive(*robot, status_text(*fields, "incarnation"), now);
+      }
       continue;
     }
     if (const auto world = world_status(*fields)) {
@@ -574,7 +610,7 @@ void ArbiterService::finish() {
           << ",\"constraint_violations\":" << summary_.constraint_violations
           << ",\"belief_safety_violations\":" << summary_.belief_safety_violations
           << ",\"fallbacks\":" << summary_.fallbacks << ",\"dropped_proposals\":" << summary_.dropped_proposals
-          << ",\"agents_lost\":" << summary_.agents_lost << "}\n";
+          << ",\"agents_lost\":" << summary_.agents_lost << ",\"agent_clashes\":" << summary_.agent_clashes << "}\n";
     log_->flush();
   }
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) + " steps, " +

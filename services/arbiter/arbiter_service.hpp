@@ -47,6 +47,7 @@ struct ArbiterSummary {
   std::uint64_t fallbacks = 0;
   std::uint64_t dropped_proposals = 0;       // out of range, a different second one, or for a decided step
   std::uint64_t agents_lost = 0;             // times an agent was declared lost
+  std::uint64_t agent_clashes = 0;           // times two live processes claimed one agent
 };
 
 class ArbiterService final : public Node {
@@ -100,6 +101,7 @@ class ArbiterService final : public Node {
   void write_line(const std::string& line);
   void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
   void check_agents(Clock::time_point now);
+  void check_clashes(Clock::time_point now);
   void mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now);
   std::string safety_fields() const;
 
@@ -108,6 +110,7 @@ class ArbiterService final : public Node {
     std::string incarnation;
     bool lost = false;
     std::uint32_t lost_at = 0;  // the step awaited when it was declared lost
+    std::vector<std::string> clash;  // the incarnations heard while two or more live ones claim it
   };
 
   const grid::GridModel& model_;
@@ -133,6 +136,7 @@ class ArbiterService final : public Node {
   std::vector<std::int32_t> proposed_;                  // keep_history only
   std::map<std::uint32_t, std::uint32_t> recent_proposals_;  // decided step → its proposal (repeats dropped)
   std::vector<AgentLife> agents_;                       // per robot
+  IncarnationWatch incarnations_;                       // the agents' heartbeats: a restart, or two processes?
   Clock::time_point activity_ = Clock::now();           // the last step opened or decided
   std::int32_t last_alive_ = -2;
   std::int32_t peak_alive_ = -1;                        // most live belief-topic writers seen at once

@@ -92,6 +92,8 @@ DecisionLogState read_decision_log(std::istream& in, const std::string& where, s
         ++state.resumes;
       } else if (*event == "agent_lost") {
         ++state.agents_lost;
+      } else if (*event == "agent_clash") {
+        ++state.agent_clashes;
       }
       continue;
     }

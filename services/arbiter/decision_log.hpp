@@ -29,6 +29,7 @@ struct DecisionLogState {
   bool ended = false;                     // the end line is there: the mission is over
   std::size_t resumes = 0;                // earlier resume lines
   std::uint64_t agents_lost = 0;          // agent_lost lines
+  std::uint64_t agent_clashes = 0;        // agent_clash lines
   std::uint64_t belief_safety_violations = 0;  // as of the last decision line
   std::optional<std::uint32_t> judged_through; // the beliefs that count covers
   std::vector<double> h_at_start;              // h_k(b^0), from step 0's line (empty if a fallback)

@@ -1,8 +1,10 @@
 // The status topic's key=value text and the ready beacon every process sends at start-up.
 #include "status.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <iterator>
 #include <random>
 #include <sstream>
 
@@ -88,6 +90,36 @@ void Heartbeat::tick(transport::Transport& t, std::chrono::steady_clock::time_po
   last_ = now;
   t.publish(transport::StatusMsg{
       format_status({{"process", process_}, {"event", "alive"}, {"incarnation", incarnation_}})});
+}
+
+void IncarnationWatch::heard(const std::string& name, const std::string& incarnation, TimePoint now) {
+  if (incarnation.empty()) return;
+  auto& spans = heard_[name];
+  for (auto it = spans.begin(); it != spans.end();)
+    it = now - it->second.last > lease_ ? spans.erase(it) : std::next(it);
+  const auto [it, inserted] = spans.try_emplace(incarnation, Span{now, now});
+  if (!inserted) it->second.last = std::max(it->second.last, now);
+}
+
+std::vector<std::string> IncarnationWatch::clashing(const std::string& name, TimePoint now) const {
+  const auto found = heard_.find(name);
+  if (found == heard_.end()) return {};
+  std::vector<std::pair<std::string, Span>> live;
+  for (const auto& [incarnation, span] : found->second)
+    if (now - span.last <= lease_) live.emplace_back(incarnation, span);
+  // A restart: the old incarnation's last sample precedes the new one's first (give or take a sample
+  // in flight), so the two spans overlap by less than `overlap`.
+  for (std::size_t i = 0; i < live.size(); ++i)
+    for (std::size_t j = i + 1; j < live.size(); ++j) {
+      const TimePoint from = std::max(live[i].second.first, live[j].second.first);
+      const TimePoint to = std::min(live[i].second.last, live[j].second.last);
+      if (to - from >= overlap_) {
+        std::vector<std::string> out;
+        for (const auto& l : live) out.push_back(l.first);
+        return out;  // std::map order: sorted
+      }
+    }
+  return {};
 }
 
 std::string status_process(const std::string& text) {

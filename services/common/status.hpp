@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "beliefguard/transport/transport.hpp"
 
@@ -60,6 +61,27 @@ class Heartbeat {
   std::chrono::milliseconds period_;
   std::string incarnation_;  // random per process start, hex
   std::optional<std::chrono::steady_clock::time_point> last_;
+};
+
+/// Tells a restarted process from two live processes that claim one name (a robot started twice, or
+/// another mission's agent on this domain). A restarted process's incarnation is first heard after
+/// the old one fell silent; two live ones are heard interleaved. `clashing` names the incarnations
+/// heard in the last `lease` once two of them have both been heard over at least `overlap`.
+class IncarnationWatch {
+ public:
+  using TimePoint = std::chrono::steady_clock::time_point;
+  IncarnationWatch(std::chrono::milliseconds lease, std::chrono::milliseconds overlap)
+      : lease_(lease), overlap_(overlap) {}
+  void heard(const std::string& name, const std::string& incarnation, TimePoint now);
+  /// Empty while at most one incarnation of `name` is live; else every live one, sorted.
+  std::vector<std::string> clashing(const std::string& name, TimePoint now) const;
+
+ private:
+  struct Span {
+    TimePoint first, last;
+  };
+  std::chrono::milliseconds lease_, overlap_;
+  std::map<std::string, std::map<std::string, Span>> heard_;  // name → incarnation → when heard
 };
 
 /// The process a status text names ("" when it names none or is not key=value text).

@@ -35,6 +35,12 @@
 #include <regex>
 #include <set>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "beliefguard/grid/nominal_planner.hpp"
 #include "cli_runner.hpp"
 #endif
@@ -1133,6 +1139,62 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
     EXPECT_LE(number_before(exit_line, "duplicate").value_or(0), copies + world_resends * model.num_robots()) << exit_line;
     EXPECT_EQ(number_before(exit_line, "updates"), ref.steps + 1) << exit_line;
   }
+}
+
+// A second live process claims an agent's name (the robot started twice by mistake, or another
+// mission's agent on this domain): the arbiter tells it from a restart, logs the clash with both
+// incarnations, and from then on commands only the fallback, saying why.
+TEST(FaultsRealProcesses, TwoProcessesClaimingOneAgentGetTheFallbackFromThenOn) {
+  constexpr std::uint32_t kDomain = 155;
+  const std::string file = long_scenario(400);
+  ASSERT_FALSE(file.empty());
+  const fs::path bin = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
+  const fs::path second_log = scratch() / "second-uav.log";
+  // The same command line the launcher gives agent-uav, started by hand just before the run.
+  std::vector<std::string> argv{(bin / "beliefguard-agent").string(), "--scenario", file, "--seed",
+                                std::to_string(kLongSeed), "--dds", "fastdds", "--domain", std::to_string(kDomain),
+                                "--step-timeout-ms", "30000", "--loopback", "--qos",
+                                std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml", "--agent", "uav"};
+  std::vector<char*> args;
+  for (std::string& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, second_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t second = 0;
+  ASSERT_EQ(posix_spawn(&second, args[0], &actions, nullptr, args.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  const RealRun r = run_real("clash", "--dds fastdds --domain " + std::to_string(kDomain) + " --seed " +
+                                          std::to_string(kLongSeed),
+                             std::nullopt, file);
+  ::kill(second, SIGTERM);
+  int status = 0;
+  waitpid(second, &status, 0);
+  ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
+  std::optional<std::size_t> clash;
+  for (std::size_t i = 0; i < r.log.size() && !clash; ++i)
+    if (json_field(r.log[i], "event") == "agent_clash") {
+      clash = i;
+      EXPECT_EQ(json_field(r.log[i], "agent"), "uav") << r.log[i];
+      // Both incarnations are named: two distinct 16-digit hex ids.
+      EXPECT_TRUE(std::regex_search(r.log[i], std::regex(R"re("incarnations":\["[0-9a-f]{16}","[0-9a-f]{16}"\])re")))
+          << r.log[i];
+    }
+  ASSERT_TRUE(clash) << "the arbiter never noticed the second agent-uav\n" << testing::slurp(second_log);
+  std::size_t after = 0;
+  for (std::size_t i = *clash + 1; i < r.log.size(); ++i) {
+    if (!is_decision(r.log[i])) continue;
+    ++after;
+    EXPECT_EQ(json_field(r.log[i], "fallback"), "true") << r.log[i];
+    EXPECT_NE(json_field(r.log[i], "reason").value_or("").find("two processes claim agent uav"), std::string::npos)
+        << r.log[i];
+  }
+  EXPECT_GT(after, 300u) << "the clash is noticed early (both were heard through the 2 s start-up)";
+  EXPECT_EQ(r.summary["unchecked_commands"], 0);
+  ASSERT_FALSE(r.log.empty());
+  EXPECT_EQ(json_field(r.log.back(), "event"), "end");
+  EXPECT_EQ(json_field(r.log.back(), "agent_clashes"), "1") << r.log.back();
 }
 #endif  // BELIEFGUARD_FAULTS_WITH_DDS
 
