@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     // 1.5–4.5 s, DESIGN §4): at 500 ms a standby replica of a mixed run sometimes missed step 0's
     // observations and could never form a belief.
     options.settle = std::chrono::milliseconds(2000);
+    options.end_handshake = std::chrono::milliseconds(5000);
     for (const grid::RobotSpec& r : model.params().robots) options.expect.insert("agent-" + r.name);
     for (std::uint32_t k = 0; k < replicas; ++k) options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");

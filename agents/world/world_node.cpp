@@ -51,11 +51,27 @@ WorldNode::WorldNode(const grid::GridModel& model,
 void WorldNode::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = services::parse_status(s.data);
-    if (!fields || services::status_text(*fields, "event") != "ready") continue;
+    if (!fields) continue;
+    const std::string event = services::status_text(*fields, "event");
     const std::string who = services::status_text(*fields, "process");
+    if (event == "done" && who == "arbiter" && ended_) arbiter_done_ = true;
+    if (event != "ready") continue;
     if (options_.expect.count(who) && ready_.insert(who).second) events_.info(who + " is ready");
   }
-  if (ended_) return;
+  if (ended_) {
+    if (handshake_over_) return;
+    if (arbiter_done_ || options_.end_handshake.count() == 0) {
+      handshake_over_ = true;
+    } else if (now - ended_at_ >= options_.end_handshake) {
+      events_.warn("the arbiter did not announce it was done within " + std::to_string(options_.end_handshake.count()) +
+                   " ms of the end");
+      handshake_over_ = true;
+    } else if (now - sensing_sent_ >= options_.resend_period) {
+      publish_end();
+      publish_step();
+    }
+    return;
+  }
   if (!started_) {
     bool all = true;
     for (const std::string& name : options_.expect) all = all && ready_.count(name) > 0;
@@ -158,12 +174,19 @@ void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
   publish_step();
 }
 
+bool WorldNode::done() const { return ended_ && (options_.end_handshake.count() == 0 || handshake_over_); }
+
 void WorldNode::end(const std::string& outcome) {
   ended_ = true;
+  ended_at_ = Clock::now();
   outcome_ = outcome;
   events_.info("mission ended: " + outcome + " after " + std::to_string(step_) + " steps");
+  publish_end();
+}
+
+void WorldNode::publish_end() {
   transport_.publish(transport::StatusMsg{services::format_status(
-      {{"process", "world"}, {"event", "end"}, {"outcome", outcome}, {"steps", std::to_string(step_)}})});
+      {{"process", "world"}, {"event", "end"}, {"outcome", outcome_}, {"steps", std::to_string(step_)}})});
 }
 
 }  // namespace beliefguard::agents

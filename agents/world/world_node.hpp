@@ -36,6 +36,11 @@ struct WorldOptions {
   /// goes out: the node keeps no per-step history (its memory must not grow with the steps), so
   /// whoever needs the executed list streams it (the process to --executed-log, tests to a vector).
   std::function<void(std::uint32_t step, std::size_t joint_action)> on_executed;
+  /// After the end the world stays up to this long, sending its end status and the final sensing
+  /// again every resend_period, until the arbiter announces it is done: a reader that missed the end
+  /// (behind under load, or the sample unacknowledged when a writer went away) still finishes. 0: the
+  /// world is done at the end (in one process nothing is lost).
+  std::chrono::milliseconds end_handshake{0};
 };
 
 struct ActuationCounters {
@@ -54,7 +59,7 @@ class WorldNode final : public services::Node {
             transport::Transport& transport);
 
   void poll(services::Clock::time_point now) override;
-  bool done() const override { return ended_; }
+  bool done() const override;
   int exit_code() const override { return outcome_ == "aborted" ? 1 : 0; }
 
   const std::string& outcome() const { return outcome_; }  // "" while running
@@ -69,6 +74,7 @@ class WorldNode final : public services::Node {
   void publish_step();
   void apply(std::size_t joint_action, services::Clock::time_point now);
   void end(const std::string& outcome);
+  void publish_end();
 
   const grid::GridModel& model_;
   sim::MissionSettings settings_;
@@ -82,6 +88,9 @@ class WorldNode final : public services::Node {
   std::set<std::string> ready_;
   bool started_ = false;
   bool ended_ = false;
+  services::Clock::time_point ended_at_{};
+  bool arbiter_done_ = false;  // the arbiter announced the end of its work
+  bool handshake_over_ = false;  // the arbiter is done, or end_handshake passed without word from it
   std::string outcome_;
   std::uint32_t step_ = 0;  // the open step
   std::vector<std::optional<grid::Move>> moves_;  // actuations received for the open step

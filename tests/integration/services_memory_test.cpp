@@ -87,7 +87,10 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   std::vector<BeliefService*> beliefs;
   for (std::uint32_t k = 0; k < setup.replicas; ++k) {
     endpoints.push_back(bus->endpoint("belief-" + std::to_string(k)));
-    auto* b = new BeliefService(model, BeliefOptions{k, 8, setup.step_timeout}, *endpoints.back());
+    // A window of 64 steps, not the default 8: on a loaded machine one replica's thread can be
+    // starved while the other carries the mission on; 8 steps behind it would (rightly) drop what is
+    // too far ahead and catch up from a snapshot, and the counters below expect every step consumed.
+    auto* b = new BeliefService(model, BeliefOptions{k, 64, setup.step_timeout}, *endpoints.back());
     beliefs.push_back(b);
     nodes.emplace_back(b);
   }
@@ -402,6 +405,80 @@ TEST(ServicesMemory, NoDecisionBeforeTheDeadlineWithoutAProposal) {
   EXPECT_TRUE(commands[0].fallback);
   EXPECT_EQ(commands[0].proposed, -1);
   EXPECT_NE(commands[0].reason.find("late: the proposal"), std::string::npos) << commands[0].reason;
+}
+
+}  // namespace
+}  // namespace beliefguard::services
+
+namespace beliefguard::services {
+namespace {
+
+// The world's end must reach everyone: it sends its end status (and the final sensing) again until
+// the arbiter says it is done, and gives up waiting after end_handshake, saying so.
+struct EndingWorld {
+  GridScenario sc = scenario("subt-12x12");
+  grid::GridModel model{sc.params};
+  std::shared_ptr<transport::MemoryBus> bus = transport::MemoryBus::create();
+  std::unique_ptr<transport::Transport> world_end = bus->endpoint("world");
+  std::unique_ptr<transport::Transport> peer = bus->endpoint("peer");
+  std::unique_ptr<agents::WorldNode> world;
+  std::vector<std::string> warnings;
+
+  EndingWorld() {
+    sc.mission.step_limit = 1;  // one step, then the end (timeout)
+    agents::WorldOptions o;
+    o.resend_period = 100ms;
+    o.end_handshake = 1000ms;
+    peer->subscribe(transport::Topic::kStatus);
+    world = std::make_unique<agents::WorldNode>(model, sc.mission, o, *world_end);
+    poll();  // nobody to wait for: step 0 opens
+    for (std::uint32_t r = 0; r < model.num_robots(); ++r)
+      peer->publish(transport::ActuationMsg{0, r, static_cast<std::uint8_t>(grid::Move::kStay)});
+    poll();
+  }
+  void poll() {
+    world->poll(Clock::now());
+    for (const NodeEvent& e : world->events().take())
+      if (e.level == EventLevel::kWarn) warnings.push_back(e.text);
+  }
+  std::size_t ends_heard() {
+    std::size_t n = 0;
+    for (const transport::StatusMsg& s : peer->take_status())
+      if (const auto f = parse_status(s.data); f && world_status(*f) && world_status(*f)->end) ++n;
+    return n;
+  }
+};
+
+TEST(WorldEnd, TheEndIsSentAgainUntilTheArbiterIsDone) {
+  EndingWorld w;
+  ASSERT_EQ(w.world->outcome(), "timeout");
+  std::size_t ends = w.ends_heard();
+  EXPECT_EQ(ends, 1u);
+  const auto until = Clock::now() + 350ms;
+  while (Clock::now() < until) {
+    w.poll();
+    EXPECT_FALSE(w.world->done());
+    std::this_thread::sleep_for(5ms);
+  }
+  ends += w.ends_heard();
+  EXPECT_GE(ends, 2u) << "the end status goes out again every resend period";
+  w.peer->publish(transport::StatusMsg{format_status({{"process", "arbiter"}, {"event", "done"}})});
+  w.poll();
+  EXPECT_TRUE(w.world->done());
+  EXPECT_TRUE(w.warnings.empty());
+}
+
+TEST(WorldEnd, WithoutWordFromTheArbiterTheWorldStopsAfterTheHandshakeAndSaysSo) {
+  EndingWorld w;
+  const auto start = Clock::now();
+  while (!w.world->done() && Clock::now() - start < 5s) {
+    w.poll();
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_TRUE(w.world->done());
+  EXPECT_GE(Clock::now() - start, 900ms);
+  ASSERT_EQ(w.warnings.size(), 1u);
+  EXPECT_NE(w.warnings[0].find("did not announce it was done"), std::string::npos) << w.warnings[0];
 }
 
 }  // namespace
