@@ -28,7 +28,10 @@ AgentNode::AgentNode(const grid::GridModel& model, AgentOptions options, transpo
       transport_(transport),
       robot_(find_robot(model, options_.name)),
       beacon_("agent-" + options_.name),
-      heartbeat_("agent-" + options_.name) {
+      heartbeat_("agent-" + options_.name),
+      arbiters_(std::chrono::milliseconds(1000), std::chrono::milliseconds(750)) {
+  if (options_.fallback && *options_.fallback >= model_.joint_actions().size())
+    throw std::invalid_argument("fallback joint action " + std::to_string(*options_.fallback) + " out of range");
   transport_.subscribe(transport::Topic::kSensing);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
@@ -44,6 +47,8 @@ void AgentNode::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = services::parse_status(s.data);
     if (!fields) continue;
+    if (services::status_text(*fields, "process") == "arbiter" && services::status_text(*fields, "event") == "alive")
+      arbiters_.heard("arbiter", services::status_text(*fields, "incarnation"), now);
     const auto world = services::world_status(*fields);
     if (!world) continue;
     started_ = true;
@@ -52,6 +57,15 @@ void AgentNode::poll(Clock::time_point now) {
     } else if (!open_step_ || world->step > *open_step_) {
       open_step_ = world->step;
     }
+  }
+  if (const std::vector<std::string> clash = arbiters_.clashing("arbiter", now); !clash.empty() && !arbiter_clash_) {
+    arbiter_clash_ = true;
+    std::string list;
+    for (const std::string& i : clash) list += (list.empty() ? "" : ", ") + i;
+    events_.error("two arbiters are alive (incarnations " + list + "): their commands cannot be told apart; " +
+                  (options_.fallback ? "this robot executes its part of the fallback (joint action " +
+                                           std::to_string(*options_.fallback) + ") from now on"
+                                     : std::string("the scenario has no fallback: this robot executes nothing from now on")));
   }
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
@@ -109,6 +123,19 @@ void AgentNode::execute_open_command(Clock::time_point now) {
     it = pending_.erase(it);
   }
   if (open != *last_sensed_) return;  // the open step's sensing has not arrived yet
+  if (arbiter_clash_) {
+    // Any of the commands may be the other arbiter's: none is executed; the fallback's move is.
+    refused_commands_ += pending_.size();
+    pending_.clear();
+    // Not for the final positions' sensing: the world has ended and nobody decides on it.
+    if ((last_actuated_ && open <= *last_actuated_) || !options_.fallback || (end_steps_ && open >= *end_steps_)) return;
+    last_actuated_ = open;
+    progressed(now);
+    const grid::Move move = model_.move_of(*options_.fallback, robot_);
+    transport_.publish(transport::ActuationMsg{open, static_cast<std::uint32_t>(robot_), static_cast<std::uint8_t>(move)});
+    ++actuations_published_;
+    return;
+  }
   const auto it = pending_.find(open);
   if (it == pending_.end()) return;
   const transport::CommandMsg c = it->second;

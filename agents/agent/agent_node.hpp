@@ -19,6 +19,9 @@ struct AgentOptions {
   std::string name;  // the robot's name in the scenario
   /// Fault injection for tests: steps whose observation this agent never publishes.
   std::set<std::uint32_t> skip_observation_steps;
+  /// The mission's fallback joint action: this robot's part of it is what it executes, instead of any
+  /// command, once two live arbiters are heard (none: it then executes nothing).
+  std::optional<std::size_t> fallback;
 };
 
 class AgentNode final : public services::Node {
@@ -35,6 +38,8 @@ class AgentNode final : public services::Node {
   /// Commands of steps the world had already closed when they arrived (a restarted agent gets the
   /// earlier steps' commands from the transient-local history): never executed.
   std::uint64_t stale_commands() const { return stale_commands_; }
+  /// Commands not executed because two live arbiters were heard (their commands cannot be told apart).
+  std::uint64_t refused_commands() const { return refused_commands_; }
   /// The step the world has open, as far as this agent knows.
   std::optional<std::uint32_t> open_step() const { return open_step_; }
 
@@ -55,8 +60,11 @@ class AgentNode final : public services::Node {
   std::uint64_t observations_published_ = 0;
   std::uint64_t actuations_published_ = 0;
   std::uint64_t stale_commands_ = 0;
+  std::uint64_t refused_commands_ = 0;
   services::ReadyBeacon beacon_;
   services::Heartbeat heartbeat_;
+  services::IncarnationWatch arbiters_;  // the arbiters' heartbeats
+  bool arbiter_clash_ = false;           // two live arbiters were heard (latched)
 };
 
 }  // namespace beliefguard::agents

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     services::install_stop_handlers();
     const GridScenario scenario = load_scenario(common.scenario);
     const grid::GridModel model(scenario.params);
+    options.fallback = scenario.mission.fallback;
     auto transport = services::open_for(process, common);
     agents::AgentNode node(model, options, *transport);
     services::RunLoopOptions loop;
@@ -26,8 +27,9 @@ int main(int argc, char** argv) {
     const int code = services::run_node(
         node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: {} observations, {} actuations, {} stale commands not executed", code,
-              node.observations_published(), node.actuations_published(), node.stale_commands());
+    log->info("exit {}: {} observations, {} actuations, {} stale commands not executed, {} refused (two arbiters)", code,
+              node.observations_published(), node.actuations_published(), node.stale_commands(),
+              node.refused_commands());
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

@@ -65,7 +65,8 @@ ArbiterService::ArbiterService(const grid::GridModel& model,
       log_(decision_log),
       paper_(settings.lookahead == Lookahead::kPaper),
       incarnations_(options_.agent_lease, kClashOverlap),
-      beacon_("arbiter") {
+      beacon_("arbiter"),
+      heartbeat_("arbiter") {
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
   if (settings_.fallback && *settings_.fallback >= model_.joint_actions().size())
     throw std::invalid_argument("fallback joint action " + std::to_string(*settings_.fallback) + " out of range");
@@ -248,6 +249,22 @@ void ArbiterService::check_clashes(Clock::time_point now) {
     }
     a.clash = std::move(clash);
   }
+  // Another live arbiter (started twice, or another mission's on this domain): the agents cannot tell
+  // its commands from this one's, and stop executing commands (they take the fallback); so does this one.
+  if (const std::vector<std::string> arbiters = incarnations_.clashing("arbiter", now);
+      !arbiters.empty() && !arbiter_clash_) {
+    arbiter_clash_ = true;
+    std::string list, json;
+    for (const std::string& i : arbiters) {
+      list += (list.empty() ? "" : ", ") + i;
+      json += (json.empty() ? "" : ",") + json_quote(i);
+    }
+    const std::string what = "two arbiters are alive (incarnations " + list + "; this one " + heartbeat_.incarnation() + ")";
+    events_.error(what + ": every later step gets the fallback");
+    write_line("{\"event\":\"arbiter_clash\",\"step\":" + std::to_string(step_) + ",\"incarnations\":[" + json +
+               "],\"self\":" + json_quote(heartbeat_.incarnation()) + "}");
+    if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
+  }
 }
 
 void ArbiterService::write_header() {
@@ -268,6 +285,8 @@ void ArbiterService::poll(Clock::time_point now) {
   take_inputs(now);
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
+  heartbeat_.tick(transport_, now);
+  incarnations_.heard("arbiter", heartbeat_.incarnation(), now);  // itself, whether or not it reads its own samples
   // Resumed: the logged commands again (the new writer's transient-local history is empty; agents
   // and replicas ignore repeats), so a late joiner still gets the open step's command.
   for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
@@ -292,6 +311,11 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
     if (!fields) continue;
+    if (status_text(*fields, "process") == "arbiter") {
+      if (status_text(*fields, "event") == "alive")
+        incarnations_.heard("arbiter", status_text(*fields, "incarnation"), now);
+      continue;
+    }
     if (const std::string process = status_text(*fields, "process"); process.rfind("agent-", 0) == 0) {
       if (const auto robot = robot_index(model_, process.substr(6))) {
         incarnations_.heard(process, status_text(*fields, "incarnation"), now);

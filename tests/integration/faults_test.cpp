@@ -1141,6 +1141,66 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   }
 }
 
+/// Starts one of the mission's executables by hand, beside a `beliefguard run` on `domain` (the same
+/// common flags the launcher gives its own processes); its output goes to `log`.
+pid_t start_beside(const std::string& exe, std::uint32_t domain, const std::string& scenario_file,
+                   const std::vector<std::string>& extra, const fs::path& log) {
+  const fs::path bin = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
+  std::vector<std::string> argv{(bin / exe).string(), "--scenario", scenario_file, "--seed",
+                                std::to_string(kLongSeed), "--dds", "fastdds", "--domain", std::to_string(domain),
+                                "--step-timeout-ms", "30000", "--loopback", "--qos",
+                                std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  std::vector<char*> args;
+  for (std::string& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+void stop(pid_t pid) {
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+}
+
+/// `beliefguard run` over Fast DDS on `domain` with one more process started by hand beside it
+/// (`exe` with `extra` flags; its output in `log`), stopped when the run is over.
+RealRun run_with_one_more(const std::string& name, std::uint32_t domain, const std::string& scenario_file,
+                          const std::string& exe, const std::vector<std::string>& extra, const fs::path& log) {
+  const pid_t more = start_beside(exe, domain, scenario_file, extra, log);
+  EXPECT_GT(more, 0) << "cannot start " << exe;
+  RealRun r = run_real(name, "--dds fastdds --domain " + std::to_string(domain) + " --seed " + std::to_string(kLongSeed),
+                       std::nullopt, scenario_file);
+  if (more > 0) stop(more);
+  return r;
+}
+
+/// The index of the first decision-log line of `event`.
+std::optional<std::size_t> first_event(const RealRun& r, const std::string& event) {
+  for (std::size_t i = 0; i < r.log.size(); ++i)
+    if (json_field(r.log[i], "event") == event) return i;
+  return std::nullopt;
+}
+
+/// Every decision after the log line `from` is the fallback, for a reason that contains `why`.
+std::size_t expect_fallbacks_after(const RealRun& r, std::size_t from, const std::string& why) {
+  std::size_t n = 0;
+  for (std::size_t i = from + 1; i < r.log.size(); ++i) {
+    if (!is_decision(r.log[i])) continue;
+    ++n;
+    EXPECT_EQ(json_field(r.log[i], "fallback"), "true") << r.log[i];
+    EXPECT_NE(json_field(r.log[i], "reason").value_or("").find(why), std::string::npos) << r.log[i];
+  }
+  return n;
+}
+
 // A second live process claims an agent's name (the robot started twice by mistake, or another
 // mission's agent on this domain): the arbiter tells it from a restart, logs the clash with both
 // incarnations, and from then on commands only the fallback, saying why.
@@ -1148,53 +1208,47 @@ TEST(FaultsRealProcesses, TwoProcessesClaimingOneAgentGetTheFallbackFromThenOn) 
   constexpr std::uint32_t kDomain = 155;
   const std::string file = long_scenario(400);
   ASSERT_FALSE(file.empty());
-  const fs::path bin = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
   const fs::path second_log = scratch() / "second-uav.log";
-  // The same command line the launcher gives agent-uav, started by hand just before the run.
-  std::vector<std::string> argv{(bin / "beliefguard-agent").string(), "--scenario", file, "--seed",
-                                std::to_string(kLongSeed), "--dds", "fastdds", "--domain", std::to_string(kDomain),
-                                "--step-timeout-ms", "30000", "--loopback", "--qos",
-                                std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml", "--agent", "uav"};
-  std::vector<char*> args;
-  for (std::string& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, second_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t second = 0;
-  ASSERT_EQ(posix_spawn(&second, args[0], &actions, nullptr, args.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  const RealRun r = run_real("clash", "--dds fastdds --domain " + std::to_string(kDomain) + " --seed " +
-                                          std::to_string(kLongSeed),
-                             std::nullopt, file);
-  ::kill(second, SIGTERM);
-  int status = 0;
-  waitpid(second, &status, 0);
+  const RealRun r = run_with_one_more("clash", kDomain, file, "beliefguard-agent", {"--agent", "uav"}, second_log);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
-  std::optional<std::size_t> clash;
-  for (std::size_t i = 0; i < r.log.size() && !clash; ++i)
-    if (json_field(r.log[i], "event") == "agent_clash") {
-      clash = i;
-      EXPECT_EQ(json_field(r.log[i], "agent"), "uav") << r.log[i];
-      // Both incarnations are named: two distinct 16-digit hex ids.
-      EXPECT_TRUE(std::regex_search(r.log[i], std::regex(R"re("incarnations":\["[0-9a-f]{16}","[0-9a-f]{16}"\])re")))
-          << r.log[i];
-    }
+  const std::optional<std::size_t> clash = first_event(r, "agent_clash");
   ASSERT_TRUE(clash) << "the arbiter never noticed the second agent-uav\n" << testing::slurp(second_log);
-  std::size_t after = 0;
-  for (std::size_t i = *clash + 1; i < r.log.size(); ++i) {
-    if (!is_decision(r.log[i])) continue;
-    ++after;
-    EXPECT_EQ(json_field(r.log[i], "fallback"), "true") << r.log[i];
-    EXPECT_NE(json_field(r.log[i], "reason").value_or("").find("two processes claim agent uav"), std::string::npos)
-        << r.log[i];
-  }
-  EXPECT_GT(after, 300u) << "the clash is noticed early (both were heard through the 2 s start-up)";
+  EXPECT_EQ(json_field(r.log[*clash], "agent"), "uav") << r.log[*clash];
+  // Both incarnations are named: two distinct 16-digit hex ids.
+  EXPECT_TRUE(std::regex_search(r.log[*clash], std::regex(R"re("incarnations":\["[0-9a-f]{16}","[0-9a-f]{16}"\])re")))
+      << r.log[*clash];
+  EXPECT_GT(expect_fallbacks_after(r, *clash, "two processes claim agent uav"), 300u)
+      << "the clash is noticed early (both were heard through the 2 s start-up)";
   EXPECT_EQ(r.summary["unchecked_commands"], 0);
   ASSERT_FALSE(r.log.empty());
   EXPECT_EQ(json_field(r.log.back(), "event"), "end");
   EXPECT_EQ(json_field(r.log.back(), "agent_clashes"), "1") << r.log.back();
+}
+
+// A second live arbiter on the domain (started twice, or another mission's): the agents cannot tell
+// its commands from the mission's, so they execute none — only their part of the fallback — and the
+// mission's arbiter, hearing it too, commands the fallback: what the robots did is still what the
+// decision log says (the launcher's audit), and no command is executed unchecked.
+TEST(FaultsRealProcesses, ASecondArbiterMakesEveryAgentTakeTheFallback) {
+  constexpr std::uint32_t kDomain = 156;
+  const std::string file = long_scenario(300);
+  ASSERT_FALSE(file.empty());
+  const fs::path second_log = scratch() / "second-arbiter.log";
+  const fs::path second_decisions = scratch() / "second-arbiter-decisions.jsonl";
+  fs::remove(second_decisions);
+  const RealRun r = run_with_one_more("second-arbiter", kDomain, file, "beliefguard-arbiter",
+                                      {"--algorithm", "filter", "--decision-log", second_decisions.string()}, second_log);
+  ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
+  const std::optional<std::size_t> clash = first_event(r, "arbiter_clash");
+  ASSERT_TRUE(clash) << "the arbiter never noticed the second arbiter\n" << testing::slurp(second_log);
+  EXPECT_GT(expect_fallbacks_after(r, *clash, "two arbiters are alive"), 250u);
+  for (const char* agent : {"agent-uav", "agent-flipper", "agent-segway"}) {
+    const std::string log = r.text(agent);
+    EXPECT_NE(log.find("two arbiters are alive"), std::string::npos) << agent << "\n" << log;
+    EXPECT_GT(number_before(log, "refused \\(two arbiters\\)").value_or(0), 0u) << log;
+  }
+  EXPECT_EQ(r.summary["unchecked_commands"], 0);
+  EXPECT_EQ(json_field(r.log.back(), "event"), "end");
 }
 #endif  // BELIEFGUARD_FAULTS_WITH_DDS
 
