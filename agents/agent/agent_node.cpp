@@ -11,6 +11,8 @@ namespace beliefguard::agents {
 using services::Clock;
 
 namespace {
+constexpr std::size_t kUnconfirmedKept = 64;
+
 std::size_t find_robot(const grid::GridModel& model, const std::string& name) {
   const auto i = services::robot_index(model, name);
   if (!i) {
@@ -49,6 +51,10 @@ void AgentNode::poll(Clock::time_point now) {
     if (!fields) continue;
     if (services::status_text(*fields, "process") == "arbiter" && services::status_text(*fields, "event") == "alive")
       arbiters_.heard("arbiter", services::status_text(*fields, "incarnation"), now);
+    if (services::status_text(*fields, "event") == "belief")
+      if (const auto step = services::status_uint(*fields, "step"))
+        unconfirmed_.erase(unconfirmed_.begin(), unconfirmed_.upper_bound(static_cast<std::uint32_t>(
+                                                     std::min<std::uint64_t>(*step, 0xFFFFFFFFu))));
     const auto world = services::world_status(*fields);
     if (!world) continue;
     started_ = true;
@@ -77,6 +83,7 @@ void AgentNode::poll(Clock::time_point now) {
       // The world re-sends the open step's sensing until the step completes; the observation goes
       // out again with it, so a process that restarted and lost the volatile sample gets it (the
       // replicas count the repeat as a duplicate and consume it once).
+      if (m.step == *last_sensed_) resent_step_ = m.step;
       if (m.step == *last_sensed_ && last_observation_ && last_observation_->step == m.step)
         transport_.publish(*last_observation_);
       continue;
@@ -91,6 +98,14 @@ void AgentNode::poll(Clock::time_point now) {
     last_observation_ = services::to_observation(m);
     transport_.publish(*last_observation_);
     ++observations_published_;
+    if (unconfirmed_.empty()) unconfirmed_sent_ = now;
+    unconfirmed_[m.step] = *last_observation_;
+    while (unconfirmed_.size() > kUnconfirmedKept) unconfirmed_.erase(unconfirmed_.begin());
+  }
+  if (!unconfirmed_.empty() && now - unconfirmed_sent_ >= options_.observation_resend) {
+    for (const auto& [step, o] : unconfirmed_) transport_.publish(o);
+    observations_resent_ += unconfirmed_.size();
+    unconfirmed_sent_ = now;
   }
 
   for (const transport::CommandMsg& c : transport_.take_commands()) {
@@ -123,12 +138,25 @@ void AgentNode::execute_open_command(Clock::time_point now) {
     it = pending_.erase(it);
   }
   if (open != *last_sensed_) return;  // the open step's sensing has not arrived yet
+  if (!last_actuated_ && open > 0 && resent_step_ != open) {
+    // Joined mid-mission (a restart: an agent that was there from the start executes step 0 first).
+    // The earlier steps' sensing can arrive as a burst of history (a Cyclone writer serves its
+    // volatile history to a new Fast DDS reader), each sample looking like the open step until a later
+    // one arrives. Only the open step's sensing is sent again (every resend period, while the world
+    // waits for this robot): that second copy proves the step is open.
+    if (waiting_logged_ != open)
+      events_.info("joined mid-mission: step " + std::to_string(open) +
+                   " is executed once the world sends its sensing again (proof it is the open step)");
+    waiting_logged_ = open;
+    return;
+  }
   if (arbiter_clash_) {
-    // Any of the commands may be the other arbiter's: none is executed; the fallback's move is.
+    // Any of the commands may be the other arbiter's: none is executed, the fallback's move is — still
+    // one step per decided step, so the replicas (which need each step's command) keep pace.
+    if (!pending_.count(open)) return;
     refused_commands_ += pending_.size();
     pending_.clear();
-    // Not for the final positions' sensing: the world has ended and nobody decides on it.
-    if ((last_actuated_ && open <= *last_actuated_) || !options_.fallback || (end_steps_ && open >= *end_steps_)) return;
+    if ((last_actuated_ && open <= *last_actuated_) || !options_.fallback) return;
     last_actuated_ = open;
     progressed(now);
     const grid::Move move = model_.move_of(*options_.fallback, robot_);

@@ -2,6 +2,7 @@
 // and executes its own part of each commanded joint action.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -22,6 +23,8 @@ struct AgentOptions {
   /// The mission's fallback joint action: this robot's part of it is what it executes, instead of any
   /// command, once two live arbiters are heard (none: it then executes nothing).
   std::optional<std::size_t> fallback;
+  /// An observation no replica has formed the step of yet goes out again this often (see unconfirmed_).
+  std::chrono::milliseconds observation_resend{1000};
 };
 
 class AgentNode final : public services::Node {
@@ -40,6 +43,8 @@ class AgentNode final : public services::Node {
   std::uint64_t stale_commands() const { return stale_commands_; }
   /// Commands not executed because two live arbiters were heard (their commands cannot be told apart).
   std::uint64_t refused_commands() const { return refused_commands_; }
+  /// Observations sent again because no replica had formed their step's belief a resend period later.
+  std::uint64_t observations_resent() const { return observations_resent_; }
   /// The step the world has open, as far as this agent knows.
   std::optional<std::uint32_t> open_step() const { return open_step_; }
 
@@ -61,8 +66,18 @@ class AgentNode final : public services::Node {
   std::uint64_t actuations_published_ = 0;
   std::uint64_t stale_commands_ = 0;
   std::uint64_t refused_commands_ = 0;
+  std::uint64_t observations_resent_ = 0;
+  // Observations whose step no replica has announced a belief of, by step (at most kUnconfirmedKept).
+  // The world re-sends only the open step's sensing; a step can close without its belief (a fallback
+  // needs none), and an observation published before the replicas matched a restarted agent's writer
+  // (Fast DDS → Cyclone discovery takes seconds) would otherwise be lost for good, and with it every
+  // later belief. The replicas drop the repeats as duplicates.
+  std::map<std::uint32_t, transport::ObservationMsg> unconfirmed_;
+  services::Clock::time_point unconfirmed_sent_{};
   services::ReadyBeacon beacon_;
   services::Heartbeat heartbeat_;
+  std::optional<std::uint32_t> resent_step_;    // a step whose sensing arrived a second time
+  std::optional<std::uint32_t> waiting_logged_;
   services::IncarnationWatch arbiters_;  // the arbiters' heartbeats
   bool arbiter_clash_ = false;           // two live arbiters were heard (latched)
 };

@@ -27,9 +27,10 @@ int main(int argc, char** argv) {
     const int code = services::run_node(
         node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: {} observations, {} actuations, {} stale commands not executed, {} refused (two arbiters)", code,
-              node.observations_published(), node.actuations_published(), node.stale_commands(),
-              node.refused_commands());
+    log->info("exit {}: {} observations, {} re-sent unconfirmed, {} actuations, {} stale commands not executed, "
+              "{} refused (two arbiters)",
+              code, node.observations_published(), node.observations_resent(), node.actuations_published(),
+              node.stale_commands(), node.refused_commands());
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

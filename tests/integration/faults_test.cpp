@@ -847,6 +847,30 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
   EXPECT_GT(r.decisions.size(), kKillStep + 2);
 }
 
+// Mixed vendors: a Cyclone writer serves its volatile history to a new Fast DDS reader, so the
+// restarted agent gets the earlier steps' sensing as a burst, each sample looking like the open step
+// until a later one arrives. It must execute none of their commands: the world sees no actuation for a
+// closed step (it saw hundreds before the agent waited for the open step's sensing to come again).
+TEST(FaultsRealProcesses, AgentRestartedOverMixedVendorsExecutesNoCommandOfAClosedStep) {
+  const std::string file = long_scenario(600);
+  ASSERT_FALSE(file.empty());
+  const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
+  const RealRun r = run_real("agent-mixed", "--dds mixed --domain 157 --seed " + std::to_string(kLongSeed) +
+                                                " --fault kill:agent-uav@step=200 --fault restart:agent-uav@after=1500",
+                             std::nullopt, file);
+  ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
+  EXPECT_EQ(r.summary.value("outcome", "none"), sim::to_string(ref.outcome));
+  const std::string world_log = r.text("world");
+  EXPECT_EQ(number_before(world_log, "out of order"), 0u) << world_log;
+  const std::string agent_log = r.text("agent-uav");
+  EXPECT_GT(number_before(agent_log, "stale commands not executed").value_or(0), 0u) << agent_log;
+  const auto uav = processes_named(r, "agent-uav");
+  ASSERT_EQ(uav.size(), 1u) << r.summary.dump();
+  EXPECT_EQ(uav[0]["starts"], 2);
+  EXPECT_EQ(uav[0]["exit"], 0);
+  EXPECT_EQ(r.summary["unchecked_commands"], 0);
+}
+
 TEST(FaultsRealProcesses, ArbiterKilledAndRestartedResumesFromTheLogAndTheMissionIsSimulates) {
   constexpr std::uint32_t kKillStep = 30;
   const std::string file = long_scenario(400);
@@ -1126,8 +1150,12 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   expect_decisions_are(r, ref);
   for (const auto& p : r.summary["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
   // Each is counted, once, in its place: nothing consumed twice.
-  // Duplicates: the copies, and any observation the agents re-sent with a re-sent sensing.
+  // Duplicates: the copies, any observation the agents re-sent with a re-sent sensing, and any they
+  // re-sent because no replica had announced its step's belief a second later (a loaded machine).
   const std::uint64_t world_resends = number_before(r.text("world"), "times").value_or(0);
+  std::uint64_t agent_resends = 0;
+  for (const grid::RobotSpec& robot : sc.params.robots)
+    agent_resends += number_before(r.text("agent-" + robot.name), "re-sent unconfirmed").value_or(0);
   for (const char* name : {"belief-0", "belief-1"}) {
     SCOPED_TRACE(name);
     const std::string replica = r.text(name);
@@ -1136,7 +1164,8 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
     EXPECT_EQ(number_before(exit_line, "malformed"), misfit) << exit_line;
     EXPECT_EQ(number_before(exit_line, "out of order"), far_ahead) << exit_line;
     EXPECT_GE(number_before(exit_line, "duplicate").value_or(0), copies) << exit_line;
-    EXPECT_LE(number_before(exit_line, "duplicate").value_or(0), copies + world_resends * model.num_robots()) << exit_line;
+    EXPECT_LE(number_before(exit_line, "duplicate").value_or(0), copies + world_resends * model.num_robots() + agent_resends)
+        << exit_line;
     EXPECT_EQ(number_before(exit_line, "updates"), ref.steps + 1) << exit_line;
   }
 }

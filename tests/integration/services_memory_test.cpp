@@ -483,3 +483,53 @@ TEST(WorldEnd, WithoutWordFromTheArbiterTheWorldStopsAfterTheHandshakeAndSaysSo)
 
 }  // namespace
 }  // namespace beliefguard::services
+
+namespace beliefguard::services {
+namespace {
+
+// An agent sends an observation again until some replica announces the belief of its step: a step
+// can close without its belief (a fallback needs none), and the first copy may have gone out before
+// the replicas matched a restarted agent's writer.
+TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
+  const GridScenario sc = scenario("subt-12x12");
+  const grid::GridModel model(sc.params);
+  auto bus = transport::MemoryBus::create();
+  auto agent_end = bus->endpoint("agent-uav");
+  auto world = bus->endpoint("world");
+  world->subscribe(transport::Topic::kObservation);
+  agents::AgentOptions o;
+  o.name = "uav";
+  o.observation_resend = 100ms;
+  agents::AgentNode agent(model, o, *agent_end);
+  const auto start = Clock::now();
+  std::vector<grid::Cell> starts;
+  for (const grid::RobotSpec& r : sc.params.robots) starts.push_back(r.start);
+  std::mt19937_64 sensing(1);
+  const grid::GridObservation z = model.sense(starts, grid::generate_world(sc.params, 1), sensing);
+  for (std::uint32_t step = 0; step < 2; ++step)
+    world->publish(to_sensing(step, 0, z.robots[0]));
+  agent.poll(start);
+  std::map<std::uint32_t, int> sent;
+  for (const auto& m : world->take_observations()) ++sent[m.step];
+  EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{0, 1}, {1, 1}}));
+  agent.poll(start + 50ms);  // within the period: nothing again
+  EXPECT_TRUE(world->take_observations().empty());
+  agent.poll(start + 150ms);  // no belief yet: both again
+  sent.clear();
+  for (const auto& m : world->take_observations()) ++sent[m.step];
+  EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{0, 1}, {1, 1}}));
+  // A replica formed b^0: only step 1's goes out again; once b^1 is there, nothing.
+  world->publish(transport::StatusMsg{format_status({{"process", "belief-1"}, {"event", "belief"}, {"step", "0"}})});
+  agent.poll(start + 300ms);
+  sent.clear();
+  for (const auto& m : world->take_observations()) ++sent[m.step];
+  EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{1, 1}}));
+  world->publish(transport::StatusMsg{format_status({{"process", "belief-0"}, {"event", "belief"}, {"step", "1"}})});
+  agent.poll(start + 450ms);
+  agent.poll(start + 600ms);
+  EXPECT_TRUE(world->take_observations().empty());
+  EXPECT_EQ(agent.observations_resent(), 3u);
+}
+
+}  // namespace
+}  // namespace beliefguard::services
