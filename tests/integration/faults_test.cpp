@@ -35,11 +35,8 @@
 #include <regex>
 #include <set>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include "beliefguard/grid/nominal_planner.hpp"
 #include "cli_runner.hpp"
@@ -1180,17 +1177,7 @@ pid_t start_beside(const std::string& exe, std::uint32_t domain, const std::stri
                                 "--step-timeout-ms", "30000", "--loopback", "--qos",
                                 std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml"};
   argv.insert(argv.end(), extra.begin(), extra.end());
-  std::vector<char*> args;
-  for (std::string& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
+  return testing::spawn_to_file(argv, log, true);
 }
 
 void stop(pid_t pid) {

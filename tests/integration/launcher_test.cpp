@@ -187,15 +187,8 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
 pid_t start_watch(const std::vector<std::string>& extra, const fs::path& out_file) {
   std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "watch", "--dds", "cyclonedds", "--loopback", "--json"};
   args.insert(args.end(), extra.begin(), extra.end());
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t pid = testing::spawn_to_file(args, out_file, false);
+  EXPECT_GT(pid, 0) << "cannot start " << args[0];
   return pid;
 }
 
