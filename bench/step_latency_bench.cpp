@@ -41,6 +41,7 @@
 #include "arbiter_service.hpp"
 #include "belief_service.hpp"
 #include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/grid_truth.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
 #include "grid_codec.hpp"
 #include "planner_service.hpp"
@@ -453,25 +454,18 @@ const Model& model() {
 /// number of steps can be driven.
 class Truth {
  public:
-  Truth(const grid::GridModel& m, std::uint64_t seed)
-      : m_(m), world_(grid::generate_world(m.params(), seed)), motion_(seed * 2 + 1), sensing_(seed * 2 + 2) {
-    for (const grid::RobotSpec& r : m.params().robots) positions_.push_back(r.start);
-  }
+  Truth(const grid::GridModel& m, std::uint64_t seed) : truth_(m, seed) {}
   std::vector<transport::ObservationMsg> observe(std::uint32_t step) {
-    const grid::GridObservation z = m_.sense(positions_, world_, sensing_);
+    const grid::GridObservation z = truth_.sense();
     std::vector<transport::ObservationMsg> out;
     for (std::size_t i = 0; i < z.robots.size(); ++i)
       out.push_back(services::to_observation(services::to_sensing(step, static_cast<std::uint32_t>(i), z.robots[i])));
     return out;
   }
-  void move(std::size_t joint_action) { positions_ = m_.move(positions_, joint_action, motion_); }
+  void move(std::size_t joint_action) { truth_.move(joint_action); }
 
  private:
-  const grid::GridModel& m_;
-  grid::GridWorld world_;
-  std::mt19937_64 motion_;
-  std::mt19937_64 sensing_;
-  std::vector<grid::Cell> positions_;
+  sim::GridTruth truth_;  // the world process's truth: the bench plays the world
 };
 
 transport::StatusMsg world_status(const std::string& event, const std::string& key, std::uint32_t value) {

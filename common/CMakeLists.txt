@@ -12,6 +12,10 @@ add_library(beliefguard_math
   src/grid/grid_model.cpp
   src/grid/grid_oracle.cpp
   src/grid/nominal_planner.cpp
+  src/sim/belief_safety_audit.cpp
+  src/sim/grid_step.cpp
+  src/sim/flat_mission.cpp
+  src/sim/grid_truth.cpp
   src/sim/mission.cpp
   src/sim/mission_svg.cpp
   src/sim/evaluation.cpp

@@ -60,9 +60,8 @@ beliefguard_service_executable(beliefguard-arbiter arbiter/main.cpp beliefguard_
 # agents/ (robot agents, the world) sit beside services/ in the layout but build with it.
 add_subdirectory(${PROJECT_SOURCE_DIR}/agents ${PROJECT_BINARY_DIR}/agents)
 
-# `beliefguard run` (the launcher) lives in the CLI; it replays the decision log with the world's streams.
+# `beliefguard run` (the launcher) lives in the CLI; it replays the decision log with the mission engine.
 target_sources(beliefguard PRIVATE cli/run_command.cpp cli/fault_plan.cpp cli/decision_log_check.cpp cli/watch_command.cpp)
 target_link_libraries(beliefguard PRIVATE nlohmann_json::nlohmann_json)
 target_sources(beliefguard PRIVATE cli/placement.cpp)
-target_link_libraries(beliefguard PRIVATE beliefguard_world_node)
 target_compile_definitions(beliefguard PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

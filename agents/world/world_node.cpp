@@ -9,23 +9,9 @@ namespace beliefguard::agents {
 
 using services::Clock;
 
-std::uint64_t derive_stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  // Must stay bit-identical to derive_seed in common/src/sim/mission.cpp.
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 namespace {
-std::optional<std::string> outcome_at(const grid::GridModel& model,
-                                      const grid::GridWorld& world,
-                                      const std::vector<grid::Cell>& positions) {
-  const std::vector<std::size_t> carriers = model.params().carriers();
-  for (std::size_t k : carriers)
-    if (!world.habitable[positions[k]]) return std::string("failure");
-  for (std::size_t k : carriers)
-    if (positions[k] == world.sample) return std::string("success");
+std::optional<std::string> outcome_of(const sim::GridTruth& truth) {
+  if (const std::optional<sim::Outcome> o = truth.outcome()) return std::string(sim::to_string(*o));
   return std::nullopt;
 }
 }  // namespace
@@ -38,12 +24,9 @@ WorldNode::WorldNode(const grid::GridModel& model,
       settings_(settings),
       options_(std::move(options)),
       transport_(transport),
-      world_(grid::generate_world(model.params(), options_.seed)),
-      motion_rng_(derive_stream_seed(options_.seed, 1)),
-      sensing_rng_(derive_stream_seed(options_.seed, 2)),
+      truth_(model, options_.seed),
       moves_(model.num_robots()),
       created_(Clock::now()) {
-  for (const grid::RobotSpec& r : model.params().robots) positions_.push_back(r.start);
   transport_.subscribe(transport::Topic::kActuation);
   transport_.subscribe(transport::Topic::kStatus);
 }
@@ -136,8 +119,8 @@ void WorldNode::start(Clock::time_point now) {
   progressed(now);
   events_.info("every process is up: starting the mission (seed " + std::to_string(options_.seed) + ")");
   // b_0's observation is taken where the robots start, as in run_mission.
-  z_ = model_.sense(positions_, world_, sensing_rng_);
-  if (const auto outcome = outcome_at(model_, world_, positions_)) {
+  z_ = truth_.sense();
+  if (const auto outcome = outcome_of(truth_)) {
     end(*outcome);
     publish_step();
     return;
@@ -156,11 +139,11 @@ void WorldNode::publish_step() {
 void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
   progressed(now);
   if (options_.on_executed) options_.on_executed(step_, joint_action);
-  positions_ = model_.move(positions_, joint_action, motion_rng_);
-  z_ = model_.sense(positions_, world_, sensing_rng_);
+  truth_.move(joint_action);
+  z_ = truth_.sense();
   ++step_;
   for (auto& mv : moves_) mv.reset();
-  std::optional<std::string> outcome = outcome_at(model_, world_, positions_);
+  std::optional<std::string> outcome = outcome_of(truth_);
   if (!outcome && step_ >= settings_.step_limit) outcome = "timeout";
   if (outcome) {
     // The end first, then the last sensing: the belief of the final positions still gets computed

@@ -1,6 +1,6 @@
-// The world simulator: the mission's ground truth (the world generate_world draws, true positions)
-// with run_mission's motion and sensing streams, so a seed gives the same mission in one process
-// and across processes. It stands in for the robots' physics (ROS/Gazebo in the field).
+// The world simulator: the mission's ground truth (sim::GridTruth, the same as run_mission's), so a
+// seed gives the same mission in one process and across processes. It stands in for the robots'
+// physics (ROS/Gazebo in the field).
 #pragma once
 
 #include <cstdint>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/sim/grid_truth.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
@@ -64,7 +65,7 @@ class WorldNode final : public services::Node {
 
   const std::string& outcome() const { return outcome_; }  // "" while running
   std::uint32_t steps() const { return step_; }
-  const grid::GridWorld& world() const { return world_; }
+  const grid::GridWorld& world() const { return truth_.world(); }
   const ActuationCounters& counters() const { return counters_; }
   /// How often the open step's sensing was sent again (resend_period elapsed before it completed).
   std::uint64_t resends() const { return resends_; }
@@ -80,10 +81,7 @@ class WorldNode final : public services::Node {
   sim::MissionSettings settings_;
   WorldOptions options_;
   transport::Transport& transport_;
-  grid::GridWorld world_;
-  std::mt19937_64 motion_rng_;
-  std::mt19937_64 sensing_rng_;
-  std::vector<grid::Cell> positions_;
+  sim::GridTruth truth_;
   grid::GridObservation z_;  // the sensing of the open step
   std::set<std::string> ready_;
   bool started_ = false;
@@ -100,8 +98,5 @@ class WorldNode final : public services::Node {
   services::Clock::time_point created_;
   std::optional<services::Clock::time_point> all_ready_;
 };
-
-/// run_mission's stream derivation (splitmix64 over seed and stream id): 1 = motion, 2 = sensing.
-std::uint64_t derive_stream_seed(std::uint64_t seed, std::uint64_t stream);
 
 }  // namespace beliefguard::agents

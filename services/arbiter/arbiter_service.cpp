@@ -8,15 +8,11 @@
 #include <stdexcept>
 #include <utility>
 
-#include "beliefguard/synthesis/all_constraints_oracle.hpp"
 #include "grid_codec.hpp"
 #include "json_text.hpp"
 
 namespace beliefguard::services {
 namespace {
-
-// Rounding at h = 0 must not count as leaving the safe set (as run_mission).
-constexpr double kSafetyTolerance = 1e-12;
 
 constexpr std::size_t kRepublishDepth = 1000;
 constexpr std::chrono::milliseconds kResumeDiscoveryGrace{5000};
@@ -118,7 +114,7 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
   summary_.agent_clashes = state.agent_clashes;
   summary_.belief_safety_violations = state.belief_safety_violations;
   judged_through_ = state.judged_through;
-  for (double v : state.h_at_start) safe_at_start_.push_back(v >= 0.0);
+  if (!state.h_at_start.empty()) audit_.restore(state.h_at_start, state.belief_safety_violations);
   step_ = static_cast<std::uint32_t>(state.decisions.size());
   forget_old_steps();  // a long log: only the recent steps' digests and proposals are kept
   resumed_ = true;
@@ -422,14 +418,12 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
   if (!judged_.count(m.step) && !judged_before_resume) {
     if (const auto b = unflatten(model_, m)) {
       judged_[m.step] = true;
-      std::vector<double> h;
-      for (std::size_t k : model_.params().carriers()) h.push_back(model_.h(*b, k));
+      const std::vector<double> h = sim::carrier_h(model_, *b);
       if (m.step == 0) {
-        for (double v : h) safe_at_start_.push_back(v >= 0.0);
-      } else if (safe_at_start_.size() == h.size() && (!end_steps_ || m.step <= *end_steps_)) {
-        bool violated = false;
-        for (std::size_t k = 0; k < h.size(); ++k) violated = violated || (safe_at_start_[k] && h[k] < -kSafetyTolerance);
-        summary_.belief_safety_violations += violated ? 1 : 0;
+        audit_.start(h);
+      } else if (audit_.started() && (!end_steps_ || m.step <= *end_steps_)) {
+        audit_.judge(h);
+        summary_.belief_safety_violations = audit_.violations();
       }
     }
   }
@@ -512,22 +506,13 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
     for (const auto& o : in.observations) z.robots.push_back(*o);
     previous = grid::PreviousGridStep{*previous_belief_, std::move(z)};
   }
-  const grid::GridOracle oracle(model_, settings_.lookahead, b, previous ? &*previous : nullptr);
-  DecisionOptions o;
-  o.alpha0 = settings_.alpha0;
-  o.fallback = settings_.fallback;
-  o.algorithm = options_.algorithm;
-  DecisionReport report;
-  if (options_.algorithm == Algorithm::kFilter && model_.params().carriers().size() > 1) {
-    const AllConstraintsOracle all(oracle, settings_.alpha0);
-    report = decide(all, o, proposed);
-  } else {
-    report = decide(oracle, o, proposed);
-  }
+  const sim::GridStepDecision d =
+      sim::decide_grid_step(model_, {settings_.alpha0, settings_.lookahead, settings_.fallback},
+                            options_.algorithm, b, previous ? &*previous : nullptr, proposed);
+  const DecisionReport& report = d.report;
   const std::size_t taken = report.action;
-  std::vector<double> h;
-  for (std::size_t k : model_.params().carriers()) h.push_back(model_.h(b, k));
-  const double h_min = h.empty() ? 0.0 : *std::min_element(h.begin(), h.end());
+  const std::vector<double>& h = d.h;
+  const double h_min = d.h_min;
   const std::optional<double> margin = report.candidates[taken].margin;
   const bool violation = report.feasible && !report.candidates[taken].admissible;
 

@@ -6,13 +6,15 @@
 #include <cstdint>
 #include <map>
 #include <optional>
-#include <set>
 #include <ostream>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "beliefguard/grid/grid_model.hpp"
 #include "beliefguard/grid/grid_oracle.hpp"
+#include "beliefguard/sim/belief_safety_audit.hpp"
+#include "beliefguard/sim/grid_step.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 #include "beliefguard/transport/transport.hpp"
@@ -125,7 +127,7 @@ class ArbiterService final : public Node {
   std::optional<grid::GridBelief> previous_belief_;     // b^{t−1} (paper lookahead)
   std::optional<std::uint32_t> previous_step_;
   std::optional<std::string> inconsistent_;             // latched: every later step gets the fallback
-  std::vector<bool> safe_at_start_;
+  sim::BeliefSafetyAudit audit_;
   std::map<std::uint32_t, bool> judged_;                // belief steps counted for belief safety
   std::optional<std::uint32_t> end_steps_;
   std::optional<Clock::time_point> end_seen_;

@@ -12,6 +12,7 @@
 #include "beliefguard/belief/belief_filter.hpp"
 #include "beliefguard/config/safety_spec.hpp"
 #include "beliefguard/io/model_loader.hpp"
+#include "beliefguard/sim/flat_mission.hpp"
 #include "beliefguard/synthesis/flat_oracle.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 #include "json_out.hpp"
@@ -278,32 +279,8 @@ void write_table_row(std::ostream& out,
   out << report.reason << '\n';
 }
 
-DecisionReport decide_at(const ShieldSetup& s,
-                         const Belief& b,
-                         const PreviousStep* previous,
-                         std::optional<std::size_t> nominal) {
-  const FlatOracle oracle(s.model, s.constraints, s.lookahead, b, previous);
-  DecisionOptions options;
-  options.algorithm = s.algorithm;
-  options.alpha0 = s.spec.alpha0;
-  options.fallback = s.spec.fallback;
-  return decide(oracle, options, nominal);
-}
-
-/// The myopic reward-maximising action that ignores every barrier: the closed loop's nominal planner.
-std::size_t unconstrained_best(const Mpomdp& m, const Belief& b) {
-  const Eigen::VectorXd r = expected_rewards(m, b) * m.utility_sign();
-  std::size_t best = 0;
-  for (Eigen::Index a = 1; a < r.size(); ++a)
-    if (r[a] > r[static_cast<Eigen::Index>(best)] + kTieTolerance * std::max(1.0, std::abs(r[static_cast<Eigen::Index>(best)])))
-      best = static_cast<std::size_t>(a);
-  return best;
-}
-
-double team_h(const ShieldSetup& s, const Belief& b) {
-  double h = std::numeric_limits<double>::infinity();
-  for (const NamedBarrier& c : s.constraints) h = std::min(h, c.barrier.evaluate(b));
-  return h;
+sim::FlatDecisionSettings decision_settings(const ShieldSetup& s) {
+  return {s.constraints, s.algorithm, s.lookahead, s.spec.alpha0, s.spec.fallback};
 }
 
 struct LoopSummary {
@@ -323,41 +300,28 @@ LoopSummary closed_loop(const ShieldSetup& s,
                         std::ostream* json,
                         std::ostream* table) {
   const Mpomdp& m = s.model;
-  std::mt19937_64 rng(seed);
-  auto draw = [&rng](const auto& weights) {
-    std::discrete_distribution<std::size_t> d(weights.begin(), weights.end());
-    return d(rng);
-  };
-  std::vector<double> start(m.start.data(), m.start.data() + m.start.size());
-  std::size_t state = draw(start);
+  const sim::FlatDecisionSettings settings = decision_settings(s);
+  sim::FlatTruth truth(m, seed);
   Belief b = m.start;
   std::optional<PreviousStep> previous;
   LoopSummary summary;
-  summary.min_h = team_h(s, b);
+  summary.min_h = sim::min_h(sim::constraint_h(s.constraints, b));
   for (std::size_t t = 0; t < steps; ++t) {
-    const std::size_t nominal = unconstrained_best(m, b);
+    const std::size_t nominal = sim::myopic_action(m, b);
     std::size_t action = nominal;
     DecisionReport report;
     if (shielded) {
-      report = decide_at(s, b, previous ? &*previous : nullptr, nominal);
+      report = sim::decide_flat_step(m, settings, b, previous ? &*previous : nullptr, nominal);
       action = report.action;
       summary.interventions += report.filtered ? 1 : 0;
       summary.infeasible += report.feasible ? 0 : 1;
     }
-    // True motion and observation, drawn from the model itself.
-    std::vector<double> row(m.num_states(), 0.0);
-    for (TransitionMatrix::InnerIterator it(m.transitions[action], static_cast<Eigen::Index>(state)); it; ++it)
-      row[static_cast<std::size_t>(it.col())] = it.value();
-    state = draw(row);
-    const ObservationMatrix& o = m.observations[action];
-    std::vector<double> zrow(m.num_joint_observations(), 0.0);
-    for (Eigen::Index z = 0; z < o.outerSize(); ++z) zrow[static_cast<std::size_t>(z)] = o.coeff(static_cast<Eigen::Index>(state), z);
-    const std::size_t z = draw(zrow);
+    const std::size_t z = truth.step(action);
     Belief next = update(m, b, action, z);
-    const double h_after = team_h(s, next);
+    const double h_after = sim::min_h(sim::constraint_h(s.constraints, next));
     if (shielded) {
-      if (json) write_decision(*json, t, report, state, z, h_after);
-      if (table) write_table_row(*table, m, t, report, m.states[state]);
+      if (json) write_decision(*json, t, report, truth.state(), z, h_after);
+      if (table) write_table_row(*table, m, t, report, m.states[truth.state()]);
     }
     summary.min_h = std::min(summary.min_h, h_after);
     summary.unsafe_beliefs += h_after < 0.0 ? 1 : 0;
@@ -365,7 +329,7 @@ LoopSummary closed_loop(const ShieldSetup& s,
     b = std::move(next);
     ++summary.steps;
   }
-  summary.final_state = state;
+  summary.final_state = truth.state();
   return summary;
 }
 
@@ -466,7 +430,8 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
       if (s.algorithm == Algorithm::kFilter && !nominal)
         throw TraceFailure{kExitBadInput, trace_error(reader.name(), line->line,
                                                       "algorithm 'filter' needs a NOMINAL joint action (third field)")};
-      const DecisionReport report = decide_at(s, b, previous ? &*previous : nullptr, nominal);
+      const DecisionReport report = sim::decide_flat_step(s.model, decision_settings(s), b,
+                                                          previous ? &*previous : nullptr, nominal);
       if (table)
         write_table_row(out, m, step, report);
       else

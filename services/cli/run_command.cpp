@@ -2,18 +2,17 @@
 // collect the outcome from the arbiter's decision log, replay it for the picture, stop everybody.
 #include "run_command.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fcntl.h>
-
 #include <atomic>
-#include <cstdio>
-#include <cstring>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -27,13 +26,13 @@
 #include <vector>
 
 #include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/mission.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
 #include "commands.hpp"
 #include "decision_log_check.hpp"
 #include "fault_plan.hpp"
 #include "json_text.hpp"
 #include "placement.hpp"
-#include "world_node.hpp"
 
 extern char** environ;
 
@@ -287,51 +286,6 @@ std::uint64_t field_uint(const std::string& line, const std::string& key) {
   } catch (const std::exception&) {
     return 0;
   }
-}
-
-// Replays the logged commands through the model from the seed (the world's streams), which gives
-// the picture's trajectory and beliefs — and checks that the log is enough to replay the mission.
-sim::MissionResult replay(const grid::GridModel& model,
-                          std::uint64_t seed,
-                          const std::vector<std::pair<std::size_t, std::size_t>>& proposed_taken) {
-  sim::MissionResult r;
-  r.world = grid::generate_world(model.params(), seed);
-  std::mt19937_64 motion(agents::derive_stream_seed(seed, 1));
-  std::mt19937_64 sensing(agents::derive_stream_seed(seed, 2));
-  std::vector<grid::Cell> positions;
-  for (const grid::RobotSpec& s : model.params().robots) positions.push_back(s.start);
-  r.trajectory.push_back(positions);
-  auto min_h = [&](const grid::GridBelief& b) {
-    double m = 1e300;
-    for (std::size_t k : model.params().carriers()) m = std::min(m, model.h(b, k));
-    return m;
-  };
-  std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, model.sense(positions, r.world, sensing));
-  if (!b) return r;
-  r.h_trace.push_back(min_h(*b));
-  r.min_h = r.h_trace.back();
-  for (std::size_t t = 0; t < proposed_taken.size(); ++t) {
-    sim::StepRecord rec;
-    rec.step = t;
-    rec.positions = positions;
-    rec.proposed = proposed_taken[t].first;
-    rec.taken = proposed_taken[t].second;
-    rec.intervened = rec.taken != rec.proposed;
-    for (std::size_t k : model.params().carriers()) rec.h.push_back(model.h(*b, k));
-    rec.h_min = min_h(*b);
-    positions = model.move(positions, rec.taken, motion);
-    auto next = model.update(*b, rec.taken, model.sense(positions, r.world, sensing));
-    if (!next) break;
-    b = std::move(next);
-    r.h_trace.push_back(min_h(*b));
-    r.min_h = std::min(r.min_h, r.h_trace.back());
-    r.interventions += rec.intervened ? 1 : 0;
-    r.steps_taken.push_back(std::move(rec));
-    r.trajectory.push_back(positions);
-  }
-  r.steps = r.steps_taken.size();
-  r.final_belief = *b;
-  return r;
 }
 
 }  // namespace
@@ -591,7 +545,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const std::vector<std::string> lines = read_lines(decision_log);
   std::string outcome = "none";
   std::uint64_t steps = 0, interventions = 0, violations = 0, belief_violations = 0;
-  std::vector<std::pair<std::size_t, std::size_t>> proposed_taken;
+  std::vector<sim::LoggedStep> logged;
   for (const std::string& line : lines) {
     if (services::json_field(line, "event") == "end") {
       outcome = services::json_field(line, "outcome").value_or("none");
@@ -600,16 +554,27 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       violations = field_uint(line, "constraint_violations");
       belief_violations = field_uint(line, "belief_safety_violations");
     } else if (services::json_field(line, "command")) {
-      const std::size_t taken = field_uint(line, "command");
-      const auto p = services::json_field(line, "proposed");
-      proposed_taken.emplace_back(p && *p != "null" ? field_uint(line, "proposed") : taken, taken);
+      sim::LoggedStep step;
+      step.commanded = field_uint(line, "command");
+      if (const auto p = services::json_field(line, "proposed"); p && *p != "null")
+        step.proposed = field_uint(line, "proposed");
+      logged.push_back(step);
     }
   }
-  if (!proposed_taken.empty() || outcome != "none") {
-    const sim::MissionResult picture = replay(model, o.seed, proposed_taken);
-    sim::MissionSvgOptions svg;
-    svg.title = scenario.name + " · " + o.algorithm + " · seed " + std::to_string(o.seed) + " · " + o.dds;
-    std::ofstream(out_dir / "mission.svg") << sim::mission_svg(model, picture, svg);
+  if (!logged.empty() || outcome != "none") {
+    // The picture is the mission the log holds, lived again by the one mission engine: for a run
+    // that commanded what the policy decides it is byte for byte `simulate --svg` of the same seed.
+    const sim::Policy policy = sim::policy_for(*algorithm_from_string(o.algorithm));
+    try {
+      const sim::MissionResult picture =
+          sim::replay_mission(model, scenario.mission, policy, o.seed, logged);
+      sim::MissionSvgOptions svg;
+      svg.title = sim::mission_title(scenario.name, policy, o.seed, scenario.mission.lookahead);
+      std::ofstream(out_dir / "mission.svg", std::ios::binary)
+          << sim::mission_svg(model, picture, svg);
+    } catch (const std::exception& e) {
+      err << "beliefguard run: the decision log does not replay: " << e.what() << '\n';
+    }
   }
 
   // Every joint action the world executed must be in the decision log for its step, with its

@@ -156,8 +156,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
 
   if (options.svg) {
     sim::MissionSvgOptions picture;
-    picture.title = scenario.name + " · " + sim::to_string(*policy) + " · seed " + std::to_string(options.seed) +
-                    " · lookahead " + to_string(settings.lookahead);
+    picture.title = sim::mission_title(scenario.name, *policy, options.seed, settings.lookahead);
     std::ofstream file(*options.svg, std::ios::binary);
     file << sim::mission_svg(*model, result, picture);
     file.close();

@@ -52,7 +52,18 @@ void expect_run_is_simulate(const std::string& vendor, std::uint32_t domain, std
     EXPECT_EQ(decisions[t]["proposed"], ref.steps_taken[t].proposed) << "step " << t;
     EXPECT_EQ(decisions[t]["fallback"], false) << "step " << t;
   }
-  EXPECT_TRUE(std::filesystem::exists(out / "mission.svg"));
+  // The picture is the mission, drawn once: byte for byte what simulate draws for the seed.
+  const std::filesystem::path simulated = out / "simulate.svg";
+  const testing::CliRun sim_run =
+      testing::run_cli("simulate --scenario " + kScenario + " --seed " + std::to_string(seed) +
+                       " --policy filter --svg " + simulated.string());
+  ASSERT_EQ(sim_run.exit_code, 0) << sim_run.err;
+  const std::string picture = testing::slurp(out / "mission.svg");
+  EXPECT_NE(picture.find(std::string("outcome: <tspan font-weight=\"bold\">") +
+                         sim::to_string(ref.outcome)),
+            std::string::npos);
+  EXPECT_TRUE(picture == testing::slurp(simulated))
+      << "run's mission.svg differs from simulate --svg";
 }
 
 TEST(MissionProcesses, FastDds) { expect_run_is_simulate("fastdds", 81, 3, 1); }

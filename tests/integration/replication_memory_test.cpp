@@ -54,11 +54,8 @@ class Replication : public ::testing::Test {
         t_(Clock::now()) {
     feed_->subscribe(transport::Topic::kBelief);
     feed_->subscribe(transport::Topic::kStatus);
-    std::mt19937_64 rng(agents::derive_stream_seed(3, 2));
-    const grid::GridWorld world = grid::generate_world(model_.params(), 3);
-    std::vector<grid::Cell> positions;
-    for (const grid::RobotSpec& r : model_.params().robots) positions.push_back(r.start);
-    for (int k = 0; k < 8; ++k) z_.push_back(model_.sense(positions, world, rng));
+    sim::GridTruth truth(model_, 3);  // the robots stay on their start cells
+    for (int k = 0; k < 8; ++k) z_.push_back(truth.sense());
   }
 
   void start_b() {

@@ -23,7 +23,6 @@
 #include "cli_runner.hpp"
 #include "grid_codec.hpp"
 #include "status.hpp"
-#include "world_node.hpp"
 
 namespace beliefguard {
 namespace {
@@ -48,17 +47,13 @@ std::string long_scenario() {
 // b^0 … b^steps of the fault-free mission (run_mission's actions through the world's streams, as
 // `beliefguard run` replays its log), as the digests every replica must publish.
 std::vector<std::string> reference_digests(const grid::GridModel& model, std::uint64_t seed, const sim::MissionResult& ref) {
-  const grid::GridWorld world = grid::generate_world(model.params(), seed);
-  std::mt19937_64 motion(agents::derive_stream_seed(seed, 1));
-  std::mt19937_64 sensing(agents::derive_stream_seed(seed, 2));
-  std::vector<grid::Cell> positions;
-  for (const grid::RobotSpec& s : model.params().robots) positions.push_back(s.start);
-  std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, model.sense(positions, world, sensing));
+  sim::GridTruth truth(model, seed);
+  std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, truth.sense());
   std::vector<std::string> out;
   out.push_back(services::hex_digest(transport::belief_digest(services::flatten(*b))));
   for (const sim::StepRecord& rec : ref.steps_taken) {
-    positions = model.move(positions, rec.taken, motion);
-    b = model.update(*b, rec.taken, model.sense(positions, world, sensing));
+    truth.move(rec.taken);
+    b = model.update(*b, rec.taken, truth.sense());
     if (!b) break;
     out.push_back(services::hex_digest(transport::belief_digest(services::flatten(*b))));
   }

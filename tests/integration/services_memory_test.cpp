@@ -225,11 +225,11 @@ class BeliefReplica : public ::testing::Test {
         replica_endpoint_(bus_->endpoint("belief-0")),
         replica_(model_, BeliefOptions{0, 8, 5000ms}, *replica_endpoint_) {
     feed_->subscribe(transport::Topic::kBelief);
-    std::mt19937_64 rng(agents::derive_stream_seed(3, 2));
-    world_ = grid::generate_world(model_.params(), 3);
-    for (const grid::RobotSpec& r : model_.params().robots) positions_.push_back(r.start);
-    z0_ = model_.sense(positions_, world_, rng);
-    z1_ = model_.sense(positions_, world_, rng);
+    sim::GridTruth truth(model_, 3);
+    world_ = truth.world();
+    positions_ = truth.positions();
+    z0_ = truth.sense();
+    z1_ = truth.sense();
   }
   transport::ObservationMsg observation(std::uint32_t step, std::uint32_t agent, const grid::GridObservation& z) {
     return to_observation(to_sensing(step, agent, z.robots[agent]));

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "beliefguard/sim/seed_streams.hpp"
+
 namespace beliefguard::sim {
 namespace {
 
@@ -63,7 +65,11 @@ PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionS
         steps_to_success += static_cast<double>(m.steps);
         break;
       case Outcome::kFailure: ++p.failures; break;
-      case Outcome::kTimeout: ++p.timeouts; break;
+      case Outcome::kTimeout:
+      case Outcome::kCompleted:  // a grid mission ends by its step limit as timeout; kept for
+                                 // -Wswitch
+        ++p.timeouts;
+        break;
     }
     interventions += static_cast<double>(m.interventions);
     p.constraint_violations += m.constraint_violations;
@@ -111,11 +117,7 @@ Interval wilson_interval(std::size_t k, std::size_t n, double z) {
 }
 
 std::uint64_t world_seed(std::uint64_t seed, std::size_t i) {
-  // SplitMix64: neighbouring evaluation seeds give unrelated worlds.
-  std::uint64_t x = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(i) + 1);
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
+  return derive_seed(seed, static_cast<std::uint64_t>(i));
 }
 
 std::vector<PolicySummary> evaluate(const grid::GridModel& model, const EvaluationOptions& options) {

@@ -12,7 +12,9 @@
 #include <string>
 
 #include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/evaluation.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
+#include "beliefguard/sim/seed_streams.hpp"
 
 namespace beliefguard::sim {
 namespace {
@@ -237,6 +239,62 @@ TEST(MissionSvg, DrawsTheMapTheTrajectoryAndTheInterventions) {
     return;
   }
   FAIL() << "no filtered mission changed the Segway's move in 20 worlds";
+}
+
+}  // namespace
+}  // namespace beliefguard::sim
+
+namespace beliefguard::sim {
+namespace {
+
+std::vector<LoggedStep> logged_steps(const MissionResult& r) {
+  std::vector<LoggedStep> out;
+  for (const StepRecord& s : r.steps_taken) out.push_back({s.proposed, s.taken});
+  return out;
+}
+
+TEST(MissionReplay, TheLoggedCommandsReplayToTheSameMissionAndPicture) {
+  const grid::GridModel& m = model("subt-12x12");
+  const MissionSettings& settings = scenario("subt-12x12").mission;
+  for (std::uint64_t seed : {1u, 3u, 10u}) {
+    const MissionResult ref = run_mission(m, settings, Policy::kFilter, seed);
+    const MissionResult again =
+        replay_mission(m, settings, Policy::kFilter, seed, logged_steps(ref));
+    EXPECT_EQ(again.outcome, ref.outcome) << "seed " << seed;
+    EXPECT_EQ(again.steps, ref.steps);
+    EXPECT_EQ(again.interventions, ref.interventions);
+    EXPECT_EQ(again.belief_safety_violations, ref.belief_safety_violations);
+    EXPECT_EQ(again.h_trace, ref.h_trace);
+    const std::string title =
+        mission_title("subt-12x12", Policy::kFilter, seed, settings.lookahead);
+    EXPECT_EQ(mission_svg(m, again, {36, title}), mission_svg(m, ref, {36, title}))
+        << "seed " << seed;
+  }
+}
+
+TEST(MissionReplay, ACommandOtherThanThePolicysIsExecutedAndCounted) {
+  const grid::GridModel& m = model("subt-12x12");
+  const MissionSettings& settings = scenario("subt-12x12").mission;
+  const MissionResult ref = run_mission(m, settings, Policy::kFilter, 3);
+  ASSERT_GE(ref.steps, 2u);
+  std::vector<LoggedStep> logged = logged_steps(ref);
+  logged.resize(2);
+  logged[0] = {std::nullopt, 0};  // a fallback (every robot stays) with no proposal
+  const MissionResult r = replay_mission(m, settings, Policy::kFilter, 3, logged);
+  ASSERT_EQ(r.steps, 2u);
+  EXPECT_EQ(r.steps_taken[0].taken, 0u);
+  EXPECT_EQ(r.trajectory[1], r.trajectory[0]);  // nobody moved
+  EXPECT_EQ(r.steps_taken[0].proposed,
+            ref.steps_taken[0].proposed);  // the planner's, none was logged
+  logged[1].commanded = 125;
+  EXPECT_THROW((void)replay_mission(m, settings, Policy::kFilter, 3, logged),
+               std::invalid_argument);
+}
+
+TEST(SeedStreams, EvaluationWorldsAndMissionStreamsShareOneDerivation) {
+  EXPECT_EQ(world_seed(7, 3), derive_seed(7, 3));
+  EXPECT_NE(derive_seed(7, kMotionStream), derive_seed(7, kSensingStream));
+  static_assert(derive_seed(1, 1) != derive_seed(1, 2));
 }
 
 }  // namespace
