@@ -15,7 +15,10 @@ add_library(beliefguard_math
   src/sim/belief_safety_audit.cpp
   src/sim/grid_step.cpp
   src/sim/flat_mission.cpp
+  src/sim/flat_mission_model.cpp
+  src/sim/grid_mission_model.cpp
   src/sim/grid_truth.cpp
+  src/sim/mission_model.cpp
   src/sim/mission.cpp
   src/sim/mission_svg.cpp
   src/sim/evaluation.cpp
@@ -38,13 +41,15 @@ target_link_libraries(beliefguard_dpomdp PUBLIC beliefguard_io_common PRIVATE be
 add_library(beliefguard_io STATIC src/io/model_loader.cpp)
 target_link_libraries(beliefguard_io PUBLIC beliefguard_pomdp beliefguard_dpomdp PRIVATE beliefguard_flags)
 
-# beliefguard_config: safety spec files (YAML); kept out of the maths so that stays Eigen-only.
+# beliefguard_config: safety spec and scenario files (YAML), kept out of the maths so that stays
+# Eigen-only, and the mission loader over them and the model parsers.
 add_library(beliefguard_config
   src/config/safety_spec.cpp
   src/config/scenario.cpp
+  src/config/mission_loader.cpp
 )
 target_include_directories(beliefguard_config PUBLIC include)
-target_link_libraries(beliefguard_config PUBLIC beliefguard_math PRIVATE yaml-cpp beliefguard_flags)
+target_link_libraries(beliefguard_config PUBLIC beliefguard_math beliefguard_io PRIVATE yaml-cpp beliefguard_flags)
 
 # beliefguard_transport: the transport interface, receipt validation and the in-memory transport
 # (standard library only). The vendor transports (Fast DDS, Cyclone DDS) live in transport/ beside it.

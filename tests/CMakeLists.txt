@@ -59,6 +59,7 @@ beliefguard_test(grid_test
   LIBS beliefguard_math)
 beliefguard_test(sim_test
   SOURCES ${unit}/grid/nominal_planner_test.cpp ${unit}/sim/mission_test.cpp ${unit}/config/scenario_test.cpp
+          ${unit}/sim/mission_model_test.cpp
   LIBS beliefguard_config)
 beliefguard_test(evaluation_test
   SOURCES ${unit}/sim/evaluation_test.cpp

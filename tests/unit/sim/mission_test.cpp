@@ -119,6 +119,9 @@ TEST(Mission, RecordsAreConsistentWithTheOutcome) {
         case Outcome::kTimeout:
           EXPECT_EQ(r.steps, settings.step_limit);
           break;
+        case Outcome::kCompleted:
+          ADD_FAILURE() << "a grid mission ends by success, failure or timeout";
+          break;
       }
       // Only the last position may end the mission.
       for (std::size_t t = 0; t < r.steps; ++t) {
