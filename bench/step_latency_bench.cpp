@@ -7,7 +7,6 @@
 // Linux, so the processes' clocks agree. The same services' code run in this process over the
 // in-memory transport (no DDS, no thread wake-ups) gives the compute floor of a step.
 #include <benchmark/benchmark.h>
-
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -40,10 +39,10 @@
 
 #include "arbiter_service.hpp"
 #include "belief_service.hpp"
+#include "beliefguard/config/mission_loader.hpp"
 #include "beliefguard/config/scenario.hpp"
-#include "beliefguard/sim/grid_truth.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
-#include "grid_codec.hpp"
+#include "mission_codec.hpp"
 #include "planner_service.hpp"
 #include "status.hpp"
 #include "transport_factory.hpp"
@@ -439,33 +438,34 @@ void bm_ddsperf(benchmark::State& state, const std::string& mode) {
 // ---- the pipeline over DDS: real service processes, this process as the world and the agents ----------------
 
 struct Model {
-  GridScenario scenario;
-  grid::GridModel model;
-  explicit Model(const std::string& path) : scenario(load_scenario(path)), model(scenario.params) {}
+  std::unique_ptr<sim::MissionModel> mission;
+  explicit Model(const std::string& path)
+      : mission(load_mission(MissionFiles{path, "", "", {}, {}, {}})) {}
 };
 const Model& model() {
   static const Model m(g_settings.scenario);
   return m;
 }
 
-/// The ground truth the observations are drawn from: the robots move as commanded (the model's own
-/// motion noise) and sense the world generate_world drew, so every observation is possible under the
-/// model. Outcomes are not judged: the carrier may reach the sample and the mission goes on, so any
-/// number of steps can be driven.
+/// The ground truth the observations are drawn from (the world process's: the bench plays the
+/// world), so every observation is possible under the model. Outcomes are not judged: the carrier
+/// may reach the sample and the mission goes on, so any number of steps can be driven.
 class Truth {
  public:
-  Truth(const grid::GridModel& m, std::uint64_t seed) : truth_(m, seed) {}
+  Truth(const sim::MissionModel& m, std::uint64_t seed) : m_(m), truth_(m.truth(seed)) {}
   std::vector<transport::ObservationMsg> observe(std::uint32_t step) {
-    const grid::GridObservation z = truth_.sense();
     std::vector<transport::ObservationMsg> out;
-    for (std::size_t i = 0; i < z.robots.size(); ++i)
-      out.push_back(services::to_observation(services::to_sensing(step, static_cast<std::uint32_t>(i), z.robots[i])));
+    const std::optional<sim::JointObservation>& z = truth_->observation();
+    for (std::size_t i = 0; z && i < z->size(); ++i)
+      out.push_back(services::to_observation(
+          services::to_sensing(m_, step, static_cast<std::uint32_t>(i), (*z)[i])));
     return out;
   }
-  void move(std::size_t joint_action) { truth_.move(joint_action); }
+  void move(std::size_t joint_action) { truth_->execute(joint_action); }
 
  private:
-  sim::GridTruth truth_;  // the world process's truth: the bench plays the world
+  const sim::MissionModel& m_;
+  std::unique_ptr<sim::MissionTruth> truth_;
 };
 
 transport::StatusMsg world_status(const std::string& event, const std::string& key, std::uint32_t value) {
@@ -525,7 +525,10 @@ class AgentEndpoint {
 class Pipeline {
  public:
   Pipeline(const std::string& vendor, std::uint32_t domain)
-      : vendor_(vendor), domain_(domain), dir_(scratch_root() / vendor), truth_(model().model, g_settings.seed) {}
+      : vendor_(vendor),
+        domain_(domain),
+        dir_(scratch_root() / vendor),
+        truth_(*model().mission, g_settings.seed) {}
 
   /// Starts the services and waits until they are up and matched; "" or why not.
   std::string start() {
@@ -567,8 +570,9 @@ class Pipeline {
       world_->subscribe(transport::Topic::kBelief);
       world_->subscribe(transport::Topic::kProposal);
     }
-    for (const grid::RobotSpec& r : model().model.params().robots)
-      agents_.push_back(std::make_unique<AgentEndpoint>(open(agents_vendor, "agent-" + r.name), mutex_, cv_));
+    for (const std::string& name : model().mission->agent_names())
+      agents_.push_back(
+          std::make_unique<AgentEndpoint>(open(agents_vendor, "agent-" + name), mutex_, cv_));
 
     // The services announce themselves until the world's first status: wait for all three.
     std::set<std::string> ready;
@@ -823,7 +827,7 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   auto round_trip = [&](std::uint32_t step, std::chrono::milliseconds resend) -> std::optional<double> {
     const auto deadline = Clock::now() + 20s;
     Clock::time_point sent = Clock::now();
-    t->publish(transport::ProposalMsg{step, 0, "ping"});
+    t->publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
     auto last = sent;
     while (Clock::now() < deadline) {
       (void)t->wait(10ms);
@@ -831,7 +835,7 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
         if (c.step == step) return us_between(sent, Clock::now());
       if (Clock::now() - last > resend) {
         last = sent = Clock::now();
-        t->publish(transport::ProposalMsg{step, 0, "ping"});
+        t->publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
       }
     }
     return std::nullopt;
@@ -850,7 +854,7 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
     us.push_back(*rt);
     std::this_thread::sleep_for(g_settings.gap);
   }
-  t->publish(transport::ProposalMsg{0, 0, "end"});
+  t->publish(transport::ProposalMsg{.step = 0, .joint_action = 0, .source = "end"});
   if (!children.wait_all(10s) || !children.failures().empty()) fail("pong: " + children.failures());
   const Stats s = stats_of(us);
   rtt_results()["transport-" + vendor].rtt = s;
@@ -872,15 +876,12 @@ void bm_step_compute(benchmark::State& state) {
   auto tp = bus->endpoint("planner");
   auto ta = bus->endpoint("arbiter");
   agent->subscribe(transport::Topic::kCommand);
-  services::BeliefService belief(m.model, services::BeliefOptions{}, *tb);
-  services::PlannerOptions po;
-  po.nominal = m.scenario.mission.planner;
-  services::PlannerService planner(m.model, po, *tp);
+  services::BeliefService belief(*m.mission, services::BeliefOptions{}, *tb);
+  services::PlannerService planner(*m.mission, services::PlannerOptions{}, *tp);
   services::ArbiterOptions ao;
-  ao.algorithm = Algorithm::kFilter;
   ao.step_timeout = std::chrono::milliseconds(g_settings.step_timeout_ms);
-  services::ArbiterService arbiter(m.model, m.scenario.mission, ao, *ta, nullptr);
-  Truth truth(m.model, g_settings.seed);
+  services::ArbiterService arbiter(*m.mission, ao, *ta, nullptr);
+  Truth truth(*m.mission, g_settings.seed);
   std::vector<double> us, belief_us, planner_us, arbiter_us;
   std::uint32_t t = 0;
   for (auto _ : state) {

@@ -16,7 +16,7 @@ target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config beli
 find_package(spdlog REQUIRED)
 
 add_library(beliefguard_service_common STATIC
-  common/grid_codec.cpp
+  common/mission_codec.cpp
   common/status.cpp
   common/node.cpp
   common/json_text.cpp

@@ -10,7 +10,7 @@ function(beliefguard_test name)
   add_executable(${name} ${ARG_SOURCES})
   # gtest_discover_tests runs the tests (and the listing) through the target's emulator.
   set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
     BELIEFGUARD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "grid_codec.hpp"
+#include "mission_codec.hpp"
 
 namespace beliefguard::agents {
 
@@ -13,33 +13,41 @@ using services::Clock;
 namespace {
 constexpr std::size_t kUnconfirmedKept = 64;
 
-std::size_t find_robot(const grid::GridModel& model, const std::string& name) {
-  const auto i = services::robot_index(model, name);
+std::string list_of(const std::vector<std::uint32_t>& v) {
+  std::string out;
+  for (std::uint32_t x : v) out += (out.empty() ? "" : ",") + std::to_string(x);
+  return "{" + out + "}";
+}
+
+std::size_t find_agent(const sim::MissionModel& model, const std::string& name) {
+  const auto i = model.agent_index(name);
   if (!i) {
     std::string names;
-    for (const grid::RobotSpec& r : model.params().robots) names += (names.empty() ? "" : ", ") + r.name;
-    throw std::invalid_argument("--agent " + name + ": the scenario's robots are " + names);
+    for (const std::string& n : model.agent_names()) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("--agent " + name + ": the model's agents are " + names);
   }
   return *i;
 }
 }  // namespace
 
-AgentNode::AgentNode(const grid::GridModel& model, AgentOptions options, transport::Transport& transport)
+AgentNode::AgentNode(const sim::MissionModel& model,
+                     AgentOptions options,
+                     transport::Transport& transport)
     : model_(model),
       options_(std::move(options)),
       transport_(transport),
-      robot_(find_robot(model, options_.name)),
-      beacon_("agent-" + options_.name),
-      heartbeat_("agent-" + options_.name),
+      robot_(find_agent(model, options_.name)),
+      beacon_("agent-" + options_.name, model.identity()),
+      heartbeat_("agent-" + options_.name, model.identity()),
+      gate_("agent-" + options_.name, model.identity()),
       arbiters_(std::chrono::milliseconds(1000), std::chrono::milliseconds(750)) {
-  if (options_.fallback && *options_.fallback >= model_.joint_actions().size())
-    throw std::invalid_argument("fallback joint action " + std::to_string(*options_.fallback) + " out of range");
   transport_.subscribe(transport::Topic::kSensing);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
 }
 
 bool AgentNode::done() const {
+  if (!gate_.refused().empty()) return true;
   // The last sensing (of the final positions) is still turned into an observation: the final
   // belief is judged by the safety counters.
   return end_steps_ && last_sensed_ && *last_sensed_ >= *end_steps_;
@@ -48,7 +56,7 @@ bool AgentNode::done() const {
 void AgentNode::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = services::parse_status(s.data);
-    if (!fields) continue;
+    if (!fields || !gate_.admit(*fields)) continue;
     if (services::status_text(*fields, "process") == "arbiter" && services::status_text(*fields, "event") == "alive")
       arbiters_.heard("arbiter", services::status_text(*fields, "incarnation"), now);
     if (services::status_text(*fields, "event") == "belief")
@@ -68,11 +76,15 @@ void AgentNode::poll(Clock::time_point now) {
     arbiter_clash_ = true;
     std::string list;
     for (const std::string& i : clash) list += (list.empty() ? "" : ", ") + i;
-    events_.error("two arbiters are alive (incarnations " + list + "): their commands cannot be told apart; " +
-                  (options_.fallback ? "this robot executes its part of the fallback (joint action " +
-                                           std::to_string(*options_.fallback) + ") from now on"
-                                     : std::string("the scenario has no fallback: this robot executes nothing from now on")));
+    events_.error(
+        "two arbiters are alive (incarnations " + list +
+        "): their commands cannot be told apart; " +
+        (model_.fallback()
+             ? "this agent executes its part of the fallback (joint action " +
+                   std::to_string(*model_.fallback()) + ") from now on"
+             : std::string("the model has no fallback: this agent executes nothing from now on")));
   }
+  if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
   heartbeat_.tick(transport_, now);
@@ -110,9 +122,19 @@ void AgentNode::poll(Clock::time_point now) {
 
   for (const transport::CommandMsg& c : transport_.take_commands()) {
     if (last_actuated_ && c.step <= *last_actuated_) continue;  // a repeat of an executed command
-    if (c.joint_action >= model_.joint_actions().size()) {
+    if (c.joint_action >= model_.num_joint_actions()) {
       events_.error("command for step " + std::to_string(c.step) + " names joint action " +
                     std::to_string(c.joint_action) + ": out of range, not executed");
+      continue;
+    }
+    // A robot node executes its entry of local_actions: one that disagrees with the joint action
+    // would have the team act on two different commands.
+    if (!c.local_actions.empty() &&
+        c.local_actions != services::local_actions(model_, c.joint_action)) {
+      events_.error("command for step " + std::to_string(c.step) + ": local actions " +
+                    list_of(c.local_actions) + " disagree with joint action " +
+                    std::to_string(c.joint_action) + " = " +
+                    list_of(services::local_actions(model_, c.joint_action)) + ": not executed");
       continue;
     }
     const auto [it, inserted] = pending_.emplace(c.step, c);
@@ -129,15 +151,19 @@ void AgentNode::execute_open_command(Clock::time_point now) {
   // the step last sensed is the open one unless the world's status already announced a later one;
   // commands of earlier steps (a restarted agent gets them from the transient-local history) are
   // dropped unexecuted.
-  if (!last_sensed_) return;
-  const std::uint32_t open = open_step_ ? std::max(*open_step_, *last_sensed_) : *last_sensed_;
+  // A flat model observes only after acting: step 0 has no sensing, the world's step status opens
+  // it.
+  std::optional<std::uint32_t> sensed = last_sensed_;
+  if (!sensed && !model_.observes_at_start() && open_step_ == 0u) sensed = 0;
+  if (!sensed) return;
+  const std::uint32_t open = open_step_ ? std::max(*open_step_, *sensed) : *sensed;
   for (auto it = pending_.begin(); it != pending_.end() && it->first < open;) {
     ++stale_commands_;
     events_.info("command for step " + std::to_string(it->first) + " arrived after the world closed that step (open: " +
                  std::to_string(open) + "): not executed");
     it = pending_.erase(it);
   }
-  if (open != *last_sensed_) return;  // the open step's sensing has not arrived yet
+  if (open != *sensed) return;  // the open step's sensing has not arrived yet
   if (!last_actuated_ && open > 0 && resent_step_ != open) {
     // Joined mid-mission (a restart: an agent that was there from the start executes step 0 first).
     // The earlier steps' sensing can arrive as a burst of history (a Cyclone writer serves its
@@ -156,12 +182,10 @@ void AgentNode::execute_open_command(Clock::time_point now) {
     if (!pending_.count(open)) return;
     refused_commands_ += pending_.size();
     pending_.clear();
-    if ((last_actuated_ && open <= *last_actuated_) || !options_.fallback) return;
+    if ((last_actuated_ && open <= *last_actuated_) || !model_.fallback()) return;
     last_actuated_ = open;
     progressed(now);
-    const grid::Move move = model_.move_of(*options_.fallback, robot_);
-    transport_.publish(transport::ActuationMsg{open, static_cast<std::uint32_t>(robot_), static_cast<std::uint8_t>(move)});
-    ++actuations_published_;
+    actuate(open, *model_.fallback());
     return;
   }
   const auto it = pending_.find(open);
@@ -170,9 +194,17 @@ void AgentNode::execute_open_command(Clock::time_point now) {
   pending_.erase(it);
   last_actuated_ = c.step;
   progressed(now);
-  const grid::Move move = model_.move_of(c.joint_action, robot_);
   if (c.fallback) events_.warn("step " + std::to_string(c.step) + ": fallback commanded (" + c.reason + ")");
-  transport_.publish(transport::ActuationMsg{c.step, static_cast<std::uint32_t>(robot_), static_cast<std::uint8_t>(move)});
+  actuate(c.step, c.joint_action);
+}
+
+void AgentNode::actuate(std::uint32_t step, std::size_t joint_action) {
+  transport::ActuationMsg a;
+  a.step = step;
+  a.mission = model_.identity();
+  a.agent = static_cast<std::uint32_t>(robot_);
+  a.action = static_cast<std::uint32_t>(model_.local_action(joint_action, robot_));
+  transport_.publish(a);
   ++actuations_published_;
 }
 

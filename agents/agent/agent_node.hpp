@@ -1,5 +1,5 @@
-// One robot's process: turns the world's raw sensing into the observation it shares with the team,
-// and executes its own part of each commanded joint action.
+// One agent's process: turns the world's sensing into the observation it shares with the team, and
+// executes its own part (its local action) of each commanded joint action.
 #pragma once
 
 #include <chrono>
@@ -9,7 +9,7 @@
 #include <set>
 #include <string>
 
-#include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
 #include "status.hpp"
@@ -17,23 +17,24 @@
 namespace beliefguard::agents {
 
 struct AgentOptions {
-  std::string name;  // the robot's name in the scenario
+  std::string
+      name;  // the agent's name in the model (a scenario's robot, a .dpomdp agent or its index)
   /// Fault injection for tests: steps whose observation this agent never publishes.
   std::set<std::uint32_t> skip_observation_steps;
-  /// The mission's fallback joint action: this robot's part of it is what it executes, instead of any
-  /// command, once two live arbiters are heard (none: it then executes nothing).
-  std::optional<std::size_t> fallback;
   /// An observation no replica has formed the step of yet goes out again this often (see unconfirmed_).
   std::chrono::milliseconds observation_resend{1000};
 };
 
 class AgentNode final : public services::Node {
  public:
-  /// Throws std::invalid_argument when the scenario has no robot of that name.
-  AgentNode(const grid::GridModel& model, AgentOptions options, transport::Transport& transport);
+  /// Throws std::invalid_argument when the model has no agent of that name. Once two live arbiters
+  /// are heard it executes its part of the model's fallback joint action instead of any command
+  /// (no fallback: nothing).
+  AgentNode(const sim::MissionModel& model, AgentOptions options, transport::Transport& transport);
 
   void poll(services::Clock::time_point now) override;
   bool done() const override;
+  int exit_code() const override { return gate_.refused().empty() ? 0 : 2; }
 
   std::size_t robot() const { return robot_; }
   std::uint64_t observations_published() const { return observations_published_; }
@@ -49,11 +50,12 @@ class AgentNode final : public services::Node {
   std::optional<std::uint32_t> open_step() const { return open_step_; }
 
  private:
-  const grid::GridModel& model_;
+  const sim::MissionModel& model_;
   AgentOptions options_;
   transport::Transport& transport_;
   std::size_t robot_ = 0;
   void execute_open_command(services::Clock::time_point now);
+  void actuate(std::uint32_t step, std::size_t joint_action);  // publishes this agent's part
 
   std::optional<std::uint32_t> last_sensed_;    // highest step whose sensing was handled
   std::optional<std::uint32_t> open_step_;      // the world's latest "step" status
@@ -76,6 +78,7 @@ class AgentNode final : public services::Node {
   services::Clock::time_point unconfirmed_sent_{};
   services::ReadyBeacon beacon_;
   services::Heartbeat heartbeat_;
+  services::MissionGate gate_;
   std::optional<std::uint32_t> resent_step_;    // a step whose sensing arrived a second time
   std::optional<std::uint32_t> waiting_logged_;
   services::IncarnationWatch arbiters_;  // the arbiters' heartbeats

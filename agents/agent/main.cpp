@@ -1,6 +1,5 @@
-// beliefguard-agent: one robot's process (--agent NAME).
+// beliefguard-agent: one agent's process (--agent NAME).
 #include "agent_node.hpp"
-#include "beliefguard/config/scenario.hpp"
 #include "process_main.hpp"
 
 int main(int argc, char** argv) {
@@ -10,17 +9,18 @@ int main(int argc, char** argv) {
   services::CommonOptions common;
   services::add_common_options(app, common);
   agents::AgentOptions options;
-  app.add_option("--agent", options.name, "the robot's name in the scenario")->required();
+  app.add_option("--agent", options.name,
+                 "the agent's name in the model (a scenario's robot; a .dpomdp agent, or its index "
+                 "when unnamed)")
+      ->required();
   return services::run_process(app, argc, argv, [&] {
     const std::string process = "agent-" + options.name;
     auto log = services::make_logger(process);
     services::log_startup(*log, process, common);
     services::install_stop_handlers();
-    const GridScenario scenario = load_scenario(common.scenario);
-    const grid::GridModel model(scenario.params);
-    options.fallback = scenario.mission.fallback;
-    auto transport = services::open_for(process, common);
-    agents::AgentNode node(model, options, *transport);
+    const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
+    auto transport = services::open_for(process, common, model->identity());
+    agents::AgentNode node(*model, options, *transport);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;

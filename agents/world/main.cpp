@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "beliefguard/config/scenario.hpp"
 #include "process_main.hpp"
 #include "world_node.hpp"
 
@@ -29,8 +28,7 @@ int main(int argc, char** argv) {
     auto log = services::make_logger("world");
     services::log_startup(*log, "world", common);
     services::install_stop_handlers();
-    const GridScenario scenario = load_scenario(common.scenario);
-    const grid::GridModel model(scenario.params);
+    const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
     agents::WorldOptions options;
     options.seed = common.seed;
     options.start_timeout = std::chrono::milliseconds(start_timeout_ms);
@@ -41,7 +39,7 @@ int main(int argc, char** argv) {
     // observations and could never form a belief.
     options.settle = std::chrono::milliseconds(2000);
     options.end_handshake = std::chrono::milliseconds(5000);
-    for (const grid::RobotSpec& r : model.params().robots) options.expect.insert("agent-" + r.name);
+    for (const std::string& name : model->agent_names()) options.expect.insert("agent-" + name);
     for (std::uint32_t k = 0; k < replicas; ++k) options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");
     options.expect.insert("arbiter");
@@ -60,8 +58,8 @@ int main(int argc, char** argv) {
         if (!executed) throw std::runtime_error("--executed-log " + executed_log + ": write failed");
       };
     }
-    auto transport = services::open_for("world", common);
-    agents::WorldNode node(model, scenario.mission, options, *transport);
+    auto transport = services::open_for("world", common, model->identity());
+    agents::WorldNode node(*model, options, *transport);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms) + options.start_timeout;
     loop.linger = services::kExitLinger;

@@ -1,8 +1,8 @@
-// The world simulator's step: apply the joint action once every robot's actuation arrived, move,
-// sense, judge the outcome exactly as run_mission does.
+// The world simulator's step: execute the joint action once every agent's actuation arrived, then
+// send the next sensing and judge the outcome, as the in-process mission does.
 #include "world_node.hpp"
 
-#include "grid_codec.hpp"
+#include "mission_codec.hpp"
 #include "status.hpp"
 
 namespace beliefguard::agents {
@@ -10,22 +10,21 @@ namespace beliefguard::agents {
 using services::Clock;
 
 namespace {
-std::optional<std::string> outcome_of(const sim::GridTruth& truth) {
+std::optional<std::string> outcome_of(const sim::MissionTruth& truth) {
   if (const std::optional<sim::Outcome> o = truth.outcome()) return std::string(sim::to_string(*o));
   return std::nullopt;
 }
 }  // namespace
 
-WorldNode::WorldNode(const grid::GridModel& model,
-                     const sim::MissionSettings& settings,
+WorldNode::WorldNode(const sim::MissionModel& model,
                      WorldOptions options,
                      transport::Transport& transport)
     : model_(model),
-      settings_(settings),
       options_(std::move(options)),
       transport_(transport),
-      truth_(model, options_.seed),
-      moves_(model.num_robots()),
+      truth_(model.truth(options_.seed)),
+      mine_(services::hex_digest(model.identity())),
+      actions_(model.num_agents()),
       created_(Clock::now()) {
   transport_.subscribe(transport::Topic::kActuation);
   transport_.subscribe(transport::Topic::kStatus);
@@ -37,6 +36,11 @@ void WorldNode::poll(Clock::time_point now) {
     if (!fields) continue;
     const std::string event = services::status_text(*fields, "event");
     const std::string who = services::status_text(*fields, "process");
+    if (const std::string theirs = services::status_text(*fields, "mission");
+        !theirs.empty() && theirs != mine_) {
+      if (event == "ready") refuse(who, theirs);
+      continue;
+    }
     if (event == "done" && who == "arbiter" && ended_) arbiter_done_ = true;
     if (event != "ready") continue;
     if (options_.expect.count(who) && ready_.insert(who).second) events_.info(who + " is ready");
@@ -86,29 +90,31 @@ void WorldNode::poll(Clock::time_point now) {
   for (const transport::ActuationMsg& m : transport_.take_actuations()) {
     if (!started_ || m.step != step_) {
       ++counters_.out_of_order;
-      events_.warn("actuation of robot " + std::to_string(m.agent) + " for step " + std::to_string(m.step) +
-                   " while step " + std::to_string(step_) + " is open: dropped");
+      events_.warn("actuation of agent " + std::to_string(m.agent) + " for step " +
+                   std::to_string(m.step) + " while step " + std::to_string(step_) +
+                   " is open: dropped");
       continue;
     }
-    if (m.agent >= model_.num_robots()) {
+    if (m.agent >= model_.num_agents() || m.action >= model_.num_local_actions(m.agent)) {
       ++counters_.malformed;
-      events_.warn("actuation of robot " + std::to_string(m.agent) + ": no such robot, dropped");
+      events_.warn("actuation of agent " + std::to_string(m.agent) + " with local action " +
+                   std::to_string(m.action) + ": no such agent or action, dropped");
       continue;
     }
-    if (moves_[m.agent]) {
+    if (actions_[m.agent]) {
       ++counters_.duplicate;
-      events_.warn("second actuation of robot " + std::to_string(m.agent) + " for step " + std::to_string(m.step) +
-                   ": dropped");
+      events_.warn("second actuation of agent " + std::to_string(m.agent) + " for step " +
+                   std::to_string(m.step) + ": dropped");
       continue;
     }
     ++counters_.accepted;
-    moves_[m.agent] = static_cast<grid::Move>(m.move);
+    actions_[m.agent] = m.action;
     bool complete = true;
-    for (const auto& mv : moves_) complete = complete && mv.has_value();
+    for (const auto& a : actions_) complete = complete && a.has_value();
     if (complete) {
-      std::vector<grid::Move> joint;
-      for (const auto& mv : moves_) joint.push_back(*mv);
-      apply(services::compose_joint_action(joint), now);
+      std::vector<std::size_t> local;
+      for (const auto& a : actions_) local.push_back(*a);
+      apply(model_.joint_action(local), now);
       if (ended_) return;
     }
   }
@@ -118,33 +124,56 @@ void WorldNode::start(Clock::time_point now) {
   started_ = true;
   progressed(now);
   events_.info("every process is up: starting the mission (seed " + std::to_string(options_.seed) + ")");
-  // b_0's observation is taken where the robots start, as in run_mission.
-  z_ = truth_.sense();
-  if (const auto outcome = outcome_of(truth_)) {
+  // The truth holds the open step's sensing (the grid's b_0 observation is taken at the start
+  // cells).
+  if (const auto outcome = outcome_of(*truth_)) {
     end(*outcome);
     publish_step();
     return;
   }
-  transport_.publish(transport::StatusMsg{
-      services::format_status({{"process", "world"}, {"event", "step"}, {"step", std::to_string(step_)}})});
+  publish_step_status();
   publish_step();
+}
+
+void WorldNode::refuse(const std::string& process, const std::string& theirs) {
+  // Never merged into the mission: its samples carry the other identity and every receiver drops
+  // them. The refusal goes out on every ready beacon (the first may precede the match of its
+  // reader).
+  if (refused_.insert(process + " " + theirs).second)
+    events_.error(process + " was started for mission " + theirs + ", this mission is " + mine_ +
+                  " (other model or spec files): refused");
+  transport_.publish(services::mission_status(
+      model_.identity(),
+      {{"process", "world"}, {"event", "refused"}, {"target", process}, {"theirs", theirs}}));
+}
+
+void WorldNode::publish_step_status() {
+  transport_.publish(services::mission_status(
+      model_.identity(),
+      {{"process", "world"}, {"event", "step"}, {"step", std::to_string(step_)}}));
 }
 
 void WorldNode::publish_step() {
   sensing_sent_ = Clock::now();
-  for (std::size_t i = 0; i < z_.robots.size(); ++i)
-    transport_.publish(services::to_sensing(step_, static_cast<std::uint32_t>(i), z_.robots[i]));
+  const std::optional<sim::JointObservation>& z = truth_->observation();
+  if (!z) {
+    // Nothing to sense before the first action (a flat model): the step status alone opens the
+    // step, so it is what goes out again.
+    if (!ended_) publish_step_status();
+    return;
+  }
+  for (std::size_t i = 0; i < z->size(); ++i)
+    transport_.publish(services::to_sensing(model_, step_, static_cast<std::uint32_t>(i), (*z)[i]));
 }
 
 void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
   progressed(now);
   if (options_.on_executed) options_.on_executed(step_, joint_action);
-  truth_.move(joint_action);
-  z_ = truth_.sense();
+  truth_->execute(joint_action);
   ++step_;
-  for (auto& mv : moves_) mv.reset();
-  std::optional<std::string> outcome = outcome_of(truth_);
-  if (!outcome && step_ >= settings_.step_limit) outcome = "timeout";
+  for (auto& a : actions_) a.reset();
+  std::optional<std::string> outcome = outcome_of(*truth_);
+  if (!outcome && step_ >= model_.step_limit()) outcome = sim::to_string(model_.outcome_at_limit());
   if (outcome) {
     // The end first, then the last sensing: the belief of the final positions still gets computed
     // (the safety counters judge it, as run_mission does), but nobody decides on it.
@@ -152,8 +181,7 @@ void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
     publish_step();
     return;
   }
-  transport_.publish(transport::StatusMsg{
-      services::format_status({{"process", "world"}, {"event", "step"}, {"step", std::to_string(step_)}})});
+  publish_step_status();
   publish_step();
 }
 
@@ -168,8 +196,11 @@ void WorldNode::end(const std::string& outcome) {
 }
 
 void WorldNode::publish_end() {
-  transport_.publish(transport::StatusMsg{services::format_status(
-      {{"process", "world"}, {"event", "end"}, {"outcome", outcome_}, {"steps", std::to_string(step_)}})});
+  transport_.publish(
+      services::mission_status(model_.identity(), {{"process", "world"},
+                                                   {"event", "end"},
+                                                   {"outcome", outcome_},
+                                                   {"steps", std::to_string(step_)}}));
 }
 
 }  // namespace beliefguard::agents

@@ -1,6 +1,6 @@
-// The world simulator: the mission's ground truth (sim::GridTruth, the same as run_mission's), so a
-// seed gives the same mission in one process and across processes. It stands in for the robots'
-// physics (ROS/Gazebo in the field).
+// The world simulator: the mission's ground truth (the model's MissionTruth, the same as simulate's
+// and shield's), so a seed gives the same mission in one process and across processes. It stands in
+// for the robots' physics (ROS/Gazebo in the field).
 #pragma once
 
 #include <cstdint>
@@ -12,9 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "beliefguard/grid/grid_model.hpp"
-#include "beliefguard/sim/grid_truth.hpp"
-#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
 
@@ -48,16 +46,13 @@ struct ActuationCounters {
   std::uint64_t accepted = 0;
   std::uint64_t duplicate = 0;    // a second actuation of a robot for the open step
   std::uint64_t out_of_order = 0; // for a step other than the open one
-  std::uint64_t malformed = 0;    // robot index out of range
+  std::uint64_t malformed = 0;    // agent index or local action out of range
 };
 
 class WorldNode final : public services::Node {
  public:
   /// Subscribes to actuations and status. `model` must outlive the node.
-  WorldNode(const grid::GridModel& model,
-            const sim::MissionSettings& settings,
-            WorldOptions options,
-            transport::Transport& transport);
+  WorldNode(const sim::MissionModel& model, WorldOptions options, transport::Transport& transport);
 
   void poll(services::Clock::time_point now) override;
   bool done() const override;
@@ -65,24 +60,25 @@ class WorldNode final : public services::Node {
 
   const std::string& outcome() const { return outcome_; }  // "" while running
   std::uint32_t steps() const { return step_; }
-  const grid::GridWorld& world() const { return truth_.world(); }
   const ActuationCounters& counters() const { return counters_; }
   /// How often the open step's sensing was sent again (resend_period elapsed before it completed).
   std::uint64_t resends() const { return resends_; }
 
  private:
   void start(services::Clock::time_point now);
-  void publish_step();
+  void publish_step();  // the open step's sensing (or, with none, its status) again
+  void publish_step_status();
+  void refuse(const std::string& process, const std::string& theirs);
   void apply(std::size_t joint_action, services::Clock::time_point now);
   void end(const std::string& outcome);
   void publish_end();
 
-  const grid::GridModel& model_;
-  sim::MissionSettings settings_;
+  const sim::MissionModel& model_;
   WorldOptions options_;
   transport::Transport& transport_;
-  sim::GridTruth truth_;
-  grid::GridObservation z_;  // the sensing of the open step
+  std::unique_ptr<sim::MissionTruth> truth_;
+  std::string mine_;               // this mission's identity, hex
+  std::set<std::string> refused_;  // "process identity" pairs refused (each logged once)
   std::set<std::string> ready_;
   bool started_ = false;
   bool ended_ = false;
@@ -91,7 +87,7 @@ class WorldNode final : public services::Node {
   bool handshake_over_ = false;  // the arbiter is done, or end_handshake passed without word from it
   std::string outcome_;
   std::uint32_t step_ = 0;  // the open step
-  std::vector<std::optional<grid::Move>> moves_;  // actuations received for the open step
+  std::vector<std::optional<std::size_t>> actions_;  // local actions received for the open step
   ActuationCounters counters_;
   std::uint64_t resends_ = 0;
   services::Clock::time_point sensing_sent_{};

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -23,19 +24,17 @@ inline std::size_t index_of(Topic t) { return static_cast<std::size_t>(t); }
 
 class Inboxes {
  public:
-  /// Called from a vendor's listener thread: validates, counts and queues. Never throws past the
-  /// caller's own catch (allocation is the only thing that can fail here).
+  /// `mission`: TransportOptions::mission, the samples of any other mission are dropped as foreign.
+  explicit Inboxes(std::optional<std::uint64_t> mission) : mission_(mission) {}
+
+  /// Called from a vendor's listener thread: validates, filters by mission, counts and queues.
+  /// Never throws past the caller's own catch (allocation is the only thing that can fail here).
   template <typename Msg>
   void deliver(Topic topic, Msg&& m) {
-    const bool valid = validate(m).empty();
+    const Receipt verdict = receipt(m, mission_);
     {
       const std::lock_guard<std::mutex> lock(mutex_);
-      ReceiveCounters& c = counters_[index_of(topic)];
-      if (!valid) {
-        ++c.malformed;
-        return;
-      }
-      ++c.accepted;
+      if (!counters_[index_of(topic)].count(verdict)) return;
       inbox<std::decay_t<Msg>>().push_back(std::forward<Msg>(m));
       pending_ = true;
     }
@@ -91,6 +90,7 @@ class Inboxes {
     if constexpr (std::is_same_v<Msg, StatusMsg>) return status_;
   }
 
+  const std::optional<std::uint64_t> mission_;
   mutable std::mutex mutex_;
   std::condition_variable arrived_;
   bool pending_ = false;

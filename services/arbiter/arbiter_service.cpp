@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
-#include "grid_codec.hpp"
 #include "json_text.hpp"
+#include "mission_codec.hpp"
 
 namespace beliefguard::services {
 namespace {
@@ -23,10 +23,11 @@ constexpr std::chrono::milliseconds kClashOverlap{750};
 // CommandMsg carries finite numbers only (the transport rejects others).
 double finite_or(double x, double otherwise) { return std::isfinite(x) ? x : otherwise; }
 
-std::string json_moves(const grid::GridModel& model, std::size_t a) {
+// Each agent's local action, by name.
+std::string json_moves(const sim::MissionModel& model, std::size_t a) {
   std::string out = "[";
-  for (std::size_t r = 0; r < model.num_robots(); ++r)
-    out += (r ? "," : "") + json_quote(grid::to_string(model.move_of(a, r)));
+  for (std::size_t i = 0; i < model.num_agents(); ++i)
+    out += (i ? "," : "") + json_quote(model.local_action_name(i, model.local_action(a, i)));
   return out + "]";
 }
 
@@ -48,33 +49,25 @@ std::string json_digests(const std::map<std::uint32_t, std::uint64_t>& digests) 
 
 }  // namespace
 
-ArbiterService::ArbiterService(const grid::GridModel& model,
-                               const sim::MissionSettings& settings,
+ArbiterService::ArbiterService(const sim::MissionModel& model,
                                ArbiterOptions options,
                                transport::Transport& transport,
                                std::ostream* decision_log,
                                const DecisionLogState* resume)
     : model_(model),
-      settings_(settings),
       options_(std::move(options)),
       transport_(transport),
       log_(decision_log),
-      paper_(settings.lookahead == Lookahead::kPaper),
+      paper_(model.lookahead() == Lookahead::kPaper),
       incarnations_(options_.agent_lease, kClashOverlap),
-      beacon_("arbiter"),
-      heartbeat_("arbiter") {
-  (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
-  if (settings_.fallback && *settings_.fallback >= model_.joint_actions().size())
-    throw std::invalid_argument("fallback joint action " + std::to_string(*settings_.fallback) + " out of range");
-  if (options_.algorithm == Algorithm::kGreedy && model_.params().carriers().size() > 1)
-    throw std::invalid_argument(
-        "--algorithm greedy needs one carrier (Algorithm 1 judges one barrier); this scenario has " +
-        std::to_string(model_.params().carriers().size()) + ": use per-agent or filter");
+      beacon_("arbiter", model.identity()),
+      heartbeat_("arbiter", model.identity()),
+      gate_("arbiter", model.identity()) {
   transport_.subscribe(transport::Topic::kBelief);
   transport_.subscribe(transport::Topic::kProposal);
   transport_.subscribe(transport::Topic::kStatus);
   if (paper_) transport_.subscribe(transport::Topic::kObservation);
-  agents_.resize(model_.num_robots());
+  agents_.resize(model_.num_agents());
   if (resume) {
     resume_from(*resume);
   } else {
@@ -96,9 +89,10 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
                                   mine + ": refusing to resume from it");
   };
   differs("scenario", state.scenario, options_.scenario);
+  differs("mission", state.mission, hex_digest(model_.identity()));
   differs("seed", std::to_string(state.seed), std::to_string(options_.seed));
-  differs("algorithm", state.algorithm, to_string(options_.algorithm));
-  differs("lookahead", state.lookahead, to_string(settings_.lookahead));
+  differs("algorithm", state.algorithm, to_string(model_.algorithm()));
+  differs("lookahead", state.lookahead, to_string(model_.lookahead()));
   for (const LoggedDecision& d : state.decisions) {
     const transport::CommandMsg& c = d.command;
     ++summary_.decisions;
@@ -150,7 +144,7 @@ std::string ArbiterService::safety_fields() const {
 std::vector<std::string> ArbiterService::lost_agents() const {
   std::vector<std::string> out;
   for (std::size_t r = 0; r < agents_.size(); ++r)
-    if (agents_[r].lost) out.push_back(model_.params().robots[r].name);
+    if (agents_[r].lost) out.push_back(model_.agent_names()[r]);
   return out;
 }
 
@@ -168,7 +162,7 @@ void ArbiterService::mark_back(std::size_t robot, const std::string& evidence, C
   AgentLife& a = agents_[robot];
   a.lost = false;
   a.last_seen = now;
-  const std::string& name = model_.params().robots[robot].name;
+  const std::string& name = model_.agent_names()[robot];
   events_.info("agent " + name + " is back: " + evidence);
   write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
              ",\"evidence\":" + json_quote(evidence) + ",\"incarnation\":" + json_quote(a.incarnation) + "}");
@@ -209,7 +203,7 @@ void ArbiterService::check_agents(Clock::time_point now) {
     a.lost_at = step_;
     ++summary_.agents_lost;
     const auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
-    const std::string& name = model_.params().robots[r].name;
+    const std::string& name = model_.agent_names()[r];
     const auto stalled = std::chrono::duration_cast<std::chrono::milliseconds>(now - activity_).count();
     events_.error("agent " + name + " lost: silent for " + std::to_string(silent) + " ms, the mission stalled for " +
                   std::to_string(stalled) + " ms; every step gets the fallback until it is back");
@@ -225,7 +219,7 @@ void ArbiterService::check_clashes(Clock::time_point now) {
   // may hold the other's. Latched like replicas that disagree: only a new mission can trust it again.
   for (std::size_t r = 0; r < agents_.size(); ++r) {
     AgentLife& a = agents_[r];
-    const std::string& name = model_.params().robots[r].name;
+    const std::string& name = model_.agent_names()[r];
     std::vector<std::string> clash = incarnations_.clashing("agent-" + name, now);
     if (clash == a.clash) continue;
     std::string list, json;
@@ -266,19 +260,24 @@ void ArbiterService::check_clashes(Clock::time_point now) {
 void ArbiterService::write_header() {
   if (!log_) return;
   std::string robots = "[";
-  for (std::size_t r = 0; r < model_.num_robots(); ++r)
-    robots += (r ? "," : "") + json_quote(model_.params().robots[r].name);
+  for (std::size_t r = 0; r < model_.num_agents(); ++r)
+    robots += (r ? "," : "") + json_quote(model_.agent_names()[r]);
   robots += "]";
-  *log_ << "{\"event\":\"start\",\"scenario\":" << json_quote(options_.scenario) << ",\"seed\":" << options_.seed
-        << ",\"algorithm\":" << json_quote(to_string(options_.algorithm))
-        << ",\"lookahead\":" << json_quote(to_string(settings_.lookahead)) << ",\"alpha\":" << json_number(settings_.alpha0)
-        << ",\"fallback\":" << (settings_.fallback ? std::to_string(*settings_.fallback) : std::string("null"))
-        << ",\"step_timeout_ms\":" << options_.step_timeout.count() << ",\"robots\":" << robots << "}\n";
+  *log_ << "{\"event\":\"start\",\"scenario\":" << json_quote(options_.scenario)
+        << ",\"mission\":" << json_quote(hex_digest(model_.identity()))
+        << ",\"model\":" << json_quote(sim::to_string(model_.kind()))
+        << ",\"seed\":" << options_.seed
+        << ",\"algorithm\":" << json_quote(to_string(model_.algorithm()))
+        << ",\"lookahead\":" << json_quote(to_string(model_.lookahead())) << ",\"fallback\":"
+        << (model_.fallback() ? std::to_string(*model_.fallback()) : std::string("null"))
+        << ",\"step_timeout_ms\":" << options_.step_timeout.count() << ",\"robots\":" << robots
+        << "}\n";
   log_->flush();
 }
 
 void ArbiterService::poll(Clock::time_point now) {
   take_inputs(now);
+  if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
   heartbeat_.tick(transport_, now);
@@ -306,14 +305,14 @@ void ArbiterService::poll(Clock::time_point now) {
 void ArbiterService::take_inputs(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
-    if (!fields) continue;
+    if (!fields || !gate_.admit(*fields)) continue;
     if (status_text(*fields, "process") == "arbiter") {
       if (status_text(*fields, "event") == "alive")
         incarnations_.heard("arbiter", status_text(*fields, "incarnation"), now);
       continue;
     }
     if (const std::string process = status_text(*fields, "process"); process.rfind("agent-", 0) == 0) {
-      if (const auto robot = robot_index(model_, process.substr(6))) {
+      if (const auto robot = model_.agent_index(process.substr(6))) {
         incarnations_.heard(process, status_text(*fields, "incarnation"), now);
         note_alive(*robot, status_text(*fields, "incarnation"), now);
       }
@@ -360,7 +359,7 @@ void ArbiterService::take_inputs(Clock::time_point now) {
         it != inputs_.end() && it->second.proposal && it->second.proposal->joint_action == p.joint_action &&
         it->second.proposal->source == p.source)
       continue;
-    if (p.step < step_ || p.joint_action >= model_.joint_actions().size()) {
+    if (p.step < step_ || p.joint_action >= model_.num_joint_actions()) {
       ++summary_.dropped_proposals;
       events_.warn("proposal for step " + std::to_string(p.step) + " (joint action " + std::to_string(p.joint_action) +
                    (p.step < step_ ? ") arrived after the step was decided: dropped" : ") out of range: dropped"));
@@ -378,10 +377,12 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   }
   if (paper_) {
     for (const transport::ObservationMsg& m : transport_.take_observations()) {
-      if (m.step < step_ || !check_observation(model_, m).empty()) continue;
+      if (m.step < step_) continue;
+      std::optional<sim::LocalObservation> z = local_observation(model_, m, nullptr);
+      if (!z) continue;
       auto& slots = inputs_[m.step].observations;
-      slots.resize(model_.num_robots());
-      if (!slots[m.agent]) slots[m.agent] = to_robot_observation(m);
+      slots.resize(model_.num_agents());
+      if (!slots[m.agent]) slots[m.agent] = std::move(*z);
     }
   }
 }
@@ -416,9 +417,9 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
   // Belief safety (run_mission's count): every step's posterior, the final one included.
   const bool judged_before_resume = judged_through_ && m.step <= *judged_through_;
   if (!judged_.count(m.step) && !judged_before_resume) {
-    if (const auto b = unflatten(model_, m)) {
+    if (const auto b = belief_of(model_, m)) {
       judged_[m.step] = true;
-      const std::vector<double> h = sim::carrier_h(model_, *b);
+      const std::vector<double> h = model_.h(*b);
       if (m.step == 0) {
         audit_.start(h);
       } else if (audit_.started() && (!end_steps_ || m.step <= *end_steps_)) {
@@ -429,8 +430,8 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
   }
   if (resume_previous_ && m.step == *resume_previous_ && used_digest_.count(m.step) &&
       used_digest_[m.step] == m.digest) {
-    if (auto b = unflatten(model_, m)) {
-      previous_belief_ = std::move(*b);
+    if (auto b = belief_of(model_, m)) {
+      previous_belief_ = std::move(b);
       previous_step_ = m.step;
       resume_previous_.reset();
     }
@@ -470,20 +471,20 @@ bool ArbiterService::try_decide(Clock::time_point now) {
       }
     }
   }
-  const bool have_observations =
-      !paper_ || step_ == 0 ||
-      (in.observations.size() == model_.num_robots() &&
-       std::all_of(in.observations.begin(), in.observations.end(), [](const auto& o) { return o.has_value(); }));
+  const bool have_observations = !paper_ || step_ == 0 ||
+                                 (in.observations.size() == model_.num_agents() &&
+                                  std::all_of(in.observations.begin(), in.observations.end(),
+                                              [](const auto& o) { return o.has_value(); }));
   if (in.belief && in.proposal && have_observations) {
     std::string why;
-    const std::optional<grid::GridBelief> b = unflatten(model_, *in.belief, &why);
+    std::unique_ptr<sim::BeliefState> b = belief_of(model_, *in.belief, &why);
     if (!b) {
       command_fallback(in, "inconsistent: belief of step " + std::to_string(step_) + " does not fit the model: " + why);
       return true;
     }
     const std::uint32_t decided = step_;
     decide_step(in, *b);  // advances step_ (and drops `in`)
-    previous_belief_ = *b;
+    previous_belief_ = std::move(b);
     previous_step_ = decided;
     return true;
   }
@@ -497,18 +498,16 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   return true;
 }
 
-void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
+void ArbiterService::decide_step(StepInputs& in, const sim::BeliefState& b) {
   const std::size_t proposed = in.proposal->joint_action;
-  // The paper lookahead judges from b^{t−1} and z^t; run_mission has no previous step at t = 0.
-  std::optional<grid::PreviousGridStep> previous;
-  if (paper_ && step_ > 0 && previous_step_ && *previous_step_ + 1 == step_) {
-    grid::GridObservation z;
-    for (const auto& o : in.observations) z.robots.push_back(*o);
-    previous = grid::PreviousGridStep{*previous_belief_, std::move(z)};
+  // The paper lookahead judges from b^{t−1} and z^t; the first decision has no previous step.
+  sim::JointObservation z;
+  std::optional<sim::PreviousBelief> previous;
+  if (paper_ && step_ > 0 && previous_step_ && *previous_step_ + 1 == step_ && previous_belief_) {
+    for (const auto& o : in.observations) z.push_back(*o);
+    previous.emplace(sim::PreviousBelief{*previous_belief_, z});
   }
-  const sim::GridStepDecision d =
-      sim::decide_grid_step(model_, {settings_.alpha0, settings_.lookahead, settings_.fallback},
-                            options_.algorithm, b, previous ? &*previous : nullptr, proposed);
+  const sim::MissionDecision d = model_.decide(b, previous ? &*previous : nullptr, proposed);
   const DecisionReport& report = d.report;
   const std::size_t taken = report.action;
   const std::vector<double>& h = d.h;
@@ -518,7 +517,9 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
 
   transport::CommandMsg c;
   c.step = step_;
+  c.mission = model_.identity();
   c.joint_action = static_cast<std::uint32_t>(taken);
+  c.local_actions = local_actions(model_, taken);
   c.proposed = static_cast<std::int32_t>(proposed);
   c.h = finite_or(h_min, 0.0);
   c.margin = finite_or(margin.value_or(std::numeric_limits<double>::lowest()), std::numeric_limits<double>::lowest());
@@ -555,10 +556,13 @@ void ArbiterService::decide_step(StepInputs& in, const grid::GridBelief& b) {
 }
 
 void ArbiterService::command_fallback(StepInputs& in, const std::string& reason) {
-  const std::size_t fallback = settings_.fallback.value_or(0);  // no declared fallback: every robot stays
+  const std::size_t fallback =
+      model_.fallback().value_or(0);  // none declared: joint action 0 (the grid: all stay)
   transport::CommandMsg c;
   c.step = step_;
+  c.mission = model_.identity();
   c.joint_action = static_cast<std::uint32_t>(fallback);
+  c.local_actions = local_actions(model_, fallback);
   c.proposed = in.proposal ? static_cast<std::int32_t>(in.proposal->joint_action) : -1;
   c.filtered = !in.proposal || in.proposal->joint_action != fallback;
   c.feasible = false;
@@ -625,10 +629,11 @@ void ArbiterService::finish() {
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) + " steps, " +
                std::to_string(summary_.interventions) + " interventions, " + std::to_string(summary_.fallbacks) +
                " fallbacks)");
-  transport_.publish(transport::StatusMsg{format_status({{"process", "arbiter"},
-                                                         {"event", "done"},
-                                                         {"decisions", std::to_string(summary_.decisions)},
-                                                         {"interventions", std::to_string(summary_.interventions)}})});
+  transport_.publish(mission_status(model_.identity(),
+                                    {{"process", "arbiter"},
+                                     {"event", "done"},
+                                     {"decisions", std::to_string(summary_.decisions)},
+                                     {"interventions", std::to_string(summary_.interventions)}}));
 }
 
 }  // namespace beliefguard::services

@@ -1,6 +1,7 @@
-// The safety arbiter: for each step, the belief b^t and a proposal in, Algorithm 3 (or 1/2) through
-// the grid oracle, the command with its report out, one decision-log line per step. It never
-// guesses: a late, missing or inconsistent input gets the scenario's fallback, with the reason.
+// The safety arbiter: for each step, the belief b^t and a proposal in, the mission's algorithm
+// (Algorithm 1, 2 or 3) through its model, the command with its report out, one decision-log line
+// per step. It never guesses: a late, missing or inconsistent input gets the fallback, with the
+// reason.
 #pragma once
 
 #include <cstdint>
@@ -11,11 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "beliefguard/grid/grid_model.hpp"
-#include "beliefguard/grid/grid_oracle.hpp"
 #include "beliefguard/sim/belief_safety_audit.hpp"
-#include "beliefguard/sim/grid_step.hpp"
-#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "decision_log.hpp"
@@ -25,10 +23,9 @@
 namespace beliefguard::services {
 
 struct ArbiterOptions {
-  Algorithm algorithm = Algorithm::kFilter;
   std::chrono::milliseconds step_timeout{5000};
   std::uint64_t seed = 1;       // for the decision log's header (replay)
-  std::string scenario;         // file or name, for the header
+  std::string scenario;         // the scenario or model file, for the header
   /// An agent silent (no status; heartbeats every 250 ms) for longer than this, while the mission
   /// is stalled as long, is lost: a slow agent on a busy machine is not mistaken for a dead one.
   /// 1 s: the writers' liveliness lease in deploy/qos.
@@ -54,23 +51,23 @@ struct ArbiterSummary {
 
 class ArbiterService final : public Node {
  public:
-  /// Throws std::invalid_argument when the algorithm cannot judge the scenario (greedy with several
-  /// carriers: Algorithm 1 needs one composed barrier) or the fallback is out of range.
+  /// The algorithm, lookahead and fallback are the model's (load_mission checked them).
   /// `decision_log` (nullable) gets the JSON lines, each flushed before its command is published
   /// (write-ahead); it must outlive the node. `resume` (nullable): what an earlier arbiter of this
   /// mission logged — the counters and the next step are rebuilt from it, its commands published
   /// again (receivers ignore repeats) and the mission continues; throws std::invalid_argument when
-  /// it was written for another scenario, seed, algorithm or lookahead.
-  ArbiterService(const grid::GridModel& model,
-                 const sim::MissionSettings& settings,
+  /// it was written for another mission, seed, algorithm or lookahead.
+  ArbiterService(const sim::MissionModel& model,
                  ArbiterOptions options,
                  transport::Transport& transport,
                  std::ostream* decision_log,
                  const DecisionLogState* resume = nullptr);
 
   void poll(Clock::time_point now) override;
-  bool done() const override { return finished_; }
-  int exit_code() const override { return summary_.outcome == "aborted" ? 1 : 0; }
+  bool done() const override { return finished_ || !gate_.refused().empty(); }
+  int exit_code() const override {
+    return !gate_.refused().empty() ? 2 : summary_.outcome == "aborted" ? 1 : 0;
+  }
 
   const ArbiterSummary& summary() const { return summary_; }
   /// The commanded joint action of every decided step, in step order (empty unless keep_history).
@@ -84,7 +81,7 @@ class ArbiterService final : public Node {
     std::optional<transport::BeliefMsg> belief;       // the first that arrived
     std::map<std::uint32_t, std::uint64_t> digests;   // replica → digest (beliefs and status)
     std::optional<transport::ProposalMsg> proposal;
-    std::vector<std::optional<grid::RobotObservation>> observations;  // paper lookahead only
+    std::vector<std::optional<sim::LocalObservation>> observations;  // paper lookahead only
     std::optional<Clock::time_point> opened;          // when the world opened the step
   };
 
@@ -92,7 +89,7 @@ class ArbiterService final : public Node {
   void note_digest(std::uint32_t step, std::uint32_t replica, std::uint64_t digest);
   void on_belief(const transport::BeliefMsg& m);
   bool try_decide(Clock::time_point now);
-  void decide_step(StepInputs& in, const grid::GridBelief& b);
+  void decide_step(StepInputs& in, const sim::BeliefState& b);
   void command_fallback(StepInputs& in, const std::string& reason);
   void record_decision(const transport::CommandMsg& c);
   void forget_old_steps();
@@ -115,8 +112,7 @@ class ArbiterService final : public Node {
     std::vector<std::string> clash;  // the incarnations heard while two or more live ones claim it
   };
 
-  const grid::GridModel& model_;
-  sim::MissionSettings settings_;
+  const sim::MissionModel& model_;
   ArbiterOptions options_;
   transport::Transport& transport_;
   std::ostream* log_;
@@ -124,7 +120,7 @@ class ArbiterService final : public Node {
   std::uint32_t step_ = 0;  // the step to decide
   std::map<std::uint32_t, StepInputs> inputs_;
   std::map<std::uint32_t, std::uint64_t> used_digest_;  // decided step → digest of the belief used
-  std::optional<grid::GridBelief> previous_belief_;     // b^{t−1} (paper lookahead)
+  std::unique_ptr<sim::BeliefState> previous_belief_;   // b^{t−1} (paper lookahead)
   std::optional<std::uint32_t> previous_step_;
   std::optional<std::string> inconsistent_;             // latched: every later step gets the fallback
   sim::BeliefSafetyAudit audit_;
@@ -150,6 +146,7 @@ class ArbiterService final : public Node {
   std::optional<std::uint32_t> judged_through_;         // resumed: beliefs up to here were counted already
   ReadyBeacon beacon_;
   Heartbeat heartbeat_;                                 // agents tell one arbiter from two by it
+  MissionGate gate_;
   bool arbiter_clash_ = false;                          // another live arbiter was heard (latched)
 };
 

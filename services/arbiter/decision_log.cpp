@@ -81,6 +81,7 @@ DecisionLogState read_decision_log(std::istream& in, const std::string& where, s
         if (header) r.fail("a second start line");
         header = true;
         state.scenario = r.text("scenario");
+        state.mission = r.text("mission");
         state.seed = r.uint("seed");
         state.algorithm = r.text("algorithm");
         state.lookahead = r.text("lookahead");

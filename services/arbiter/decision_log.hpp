@@ -21,7 +21,8 @@ struct LoggedDecision {
 
 /// What an earlier arbiter of the same mission logged.
 struct DecisionLogState {
-  std::string scenario;  // from the start line
+  std::string scenario;  // from the start line: the scenario or model file
+  std::string mission;   // … and the mission identity (hex)
   std::uint64_t seed = 0;
   std::string algorithm;
   std::string lookahead;

@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "arbiter_service.hpp"
-#include "beliefguard/config/scenario.hpp"
 #include "process_main.hpp"
 
 int main(int argc, char** argv) {
@@ -15,9 +14,11 @@ int main(int argc, char** argv) {
   CLI::App app{"beliefguard-arbiter: checks every proposal (Algorithm 3, or 1/2) and commands", "beliefguard-arbiter"};
   services::CommonOptions common;
   services::add_common_options(app, common);
-  std::string algorithm = "filter";
+  std::string algorithm;  // "": the spec's (a scenario: filter)
   std::string decision_log;
-  app.add_option("--algorithm", algorithm, "filter (Algorithm 3, default) | greedy (1) | per-agent (2)")
+  app.add_option("--algorithm", algorithm,
+                 "filter (Algorithm 3) | greedy (1) | per-agent (2); default: the spec's (a "
+                 "scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
   app.add_option("--decision-log", decision_log,
                  "append-only JSON lines, one per step, each written before its command; a log that already has "
@@ -29,10 +30,10 @@ int main(int argc, char** argv) {
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("arbiter");
     services::log_startup(*log, "arbiter", common);
-    log->info("algorithm {}, decision log {}", algorithm, decision_log.empty() ? "(none)" : decision_log);
+    log->info("decision log {}", decision_log.empty() ? "(none)" : decision_log);
     services::install_stop_handlers();
-    const GridScenario scenario = load_scenario(common.scenario);
-    const grid::GridModel model(scenario.params);
+    const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(
+        common, algorithm.empty() ? std::nullopt : algorithm_from_string(algorithm));
     std::ofstream file;
     std::optional<services::DecisionLogState> resume;
     if (!decision_log.empty()) {
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
       if (!text.empty()) {
         std::istringstream in(text);
         try {
-          resume = services::read_decision_log(in, decision_log, model.joint_actions().size());
+          resume = services::read_decision_log(in, decision_log, model->num_joint_actions());
         } catch (const std::invalid_argument& e) {
           log->error("{}", e.what());
           return 2;
@@ -63,13 +64,12 @@ int main(int argc, char** argv) {
       if (!file) throw std::runtime_error("--decision-log " + decision_log + ": cannot open for appending");
     }
     services::ArbiterOptions options;
-    options.algorithm = *algorithm_from_string(algorithm);
     options.step_timeout = std::chrono::milliseconds(common.step_timeout_ms);
     options.seed = common.seed;
-    options.scenario = common.scenario;
+    options.scenario = common.model.empty() ? common.scenario : common.model;
     options.agent_lease = std::chrono::milliseconds(agent_lease_ms);
-    auto transport = services::open_for("arbiter", common);
-    services::ArbiterService node(model, scenario.mission, options, *transport, file.is_open() ? &file : nullptr,
+    auto transport = services::open_for("arbiter", common, model->identity());
+    services::ArbiterService node(*model, options, *transport, file.is_open() ? &file : nullptr,
                                   resume ? &*resume : nullptr);
     if (resume) {
       // Every logged decision, parsed, and the log's text (~570 bytes a step) were freed into the

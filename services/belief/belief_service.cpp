@@ -4,16 +4,19 @@
 
 #include <algorithm>
 
-#include "grid_codec.hpp"
+#include "mission_codec.hpp"
 
 namespace beliefguard::services {
 
-BeliefService::BeliefService(const grid::GridModel& model, BeliefOptions options, transport::Transport& transport)
+BeliefService::BeliefService(const sim::MissionModel& model,
+                             BeliefOptions options,
+                             transport::Transport& transport)
     : model_(model),
       options_(options),
       transport_(transport),
-      newest_observation_(model.num_robots()),
-      beacon_("belief-" + std::to_string(options.replica)) {
+      newest_observation_(model.num_agents()),
+      beacon_("belief-" + std::to_string(options.replica), model.identity()),
+      gate_("belief-" + std::to_string(options.replica), model.identity()) {
   transport_.subscribe(transport::Topic::kObservation);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
@@ -24,7 +27,7 @@ BeliefService::BeliefService(const grid::GridModel& model, BeliefOptions options
 void BeliefService::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
-    if (!fields) continue;
+    if (!fields || !gate_.admit(*fields)) continue;
     if (const auto world = world_status(*fields)) {
       started_ = true;
       if (world->end && !end_steps_) {
@@ -38,6 +41,7 @@ void BeliefService::poll(Clock::time_point now) {
         on_peer_belief(static_cast<std::uint32_t>(*replica), static_cast<std::uint32_t>(*step));
     }
   }
+  if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
 
@@ -71,7 +75,9 @@ void BeliefService::poll(Clock::time_point now) {
 
 void BeliefService::on_observation(const transport::ObservationMsg& m) {
   const std::string where = "observation of agent " + std::to_string(m.agent) + " for step " + std::to_string(m.step);
-  if (std::string why = check_observation(model_, m); !why.empty()) {
+  std::string why;
+  std::optional<sim::LocalObservation> z = local_observation(model_, m, &why);
+  if (!z) {
     ++counters_.malformed;
     events_.warn(where + " malformed (" + why + "): dropped");
     return;
@@ -107,14 +113,14 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
     return;
   }
   auto& slots = observations_[m.step];
-  slots.resize(model_.num_robots());
+  slots.resize(model_.num_agents());
   if (slots[m.agent]) {
     ++counters_.duplicate;
     events_.warn(where + ": already held, dropped");
     return;
   }
   ++counters_.accepted;
-  slots[m.agent] = to_robot_observation(m);
+  slots[m.agent] = std::move(*z);
   if (catching_up) {
     // Bounded: steps older than the newest `catch_up_window` are given up.
     const std::uint32_t newest_any = observations_.rbegin()->first;
@@ -130,7 +136,7 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
 }
 
 void BeliefService::on_command(const transport::CommandMsg& c) {
-  if (c.joint_action >= model_.joint_actions().size()) {
+  if (c.joint_action >= model_.num_joint_actions()) {
     events_.warn("command for step " + std::to_string(c.step) + " names joint action " + std::to_string(c.joint_action) +
                  ": out of range, dropped");
     return;
@@ -148,7 +154,7 @@ void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point n
   if (m.replica == options_.replica) return;
   if (m.step < next_step_ || (snapshot_ && m.step <= snapshot_->msg.step)) return;
   std::string why;
-  std::optional<grid::GridBelief> b = unflatten(model_, m, &why);
+  std::unique_ptr<sim::BeliefState> b = belief_of(model_, m, &why);
   if (b && transport::belief_digest(m.values) != m.digest)
     why = "digest " + hex_digest(m.digest) + " does not match its values (" + hex_digest(transport::belief_digest(m.values)) +
           ")";
@@ -157,7 +163,7 @@ void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point n
     events_.warn("snapshot b^" + std::to_string(m.step) + " of replica " + std::to_string(m.replica) + " rejected: " + why);
     return;
   }
-  snapshot_ = Snapshot{m, std::move(*b)};
+  snapshot_ = Snapshot{m, std::move(b)};
   heard_snapshot_ = true;
   if (!usable_since_) usable_since_ = now;
 }
@@ -201,10 +207,11 @@ void BeliefService::give_up_own_belief(const std::string& why) {
   // replica's own reader would keep dropping the other replicas' snapshots it now needs.
   transport_.withdraw(transport::Topic::kBelief);
   events_.warn(why + ": catching up again from a snapshot (belief writer withdrawn, nothing published meanwhile)");
-  transport_.publish(transport::StatusMsg{format_status({{"process", name()},
-                                                         {"event", "behind"},
-                                                         {"replica", std::to_string(options_.replica)},
-                                                         {"step", std::to_string(next_step_)}})});
+  transport_.publish(
+      mission_status(model_.identity(), {{"process", name()},
+                                         {"event", "behind"},
+                                         {"replica", std::to_string(options_.replica)},
+                                         {"step", std::to_string(next_step_)}}));
 }
 
 bool BeliefService::missed_input(std::uint32_t t) const {
@@ -253,25 +260,33 @@ bool BeliefService::try_adopt(Clock::time_point now) {
 
 bool BeliefService::try_consume(Clock::time_point now) {
   const std::uint32_t t = next_step_;
-  const auto obs = observations_.find(t);
-  if (obs == observations_.end()) return false;
-  for (const auto& slot : obs->second)
-    if (!slot) return false;  // never half a step
-  std::size_t action = 0;     // b^0: the first observation, taken with every robot staying
+  // b^0 of a model without z^0 (a flat one) is its prior; the grid's b^0 updates the prior with the
+  // first observation, taken with every robot staying (joint action 0).
+  const bool observed = t > 0 || model_.observes_at_start();
+  sim::JointObservation z;
+  if (observed) {
+    const auto obs = observations_.find(t);
+    if (obs == observations_.end()) return false;
+    for (const auto& slot : obs->second)
+      if (!slot) return false;  // never half a step
+    for (const auto& slot : obs->second) z.push_back(*slot);
+  }
+  std::size_t action = 0;
   if (t > 0) {
     const auto cmd = commands_.find(t - 1);
     if (cmd == commands_.end()) return false;
     action = cmd->second;
   }
-  grid::GridObservation z;
-  for (const auto& slot : obs->second) z.robots.push_back(*slot);
-  std::optional<grid::GridBelief> next = model_.update(belief_ ? *belief_ : model_.initial_belief(), action, z);
+  std::unique_ptr<sim::BeliefState> next =
+      !observed ? model_.prior() : model_.update(belief_ ? *belief_ : *model_.prior(), action, z);
   if (!next) {
     failed_ = true;
     events_.error("the observation of step " + std::to_string(t) + " is impossible under the model after joint action " +
                   std::to_string(action) + ": this replica stops publishing (fail closed)");
-    transport_.publish(transport::StatusMsg{format_status(
-        {{"process", name()}, {"event", "error"}, {"step", std::to_string(t)}, {"reason", "impossible-observation"}})});
+    transport_.publish(mission_status(model_.identity(), {{"process", name()},
+                                                          {"event", "error"},
+                                                          {"step", std::to_string(t)},
+                                                          {"reason", "impossible-observation"}}));
     return false;
   }
   belief_ = std::move(next);
@@ -286,13 +301,14 @@ bool BeliefService::try_consume(Clock::time_point now) {
       events_.info("caught up: from replica " + std::to_string(*catch_up_.from_replica) + "'s snapshot b^" +
                    std::to_string(*catch_up_.snapshot_step) + ", first own belief b^" + std::to_string(t) + " (digest " +
                    hex_digest(msg.digest) + ")");
-      transport_.publish(transport::StatusMsg{format_status({{"process", name()},
-                                                             {"event", "caught-up"},
-                                                             {"replica", std::to_string(options_.replica)},
-                                                             {"from", std::to_string(*catch_up_.from_replica)},
-                                                             {"snapshot", std::to_string(*catch_up_.snapshot_step)},
-                                                             {"step", std::to_string(t)},
-                                                             {"digest", hex_digest(msg.digest)}})});
+      transport_.publish(
+          mission_status(model_.identity(), {{"process", name()},
+                                             {"event", "caught-up"},
+                                             {"replica", std::to_string(options_.replica)},
+                                             {"from", std::to_string(*catch_up_.from_replica)},
+                                             {"snapshot", std::to_string(*catch_up_.snapshot_step)},
+                                             {"step", std::to_string(t)},
+                                             {"digest", hex_digest(msg.digest)}}));
     }
   }
   transport_.publish(msg);
@@ -300,11 +316,12 @@ bool BeliefService::try_consume(Clock::time_point now) {
   published_at_ = now;
   // The digest also travels on the shared status topic: with exclusive ownership on the belief
   // topic only the owner's samples arrive, yet the arbiter must see every replica's digest.
-  transport_.publish(transport::StatusMsg{format_status({{"process", name()},
-                                                         {"event", "belief"},
-                                                         {"replica", std::to_string(options_.replica)},
-                                                         {"step", std::to_string(t)},
-                                                         {"digest", hex_digest(msg.digest)}})});
+  transport_.publish(
+      mission_status(model_.identity(), {{"process", name()},
+                                         {"event", "belief"},
+                                         {"replica", std::to_string(options_.replica)},
+                                         {"step", std::to_string(t)},
+                                         {"digest", hex_digest(msg.digest)}}));
   ++updates_;
   observations_.erase(observations_.begin(), observations_.upper_bound(t));
   commands_.erase(commands_.begin(), commands_.lower_bound(t));

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
 #include "status.hpp"
@@ -66,11 +66,17 @@ struct CatchUp {
 
 class BeliefService final : public Node {
  public:
-  BeliefService(const grid::GridModel& model, BeliefOptions options, transport::Transport& transport);
+  BeliefService(const sim::MissionModel& model,
+                BeliefOptions options,
+                transport::Transport& transport);
 
   void poll(Clock::time_point now) override;
-  bool done() const override { return (end_steps_ && next_step_ > *end_steps_) || stalled_; }
-  int exit_code() const override { return failed_ || stalled_ ? 1 : 0; }
+  bool done() const override {
+    return (end_steps_ && next_step_ > *end_steps_) || stalled_ || !gate_.refused().empty();
+  }
+  int exit_code() const override {
+    return !gate_.refused().empty() ? 2 : failed_ || stalled_ ? 1 : 0;
+  }
 
   /// The step whose belief is being assembled (every step below it has been published or adopted).
   std::uint32_t next_step() const { return next_step_; }
@@ -79,7 +85,8 @@ class BeliefService final : public Node {
   /// False until this replica formed a belief itself (and again while it re-catches up after a lost
   /// input); it publishes nothing then.
   bool caught_up() const { return own_belief_; }
-  const std::optional<grid::GridBelief>& belief() const { return belief_; }
+  /// b^{next_step−1}; nullptr before b^0.
+  const sim::BeliefState* belief() const { return belief_.get(); }
   /// Beliefs this replica formed itself (adopted snapshots are not counted).
   std::uint64_t updates() const { return updates_; }
   std::uint64_t republished() const { return republished_; }
@@ -87,7 +94,7 @@ class BeliefService final : public Node {
  private:
   struct Snapshot {
     transport::BeliefMsg msg;
-    grid::GridBelief belief;
+    std::unique_ptr<sim::BeliefState> belief;
   };
 
   void on_observation(const transport::ObservationMsg& m);
@@ -101,12 +108,12 @@ class BeliefService final : public Node {
   void give_up_own_belief(const std::string& why);
   std::string name() const { return "belief-" + std::to_string(options_.replica); }
 
-  const grid::GridModel& model_;
+  const sim::MissionModel& model_;
   BeliefOptions options_;
   transport::Transport& transport_;
-  std::optional<grid::GridBelief> belief_;  // b^{next_step−1}; nullopt before b^0
+  std::unique_ptr<sim::BeliefState> belief_;  // b^{next_step−1}; nullptr before b^0
   std::uint32_t next_step_ = 0;
-  std::map<std::uint32_t, std::vector<std::optional<grid::RobotObservation>>> observations_;
+  std::map<std::uint32_t, std::vector<std::optional<sim::LocalObservation>>> observations_;
   std::map<std::uint32_t, std::uint32_t> commands_;  // step → commanded joint action
   std::optional<std::uint32_t> end_steps_;
   std::optional<Clock::time_point> end_seen_;
@@ -129,6 +136,7 @@ class BeliefService final : public Node {
   ObservationCounters counters_;
   CatchUp catch_up_;
   ReadyBeacon beacon_;
+  MissionGate gate_;
 };
 
 }  // namespace beliefguard::services

@@ -1,6 +1,5 @@
 // beliefguard-belief: one belief replica (--replica K).
 #include "belief_service.hpp"
-#include "beliefguard/config/scenario.hpp"
 #include "process_main.hpp"
 
 int main(int argc, char** argv) {
@@ -21,15 +20,14 @@ int main(int argc, char** argv) {
     auto log = services::make_logger(process);
     services::log_startup(*log, process, common);
     services::install_stop_handlers();
-    const GridScenario scenario = load_scenario(common.scenario);
-    const grid::GridModel model(scenario.params);
+    const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
     // Exclusive ownership: the lowest replica id is the strongest writer (hot standby after it).
     options.end_grace = std::chrono::milliseconds(common.step_timeout_ms);
     options.republish = std::chrono::milliseconds(republish_ms);
     log->info("replica {}: ownership strength {}, re-publish every {} ms", options.replica, 100 - options.replica,
               republish_ms);
-    auto transport = services::open_for(process, common, 100 - options.replica);
-    services::BeliefService node(model, options, *transport);
+    auto transport = services::open_for(process, common, model->identity(), 100 - options.replica);
+    services::BeliefService node(*model, options, *transport);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;

@@ -93,7 +93,17 @@ int main(int argc, char** argv) {
       "run",
       "The distributed mission: world, agents, belief replicas, planner and arbiter as separate processes over "
       "DDS on loopback; the outcome, logs, decision log and mission picture in --out");
-  run_cmd->add_option("--scenario", run.scenario, "scenario file (default deploy/scenarios/subt-12x12.yaml)");
+  CLI::Option* run_scenario = run_cmd->add_option(
+      "--scenario", run.scenario, "grid scenario file (default deploy/scenarios/subt-12x12.yaml)");
+  CLI::Option* run_model = run_cmd->add_option(
+      "--model", run.model, "a .pomdp or .dpomdp model (with --spec and --steps)");
+  run_scenario->excludes(run_model);
+  run_cmd->add_option("--spec", run.spec, "the model's safety spec (YAML)")->needs(run_model);
+  run_cmd
+      ->add_option("--steps", run.steps,
+                   "the mission's length (a flat model has no terminal states)")
+      ->needs(run_model)
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
   run_cmd->add_option("--seed", run.seed, "world and noise seed (default 1)");
   run_cmd->add_option("--dds", run.dds, "fastdds | cyclonedds | mixed (agents Fast DDS, services Cyclone DDS)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
@@ -101,7 +111,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
   run_cmd->add_option("--out", run.out_dir, "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
   run_cmd->add_flag("--json", run.json, "a final JSON line with the outcome and every process's exit");
-  run_cmd->add_option("--algorithm", run.algorithm, "filter | greedy | per-agent (default filter)")
+  run_cmd
+      ->add_option("--algorithm", run.algorithm,
+                   "filter | greedy | per-agent (default: the spec's; a scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
   run_cmd->add_option("--step-timeout-ms", run.step_timeout_ms, "deadline of a step's inputs (default 5000)")
       ->check(CLI::Range(1u, 3600000u));

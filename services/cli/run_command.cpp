@@ -25,7 +25,9 @@
 #include <utility>
 #include <vector>
 
+#include "beliefguard/config/mission_loader.hpp"
 #include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/grid_mission_model.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
 #include "commands.hpp"
@@ -294,18 +296,32 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const fs::path scenario_path = o.scenario.empty() ? default_source_path(o.soak ? "deploy/scenarios/soak-12x12.yaml"
                                                                              : "deploy/scenarios/subt-12x12.yaml")
                                                     : fs::absolute(o.scenario);
-  GridScenario scenario;
+  // Every process loads the same files; loading them here first refuses bad ones before anything
+  // starts.
+  MissionFiles files;
+  if (o.model.empty())
+    files.scenario = scenario_path.string();
+  else {
+    files.model = fs::absolute(o.model).string();
+    if (!o.spec.empty()) files.spec = fs::absolute(o.spec).string();
+    if (o.steps > 0) files.steps = o.steps;
+  }
+  if (!o.algorithm.empty()) files.algorithm = algorithm_from_string(o.algorithm);
+  std::unique_ptr<sim::MissionModel> mission;
+  std::optional<GridScenario> scenario;  // the grid's, for the picture
   try {
-    scenario = load_scenario(scenario_path.string());
+    mission = load_mission(files);
+    if (!files.scenario.empty()) scenario = load_scenario(files.scenario);
   } catch (const std::exception& e) {
     err << e.what() << '\n';
     return kExitBadInput;
   }
+  const std::string mission_name =
+      scenario ? scenario->name : fs::path(files.model).stem().string();
   if (o.dds != "fastdds" && o.dds != "cyclonedds" && o.dds != "mixed") {
     err << "beliefguard run: --dds " << o.dds << ": expected fastdds, cyclonedds or mixed\n";
     return kExitBadInput;
   }
-  const grid::GridModel model(scenario.params);
   const fs::path out_dir = fs::absolute(o.out_dir);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -325,11 +341,20 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const std::string services_vendor = o.dds == "mixed" ? "cyclonedds" : o.dds;
   auto common = [&](const std::string& exe, const std::string& vendor) {
     std::vector<std::string> a{(bin / exe).string(),
-                               "--scenario", scenario_path.string(),
-                               "--seed", std::to_string(o.seed),
-                               "--dds", vendor,
-                               "--domain", std::to_string(o.domain),
-                               "--step-timeout-ms", std::to_string(o.step_timeout_ms)};
+                               "--seed",
+                               std::to_string(o.seed),
+                               "--dds",
+                               vendor,
+                               "--domain",
+                               std::to_string(o.domain),
+                               "--step-timeout-ms",
+                               std::to_string(o.step_timeout_ms)};
+    if (files.model.empty()) {
+      a.insert(a.end(), {"--scenario", files.scenario});
+    } else {
+      a.insert(a.end(), {"--model", files.model, "--spec", files.spec, "--steps",
+                         std::to_string(*files.steps)});
+    }
     // On one host everything is pinned to 127.0.0.1; across hosts the vendors discover by multicast or peers.
     if (o.placement.empty() && o.peers.empty()) a.push_back("--loopback");
     if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
@@ -346,9 +371,9 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log", executed_log.string()});
     children.push_back(w);
   }
-  for (const grid::RobotSpec& r : scenario.params.robots) {
-    Child a{"agent-" + r.name, common("beliefguard-agent", agents_vendor)};
-    a.argv.insert(a.argv.end(), {"--agent", r.name});
+  for (const std::string& name : mission->agent_names()) {
+    Child a{"agent-" + name, common("beliefguard-agent", agents_vendor)};
+    a.argv.insert(a.argv.end(), {"--agent", name});
     children.push_back(a);
   }
   for (std::uint32_t k = 0; k < o.replicas; ++k) {
@@ -359,7 +384,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   children.emplace_back("planner", common("beliefguard-planner", services_vendor));
   {
     Child a{"arbiter", common("beliefguard-arbiter", services_vendor)};
-    a.argv.insert(a.argv.end(), {"--algorithm", o.algorithm, "--decision-log", decision_log.string()});
+    a.argv.insert(a.argv.end(), {"--algorithm", to_string(mission->algorithm()), "--decision-log",
+                                 decision_log.string()});
     children.push_back(a);
   }
 
@@ -375,7 +401,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         std::vector<std::string> targets;
         for (const Child& c : children)
           if (c.name != "world") targets.push_back(c.name);
-        const std::uint64_t last = scenario.mission.step_limit > 20 ? scenario.mission.step_limit * 9 / 10 : 10;
+        const std::uint64_t last = mission->step_limit() > 20 ? mission->step_limit() * 9 / 10 : 10;
         for (FaultSpec& f : random_fault_plan(o.fault_seed, o.random_faults, targets, 10, last))
           plan.push_back(std::move(f));
       }
@@ -488,8 +514,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     }
     // A soak's plan may outlast its mission: nothing more is injected once the mission is over (a replica
     // restarted then has nothing to catch up with and would stop with exit code 1).
-    const bool mission_over = children[0].exit.has_value() ||
-                              (decided && scenario.mission.step_limit > 0 && *decided + 1 >= scenario.mission.step_limit);
+    const bool mission_over =
+        children[0].exit.has_value() || (decided && *decided + 1 >= mission->step_limit());
     while (!(o.soak && mission_over)) {
       const std::optional<FaultSpec> f = schedule.due(Clock::now(), decided, catching_up);
       if (!f) break;
@@ -561,15 +587,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       logged.push_back(step);
     }
   }
-  if (!logged.empty() || outcome != "none") {
+  if (scenario && (!logged.empty() || outcome != "none")) {
     // The picture is the mission the log holds, lived again by the one mission engine: for a run
     // that commanded what the policy decides it is byte for byte `simulate --svg` of the same seed.
-    const sim::Policy policy = sim::policy_for(*algorithm_from_string(o.algorithm));
+    const sim::Policy policy = sim::policy_for(mission->algorithm());
     try {
+      const grid::GridModel& model = dynamic_cast<const sim::GridMissionModel&>(*mission).grid();
       const sim::MissionResult picture =
-          sim::replay_mission(model, scenario.mission, policy, o.seed, logged);
+          sim::replay_mission(model, scenario->mission, policy, o.seed, logged);
       sim::MissionSvgOptions svg;
-      svg.title = sim::mission_title(scenario.name, policy, o.seed, scenario.mission.lookahead);
+      svg.title = sim::mission_title(scenario->name, policy, o.seed, scenario->mission.lookahead);
       std::ofstream(out_dir / "mission.svg", std::ios::binary)
           << sim::mission_svg(model, picture, svg);
     } catch (const std::exception& e) {
@@ -647,10 +674,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     out << "],\"executed_steps\":" << executed_steps << ",\"unchecked_commands\":" << unchecked
         << ",\"kills\":" << kills << ",\"kills_survived\":" << survived << "}\n";
   } else {
-    out << scenario.name << " over " << o.dds << " (domain " << o.domain << ", seed " << o.seed << ", " << o.replicas
-        << (o.replicas == 1 ? " replica" : " replicas") << "): " << outcome << " after " << steps << " steps, "
-        << interventions << " interventions, " << violations << " constraint violations, " << belief_violations
-        << " belief-safety violations\n";
+    out << mission_name << " over " << o.dds << " (domain " << o.domain << ", seed " << o.seed
+        << ", " << o.replicas << (o.replicas == 1 ? " replica" : " replicas") << "): " << outcome
+        << " after " << steps << " steps, " << interventions << " interventions, " << violations
+        << " constraint violations, " << belief_violations << " belief-safety violations\n";
     for (const Child& c : children) {
       out << "  " << c.name << ": exit " << (c.exit ? std::to_string(*c.exit) : std::string("?"));
       if (c.starts > 1 || c.killed > 0 || c.deferred)

@@ -2,6 +2,7 @@
 // loopback, the outcome, logs, decision log and mission picture in --out; never hangs.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -10,14 +11,17 @@
 namespace beliefguard::cli {
 
 struct RunOptions {
-  std::string scenario;                // default: deploy/scenarios/subt-12x12.yaml
+  std::string scenario;   // a grid scenario; default deploy/scenarios/subt-12x12.yaml
+  std::string model;      // or a .pomdp/.dpomdp model with its
+  std::string spec;       // safety spec and
+  std::size_t steps = 0;  // the mission's length
   std::uint64_t seed = 1;
   std::string dds = "fastdds";         // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)
   std::uint32_t replicas = 2;          // hot standby by default (issue 5)
   std::uint32_t domain = 0;
   std::string out_dir = "beliefguard-run";
   bool json = false;
-  std::string algorithm = "filter";    // filter | greedy | per-agent
+  std::string algorithm;  // filter | greedy | per-agent; "": the spec's (a scenario: filter)
   std::uint32_t step_timeout_ms = 5000;
   std::uint32_t timeout_s = 600;       // the whole mission, start-up included
   std::string qos_dir;                 // default: deploy/qos of the source tree

@@ -33,7 +33,14 @@ void set_loopback(Options& t, bool on) {
 }  // namespace
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
-  app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
+  CLI::Option* scenario = app.add_option("--scenario", o.scenario, "grid scenario file (YAML)");
+  CLI::Option* model =
+      app.add_option("--model", o.model, "a .pomdp or .dpomdp model (with --spec and --steps)");
+  scenario->excludes(model);
+  app.add_option("--spec", o.spec, "the model's safety spec (YAML)")->needs(model);
+  app.add_option("--steps", o.steps, "a flat model's mission length")
+      ->needs(model)
+      ->check(CLI::Range(1u, 100000000u));
   app.add_option("--seed", o.seed, "world and noise seed (default 1)");
   app.add_option("--dds", o.dds, "fastdds | cyclonedds")->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--domain", o.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
@@ -71,9 +78,13 @@ void log_startup(spdlog::logger& log, const std::string& process, const CommonOp
     discovery = "unicast peers";
     for (std::size_t i = 0; i < o.peers.size(); ++i) discovery += (i ? "," : " ") + o.peers[i];
   }
-  log.info("{} starting: scenario {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms, discovery {}", process,
-           o.scenario, o.seed, o.dds, o.domain, o.qos.empty() ? "(vendor defaults)" : o.qos, o.step_timeout_ms,
-           discovery);
+  const std::string mission = o.model.empty() ? "scenario " + o.scenario
+                                              : "model " + o.model + ", spec " + o.spec + ", " +
+                                                    std::to_string(o.steps) + " steps";
+  log.info(
+      "{} starting: {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms, discovery {}",
+      process, mission, o.seed, o.dds, o.domain, o.qos.empty() ? "(vendor defaults)" : o.qos,
+      o.step_timeout_ms, discovery);
 }
 
 void log_events(spdlog::logger& log, const NodeEvent& e) {
@@ -107,10 +118,29 @@ void install_stop_handlers() {
   std::signal(SIGTERM, on_stop_signal);
 }
 
+std::unique_ptr<sim::MissionModel> load_mission_of(const CommonOptions& o,
+                                                   std::optional<Algorithm> algorithm) {
+  MissionFiles files;
+  files.scenario = o.scenario;
+  files.model = o.model;
+  files.spec = o.spec;
+  if (o.steps > 0) files.steps = o.steps;
+  files.algorithm = algorithm;
+  std::vector<Diagnostic> warnings;
+  std::unique_ptr<sim::MissionModel> m = load_mission(files, &warnings);
+  for (const Diagnostic& w : warnings) spdlog::warn("{}", w.to_string());
+  spdlog::info("mission {:016x}: {} model, {} agents, {} joint actions, algorithm {}, lookahead {}",
+               m->identity(), sim::to_string(m->kind()), m->num_agents(), m->num_joint_actions(),
+               to_string(m->algorithm()), to_string(m->lookahead()));
+  return m;
+}
+
 std::unique_ptr<transport::Transport> open_for(const std::string& process,
                                                const CommonOptions& o,
+                                               std::uint64_t mission,
                                                std::uint32_t belief_strength) {
   transport::TransportOptions t;
+  t.mission = mission;
   t.domain = o.domain;
   t.participant_name = process;
   t.qos_file = o.qos;

@@ -2,6 +2,9 @@
 // start-up log line, signal handling and the poll loop around a node.
 #pragma once
 
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -9,17 +12,19 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-#include <spdlog/spdlog.h>
-
-#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/config/mission_loader.hpp"
+#include "beliefguard/model/diagnostic.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node_events.hpp"
 
 namespace beliefguard::services {
 
 struct CommonOptions {
-  std::string scenario;
+  std::string scenario;   // a grid scenario, or
+  std::string model;      // a .pomdp/.dpomdp model with
+  std::string spec;       // its safety spec and
+  std::size_t steps = 0;  // the mission's length (flat models only)
   std::uint64_t seed = 1;
   std::string dds = "fastdds";
   std::uint32_t domain = 0;
@@ -30,8 +35,15 @@ struct CommonOptions {
   std::vector<std::string> peers;          // unicast discovery on these hosts, no multicast (--peers A,B,…)
 };
 
-/// --scenario (required), --seed, --dds, --domain, --qos, --step-timeout-ms, --loopback, --peers, --idle-timeout-ms.
+/// --scenario | --model --spec --steps, --seed, --dds, --domain, --qos, --step-timeout-ms,
+/// --loopback,
+/// --peers, --idle-timeout-ms.
 void add_common_options(CLI::App& app, CommonOptions& options);
+
+/// The mission the flags name (load_mission), with `algorithm` instead of the spec's when given.
+/// Throws InputError (exit code 2) for bad files.
+std::unique_ptr<sim::MissionModel> load_mission_of(
+    const CommonOptions& options, std::optional<Algorithm> algorithm = std::nullopt);
 
 /// The process's one logger (stderr, named after the process).
 std::shared_ptr<spdlog::logger> make_logger(const std::string& process);
@@ -42,9 +54,11 @@ void log_events(spdlog::logger& log, const NodeEvent& event);
 extern std::atomic<bool> g_stop_requested;
 void install_stop_handlers();
 
-/// Opens the transport for `process` and subscribes nothing (the node does).
+/// Opens the transport for `process` and subscribes nothing (the node does); it drops every sample
+/// of a mission other than `mission` (the model's identity) on receipt.
 std::unique_ptr<transport::Transport> open_for(const std::string& process,
                                                const CommonOptions& options,
+                                               std::uint64_t mission,
                                                std::uint32_t belief_strength = 0);
 
 /// Linger after the last publish so reliable samples still in flight reach their readers before
@@ -68,6 +82,9 @@ int run_process(CLI::App& app, int argc, char** argv, Body body) {
   }
   try {
     return body();
+  } catch (const InputError& e) {
+    spdlog::error("{}: {}", app.get_name(), e.what());
+    return 2;
   } catch (const std::exception& e) {
     spdlog::error("{}: {}", app.get_name(), e.what());
     return 1;

@@ -70,14 +70,36 @@ std::optional<WorldStatus> world_status(const StatusFields& fields) {
   return std::nullopt;
 }
 
+transport::StatusMsg mission_status(std::uint64_t mission, StatusFields fields) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(mission));
+  fields["mission"] = hex;
+  return transport::StatusMsg{format_status(fields)};
+}
+
+bool MissionGate::admit(const StatusFields& fields) {
+  const std::string stamp = status_text(fields, "mission");
+  if (stamp.empty()) return true;
+  char mine[17];
+  std::snprintf(mine, sizeof mine, "%016llx", static_cast<unsigned long long>(mission_));
+  if (stamp == mine) return true;
+  if (refused_.empty() && status_text(fields, "process") == "world" &&
+      status_text(fields, "event") == "refused" && status_text(fields, "target") == process_ &&
+      status_text(fields, "theirs") == mine)
+    refused_ = "the world of mission " + stamp +
+               " refused this process: it was started for mission " + mine +
+               " (other model or spec files)";
+  return false;
+}
+
 void ReadyBeacon::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
   if (stopped_ || (last_ && now - *last_ < period_)) return;
   last_ = now;
-  t.publish(transport::StatusMsg{format_status({{"process", process_}, {"event", "ready"}})});
+  t.publish(mission_status(mission_, {{"process", process_}, {"event", "ready"}}));
 }
 
-Heartbeat::Heartbeat(std::string process, std::chrono::milliseconds period)
-    : process_(std::move(process)), period_(period) {
+Heartbeat::Heartbeat(std::string process, std::uint64_t mission, std::chrono::milliseconds period)
+    : process_(std::move(process)), mission_(mission), period_(period) {
   std::random_device device;  // only tells incarnations apart; never part of the mission's maths
   const std::uint64_t r = (static_cast<std::uint64_t>(device()) << 32) ^ device();
   char hex[17];
@@ -88,8 +110,8 @@ Heartbeat::Heartbeat(std::string process, std::chrono::milliseconds period)
 void Heartbeat::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
   if (last_ && now - *last_ < period_) return;
   last_ = now;
-  t.publish(transport::StatusMsg{
-      format_status({{"process", process_}, {"event", "alive"}, {"incarnation", incarnation_}})});
+  t.publish(mission_status(
+      mission_, {{"process", process_}, {"event", "alive"}, {"incarnation", incarnation_}}));
 }
 
 void IncarnationWatch::heard(const std::string& name, const std::string& incarnation, TimePoint now) {

@@ -31,17 +31,50 @@ struct WorldStatus {
 /// nullopt unless `fields` is a well-formed world status.
 std::optional<WorldStatus> world_status(const StatusFields& fields);
 
+/// A status line of `mission`: the fields with "mission=<hex identity>" added.
+transport::StatusMsg mission_status(std::uint64_t mission, StatusFields fields);
+
+/// Keeps a process to its own mission on the shared status topic. Lines stamped with another
+/// mission's identity are not admitted (a process started with other model or spec files, or
+/// another mission's on this domain id); lines without a stamp are (tools, tests). The world
+/// refuses a process of another mission by name; the gate of that process then latches refused()
+/// with both identities.
+class MissionGate {
+ public:
+  MissionGate(std::string process, std::uint64_t mission)
+      : process_(std::move(process)), mission_(mission) {}
+  bool admit(const StatusFields& fields);
+  /// Why this process was refused ("" while it is not).
+  const std::string& refused() const { return refused_; }
+  /// The refusal once, the first time it is asked for after it happened (for the node's log).
+  std::optional<std::string> news() {
+    if (refused_.empty() || reported_) return std::nullopt;
+    reported_ = true;
+    return refused_;
+  }
+  std::uint64_t mission() const { return mission_; }
+
+ private:
+  std::string process_;
+  std::uint64_t mission_;
+  std::string refused_;
+  bool reported_ = false;
+};
+
 /// "I am up" sent every `period` until the process sees the world start the mission, so the world
 /// knows everybody's readers exist before it publishes step 0 (DDS discovery is asynchronous).
 class ReadyBeacon {
  public:
-  explicit ReadyBeacon(std::string process, std::chrono::milliseconds period = std::chrono::milliseconds(200))
-      : process_(std::move(process)), period_(period) {}
+  explicit ReadyBeacon(std::string process,
+                       std::uint64_t mission,
+                       std::chrono::milliseconds period = std::chrono::milliseconds(200))
+      : process_(std::move(process)), mission_(mission), period_(period) {}
   void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
   void stop() { stopped_ = true; }
 
  private:
   std::string process_;
+  std::uint64_t mission_;
   std::chrono::milliseconds period_;
   std::optional<std::chrono::steady_clock::time_point> last_;
   bool stopped_ = false;
@@ -52,12 +85,15 @@ class ReadyBeacon {
 /// one by it, and a restarted process by its new incarnation.
 class Heartbeat {
  public:
-  explicit Heartbeat(std::string process, std::chrono::milliseconds period = std::chrono::milliseconds(250));
+  Heartbeat(std::string process,
+            std::uint64_t mission,
+            std::chrono::milliseconds period = std::chrono::milliseconds(250));
   void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
   const std::string& incarnation() const { return incarnation_; }
 
  private:
   std::string process_;
+  std::uint64_t mission_;
   std::chrono::milliseconds period_;
   std::string incarnation_;  // random per process start, hex
   std::optional<std::chrono::steady_clock::time_point> last_;

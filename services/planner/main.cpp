@@ -1,5 +1,4 @@
 // beliefguard-planner: the nominal planner process (or silent, for an outside planner).
-#include "beliefguard/config/scenario.hpp"
 #include "planner_service.hpp"
 #include "process_main.hpp"
 
@@ -19,16 +18,12 @@ int main(int argc, char** argv) {
     auto log = services::make_logger("planner");
     services::log_startup(*log, "planner", common);
     services::install_stop_handlers();
-    const GridScenario scenario = load_scenario(common.scenario);
-    const grid::GridModel model(scenario.params);
-    options.nominal = scenario.mission.planner;
+    const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
     options.external = source == "external";
-    options.alpha0 = scenario.mission.alpha0;
-    options.lookahead = scenario.mission.lookahead;
     if (options.unsafe_every > 0)
       log->warn("fault injection: every {} step(s) an inadmissible proposal on purpose", options.unsafe_every);
-    auto transport = services::open_for("planner", common);
-    services::PlannerService node(model, options, *transport);
+    auto transport = services::open_for("planner", common, model->identity());
+    services::PlannerService node(*model, options, *transport);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;

@@ -8,9 +8,7 @@
 #include <optional>
 #include <set>
 
-#include "beliefguard/grid/grid_model.hpp"
-#include "beliefguard/grid/nominal_planner.hpp"
-#include "beliefguard/sim/mission.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
 #include "status.hpp"
@@ -18,26 +16,27 @@
 namespace beliefguard::services {
 
 struct PlannerOptions {
-  grid::NominalPlannerOptions nominal;
   bool external = false;  // proposals come from outside on the proposal topic
   /// Proposals are volatile: the latest one goes out again this often until its step's command is
   /// seen, so an arbiter that restarted mid-step gets it.
   std::chrono::milliseconds resend_period{500};
   /// Fault injection: every `unsafe_every`-th step (0 = never, 1 = every step) propose, on purpose,
   /// the highest-reward joint action that is NOT admissible, whenever one exists (source
-  /// "unsafe-planner"). Judged with `alpha0` and `lookahead` (paper: predicted, as the planner has
-  /// no observations).
+  /// "unsafe-planner"), judged as the model decides (paper: as predicted, the planner has no
+  /// observations).
   std::uint32_t unsafe_every = 0;
-  double alpha0 = 0.3;
-  Lookahead lookahead = Lookahead::kPredicted;
 };
 
 class PlannerService final : public Node {
  public:
-  PlannerService(const grid::GridModel& model, PlannerOptions options, transport::Transport& transport);
+  PlannerService(const sim::MissionModel& model,
+                 PlannerOptions options,
+                 transport::Transport& transport);
 
   void poll(Clock::time_point now) override;
-  bool done() const override { return ended_; }
+  bool done() const override { return ended_ || !gate_.refused().empty(); }
+  int exit_code() const override { return gate_.refused().empty() ? 0 : 2; }
+  const std::string& refused() const { return gate_.refused(); }
 
   std::uint64_t proposals() const { return proposals_; }
   /// Proposals that were inadmissible on purpose (unsafe_every).
@@ -48,12 +47,11 @@ class PlannerService final : public Node {
 
  private:
   /// The highest-reward inadmissible joint action at b, nullopt when every action is admissible.
-  std::optional<std::size_t> unsafe_action(const grid::GridBelief& b) const;
+  std::optional<std::size_t> unsafe_action(const sim::BeliefState& b) const;
 
-  const grid::GridModel& model_;
+  const sim::MissionModel& model_;
   PlannerOptions options_;
   transport::Transport& transport_;
-  grid::NominalPlanner planner_;
   std::optional<std::uint32_t> last_step_;  // highest step proposed for
   std::optional<std::uint32_t> commanded_;  // highest step whose command was seen
   std::optional<transport::ProposalMsg> last_;
@@ -66,6 +64,7 @@ class PlannerService final : public Node {
   std::set<std::uint32_t> unsafe_steps_;  // proposed unsafe, command not seen yet
   std::uint64_t resent_ = 0;
   ReadyBeacon beacon_;
+  MissionGate gate_;
 };
 
 }  // namespace beliefguard::services

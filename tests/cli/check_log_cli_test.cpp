@@ -19,7 +19,7 @@ using beliefguard::testing::run_cli;
 using beliefguard::testing::scratch_dir;
 
 const std::string kStart =
-    R"({"event":"start","scenario":"s.yaml","seed":1,"algorithm":"filter","lookahead":"predicted","alpha":0.5,"fallback":0,"step_timeout_ms":5000,"robots":["uav","segway"]})";
+    R"({"event":"start","scenario":"s.yaml","mission":"00000000000000aa","seed":1,"algorithm":"filter","lookahead":"predicted","alpha":0.5,"fallback":0,"step_timeout_ms":5000,"robots":["uav","segway"]})";
 
 std::string decision(int step, int command, const std::string& d0 = "00000000000000aa",
                      const std::string& d1 = "00000000000000aa") {

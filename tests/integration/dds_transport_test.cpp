@@ -1,5 +1,6 @@
-// The DDS transports on loopback: every topic within each vendor and across vendors in both directions,
-// malformed samples dropped and counted, ROS 2-style readers of the status topic, and the names on the wire.
+// The DDS transports on loopback: every topic within each vendor and across vendors in both
+// directions, malformed and other missions' samples dropped and counted, ROS 2-style readers of the
+// status topic, and the names on the wire.
 #include <dds/dds.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -53,35 +54,92 @@ TransportOptions options(std::uint32_t domain, const std::string& vendor, const 
 
 // ---- one valid sample per topic, distinguishable by `seq`, and field-by-field comparison -------------------
 
-SensingMsg sensing(std::uint32_t seq) { return {seq, 1, 7 + seq, {2, 3, 9}, {1, 0, 1}, {4}, {0}}; }
-ObservationMsg observation(std::uint32_t seq) { return {seq, 2, 11, {5, 6}, {0, 1}, {}, {}}; }
+// Every bit of the 64 used, so a truncating codec shows.
+constexpr std::uint64_t kMission = 0xFEDCBA9876543210ULL;
+
+SensingMsg sensing(std::uint32_t seq) {
+  return {.step = seq,
+          .agent = 1,
+          .mission = kMission,
+          .kind = ObservationKind::kGrid,
+          .position_reading = 7 + seq,
+          .sample_cells = {2, 3, 9},
+          .sample_positive = {1, 0, 1},
+          .habitability_cells = {4},
+          .habitability_positive = {0}};
+}
+ObservationMsg observation(std::uint32_t seq) {
+  return {.step = seq,
+          .agent = 2,
+          .mission = kMission,
+          .kind = ObservationKind::kGrid,
+          .position_reading = 11,
+          .sample_cells = {5, 6},
+          .sample_positive = {0, 1},
+          .habitability_cells = {},
+          .habitability_positive = {}};
+}
+ObservationMsg flat_observation(std::uint32_t seq) {
+  ObservationMsg m;
+  m.step = seq;
+  m.agent = 1;
+  m.mission = kMission;
+  m.kind = ObservationKind::kFlat;
+  m.observation = 3;
+  return m;
+}
 BeliefMsg belief(std::uint32_t seq) {
-  BeliefMsg b{seq, static_cast<std::int32_t>(seq) - 1, 3, 4, 1, {}, 0};
+  BeliefMsg b{.step = seq,
+              .mission = kMission,
+              .last_command = static_cast<std::int32_t>(seq) - 1,
+              .replica = 3,
+              .cells = 4,
+              .robots = 1,
+              .values = {},
+              .digest = 0};
   for (int i = 0; i < 12; ++i) b.values.push_back(0.125 * (i % 8) + 1e-3 * seq);
   b.digest = belief_digest(b.values);
   return b;
 }
-ProposalMsg proposal(std::uint32_t seq) { return {seq, 17, "planner é"}; }
-CommandMsg command(std::uint32_t seq) { return {seq, 17, 16, 0.25, -1.5, true, false, true, "late observation"}; }
-ActuationMsg actuation(std::uint32_t seq) { return {seq, 2, 4}; }
+ProposalMsg proposal(std::uint32_t seq) {
+  return {.step = seq, .mission = kMission, .joint_action = 17, .source = "planner é"};
+}
+CommandMsg command(std::uint32_t seq) {
+  return {.step = seq,
+          .mission = kMission,
+          .joint_action = 17,
+          .local_actions = {1, 0, 2},
+          .proposed = 16,
+          .h = 0.25,
+          .margin = -1.5,
+          .filtered = true,
+          .feasible = false,
+          .fallback = true,
+          .reason = "late observation"};
+}
+ActuationMsg actuation(std::uint32_t seq) {
+  return {.step = seq, .mission = kMission, .agent = 2, .action = 7};
+}
 StatusMsg status(std::uint32_t seq) { return {"{\"process\":\"test\",\"seq\":" + std::to_string(seq) + "}"}; }
 
 auto fields(const SensingMsg& m) {
-  return std::tie(m.step, m.agent, m.position_reading, m.sample_cells, m.sample_positive, m.habitability_cells,
-                  m.habitability_positive);
+  return std::tie(m.step, m.agent, m.mission, m.kind, m.observation, m.position_reading,
+                  m.sample_cells, m.sample_positive, m.habitability_cells, m.habitability_positive);
 }
 auto fields(const ObservationMsg& m) {
-  return std::tie(m.step, m.agent, m.position_reading, m.sample_cells, m.sample_positive, m.habitability_cells,
-                  m.habitability_positive);
+  return std::tie(m.step, m.agent, m.mission, m.kind, m.observation, m.position_reading,
+                  m.sample_cells, m.sample_positive, m.habitability_cells, m.habitability_positive);
 }
 auto fields(const BeliefMsg& m) {
-  return std::tie(m.step, m.last_command, m.replica, m.cells, m.robots, m.values, m.digest);
+  return std::tie(m.step, m.mission, m.last_command, m.replica, m.cells, m.robots, m.values,
+                  m.digest);
 }
-auto fields(const ProposalMsg& m) { return std::tie(m.step, m.joint_action, m.source); }
+auto fields(const ProposalMsg& m) { return std::tie(m.step, m.mission, m.joint_action, m.source); }
 auto fields(const CommandMsg& m) {
-  return std::tie(m.step, m.joint_action, m.proposed, m.h, m.margin, m.filtered, m.feasible, m.fallback, m.reason);
+  return std::tie(m.step, m.mission, m.joint_action, m.local_actions, m.proposed, m.h, m.margin,
+                  m.filtered, m.feasible, m.fallback, m.reason);
 }
-auto fields(const ActuationMsg& m) { return std::tie(m.step, m.agent, m.move); }
+auto fields(const ActuationMsg& m) { return std::tie(m.step, m.mission, m.agent, m.action); }
 auto fields(const StatusMsg& m) { return std::tie(m.data); }
 
 /// Publishes through `pub` and takes from `sub`, per topic: a probe until discovery has matched the two
@@ -120,6 +178,7 @@ class Exchange {
     for (Topic t : kTopics) sub_.subscribe(t);
     check(Topic::kSensing, &sensing, &Transport::take_sensing);
     check(Topic::kObservation, &observation, &Transport::take_observations);
+    check(Topic::kObservation, &flat_observation, &Transport::take_observations);
     check(Topic::kBelief, &belief, &Transport::take_beliefs);
     check(Topic::kProposal, &proposal, &Transport::take_proposals);
     check(Topic::kCommand, &command, &Transport::take_commands);
@@ -202,10 +261,16 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
   send_malformed<SensingMsg>(*pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing,
                              {[](SensingMsg& m) { m.sample_positive.pop_back(); },  // mismatched lengths
                               [](SensingMsg& m) { m.agent = 99; }});
-  send_malformed<ObservationMsg>(*pub, *sub, Topic::kObservation, &observation, &Transport::take_observations,
-                                 {[](ObservationMsg& m) { m.sample_positive[0] = 2; },
-                                  [](ObservationMsg& m) { m.sample_cells = {6, 5}; },
-                                  [](ObservationMsg& m) { m.habitability_cells.push_back(1); }});
+  send_malformed<ObservationMsg>(
+      *pub, *sub, Topic::kObservation, &observation, &Transport::take_observations,
+      {[](ObservationMsg& m) { m.sample_positive[0] = 2; },
+       [](ObservationMsg& m) {
+         m.sample_cells = {6, 5};
+       },
+       [](ObservationMsg& m) { m.habitability_cells.push_back(1); },
+       [](ObservationMsg& m) { m.kind = static_cast<ObservationKind>(2); },
+       [](ObservationMsg& m) { m.observation = 3; },                  // a grid observation
+       [](ObservationMsg& m) { m.kind = ObservationKind::kFlat; }});  // with cells
   send_malformed<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take_beliefs,
                             {[](BeliefMsg& m) { m.digest ^= 1; },  // wrong digest
                              [nan](BeliefMsg& m) {
@@ -218,11 +283,14 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                              }});
   send_malformed<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal, &Transport::take_proposals,
                               {[](ProposalMsg& m) { m.source.assign(5000, 'x'); }});
-  send_malformed<CommandMsg>(*pub, *sub, Topic::kCommand, &command, &Transport::take_commands,
-                             {[nan](CommandMsg& m) { m.h = nan; },
-                              [](CommandMsg& m) { m.margin = std::numeric_limits<double>::infinity(); }});
-  send_malformed<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation, &Transport::take_actuations,
-                               {[](ActuationMsg& m) { m.move = 7; }});
+  send_malformed<CommandMsg>(
+      *pub, *sub, Topic::kCommand, &command, &Transport::take_commands,
+      {[nan](CommandMsg& m) { m.h = nan; },
+       [](CommandMsg& m) { m.margin = std::numeric_limits<double>::infinity(); },
+       [](CommandMsg& m) { m.local_actions.assign(17, 0); }});  // more than 16 agents
+  send_malformed<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation,
+                               &Transport::take_actuations,
+                               {[](ActuationMsg& m) { m.agent = 16; }});
   send_malformed<StatusMsg>(*pub, *sub, Topic::kStatus, &status, &Transport::take_status,
                             {[](StatusMsg& m) { m.data.assign(5000, 's'); }});
 }
@@ -232,6 +300,72 @@ TEST(DdsTransport, MalformedSamplesDroppedAndCountedCycloneDdsToFastDds) {
 }
 TEST(DdsTransport, MalformedSamplesDroppedAndCountedFastDdsToCycloneDds) {
   malformed_every_topic("fastdds", "cyclonedds", 46);
+}
+
+// ---- the mission filter: a receiver with TransportOptions::mission drops another mission's
+// samples as foreign (not malformed) and still delivers its own mission's around them
+// ----------------------------------------------
+
+template <typename Msg>
+void send_foreign(Transport& pub,
+                  Transport& sub,
+                  Topic t,
+                  Msg (*make)(std::uint32_t),
+                  std::vector<Msg> (Transport::*take)()) {
+  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
+  bool matched = false;
+  while (!matched && std::chrono::steady_clock::now() < deadline) {
+    pub.publish(make(0));
+    sub.wait(100ms);
+    matched = !(sub.*take)().empty();
+  }
+  ASSERT_TRUE(matched);
+  std::this_thread::sleep_for(200ms);
+  (sub.*take)();
+  const ReceiveCounters before = sub.counters(t);
+  Msg other = make(1);
+  other.mission = kMission ^ 1;  // one bit off
+  pub.publish(other);
+  other.mission = 0;  // what a sender that does not fill the field sends
+  pub.publish(other);
+  pub.publish(make(2));  // after the foreign ones (reliable, in order)
+  std::vector<Msg> got;
+  while (got.empty() && std::chrono::steady_clock::now() < deadline + 4s) {
+    sub.wait(100ms);
+    got = (sub.*take)();
+  }
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_TRUE(fields(got[0]) == fields(make(2)));
+  const ReceiveCounters after = sub.counters(t);
+  EXPECT_EQ(after.foreign - before.foreign, 2U);
+  EXPECT_EQ(after.malformed - before.malformed, 0U);
+  EXPECT_EQ(after.accepted - before.accepted, 1U);
+}
+
+void foreign_mission_every_topic(const std::string& from,
+                                 const std::string& to,
+                                 std::uint32_t domain) {
+  auto pub = make_transport(from, options(domain, from, "test-foreign-pub"));
+  TransportOptions sub_options = options(domain, to, "test-foreign-sub");
+  sub_options.mission = kMission;
+  auto sub = make_transport(to, sub_options);
+  for (Topic t : kTopics) sub->subscribe(t);
+  send_foreign<SensingMsg>(*pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing);
+  send_foreign<ObservationMsg>(*pub, *sub, Topic::kObservation, &flat_observation,
+                               &Transport::take_observations);
+  send_foreign<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take_beliefs);
+  send_foreign<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal, &Transport::take_proposals);
+  send_foreign<CommandMsg>(*pub, *sub, Topic::kCommand, &command, &Transport::take_commands);
+  send_foreign<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation,
+                             &Transport::take_actuations);
+}
+
+TEST(DdsTransport, ForeignMissionDroppedAndCountedCycloneDdsToFastDds) {
+  foreign_mission_every_topic("cyclonedds", "fastdds", 58);
+}
+TEST(DdsTransport, ForeignMissionDroppedAndCountedFastDdsToCycloneDds) {
+  foreign_mission_every_topic("fastdds", "cyclonedds", 59);
 }
 
 // ---- raw Cyclone participants: what a ROS 2 node (rmw_cyclonedds) would see -----------------------------------
@@ -328,8 +462,9 @@ TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
   }
   ASSERT_FALSE(at_cyclone.empty()) << "the Cyclone transport's proposal reader did not match a ROS-default writer";
   ASSERT_FALSE(at_fast.empty()) << "the Fast DDS transport's proposal reader did not match a ROS-default writer";
-  EXPECT_TRUE(fields(at_cyclone[0]) == fields(ProposalMsg{3, 5, source}));
-  EXPECT_TRUE(fields(at_fast[0]) == fields(ProposalMsg{3, 5, source}));
+  const ProposalMsg expected{.step = 3, .joint_action = 5, .source = source};
+  EXPECT_TRUE(fields(at_cyclone[0]) == fields(expected));
+  EXPECT_TRUE(fields(at_fast[0]) == fields(expected));
 }
 
 // ---- what each transport announces: DCPSPublication as a Cyclone participant sees it --------------------------

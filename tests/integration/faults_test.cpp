@@ -19,12 +19,14 @@
 #include "agent_node.hpp"
 #include "arbiter_service.hpp"
 #include "belief_service.hpp"
+#include "beliefguard/config/mission_loader.hpp"
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
 #include "decision_log.hpp"
-#include "grid_codec.hpp"
 #include "json_text.hpp"
+#include "mission_codec.hpp"
+#include "mission_fixture.hpp"
 #include "planner_service.hpp"
 #include "world_node.hpp"
 
@@ -142,7 +144,10 @@ class Cluster {
   };
 
   explicit Cluster(const GridScenario& sc)
-      : sc_(sc), model_(sc.params), bus_(transport::MemoryBus::create()), recorder_(bus_->endpoint("recorder")) {
+      : sc_(sc),
+        mission_(testing::grid_mission(sc)),
+        bus_(transport::MemoryBus::create()),
+        recorder_(bus_->endpoint("recorder")) {
     recorder_->subscribe(transport::Topic::kStatus);
     recorder_->subscribe(transport::Topic::kCommand);
     recorder_->subscribe(transport::Topic::kBelief);
@@ -153,7 +158,8 @@ class Cluster {
       if (p->thread.joinable()) p->thread.join();
   }
 
-  const grid::GridModel& model() const { return model_; }
+  const grid::GridModel& model() const { return mission_->grid(); }
+  const sim::GridMissionModel& mission() const { return *mission_; }
   std::unique_ptr<transport::MemoryTransport> endpoint(const std::string& name) { return bus_->endpoint(name); }
 
   using Make = std::function<std::unique_ptr<Node>(transport::Transport&)>;
@@ -216,7 +222,7 @@ class Cluster {
 
  private:
   GridScenario sc_;
-  grid::GridModel model_;
+  std::unique_ptr<sim::GridMissionModel> mission_;
   std::shared_ptr<transport::MemoryBus> bus_;
   std::unique_ptr<transport::MemoryTransport> recorder_;
   std::atomic<bool> stop_{false};
@@ -258,11 +264,8 @@ ArbiterOptions arbiter_options(const GridScenario& sc, const FaultSetup& s) {
 
 PlannerOptions planner_options(const GridScenario& sc, const FaultSetup& s) {
   PlannerOptions o;
-  o.nominal = sc.mission.planner;
   o.resend_period = 100ms;
   o.unsafe_every = s.unsafe_every;
-  o.alpha0 = sc.mission.alpha0;
-  o.lookahead = sc.mission.lookahead;
   return o;
 }
 
@@ -283,17 +286,17 @@ Services spawn_services(Cluster& c, const GridScenario& sc, const FaultSetup& s)
       EXPECT_EQ(step, executed->size()) << "executed out of step order";
       executed->push_back(joint_action);
     };
-    auto n = std::make_unique<agents::WorldNode>(c.model(), sc.mission, std::move(o), t);
+    auto n = std::make_unique<agents::WorldNode>(c.mission(), std::move(o), t);
     out.world = n.get();
     return n;
   });
   c.spawn("belief-0", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<BeliefService>(c.model(), BeliefOptions{0, 8, 10s}, t);
+    auto n = std::make_unique<BeliefService>(c.mission(), BeliefOptions{0, 8, 10s}, t);
     out.belief = n.get();
     return n;
   });
   c.spawn("planner", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<PlannerService>(c.model(), planner_options(sc, s), t);
+    auto n = std::make_unique<PlannerService>(c.mission(), planner_options(sc, s), t);
     out.planner = n.get();
     return n;
   });
@@ -305,7 +308,7 @@ agents::AgentNode* spawn_agent(Cluster& c, const std::string& name, const std::f
   c.spawn("agent-" + name, [&](transport::Transport& t) -> std::unique_ptr<Node> {
     agents::AgentOptions o;
     o.name = name;
-    auto n = std::make_unique<agents::AgentNode>(c.model(), o, t);
+    auto n = std::make_unique<agents::AgentNode>(c.mission(), o, t);
     agent = n.get();
     if (!dies) return n;
     return std::make_unique<Mortal>(std::move(n), [agent, dies] { return dies(*agent); });
@@ -324,7 +327,7 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   std::ostringstream log;
   ArbiterService* arbiter = nullptr;
   c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<ArbiterService>(c.model(), sc.mission, arbiter_options(sc, setup), t, &log);
+    auto n = std::make_unique<ArbiterService>(c.mission(), arbiter_options(sc, setup), t, &log);
     arbiter = n.get();
     return n;
   });
@@ -418,7 +421,7 @@ TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestarte
   std::ostringstream log;
   ArbiterService* arbiter = nullptr;
   c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<ArbiterService>(c.model(), sc.mission, arbiter_options(sc, setup), t, &log);
+    auto n = std::make_unique<ArbiterService>(c.mission(), arbiter_options(sc, setup), t, &log);
     arbiter = n.get();
     return n;
   });
@@ -435,7 +438,7 @@ TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestarte
         [&](transport::Transport& t) -> std::unique_ptr<Node> {
           agents::AgentOptions o;
           o.name = "uav";
-          auto m = std::make_unique<Mortal>(std::make_unique<agents::AgentNode>(c.model(), o, t),
+          auto m = std::make_unique<Mortal>(std::make_unique<agents::AgentNode>(c.mission(), o, t),
                                             [&] { return crash->crashed(); });
           mortal = m.get();
           return m;
@@ -492,7 +495,8 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   c.spawn(
       "arbiter",
       [&](transport::Transport& t) -> std::unique_ptr<Node> {
-        auto n = std::make_unique<ArbiterService>(c.model(), sc.mission, arbiter_options(sc, setup), t, &first_log);
+        auto n = std::make_unique<ArbiterService>(c.mission(), arbiter_options(sc, setup), t,
+                                                  &first_log);
         first = n.get();
         auto m = std::make_unique<Mortal>(std::move(n), [&] {
           return between_log_and_command ? crash->crashed() : first->summary().decisions > kCrash;
@@ -518,7 +522,8 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   std::ostringstream second_log;
   ArbiterService* second = nullptr;
   c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<ArbiterService>(c.model(), sc.mission, arbiter_options(sc, setup), t, &second_log, &state);
+    auto n = std::make_unique<ArbiterService>(c.mission(), arbiter_options(sc, setup), t,
+                                              &second_log, &state);
     second = n.get();
     return n;
   });
@@ -583,7 +588,7 @@ TEST(FaultsInProcess, UnsafeProposalsAreEveryOneReplacedAndLogged) {
   std::ostringstream log;
   ArbiterService* arbiter = nullptr;
   c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<ArbiterService>(c.model(), sc.mission, arbiter_options(sc, setup), t, &log);
+    auto n = std::make_unique<ArbiterService>(c.mission(), arbiter_options(sc, setup), t, &log);
     arbiter = n.get();
     return n;
   });
@@ -616,7 +621,7 @@ TEST(FaultsInProcess, UnsafeProposalsAreEveryOneReplacedAndLogged) {
 
 TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
   const std::string start =
-      R"({"event":"start","scenario":"s","seed":3,"algorithm":"filter","lookahead":"predicted","alpha":0.5})";
+      R"({"event":"start","scenario":"s","mission":"00000000000000aa","seed":3,"algorithm":"filter","lookahead":"predicted","alpha":0.5})";
   const std::string d0 =
       R"({"step":0,"proposed":7,"source":"p","command":5,"moves":[],"fallback":false,"filtered":true,"feasible":true,)"
       R"("proposal_admissible":false,"constraint_violation":false,"h":[0.1],"h_min":0.1,"margin":0.25,"reason":"r",)"
@@ -656,14 +661,14 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
   EXPECT_EQ(complete_prefix("partial"), 0u);
   // A log of another mission is refused, not silently continued.
   const GridScenario sc = scenario("subt-12x12");
-  const grid::GridModel model(sc.params);
+  const auto mission = testing::grid_mission(sc);
   auto bus = transport::MemoryBus::create();
   auto endpoint = bus->endpoint("arbiter");
   ArbiterOptions o;
   o.scenario = "s";
   o.seed = 4;
   std::ostringstream out;
-  EXPECT_THROW(ArbiterService(model, sc.mission, o, *endpoint, &out, &s), std::invalid_argument);
+  EXPECT_THROW(ArbiterService(*mission, o, *endpoint, &out, &s), std::invalid_argument);
 }
 
 
@@ -990,7 +995,10 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
   auto t = participant(kDomain, "external-planner");
   t->subscribe(transport::Topic::kBelief);
   t->subscribe(transport::Topic::kCommand);
-  const grid::NominalPlanner planner(model, sc.mission.planner);
+  // The run's own mission (its processes load the same scenario file): proposals must carry its
+  // identity.
+  const std::unique_ptr<sim::MissionModel> mission =
+      load_mission(MissionFiles{kScenario, "", "", {}, {}, {}});
   std::atomic<bool> finished{false};
   RealRun r;
   std::thread run([&] {
@@ -1008,9 +1016,13 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
       if (!commanded || c.step > *commanded) commanded = c.step;
     for (const auto& m : t->take_beliefs()) {
       if ((last && m.step <= last->step) || (commanded && m.step <= *commanded)) continue;
-      const auto b = unflatten(model, m);
+      const auto b = belief_of(*mission, m);
       if (!b) continue;
-      last = transport::ProposalMsg{m.step, static_cast<std::uint32_t>(planner.propose(*b)), "external-test-planner"};
+      last =
+          transport::ProposalMsg{.step = m.step,
+                                 .mission = m.mission,
+                                 .joint_action = static_cast<std::uint32_t>(mission->propose(*b)),
+                                 .source = "external-test-planner"};
       t->publish(*last);
       sent = Clock::now();
       ++proposals;
@@ -1039,7 +1051,8 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   const std::string file = long_scenario(1500);
   ASSERT_FALSE(file.empty());
   const GridScenario sc = load_scenario(file);
-  const grid::GridModel model(sc.params);
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
   const sim::MissionResult ref = reference(kLongSeed, sc);
   ASSERT_EQ(ref.steps, 1500u);
   auto t = participant(kDomain, "misbehaving");
@@ -1086,7 +1099,7 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
       // An agent's real observation: for the open step (±1, status and samples travel apart), the
       // first of its (step, agent). The participant hears its own samples too: its junk and its
       // far-ahead copies never pass this, its other copies equal the real ones.
-      if (m.agent >= model.num_robots() || !check_observation(model, m).empty()) continue;
+      if (m.agent >= model.num_robots() || !local_observation(*mission, m, nullptr)) continue;
       if (m.step > open + 1 || m.step + 1 < open) continue;
       auto& held = seen[m.step];
       if (std::any_of(held.begin(), held.end(), [&](const auto& o) { return o.agent == m.agent; })) continue;
@@ -1118,8 +1131,13 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
         t->publish(bad);
         ++invalid;
         // Other topics: a proposal out of range, a proposal for a decided step, status garbage.
-        t->publish(transport::ProposalMsg{m.step, 100000, "misbehaving"});
-        if (m.step > 0) t->publish(transport::ProposalMsg{m.step - 1, 1, "misbehaving"});
+        t->publish(transport::ProposalMsg{
+            .step = m.step, .mission = m.mission, .joint_action = 100000, .source = "misbehaving"});
+        if (m.step > 0)
+          t->publish(transport::ProposalMsg{.step = m.step - 1,
+                                            .mission = m.mission,
+                                            .joint_action = 1,
+                                            .source = "misbehaving"});
         t->publish(transport::StatusMsg{"this is not key=value text"});
         t->publish(transport::StatusMsg{"process=world event=step step=banana"});
         other += 4;

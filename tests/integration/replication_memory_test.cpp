@@ -18,8 +18,9 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
-#include "grid_codec.hpp"
 #include "json_text.hpp"
+#include "mission_codec.hpp"
+#include "mission_fixture.hpp"
 #include "planner_service.hpp"
 #include "status.hpp"
 #include "world_node.hpp"
@@ -28,6 +29,17 @@ namespace beliefguard::services {
 namespace {
 
 using namespace std::chrono_literals;
+
+// The arbiter's command of a step in which every robot stays (joint action 0).
+transport::CommandMsg stay_command(std::uint32_t step) {
+  transport::CommandMsg c;
+  c.step = step;
+  c.proposed = 0;
+  c.h = 0.1;
+  c.margin = 0.1;
+  c.reason = "ok";
+  return c;
+}
 
 const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
 
@@ -46,11 +58,12 @@ class Replication : public ::testing::Test {
  protected:
   Replication()
       : sc_(scenario("subt-12x12")),
-        model_(sc_.params),
+        mission_(testing::grid_mission(sc_)),
+        model_(mission_->grid()),
         bus_(transport::MemoryBus::create()),
         feed_(bus_->endpoint("feed")),
         a_endpoint_(bus_->endpoint("belief-0")),
-        a_(model_, BeliefOptions{0, 8, 5000ms}, *a_endpoint_),
+        a_(*mission_, BeliefOptions{0, 8, 5000ms}, *a_endpoint_),
         t_(Clock::now()) {
     feed_->subscribe(transport::Topic::kBelief);
     feed_->subscribe(transport::Topic::kStatus);
@@ -60,14 +73,14 @@ class Replication : public ::testing::Test {
 
   void start_b() {
     b_endpoint_ = bus_->endpoint("belief-1");
-    b_ = std::make_unique<BeliefService>(model_, BeliefOptions{1, 8, 5000ms}, *b_endpoint_);
+    b_ = std::make_unique<BeliefService>(*mission_, BeliefOptions{1, 8, 5000ms}, *b_endpoint_);
   }
   void observe(std::uint32_t step, std::uint32_t agent) {
-    feed_->publish(to_observation(to_sensing(step, agent, z_[step].robots[agent])));
+    feed_->publish(to_observation(to_sensing(*mission_, step, agent, z_[step].robots[agent])));
   }
   // The world opens step t: a^{t−1} (all stay), then every robot's z^t.
   void open_step(std::uint32_t t, bool observations = true) {
-    if (t > 0) feed_->publish(transport::CommandMsg{t - 1, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+    if (t > 0) feed_->publish(stay_command(t - 1));
     feed_->publish(transport::StatusMsg{"process=world event=step step=" + std::to_string(t)});
     if (observations)
       for (std::uint32_t i = 0; i < model_.num_robots(); ++i) observe(t, i);
@@ -85,7 +98,8 @@ class Replication : public ::testing::Test {
   }
 
   GridScenario sc_;
-  grid::GridModel model_;
+  std::unique_ptr<sim::GridMissionModel> mission_;
+  const grid::GridModel& model_;
   std::shared_ptr<transport::MemoryBus> bus_;
   std::unique_ptr<transport::MemoryTransport> feed_;
   std::unique_ptr<transport::MemoryTransport> a_endpoint_;
@@ -147,8 +161,8 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
   ASSERT_EQ(mine.size(), 1u);
   EXPECT_EQ(mine[0].step, 4u);
   ASSERT_TRUE(a_.belief());
-  EXPECT_EQ(mine[0].values, flatten(*a_.belief()));
-  EXPECT_EQ(mine[0].digest, transport::belief_digest(flatten(*a_.belief())));
+  EXPECT_EQ(mine[0].values, a_.belief()->values());
+  EXPECT_EQ(mine[0].digest, transport::belief_digest(a_.belief()->values()));
   const auto statuses = feed_->take_status();
   const auto caught = status_events(statuses, "caught-up");
   ASSERT_EQ(caught.size(), 1u);
@@ -164,7 +178,7 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
   poll(5ms);
   EXPECT_EQ(b_->updates(), 2u);
   EXPECT_EQ(b_->catch_up().snapshots_adopted, 1u);
-  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  EXPECT_EQ(b_->belief()->values(), a_.belief()->values());
   EXPECT_EQ(b_->counters().malformed + b_->counters().duplicate + b_->counters().out_of_order, 0u);
 }
 
@@ -185,7 +199,7 @@ TEST_F(Replication, AReplicaThatKnowsItMissedAnInputAdoptsAtOnce) {
   poll(5ms);
   ASSERT_TRUE(b_->caught_up());
   EXPECT_EQ(b_->catch_up().first_own_step, 5u);
-  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  EXPECT_EQ(b_->belief()->values(), a_.belief()->values());
   const auto mine = beliefs_of(1);
   ASSERT_EQ(mine.size(), 1u);
   EXPECT_EQ(mine[0].step, 5u);
@@ -217,7 +231,7 @@ TEST_F(Replication, MissingTheStepAfterTheSnapshotRetriesWithTheNextOne) {
   poll(5ms);
   ASSERT_TRUE(b_->caught_up());
   EXPECT_EQ(b_->catch_up().first_own_step, 6u);
-  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  EXPECT_EQ(b_->belief()->values(), a_.belief()->values());
   // Observations of adopted steps are counted once, as superseded.
   EXPECT_EQ(b_->counters().malformed + b_->counters().duplicate + b_->counters().out_of_order, 0u);
   EXPECT_EQ(b_->counters().superseded, 2u * model_.num_robots() - 1);
@@ -247,16 +261,17 @@ TEST_F(Replication, ASnapshotWhoseNextStepIsLostIsNotAdopted) {
   poll(5ms);
   ASSERT_TRUE(b_->caught_up());
   EXPECT_EQ(b_->catch_up().first_own_step, 5u);
-  EXPECT_EQ(flatten(*b_->belief()), flatten(*a_.belief()));
+  EXPECT_EQ(b_->belief()->values(), a_.belief()->values());
 }
 
 TEST_F(Replication, OwnSamplesAndBadSnapshotsAreNeverAdopted) {
   start_b();
   const grid::GridBelief b0 = *model_.update(model_.initial_belief(), 0, z_[0]);
-  transport::BeliefMsg own = make_belief_msg(model_, b0, 2, 0, 1);  // b's own id
-  transport::BeliefMsg forged = make_belief_msg(model_, b0, 2, 0, 0);
+  const auto b0_state = sim::GridMissionModel::wrap(b0);
+  transport::BeliefMsg own = make_belief_msg(*mission_, *b0_state, 2, 0, 1);  // b's own id
+  transport::BeliefMsg forged = make_belief_msg(*mission_, *b0_state, 2, 0, 0);
   forged.values[0] += 1e-9;  // the digest no longer matches
-  transport::BeliefMsg short_msg = make_belief_msg(model_, b0, 2, 0, 0);
+  transport::BeliefMsg short_msg = make_belief_msg(*mission_, *b0_state, 2, 0, 0);
   short_msg.values.resize(short_msg.values.size() / 2);
   short_msg.digest = transport::belief_digest(short_msg.values);
   feed_->publish(own);
@@ -277,13 +292,14 @@ TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
     open_step(t);
     poll(5ms);
   }
-  feed_->publish(transport::CommandMsg{2, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+  feed_->publish(stay_command(2));
   feed_->publish(transport::StatusMsg{"process=world event=end outcome=timeout steps=2"});
   poll(5ms);
   ASSERT_TRUE(a_.done());
   start_b();
   feed_->publish(transport::StatusMsg{"process=world event=end outcome=timeout steps=2"});  // (history, in DDS)
-  feed_->publish(make_belief_msg(model_, *a_.belief(), 2, 0, 0));  // (a's transient-local snapshot, in DDS)
+  feed_->publish(
+      make_belief_msg(*mission_, *a_.belief(), 2, 0, 0));  // (a's transient-local snapshot, in DDS)
   poll(5ms);
   poll(1000ms);
   EXPECT_TRUE(b_->done());
@@ -304,12 +320,12 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   relay->subscribe(transport::Topic::kBelief);
   relay->subscribe(transport::Topic::kStatus);
   auto other_endpoint = other_bus->endpoint("belief-1");
-  BeliefService other(model_, BeliefOptions{1, 8, 5000ms}, *other_endpoint);
+  BeliefService other(*mission_, BeliefOptions{1, 8, 5000ms}, *other_endpoint);
   auto step_for_other = [&](std::uint32_t t) {
-    if (t > 0) other_feed->publish(transport::CommandMsg{t - 1, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+    if (t > 0) other_feed->publish(stay_command(t - 1));
     other_feed->publish(transport::StatusMsg{"process=world event=step step=" + std::to_string(t)});
     for (std::uint32_t i = 0; i < model_.num_robots(); ++i)
-      other_feed->publish(to_observation(to_sensing(t, i, z_[t].robots[i])));
+      other_feed->publish(to_observation(to_sensing(*mission_, t, i, z_[t].robots[i])));
   };
   auto poll_both = [&](Clock::duration advance) {
     t_ += advance;
@@ -358,7 +374,7 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   ASSERT_TRUE(a_.caught_up());
   EXPECT_EQ(a_.catch_up().first_own_step, 4u);
   ASSERT_TRUE(other.belief());
-  EXPECT_EQ(flatten(*a_.belief()), flatten(*other.belief()));
+  EXPECT_EQ(a_.belief()->values(), other.belief()->values());
   const auto mine = beliefs_of(0);
   ASSERT_FALSE(mine.empty());
   EXPECT_EQ(mine.back().step, 4u);
@@ -367,7 +383,8 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
 // The whole mission with two replicas at launch and a third that joins once step `join` opened.
 TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesNothing) {
   const GridScenario sc = scenario("subt-12x12");
-  const grid::GridModel model(sc.params);
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
   const std::uint64_t seed = 4;
   const std::uint32_t join = 5;
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
@@ -382,28 +399,28 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   for (const char* p : {"belief-0", "belief-1", "planner", "arbiter"}) world_options.expect.insert(p);
   world_options.idle_timeout = 20s;
   endpoints.push_back(bus->endpoint("world"));
-  auto* world = new agents::WorldNode(model, sc.mission, world_options, *endpoints.back());
+  auto* world = new agents::WorldNode(*mission, world_options, *endpoints.back());
   nodes.emplace_back(world);
   for (const grid::RobotSpec& r : sc.params.robots) {
     endpoints.push_back(bus->endpoint("agent-" + r.name));
     agents::AgentOptions o;
     o.name = r.name;
-    nodes.push_back(std::make_unique<agents::AgentNode>(model, o, *endpoints.back()));
+    nodes.push_back(std::make_unique<agents::AgentNode>(*mission, o, *endpoints.back()));
   }
   std::vector<BeliefService*> replicas;
   for (std::uint32_t k = 0; k < 2; ++k) {
     endpoints.push_back(bus->endpoint("belief-" + std::to_string(k)));
-    replicas.push_back(new BeliefService(model, BeliefOptions{k, 8, 5000ms}, *endpoints.back()));
+    replicas.push_back(new BeliefService(*mission, BeliefOptions{k, 8, 5000ms}, *endpoints.back()));
     nodes.emplace_back(replicas.back());
   }
   endpoints.push_back(bus->endpoint("planner"));
-  nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
+  nodes.push_back(std::make_unique<PlannerService>(*mission, PlannerOptions{}, *endpoints.back()));
   endpoints.push_back(bus->endpoint("arbiter"));
   ArbiterOptions arbiter_options;
   arbiter_options.keep_history = true;  // commanded() is compared with the reference mission
   arbiter_options.seed = seed;
   arbiter_options.scenario = sc.name;
-  auto* arbiter = new ArbiterService(model, sc.mission, arbiter_options, *endpoints.back(), &log);
+  auto* arbiter = new ArbiterService(*mission, arbiter_options, *endpoints.back(), &log);
   nodes.emplace_back(arbiter);
   auto watch = bus->endpoint("watch");
   watch->subscribe(transport::Topic::kStatus);
@@ -429,7 +446,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
     if (opened) break;
   }
   auto late_endpoint = bus->endpoint("belief-2");
-  BeliefService late(model, BeliefOptions{2, 8, 5000ms}, *late_endpoint);
+  BeliefService late(*mission, BeliefOptions{2, 8, 5000ms}, *late_endpoint);
   threads.emplace_back([&] { codes.back() = run_node(late, *late_endpoint, loop, nullptr, stop); });
   for (std::thread& t : threads) t.join();
   for (const auto& s : watch->take_status())
@@ -445,7 +462,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   const std::uint32_t first_own = *late.catch_up().first_own_step;
   EXPECT_GT(first_own, join);
   EXPECT_EQ(late.updates(), ref.steps + 1 - first_own);
-  EXPECT_EQ(flatten(*late.belief()), flatten(*replicas[0]->belief()));
+  EXPECT_EQ(late.belief()->values(), replicas[0]->belief()->values());
   // Every digest the late replica announced equals the others' for that step.
   std::map<std::string, std::string> digest0;
   std::vector<std::pair<std::string, std::string>> digest2;

@@ -21,7 +21,8 @@
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "cli_runner.hpp"
-#include "grid_codec.hpp"
+#include "mission_codec.hpp"
+#include "mission_fixture.hpp"
 #include "status.hpp"
 
 namespace beliefguard {
@@ -50,12 +51,12 @@ std::vector<std::string> reference_digests(const grid::GridModel& model, std::ui
   sim::GridTruth truth(model, seed);
   std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, truth.sense());
   std::vector<std::string> out;
-  out.push_back(services::hex_digest(transport::belief_digest(services::flatten(*b))));
+  out.push_back(services::hex_digest(transport::belief_digest(testing::values_of(*b))));
   for (const sim::StepRecord& rec : ref.steps_taken) {
     truth.move(rec.taken);
     b = model.update(*b, rec.taken, truth.sense());
     if (!b) break;
-    out.push_back(services::hex_digest(transport::belief_digest(services::flatten(*b))));
+    out.push_back(services::hex_digest(transport::belief_digest(testing::values_of(*b))));
   }
   return out;
 }

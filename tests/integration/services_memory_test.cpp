@@ -17,8 +17,9 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
-#include "grid_codec.hpp"
 #include "json_text.hpp"
+#include "mission_codec.hpp"
+#include "mission_fixture.hpp"
 #include "planner_service.hpp"
 #include "world_node.hpp"
 
@@ -26,6 +27,17 @@ namespace beliefguard::services {
 namespace {
 
 using namespace std::chrono_literals;
+
+// The arbiter's command of a step in which every robot stays (joint action 0).
+transport::CommandMsg stay_command(std::uint32_t step) {
+  transport::CommandMsg c;
+  c.step = step;
+  c.proposed = 0;
+  c.h = 0.1;
+  c.margin = 0.1;
+  c.reason = "ok";
+  return c;
+}
 
 const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
 
@@ -54,7 +66,7 @@ struct MissionSetup {
 
 // Runs the whole mission: one thread per process, as the launcher runs one OS process per service.
 MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
-  const grid::GridModel model(sc.params);
+  const auto mission = testing::grid_mission(sc, setup.algorithm);
   auto bus = transport::MemoryBus::create();
   std::vector<std::unique_ptr<transport::MemoryTransport>> endpoints;
   std::vector<std::unique_ptr<Node>> nodes;
@@ -74,7 +86,7 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   };
 
   endpoints.push_back(bus->endpoint("world"));
-  auto* world = new agents::WorldNode(model, sc.mission, world_options, *endpoints.back());
+  auto* world = new agents::WorldNode(*mission, world_options, *endpoints.back());
   nodes.emplace_back(world);
   for (const grid::RobotSpec& r : sc.params.robots) {
     endpoints.push_back(bus->endpoint("agent-" + r.name));
@@ -82,7 +94,7 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
     o.name = r.name;
     if (auto it = setup.skip_observations.find(r.name); it != setup.skip_observations.end())
       o.skip_observation_steps = it->second;
-    nodes.push_back(std::make_unique<agents::AgentNode>(model, o, *endpoints.back()));
+    nodes.push_back(std::make_unique<agents::AgentNode>(*mission, o, *endpoints.back()));
   }
   std::vector<BeliefService*> beliefs;
   for (std::uint32_t k = 0; k < setup.replicas; ++k) {
@@ -90,20 +102,20 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
     // A window of 64 steps, not the default 8: on a loaded machine one replica's thread can be
     // starved while the other carries the mission on; 8 steps behind it would (rightly) drop what is
     // too far ahead and catch up from a snapshot, and the counters below expect every step consumed.
-    auto* b = new BeliefService(model, BeliefOptions{k, 64, setup.step_timeout}, *endpoints.back());
+    auto* b =
+        new BeliefService(*mission, BeliefOptions{k, 64, setup.step_timeout}, *endpoints.back());
     beliefs.push_back(b);
     nodes.emplace_back(b);
   }
   endpoints.push_back(bus->endpoint("planner"));
-  nodes.push_back(std::make_unique<PlannerService>(model, PlannerOptions{sc.mission.planner, false}, *endpoints.back()));
+  nodes.push_back(std::make_unique<PlannerService>(*mission, PlannerOptions{}, *endpoints.back()));
   endpoints.push_back(bus->endpoint("arbiter"));
   ArbiterOptions arbiter_options;
   arbiter_options.keep_history = true;  // commanded() is compared with the reference mission
-  arbiter_options.algorithm = setup.algorithm;
   arbiter_options.step_timeout = setup.step_timeout;
   arbiter_options.seed = setup.seed;
   arbiter_options.scenario = sc.name;
-  auto* arbiter = new ArbiterService(model, sc.mission, arbiter_options, *endpoints.back(), &log);
+  auto* arbiter = new ArbiterService(*mission, arbiter_options, *endpoints.back(), &log);
   nodes.emplace_back(arbiter);
 
   std::atomic<bool> stop{false};
@@ -206,12 +218,7 @@ TEST(ServicesMemory, GreedySynthesisWithOneCarrier) {
 
 TEST(ServicesMemory, GreedyWithSeveralCarriersIsRefused) {
   const GridScenario sc = scenario("subt-two-segways");
-  const grid::GridModel model(sc.params);
-  auto bus = transport::MemoryBus::create();
-  auto endpoint = bus->endpoint("arbiter");
-  ArbiterOptions o;
-  o.algorithm = Algorithm::kGreedy;
-  EXPECT_THROW(ArbiterService(model, sc.mission, o, *endpoint, nullptr), std::invalid_argument);
+  EXPECT_THROW((void)testing::grid_mission(sc, Algorithm::kGreedy), std::invalid_argument);
 }
 
 // Drives one replica directly: what it publishes, what it counts.
@@ -219,11 +226,12 @@ class BeliefReplica : public ::testing::Test {
  protected:
   BeliefReplica()
       : sc_(scenario("subt-12x12")),
-        model_(sc_.params),
+        mission_(testing::grid_mission(sc_)),
+        model_(mission_->grid()),
         bus_(transport::MemoryBus::create()),
         feed_(bus_->endpoint("feed")),
         replica_endpoint_(bus_->endpoint("belief-0")),
-        replica_(model_, BeliefOptions{0, 8, 5000ms}, *replica_endpoint_) {
+        replica_(*mission_, BeliefOptions{0, 8, 5000ms}, *replica_endpoint_) {
     feed_->subscribe(transport::Topic::kBelief);
     sim::GridTruth truth(model_, 3);
     world_ = truth.world();
@@ -232,7 +240,7 @@ class BeliefReplica : public ::testing::Test {
     z1_ = truth.sense();
   }
   transport::ObservationMsg observation(std::uint32_t step, std::uint32_t agent, const grid::GridObservation& z) {
-    return to_observation(to_sensing(step, agent, z.robots[agent]));
+    return to_observation(to_sensing(*mission_, step, agent, z.robots[agent]));
   }
   void publish_all(std::uint32_t step, const grid::GridObservation& z) {
     for (std::uint32_t i = 0; i < model_.num_robots(); ++i) feed_->publish(observation(step, i, z));
@@ -240,7 +248,8 @@ class BeliefReplica : public ::testing::Test {
   void poll() { replica_.poll(Clock::now()); }
 
   GridScenario sc_;
-  grid::GridModel model_;
+  std::unique_ptr<sim::GridMissionModel> mission_;
+  const grid::GridModel& model_;
   std::shared_ptr<transport::MemoryBus> bus_;
   std::unique_ptr<transport::MemoryTransport> feed_;
   std::unique_ptr<transport::MemoryTransport> replica_endpoint_;
@@ -266,12 +275,12 @@ TEST_F(BeliefReplica, NeverConsumesHalfAStep) {
   // b^0 is run_mission's: the initial belief updated with z^0 under "all stay".
   const auto expected = model_.update(model_.initial_belief(), 0, z0_);
   ASSERT_TRUE(expected);
-  EXPECT_EQ(beliefs[0].values, flatten(*expected));
+  EXPECT_EQ(beliefs[0].values, testing::values_of(*expected));
   // Step 1 needs the command of step 0 as well as every observation.
   publish_all(1, z1_);
   poll();
   EXPECT_EQ(replica_.updates(), 1u);
-  feed_->publish(transport::CommandMsg{0, 0, 0, 0.1, 0.1, false, true, false, "ok"});
+  feed_->publish(stay_command(0));
   poll();
   EXPECT_EQ(replica_.updates(), 2u);
   const auto next = feed_->take_beliefs();
@@ -301,13 +310,13 @@ TEST_F(BeliefReplica, BadObservationsAreDroppedAndCountedOnce) {
   poll();
   EXPECT_EQ(replica_.updates(), 1u);
   // A repeat of a consumed step is a duplicate, counted once, and changes nothing.
-  const std::vector<double> before = flatten(*replica_.belief());
+  const std::vector<double> before = replica_.belief()->values();
   publish_all(0, z0_);
   poll();
   EXPECT_EQ(replica_.counters().duplicate, 1u + model_.num_robots());
   EXPECT_EQ(replica_.counters().accepted, model_.num_robots());
   EXPECT_EQ(replica_.updates(), 1u);
-  EXPECT_EQ(flatten(*replica_.belief()), before);
+  EXPECT_EQ(replica_.belief()->values(), before);
   EXPECT_EQ(feed_->take_beliefs().size(), 1u);
 }
 
@@ -319,7 +328,8 @@ TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
   setup.step_timeout = 300ms;
   setup.skip_observations["flipper"] = {2};
   const MissionRun run = run_distributed(sc, setup);
-  const grid::GridModel model(sc.params);
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, setup.seed);
   ASSERT_GE(ref.steps, 3u) << "the reference mission must last past the skipped step";
   const std::size_t fallback = sc.mission.fallback.value_or(0);
@@ -354,14 +364,15 @@ TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
   feed->subscribe(transport::Topic::kCommand);
   auto endpoint = bus->endpoint("arbiter");
   std::ostringstream log;
-  ArbiterService arbiter(model, sc.mission, ArbiterOptions{}, *endpoint, &log);
+  const auto mission = testing::grid_mission(sc);
+  ArbiterService arbiter(*mission, ArbiterOptions{}, *endpoint, &log);
   const grid::GridBelief b0 = model.initial_belief();
   grid::GridBelief other = b0;
   other.habitable[0] = 0.25;  // one value differs: a replica that diverged
   feed->publish(transport::StatusMsg{"process=world event=step step=0"});
-  feed->publish(make_belief_msg(model, b0, 0, -1, 0));
-  feed->publish(make_belief_msg(model, other, 0, -1, 1));
-  feed->publish(transport::ProposalMsg{0, 7, "test"});
+  feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(b0), 0, -1, 0));
+  feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(other), 0, -1, 1));
+  feed->publish(transport::ProposalMsg{.step = 0, .joint_action = 7, .source = "test"});
   arbiter.poll(Clock::now());
   const auto commands = feed->take_commands();
   ASSERT_EQ(commands.size(), 1u);
@@ -371,8 +382,8 @@ TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
   EXPECT_EQ(commands[0].proposed, 7);
   // Latched: the next step gets the fallback too, even with agreeing inputs (fail closed).
   feed->publish(transport::StatusMsg{"process=world event=step step=1"});
-  feed->publish(make_belief_msg(model, b0, 1, 0, 0));
-  feed->publish(transport::ProposalMsg{1, 7, "test"});
+  feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(b0), 1, 0, 0));
+  feed->publish(transport::ProposalMsg{.step = 1, .joint_action = 7, .source = "test"});
   arbiter.poll(Clock::now());
   const auto next = feed->take_commands();
   ASSERT_EQ(next.size(), 1u);
@@ -392,10 +403,11 @@ TEST(ServicesMemory, NoDecisionBeforeTheDeadlineWithoutAProposal) {
   auto endpoint = bus->endpoint("arbiter");
   ArbiterOptions o;
   o.step_timeout = 1000ms;
-  ArbiterService arbiter(model, sc.mission, o, *endpoint, nullptr);
+  const auto mission = testing::grid_mission(sc);
+  ArbiterService arbiter(*mission, o, *endpoint, nullptr);
   const Clock::time_point t0 = Clock::now();
   feed->publish(transport::StatusMsg{"process=world event=step step=0"});
-  feed->publish(make_belief_msg(model, model.initial_belief(), 0, -1, 0));
+  feed->publish(make_belief_msg(*mission, *mission->prior(), 0, -1, 0));
   arbiter.poll(t0);
   arbiter.poll(t0 + 500ms);
   EXPECT_TRUE(feed->take_commands().empty());
@@ -417,7 +429,7 @@ namespace {
 // the arbiter says it is done, and gives up waiting after end_handshake, saying so.
 struct EndingWorld {
   GridScenario sc = scenario("subt-12x12");
-  grid::GridModel model{sc.params};
+  std::unique_ptr<sim::GridMissionModel> mission;
   std::shared_ptr<transport::MemoryBus> bus = transport::MemoryBus::create();
   std::unique_ptr<transport::Transport> world_end = bus->endpoint("world");
   std::unique_ptr<transport::Transport> peer = bus->endpoint("peer");
@@ -430,10 +442,12 @@ struct EndingWorld {
     o.resend_period = 100ms;
     o.end_handshake = 1000ms;
     peer->subscribe(transport::Topic::kStatus);
-    world = std::make_unique<agents::WorldNode>(model, sc.mission, o, *world_end);
+    mission = testing::grid_mission(sc);
+    world = std::make_unique<agents::WorldNode>(*mission, o, *world_end);
     poll();  // nobody to wait for: step 0 opens
-    for (std::uint32_t r = 0; r < model.num_robots(); ++r)
-      peer->publish(transport::ActuationMsg{0, r, static_cast<std::uint8_t>(grid::Move::kStay)});
+    for (std::uint32_t r = 0; r < mission->num_agents(); ++r)
+      peer->publish(transport::ActuationMsg{
+          .step = 0, .agent = r, .action = static_cast<std::uint32_t>(grid::Move::kStay)});
     poll();
   }
   void poll() {
@@ -481,6 +495,35 @@ TEST(WorldEnd, WithoutWordFromTheArbiterTheWorldStopsAfterTheHandshakeAndSaysSo)
   EXPECT_NE(w.warnings[0].find("did not announce it was done"), std::string::npos) << w.warnings[0];
 }
 
+// The transport leaves an actuation's action to the receiver: the world drops one that is not a
+// grid move.
+TEST(WorldActuations, AnActionThatIsNotAMoveIsDroppedAsMalformed) {
+  const GridScenario sc = scenario("subt-12x12");
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
+  auto bus = transport::MemoryBus::create();
+  auto world_end = bus->endpoint("world");
+  auto peer = bus->endpoint("peer");
+  agents::WorldNode world(*mission, agents::WorldOptions{}, *world_end);
+  world.poll(Clock::now());  // nobody to wait for: step 0 opens
+  peer->publish(transport::ActuationMsg{.step = 0, .agent = 0, .action = grid::kNumMoves});
+  world.poll(Clock::now());
+  EXPECT_EQ(world.counters().malformed, 1u);
+  EXPECT_EQ(world.counters().accepted, 0u);
+  std::vector<std::string> warnings;
+  for (const NodeEvent& e : world.events().take())
+    if (e.level == EventLevel::kWarn) warnings.push_back(e.text);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("local action 5: no such agent or action"), std::string::npos)
+      << warnings[0];
+  for (std::uint32_t r = 0; r < model.num_robots(); ++r)
+    peer->publish(transport::ActuationMsg{
+        .step = 0, .agent = r, .action = static_cast<std::uint32_t>(grid::Move::kStay)});
+  world.poll(Clock::now());
+  EXPECT_EQ(world.counters().accepted, model.num_robots());
+  EXPECT_EQ(world.steps(), 1u) << "the valid actuations complete the step";
+}
+
 }  // namespace
 }  // namespace beliefguard::services
 
@@ -492,7 +535,8 @@ namespace {
 // the replicas matched a restarted agent's writer.
 TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
   const GridScenario sc = scenario("subt-12x12");
-  const grid::GridModel model(sc.params);
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
   auto bus = transport::MemoryBus::create();
   auto agent_end = bus->endpoint("agent-uav");
   auto world = bus->endpoint("world");
@@ -500,14 +544,14 @@ TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
   agents::AgentOptions o;
   o.name = "uav";
   o.observation_resend = 100ms;
-  agents::AgentNode agent(model, o, *agent_end);
+  agents::AgentNode agent(*mission, o, *agent_end);
   const auto start = Clock::now();
   std::vector<grid::Cell> starts;
   for (const grid::RobotSpec& r : sc.params.robots) starts.push_back(r.start);
   std::mt19937_64 sensing(1);
   const grid::GridObservation z = model.sense(starts, grid::generate_world(sc.params, 1), sensing);
   for (std::uint32_t step = 0; step < 2; ++step)
-    world->publish(to_sensing(step, 0, z.robots[0]));
+    world->publish(to_sensing(*mission, step, 0, z.robots[0]));
   agent.poll(start);
   std::map<std::uint32_t, int> sent;
   for (const auto& m : world->take_observations()) ++sent[m.step];
@@ -529,6 +573,69 @@ TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
   agent.poll(start + 600ms);
   EXPECT_TRUE(world->take_observations().empty());
   EXPECT_EQ(agent.observations_resent(), 3u);
+}
+
+}  // namespace
+}  // namespace beliefguard::services
+
+namespace beliefguard::services {
+namespace {
+
+// A command's local_actions are what a robot node executes: one that disagrees with its joint
+// action (in any robot's entry, or in length) is not executed, and the agent says which step and
+// both.
+TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
+  const GridScenario sc = scenario("subt-12x12");
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
+  ASSERT_GE(model.num_robots(), 2u);
+  auto bus = transport::MemoryBus::create();
+  auto agent_end = bus->endpoint("agent-uav");
+  auto world = bus->endpoint("world");
+  world->subscribe(transport::Topic::kActuation);
+  agents::AgentOptions o;
+  o.name = "uav";
+  agents::AgentNode agent(*mission, o, *agent_end);
+  std::vector<std::size_t> moves;
+  for (std::size_t r = 0; r < model.num_robots(); ++r) moves.push_back((r + 1) % grid::kNumMoves);
+  const std::size_t joint = mission->joint_action(moves);
+  const std::vector<std::uint32_t> decoded = local_actions(*mission, joint);
+  ASSERT_EQ(decoded[0], static_cast<std::uint32_t>(grid::Move::kNorth));
+  world->publish(to_sensing(*mission, 0, 0, grid::RobotObservation{}));
+  const auto now = Clock::now();
+  agent.poll(now);
+
+  auto command = [&](std::vector<std::uint32_t> local) {
+    transport::CommandMsg c;
+    c.step = 0;
+    c.joint_action = static_cast<std::uint32_t>(joint);
+    c.local_actions = std::move(local);
+    return c;
+  };
+  std::vector<std::uint32_t> other_robot_wrong = decoded;
+  other_robot_wrong[1] =
+      (other_robot_wrong[1] + 1) % grid::kNumMoves;  // this robot's own entry still agrees
+  std::vector<std::uint32_t> too_short = decoded;
+  too_short.pop_back();
+  for (const auto& local : {other_robot_wrong, too_short}) {
+    world->publish(command(local));
+    agent.poll(now);
+    EXPECT_TRUE(world->take_actuations().empty());
+    std::vector<std::string> errors;
+    for (const NodeEvent& e : agent.events().take())
+      if (e.level == EventLevel::kError) errors.push_back(e.text);
+    ASSERT_EQ(errors.size(), 1u);
+    EXPECT_NE(errors[0].find("step 0"), std::string::npos) << errors[0];
+    EXPECT_NE(errors[0].find("joint action " + std::to_string(joint)), std::string::npos)
+        << errors[0];
+    EXPECT_NE(errors[0].find("not executed"), std::string::npos) << errors[0];
+  }
+  world->publish(command(decoded));
+  agent.poll(now);
+  const auto actuations = world->take_actuations();
+  ASSERT_EQ(actuations.size(), 1u);
+  EXPECT_EQ(actuations[0].action, decoded[0]);
+  EXPECT_EQ(agent.actuations_published(), 1u);
 }
 
 }  // namespace

@@ -6,8 +6,9 @@ namespace beliefguard::transport {
 
 std::shared_ptr<MemoryBus> MemoryBus::create() { return std::shared_ptr<MemoryBus>(new MemoryBus()); }
 
-std::unique_ptr<MemoryTransport> MemoryBus::endpoint(std::string name) {
-  return std::make_unique<MemoryTransport>(shared_from_this(), std::move(name));
+std::unique_ptr<MemoryTransport> MemoryBus::endpoint(std::string name,
+                                                     std::optional<std::uint64_t> mission) {
+  return std::make_unique<MemoryTransport>(shared_from_this(), std::move(name), mission);
 }
 
 void MemoryBus::attach(MemoryTransport* t) {
@@ -27,8 +28,10 @@ void MemoryBus::deliver(const Msg& m, Topic topic) {
   for (MemoryTransport* t : endpoints_) t->receive(m, topic);
 }
 
-MemoryTransport::MemoryTransport(std::shared_ptr<MemoryBus> bus, std::string name)
-    : bus_(std::move(bus)), name_(std::move(name)) {
+MemoryTransport::MemoryTransport(std::shared_ptr<MemoryBus> bus,
+                                 std::string name,
+                                 std::optional<std::uint64_t> mission)
+    : bus_(std::move(bus)), name_(std::move(name)), mission_(mission) {
   bus_->attach(this);
 }
 
@@ -38,12 +41,7 @@ template <typename Msg>
 void MemoryTransport::receive(const Msg& m, Topic topic) {
   const std::lock_guard<std::mutex> lock(mutex_);
   if (subscribed_.count(topic) == 0) return;
-  ReceiveCounters& c = counters_[static_cast<int>(topic)];
-  if (!validate(m).empty()) {
-    ++c.malformed;
-    return;
-  }
-  ++c.accepted;
+  if (!counters_[static_cast<int>(topic)].count(receipt(m, mission_))) return;
   if constexpr (std::is_same_v<Msg, SensingMsg>) sensing_.push_back(m);
   if constexpr (std::is_same_v<Msg, ObservationMsg>) observations_.push_back(m);
   if constexpr (std::is_same_v<Msg, BeliefMsg>) beliefs_.push_back(m);

@@ -13,6 +13,8 @@ constexpr std::size_t kMaxCells = 65536;
 constexpr std::size_t kMaxReadings = 4096;
 constexpr std::size_t kMaxRobots = 16;
 constexpr std::size_t kMaxText = 4096;
+constexpr std::size_t kMaxFlatStates = std::size_t{1}
+                                       << 20;  // config::kMaxFlatStates: load_mission refuses more
 
 std::string check_readings(const std::vector<std::uint32_t>& cells, const std::vector<std::uint8_t>& positive,
                            const char* what) {
@@ -31,6 +33,19 @@ std::string check_readings(const std::vector<std::uint32_t>& cells, const std::v
 template <typename M>
 std::string check_readings_of(const M& m) {
   if (m.agent >= kMaxRobots) return "agent " + std::to_string(m.agent) + " out of range";
+  // Each kind fills its own fields only; the flat observation index is the receiver's to check,
+  // against its model.
+  if (m.kind == ObservationKind::kFlat) {
+    if (m.position_reading != 0 || !m.sample_cells.empty() || !m.sample_positive.empty() ||
+        !m.habitability_cells.empty() || !m.habitability_positive.empty())
+      return "kind flat (0) with a position reading or cell readings";
+  } else if (m.kind == ObservationKind::kGrid) {
+    if (m.observation != 0)
+      return "kind grid (1) with observation " + std::to_string(m.observation) + " (must be 0)";
+  } else {
+    return "kind " + std::to_string(static_cast<unsigned>(m.kind)) +
+           " is neither flat (0) nor grid (1)";
+  }
   if (m.position_reading >= kMaxCells) return "position reading " + std::to_string(m.position_reading) + " out of range";
   if (std::string why = check_readings(m.sample_cells, m.sample_positive, "sample"); !why.empty()) return why;
   return check_readings(m.habitability_cells, m.habitability_positive, "habitability");
@@ -68,11 +83,21 @@ std::string validate(const SensingMsg& m) { return check_readings_of(m); }
 std::string validate(const ObservationMsg& m) { return check_readings_of(m); }
 
 std::string validate(const BeliefMsg& m) {
-  if (m.cells == 0 || m.cells > kMaxCells) return "cells " + std::to_string(m.cells) + " out of range";
-  if (m.robots == 0 || m.robots > kMaxRobots) return "robots " + std::to_string(m.robots) + " out of range";
-  const std::size_t expected = (static_cast<std::size_t>(m.robots) + 2) * m.cells;
-  if (m.values.size() != expected)
-    return std::to_string(m.values.size()) + " values, expected " + std::to_string(expected);
+  // A flat model's belief has no grid shape (cells = robots = 0): one value per state.
+  const bool flat = m.cells == 0 && m.robots == 0;
+  if (flat) {
+    if (m.values.empty() || m.values.size() > kMaxFlatStates)
+      return std::to_string(m.values.size()) + " values: a flat belief has 1 to " +
+             std::to_string(kMaxFlatStates);
+  } else {
+    if (m.cells == 0 || m.cells > kMaxCells)
+      return "cells " + std::to_string(m.cells) + " out of range";
+    if (m.robots == 0 || m.robots > kMaxRobots)
+      return "robots " + std::to_string(m.robots) + " out of range";
+    const std::size_t expected = (static_cast<std::size_t>(m.robots) + 2) * m.cells;
+    if (m.values.size() != expected)
+      return std::to_string(m.values.size()) + " values, expected " + std::to_string(expected);
+  }
   for (double v : m.values)
     if (!std::isfinite(v) || v < 0.0 || v > 1.0) return "a value outside [0, 1] or not finite";
   if (belief_digest(m.values) != m.digest) return "digest does not match the values";
@@ -87,12 +112,16 @@ std::string validate(const ProposalMsg& m) {
 std::string validate(const CommandMsg& m) {
   if (!std::isfinite(m.h) || !std::isfinite(m.margin)) return "h or margin not finite";
   if (m.reason.size() > kMaxText) return "reason too long";
+  // Whether each index is an action of the model is the receiver's to check.
+  if (m.local_actions.size() > kMaxRobots)
+    return std::to_string(m.local_actions.size()) + " local actions, at most " +
+           std::to_string(kMaxRobots);
   return {};
 }
 
 std::string validate(const ActuationMsg& m) {
+  // Whether `action` is one of the agent's actions is the receiver's to check, against its model.
   if (m.agent >= kMaxRobots) return "agent " + std::to_string(m.agent) + " out of range";
-  if (m.move > 4) return "move " + std::to_string(m.move) + " out of range";
   return {};
 }
 

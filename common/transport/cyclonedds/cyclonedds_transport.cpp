@@ -124,6 +124,9 @@ C readings_to_c(const Msg& m) {
   C c{};
   c.step = m.step;
   c.agent = m.agent;
+  c.mission = m.mission;
+  c.kind = static_cast<std::uint8_t>(m.kind);
+  c.observation = m.observation;
   c.position_reading = m.position_reading;
   c.sample_cells = borrow<dds_sequence_uint32>(m.sample_cells);
   c.sample_positive = borrow<dds_sequence_uint8>(m.sample_positive);
@@ -137,6 +140,10 @@ Msg readings_from_c(const C& c) {
   Msg m;
   m.step = c.step;
   m.agent = c.agent;
+  m.mission = c.mission;
+  // Any byte: validate() rejects a kind other than 0 and 1.
+  m.kind = static_cast<ObservationKind>(c.kind);
+  m.observation = c.observation;
   m.position_reading = c.position_reading;
   m.sample_cells = copy_out<std::uint32_t>(c.sample_cells);
   m.sample_positive = copy_out<std::uint8_t>(c.sample_positive);
@@ -155,6 +162,7 @@ ObservationMsg from_c(const beliefguard_msg_dds__Observation_& c) { return readi
 beliefguard_msg_dds__Belief_ to_c(const BeliefMsg& m) {
   beliefguard_msg_dds__Belief_ c{};
   c.step = m.step;
+  c.mission = m.mission;
   c.last_command = m.last_command;
   c.replica = m.replica;
   c.cells = m.cells;
@@ -166,6 +174,7 @@ beliefguard_msg_dds__Belief_ to_c(const BeliefMsg& m) {
 BeliefMsg from_c(const beliefguard_msg_dds__Belief_& c) {
   BeliefMsg m;
   m.step = c.step;
+  m.mission = c.mission;
   m.last_command = c.last_command;
   m.replica = c.replica;
   m.cells = c.cells;
@@ -178,6 +187,7 @@ BeliefMsg from_c(const beliefguard_msg_dds__Belief_& c) {
 beliefguard_msg_dds__Proposal_ to_c(const ProposalMsg& m) {
   beliefguard_msg_dds__Proposal_ c{};
   c.step = m.step;
+  c.mission = m.mission;
   c.joint_action = m.joint_action;
   c.source = borrow(m.source);
   return c;
@@ -185,6 +195,7 @@ beliefguard_msg_dds__Proposal_ to_c(const ProposalMsg& m) {
 ProposalMsg from_c(const beliefguard_msg_dds__Proposal_& c) {
   ProposalMsg m;
   m.step = c.step;
+  m.mission = c.mission;
   m.joint_action = c.joint_action;
   m.source = copy_out(c.source);
   return m;
@@ -193,7 +204,9 @@ ProposalMsg from_c(const beliefguard_msg_dds__Proposal_& c) {
 beliefguard_msg_dds__Command_ to_c(const CommandMsg& m) {
   beliefguard_msg_dds__Command_ c{};
   c.step = m.step;
+  c.mission = m.mission;
   c.joint_action = m.joint_action;
+  c.local_actions = borrow<dds_sequence_uint32>(m.local_actions);
   c.proposed = m.proposed;
   c.h = m.h;
   c.margin = m.margin;
@@ -206,7 +219,9 @@ beliefguard_msg_dds__Command_ to_c(const CommandMsg& m) {
 CommandMsg from_c(const beliefguard_msg_dds__Command_& c) {
   CommandMsg m;
   m.step = c.step;
+  m.mission = c.mission;
   m.joint_action = c.joint_action;
+  m.local_actions = copy_out<std::uint32_t>(c.local_actions);
   m.proposed = c.proposed;
   m.h = c.h;
   m.margin = c.margin;
@@ -220,11 +235,19 @@ CommandMsg from_c(const beliefguard_msg_dds__Command_& c) {
 beliefguard_msg_dds__Actuation_ to_c(const ActuationMsg& m) {
   beliefguard_msg_dds__Actuation_ c{};
   c.step = m.step;
+  c.mission = m.mission;
   c.agent = m.agent;
-  c.move = m.move;
+  c.action = m.action;
   return c;
 }
-ActuationMsg from_c(const beliefguard_msg_dds__Actuation_& c) { return ActuationMsg{c.step, c.agent, c.move}; }
+ActuationMsg from_c(const beliefguard_msg_dds__Actuation_& c) {
+  ActuationMsg m;
+  m.step = c.step;
+  m.mission = c.mission;
+  m.agent = c.agent;
+  m.action = c.action;
+  return m;
+}
 
 std_msgs_msg_dds__String_ to_c(const StatusMsg& m) {
   std_msgs_msg_dds__String_ c{};
@@ -319,7 +342,8 @@ struct Endpoint {
 
 class CycloneDdsTransport final : public Transport {
  public:
-  explicit CycloneDdsTransport(const TransportOptions& options) : options_(options) {
+  explicit CycloneDdsTransport(const TransportOptions& options)
+      : options_(options), inboxes_(options.mission) {
     detail::check_peers(options.peers, options.loopback);
     detail::CycloneProfile profile;
     if (!options.qos_file.empty()) {

@@ -53,6 +53,9 @@ template <typename Dds, typename Msg>
 void readings_to_dds(const Msg& m, Dds& d) {
   d.step(m.step);
   d.agent(m.agent);
+  d.mission(m.mission);
+  d.kind(static_cast<std::uint8_t>(m.kind));
+  d.observation(m.observation);
   d.position_reading(m.position_reading);
   d.sample_cells(m.sample_cells);
   d.sample_positive(m.sample_positive);
@@ -65,6 +68,10 @@ Msg readings_from_dds(Dds& d) {
   Msg m;
   m.step = d.step();
   m.agent = d.agent();
+  m.mission = d.mission();
+  // Any byte: validate() rejects a kind other than 0 and 1.
+  m.kind = static_cast<ObservationKind>(d.kind());
+  m.observation = d.observation();
   m.position_reading = d.position_reading();
   m.sample_cells = std::move(d.sample_cells());
   m.sample_positive = std::move(d.sample_positive());
@@ -80,6 +87,7 @@ ObservationMsg from_dds(beliefguard::msg::Observation& d) { return readings_from
 
 void to_dds(const BeliefMsg& m, beliefguard::msg::Belief& d) {
   d.step(m.step);
+  d.mission(m.mission);
   d.last_command(m.last_command);
   d.replica(m.replica);
   d.cells(m.cells);
@@ -90,6 +98,7 @@ void to_dds(const BeliefMsg& m, beliefguard::msg::Belief& d) {
 BeliefMsg from_dds(beliefguard::msg::Belief& d) {
   BeliefMsg m;
   m.step = d.step();
+  m.mission = d.mission();
   m.last_command = d.last_command();
   m.replica = d.replica();
   m.cells = d.cells();
@@ -101,12 +110,14 @@ BeliefMsg from_dds(beliefguard::msg::Belief& d) {
 
 void to_dds(const ProposalMsg& m, beliefguard::msg::Proposal& d) {
   d.step(m.step);
+  d.mission(m.mission);
   d.joint_action(m.joint_action);
   d.source(m.source);
 }
 ProposalMsg from_dds(beliefguard::msg::Proposal& d) {
   ProposalMsg m;
   m.step = d.step();
+  m.mission = d.mission();
   m.joint_action = d.joint_action();
   m.source = std::move(d.source());
   return m;
@@ -114,7 +125,9 @@ ProposalMsg from_dds(beliefguard::msg::Proposal& d) {
 
 void to_dds(const CommandMsg& m, beliefguard::msg::Command& d) {
   d.step(m.step);
+  d.mission(m.mission);
   d.joint_action(m.joint_action);
+  d.local_actions(m.local_actions);
   d.proposed(m.proposed);
   d.h(m.h);
   d.margin(m.margin);
@@ -126,7 +139,9 @@ void to_dds(const CommandMsg& m, beliefguard::msg::Command& d) {
 CommandMsg from_dds(beliefguard::msg::Command& d) {
   CommandMsg m;
   m.step = d.step();
+  m.mission = d.mission();
   m.joint_action = d.joint_action();
+  m.local_actions = std::move(d.local_actions());
   m.proposed = d.proposed();
   m.h = d.h();
   m.margin = d.margin();
@@ -139,14 +154,16 @@ CommandMsg from_dds(beliefguard::msg::Command& d) {
 
 void to_dds(const ActuationMsg& m, beliefguard::msg::Actuation& d) {
   d.step(m.step);
+  d.mission(m.mission);
   d.agent(m.agent);
-  d.move(m.move);
+  d.action(m.action);
 }
 ActuationMsg from_dds(beliefguard::msg::Actuation& d) {
   ActuationMsg m;
   m.step = d.step();
+  m.mission = d.mission();
   m.agent = d.agent();
-  m.move = d.move();
+  m.action = d.action();
   return m;
 }
 
@@ -281,7 +298,8 @@ void use_unicast_peers(const std::vector<std::string>& peers, fdds::DomainPartic
 
 class FastDdsTransport final : public Transport {
  public:
-  explicit FastDdsTransport(const TransportOptions& options) : options_(options) {
+  explicit FastDdsTransport(const TransportOptions& options)
+      : options_(options), inboxes_(options.mission) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos = fdds::PARTICIPANT_QOS_DEFAULT;
     use_profiles_ = !options.qos_file.empty();

@@ -1,4 +1,5 @@
-# agent -> world: the move a robot executed for step t (same fields as Actuation.idl).
+# agent -> world: the action a robot executed for step t (same fields as Actuation.idl).
 uint32 step
+uint64 mission          # mission identity (64-bit digest of the model and safety-spec files): another mission's is dropped
 uint32 agent
-uint8 move
+uint32 action           # the local action index it executed (grid: 0..4 = stay, north, south, east, west)

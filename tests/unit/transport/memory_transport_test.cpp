@@ -1,9 +1,12 @@
-// The in-memory transport and the receipt validation every transport applies.
+// The in-memory transport and the receipt rules every transport applies: validation and the mission
+// filter.
 #include "beliefguard/transport/memory_transport.hpp"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 namespace beliefguard::transport {
@@ -60,6 +63,143 @@ TEST(MemoryTransport, DropsAndCountsMalformedSamples) {
   EXPECT_TRUE(b->take_observations().empty());
   EXPECT_EQ(b->counters(Topic::kBelief).malformed, 3u);
   EXPECT_EQ(b->counters(Topic::kObservation).malformed, 2u);
+}
+
+// One valid sample of each of the six typed topics, of mission `mission`.
+template <typename Publish>
+void publish_every_typed_topic(std::uint64_t mission, Publish publish) {
+  SensingMsg s;
+  s.mission = mission;
+  publish(s);
+  ObservationMsg o;
+  o.mission = mission;
+  publish(o);
+  BeliefMsg b = belief(1);
+  b.mission = mission;
+  publish(b);
+  publish(ProposalMsg{.step = 1, .mission = mission, .joint_action = 2, .source = "test"});
+  CommandMsg c;
+  c.step = 1;
+  c.mission = mission;
+  c.local_actions = {0, 2};
+  publish(c);
+  publish(ActuationMsg{.step = 1, .mission = mission, .agent = 0, .action = 2});
+}
+
+constexpr std::array<Topic, 6> kTypedTopics = {Topic::kSensing, Topic::kObservation,
+                                               Topic::kBelief,  Topic::kProposal,
+                                               Topic::kCommand, Topic::kActuation};
+
+TEST(MemoryTransport, DropsAndCountsOtherMissionsSamplesAsForeign) {
+  auto bus = MemoryBus::create();
+  auto a = bus->endpoint("a");
+  auto ours = bus->endpoint("ours", 42);
+  auto any = bus->endpoint("any");  // no mission: today's behaviour, every mission accepted
+  for (Topic t : kTypedTopics) {
+    ours->subscribe(t);
+    any->subscribe(t);
+  }
+  ours->subscribe(Topic::kStatus);
+  auto publish = [&](const auto& m) { a->publish(m); };
+  publish_every_typed_topic(7, publish);
+  publish_every_typed_topic(0, publish);  // a sender that does not fill the field is foreign too
+  publish_every_typed_topic(42, publish);
+  a->publish(StatusMsg{"status has no mission"});
+  for (Topic t : kTypedTopics) {
+    SCOPED_TRACE(topic_name(t));
+    EXPECT_EQ(ours->counters(t).foreign, 2u);
+    EXPECT_EQ(ours->counters(t).accepted, 1u);
+    EXPECT_EQ(ours->counters(t).malformed, 0u);
+    EXPECT_EQ(any->counters(t).accepted, 3u);
+    EXPECT_EQ(any->counters(t).foreign, 0u);
+  }
+  const auto sensing = ours->take_sensing();
+  ASSERT_EQ(sensing.size(), 1u);
+  EXPECT_EQ(sensing[0].mission, 42u);
+  const auto commands = ours->take_commands();
+  ASSERT_EQ(commands.size(), 1u);
+  EXPECT_EQ(commands[0].mission, 42u);
+  EXPECT_EQ(ours->take_observations().size(), 1u);
+  EXPECT_EQ(ours->take_beliefs().size(), 1u);
+  EXPECT_EQ(ours->take_proposals().size(), 1u);
+  EXPECT_EQ(ours->take_actuations().size(), 1u);
+  EXPECT_EQ(ours->take_status().size(), 1u);
+  EXPECT_EQ(any->take_sensing().size(), 3u);
+  EXPECT_EQ(any->take_commands().size(), 3u);
+}
+
+TEST(MemoryTransport, AMalformedSampleOfAnotherMissionCountsAsMalformed) {
+  auto bus = MemoryBus::create();
+  auto a = bus->endpoint("a"), b = bus->endpoint("b", 42);
+  b->subscribe(Topic::kBelief);
+  BeliefMsg m = belief(1);
+  m.mission = 7;
+  m.digest ^= 1;
+  a->publish(m);
+  EXPECT_EQ(b->counters(Topic::kBelief).malformed, 1u);
+  EXPECT_EQ(b->counters(Topic::kBelief).foreign, 0u);
+  EXPECT_EQ(receipt(m, std::optional<std::uint64_t>{}), Receipt::kMalformed);
+  m.digest ^= 1;
+  EXPECT_EQ(receipt(m, std::optional<std::uint64_t>{42}), Receipt::kForeign);
+  EXPECT_EQ(receipt(m, std::optional<std::uint64_t>{7}), Receipt::kAccepted);
+  EXPECT_EQ(receipt(m, std::optional<std::uint64_t>{}), Receipt::kAccepted);
+}
+
+TEST(Transport, ValidateChecksTheObservationKind) {
+  ObservationMsg flat;
+  flat.kind = ObservationKind::kFlat;
+  flat.observation = 3;
+  EXPECT_EQ(validate(flat), "");
+  ObservationMsg grid;  // the C++ default: the grid case study
+  grid.position_reading = 5;
+  grid.sample_cells = {2};
+  grid.sample_positive = {1};
+  EXPECT_EQ(validate(grid), "");
+
+  ObservationMsg m = flat;
+  m.kind = static_cast<ObservationKind>(2);
+  EXPECT_EQ(validate(m), "kind 2 is neither flat (0) nor grid (1)");
+  m = flat;
+  m.position_reading = 5;
+  EXPECT_NE(validate(m), "") << "a flat observation with a position reading";
+  m = flat;
+  m.sample_cells = {2};
+  m.sample_positive = {1};
+  EXPECT_NE(validate(m), "") << "a flat observation with sample readings";
+  m = flat;
+  m.habitability_cells = {2};
+  m.habitability_positive = {0};
+  EXPECT_NE(validate(m), "") << "a flat observation with habitability readings";
+  m = grid;
+  m.observation = 1;
+  EXPECT_EQ(validate(m), "kind grid (1) with observation 1 (must be 0)");
+
+  // Sensing has the same layout and the same rules.
+  SensingMsg s;
+  s.kind = ObservationKind::kFlat;
+  s.observation = 9;
+  EXPECT_EQ(validate(s), "");
+  s.position_reading = 1;
+  EXPECT_NE(validate(s), "");
+  s = SensingMsg{};
+  s.observation = 9;
+  EXPECT_NE(validate(s), "");
+  s = SensingMsg{};
+  s.kind = static_cast<ObservationKind>(255);
+  EXPECT_EQ(validate(s), "kind 255 is neither flat (0) nor grid (1)");
+}
+
+TEST(Transport, ValidateBoundsLocalActionsAndLeavesActionsToTheModel) {
+  CommandMsg c;
+  c.local_actions.assign(16, 4);
+  EXPECT_EQ(validate(c), "");
+  c.local_actions.push_back(0);
+  EXPECT_EQ(validate(c), "17 local actions, at most 16");
+  ActuationMsg a;
+  a.action = 1000;  // the receiver checks it against its model
+  EXPECT_EQ(validate(a), "");
+  a.agent = 16;
+  EXPECT_NE(validate(a), "");
 }
 
 TEST(MemoryTransport, WaitWakesOnArrivalAndTimesOut) {

@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <vector>
 
@@ -18,8 +19,10 @@ class MemoryTransport;
 class MemoryBus : public std::enable_shared_from_this<MemoryBus> {
  public:
   static std::shared_ptr<MemoryBus> create();
-  /// A new endpoint on this bus.
-  std::unique_ptr<MemoryTransport> endpoint(std::string name);
+  /// A new endpoint on this bus; with a `mission` it drops other missions' samples, as
+  /// TransportOptions::mission does.
+  std::unique_ptr<MemoryTransport> endpoint(std::string name,
+                                            std::optional<std::uint64_t> mission = std::nullopt);
 
  private:
   friend class MemoryTransport;
@@ -35,7 +38,9 @@ class MemoryBus : public std::enable_shared_from_this<MemoryBus> {
 
 class MemoryTransport final : public Transport {
  public:
-  MemoryTransport(std::shared_ptr<MemoryBus> bus, std::string name);
+  MemoryTransport(std::shared_ptr<MemoryBus> bus,
+                  std::string name,
+                  std::optional<std::uint64_t> mission = std::nullopt);
   ~MemoryTransport() override;
   MemoryTransport(const MemoryTransport&) = delete;
   MemoryTransport& operator=(const MemoryTransport&) = delete;
@@ -70,6 +75,7 @@ class MemoryTransport final : public Transport {
 
   std::shared_ptr<MemoryBus> bus_;
   std::string name_;
+  const std::optional<std::uint64_t> mission_;  // nullopt: any mission
   mutable std::mutex mutex_;
   std::condition_variable arrived_;
   bool pending_ = false;

@@ -8,10 +8,25 @@
 
 namespace beliefguard::transport {
 
+// Every message but status carries `mission`, the mission identity: a 64-bit digest of the model
+// and safety-spec files. A receiver given one (TransportOptions::mission) drops any other's.
+
+/// Which model an observation or sensing sample belongs to, so which of its fields are set.
+enum class ObservationKind : std::uint8_t {
+  /// A .pomdp/.dpomdp model: `observation` only, the agent's local observation index in the model
+  /// file's numbering (position_reading 0, the cell readings empty).
+  kFlat = 0,
+  /// The grid case study: position_reading and the cell readings only (`observation` 0).
+  kGrid = 1,
+};
+
 /// world → agent: the raw sensing of one robot at step t (what its sensors read this step).
 struct SensingMsg {
   std::uint32_t step = 0;
   std::uint32_t agent = 0;                    // robot index
+  std::uint64_t mission = 0;                  // mission identity (above): another's is dropped
+  ObservationKind kind = ObservationKind::kGrid;  // which fields are set (a uint8 on the wire)
+  std::uint32_t observation = 0;                  // flat: local observation index; grid: 0
   std::uint32_t position_reading = 0;         // cell
   std::vector<std::uint32_t> sample_cells;    // map-frame footprint of the sample sensor
   std::vector<std::uint8_t> sample_positive;  // one 0/1 per sample cell
@@ -23,6 +38,9 @@ struct SensingMsg {
 struct ObservationMsg {
   std::uint32_t step = 0;
   std::uint32_t agent = 0;
+  std::uint64_t mission = 0;                      // mission identity (above): another's is dropped
+  ObservationKind kind = ObservationKind::kGrid;  // which fields are set (a uint8 on the wire)
+  std::uint32_t observation = 0;                  // flat: local observation index; grid: 0
   std::uint32_t position_reading = 0;
   std::vector<std::uint32_t> sample_cells;
   std::vector<std::uint8_t> sample_positive;
@@ -30,21 +48,24 @@ struct ObservationMsg {
   std::vector<std::uint8_t> habitability_positive;
 };
 
-/// belief replica → planner, arbiter: b^t, the grid's factors flattened in robot order
-/// (position of robot 0..n−1, then habitability, then sample; each `cells` long).
+/// belief replica → planner, arbiter: b^t. Grid: the factors flattened in robot order (position of
+/// robot 0..n−1, then habitability, then sample; each `cells` long). Flat model (.pomdp/.dpomdp):
+/// the joint belief over the model's states in file order, with cells = robots = 0.
 struct BeliefMsg {
   std::uint32_t step = 0;
+  std::uint64_t mission = 0;        // mission identity (above): another's is dropped
   std::int32_t last_command = -1;   // the joint action a^{t−1} consumed (−1 at t = 0)
   std::uint32_t replica = 0;
   std::uint32_t cells = 0;
   std::uint32_t robots = 0;
-  std::vector<double> values;       // (robots + 2)·cells
+  std::vector<double> values;       // grid: (robots + 2)·cells; flat model: one per state
   std::uint64_t digest = 0;         // FNV-1a of the bytes of `values`: replicas must agree bit for bit
 };
 
 /// planner (or an outside ROS 2 planner) → arbiter: the nominal joint action for step t.
 struct ProposalMsg {
   std::uint32_t step = 0;
+  std::uint64_t mission = 0;  // mission identity (above): another's is dropped
   std::uint32_t joint_action = 0;
   std::string source;
 };
@@ -52,7 +73,11 @@ struct ProposalMsg {
 /// arbiter → agents (and the world): the approved joint action for step t with its decision report.
 struct CommandMsg {
   std::uint32_t step = 0;
+  std::uint64_t mission = 0;  // mission identity (above): another's is dropped
   std::uint32_t joint_action = 0;
+  // Each agent's local action index, in agent order and the model file's numbering: a robot node
+  // executes its own entry and never decodes the mixed-radix joint_action.
+  std::vector<std::uint32_t> local_actions;
   std::int32_t proposed = -1;  // −1: no proposal arrived in time
   double h = 0.0;
   double margin = 0.0;
@@ -62,11 +87,12 @@ struct CommandMsg {
   std::string reason;
 };
 
-/// agent → world: the move a robot executed for step t.
+/// agent → world: the action a robot executed for step t.
 struct ActuationMsg {
   std::uint32_t step = 0;
+  std::uint64_t mission = 0;  // mission identity (above): another's is dropped
   std::uint32_t agent = 0;
-  std::uint8_t move = 0;
+  std::uint32_t action = 0;  // its local action index (grid: grid::Move 0..4, stay/N/S/E/W)
 };
 
 /// Every process: liveliness and state, ROS `std_msgs/String` compatible (keyless, one `data` field).

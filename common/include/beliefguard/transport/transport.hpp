@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,10 +27,31 @@ class TransportError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Samples dropped on receipt because they failed validation (sizes, finiteness, indices), per topic.
+/// What receipt makes of a sample (receipt() below): every implementation decides the same way.
+enum class Receipt { kAccepted, kMalformed, kForeign };
+
+/// Samples received per topic: accepted, or dropped because they failed validation (sizes,
+/// finiteness, indices) or belong to another mission (TransportOptions::mission).
 struct ReceiveCounters {
   std::uint64_t accepted = 0;
   std::uint64_t malformed = 0;
+  std::uint64_t foreign = 0;
+
+  /// Counts one verdict; true when the sample is to be delivered.
+  bool count(Receipt r) {
+    switch (r) {
+      case Receipt::kAccepted:
+        ++accepted;
+        return true;
+      case Receipt::kMalformed:
+        ++malformed;
+        return false;
+      case Receipt::kForeign:
+        ++foreign;
+        return false;
+    }
+    return false;
+  }
 };
 
 struct TransportOptions {
@@ -41,6 +63,10 @@ struct TransportOptions {
   // Unicast discovery (networks without multicast): the IPv4 addresses of every host. Non-empty: no multicast at
   // all (Cyclone <Peers> with AllowMulticast false; Fast DDS initial peers, unicast metatraffic). Not with loopback.
   std::vector<std::string> peers;
+  // This process's mission identity (the digest the messages' `mission` carries): a received sample
+  // of the six typed topics of another mission is dropped and counted as foreign. nullopt: samples
+  // of any mission are accepted.
+  std::optional<std::uint64_t> mission;
 };
 
 class Transport {
@@ -95,6 +121,18 @@ std::string validate(const ProposalMsg& m);
 std::string validate(const CommandMsg& m);
 std::string validate(const ActuationMsg& m);
 std::string validate(const StatusMsg& m);
+
+/// Receipt as every implementation applies it, in one place: validate(m), then the mission filter
+/// on the six typed topics (status has no mission). Pure, so a vendor's listener runs it before
+/// taking its inbox lock.
+template <typename Msg>
+Receipt receipt(const Msg& m, const std::optional<std::uint64_t>& mission) {
+  if (!validate(m).empty()) return Receipt::kMalformed;
+  if constexpr (requires { m.mission; }) {
+    if (mission.has_value() && m.mission != *mission) return Receipt::kForeign;
+  }
+  return Receipt::kAccepted;
+}
 
 /// FNV-1a 64 over the bytes of `values` (what BeliefMsg::digest carries).
 std::uint64_t belief_digest(const std::vector<double>& values);

@@ -1,0 +1,25 @@
+// A grid scenario as the services hold it (sim::GridMissionModel), for tests that build the
+// services in one process; and the helpers their assertions share.
+#pragma once
+
+#include <memory>
+
+#include "beliefguard/config/scenario.hpp"
+#include "beliefguard/sim/grid_mission_model.hpp"
+
+namespace beliefguard::testing {
+
+/// The scenario's mission with `algorithm`; its identity is a digest of the scenario's name (the
+/// in-memory endpoints of these tests filter no mission).
+inline std::unique_ptr<sim::GridMissionModel> grid_mission(
+    const GridScenario& sc, Algorithm algorithm = Algorithm::kFilter) {
+  return std::make_unique<sim::GridMissionModel>(sc.params, sc.mission, algorithm,
+                                                 sim::mission_identity({sc.name}));
+}
+
+/// A grid belief's wire values.
+inline std::vector<double> values_of(const grid::GridBelief& b) {
+  return sim::GridMissionModel::wrap(b)->values();
+}
+
+}  // namespace beliefguard::testing
