@@ -12,7 +12,7 @@ function(beliefguard_test name)
   set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
-    BELIEFGUARD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    BELIEFGUARD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     BELIEFGUARD_CLI_PATH="$<TARGET_FILE:beliefguard>")
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main beliefguard_flags)

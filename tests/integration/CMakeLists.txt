@@ -31,6 +31,15 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
+  # Your model over DDS: run --model equals shield --closed-loop, per vendor (domains 100–129).
+  beliefguard_test(flat_mission_process_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/flat_mission_process_test.cpp
+    LIBS nlohmann_json::nlohmann_json
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(flat_mission_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(flat_mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+
   # The launcher as a user drives it: --fault, Ctrl-C; `beliefguard watch`.
   beliefguard_test(launcher_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.cpp

@@ -1,0 +1,208 @@
+// Your model over DDS: `beliefguard run --model M --spec S --steps N` lives the mission of
+// `beliefguard shield M --spec S --closed-loop N` — per step the decision log's proposed, command,
+// filtered, feasible and h_min equal the shield's nominal, action, filtered, feasible and h, bit
+// for bit — over Fast DDS, Cyclone DDS and mixed vendors, for MADP and Cassandra models, Algorithms
+// 1-3, every lookahead, and with the owner replica killed mid-mission. Each test its own domain id.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+#include "test_paths.hpp"
+
+namespace beliefguard {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct FlatCase {
+  std::string model;  // a path
+  std::string spec;
+  std::size_t steps = 12;
+  std::uint64_t seed = 1;
+  std::string vendor = "cyclonedds";
+  std::uint32_t domain = 0;
+  std::string algorithm;  // "": the spec's
+  std::string lookahead;  // "": the spec's
+  std::string fault;      // e.g. kill:belief-0@step=4
+};
+
+std::string spec_with_lookahead(const FlatCase& c) {
+  if (c.lookahead.empty()) return c.spec;
+  return testing::write_scratch(fs::path(c.spec).stem().string() + "-" + c.lookahead + ".yaml",
+                                "lookahead: " + c.lookahead + "\n" + testing::slurp(c.spec))
+      .string();
+}
+
+std::vector<nlohmann::json> json_lines(const std::string& text, const char* key) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    nlohmann::json j = nlohmann::json::parse(line);
+    if (j.contains(key)) out.push_back(std::move(j));
+  }
+  return out;
+}
+
+void expect_run_is_shield(const FlatCase& c) {
+  const std::string spec = spec_with_lookahead(c);
+  const std::string algorithm = c.algorithm.empty() ? "" : " --algorithm " + c.algorithm;
+  const std::string common =
+      c.model + " --spec " + spec + " --seed " + std::to_string(c.seed) + algorithm;
+  const testing::CliRun shield =
+      testing::run_cli("shield " + common + " --closed-loop " + std::to_string(c.steps));
+  ASSERT_EQ(shield.exit_code, 0) << shield.err;
+  const std::vector<nlohmann::json> reference = json_lines(shield.out, "nominal");
+  ASSERT_EQ(reference.size(), c.steps);
+
+  const fs::path out = testing::scratch_dir() / ("flat-" + std::to_string(c.domain));
+  const testing::CliRun run =
+      testing::run_cli("run --model " + common + " --steps " + std::to_string(c.steps) + " --dds " +
+                       c.vendor + " --domain " + std::to_string(c.domain) + " --replicas 2" +
+                       (c.fault.empty() ? "" : " --fault " + c.fault) +
+                       // A generous step deadline: a slow sanitizer build on a loaded machine must
+                       // not trigger fallbacks.
+                       " --step-timeout-ms 30000 --timeout 150 --json --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json last = run.lines().back();
+  EXPECT_EQ(last["outcome"], "completed");
+  EXPECT_EQ(last["steps"], c.steps);
+  EXPECT_EQ(last["unchecked_commands"], 0);
+  if (!c.fault.empty()) EXPECT_EQ(last["faults"][0]["carried_out"], true) << last.dump();
+
+  const std::vector<nlohmann::json> decisions =
+      json_lines(testing::slurp(out / "decisions.jsonl"), "command");
+  ASSERT_EQ(decisions.size(), c.steps) << "every step decided once";
+  for (std::size_t t = 0; t < c.steps; ++t) {
+    const nlohmann::json& d = decisions[t];
+    const nlohmann::json& r = reference[t];
+    SCOPED_TRACE("step " + std::to_string(t));
+    EXPECT_EQ(d["step"], t);
+    EXPECT_EQ(d["fallback"], false) << d["reason"];
+    EXPECT_EQ(d["proposed"], r["nominal"]);
+    EXPECT_EQ(d["command"], r["action"]);
+    EXPECT_EQ(d["filtered"], r["filtered"]);
+    EXPECT_EQ(d["feasible"], r["feasible"]);
+    // Both print 17 significant digits: equal text is equal bits.
+    EXPECT_EQ(d["h_min"].get<double>(), r["h"].get<double>());
+  }
+}
+
+std::string madp(const std::string& name) {
+  const fs::path dir = testing::shared_data_dir();
+  return dir.empty() ? std::string() : (dir / "dpomdp" / "madp" / (name + ".dpomdp")).string();
+}
+std::string spec(const std::string& name) {
+  return (testing::project_data_dir() / "spec" / (name + "-safety.yaml")).string();
+}
+
+FlatCase shipped_two_lane(const std::string& vendor, std::uint32_t domain) {
+  return {testing::repo_file("deploy/models/two_lane.dpomdp"),
+          testing::repo_file("deploy/models/two_lane-safety.yaml"),
+          16,
+          3,
+          vendor,
+          domain,
+          "",
+          "",
+          ""};
+}
+FlatCase tiger(const std::string& vendor, std::uint32_t domain) {
+  return {(testing::project_data_dir() / "cli" / "tiger.pomdp").string(),
+          (testing::project_data_dir() / "cli" / "tiger-safety.yaml").string(),
+          20,
+          1,
+          vendor,
+          domain,
+          "filter",
+          "",
+          ""};
+}
+
+#define REQUIRE_MADP(name) \
+  if (madp(name).empty())  \
+  GTEST_SKIP() << "../shared/data not found (set BELIEFGUARD_SHARED_DATA): " name " skipped"
+
+const char* const kVendors[] = {"fastdds", "cyclonedds", "mixed"};
+
+class FlatMissionProcesses : public ::testing::TestWithParam<int> {
+ protected:
+  std::string vendor() const { return kVendors[GetParam()]; }
+  std::uint32_t domain(std::uint32_t base) const {
+    return base + static_cast<std::uint32_t>(GetParam());
+  }
+};
+
+TEST_P(FlatMissionProcesses, TwoLaneShipped) {
+  expect_run_is_shield(shipped_two_lane(vendor(), domain(100)));
+}
+
+TEST_P(FlatMissionProcesses, TigerCassandraSingleAgent) {
+  expect_run_is_shield(tiger(vendor(), domain(103)));
+}
+
+TEST_P(FlatMissionProcesses, Dectiger) {
+  REQUIRE_MADP("dectiger");
+  expect_run_is_shield(
+      {madp("dectiger"), spec("dectiger"), 20, 2, vendor(), domain(106), "", "", ""});
+}
+
+TEST_P(FlatMissionProcesses, Mars) {
+  REQUIRE_MADP("Mars");
+  expect_run_is_shield({madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(109), "", "", ""});
+}
+
+TEST_P(FlatMissionProcesses, FireFighting2025States) {
+  REQUIRE_MADP("fireFighting_2_4_3");
+  expect_run_is_shield({madp("fireFighting_2_4_3"), spec("fireFighting_2_4_3"), 12, 1, vendor(),
+                        domain(112), "", "", ""});
+}
+
+TEST_P(FlatMissionProcesses, MarsAlgorithm1) {
+  REQUIRE_MADP("Mars");
+  expect_run_is_shield(
+      {madp("Mars"), spec("Mars"), 12, 3, vendor(), domain(115), "greedy", "", ""});
+}
+
+TEST_P(FlatMissionProcesses, MarsAlgorithm2) {
+  REQUIRE_MADP("Mars");
+  expect_run_is_shield(
+      {madp("Mars"), spec("Mars"), 12, 3, vendor(), domain(118), "per-agent", "", ""});
+}
+
+TEST_P(FlatMissionProcesses, MarsWorstCase) {
+  REQUIRE_MADP("Mars");
+  expect_run_is_shield(
+      {madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(121), "", "worst_case", ""});
+}
+
+TEST_P(FlatMissionProcesses, MarsPaperLookahead) {
+  REQUIRE_MADP("Mars");
+  expect_run_is_shield({madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(124), "", "paper", ""});
+}
+
+TEST_P(FlatMissionProcesses, OwnerReplicaKilledMidMissionChangesNothing) {
+  FlatCase c = shipped_two_lane(vendor(), domain(127));
+  c.steps = 24;
+  c.fault = "kill:belief-0@step=6";
+  expect_run_is_shield(c);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors,
+                         FlatMissionProcesses,
+                         ::testing::Range(0, 3),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           return std::string(kVendors[i.param]) == "fastdds"
+                                      ? std::string("FastDds")
+                                  : std::string(kVendors[i.param]) == "cyclonedds"
+                                      ? std::string("CycloneDds")
+                                      : std::string("Mixed");
+                         });
+
+}  // namespace
+}  // namespace beliefguard
