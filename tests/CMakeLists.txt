@@ -78,7 +78,7 @@ target_compile_definitions(interface_files_test PRIVATE BELIEFGUARD_SOURCE_DIR="
 beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_cli_test.cpp
-          ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_log_cli_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_log_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
 
 beliefguard_test(fault_plan_test

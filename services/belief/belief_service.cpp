@@ -281,8 +281,15 @@ bool BeliefService::try_consume(Clock::time_point now) {
       !observed ? model_.prior() : model_.update(belief_ ? *belief_ : *model_.prior(), action, z);
   if (!next) {
     failed_ = true;
-    events_.error("the observation of step " + std::to_string(t) + " is impossible under the model after joint action " +
-                  std::to_string(action) + ": this replica stops publishing (fail closed)");
+    std::string agents;
+    for (std::size_t i = 0; i < z.size(); ++i)
+      agents += (i ? ", " : "") + model_.agent_names()[i] +
+                (std::holds_alternative<std::uint32_t>(z[i])
+                     ? " " + std::to_string(std::get<std::uint32_t>(z[i]))
+                     : "");
+    events_.error("the observation of step " + std::to_string(t) + " (agents " + agents +
+                  ") is impossible under the model after joint action " + std::to_string(action) +
+                  ": this replica stops forming beliefs (fail closed)");
     transport_.publish(mission_status(model_.identity(), {{"process", name()},
                                                           {"event", "error"},
                                                           {"step", std::to_string(t)},

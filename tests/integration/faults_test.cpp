@@ -262,7 +262,7 @@ ArbiterOptions arbiter_options(const GridScenario& sc, const FaultSetup& s) {
   return o;
 }
 
-PlannerOptions planner_options(const GridScenario& sc, const FaultSetup& s) {
+PlannerOptions planner_options(const FaultSetup& s) {
   PlannerOptions o;
   o.resend_period = 100ms;
   o.unsafe_every = s.unsafe_every;
@@ -278,7 +278,7 @@ struct Services {
   PlannerService* planner = nullptr;
 };
 
-Services spawn_services(Cluster& c, const GridScenario& sc, const FaultSetup& s) {
+Services spawn_services(Cluster& c, const FaultSetup& s) {
   Services out;
   c.spawn("world", [&](transport::Transport& t) -> std::unique_ptr<Node> {
     agents::WorldOptions o = world_options(c.model(), s);
@@ -296,7 +296,7 @@ Services spawn_services(Cluster& c, const GridScenario& sc, const FaultSetup& s)
     return n;
   });
   c.spawn("planner", [&](transport::Transport& t) -> std::unique_ptr<Node> {
-    auto n = std::make_unique<PlannerService>(c.mission(), planner_options(sc, s), t);
+    auto n = std::make_unique<PlannerService>(c.mission(), planner_options(s), t);
     out.planner = n.get();
     return n;
   });
@@ -320,7 +320,7 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   const GridScenario sc = scenario("subt-12x12");
   const FaultSetup setup;
   Cluster c(sc);
-  const Services svc = spawn_services(c, sc, setup);
+  const Services svc = spawn_services(c, setup);
   // The UAV dies right after executing step 2, before it sees step 3's sensing: step 3 cannot
   // have its observation, and the arbiter must not wait for the step deadline (30 s here).
   // The arbiter first, so it hears the agents from their first status on (no history in memory).
@@ -417,7 +417,7 @@ TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestarte
   const GridScenario sc = scenario("subt-12x12");
   const FaultSetup setup;
   Cluster c(sc);
-  const Services svc = spawn_services(c, sc, setup);
+  const Services svc = spawn_services(c, setup);
   std::ostringstream log;
   ArbiterService* arbiter = nullptr;
   c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
@@ -485,7 +485,7 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   FaultSetup setup;
   setup.seed = seed;
   Cluster c(sc);
-  const Services svc = spawn_services(c, sc, setup);
+  const Services svc = spawn_services(c, setup);
   for (const grid::RobotSpec& r : sc.params.robots) spawn_agent(c, r.name);
   constexpr std::uint32_t kCrash = 4;
   std::ostringstream first_log;
@@ -583,7 +583,7 @@ TEST(FaultsInProcess, UnsafeProposalsAreEveryOneReplacedAndLogged) {
   setup.seed = 1;
   setup.unsafe_every = 2;
   Cluster c(sc);
-  const Services svc = spawn_services(c, sc, setup);
+  const Services svc = spawn_services(c, setup);
   for (const grid::RobotSpec& r : sc.params.robots) spawn_agent(c, r.name);
   std::ostringstream log;
   ArbiterService* arbiter = nullptr;

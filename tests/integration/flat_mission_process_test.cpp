@@ -73,7 +73,9 @@ void expect_run_is_shield(const FlatCase& c) {
   EXPECT_EQ(last["outcome"], "completed");
   EXPECT_EQ(last["steps"], c.steps);
   EXPECT_EQ(last["unchecked_commands"], 0);
-  if (!c.fault.empty()) EXPECT_EQ(last["faults"][0]["carried_out"], true) << last.dump();
+  if (!c.fault.empty()) {
+    EXPECT_EQ(last["faults"][0]["carried_out"], true) << last.dump();
+  }
 
   const std::vector<nlohmann::json> decisions =
       json_lines(testing::slurp(out / "decisions.jsonl"), "command");

@@ -14,6 +14,7 @@
 #include "agent_node.hpp"
 #include "arbiter_service.hpp"
 #include "belief_service.hpp"
+#include "beliefguard/config/mission_loader.hpp"
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
@@ -636,6 +637,98 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
   ASSERT_EQ(actuations.size(), 1u);
   EXPECT_EQ(actuations[0].action, decoded[0]);
   EXPECT_EQ(agent.actuations_published(), 1u);
+}
+
+}  // namespace
+}  // namespace beliefguard::services
+
+namespace beliefguard::services {
+namespace {
+
+// A flat model's replica (a .pomdp here): b^0 is the prior, formed without observations; an
+// observation index outside the agent's range is malformed, dropped and counted once; one the model
+// says is impossible stops the replica, naming the step and every agent's observation.
+class FlatReplica : public ::testing::Test {
+ protected:
+  FlatReplica()
+      : mission_(load_mission(MissionFiles{"",
+                                           testing::repo_path("tests/data/cli/det.pomdp"),
+                                           testing::repo_path("tests/data/cli/det-safety.yaml"),
+                                           5,
+                                           {},
+                                           {}})),
+        bus_(transport::MemoryBus::create()),
+        feed_(bus_->endpoint("feed")),
+        replica_endpoint_(bus_->endpoint("belief-0")),
+        replica_(*mission_, BeliefOptions{0, 8, 5000ms}, *replica_endpoint_) {
+    feed_->subscribe(transport::Topic::kBelief);
+    feed_->subscribe(transport::Topic::kStatus);
+  }
+  transport::ObservationMsg observation(std::uint32_t step, std::uint32_t index) {
+    return to_observation(to_sensing(*mission_, step, 0, sim::LocalObservation{index}));
+  }
+  transport::CommandMsg command(std::uint32_t step, std::uint32_t joint) {
+    transport::CommandMsg c = stay_command(step);
+    c.joint_action = joint;
+    return c;
+  }
+  std::vector<std::string> errors() {
+    std::vector<std::string> out;
+    for (const NodeEvent& e : replica_.events().take())
+      if (e.level == EventLevel::kError) out.push_back(e.text);
+    return out;
+  }
+  void poll() { replica_.poll(Clock::now()); }
+
+  std::unique_ptr<sim::MissionModel> mission_;
+  std::shared_ptr<transport::MemoryBus> bus_;
+  std::unique_ptr<transport::MemoryTransport> feed_;
+  std::unique_ptr<transport::MemoryTransport> replica_endpoint_;
+  BeliefService replica_;
+};
+
+TEST_F(FlatReplica, TheFirstBeliefIsThePriorAndAnIndexOutOfRangeIsMalformed) {
+  feed_->publish(transport::StatusMsg{"process=world event=step step=0"});
+  poll();
+  const auto b0 = feed_->take_beliefs();
+  ASSERT_EQ(b0.size(), 1u);
+  EXPECT_EQ(b0[0].step, 0u);
+  EXPECT_EQ(b0[0].values, (std::vector<double>{1.0, 0.0}));  // start: red
+  EXPECT_EQ(b0[0].cells, 0u);
+  EXPECT_EQ(b0[0].mission, mission_->identity());
+  feed_->publish(observation(1, 2));  // det has two observations: see-red (0), see-blue (1)
+  feed_->publish(command(0, 0));      // look
+  poll();
+  EXPECT_EQ(replica_.counters().malformed, 1u);
+  EXPECT_EQ(replica_.updates(), 1u);
+  feed_->publish(observation(1, 0));  // see-red: the lamp is red
+  poll();
+  EXPECT_EQ(replica_.updates(), 2u);
+  EXPECT_EQ(replica_.counters().malformed, 1u);  // counted once
+  EXPECT_EQ(replica_.belief()->values(), (std::vector<double>{1.0, 0.0}));
+}
+
+TEST_F(FlatReplica, AnImpossibleObservationStopsTheReplicaNamingTheStepAndTheAgents) {
+  feed_->publish(transport::StatusMsg{"process=world event=step step=0"});
+  poll();
+  (void)feed_->take_beliefs();
+  feed_->publish(command(0, 0));      // look at a red lamp …
+  feed_->publish(observation(1, 1));  // … and see blue: impossible
+  poll();
+  EXPECT_TRUE(feed_->take_beliefs().empty())
+      << "no belief is formed from an impossible observation";
+  const std::vector<std::string> e = errors();
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_NE(e[0].find("step 1"), std::string::npos) << e[0];
+  EXPECT_NE(e[0].find("agents 0 1"), std::string::npos) << e[0];
+  EXPECT_NE(e[0].find("fail closed"), std::string::npos) << e[0];
+  EXPECT_EQ(replica_.exit_code(), 1);
+  // Fail closed: later inputs form nothing.
+  feed_->publish(command(1, 0));
+  feed_->publish(observation(2, 0));
+  poll();
+  EXPECT_TRUE(feed_->take_beliefs().empty());
+  EXPECT_EQ(replica_.updates(), 1u);
 }
 
 }  // namespace

@@ -2,7 +2,10 @@
 // services in one process; and the helpers their assertions share.
 #pragma once
 
+#include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/grid_mission_model.hpp"
@@ -15,6 +18,12 @@ inline std::unique_ptr<sim::GridMissionModel> grid_mission(
     const GridScenario& sc, Algorithm algorithm = Algorithm::kFilter) {
   return std::make_unique<sim::GridMissionModel>(sc.params, sc.mission, algorithm,
                                                  sim::mission_identity({sc.name}));
+}
+
+/// A file of the repository (unquoted).
+inline std::string repo_path(const std::string& relative) {
+  return (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative)
+      .string();
 }
 
 /// A grid belief's wire values.
