@@ -5,6 +5,14 @@ target_link_libraries(belief_bench PRIVATE beliefguard_io benchmark::benchmark b
 target_compile_definitions(belief_bench PRIVATE
   BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
+# A flat model's replica step and arbiter decision against filter's update and shield's decision.
+add_executable(mission_step_bench mission_step_bench.cpp)
+target_link_libraries(mission_step_bench PRIVATE beliefguard_belief_service beliefguard_config benchmark::benchmark
+  beliefguard_flags)
+target_compile_definitions(mission_step_bench PRIVATE
+  BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(grid_bench grid_bench.cpp)
 target_link_libraries(grid_bench PRIVATE beliefguard_math benchmark::benchmark beliefguard_flags)
 

@@ -128,16 +128,27 @@ std::string validate(const ActuationMsg& m) {
 std::string validate(const StatusMsg& m) { return m.data.size() > kMaxText ? "status too long" : std::string(); }
 
 std::uint64_t belief_digest(const std::vector<double>& values) {
-  std::uint64_t hash = 14695981039346656037ULL;
-  for (double v : values) {
-    unsigned char bytes[sizeof(double)];
-    std::memcpy(bytes, &v, sizeof v);
-    for (unsigned char b : bytes) {
-      hash ^= b;
-      hash *= 1099511628211ULL;
-    }
-  }
-  return hash;
+  // Four independent lanes, each xor-then-multiply over a value's 64-bit pattern, so the multiplies
+  // of neighbouring values overlap (byte-wise FNV-1a over 2025 doubles cost ~4.6 belief updates).
+  // The lanes are folded with the count and finished with splitmix64's mixer.
+  constexpr std::uint64_t kMultiplier = 0x9E3779B97F4A7C15ULL;
+  std::uint64_t lane[4] = {0x243F6A8885A308D3ULL, 0x13198A2E03707344ULL, 0xA4093822299F31D0ULL,
+                           0x082EFA98EC4E6C89ULL};
+  const std::size_t n = values.size();
+  std::size_t i = 0;
+  auto bits = [&values](std::size_t k) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, &values[k], sizeof w);
+    return w;
+  };
+  for (; i + 4 <= n; i += 4)
+    for (std::size_t k = 0; k < 4; ++k) lane[k] = (lane[k] ^ bits(i + k)) * kMultiplier;
+  for (std::size_t k = 0; i < n; ++i, ++k) lane[k] = (lane[k] ^ bits(i)) * kMultiplier;
+  std::uint64_t z = static_cast<std::uint64_t>(n);
+  for (std::uint64_t l : lane) z = (z ^ (l >> 29) ^ l) * kMultiplier;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
 }
 
 }  // namespace beliefguard::transport

@@ -8,4 +8,4 @@ uint32 replica
 uint32 cells
 uint32 robots
 float64[] values        # grid: (robots + 2) * cells; flat model: one per state
-uint64 digest           # FNV-1a 64 of the bytes of `values`
+uint64 digest           # belief_digest(values), transport.hpp: 4-lane multiply-xor over the doubles' bits

@@ -59,7 +59,8 @@ struct BeliefMsg {
   std::uint32_t cells = 0;
   std::uint32_t robots = 0;
   std::vector<double> values;       // grid: (robots + 2)·cells; flat model: one per state
-  std::uint64_t digest = 0;         // FNV-1a of the bytes of `values`: replicas must agree bit for bit
+  std::uint64_t digest =
+      0;  // belief_digest(values) (transport.hpp): replicas must agree bit for bit
 };
 
 /// planner (or an outside ROS 2 planner) → arbiter: the nominal joint action for step t.

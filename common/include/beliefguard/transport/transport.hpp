@@ -134,7 +134,11 @@ Receipt receipt(const Msg& m, const std::optional<std::uint64_t>& mission) {
   return Receipt::kAccepted;
 }
 
-/// FNV-1a 64 over the bytes of `values` (what BeliefMsg::digest carries).
+/// What BeliefMsg::digest carries: value i's IEEE-754 bit pattern w_i goes into lane i mod 4,
+/// lane = (lane ^ w_i)·0x9E3779B97F4A7C15 (lanes start at 0x243F6A8885A308D3, 0x13198A2E03707344,
+/// 0xA4093822299F31D0, 0x082EFA98EC4E6C89); then z = n, z = (z ^ (lane >> 29) ^
+/// lane)·0x9E3779B97F4A7C15 for each lane in order, and splitmix64's finaliser of z. Replicas agree
+/// bit for bit or not at all.
 std::uint64_t belief_digest(const std::vector<double>& values);
 
 /// Creates the vendor's transport: "fastdds" | "cyclonedds" (throws TransportError for others or
