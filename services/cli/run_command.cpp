@@ -707,7 +707,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     for (const FiredFault& f : fired)
       out << "  fault " << f.spec << ": " << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at "
           << f.ms << " ms" << (f.step ? ", after step " + std::to_string(*f.step) : std::string()) << '\n';
-    out << "logs, decisions.jsonl and mission.svg in " << out_dir.string() << '\n';
+    out << "logs, decisions.jsonl" << (scenario ? " and mission.svg" : "") << " in "
+        << out_dir.string() << '\n';
   }
   return failed ? kExitFailure : kExitOk;
 }
