@@ -116,7 +116,14 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
   // not get more from the first arbiter either.
   republish_.clear();
   const std::size_t from = state.decisions.size() > kRepublishDepth ? state.decisions.size() - kRepublishDepth : 0;
-  for (std::size_t i = from; i < state.decisions.size(); ++i) republish_.push_back(state.decisions[i].command);
+  for (std::size_t i = from; i < state.decisions.size(); ++i) {
+    // The log holds the decision, not the wire's stamps: this mission's identity and the local
+    // actions.
+    transport::CommandMsg c = state.decisions[i].command;
+    c.mission = model_.identity();
+    c.local_actions = local_actions(model_, c.joint_action);
+    republish_.push_back(std::move(c));
+  }
   if (paper_ && !state.decisions.empty() && !state.decisions.back().command.fallback)
     resume_previous_ = state.decisions.back().command.step;
   if (state.ended) {

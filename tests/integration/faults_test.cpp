@@ -566,6 +566,10 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   for (const transport::CommandMsg& cmd : c.commands()) {
     ASSERT_LT(cmd.step, decisions.size());
     EXPECT_EQ(json_field(decisions[cmd.step], "command"), std::to_string(cmd.joint_action)) << "step " << cmd.step;
+    // Re-sent from the log or not, a command carries the mission and what each robot executes.
+    EXPECT_EQ(cmd.mission, c.mission().identity()) << "step " << cmd.step;
+    EXPECT_EQ(cmd.local_actions, local_actions(c.mission(), cmd.joint_action))
+        << "step " << cmd.step;
     crash_step_commands += cmd.step == kCrash ? 1 : 0;
   }
   // The resumed arbiter sent the crash step's command again (the one the agents then executed).
