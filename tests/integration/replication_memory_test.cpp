@@ -30,16 +30,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// The arbiter's command of a step in which every robot stays (joint action 0).
-transport::CommandMsg stay_command(std::uint32_t step) {
-  transport::CommandMsg c;
-  c.step = step;
-  c.proposed = 0;
-  c.h = 0.1;
-  c.margin = 0.1;
-  c.reason = "ok";
-  return c;
-}
+using testing::stay_command;
 
 const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
 

@@ -9,6 +9,7 @@
 
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/grid_mission_model.hpp"
+#include "beliefguard/transport/messages.hpp"
 
 namespace beliefguard::testing {
 
@@ -24,6 +25,18 @@ inline std::unique_ptr<sim::GridMissionModel> grid_mission(
 inline std::string repo_path(const std::string& relative) {
   return (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative)
       .string();
+}
+
+/// The arbiter's command of a step in which every agent takes its first action (joint action 0; the
+/// grid: every robot stays).
+inline transport::CommandMsg stay_command(std::uint32_t step) {
+  transport::CommandMsg c;
+  c.step = step;
+  c.proposed = 0;
+  c.h = 0.1;
+  c.margin = 0.1;
+  c.reason = "ok";
+  return c;
 }
 
 /// A grid belief's wire values.
