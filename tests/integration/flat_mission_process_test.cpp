@@ -75,6 +75,8 @@ void expect_run_is_shield(const FlatCase& c) {
   EXPECT_EQ(last["unchecked_commands"], 0);
   if (!c.fault.empty()) {
     EXPECT_EQ(last["faults"][0]["carried_out"], true) << last.dump();
+    EXPECT_LT(last["faults"][0]["step"].get<std::size_t>() + 20, c.steps)
+        << "the fault must land mid-mission";
   }
 
   const std::vector<nlohmann::json> decisions =
@@ -189,9 +191,10 @@ TEST_P(FlatMissionProcesses, MarsPaperLookahead) {
 }
 
 TEST_P(FlatMissionProcesses, OwnerReplicaKilledMidMissionChangesNothing) {
+  // Long enough that the kill lands mid-mission: unpaced, a step takes about a millisecond.
   FlatCase c = shipped_two_lane(vendor(), domain(127));
-  c.steps = 24;
-  c.fault = "kill:belief-0@step=6";
+  c.steps = 600;
+  c.fault = "kill:belief-0@step=60";
   expect_run_is_shield(c);
 }
 

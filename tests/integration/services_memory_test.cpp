@@ -605,8 +605,8 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
     return c;
   };
   std::vector<std::uint32_t> other_robot_wrong = decoded;
-  other_robot_wrong[1] =
-      (other_robot_wrong[1] + 1) % grid::kNumMoves;  // this robot's own entry still agrees
+  // This robot's own entry still agrees.
+  other_robot_wrong[1] = static_cast<std::uint32_t>((other_robot_wrong[1] + 1) % grid::kNumMoves);
   std::vector<std::uint32_t> too_short = decoded;
   too_short.pop_back();
   for (const auto& local : {other_robot_wrong, too_short}) {
