@@ -117,10 +117,11 @@ TEST(FlatMissionModel, TigerListenHearLeftFromUniformGives085) {
       flat((kData / "cli/tiger.pomdp").string(), (kData / "cli/tiger-safety.yaml").string(), 5);
   EXPECT_FALSE(m->observes_at_start());
   const auto& f = dynamic_cast<const FlatMissionModel&>(*m);
-  const std::size_t listen = *f.mpomdp().find_joint_action("listen", nullptr);
-  const std::size_t left = *f.mpomdp().find_joint_observation("tiger-left", nullptr);
+  const std::optional<std::size_t> listen = f.mpomdp().find_joint_action("listen", nullptr);
+  const std::optional<std::size_t> left = f.mpomdp().find_joint_observation("hear-left", nullptr);
+  ASSERT_TRUE(listen && left);
   const std::unique_ptr<BeliefState> b =
-      m->update(*m->prior(), listen, JointObservation{static_cast<std::uint32_t>(left)});
+      m->update(*m->prior(), *listen, JointObservation{static_cast<std::uint32_t>(*left)});
   ASSERT_TRUE(b);
   const std::vector<double> v = b->values();
   EXPECT_NEAR(v[*f.mpomdp().find_state("tiger-left")], 0.85, 1e-12);

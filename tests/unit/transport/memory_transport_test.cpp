@@ -6,7 +6,9 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <optional>
+#include <random>
 #include <thread>
 
 namespace beliefguard::transport {
@@ -217,8 +219,38 @@ TEST(Transport, RosNamesAndDigest) {
   EXPECT_STREQ(topic_name(Topic::kObservation), "rt/beliefguard/observation");
   EXPECT_STREQ(type_name(Topic::kCommand), "beliefguard::msg::dds_::Command_");
   EXPECT_STREQ(type_name(Topic::kStatus), "std_msgs::msg::dds_::String_");
-  EXPECT_EQ(belief_digest({}), 14695981039346656037ULL);
   EXPECT_NE(belief_digest({0.0}), belief_digest({-0.0}));  // bit-level: replicas must agree exactly
+}
+
+// The digest as transport.hpp specifies it, written out naively: a ROS 2 node checking digests
+// implements exactly this.
+std::uint64_t reference_digest(const std::vector<double>& values) {
+  const std::uint64_t m = 0x9E3779B97F4A7C15ULL;
+  std::uint64_t lane[4] = {0x243F6A8885A308D3ULL, 0x13198A2E03707344ULL, 0xA4093822299F31D0ULL,
+                           0x082EFA98EC4E6C89ULL};
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, &values[i], sizeof w);
+    lane[i % 4] = (lane[i % 4] ^ w) * m;
+  }
+  std::uint64_t z = values.size();
+  for (int k = 0; k < 4; ++k) z = (z ^ (lane[k] >> 29) ^ lane[k]) * m;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+TEST(Transport, DigestIsTheSpecifiedFunctionAndSeesOrderAndLength) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> p(0.0, 1.0);
+  for (std::size_t n = 0; n < 11; ++n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = p(rng);
+    EXPECT_EQ(belief_digest(v), reference_digest(v)) << n << " values";
+  }
+  EXPECT_NE(belief_digest({0.25, 0.75}), belief_digest({0.75, 0.25}));
+  EXPECT_NE(belief_digest({}), belief_digest({0.0}));
+  EXPECT_NE(belief_digest({0.5}), belief_digest({0.5, 0.0}));
 }
 
 }  // namespace
