@@ -92,6 +92,12 @@ inline pid_t spawn_to_file(std::vector<std::string> argv, const std::filesystem:
   return rc == 0 ? pid : -1;
 }
 
+/// A path inside the checkout, unquoted (for argv).
+inline std::string repo_path_unquoted(const std::string& relative) {
+  return (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative)
+      .string();
+}
+
 inline std::string repo_file(const std::string& relative) {
   return "'" + (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative).string() + "'";
 }
