@@ -165,7 +165,7 @@ class Exchange {
     constexpr std::uint32_t kBurst = 50;
     for (std::uint32_t i = 1; i <= kBurst; ++i) pub_.publish(make(i));
     std::vector<Msg> got;
-    while (got.size() < kBurst && std::chrono::steady_clock::now() < deadline + 4s) {
+    while (got.size() < kBurst && std::chrono::steady_clock::now() < deadline) {
       sub_.wait(100ms);
       for (Msg& m : (sub_.*take)()) got.push_back(std::move(m));
     }
@@ -219,10 +219,13 @@ TEST(DdsTransport, MissingQosFileIsATransportError) {
 // ---- malformed samples: publish() does not validate, so the test sends them through a transport, and the
 // receiving vendor must drop and count every one while still delivering the valid samples around them ----------
 
+// Publishes valid samples until one arrives (the endpoints matched), then lets the rest arrive and
+// drops them, so the counters afterwards see only what the test sends next.
 template <typename Msg>
-void send_malformed(Transport& pub, Transport& sub, Topic t, Msg (*make)(std::uint32_t),
-                    std::vector<Msg> (Transport::*take)(), const std::vector<std::function<void(Msg&)>>& breakers) {
-  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+bool matched_and_drained(Transport& pub,
+                         Transport& sub,
+                         Msg (*make)(std::uint32_t),
+                         std::vector<Msg> (Transport::*take)()) {
   const auto deadline = std::chrono::steady_clock::now() + 8s;
   bool matched = false;
   while (!matched && std::chrono::steady_clock::now() < deadline) {
@@ -230,9 +233,22 @@ void send_malformed(Transport& pub, Transport& sub, Topic t, Msg (*make)(std::ui
     sub.wait(100ms);
     matched = !(sub.*take)().empty();
   }
-  ASSERT_TRUE(matched);
+  if (!matched) return false;
   std::this_thread::sleep_for(200ms);
   (sub.*take)();
+  return true;
+}
+
+template <typename Msg>
+void send_malformed(Transport& pub,
+                    Transport& sub,
+                    Topic t,
+                    Msg (*make)(std::uint32_t),
+                    std::vector<Msg> (Transport::*take)(),
+                    const std::vector<std::function<void(Msg&)>>& breakers) {
+  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+  ASSERT_TRUE(matched_and_drained(pub, sub, make, take));
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
   const ReceiveCounters before = sub.counters(t);
   for (const auto& brk : breakers) {
     Msg m = make(1);
@@ -242,7 +258,7 @@ void send_malformed(Transport& pub, Transport& sub, Topic t, Msg (*make)(std::ui
   }
   pub.publish(make(2));  // a valid sample after the bad ones: it arrives after them (reliable, in order)
   std::vector<Msg> got;
-  while (got.empty() && std::chrono::steady_clock::now() < deadline + 4s) {
+  while (got.empty() && std::chrono::steady_clock::now() < deadline) {
     sub.wait(100ms);
     got = (sub.*take)();
   }
@@ -313,16 +329,8 @@ void send_foreign(Transport& pub,
                   Msg (*make)(std::uint32_t),
                   std::vector<Msg> (Transport::*take)()) {
   SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+  ASSERT_TRUE(matched_and_drained(pub, sub, make, take));
   const auto deadline = std::chrono::steady_clock::now() + 8s;
-  bool matched = false;
-  while (!matched && std::chrono::steady_clock::now() < deadline) {
-    pub.publish(make(0));
-    sub.wait(100ms);
-    matched = !(sub.*take)().empty();
-  }
-  ASSERT_TRUE(matched);
-  std::this_thread::sleep_for(200ms);
-  (sub.*take)();
   const ReceiveCounters before = sub.counters(t);
   Msg other = make(1);
   other.mission = kMission ^ 1;  // one bit off
@@ -331,7 +339,7 @@ void send_foreign(Transport& pub,
   pub.publish(other);
   pub.publish(make(2));  // after the foreign ones (reliable, in order)
   std::vector<Msg> got;
-  while (got.empty() && std::chrono::steady_clock::now() < deadline + 4s) {
+  while (got.empty() && std::chrono::steady_clock::now() < deadline) {
     sub.wait(100ms);
     got = (sub.*take)();
   }
