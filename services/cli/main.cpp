@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
   run_cmd->add_option("--out", run.out_dir, "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
   run_cmd->add_flag("--json", run.json, "a final JSON line with the outcome and every process's exit");
+  run_cmd->add_flag(
+      "--external-agents", run.external_agents,
+      "start no agent process: other nodes play the agents (idl/beliefguard/AGENT.md)");
   run_cmd
       ->add_option("--algorithm", run.algorithm,
                    "filter | greedy | per-agent (default: the spec's; a scenario: filter)")

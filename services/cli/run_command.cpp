@@ -372,6 +372,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     children.push_back(w);
   }
   for (const std::string& name : mission->agent_names()) {
+    if (o.external_agents) break;  // the world still waits for their ready beacons
     Child a{"agent-" + name, common("beliefguard-agent", agents_vendor)};
     a.argv.insert(a.argv.end(), {"--agent", name});
     children.push_back(a);

@@ -15,6 +15,8 @@ struct RunOptions {
   std::string model;      // or a .pomdp/.dpomdp model with its
   std::string spec;       // safety spec and
   std::size_t steps = 0;  // the mission's length
+  bool external_agents =
+      false;  // no agent process is started: other nodes (robots, ROS 2) play them
   std::uint64_t seed = 1;
   std::string dds = "fastdds";         // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)
   std::uint32_t replicas = 2;          // hot standby by default (issue 5)

@@ -7,15 +7,18 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "beliefguard/transport/transport.hpp"
 #include "cli_runner.hpp"
 #include "test_paths.hpp"
 
@@ -34,6 +37,9 @@ struct FlatCase {
   std::string algorithm;  // "": the spec's
   std::string lookahead;  // "": the spec's
   std::string fault;      // e.g. kill:belief-0@step=4
+  std::string extra;      // more run flags
+  /// Runs beside `beliefguard run` (its --out folder; `finished` is set once the run returned).
+  std::function<void(const fs::path& out, const std::atomic<bool>& finished)> beside;
 };
 
 std::string spec_with_lookahead(const FlatCase& c) {
@@ -66,13 +72,19 @@ void expect_run_is_shield(const FlatCase& c) {
   ASSERT_EQ(reference.size(), c.steps);
 
   const fs::path out = testing::scratch_dir() / ("flat-" + std::to_string(c.domain));
+  fs::remove_all(out);
+  std::atomic<bool> finished{false};
+  std::thread beside;
+  if (c.beside) beside = std::thread([&] { c.beside(out, finished); });
   const testing::CliRun run =
       testing::run_cli("run --model " + common + " --steps " + std::to_string(c.steps) + " --dds " +
                        c.vendor + " --domain " + std::to_string(c.domain) + " --replicas 2" +
-                       (c.fault.empty() ? "" : " --fault " + c.fault) +
+                       (c.fault.empty() ? "" : " --fault " + c.fault) + " " + c.extra +
                        // A generous step deadline: a slow sanitizer build on a loaded machine must
                        // not trigger fallbacks.
                        " --step-timeout-ms 30000 --timeout 150 --json --out " + out.string());
+  finished = true;
+  if (beside.joinable()) beside.join();
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json last = run.lines().back();
   EXPECT_EQ(last["outcome"], "completed");
@@ -102,6 +114,26 @@ void expect_run_is_shield(const FlatCase& c) {
   }
 }
 
+FlatCase make_case(std::string model,
+                   std::string spec,
+                   std::size_t steps,
+                   std::uint64_t seed,
+                   std::string vendor,
+                   std::uint32_t domain,
+                   std::string algorithm = "",
+                   std::string lookahead = "") {
+  FlatCase c;
+  c.model = std::move(model);
+  c.spec = std::move(spec);
+  c.steps = steps;
+  c.seed = seed;
+  c.vendor = std::move(vendor);
+  c.domain = domain;
+  c.algorithm = std::move(algorithm);
+  c.lookahead = std::move(lookahead);
+  return c;
+}
+
 std::string madp(const std::string& name) {
   const fs::path dir = testing::shared_data_dir();
   return dir.empty() ? std::string() : (dir / "dpomdp" / "madp" / (name + ".dpomdp")).string();
@@ -111,26 +143,14 @@ std::string spec(const std::string& name) {
 }
 
 FlatCase shipped_two_lane(const std::string& vendor, std::uint32_t domain) {
-  return {testing::repo_file("deploy/models/two_lane.dpomdp"),
-          testing::repo_file("deploy/models/two_lane-safety.yaml"),
-          16,
-          3,
-          vendor,
-          domain,
-          "",
-          "",
-          ""};
+  return make_case(testing::repo_file("deploy/models/two_lane.dpomdp"),
+                   testing::repo_file("deploy/models/two_lane-safety.yaml"), 16, 3, vendor, domain,
+                   "", "");
 }
 FlatCase tiger(const std::string& vendor, std::uint32_t domain) {
-  return {(testing::project_data_dir() / "cli" / "tiger.pomdp").string(),
-          (testing::project_data_dir() / "cli" / "tiger-safety.yaml").string(),
-          20,
-          1,
-          vendor,
-          domain,
-          "filter",
-          "",
-          ""};
+  return make_case((testing::project_data_dir() / "cli" / "tiger.pomdp").string(),
+                   (testing::project_data_dir() / "cli" / "tiger-safety.yaml").string(), 20, 1,
+                   vendor, domain, "filter", "");
 }
 
 #define REQUIRE_MADP(name) \
@@ -158,41 +178,42 @@ TEST_P(FlatMissionProcesses, TigerCassandraSingleAgent) {
 TEST_P(FlatMissionProcesses, Dectiger) {
   REQUIRE_MADP("dectiger");
   expect_run_is_shield(
-      {madp("dectiger"), spec("dectiger"), 20, 2, vendor(), domain(106), "", "", ""});
+      make_case(madp("dectiger"), spec("dectiger"), 20, 2, vendor(), domain(106), "", ""));
 }
 
 TEST_P(FlatMissionProcesses, Mars) {
   REQUIRE_MADP("Mars");
-  expect_run_is_shield({madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(109), "", "", ""});
+  expect_run_is_shield(make_case(madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(109), "", ""));
 }
 
 TEST_P(FlatMissionProcesses, FireFighting2025States) {
   REQUIRE_MADP("fireFighting_2_4_3");
-  expect_run_is_shield({madp("fireFighting_2_4_3"), spec("fireFighting_2_4_3"), 12, 1, vendor(),
-                        domain(112), "", "", ""});
+  expect_run_is_shield(make_case(madp("fireFighting_2_4_3"), spec("fireFighting_2_4_3"), 12, 1,
+                                 vendor(), domain(112), "", ""));
 }
 
 TEST_P(FlatMissionProcesses, MarsAlgorithm1) {
   REQUIRE_MADP("Mars");
   expect_run_is_shield(
-      {madp("Mars"), spec("Mars"), 12, 3, vendor(), domain(115), "greedy", "", ""});
+      make_case(madp("Mars"), spec("Mars"), 12, 3, vendor(), domain(115), "greedy", ""));
 }
 
 TEST_P(FlatMissionProcesses, MarsAlgorithm2) {
   REQUIRE_MADP("Mars");
   expect_run_is_shield(
-      {madp("Mars"), spec("Mars"), 12, 3, vendor(), domain(118), "per-agent", "", ""});
+      make_case(madp("Mars"), spec("Mars"), 12, 3, vendor(), domain(118), "per-agent", ""));
 }
 
 TEST_P(FlatMissionProcesses, MarsWorstCase) {
   REQUIRE_MADP("Mars");
   expect_run_is_shield(
-      {madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(121), "", "worst_case", ""});
+      make_case(madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(121), "", "worst_case"));
 }
 
 TEST_P(FlatMissionProcesses, MarsPaperLookahead) {
   REQUIRE_MADP("Mars");
-  expect_run_is_shield({madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(124), "", "paper", ""});
+  expect_run_is_shield(
+      make_case(madp("Mars"), spec("Mars"), 12, 2, vendor(), domain(124), "", "paper"));
 }
 
 TEST_P(FlatMissionProcesses, OwnerReplicaKilledMidMissionChangesNothing) {
@@ -242,6 +263,108 @@ TEST_P(FlatMissionProcesses, AProcessOfAnotherSpecIsRefusedAndChangesNothing) {
       std::regex_search(text, std::regex("the world of mission [0-9a-f]{16} refused this process: "
                                          "it was started for mission [0-9a-f]{16}")))
       << text;
+}
+
+// The agents played by one plain DDS participant of the test's, written from
+// idl/beliefguard/AGENT.md: the launcher starts no agent process; the participant announces each
+// agent, turns the world's sensing into observations and executes each open step's local actions.
+// The mission is the shield's.
+void play_the_agents(const std::string& vendor,
+                     std::uint32_t domain,
+                     const std::vector<std::string>& names,
+                     const fs::path& out,
+                     const std::atomic<bool>& finished) {
+  using namespace std::chrono_literals;
+  using Clock = std::chrono::steady_clock;
+  // The mission identity, from the decision log's first line (AGENT.md: "Who you are").
+  std::string mission_hex;
+  while (mission_hex.empty() && !finished) {
+    std::this_thread::sleep_for(20ms);
+    std::ifstream in(out / "decisions.jsonl");
+    std::string line;
+    if (std::getline(in, line) && !line.empty())
+      mission_hex = nlohmann::json::parse(line)["mission"];
+  }
+  if (finished) return ADD_FAILURE() << "no decision log appeared";
+  const std::uint64_t mission = std::stoull(mission_hex, nullptr, 16);
+  transport::TransportOptions o;
+  o.domain = domain;
+  o.participant_name = "robots";
+  o.qos_file = testing::repo_path_unquoted("deploy/qos/" + vendor + ".xml");
+  o.loopback = true;
+  o.mission = mission;
+  const std::unique_ptr<transport::Transport> t = transport::make_transport(vendor, o);
+  for (transport::Topic topic :
+       {transport::Topic::kStatus, transport::Topic::kSensing, transport::Topic::kCommand})
+    t->subscribe(topic);
+  auto status = [&](const std::string& text) {
+    t->publish(transport::StatusMsg{text + " mission=" + mission_hex});
+  };
+  std::optional<std::uint32_t> open;
+  std::map<std::uint32_t, transport::CommandMsg> commands;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, transport::ObservationMsg>
+      observed;  // (step, agent)
+  std::optional<std::uint32_t> actuated;
+  Clock::time_point beacon{}, resent = Clock::now();
+  while (!finished) {
+    t->wait(10ms);
+    const Clock::time_point now = Clock::now();
+    if (now - beacon >= 200ms) {
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        if (!open) status("process=agent-" + names[i] + " event=ready");
+        status("process=agent-" + names[i] + " event=alive incarnation=" + std::string(15, '0') +
+               std::to_string(i));
+      }
+      beacon = now;
+    }
+    for (const transport::StatusMsg& s : t->take_status()) {
+      std::map<std::string, std::string> f;  // key=value pairs, in any order
+      std::istringstream words(s.data);
+      for (std::string w; words >> w;)
+        if (const auto eq = w.find('='); eq != std::string::npos)
+          f[w.substr(0, eq)] = w.substr(eq + 1);
+      if (f["process"] != "world" || f["event"] != "step" || f["mission"] != mission_hex) continue;
+      const auto step = static_cast<std::uint32_t>(std::stoul(f["step"]));
+      if (!open || step > *open) open = step;
+    }
+    for (const transport::SensingMsg& z : t->take_sensing()) {
+      transport::ObservationMsg m;
+      m.step = z.step;
+      m.agent = z.agent;
+      m.mission = mission;
+      m.kind = transport::ObservationKind::kFlat;
+      m.observation = z.observation;
+      if (observed.emplace(std::make_pair(z.step, z.agent), m).second) t->publish(m);
+    }
+    if (now - resent >= 1s) {  // AGENT.md: again every second (the replicas drop repeats)
+      for (const auto& [key, m] : observed)
+        if (open && key.first + 2 >= *open) t->publish(m);
+      resent = now;
+    }
+    for (const transport::CommandMsg& c : t->take_commands()) commands.emplace(c.step, c);
+    if (!open || (actuated && *actuated >= *open)) continue;
+    const auto c = commands.find(*open);
+    if (c == commands.end()) continue;
+    for (std::uint32_t i = 0; i < names.size(); ++i) {
+      transport::ActuationMsg a;
+      a.step = *open;
+      a.mission = mission;
+      a.agent = i;
+      a.action = c->second.local_actions.at(i);
+      t->publish(a);
+    }
+    actuated = *open;
+  }
+}
+
+TEST_P(FlatMissionProcesses, APlainParticipantPlaysTheAgentsFromAgentMd) {
+  FlatCase c = shipped_two_lane(vendor(), domain(93));
+  c.extra = "--external-agents";
+  const std::string participant_vendor = vendor() == "mixed" ? "fastdds" : vendor();
+  c.beside = [this, participant_vendor](const fs::path& out, const std::atomic<bool>& finished) {
+    play_the_agents(participant_vendor, domain(93), {"uav", "ugv"}, out, finished);
+  };
+  expect_run_is_shield(c);
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors,
