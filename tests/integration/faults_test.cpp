@@ -858,7 +858,7 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
 // until a later one arrives. It must execute none of their commands: the world sees no actuation for a
 // closed step (it saw hundreds before the agent waited for the open step's sensing to come again).
 // Past step 1000, where the world's status history no longer reaches back to step 0: before that a
-// restarted agent can still take step 0 from the burst for the open step (README, known limits).
+// restarted agent can still take step 0 from the burst for the open step (docs/limits.md).
 TEST(FaultsRealProcesses, AgentRestartedOverMixedVendorsExecutesNoCommandOfAClosedStep) {
   const std::string file = long_scenario(1800);
   ASSERT_FALSE(file.empty());
