@@ -1,11 +1,12 @@
-// Per-step latency of the distributed mission (issue 4, item 8): the real belief, planner and arbiter
-// processes over each vendor, this program playing the world and the agents, beside ddsperf ping/pong.
+// Per-step latency of the distributed mission (issue 4, item 8): the real belief, planner and
+// arbiter processes over each vendor, this program playing the world and the agents, beside ddsperf
+// ping/pong.
 //
 // One step: the world opens step t, the agents publish z^t; the latency is from the publish of the
-// last agent's observation to the moment the last agent holds the command of step t (four one-way hops:
-// observation → belief → planner → arbiter → agents). Times come from steady_clock, system-wide on
-// Linux, so the processes' clocks agree. The same services' code run in this process over the
-// in-memory transport (no DDS, no thread wake-ups) gives the compute floor of a step.
+// last agent's observation to the moment the last agent holds the command of step t (four one-way
+// hops: observation → belief → planner → arbiter → agents). Times come from steady_clock,
+// system-wide on Linux, so the processes' clocks agree. The same services' code run in this process
+// over the in-memory transport (no DDS, no thread wake-ups) gives the compute floor of a step.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -56,22 +57,29 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// ---- settings (flags of this program, taken out of argv before Google Benchmark sees it) ----------------
+// ---- settings (flags of this program, taken out of argv before Google Benchmark sees it)
+// ----------------
 
 struct Settings {
   std::uint32_t steps = 1000;
   std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
-  std::uint32_t domain_base = 100;  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3
-  std::chrono::microseconds gap{1000};  // between a step's command and the next step (the world's own work)
+  std::uint32_t domain_base =
+      100;  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3
+  std::chrono::microseconds gap{
+      1000};  // between a step's command and the next step (the world's own work)
   double ddsperf_seconds = 5.0;
   bool ddsperf = true;
   bool breakdown = false;
-  std::string pong_vendor;  // --pong=VENDOR: this process is the far end of transport_rtt (internal)
-  std::uint32_t pong_domain = 0;  // this process also reads b^t and the proposals and stamps their arrival (one more reader each)
-  std::uint32_t step_timeout_ms = 30000;  // the services' deadline: generous, a loaded machine must not fall back
-  std::string out;                        // Markdown table file ("" = stdout only)
+  std::string
+      pong_vendor;  // --pong=VENDOR: this process is the far end of transport_rtt (internal)
+  std::uint32_t pong_domain = 0;  // this process also reads b^t and the proposals and stamps their
+                                  // arrival (one more reader each)
+  std::uint32_t step_timeout_ms =
+      30000;        // the services' deadline: generous, a loaded machine must not fall back
+  std::string out;  // Markdown table file ("" = stdout only)
   std::string services_dir = BELIEFGUARD_SERVICES_DIR;  // where beliefguard-belief etc. are
-  std::string fastdds_library_file;  // set in main: deploy/qos/fastdds_library.xml unless the caller set its own
+  std::string fastdds_library_file;  // set in main: deploy/qos/fastdds_library.xml unless the
+                                     // caller set its own
   std::string scenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
   std::uint64_t seed = 7;
 };
@@ -142,7 +150,8 @@ bool parse_settings(int& argc, char** argv) {
   return true;
 }
 
-// ---- statistics ----------------------------------------------------------------------------------------------
+// ---- statistics
+// ----------------------------------------------------------------------------------------------
 
 struct Stats {
   std::size_t n = 0;
@@ -155,7 +164,9 @@ Stats stats_of(std::vector<double> us) {
   if (us.empty()) return s;
   std::sort(us.begin(), us.end());
   // Nearest rank: the smallest value with at least q of the samples at or below it.
-  auto rank = [&](double q) { return us[static_cast<std::size_t>(std::ceil(q * static_cast<double>(us.size()))) - 1]; };
+  auto rank = [&](double q) {
+    return us[static_cast<std::size_t>(std::ceil(q * static_cast<double>(us.size()))) - 1];
+  };
   s.p50 = rank(0.50);
   s.p99 = rank(0.99);
   double sum = 0;
@@ -169,7 +180,8 @@ double us_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
 
-// ---- child processes -----------------------------------------------------------------------------------------
+// ---- child processes
+// -----------------------------------------------------------------------------------------
 
 /// The processes this program started, in one process group of their own; the destructor stops
 /// whatever is still running (SIGTERM, then SIGKILL) and reaps it.
@@ -178,7 +190,9 @@ class Children {
   ~Children() { stop(); }
 
   /// posix_spawn with stdout and stderr into `log`; `env` replaces the environment when not empty.
-  bool spawn(const std::string& name, std::vector<std::string> argv, const fs::path& log,
+  bool spawn(const std::string& name,
+             std::vector<std::string> argv,
+             const fs::path& log,
              const std::vector<std::string>& env = {}) {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
@@ -196,7 +210,8 @@ class Children {
     for (std::string& e : env_copy) envp.push_back(e.data());
     envp.push_back(nullptr);
     pid_t pid = -1;
-    const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(), env.empty() ? environ : envp.data());
+    const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(),
+                                env.empty() ? environ : envp.data());
     posix_spawn_file_actions_destroy(&actions);
     posix_spawnattr_destroy(&attr);
     if (rc != 0) {
@@ -233,8 +248,9 @@ class Children {
     std::string out;
     for (const Proc& p : procs_) {
       if (p.exit && *p.exit == 0) continue;
-      out += (out.empty() ? "" : "; ") + p.name + (p.exit ? " exited " + std::to_string(*p.exit) : " still running") +
-             " (log " + p.log.string() + ")";
+      out += (out.empty() ? "" : "; ") + p.name +
+             (p.exit ? " exited " + std::to_string(*p.exit) : " still running") + " (log " +
+             p.log.string() + ")";
     }
     return out;
   }
@@ -275,7 +291,8 @@ class Children {
     }
   }
   bool all_exited() const {
-    return std::all_of(procs_.begin(), procs_.end(), [](const Proc& p) { return p.exit.has_value(); });
+    return std::all_of(procs_.begin(), procs_.end(),
+                       [](const Proc& p) { return p.exit.has_value(); });
   }
   pid_t group_ = 0;
   std::vector<Proc> procs_;
@@ -284,7 +301,8 @@ class Children {
 
 fs::path scratch_root() {
   static const fs::path root = [] {
-    const fs::path p = fs::temp_directory_path() / ("beliefguard-step-latency-" + std::to_string(getpid()));
+    const fs::path p =
+        fs::temp_directory_path() / ("beliefguard-step-latency-" + std::to_string(getpid()));
     fs::create_directories(p);
     return p;
   }();
@@ -297,31 +315,38 @@ constexpr const char* kFastDdsDefaultProfiles = "FASTRTPS_DEFAULT_PROFILES_FILE"
 std::vector<std::string> environment(const std::string& drop, const std::string& add = "") {
   std::vector<std::string> env;
   for (char** e = environ; *e != nullptr; ++e)
-    if (drop.empty() || std::strncmp(*e, (drop + "=").c_str(), drop.size() + 1) != 0) env.emplace_back(*e);
+    if (drop.empty() || std::strncmp(*e, (drop + "=").c_str(), drop.size() + 1) != 0)
+      env.emplace_back(*e);
   if (!add.empty()) env.push_back(add);
   return env;
 }
 
-/// The environment of the service processes: as this one's, without the bench's own Fast DDS library settings.
+/// The environment of the service processes: as this one's, without the bench's own Fast DDS
+/// library settings.
 std::vector<std::string> service_environment() {
-  return environment(g_settings.fastdds_library_file.empty() ? std::string() : kFastDdsDefaultProfiles);
+  return environment(g_settings.fastdds_library_file.empty() ? std::string()
+                                                             : kFastDdsDefaultProfiles);
 }
 
-// ---- ddsperf ping/pong: the round-trip floor of the machine, in this run ------------------------------------
+// ---- ddsperf ping/pong: the round-trip floor of the machine, in this run
+// ------------------------------------
 
 struct RttResult {
   bool ok = false;
   std::string error;
   std::string ping_command, pong_command;
-  Stats rtt;  // p50: median of the per-second medians; p99: median of the per-second 99th percentiles
+  Stats
+      rtt;  // p50: median of the per-second medians; p99: median of the per-second 99th percentiles
   std::uint64_t roundtrips = 0;
 };
 
-// ddsperf prints one line per second: "... size 12 mean 6.2us min 4.1us 50% 4.3us 90% 4.8us 99% 12.1us max ... cnt N".
+// ddsperf prints one line per second: "... size 12 mean 6.2us min 4.1us 50% 4.3us 90% 4.8us
+// 99% 12.1us max ... cnt N".
 RttResult parse_ddsperf(const fs::path& file) {
   RttResult r;
   std::ifstream in(file);
-  const std::regex line_re(R"(size (\d+) mean ([0-9.]+)us min ([0-9.]+)us 50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt (\d+))");
+  const std::regex line_re(
+      R"(size (\d+) mean ([0-9.]+)us min ([0-9.]+)us 50% ([0-9.]+)us 90% ([0-9.]+)us 99% ([0-9.]+)us max ([0-9.]+)us cnt (\d+))");
   std::vector<double> p50s, p99s, maxes;
   double weighted_mean = 0;
   for (std::string line; std::getline(in, line);) {
@@ -355,21 +380,25 @@ std::string join(const std::vector<std::string>& v) {
 }
 
 /// ping and pong as two processes on a private domain, pinned to 127.0.0.1 (no multicast needed).
-/// `rate` "" = the next ping as soon as the pong is back (hot threads); "1kHz" = a ping per ms, as the steps.
-/// `trigger` "" = ddsperf's default, answering from the listener; "waitset": from a thread woken by the
-/// listener's data, the hand-off every service makes (listener → inbox → the poll loop's wait()).
+/// `rate` "" = the next ping as soon as the pong is back (hot threads); "1kHz" = a ping per ms, as
+/// the steps. `trigger` "" = ddsperf's default, answering from the listener; "waitset": from a
+/// thread woken by the listener's data, the hand-off every service makes (listener → inbox → the
+/// poll loop's wait()).
 RttResult run_ddsperf(const std::string& rate, const std::string& trigger) {
   const std::string domain = std::to_string(g_settings.domain_base + 3);
   const std::string uri =
-      "CYCLONEDDS_URI=<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/>"
-      "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+      "CYCLONEDDS_URI=<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface "
+      "address=\"127.0.0.1\"/>"
+      "</Interfaces><AllowMulticast>false</AllowMulticast></"
+      "General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
       "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
   const std::vector<std::string> env = environment("CYCLONEDDS_URI", uri);
   const auto secs = static_cast<long>(std::ceil(g_settings.ddsperf_seconds));
   std::vector<std::string> pong{"ddsperf", "-i", domain, "-D", std::to_string(secs + 12), "pong"};
   // One more second than asked: the first one may go to discovery and print no round-trip line.
-  std::vector<std::string> ping{"ddsperf", "-i", domain, "-D", std::to_string(secs + 2), "-Qminmatch:1",
-                                "-Qinitwait:10", "ping"};
+  std::vector<std::string> ping{
+      "ddsperf",       "-i",  domain, "-D", std::to_string(secs + 2), "-Qminmatch:1",
+      "-Qinitwait:10", "ping"};
   if (!rate.empty()) ping.push_back(rate);
   if (!trigger.empty()) {
     ping.push_back(trigger);
@@ -382,18 +411,21 @@ RttResult run_ddsperf(const std::string& rate, const std::string& trigger) {
                                          (trigger.empty() ? std::string() : "-" + trigger));
   fs::create_directories(dir);
   Children children;
-  if (!children.spawn("pong", pong, dir / "pong.log", env) || !children.spawn("ping", ping, dir / "ping.log", env)) {
+  if (!children.spawn("pong", pong, dir / "pong.log", env) ||
+      !children.spawn("ping", ping, dir / "ping.log", env)) {
     r.error = children.error() + " (ddsperf is in the Debian package cyclonedds-tools)";
     return r;
   }
   // ping ends by itself (-D); pong is stopped once ping is done.
-  const auto ping_deadline = std::chrono::milliseconds(static_cast<long>((static_cast<double>(secs) + 14) * 1000));
+  const auto ping_deadline =
+      std::chrono::milliseconds(static_cast<long>((static_cast<double>(secs) + 14) * 1000));
   const auto until = Clock::now() + ping_deadline;
   while (!children.exit_of("ping") && Clock::now() < until) std::this_thread::sleep_for(50ms);
   const std::optional<int> ping_exit = children.exit_of("ping");
   children.stop();
   if (!ping_exit || *ping_exit != 0) {
-    r.error = "ddsperf ping " + (ping_exit ? "exited " + std::to_string(*ping_exit) : std::string("did not finish")) +
+    r.error = "ddsperf ping " +
+              (ping_exit ? "exited " + std::to_string(*ping_exit) : std::string("did not finish")) +
               " (log " + (dir / "ping.log").string() + ")";
     return r;
   }
@@ -413,9 +445,12 @@ const RttResult& rtt(const std::string& mode) {
   auto& all = rtt_results();
   auto it = all.find(mode);
   if (it == all.end()) {
-    if (mode == "back-to-back") it = all.emplace(mode, run_ddsperf("", "")).first;
-    else if (mode == "1kHz") it = all.emplace(mode, run_ddsperf("1kHz", "")).first;
-    else it = all.emplace(mode, run_ddsperf("1kHz", "waitset")).first;  // "1kHz-waitset"
+    if (mode == "back-to-back")
+      it = all.emplace(mode, run_ddsperf("", "")).first;
+    else if (mode == "1kHz")
+      it = all.emplace(mode, run_ddsperf("1kHz", "")).first;
+    else
+      it = all.emplace(mode, run_ddsperf("1kHz", "waitset")).first;  // "1kHz-waitset"
   }
   return it->second;
 }
@@ -435,7 +470,8 @@ void bm_ddsperf(benchmark::State& state, const std::string& mode) {
   state.counters["roundtrips"] = static_cast<double>(r.roundtrips);
 }
 
-// ---- the pipeline over DDS: real service processes, this process as the world and the agents ----------------
+// ---- the pipeline over DDS: real service processes, this process as the world and the agents
+// ----------------
 
 struct Model {
   std::unique_ptr<sim::MissionModel> mission;
@@ -468,9 +504,12 @@ class Truth {
   std::unique_ptr<sim::MissionTruth> truth_;
 };
 
-transport::StatusMsg world_status(const std::string& event, const std::string& key, std::uint32_t value) {
+transport::StatusMsg world_status(const std::string& event,
+                                  const std::string& key,
+                                  std::uint32_t value) {
   services::StatusFields f{{"process", "world"}, {"event", event}, {key, std::to_string(value)}};
-  if (event == "end") f["outcome"] = "timeout";  // the bench's step limit; "aborted" would fail the services
+  if (event == "end")
+    f["outcome"] = "timeout";  // the bench's step limit; "aborted" would fail the services
   return transport::StatusMsg{services::format_status(f)};
 }
 
@@ -510,7 +549,8 @@ class AgentEndpoint {
       const Clock::time_point now = Clock::now();
       const std::lock_guard<std::mutex> lock(m_);
       for (const transport::CommandMsg& c : cmds)
-        if (!last_ || c.step > last_->step) last_ = Received{c.step, c.joint_action, c.fallback, now};
+        if (!last_ || c.step > last_->step)
+          last_ = Received{c.step, c.joint_action, c.fallback, now};
       cv_.notify_all();
     }
   }
@@ -533,22 +573,33 @@ class Pipeline {
   /// Starts the services and waits until they are up and matched; "" or why not.
   std::string start() {
     fs::create_directories(dir_);
-    // mixed, as `beliefguard run --dds mixed`: agents on Fast DDS, world and services on Cyclone DDS.
+    // mixed, as `beliefguard run --dds mixed`: agents on Fast DDS, world and services on Cyclone
+    // DDS.
     const std::string agents_vendor = vendor_ == "mixed" ? "fastdds" : vendor_;
     const std::string services_vendor = vendor_ == "mixed" ? "cyclonedds" : vendor_;
     const fs::path qos_dir = fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos";
     const fs::path bin = g_settings.services_dir;
     auto common = [&](const std::string& exe) {
-      return std::vector<std::string>{(bin / exe).string(), "--scenario", g_settings.scenario, "--seed",
-                                      std::to_string(g_settings.seed), "--dds", services_vendor, "--domain",
-                                      std::to_string(domain_), "--step-timeout-ms",
-                                      std::to_string(g_settings.step_timeout_ms), "--loopback", "--qos",
+      return std::vector<std::string>{(bin / exe).string(),
+                                      "--scenario",
+                                      g_settings.scenario,
+                                      "--seed",
+                                      std::to_string(g_settings.seed),
+                                      "--dds",
+                                      services_vendor,
+                                      "--domain",
+                                      std::to_string(domain_),
+                                      "--step-timeout-ms",
+                                      std::to_string(g_settings.step_timeout_ms),
+                                      "--loopback",
+                                      "--qos",
                                       (qos_dir / (services_vendor + ".xml")).string()};
     };
     auto belief = common("beliefguard-belief");
     belief.insert(belief.end(), {"--replica", "0"});
     auto arbiter = common("beliefguard-arbiter");
-    arbiter.insert(arbiter.end(), {"--algorithm", "filter", "--decision-log", (dir_ / "decisions.jsonl").string()});
+    arbiter.insert(arbiter.end(), {"--algorithm", "filter", "--decision-log",
+                                   (dir_ / "decisions.jsonl").string()});
     fs::remove(dir_ / "decisions.jsonl");
     const std::vector<std::string> env = service_environment();
     if (!children_.spawn("belief-0", belief, dir_ / "belief-0.log", env) ||
@@ -579,17 +630,21 @@ class Pipeline {
     const std::set<std::string> expect{"belief-0", "planner", "arbiter"};
     const auto deadline = Clock::now() + 30s;
     while (ready != expect) {
-      if (Clock::now() > deadline) return "the services did not come up within 30 s: " + children_.failures();
-      if (const std::string f = children_.failures(); f.find("exited") != std::string::npos) return f;
+      if (Clock::now() > deadline)
+        return "the services did not come up within 30 s: " + children_.failures();
+      if (const std::string f = children_.failures(); f.find("exited") != std::string::npos)
+        return f;
       (void)world_->wait(100ms);
       for (const transport::StatusMsg& s : world_->take_status()) {
         const auto fields = services::parse_status(s.data);
         if (fields && services::status_text(*fields, "event") == "ready")
-          if (const std::string who = services::status_text(*fields, "process"); expect.count(who)) ready.insert(who);
+          if (const std::string who = services::status_text(*fields, "process"); expect.count(who))
+            ready.insert(who);
       }
     }
-    // The endpoints of the other topics may still be matching (DDS discovery is per endpoint): settle,
-    // as the world does; step 0 (untimed) then re-sends its observations until its command comes back.
+    // The endpoints of the other topics may still be matching (DDS discovery is per endpoint):
+    // settle, as the world does; step 0 (untimed) then re-sends its observations until its command
+    // comes back.
     std::this_thread::sleep_for(500ms);
     if (g_settings.breakdown) observer_ = std::thread([this] { observe(); });
     return "";
@@ -603,8 +658,8 @@ class Pipeline {
   Pipeline& operator=(const Pipeline&) = delete;
 
   /// Drives step t; the latency in µs, or nullopt with `why`. `resend`: publish the observations
-  /// again every second until the command comes (the belief drops the duplicates): for step 0, whose
-  /// samples may meet readers that are still matching.
+  /// again every second until the command comes (the belief drops the duplicates): for step 0,
+  /// whose samples may meet readers that are still matching.
   std::optional<double> step(std::uint32_t t, std::string& why, bool resend = false) {
     world_->publish(world_status("step", "step", t));
     const std::vector<transport::ObservationMsg> z = truth_.observe(t);
@@ -617,18 +672,22 @@ class Pipeline {
     };
     publish();
     std::unique_lock<std::mutex> lock(mutex_);
-    const auto deadline = Clock::now() + std::chrono::milliseconds(g_settings.step_timeout_ms) + 10s;
+    const auto deadline =
+        Clock::now() + std::chrono::milliseconds(g_settings.step_timeout_ms) + 10s;
     auto arrived = [&] {
-      return std::all_of(agents_.begin(), agents_.end(), [&](const auto& a) { return a->last() && a->last()->step >= t; });
+      return std::all_of(agents_.begin(), agents_.end(),
+                         [&](const auto& a) { return a->last() && a->last()->step >= t; });
     };
     bool all = false;
-    while (!(all = cv_.wait_for(lock, resend ? 1s : deadline - Clock::now(), arrived)) && Clock::now() < deadline) {
+    while (!(all = cv_.wait_for(lock, resend ? 1s : deadline - Clock::now(), arrived)) &&
+           Clock::now() < deadline) {
       lock.unlock();
       publish();
       lock.lock();
     }
     if (!all) {
-      why = "step " + std::to_string(t) + ": not every agent received its command: " + children_.failures();
+      why = "step " + std::to_string(t) +
+            ": not every agent received its command: " + children_.failures();
       return std::nullopt;
     }
     Clock::time_point last_received = sent;
@@ -657,7 +716,8 @@ class Pipeline {
     return us_between(sent, last_received);
   }
 
-  /// The world's end after `steps` steps, the final observation, and every service's exit; "" or why not.
+  /// The world's end after `steps` steps, the final observation, and every service's exit; "" or
+  /// why not.
   std::string finish(std::uint32_t steps) {
     world_->publish(world_status("end", "steps", steps));
     const std::vector<transport::ObservationMsg> z = truth_.observe(steps);
@@ -670,7 +730,8 @@ class Pipeline {
 
   std::uint64_t fallbacks() const { return fallbacks_; }
   const fs::path& dir() const { return dir_; }
-  /// --breakdown: last observation → b^t here, b^t → proposal here, proposal here → last command (µs per step).
+  /// --breakdown: last observation → b^t here, b^t → proposal here, proposal here → last command
+  /// (µs per step).
   const std::vector<double>& to_belief() const { return to_belief_; }
   const std::vector<double>& to_proposal() const { return to_proposal_; }
   const std::vector<double>& to_command() const { return to_command_; }
@@ -693,7 +754,8 @@ class Pipeline {
   std::uint32_t domain_;
   fs::path dir_;
   Truth truth_;
-  Children children_;  // declared before the transports: they are closed before the children are stopped
+  Children
+      children_;  // declared before the transports: they are closed before the children are stopped
   std::mutex mutex_;
   std::condition_variable cv_;
   std::unique_ptr<transport::Transport> world_;
@@ -744,7 +806,8 @@ void bm_step_latency(benchmark::State& state, const std::string& vendor, std::ui
     (void)p.finish(t);
     return fail(why);
   }
-  if (const std::string f = p.finish(t); !f.empty()) return fail("a service did not exit cleanly: " + f);
+  if (const std::string f = p.finish(t); !f.empty())
+    return fail("a service did not exit cleanly: " + f);
   result.ok = true;
   result.latency = stats_of(us);
   result.fallbacks = p.fallbacks();
@@ -765,14 +828,18 @@ void bm_step_latency(benchmark::State& state, const std::string& vendor, std::ui
       if (r.ok) state.counters["p50_over_rtt_" + mode] = result.latency.p50 / r.rtt.p50;
     }
   }
-  if (const auto it = rtt_results().find("transport-" + vendor); it != rtt_results().end() && it->second.ok)
+  if (const auto it = rtt_results().find("transport-" + vendor);
+      it != rtt_results().end() && it->second.ok)
     state.counters["p50_over_transport_rtt"] = result.latency.p50 / it->second.rtt.p50;
   fs::remove_all(p.dir());
 }
 
-// ---- one round trip over the project's transport: a service's receive path (listener → inbox → wait()) -------
+// ---- one round trip over the project's transport: a service's receive path (listener → inbox →
+// wait()) -------
 
-transport::TransportOptions transport_options(const std::string& vendor, std::uint32_t domain, const std::string& name) {
+transport::TransportOptions transport_options(const std::string& vendor,
+                                              std::uint32_t domain,
+                                              const std::string& name) {
   transport::TransportOptions o;
   o.domain = domain;
   o.participant_name = name;
@@ -784,8 +851,9 @@ transport::TransportOptions transport_options(const std::string& vendor, std::ui
 /// The far end: answers each proposal with a command of the same step from its poll loop, as a
 /// service does (wait, take, publish); a proposal from "end" stops it.
 int run_pong() {
-  auto t = services::open_transport(g_settings.pong_vendor,
-                                    transport_options(g_settings.pong_vendor, g_settings.pong_domain, "pong"));
+  auto t = services::open_transport(
+      g_settings.pong_vendor,
+      transport_options(g_settings.pong_vendor, g_settings.pong_domain, "pong"));
   t->subscribe(transport::Topic::kProposal);
   const auto deadline = Clock::now() + 300s;
   while (Clock::now() < deadline) {
@@ -818,13 +886,15 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   Children children;
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec || !children.spawn("pong", {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
-                            dir / "pong.log", service_environment()))
+  if (ec || !children.spawn(
+                "pong", {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
+                dir / "pong.log", service_environment()))
     return fail("cannot start the pong process: " + children.error());
   auto t = services::open_transport(near, transport_options(near, domain, "ping"));
   t->subscribe(transport::Topic::kCommand);
   // One round trip (with a resend each 100 ms until the first answer: discovery is asynchronous).
-  auto round_trip = [&](std::uint32_t step, std::chrono::milliseconds resend) -> std::optional<double> {
+  auto round_trip = [&](std::uint32_t step,
+                        std::chrono::milliseconds resend) -> std::optional<double> {
     const auto deadline = Clock::now() + 20s;
     Clock::time_point sent = Clock::now();
     t->publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
@@ -840,7 +910,8 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
     }
     return std::nullopt;
   };
-  if (!round_trip(0, 100ms)) return fail("no answer from the pong process (log " + (dir / "pong.log").string() + ")");
+  if (!round_trip(0, 100ms))
+    return fail("no answer from the pong process (log " + (dir / "pong.log").string() + ")");
   std::this_thread::sleep_for(200ms);
   std::vector<double> us;
   std::uint32_t step = 1;
@@ -865,7 +936,8 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   state.counters["max_us"] = s.max;
 }
 
-// ---- the same nodes in this process over the in-memory transport: what a step costs without DDS -----------
+// ---- the same nodes in this process over the in-memory transport: what a step costs without DDS
+// -----------
 
 void bm_step_compute(benchmark::State& state) {
   const Model& m = model();
@@ -905,7 +977,8 @@ void bm_step_compute(benchmark::State& state) {
       state.SkipWithError(("in-process step " + std::to_string(t) + ": no command").c_str());
       break;
     }
-    belief.poll(end);  // takes the command a^t before step t+1 (outside the timed span, as over DDS)
+    belief.poll(
+        end);  // takes the command a^t before step t+1 (outside the timed span, as over DDS)
     state.SetIterationTime(us_between(start, end) * 1e-6);
     us.push_back(us_between(start, end));
     truth.move(cmds[0].joint_action);
@@ -922,7 +995,8 @@ void bm_step_compute(benchmark::State& state) {
   state.counters["max_us"] = s.max;
 }
 
-// ---- the table ---------------------------------------------------------------------------------------------
+// ---- the table
+// ---------------------------------------------------------------------------------------------
 
 std::string fixed(double v, int digits = 1) {
   std::ostringstream o;
@@ -954,8 +1028,9 @@ std::string machine() {
       cpu = line.substr(line.find(':') + 2);
       break;
     }
-  return std::string(u.sysname) + " " + u.release + ", " + std::to_string(std::thread::hardware_concurrency()) +
-         " cores" + (cpu.empty() ? "" : " (" + cpu + ")");
+  return std::string(u.sysname) + " " + u.release + ", " +
+         std::to_string(std::thread::hardware_concurrency()) + " cores" +
+         (cpu.empty() ? "" : " (" + cpu + ")");
 }
 
 std::string table(const std::string& load_before) {
@@ -967,8 +1042,11 @@ std::string table(const std::string& load_before) {
   const RttResult* hot = find("back-to-back");
   const RttResult* paced = find("1kHz");
   const RttResult* handed = find("1kHz-waitset");
-  auto ratio = [](double p50, const RttResult* r) { return r ? fixed(p50 / r->rtt.p50, 1) + "×" : std::string("–"); };
-  o << "| vendor | steps | p50 µs | p99 µs | mean µs | max µs | ddsperf RTT p50 µs | ratio | ratio to ddsperf at 1 kHz "
+  auto ratio = [](double p50, const RttResult* r) {
+    return r ? fixed(p50 / r->rtt.p50, 1) + "×" : std::string("–");
+  };
+  o << "| vendor | steps | p50 µs | p99 µs | mean µs | max µs | ddsperf RTT p50 µs | ratio | ratio "
+       "to ddsperf at 1 kHz "
        "| ratio to transport RTT |\n"
     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string vendor : {"fastdds", "cyclonedds", "mixed"}) {
@@ -979,40 +1057,52 @@ std::string table(const std::string& load_before) {
       o << "| " << vendor << " | failed: " << r.error << " |||||||||\n";
       continue;
     }
-    o << "| " << vendor << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | " << fixed(r.latency.p99) << " | "
-      << fixed(r.latency.mean) << " | " << fixed(r.latency.max) << " | " << (hot ? fixed(hot->rtt.p50) : "–") << " | "
-      << ratio(r.latency.p50, hot) << " | " << ratio(r.latency.p50, paced) << " | "
-      << ratio(r.latency.p50, find("transport-" + vendor)) << " |\n";
+    o << "| " << vendor << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | "
+      << fixed(r.latency.p99) << " | " << fixed(r.latency.mean) << " | " << fixed(r.latency.max)
+      << " | " << (hot ? fixed(hot->rtt.p50) : "–") << " | " << ratio(r.latency.p50, hot) << " | "
+      << ratio(r.latency.p50, paced) << " | " << ratio(r.latency.p50, find("transport-" + vendor))
+      << " |\n";
   }
-  o << "\n| baseline, same run | p50 µs | p99 µs | mean µs | max µs | samples |\n|---|---:|---:|---:|---:|---:|\n";
+  o << "\n| baseline, same run | p50 µs | p99 µs | mean µs | max µs | samples "
+       "|\n|---|---:|---:|---:|---:|---:|\n";
   auto row = [&](const std::string& name, const Stats& st, std::uint64_t n) {
-    o << "| " << name << " | " << fixed(st.p50) << " | " << fixed(st.p99) << " | " << fixed(st.mean) << " | "
-      << fixed(st.max) << " | " << n << " |\n";
+    o << "| " << name << " | " << fixed(st.p50) << " | " << fixed(st.p99) << " | " << fixed(st.mean)
+      << " | " << fixed(st.max) << " | " << n << " |\n";
   };
   if (hot) row("ddsperf ping/pong RTT, back to back (listener)", hot->rtt, hot->roundtrips);
   if (paced) row("ddsperf ping/pong RTT, 1 kHz (listener)", paced->rtt, paced->roundtrips);
   if (handed) row("ddsperf ping/pong RTT, 1 kHz (waitset)", handed->rtt, handed->roundtrips);
   for (const std::string vendor : {"fastdds", "cyclonedds", "mixed"})
-    if (const RttResult* r = find("transport-" + vendor)) row("transport RTT, " + vendor + ", 1 kHz", r->rtt, r->rtt.n);
-  if (const auto it = step_results().find("in-process"); it != step_results().end() && it->second.ok)
+    if (const RttResult* r = find("transport-" + vendor))
+      row("transport RTT, " + vendor + ", 1 kHz", r->rtt, r->rtt.n);
+  if (const auto it = step_results().find("in-process");
+      it != step_results().end() && it->second.ok)
     row("one step in-process (no DDS)", it->second.latency, it->second.latency.n);
-  o << "\n- " << utc_now() << "; " << machine() << "; load average " << load_before << " before, " << load_average()
-    << " after (the machine is shared: figures move with its load).\n";
-  o << "- Step latency: publish of the last agent's observation of step t → the last agent holds the command of step t; "
-    << "scenario " << fs::path(g_settings.scenario).filename().string() << ", seed " << g_settings.seed << ", "
+  o << "\n- " << utc_now() << "; " << machine() << "; load average " << load_before << " before, "
+    << load_average() << " after (the machine is shared: figures move with its load).\n";
+  o << "- Step latency: publish of the last agent's observation of step t → the last agent holds "
+       "the command of step t; "
+    << "scenario " << fs::path(g_settings.scenario).filename().string() << ", seed "
+    << g_settings.seed << ", "
     << "Algorithm 3 (filter), one belief replica, " << g_settings.gap.count()
-    << " µs between a command and the next step; mixed = agents on Fast DDS, world and services on Cyclone DDS.\n";
-  o << "- in-process = the same belief, planner and arbiter nodes polled in one thread over the in-memory transport: "
+    << " µs between a command and the next step; mixed = agents on Fast DDS, world and services on "
+       "Cyclone DDS.\n";
+  o << "- in-process = the same belief, planner and arbiter nodes polled in one thread over the "
+       "in-memory transport: "
     << "the compute floor of a step, no DDS and no thread wake-ups.\n";
-  o << "- transport RTT = one round trip over this project's transport (proposal out, command back) between this process and "
-    << "a second one answering from a service's poll loop, one a ms, same profiles as the services: what two of the "
+  o << "- transport RTT = one round trip over this project's transport (proposal out, command "
+       "back) between this process and "
+    << "a second one answering from a service's poll loop, one a ms, same profiles as the "
+       "services: what two of the "
     << "pipeline's hops cost without the services' work.\n";
   for (const RttResult* r : {hot, paced, handed}) {
     if (!r) continue;
-    o << "- `" << r->pong_command << "` and `" << r->ping_command << "` (CYCLONEDDS_URI: 127.0.0.1, no multicast): ";
+    o << "- `" << r->pong_command << "` and `" << r->ping_command
+      << "` (CYCLONEDDS_URI: 127.0.0.1, no multicast): ";
     if (r->ok)
-      o << r->roundtrips << " round trips of 12 bytes; p50 " << fixed(r->rtt.p50) << " µs is the median of the per-second medians, p99 "
-        << fixed(r->rtt.p99) << " µs the median of the per-second 99th percentiles.\n";
+      o << r->roundtrips << " round trips of 12 bytes; p50 " << fixed(r->rtt.p50)
+        << " µs is the median of the per-second medians, p99 " << fixed(r->rtt.p99)
+        << " µs the median of the per-second 99th percentiles.\n";
     else
       o << "failed: " << r->error << "\n";
   }
@@ -1025,7 +1115,8 @@ int main(int argc, char** argv) {
   if (!parse_settings(argc, argv)) return 2;
   // Before the first Fast DDS participant: the factory reads this file once (see the file for why).
   if (std::getenv(kFastDdsDefaultProfiles) == nullptr) {
-    g_settings.fastdds_library_file = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos/fastdds_library.xml";
+    g_settings.fastdds_library_file =
+        std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos/fastdds_library.xml";
     setenv(kFastDdsDefaultProfiles, g_settings.fastdds_library_file.c_str(), 1);
   }
   if (!g_settings.pong_vendor.empty()) {
@@ -1041,7 +1132,8 @@ int main(int argc, char** argv) {
   try {
     (void)model();
   } catch (const std::exception& e) {
-    std::cerr << "step_latency_bench: --scenario " << g_settings.scenario << ": " << e.what() << '\n';
+    std::cerr << "step_latency_bench: --scenario " << g_settings.scenario << ": " << e.what()
+              << '\n';
     return 2;
   }
   const std::string load_before = load_average();
@@ -1058,7 +1150,9 @@ int main(int argc, char** argv) {
       ->Unit(benchmark::kMicrosecond);
   const std::vector<std::string> order{"fastdds", "cyclonedds", "mixed"};
   for (std::size_t k = 0; k < order.size(); ++k) {
-    if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) == g_settings.vendors.end()) continue;
+    if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) ==
+        g_settings.vendors.end())
+      continue;
     benchmark::RegisterBenchmark(("transport_rtt/" + order[k]).c_str(), bm_transport_rtt, order[k],
                                  g_settings.domain_base + static_cast<std::uint32_t>(k))
         ->Iterations(g_settings.steps)
@@ -1066,7 +1160,9 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMicrosecond);
   }
   for (std::size_t k = 0; k < order.size(); ++k) {
-    if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) == g_settings.vendors.end()) continue;
+    if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) ==
+        g_settings.vendors.end())
+      continue;
     benchmark::RegisterBenchmark(("step_latency/" + order[k]).c_str(), bm_step_latency, order[k],
                                  g_settings.domain_base + static_cast<std::uint32_t>(k))
         ->Iterations(g_settings.steps)
@@ -1080,7 +1176,8 @@ int main(int argc, char** argv) {
   if (!g_settings.out.empty()) {
     std::ofstream out(g_settings.out);
     out << "# Per-step latency of the distributed mission\n\n"
-        << "Measured by `bench/step_latency.sh` (bench/step_latency_bench.cpp); DESIGN §4's target: p50 within 4× the "
+        << "Measured by `bench/step_latency.sh` (bench/step_latency_bench.cpp); DESIGN §4's "
+           "target: p50 within 4× the "
            "ddsperf round trip (the pipeline has four one-way hops).\n\n"
         << t;
     if (!out) {

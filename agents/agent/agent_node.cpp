@@ -57,12 +57,14 @@ void AgentNode::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = services::parse_status(s.data);
     if (!fields || !gate_.admit(*fields)) continue;
-    if (services::status_text(*fields, "process") == "arbiter" && services::status_text(*fields, "event") == "alive")
+    if (services::status_text(*fields, "process") == "arbiter" &&
+        services::status_text(*fields, "event") == "alive")
       arbiters_.heard("arbiter", services::status_text(*fields, "incarnation"), now);
     if (services::status_text(*fields, "event") == "belief")
       if (const auto step = services::status_uint(*fields, "step"))
-        unconfirmed_.erase(unconfirmed_.begin(), unconfirmed_.upper_bound(static_cast<std::uint32_t>(
-                                                     std::min<std::uint64_t>(*step, 0xFFFFFFFFu))));
+        unconfirmed_.erase(unconfirmed_.begin(),
+                           unconfirmed_.upper_bound(static_cast<std::uint32_t>(
+                               std::min<std::uint64_t>(*step, 0xFFFFFFFFu))));
     const auto world = services::world_status(*fields);
     if (!world) continue;
     started_ = true;
@@ -72,7 +74,8 @@ void AgentNode::poll(Clock::time_point now) {
       open_step_ = world->step;
     }
   }
-  if (const std::vector<std::string> clash = arbiters_.clashing("arbiter", now); !clash.empty() && !arbiter_clash_) {
+  if (const std::vector<std::string> clash = arbiters_.clashing("arbiter", now);
+      !clash.empty() && !arbiter_clash_) {
     arbiter_clash_ = true;
     std::string list;
     for (const std::string& i : clash) list += (list.empty() ? "" : ", ") + i;
@@ -104,7 +107,8 @@ void AgentNode::poll(Clock::time_point now) {
     last_sensed_ = m.step;
     progressed(now);
     if (options_.skip_observation_steps.count(m.step)) {
-      events_.warn("fault injection: observation of step " + std::to_string(m.step) + " not published");
+      events_.warn("fault injection: observation of step " + std::to_string(m.step) +
+                   " not published");
       continue;
     }
     last_observation_ = services::to_observation(m);
@@ -140,8 +144,8 @@ void AgentNode::poll(Clock::time_point now) {
     const auto [it, inserted] = pending_.emplace(c.step, c);
     if (!inserted && it->second.joint_action != c.joint_action)
       events_.error("two different commands for step " + std::to_string(c.step) + " (" +
-                    std::to_string(it->second.joint_action) + ", " + std::to_string(c.joint_action) +
-                    "): keeping the first");
+                    std::to_string(it->second.joint_action) + ", " +
+                    std::to_string(c.joint_action) + "): keeping the first");
   }
   execute_open_command(now);
 }
@@ -159,26 +163,28 @@ void AgentNode::execute_open_command(Clock::time_point now) {
   const std::uint32_t open = open_step_ ? std::max(*open_step_, *sensed) : *sensed;
   for (auto it = pending_.begin(); it != pending_.end() && it->first < open;) {
     ++stale_commands_;
-    events_.info("command for step " + std::to_string(it->first) + " arrived after the world closed that step (open: " +
-                 std::to_string(open) + "): not executed");
+    events_.info("command for step " + std::to_string(it->first) +
+                 " arrived after the world closed that step (open: " + std::to_string(open) +
+                 "): not executed");
     it = pending_.erase(it);
   }
   if (open != *sensed) return;  // the open step's sensing has not arrived yet
   if (!last_actuated_ && open > 0 && resent_step_ != open) {
     // Joined mid-mission (a restart: an agent that was there from the start executes step 0 first).
     // The earlier steps' sensing can arrive as a burst of history (a Cyclone writer serves its
-    // volatile history to a new Fast DDS reader), each sample looking like the open step until a later
-    // one arrives. Only the open step's sensing is sent again (every resend period, while the world
-    // waits for this robot): that second copy proves the step is open.
+    // volatile history to a new Fast DDS reader), each sample looking like the open step until a
+    // later one arrives. Only the open step's sensing is sent again (every resend period, while the
+    // world waits for this robot): that second copy proves the step is open.
     if (waiting_logged_ != open)
-      events_.info("joined mid-mission: step " + std::to_string(open) +
-                   " is executed once the world sends its sensing again (proof it is the open step)");
+      events_.info(
+          "joined mid-mission: step " + std::to_string(open) +
+          " is executed once the world sends its sensing again (proof it is the open step)");
     waiting_logged_ = open;
     return;
   }
   if (arbiter_clash_) {
-    // Any of the commands may be the other arbiter's: none is executed, the fallback's move is — still
-    // one step per decided step, so the replicas (which need each step's command) keep pace.
+    // Any of the commands may be the other arbiter's: none is executed, the fallback's move is —
+    // still one step per decided step, so the replicas (which need each step's command) keep pace.
     if (!pending_.count(open)) return;
     refused_commands_ += pending_.size();
     pending_.clear();
@@ -194,7 +200,8 @@ void AgentNode::execute_open_command(Clock::time_point now) {
   pending_.erase(it);
   last_actuated_ = c.step;
   progressed(now);
-  if (c.fallback) events_.warn("step " + std::to_string(c.step) + ": fallback commanded (" + c.reason + ")");
+  if (c.fallback)
+    events_.warn("step " + std::to_string(c.step) + ": fallback commanded (" + c.reason + ")");
   actuate(c.step, c.joint_action);
 }
 

@@ -21,7 +21,8 @@ struct AgentOptions {
       name;  // the agent's name in the model (a scenario's robot, a .dpomdp agent or its index)
   /// Fault injection for tests: steps whose observation this agent never publishes.
   std::set<std::uint32_t> skip_observation_steps;
-  /// An observation no replica has formed the step of yet goes out again this often (see unconfirmed_).
+  /// An observation no replica has formed the step of yet goes out again this often (see
+  /// unconfirmed_).
   std::chrono::milliseconds observation_resend{1000};
 };
 
@@ -42,9 +43,11 @@ class AgentNode final : public services::Node {
   /// Commands of steps the world had already closed when they arrived (a restarted agent gets the
   /// earlier steps' commands from the transient-local history): never executed.
   std::uint64_t stale_commands() const { return stale_commands_; }
-  /// Commands not executed because two live arbiters were heard (their commands cannot be told apart).
+  /// Commands not executed because two live arbiters were heard (their commands cannot be told
+  /// apart).
   std::uint64_t refused_commands() const { return refused_commands_; }
-  /// Observations sent again because no replica had formed their step's belief a resend period later.
+  /// Observations sent again because no replica had formed their step's belief a resend period
+  /// later.
   std::uint64_t observations_resent() const { return observations_resent_; }
   /// The step the world has open, as far as this agent knows.
   std::optional<std::uint32_t> open_step() const { return open_step_; }
@@ -57,10 +60,12 @@ class AgentNode final : public services::Node {
   void execute_open_command(services::Clock::time_point now);
   void actuate(std::uint32_t step, std::size_t joint_action);  // publishes this agent's part
 
-  std::optional<std::uint32_t> last_sensed_;    // highest step whose sensing was handled
-  std::optional<std::uint32_t> open_step_;      // the world's latest "step" status
-  std::optional<transport::ObservationMsg> last_observation_;  // of last_sensed_, re-sent with the sensing
-  std::map<std::uint32_t, transport::CommandMsg> pending_;     // commands waiting for their step to open
+  std::optional<std::uint32_t> last_sensed_;  // highest step whose sensing was handled
+  std::optional<std::uint32_t> open_step_;    // the world's latest "step" status
+  std::optional<transport::ObservationMsg>
+      last_observation_;  // of last_sensed_, re-sent with the sensing
+  std::map<std::uint32_t, transport::CommandMsg>
+      pending_;                                 // commands waiting for their step to open
   std::optional<std::uint32_t> last_actuated_;  // highest step actuated
   std::optional<std::uint32_t> end_steps_;      // the world's final step count, once it ended
   bool started_ = false;
@@ -69,17 +74,17 @@ class AgentNode final : public services::Node {
   std::uint64_t stale_commands_ = 0;
   std::uint64_t refused_commands_ = 0;
   std::uint64_t observations_resent_ = 0;
-  // Observations whose step no replica has announced a belief of, by step (at most kUnconfirmedKept).
-  // The world re-sends only the open step's sensing; a step can close without its belief (a fallback
-  // needs none), and an observation published before the replicas matched a restarted agent's writer
-  // (Fast DDS → Cyclone discovery takes seconds) would otherwise be lost for good, and with it every
-  // later belief. The replicas drop the repeats as duplicates.
+  // Observations whose step no replica has announced a belief of, by step (at most
+  // kUnconfirmedKept). The world re-sends only the open step's sensing; a step can close without
+  // its belief (a fallback needs none), and an observation published before the replicas matched a
+  // restarted agent's writer (Fast DDS → Cyclone discovery takes seconds) would otherwise be lost
+  // for good, and with it every later belief. The replicas drop the repeats as duplicates.
   std::map<std::uint32_t, transport::ObservationMsg> unconfirmed_;
   services::Clock::time_point unconfirmed_sent_{};
   services::ReadyBeacon beacon_;
   services::Heartbeat heartbeat_;
   services::MissionGate gate_;
-  std::optional<std::uint32_t> resent_step_;    // a step whose sensing arrived a second time
+  std::optional<std::uint32_t> resent_step_;  // a step whose sensing arrived a second time
   std::optional<std::uint32_t> waiting_logged_;
   services::IncarnationWatch arbiters_;  // the arbiters' heartbeats
   bool arbiter_clash_ = false;           // two live arbiters were heard (latched)

@@ -4,8 +4,9 @@
 
 int main(int argc, char** argv) {
   using namespace beliefguard;
-  CLI::App app{"beliefguard-agent: a robot — publishes its observation, executes its part of the command",
-               "beliefguard-agent"};
+  CLI::App app{
+      "beliefguard-agent: a robot — publishes its observation, executes its part of the command",
+      "beliefguard-agent"};
   services::CommonOptions common;
   services::add_common_options(app, common);
   agents::AgentOptions options;
@@ -25,12 +26,15 @@ int main(int argc, char** argv) {
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;
     const int code = services::run_node(
-        node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
+        node, *transport, loop,
+        [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: {} observations, {} re-sent unconfirmed, {} actuations, {} stale commands not executed, "
-              "{} refused (two arbiters)",
-              code, node.observations_published(), node.observations_resent(), node.actuations_published(),
-              node.stale_commands(), node.refused_commands());
+    log->info(
+        "exit {}: {} observations, {} re-sent unconfirmed, {} actuations, {} stale commands not "
+        "executed, "
+        "{} refused (two arbiters)",
+        code, node.observations_published(), node.observations_resent(),
+        node.actuations_published(), node.stale_commands(), node.refused_commands());
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

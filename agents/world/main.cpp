@@ -10,20 +10,25 @@
 
 int main(int argc, char** argv) {
   using namespace beliefguard;
-  CLI::App app{"beliefguard-world: the mission's ground truth, sensing and motion", "beliefguard-world"};
+  CLI::App app{"beliefguard-world: the mission's ground truth, sensing and motion",
+               "beliefguard-world"};
   services::CommonOptions common;
   services::add_common_options(app, common);
   std::uint32_t replicas = 1;
   std::uint32_t start_timeout_ms = 30000;
   app.add_option("--replicas", replicas, "belief replicas to wait for before step 0 (default 1)")
       ->check(CLI::Range(1u, 16u));
-  app.add_option("--start-timeout-ms", start_timeout_ms, "how long to wait for every process (default 30000)");
+  app.add_option("--start-timeout-ms", start_timeout_ms,
+                 "how long to wait for every process (default 30000)");
   std::string executed_log;
-  app.add_option("--executed-log", executed_log,
-                 "write the joint action executed at each step here as it is executed (\"STEP JOINT_ACTION\" lines, "
-                 "flushed each: the file is complete up to the last executed step even after kill -9)");
+  app.add_option(
+      "--executed-log", executed_log,
+      "write the joint action executed at each step here as it is executed (\"STEP JOINT_ACTION\" "
+      "lines, "
+      "flushed each: the file is complete up to the last executed step even after kill -9)");
   std::vector<std::string> skip_ready;
-  app.add_option("--skip-ready", skip_ready, "a process not to wait for (started later, e.g. belief-2); repeatable");
+  app.add_option("--skip-ready", skip_ready,
+                 "a process not to wait for (started later, e.g. belief-2); repeatable");
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("world");
     services::log_startup(*log, "world", common);
@@ -40,22 +45,26 @@ int main(int argc, char** argv) {
     options.settle = std::chrono::milliseconds(2000);
     options.end_handshake = std::chrono::milliseconds(5000);
     for (const std::string& name : model->agent_names()) options.expect.insert("agent-" + name);
-    for (std::uint32_t k = 0; k < replicas; ++k) options.expect.insert("belief-" + std::to_string(k));
+    for (std::uint32_t k = 0; k < replicas; ++k)
+      options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");
     options.expect.insert("arbiter");
     for (const std::string& name : skip_ready) {
       if (!options.expect.erase(name))
-        throw std::invalid_argument("--skip-ready " + name + ": the world does not wait for such a process");
+        throw std::invalid_argument("--skip-ready " + name +
+                                    ": the world does not wait for such a process");
     }
     // What the robots really did, for the launcher's check that every executed command was checked.
     std::ofstream executed;
     if (!executed_log.empty()) {
       executed.open(executed_log, std::ios::trunc);
-      if (!executed) throw std::runtime_error("--executed-log " + executed_log + ": cannot open for writing");
+      if (!executed)
+        throw std::runtime_error("--executed-log " + executed_log + ": cannot open for writing");
       options.on_executed = [&](std::uint32_t step, std::size_t joint_action) {
         executed << step << ' ' << joint_action << '\n';
         executed.flush();
-        if (!executed) throw std::runtime_error("--executed-log " + executed_log + ": write failed");
+        if (!executed)
+          throw std::runtime_error("--executed-log " + executed_log + ": write failed");
       };
     }
     auto transport = services::open_for("world", common, model->identity());
@@ -64,13 +73,16 @@ int main(int argc, char** argv) {
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms) + options.start_timeout;
     loop.linger = services::kExitLinger;
     const int code = services::run_node(
-        node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
+        node, *transport, loop,
+        [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
     const agents::ActuationCounters& c = node.counters();
-    log->info("exit {}: outcome {}, {} steps; actuations {} accepted, {} duplicate, {} out of order, {} malformed; "
-              "sensing re-sent {} times",
-              code, node.outcome().empty() ? "none" : node.outcome(), node.steps(), c.accepted, c.duplicate,
-              c.out_of_order, c.malformed, node.resends());
+    log->info(
+        "exit {}: outcome {}, {} steps; actuations {} accepted, {} duplicate, {} out of order, {} "
+        "malformed; "
+        "sensing re-sent {} times",
+        code, node.outcome().empty() ? "none" : node.outcome(), node.steps(), c.accepted,
+        c.duplicate, c.out_of_order, c.malformed, node.resends());
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

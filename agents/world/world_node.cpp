@@ -50,8 +50,8 @@ void WorldNode::poll(Clock::time_point now) {
     if (arbiter_done_ || options_.end_handshake.count() == 0) {
       handshake_over_ = true;
     } else if (now - ended_at_ >= options_.end_handshake) {
-      events_.warn("the arbiter did not announce it was done within " + std::to_string(options_.end_handshake.count()) +
-                   " ms of the end");
+      events_.warn("the arbiter did not announce it was done within " +
+                   std::to_string(options_.end_handshake.count()) + " ms of the end");
       handshake_over_ = true;
     } else if (now - sensing_sent_ >= options_.resend_period) {
       publish_end();
@@ -71,8 +71,8 @@ void WorldNode::poll(Clock::time_point now) {
       std::string missing;
       for (const std::string& name : options_.expect)
         if (!ready_.count(name)) missing += (missing.empty() ? "" : ", ") + name;
-      events_.error("not every process came up within " + std::to_string(options_.start_timeout.count()) +
-                    " ms: missing " + missing);
+      events_.error("not every process came up within " +
+                    std::to_string(options_.start_timeout.count()) + " ms: missing " + missing);
       end("aborted");
       return;
     }
@@ -123,7 +123,8 @@ void WorldNode::poll(Clock::time_point now) {
 void WorldNode::start(Clock::time_point now) {
   started_ = true;
   progressed(now);
-  events_.info("every process is up: starting the mission (seed " + std::to_string(options_.seed) + ")");
+  events_.info("every process is up: starting the mission (seed " + std::to_string(options_.seed) +
+               ")");
   // The truth holds the open step's sensing (the grid's b_0 observation is taken at the start
   // cells).
   if (const auto outcome = outcome_of(*truth_)) {
@@ -185,7 +186,9 @@ void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
   publish_step();
 }
 
-bool WorldNode::done() const { return ended_ && (options_.end_handshake.count() == 0 || handshake_over_); }
+bool WorldNode::done() const {
+  return ended_ && (options_.end_handshake.count() == 0 || handshake_over_);
+}
 
 void WorldNode::end(const std::string& outcome) {
   ended_ = true;

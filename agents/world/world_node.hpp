@@ -36,17 +36,17 @@ struct WorldOptions {
   /// whoever needs the executed list streams it (the process to --executed-log, tests to a vector).
   std::function<void(std::uint32_t step, std::size_t joint_action)> on_executed;
   /// After the end the world stays up to this long, sending its end status and the final sensing
-  /// again every resend_period, until the arbiter announces it is done: a reader that missed the end
-  /// (behind under load, or the sample unacknowledged when a writer went away) still finishes. 0: the
-  /// world is done at the end (in one process nothing is lost).
+  /// again every resend_period, until the arbiter announces it is done: a reader that missed the
+  /// end (behind under load, or the sample unacknowledged when a writer went away) still finishes.
+  /// 0: the world is done at the end (in one process nothing is lost).
   std::chrono::milliseconds end_handshake{0};
 };
 
 struct ActuationCounters {
   std::uint64_t accepted = 0;
-  std::uint64_t duplicate = 0;    // a second actuation of a robot for the open step
-  std::uint64_t out_of_order = 0; // for a step other than the open one
-  std::uint64_t malformed = 0;    // agent index or local action out of range
+  std::uint64_t duplicate = 0;     // a second actuation of a robot for the open step
+  std::uint64_t out_of_order = 0;  // for a step other than the open one
+  std::uint64_t malformed = 0;     // agent index or local action out of range
 };
 
 class WorldNode final : public services::Node {
@@ -84,9 +84,10 @@ class WorldNode final : public services::Node {
   bool ended_ = false;
   services::Clock::time_point ended_at_{};
   bool arbiter_done_ = false;  // the arbiter announced the end of its work
-  bool handshake_over_ = false;  // the arbiter is done, or end_handshake passed without word from it
+  bool handshake_over_ =
+      false;  // the arbiter is done, or end_handshake passed without word from it
   std::string outcome_;
-  std::uint32_t step_ = 0;  // the open step
+  std::uint32_t step_ = 0;                           // the open step
   std::vector<std::optional<std::size_t>> actions_;  // local actions received for the open step
   ActuationCounters counters_;
   std::uint64_t resends_ = 0;

@@ -1,5 +1,6 @@
-// The receiving half both DDS transports share: per-topic inboxes filled from vendor callback threads,
-// receipt validation with counters, liveliness counts, and the wait() the services block in. No vendor headers.
+// The receiving half both DDS transports share: per-topic inboxes filled from vendor callback
+// threads, receipt validation with counters, liveliness counts, and the wait() the services block
+// in. No vendor headers.
 #pragma once
 
 #include <array>
@@ -16,9 +17,9 @@
 namespace beliefguard::transport::detail {
 
 constexpr std::size_t kTopicCount = 7;
-constexpr std::array<Topic, kTopicCount> kAllTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief,
-                                                        Topic::kProposal, Topic::kCommand,     Topic::kActuation,
-                                                        Topic::kStatus};
+constexpr std::array<Topic, kTopicCount> kAllTopics = {
+    Topic::kSensing, Topic::kObservation, Topic::kBelief, Topic::kProposal,
+    Topic::kCommand, Topic::kActuation,   Topic::kStatus};
 
 inline std::size_t index_of(Topic t) { return static_cast<std::size_t>(t); }
 

@@ -41,7 +41,8 @@ std::string json_digests(const std::map<std::uint32_t, std::uint64_t>& digests) 
   std::string out = "{";
   bool first = true;
   for (const auto& [replica, d] : digests) {
-    out += (first ? "" : ",") + json_quote(std::to_string(replica)) + ":" + json_quote(hex_digest(d));
+    out +=
+        (first ? "" : ",") + json_quote(std::to_string(replica)) + ":" + json_quote(hex_digest(d));
     first = false;
   }
   return out + "}";
@@ -79,14 +80,17 @@ void ArbiterService::write_line(const std::string& line) {
   if (!log_) return;
   *log_ << line << '\n';
   log_->flush();
-  if (!*log_) throw std::runtime_error("the decision log cannot be written: nothing is commanded without its log line");
+  if (!*log_)
+    throw std::runtime_error(
+        "the decision log cannot be written: nothing is commanded without its log line");
 }
 
 void ArbiterService::resume_from(const DecisionLogState& state) {
-  const auto differs = [&](const std::string& what, const std::string& logged, const std::string& mine) {
+  const auto differs = [&](const std::string& what, const std::string& logged,
+                           const std::string& mine) {
     if (logged != mine)
-      throw std::invalid_argument("the decision log was written for " + what + " " + logged + ", this arbiter has " +
-                                  mine + ": refusing to resume from it");
+      throw std::invalid_argument("the decision log was written for " + what + " " + logged +
+                                  ", this arbiter has " + mine + ": refusing to resume from it");
   };
   differs("scenario", state.scenario, options_.scenario);
   differs("mission", state.mission, hex_digest(model_.identity()));
@@ -101,7 +105,8 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
     summary_.fallbacks += c.fallback ? 1 : 0;
     if (d.belief_digest) used_digest_[c.step] = *d.belief_digest;
     // Fail closed stays latched across a restart.
-    if (c.fallback && c.reason.rfind("inconsistent", 0) == 0 && !inconsistent_) inconsistent_ = c.reason;
+    if (c.fallback && c.reason.rfind("inconsistent", 0) == 0 && !inconsistent_)
+      inconsistent_ = c.reason;
     record_decision(c);
   }
   summary_.agents_lost = state.agents_lost;
@@ -115,7 +120,8 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
   // The last 1000 (the command writer's transient-local depth in deploy/qos): a late joiner could
   // not get more from the first arbiter either.
   republish_.clear();
-  const std::size_t from = state.decisions.size() > kRepublishDepth ? state.decisions.size() - kRepublishDepth : 0;
+  const std::size_t from =
+      state.decisions.size() > kRepublishDepth ? state.decisions.size() - kRepublishDepth : 0;
   for (std::size_t i = from; i < state.decisions.size(); ++i) {
     // The log holds the decision, not the wire's stamps: this mission's identity and the local
     // actions.
@@ -135,15 +141,16 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
                " decisions logged, next step " + std::to_string(step_) +
                (inconsistent_ ? " (latched: " + *inconsistent_ + ")" : std::string()));
   write_line("{\"event\":\"resume\",\"next_step\":" + std::to_string(step_) +
-             ",\"decisions\":" + std::to_string(summary_.decisions) + ",\"resumes\":" +
-             std::to_string(state.resumes + 1) + "}");
+             ",\"decisions\":" + std::to_string(summary_.decisions) +
+             ",\"resumes\":" + std::to_string(state.resumes + 1) + "}");
 }
 
 std::string ArbiterService::safety_fields() const {
   // The belief-safety count so far and the beliefs it covers: a resumed arbiter continues it (the
   // beliefs' transient-local history holds only the last 1000).
   std::optional<std::uint32_t> through = judged_through_;
-  if (!judged_.empty() && (!through || judged_.rbegin()->first > *through)) through = judged_.rbegin()->first;
+  if (!judged_.empty() && (!through || judged_.rbegin()->first > *through))
+    through = judged_.rbegin()->first;
   return ",\"belief_safety_violations\":" + std::to_string(summary_.belief_safety_violations) +
          ",\"judged_through\":" + (through ? std::to_string(*through) : std::string("null"));
 }
@@ -155,24 +162,30 @@ std::vector<std::string> ArbiterService::lost_agents() const {
   return out;
 }
 
-void ArbiterService::note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now) {
+void ArbiterService::note_alive(std::size_t robot,
+                                const std::string& incarnation,
+                                Clock::time_point now) {
   AgentLife& a = agents_[robot];
   a.last_seen = now;
   const bool new_incarnation = !incarnation.empty() && incarnation != a.incarnation;
   if (!incarnation.empty()) a.incarnation = incarnation;
   // Back on a heartbeat (it names its incarnation); a ready beacon alone could be a stale sample.
   if (a.lost && !incarnation.empty())
-    mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again", now);
+    mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again",
+              now);
 }
 
-void ArbiterService::mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now) {
+void ArbiterService::mark_back(std::size_t robot,
+                               const std::string& evidence,
+                               Clock::time_point now) {
   AgentLife& a = agents_[robot];
   a.lost = false;
   a.last_seen = now;
   const std::string& name = model_.agent_names()[robot];
   events_.info("agent " + name + " is back: " + evidence);
-  write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
-             ",\"evidence\":" + json_quote(evidence) + ",\"incarnation\":" + json_quote(a.incarnation) + "}");
+  write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) +
+             ",\"step\":" + std::to_string(step_) + ",\"evidence\":" + json_quote(evidence) +
+             ",\"incarnation\":" + json_quote(a.incarnation) + "}");
 }
 
 void ArbiterService::check_agents(Clock::time_point now) {
@@ -180,7 +193,8 @@ void ArbiterService::check_agents(Clock::time_point now) {
   // cannot, DESIGN §4) and every participant has a writer on it.
   const std::int32_t alive = transport_.alive_writers(transport::Topic::kBelief);
   if (alive != last_alive_) {
-    events_.info("liveliness: " + std::to_string(alive) + " live writers on the belief topic (most so far " +
+    events_.info("liveliness: " + std::to_string(alive) +
+                 " live writers on the belief topic (most so far " +
                  std::to_string(std::max(peak_alive_, alive)) + ")");
     last_alive_ = alive;
   }
@@ -195,7 +209,8 @@ void ArbiterService::check_agents(Clock::time_point now) {
   if (!first_started_) first_started_ = now;
   if (resumed_ && now - *first_started_ > kResumeDiscoveryGrace)
     for (AgentLife& a : agents_)
-      if (!a.last_seen) a.last_seen = *first_started_ + kResumeDiscoveryGrace - options_.agent_lease;
+      if (!a.last_seen)
+        a.last_seen = *first_started_ + kResumeDiscoveryGrace - options_.agent_lease;
   // Two independent signs before an agent is declared lost: it is silent longer than the lease,
   // and the mission is stalled as long (no step opened or decided, no replica formed the awaited
   // step's belief) — a loaded machine that delays
@@ -209,21 +224,27 @@ void ArbiterService::check_agents(Clock::time_point now) {
     a.lost = true;
     a.lost_at = step_;
     ++summary_.agents_lost;
-    const auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
+    const auto silent =
+        std::chrono::duration_cast<std::chrono::milliseconds>(now - *a.last_seen).count();
     const std::string& name = model_.agent_names()[r];
-    const auto stalled = std::chrono::duration_cast<std::chrono::milliseconds>(now - activity_).count();
-    events_.error("agent " + name + " lost: silent for " + std::to_string(silent) + " ms, the mission stalled for " +
-                  std::to_string(stalled) + " ms; every step gets the fallback until it is back");
-    write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
-               ",\"silent_ms\":" + std::to_string(silent) + ",\"stalled_ms\":" + std::to_string(stalled) +
-               ",\"alive_writers\":" + std::to_string(alive) + ",\"alive_writers_peak\":" + std::to_string(peak_alive_) + "}");
+    const auto stalled =
+        std::chrono::duration_cast<std::chrono::milliseconds>(now - activity_).count();
+    events_.error("agent " + name + " lost: silent for " + std::to_string(silent) +
+                  " ms, the mission stalled for " + std::to_string(stalled) +
+                  " ms; every step gets the fallback until it is back");
+    write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) +
+               ",\"step\":" + std::to_string(step_) + ",\"silent_ms\":" + std::to_string(silent) +
+               ",\"stalled_ms\":" + std::to_string(stalled) +
+               ",\"alive_writers\":" + std::to_string(alive) +
+               ",\"alive_writers_peak\":" + std::to_string(peak_alive_) + "}");
   }
 }
 
 void ArbiterService::check_clashes(Clock::time_point now) {
   // Two live processes claiming one agent (a robot started twice, or another mission's agent on
   // this domain): the replicas keep whichever observation of a step came first, so the joint belief
-  // may hold the other's. Latched like replicas that disagree: only a new mission can trust it again.
+  // may hold the other's. Latched like replicas that disagree: only a new mission can trust it
+  // again.
   for (std::size_t r = 0; r < agents_.size(); ++r) {
     AgentLife& a = agents_[r];
     const std::string& name = model_.agent_names()[r];
@@ -237,17 +258,21 @@ void ArbiterService::check_clashes(Clock::time_point now) {
     if (!clash.empty() && a.clash.empty()) {
       ++summary_.agent_clashes;
       const std::string what = "two processes claim agent " + name + " (incarnations " + list + ")";
-      events_.error(what + ": the joint belief may hold either's observations; every later step gets the fallback");
-      write_line("{\"event\":\"agent_clash\",\"agent\":" + json_quote(name) + ",\"step\":" + std::to_string(step_) +
-                 ",\"incarnations\":[" + json + "]}");
+      events_.error(
+          what +
+          ": the joint belief may hold either's observations; every later step gets the fallback");
+      write_line("{\"event\":\"agent_clash\",\"agent\":" + json_quote(name) +
+                 ",\"step\":" + std::to_string(step_) + ",\"incarnations\":[" + json + "]}");
       if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
     } else if (clash.empty()) {
-      events_.info("agent " + name + ": one live process again (incarnation " + a.incarnation + ")");
+      events_.info("agent " + name + ": one live process again (incarnation " + a.incarnation +
+                   ")");
     }
     a.clash = std::move(clash);
   }
-  // Another live arbiter (started twice, or another mission's on this domain): the agents cannot tell
-  // its commands from this one's, and stop executing commands (they take the fallback); so does this one.
+  // Another live arbiter (started twice, or another mission's on this domain): the agents cannot
+  // tell its commands from this one's, and stop executing commands (they take the fallback); so
+  // does this one.
   if (const std::vector<std::string> arbiters = incarnations_.clashing("arbiter", now);
       !arbiters.empty() && !arbiter_clash_) {
     arbiter_clash_ = true;
@@ -256,10 +281,12 @@ void ArbiterService::check_clashes(Clock::time_point now) {
       list += (list.empty() ? "" : ", ") + i;
       json += (json.empty() ? "" : ",") + json_quote(i);
     }
-    const std::string what = "two arbiters are alive (incarnations " + list + "; this one " + heartbeat_.incarnation() + ")";
+    const std::string what = "two arbiters are alive (incarnations " + list + "; this one " +
+                             heartbeat_.incarnation() + ")";
     events_.error(what + ": every later step gets the fallback");
-    write_line("{\"event\":\"arbiter_clash\",\"step\":" + std::to_string(step_) + ",\"incarnations\":[" + json +
-               "],\"self\":" + json_quote(heartbeat_.incarnation()) + "}");
+    write_line("{\"event\":\"arbiter_clash\",\"step\":" + std::to_string(step_) +
+               ",\"incarnations\":[" + json + "],\"self\":" + json_quote(heartbeat_.incarnation()) +
+               "}");
     if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
   }
 }
@@ -288,7 +315,8 @@ void ArbiterService::poll(Clock::time_point now) {
   if (started_) beacon_.stop();
   beacon_.tick(transport_, now);
   heartbeat_.tick(transport_, now);
-  incarnations_.heard("arbiter", heartbeat_.incarnation(), now);  // itself, whether or not it reads its own samples
+  incarnations_.heard("arbiter", heartbeat_.incarnation(),
+                      now);  // itself, whether or not it reads its own samples
   // Resumed: the logged commands again (the new writer's transient-local history is empty; agents
   // and replicas ignore repeats), so a late joiner still gets the open step's command.
   for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
@@ -300,10 +328,12 @@ void ArbiterService::poll(Clock::time_point now) {
   }
   if (end_steps_ && step_ >= *end_steps_) {
     // Wait for the belief of the final positions (the safety counters judge it), within a deadline.
-    const bool final_judged = judged_.count(*end_steps_) > 0 || (judged_through_ && *end_steps_ <= *judged_through_);
+    const bool final_judged =
+        judged_.count(*end_steps_) > 0 || (judged_through_ && *end_steps_ <= *judged_through_);
     if (final_judged || now - *end_seen_ > options_.step_timeout) {
       if (!final_judged)
-        events_.warn("no belief of the final step " + std::to_string(*end_steps_) + " before the deadline");
+        events_.warn("no belief of the final step " + std::to_string(*end_steps_) +
+                     " before the deadline");
       finish();
     }
   }
@@ -318,7 +348,8 @@ void ArbiterService::take_inputs(Clock::time_point now) {
         incarnations_.heard("arbiter", status_text(*fields, "incarnation"), now);
       continue;
     }
-    if (const std::string process = status_text(*fields, "process"); process.rfind("agent-", 0) == 0) {
+    if (const std::string process = status_text(*fields, "process");
+        process.rfind("agent-", 0) == 0) {
       if (const auto robot = model_.agent_index(process.substr(6))) {
         incarnations_.heard(process, status_text(*fields, "incarnation"), now);
         note_alive(*robot, status_text(*fields, "incarnation"), now);
@@ -347,7 +378,8 @@ void ArbiterService::take_inputs(Clock::time_point now) {
       const auto step = status_uint(*fields, "step");
       const auto replica = status_uint(*fields, "replica");
       const std::string hex = status_text(*fields, "digest");
-      if (!step || !replica || hex.size() != 16 || *step > 0xFFFFFFFFu || *replica > 0xFFFFFFFFu) continue;
+      if (!step || !replica || hex.size() != 16 || *step > 0xFFFFFFFFu || *replica > 0xFFFFFFFFu)
+        continue;
       std::uint64_t digest = 0;
       try {
         digest = std::stoull(hex, nullptr, 16);
@@ -359,25 +391,29 @@ void ArbiterService::take_inputs(Clock::time_point now) {
   }
   for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m);
   for (const transport::ProposalMsg& p : transport_.take_proposals()) {
-    // The planner sends its proposal again until it sees the command: an identical repeat is no news.
-    if (const auto it = recent_proposals_.find(p.step); it != recent_proposals_.end() && it->second == p.joint_action)
+    // The planner sends its proposal again until it sees the command: an identical repeat is no
+    // news.
+    if (const auto it = recent_proposals_.find(p.step);
+        it != recent_proposals_.end() && it->second == p.joint_action)
       continue;
-    if (const auto it = inputs_.find(p.step);
-        it != inputs_.end() && it->second.proposal && it->second.proposal->joint_action == p.joint_action &&
-        it->second.proposal->source == p.source)
+    if (const auto it = inputs_.find(p.step); it != inputs_.end() && it->second.proposal &&
+                                              it->second.proposal->joint_action == p.joint_action &&
+                                              it->second.proposal->source == p.source)
       continue;
     if (p.step < step_ || p.joint_action >= model_.num_joint_actions()) {
       ++summary_.dropped_proposals;
-      events_.warn("proposal for step " + std::to_string(p.step) + " (joint action " + std::to_string(p.joint_action) +
-                   (p.step < step_ ? ") arrived after the step was decided: dropped" : ") out of range: dropped"));
+      events_.warn("proposal for step " + std::to_string(p.step) + " (joint action " +
+                   std::to_string(p.joint_action) +
+                   (p.step < step_ ? ") arrived after the step was decided: dropped"
+                                   : ") out of range: dropped"));
       continue;
     }
     auto& in = inputs_[p.step];
     if (in.proposal) {
       ++summary_.dropped_proposals;
       if (in.proposal->joint_action != p.joint_action)
-        events_.warn("a second, different proposal for step " + std::to_string(p.step) + " from " + p.source +
-                     ": the first (from " + in.proposal->source + ") stands");
+        events_.warn("a second, different proposal for step " + std::to_string(p.step) + " from " +
+                     p.source + ": the first (from " + in.proposal->source + ") stands");
       continue;
     }
     in.proposal = p;
@@ -404,13 +440,15 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
   }
   for (std::size_t r = 0; r < agents_.size(); ++r)
     if (agents_[r].lost && step >= agents_[r].lost_at)
-      mark_back(r, "its observation of step " + std::to_string(step) + " is in replica " + std::to_string(replica) +
-                       "'s belief",
+      mark_back(r,
+                "its observation of step " + std::to_string(step) + " is in replica " +
+                    std::to_string(replica) + "'s belief",
                 Clock::now());
   if (const auto used = used_digest_.find(step); used != used_digest_.end()) {
     if (used->second != digest && !inconsistent_) {
-      inconsistent_ = "inconsistent: replica " + std::to_string(replica) + " reported digest " + hex_digest(digest) +
-                      " for step " + std::to_string(step) + ", the command used " + hex_digest(used->second);
+      inconsistent_ = "inconsistent: replica " + std::to_string(replica) + " reported digest " +
+                      hex_digest(digest) + " for step " + std::to_string(step) +
+                      ", the command used " + hex_digest(used->second);
       events_.error(*inconsistent_ + "; every later step gets the fallback");
     }
     return;
@@ -460,7 +498,8 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   if (const std::vector<std::string> lost = lost_agents(); !lost.empty()) {
     std::string names;
     for (const std::string& n : lost) names += (names.empty() ? "" : ", ") + n;
-    command_fallback(in, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names + " silent longer than the " +
+    command_fallback(in, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names +
+                             " silent longer than the " +
                              std::to_string(options_.agent_lease.count()) + " ms lease");
     return true;
   }
@@ -469,9 +508,10 @@ bool ArbiterService::try_decide(Clock::time_point now) {
     const std::uint64_t first = in.digests.begin()->second;
     for (const auto& [replica, d] : in.digests) {
       if (d != first) {
-        inconsistent_ = "inconsistent: replicas disagree on the belief of step " + std::to_string(step_) + " (replica " +
-                        std::to_string(in.digests.begin()->first) + " " + hex_digest(first) + ", replica " +
-                        std::to_string(replica) + " " + hex_digest(d) + ")";
+        inconsistent_ = "inconsistent: replicas disagree on the belief of step " +
+                        std::to_string(step_) + " (replica " +
+                        std::to_string(in.digests.begin()->first) + " " + hex_digest(first) +
+                        ", replica " + std::to_string(replica) + " " + hex_digest(d) + ")";
         events_.error(*inconsistent_ + "; every later step gets the fallback");
         command_fallback(in, *inconsistent_);
         return true;
@@ -486,7 +526,8 @@ bool ArbiterService::try_decide(Clock::time_point now) {
     std::string why;
     std::unique_ptr<sim::BeliefState> b = belief_of(model_, *in.belief, &why);
     if (!b) {
-      command_fallback(in, "inconsistent: belief of step " + std::to_string(step_) + " does not fit the model: " + why);
+      command_fallback(in, "inconsistent: belief of step " + std::to_string(step_) +
+                               " does not fit the model: " + why);
       return true;
     }
     const std::uint32_t decided = step_;
@@ -499,8 +540,10 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   std::string missing;
   if (!in.belief) missing += "the belief";
   if (!in.proposal) missing += std::string(missing.empty() ? "" : " and ") + "the proposal";
-  if (!have_observations) missing += std::string(missing.empty() ? "" : " and ") + "the observations";
-  command_fallback(in, "late: " + missing + " of step " + std::to_string(step_) + " did not arrive within " +
+  if (!have_observations)
+    missing += std::string(missing.empty() ? "" : " and ") + "the observations";
+  command_fallback(in, "late: " + missing + " of step " + std::to_string(step_) +
+                           " did not arrive within " +
                            std::to_string(options_.step_timeout.count()) + " ms");
   return true;
 }
@@ -529,7 +572,8 @@ void ArbiterService::decide_step(StepInputs& in, const sim::BeliefState& b) {
   c.local_actions = local_actions(model_, taken);
   c.proposed = static_cast<std::int32_t>(proposed);
   c.h = finite_or(h_min, 0.0);
-  c.margin = finite_or(margin.value_or(std::numeric_limits<double>::lowest()), std::numeric_limits<double>::lowest());
+  c.margin = finite_or(margin.value_or(std::numeric_limits<double>::lowest()),
+                       std::numeric_limits<double>::lowest());
   c.filtered = taken != proposed;
   c.feasible = report.feasible;
   c.fallback = false;
@@ -538,13 +582,17 @@ void ArbiterService::decide_step(StepInputs& in, const sim::BeliefState& b) {
   // Write-ahead: the line (with its check) is on disk before anyone can act on the command.
   if (log_) {
     std::ostringstream line;
-    line << "{\"step\":" << step_ << ",\"proposed\":" << proposed << ",\"source\":" << json_quote(in.proposal->source)
-         << ",\"command\":" << taken << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
-         << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":" << (report.feasible ? "true" : "false")
-         << ",\"proposal_admissible\":" << (report.candidates[proposed].admissible ? "true" : "false")
-         << ",\"constraint_violation\":" << (violation ? "true" : "false") << ",\"h\":" << json_doubles(h)
-         << ",\"h_min\":" << json_number(h_min) << ",\"margin\":" << (margin ? json_number(*margin) : "null")
-         << ",\"reason\":" << json_quote(report.reason) << ",\"belief_replica\":" << in.belief->replica
+    line << "{\"step\":" << step_ << ",\"proposed\":" << proposed
+         << ",\"source\":" << json_quote(in.proposal->source) << ",\"command\":" << taken
+         << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
+         << ",\"filtered\":" << (c.filtered ? "true" : "false")
+         << ",\"feasible\":" << (report.feasible ? "true" : "false") << ",\"proposal_admissible\":"
+         << (report.candidates[proposed].admissible ? "true" : "false")
+         << ",\"constraint_violation\":" << (violation ? "true" : "false")
+         << ",\"h\":" << json_doubles(h) << ",\"h_min\":" << json_number(h_min)
+         << ",\"margin\":" << (margin ? json_number(*margin) : "null")
+         << ",\"reason\":" << json_quote(report.reason)
+         << ",\"belief_replica\":" << in.belief->replica
          << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
          << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
     write_line(line.str());
@@ -577,12 +625,14 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   c.reason = reason;
   if (log_) {  // write-ahead, as every decision
     std::ostringstream line;
-    line << "{\"step\":" << step_ << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
-         << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null") << ",\"command\":" << fallback
-         << ",\"moves\":" << json_moves(model_, fallback) << ",\"fallback\":true"
+    line << "{\"step\":" << step_
+         << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
+         << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null")
+         << ",\"command\":" << fallback << ",\"moves\":" << json_moves(model_, fallback)
+         << ",\"fallback\":true"
          << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
-         << ",\"reason\":" << json_quote(reason)
-         << ",\"belief_digest\":" << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
+         << ",\"reason\":" << json_quote(reason) << ",\"belief_digest\":"
+         << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
          << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
     write_line(line.str());
   }
@@ -625,17 +675,20 @@ void ArbiterService::forget_old_steps() {
 void ArbiterService::finish() {
   finished_ = true;
   if (log_) {
-    *log_ << "{\"event\":\"end\",\"outcome\":" << json_quote(summary_.outcome) << ",\"steps\":" << summary_.steps
-          << ",\"decisions\":" << summary_.decisions << ",\"interventions\":" << summary_.interventions
+    *log_ << "{\"event\":\"end\",\"outcome\":" << json_quote(summary_.outcome)
+          << ",\"steps\":" << summary_.steps << ",\"decisions\":" << summary_.decisions
+          << ",\"interventions\":" << summary_.interventions
           << ",\"constraint_violations\":" << summary_.constraint_violations
           << ",\"belief_safety_violations\":" << summary_.belief_safety_violations
-          << ",\"fallbacks\":" << summary_.fallbacks << ",\"dropped_proposals\":" << summary_.dropped_proposals
-          << ",\"agents_lost\":" << summary_.agents_lost << ",\"agent_clashes\":" << summary_.agent_clashes << "}\n";
+          << ",\"fallbacks\":" << summary_.fallbacks
+          << ",\"dropped_proposals\":" << summary_.dropped_proposals
+          << ",\"agents_lost\":" << summary_.agents_lost
+          << ",\"agent_clashes\":" << summary_.agent_clashes << "}\n";
     log_->flush();
   }
-  events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) + " steps, " +
-               std::to_string(summary_.interventions) + " interventions, " + std::to_string(summary_.fallbacks) +
-               " fallbacks)");
+  events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) +
+               " steps, " + std::to_string(summary_.interventions) + " interventions, " +
+               std::to_string(summary_.fallbacks) + " fallbacks)");
   transport_.publish(mission_status(model_.identity(),
                                     {{"process", "arbiter"},
                                      {"event", "done"},

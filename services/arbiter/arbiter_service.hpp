@@ -24,8 +24,8 @@ namespace beliefguard::services {
 
 struct ArbiterOptions {
   std::chrono::milliseconds step_timeout{5000};
-  std::uint64_t seed = 1;       // for the decision log's header (replay)
-  std::string scenario;         // the scenario or model file, for the header
+  std::uint64_t seed = 1;  // for the decision log's header (replay)
+  std::string scenario;    // the scenario or model file, for the header
   /// An agent silent (no status; heartbeats every 250 ms) for longer than this, while the mission
   /// is stalled as long, is lost: a slow agent on a busy machine is not mistaken for a dead one.
   /// 1 s: the writers' liveliness lease in deploy/qos.
@@ -40,13 +40,15 @@ struct ArbiterSummary {
   std::string outcome;  // the world's, "" until it ended
   std::uint32_t steps = 0;
   std::uint64_t decisions = 0;
-  std::uint64_t interventions = 0;           // commanded != proposed (a fallback without proposal counts)
-  std::uint64_t constraint_violations = 0;   // commanded inadmissible although some action was admissible
+  std::uint64_t interventions = 0;  // commanded != proposed (a fallback without proposal counts)
+  std::uint64_t constraint_violations =
+      0;  // commanded inadmissible although some action was admissible
   std::uint64_t belief_safety_violations = 0;
   std::uint64_t fallbacks = 0;
-  std::uint64_t dropped_proposals = 0;       // out of range, a different second one, or for a decided step
-  std::uint64_t agents_lost = 0;             // times an agent was declared lost
-  std::uint64_t agent_clashes = 0;           // times two live processes claimed one agent
+  std::uint64_t dropped_proposals =
+      0;                            // out of range, a different second one, or for a decided step
+  std::uint64_t agents_lost = 0;    // times an agent was declared lost
+  std::uint64_t agent_clashes = 0;  // times two live processes claimed one agent
 };
 
 class ArbiterService final : public Node {
@@ -78,11 +80,11 @@ class ArbiterService final : public Node {
 
  private:
   struct StepInputs {
-    std::optional<transport::BeliefMsg> belief;       // the first that arrived
-    std::map<std::uint32_t, std::uint64_t> digests;   // replica → digest (beliefs and status)
+    std::optional<transport::BeliefMsg> belief;      // the first that arrived
+    std::map<std::uint32_t, std::uint64_t> digests;  // replica → digest (beliefs and status)
     std::optional<transport::ProposalMsg> proposal;
     std::vector<std::optional<sim::LocalObservation>> observations;  // paper lookahead only
-    std::optional<Clock::time_point> opened;          // when the world opened the step
+    std::optional<Clock::time_point> opened;  // when the world opened the step
   };
 
   void take_inputs(Clock::time_point now);
@@ -96,7 +98,8 @@ class ArbiterService final : public Node {
   void finish();
   void write_header();
   void resume_from(const DecisionLogState& state);
-  /// Writes one line and flushes; throws when the log cannot take it (the command then stays unpublished).
+  /// Writes one line and flushes; throws when the log cannot take it (the command then stays
+  /// unpublished).
   void write_line(const std::string& line);
   void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
   void check_agents(Clock::time_point now);
@@ -105,10 +108,11 @@ class ArbiterService final : public Node {
   std::string safety_fields() const;
 
   struct AgentLife {
-    std::optional<Clock::time_point> last_seen;  // none before the mission started and it was heard from
+    std::optional<Clock::time_point>
+        last_seen;  // none before the mission started and it was heard from
     std::string incarnation;
     bool lost = false;
-    std::uint32_t lost_at = 0;  // the step awaited when it was declared lost
+    std::uint32_t lost_at = 0;       // the step awaited when it was declared lost
     std::vector<std::string> clash;  // the incarnations heard while two or more live ones claim it
   };
 
@@ -122,32 +126,35 @@ class ArbiterService final : public Node {
   std::map<std::uint32_t, std::uint64_t> used_digest_;  // decided step → digest of the belief used
   std::unique_ptr<sim::BeliefState> previous_belief_;   // b^{t−1} (paper lookahead)
   std::optional<std::uint32_t> previous_step_;
-  std::optional<std::string> inconsistent_;             // latched: every later step gets the fallback
+  std::optional<std::string> inconsistent_;  // latched: every later step gets the fallback
   sim::BeliefSafetyAudit audit_;
-  std::map<std::uint32_t, bool> judged_;                // belief steps counted for belief safety
+  std::map<std::uint32_t, bool> judged_;  // belief steps counted for belief safety
   std::optional<std::uint32_t> end_steps_;
   std::optional<Clock::time_point> end_seen_;
   bool started_ = false;
   bool finished_ = false;
   ArbiterSummary summary_;
-  std::vector<std::uint32_t> commanded_;                // keep_history only
-  std::vector<std::int32_t> proposed_;                  // keep_history only
-  std::map<std::uint32_t, std::uint32_t> recent_proposals_;  // decided step → its proposal (repeats dropped)
-  std::vector<AgentLife> agents_;                       // per robot
-  IncarnationWatch incarnations_;                       // the agents' heartbeats: a restart, or two processes?
-  Clock::time_point activity_ = Clock::now();           // the last step opened or decided
+  std::vector<std::uint32_t> commanded_;  // keep_history only
+  std::vector<std::int32_t> proposed_;    // keep_history only
+  std::map<std::uint32_t, std::uint32_t>
+      recent_proposals_;           // decided step → its proposal (repeats dropped)
+  std::vector<AgentLife> agents_;  // per robot
+  IncarnationWatch incarnations_;  // the agents' heartbeats: a restart, or two processes?
+  Clock::time_point activity_ = Clock::now();  // the last step opened or decided
   std::int32_t last_alive_ = -2;
-  std::int32_t peak_alive_ = -1;                        // most live belief-topic writers seen at once
-  std::vector<transport::CommandMsg> republish_;        // resumed: the logged commands, sent once
-  std::optional<std::uint32_t> resume_previous_;        // resumed (paper): the step whose belief is b^{t−1}
+  std::int32_t peak_alive_ = -1;                  // most live belief-topic writers seen at once
+  std::vector<transport::CommandMsg> republish_;  // resumed: the logged commands, sent once
+  std::optional<std::uint32_t>
+      resume_previous_;  // resumed (paper): the step whose belief is b^{t−1}
   bool resumed_ = false;
-  std::set<std::uint32_t> digest_seen_;                 // undecided steps some replica reported a belief of
-  std::optional<Clock::time_point> first_started_;     // when this arbiter first saw the mission running
-  std::optional<std::uint32_t> judged_through_;         // resumed: beliefs up to here were counted already
+  std::set<std::uint32_t> digest_seen_;  // undecided steps some replica reported a belief of
+  std::optional<Clock::time_point>
+      first_started_;                            // when this arbiter first saw the mission running
+  std::optional<std::uint32_t> judged_through_;  // resumed: beliefs up to here were counted already
   ReadyBeacon beacon_;
-  Heartbeat heartbeat_;                                 // agents tell one arbiter from two by it
+  Heartbeat heartbeat_;  // agents tell one arbiter from two by it
   MissionGate gate_;
-  bool arbiter_clash_ = false;                          // another live arbiter was heard (latched)
+  bool arbiter_clash_ = false;  // another live arbiter was heard (latched)
 };
 
 }  // namespace beliefguard::services

@@ -1,4 +1,5 @@
-// The decision log read back, line by line, with json_field (the log is flat JSON this project writes).
+// The decision log read back, line by line, with json_field (the log is flat JSON this project
+// writes).
 #include "decision_log.hpp"
 
 #include <charconv>
@@ -31,7 +32,8 @@ class LineReader {
     const std::string v = text(key);
     std::uint64_t x = 0;
     const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (ec != std::errc() || ptr != v.data() + v.size()) fail("\"" + key + "\" is " + v + ", expected an unsigned integer");
+    if (ec != std::errc() || ptr != v.data() + v.size())
+      fail("\"" + key + "\" is " + v + ", expected an unsigned integer");
     return x;
   }
   bool flag(const std::string& key) const {
@@ -50,7 +52,8 @@ class LineReader {
     if (!v || *v == "null") return otherwise;
     char* end = nullptr;
     const double x = std::strtod(v->c_str(), &end);
-    if (end != v->c_str() + v->size() || !std::isfinite(x)) fail("\"" + key + "\" is " + *v + ", expected a number");
+    if (end != v->c_str() + v->size() || !std::isfinite(x))
+      fail("\"" + key + "\" is " + *v + ", expected a number");
     return x;
   }
 
@@ -66,7 +69,9 @@ std::size_t complete_prefix(const std::string& text) {
   return last == std::string::npos ? 0 : last + 1;
 }
 
-DecisionLogState read_decision_log(std::istream& in, const std::string& where, std::size_t joint_actions) {
+DecisionLogState read_decision_log(std::istream& in,
+                                   const std::string& where,
+                                   std::size_t joint_actions) {
   DecisionLogState state;
   bool header = false;
   std::size_t line_no = 0;
@@ -103,32 +108,38 @@ DecisionLogState read_decision_log(std::istream& in, const std::string& where, s
     transport::CommandMsg& c = d.command;
     const std::uint64_t step = r.uint("step");
     if (step != state.decisions.size())
-      r.fail("step " + std::to_string(step) + " where step " + std::to_string(state.decisions.size()) + " was expected");
+      r.fail("step " + std::to_string(step) + " where step " +
+             std::to_string(state.decisions.size()) + " was expected");
     c.step = static_cast<std::uint32_t>(step);
     const std::uint64_t command = r.uint("command");
-    if (command >= joint_actions) r.fail("joint action " + std::to_string(command) + " out of range");
+    if (command >= joint_actions)
+      r.fail("joint action " + std::to_string(command) + " out of range");
     c.joint_action = static_cast<std::uint32_t>(command);
     if (const auto p = r.raw("proposed"); p && *p != "null") {
       const std::uint64_t proposed = r.uint("proposed");
-      if (proposed >= joint_actions) r.fail("proposed joint action " + std::to_string(proposed) + " out of range");
+      if (proposed >= joint_actions)
+        r.fail("proposed joint action " + std::to_string(proposed) + " out of range");
       c.proposed = static_cast<std::int32_t>(proposed);
     }
     c.fallback = r.flag("fallback");
     c.filtered = r.flag("filtered");
     c.feasible = r.nullable_flag("feasible").value_or(false);
     c.h = r.number("h_min", 0.0);
-    // As published: a fallback carries no report (0), a decision's missing margin is the lowest double.
+    // As published: a fallback carries no report (0), a decision's missing margin is the lowest
+    // double.
     c.margin = r.number("margin", c.fallback ? 0.0 : std::numeric_limits<double>::lowest());
     c.reason = r.text("reason");
     d.constraint_violation = r.nullable_flag("constraint_violation").value_or(false);
     if (const auto digest = r.raw("belief_digest"); digest && *digest != "null") {
       std::uint64_t x = 0;
-      const auto [ptr, ec] = std::from_chars(digest->data(), digest->data() + digest->size(), x, 16);
+      const auto [ptr, ec] =
+          std::from_chars(digest->data(), digest->data() + digest->size(), x, 16);
       if (digest->size() != 16 || ec != std::errc() || ptr != digest->data() + digest->size())
         r.fail("\"belief_digest\" is " + *digest + ", expected 16 hex digits");
       d.belief_digest = x;
     }
-    if (r.raw("belief_safety_violations")) state.belief_safety_violations = r.uint("belief_safety_violations");
+    if (r.raw("belief_safety_violations"))
+      state.belief_safety_violations = r.uint("belief_safety_violations");
     if (const auto j = r.raw("judged_through"); j && *j != "null") {
       const std::uint64_t through = r.uint("judged_through");
       if (through > 0xFFFFFFFFu) r.fail("\"judged_through\" out of range");
@@ -136,7 +147,8 @@ DecisionLogState read_decision_log(std::istream& in, const std::string& where, s
     }
     if (step == 0 && !c.fallback) {
       const std::string h = r.text("h");
-      if (h.size() < 2 || h.front() != '[' || h.back() != ']') r.fail("\"h\" is " + h + ", expected an array");
+      if (h.size() < 2 || h.front() != '[' || h.back() != ']')
+        r.fail("\"h\" is " + h + ", expected an array");
       std::istringstream items(h.substr(1, h.size() - 2));
       for (std::string item; std::getline(items, item, ',');) {
         char* end = nullptr;

@@ -15,7 +15,8 @@ namespace beliefguard::services {
 /// One logged decision: the command exactly as it was published, and what the counters need.
 struct LoggedDecision {
   transport::CommandMsg command;
-  std::optional<std::uint64_t> belief_digest;  // the belief it was decided on (none for some fallbacks)
+  std::optional<std::uint64_t>
+      belief_digest;  // the belief it was decided on (none for some fallbacks)
   bool constraint_violation = false;
 };
 
@@ -26,21 +27,23 @@ struct DecisionLogState {
   std::uint64_t seed = 0;
   std::string algorithm;
   std::string lookahead;
-  std::vector<LoggedDecision> decisions;  // steps 0, 1, … in order
-  bool ended = false;                     // the end line is there: the mission is over
-  std::size_t resumes = 0;                // earlier resume lines
-  std::uint64_t agents_lost = 0;          // agent_lost lines
-  std::uint64_t agent_clashes = 0;        // agent_clash lines
-  std::uint64_t belief_safety_violations = 0;  // as of the last decision line
-  std::optional<std::uint32_t> judged_through; // the beliefs that count covers
-  std::vector<double> h_at_start;              // h_k(b^0), from step 0's line (empty if a fallback)
+  std::vector<LoggedDecision> decisions;        // steps 0, 1, … in order
+  bool ended = false;                           // the end line is there: the mission is over
+  std::size_t resumes = 0;                      // earlier resume lines
+  std::uint64_t agents_lost = 0;                // agent_lost lines
+  std::uint64_t agent_clashes = 0;              // agent_clash lines
+  std::uint64_t belief_safety_violations = 0;   // as of the last decision line
+  std::optional<std::uint32_t> judged_through;  // the beliefs that count covers
+  std::vector<double> h_at_start;  // h_k(b^0), from step 0's line (empty if a fallback)
 };
 
 /// Parses a decision log. Throws std::invalid_argument naming `where:LINE` when a line is not
 /// one this project writes, steps are not consecutive from 0, or there is no start line first.
 /// A final line without its newline must have been cut off by the crash: pass complete lines only
 /// (complete_prefix).
-DecisionLogState read_decision_log(std::istream& in, const std::string& where, std::size_t joint_actions);
+DecisionLogState read_decision_log(std::istream& in,
+                                   const std::string& where,
+                                   std::size_t joint_actions);
 
 /// Length of the longest prefix of `text` that ends with a newline (the lines written whole).
 std::size_t complete_prefix(const std::string& text);

@@ -11,7 +11,8 @@
 
 int main(int argc, char** argv) {
   using namespace beliefguard;
-  CLI::App app{"beliefguard-arbiter: checks every proposal (Algorithm 3, or 1/2) and commands", "beliefguard-arbiter"};
+  CLI::App app{"beliefguard-arbiter: checks every proposal (Algorithm 3, or 1/2) and commands",
+               "beliefguard-arbiter"};
   services::CommonOptions common;
   services::add_common_options(app, common);
   std::string algorithm;  // "": the spec's (a scenario: filter)
@@ -21,11 +22,13 @@ int main(int argc, char** argv) {
                  "scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
   app.add_option("--decision-log", decision_log,
-                 "append-only JSON lines, one per step, each written before its command; a log that already has "
+                 "append-only JSON lines, one per step, each written before its command; a log "
+                 "that already has "
                  "lines is resumed from (default: none)");
   std::uint32_t agent_lease_ms = 1000;
   app.add_option("--agent-lease-ms", agent_lease_ms,
-                 "an agent silent this long (and a lapsed liveliness lease) is lost: fallback (default 1000)")
+                 "an agent silent this long (and a lapsed liveliness lease) is lost: fallback "
+                 "(default 1000)")
       ->check(CLI::Range(100u, 600000u));
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("arbiter");
@@ -46,7 +49,8 @@ int main(int argc, char** argv) {
       }
       if (const std::size_t whole = services::complete_prefix(text); whole != text.size()) {
         // Cut off mid-line by the crash: that command was never published (the line comes first).
-        log->warn("--decision-log {}: dropping a last line cut off mid-write ({} bytes)", decision_log, text.size() - whole);
+        log->warn("--decision-log {}: dropping a last line cut off mid-write ({} bytes)",
+                  decision_log, text.size() - whole);
         std::filesystem::resize_file(decision_log, whole);
         text.resize(whole);
       }
@@ -58,10 +62,12 @@ int main(int argc, char** argv) {
           log->error("{}", e.what());
           return 2;
         }
-        log->info("--decision-log {} has {} decisions: resuming", decision_log, resume->decisions.size());
+        log->info("--decision-log {} has {} decisions: resuming", decision_log,
+                  resume->decisions.size());
       }
       file.open(decision_log, std::ios::app);
-      if (!file) throw std::runtime_error("--decision-log " + decision_log + ": cannot open for appending");
+      if (!file)
+        throw std::runtime_error("--decision-log " + decision_log + ": cannot open for appending");
     }
     services::ArbiterOptions options;
     options.step_timeout = std::chrono::milliseconds(common.step_timeout_ms);
@@ -81,11 +87,12 @@ int main(int argc, char** argv) {
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;
     const int code = services::run_node(
-        node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
+        node, *transport, loop,
+        [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
     const auto& s = node.summary();
-    log->info("exit {}: outcome {}, {} steps, {} interventions, {} fallbacks", code, s.outcome, s.steps, s.interventions,
-              s.fallbacks);
+    log->info("exit {}: outcome {}, {} steps, {} interventions, {} fallbacks", code, s.outcome,
+              s.steps, s.interventions, s.fallbacks);
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

@@ -1,5 +1,6 @@
 // The belief replica's step: assemble z^t whole, then b^t = update(b^{t−1}, a^{t−1}, z^t) (eq. 1);
-// re-publish the newest b^t while waiting; catch up from another replica's snapshot when started late.
+// re-publish the newest b^t while waiting; catch up from another replica's snapshot when started
+// late.
 #include "belief_service.hpp"
 
 #include <algorithm>
@@ -20,7 +21,8 @@ BeliefService::BeliefService(const sim::MissionModel& model,
   transport_.subscribe(transport::Topic::kObservation);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
-  // The other replicas' snapshots, for catching up (TRANSIENT_LOCAL: a late reader gets the newest).
+  // The other replicas' snapshots, for catching up (TRANSIENT_LOCAL: a late reader gets the
+  // newest).
   transport_.subscribe(transport::Topic::kBelief);
 }
 
@@ -55,15 +57,17 @@ void BeliefService::poll(Clock::time_point now) {
   if (end_steps_ && next_step_ > *end_steps_ && !own_belief_) {
     stalled_ = true;
     events_.error("the mission ended at step " + std::to_string(*end_steps_) +
-                  " before this replica caught up (it had only adopted the snapshot b^" + std::to_string(next_step_ - 1) +
-                  "): stopping");
+                  " before this replica caught up (it had only adopted the snapshot b^" +
+                  std::to_string(next_step_ - 1) + "): stopping");
     return;
   }
   if (end_steps_ && next_step_ <= *end_steps_ && now - *end_seen_ > options_.end_grace) {
     stalled_ = true;
-    events_.error("the mission ended at step " + std::to_string(*end_steps_) + " but this replica could not form b^" +
-                  std::to_string(next_step_) + " (inputs missing" +
-                  (own_belief_ ? std::string() : std::string(", and no snapshot to catch up from")) + "): stopping");
+    events_.error(
+        "the mission ended at step " + std::to_string(*end_steps_) +
+        " but this replica could not form b^" + std::to_string(next_step_) + " (inputs missing" +
+        (own_belief_ ? std::string() : std::string(", and no snapshot to catch up from")) +
+        "): stopping");
     return;
   }
   if (published_ && options_.republish.count() > 0 && now - published_at_ >= options_.republish) {
@@ -74,7 +78,8 @@ void BeliefService::poll(Clock::time_point now) {
 }
 
 void BeliefService::on_observation(const transport::ObservationMsg& m) {
-  const std::string where = "observation of agent " + std::to_string(m.agent) + " for step " + std::to_string(m.step);
+  const std::string where =
+      "observation of agent " + std::to_string(m.agent) + " for step " + std::to_string(m.step);
   std::string why;
   std::optional<sim::LocalObservation> z = local_observation(model_, m, &why);
   if (!z) {
@@ -92,21 +97,22 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
     events_.warn(where + ": that step was already consumed, dropped");
     return;
   }
-  // Catching up, the replica does not know where the mission is (the world's status history may still
-  // be arriving): it keeps the newest `catch_up_window` steps it heard of instead of dropping what is ahead.
-  // A replica that started with the mission drops a step far ahead as out of order. One that is
-  // catching up, or caught up from a snapshot, keeps what is ahead (bounded): its command history can
-  // arrive well behind the live observations.
+  // Catching up, the replica does not know where the mission is (the world's status history may
+  // still be arriving): it keeps the newest `catch_up_window` steps it heard of instead of dropping
+  // what is ahead. A replica that started with the mission drops a step far ahead as out of order.
+  // One that is catching up, or caught up from a snapshot, keeps what is ahead (bounded): its
+  // command history can arrive well behind the live observations.
   const bool catching_up = (heard_snapshot_ && !own_belief_) || catch_up_.snapshots_adopted > 0;
   if (!catching_up && m.step >= next_step_ + options_.window) {
     ++counters_.out_of_order;
-    events_.warn(where + " while assembling step " + std::to_string(next_step_) + ": too far ahead, dropped");
+    events_.warn(where + " while assembling step " + std::to_string(next_step_) +
+                 ": too far ahead, dropped");
     return;
   }
-  // Only a step this replica keeps is evidence that the agent's earlier ones are lost (each writer's
-  // order holds): one dropped as too far ahead proves nothing — a single such sample (a forged one)
-  // would otherwise make every replica give its belief up at once. A replica that is really that far
-  // behind learns it from the others' digests (check_behind).
+  // Only a step this replica keeps is evidence that the agent's earlier ones are lost (each
+  // writer's order holds): one dropped as too far ahead proves nothing — a single such sample (a
+  // forged one) would otherwise make every replica give its belief up at once. A replica that is
+  // really that far behind learns it from the others' digests (check_behind).
   if (!newest || m.step > *newest) newest = m.step;
   if (catching_up && m.step + options_.catch_up_window <= *newest) {
     ++counters_.superseded;  // older than the newest steps kept: a snapshot will cover it
@@ -124,7 +130,8 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
   if (catching_up) {
     // Bounded: steps older than the newest `catch_up_window` are given up.
     const std::uint32_t newest_any = observations_.rbegin()->first;
-    while (!observations_.empty() && observations_.begin()->first + options_.catch_up_window <= newest_any) {
+    while (!observations_.empty() &&
+           observations_.begin()->first + options_.catch_up_window <= newest_any) {
       for (const auto& slot : observations_.begin()->second) {
         if (!slot) continue;
         --counters_.accepted;
@@ -137,16 +144,18 @@ void BeliefService::on_observation(const transport::ObservationMsg& m) {
 
 void BeliefService::on_command(const transport::CommandMsg& c) {
   if (c.joint_action >= model_.num_joint_actions()) {
-    events_.warn("command for step " + std::to_string(c.step) + " names joint action " + std::to_string(c.joint_action) +
-                 ": out of range, dropped");
+    events_.warn("command for step " + std::to_string(c.step) + " names joint action " +
+                 std::to_string(c.joint_action) + ": out of range, dropped");
     return;
   }
   if (!newest_command_ || c.step > *newest_command_) newest_command_ = c.step;
-  if (c.step + 1 < next_step_) return;  // a^{t} is needed only for b^{t+1}; older ones arrive as history
+  if (c.step + 1 < next_step_)
+    return;  // a^{t} is needed only for b^{t+1}; older ones arrive as history
   const auto [it, inserted] = commands_.emplace(c.step, c.joint_action);
   if (!inserted && it->second != c.joint_action)
-    events_.error("two different commands for step " + std::to_string(c.step) + " (" + std::to_string(it->second) +
-                  ", " + std::to_string(c.joint_action) + "): keeping the first");
+    events_.error("two different commands for step " + std::to_string(c.step) + " (" +
+                  std::to_string(it->second) + ", " + std::to_string(c.joint_action) +
+                  "): keeping the first");
 }
 
 void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point now) {
@@ -156,11 +165,12 @@ void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point n
   std::string why;
   std::unique_ptr<sim::BeliefState> b = belief_of(model_, m, &why);
   if (b && transport::belief_digest(m.values) != m.digest)
-    why = "digest " + hex_digest(m.digest) + " does not match its values (" + hex_digest(transport::belief_digest(m.values)) +
-          ")";
+    why = "digest " + hex_digest(m.digest) + " does not match its values (" +
+          hex_digest(transport::belief_digest(m.values)) + ")";
   if (!b || !why.empty()) {
     ++catch_up_.snapshots_rejected;
-    events_.warn("snapshot b^" + std::to_string(m.step) + " of replica " + std::to_string(m.replica) + " rejected: " + why);
+    events_.warn("snapshot b^" + std::to_string(m.step) + " of replica " +
+                 std::to_string(m.replica) + " rejected: " + why);
     return;
   }
   snapshot_ = Snapshot{m, std::move(b)};
@@ -174,18 +184,21 @@ void BeliefService::on_peer_belief(std::uint32_t replica, std::uint32_t step) {
 }
 
 bool BeliefService::check_behind(Clock::time_point now) {
-  // An input of the next step known lost (a later sample of its writer arrived, e.g. beyond the window
-  // after a hiccup): this replica can never form that step. Give up at once, snapshot in hand or not —
-  // withdrawn, its own reader hears the others' snapshots, and the readers take the standby's beliefs.
+  // An input of the next step known lost (a later sample of its writer arrived, e.g. beyond the
+  // window after a hiccup): this replica can never form that step. Give up at once, snapshot in
+  // hand or not — withdrawn, its own reader hears the others' snapshots, and the readers take the
+  // standby's beliefs.
   if (own_belief_ && missed_input(next_step_)) {
     give_up_own_belief("an input of step " + std::to_string(next_step_) + " was lost");
     return true;
   }
-  if (!own_belief_ || !newest_peer_step_ || *newest_peer_step_ < next_step_ || (end_steps_ && next_step_ > *end_steps_)) {
+  if (!own_belief_ || !newest_peer_step_ || *newest_peer_step_ < next_step_ ||
+      (end_steps_ && next_step_ > *end_steps_)) {
     behind_since_.reset();
     return false;
   }
-  // Measured per step: a replica that keeps forming steps a moment after a faster peer is not behind.
+  // Measured per step: a replica that keeps forming steps a moment after a faster peer is not
+  // behind.
   if (!behind_since_ || behind_step_ != next_step_) {
     behind_since_ = now;
     behind_step_ = next_step_;
@@ -206,7 +219,9 @@ void BeliefService::give_up_own_belief(const std::string& why) {
   // this writer (Cyclone DDS until its lease lapses, i.e. never while the process lives), and this
   // replica's own reader would keep dropping the other replicas' snapshots it now needs.
   transport_.withdraw(transport::Topic::kBelief);
-  events_.warn(why + ": catching up again from a snapshot (belief writer withdrawn, nothing published meanwhile)");
+  events_.warn(
+      why +
+      ": catching up again from a snapshot (belief writer withdrawn, nothing published meanwhile)");
   transport_.publish(
       mission_status(model_.identity(), {{"process", name()},
                                          {"event", "behind"},
@@ -225,8 +240,8 @@ bool BeliefService::missed_input(std::uint32_t t) const {
 
 bool BeliefService::try_adopt(Clock::time_point now) {
   if (!snapshot_ || snapshot_->msg.step < next_step_ || !usable_since_) return false;
-  // A snapshot b^s whose next step is already known lost is no use: adopting it would only start the
-  // next retry. Joining a fast mission, the belief history arrives step by step behind the live
+  // A snapshot b^s whose next step is already known lost is no use: adopting it would only start
+  // the next retry. Joining a fast mission, the belief history arrives step by step behind the live
   // observations; the replica waits for a snapshot it can go on from (one at the live edge) instead
   // of chasing the history one snapshot at a time.
   if (missed_input(snapshot_->msg.step + 1)) return false;
@@ -250,9 +265,11 @@ bool BeliefService::try_adopt(Clock::time_point now) {
   ++catch_up_.snapshots_adopted;
   catch_up_.from_replica = snapshot_->msg.replica;
   catch_up_.snapshot_step = s;
-  events_.info("catching up: adopted replica " + std::to_string(snapshot_->msg.replica) + "'s snapshot b^" +
-               std::to_string(s) + " (digest " + hex_digest(snapshot_->msg.digest) + ", verified); next step " +
-               std::to_string(s + 1) + (catch_up_.snapshots_adopted > 1 ? " (retry: the step after the last one was missed)" : ""));
+  events_.info(
+      "catching up: adopted replica " + std::to_string(snapshot_->msg.replica) + "'s snapshot b^" +
+      std::to_string(s) + " (digest " + hex_digest(snapshot_->msg.digest) +
+      ", verified); next step " + std::to_string(s + 1) +
+      (catch_up_.snapshots_adopted > 1 ? " (retry: the step after the last one was missed)" : ""));
   snapshot_.reset();
   usable_since_.reset();
   return true;
@@ -297,16 +314,17 @@ bool BeliefService::try_consume(Clock::time_point now) {
     return false;
   }
   belief_ = std::move(next);
-  const transport::BeliefMsg msg =
-      make_belief_msg(model_, *belief_, t, t == 0 ? -1 : static_cast<std::int32_t>(action), options_.replica);
+  const transport::BeliefMsg msg = make_belief_msg(
+      model_, *belief_, t, t == 0 ? -1 : static_cast<std::int32_t>(action), options_.replica);
   if (!own_belief_) {
     own_belief_ = true;
     snapshot_.reset();
     usable_since_.reset();
     if (catch_up_.snapshot_step) {
       catch_up_.first_own_step = t;
-      events_.info("caught up: from replica " + std::to_string(*catch_up_.from_replica) + "'s snapshot b^" +
-                   std::to_string(*catch_up_.snapshot_step) + ", first own belief b^" + std::to_string(t) + " (digest " +
+      events_.info("caught up: from replica " + std::to_string(*catch_up_.from_replica) +
+                   "'s snapshot b^" + std::to_string(*catch_up_.snapshot_step) +
+                   ", first own belief b^" + std::to_string(t) + " (digest " +
                    hex_digest(msg.digest) + ")");
       transport_.publish(
           mission_status(model_.identity(), {{"process", name()},

@@ -1,8 +1,9 @@
 // A belief replica: a deterministic state machine over (observations of step t, command of step
-// t−1) → b^t. Replicas fed the same inputs publish the same bits, which the digest lets anyone check.
-// Hot standby: every replica publishes every step and re-publishes its newest belief while it waits,
-// so whichever replica the readers' exclusive ownership picks, the current b^t reaches them. A replica
-// started mid-mission catches up from another replica's newest snapshot (state transfer).
+// t−1) → b^t. Replicas fed the same inputs publish the same bits, which the digest lets anyone
+// check. Hot standby: every replica publishes every step and re-publishes its newest belief while
+// it waits, so whichever replica the readers' exclusive ownership picks, the current b^t reaches
+// them. A replica started mid-mission catches up from another replica's newest snapshot (state
+// transfer).
 #pragma once
 
 #include <chrono>
@@ -26,22 +27,24 @@ struct BeliefOptions {
   /// After the world's end, how long the replica may still take to publish the final belief; a
   /// replica stuck on an incomplete step then stops and reports failure.
   std::chrono::milliseconds end_grace{5000};
-  /// While waiting for the next step's inputs the newest belief is published again this often: after
-  /// an owner dies the readers' new owner must deliver the current step (readers drop repeats by step),
-  /// and the belief topic's deadline is met between slow steps. 0 = never.
+  /// While waiting for the next step's inputs the newest belief is published again this often:
+  /// after an owner dies the readers' new owner must deliver the current step (readers drop repeats
+  /// by step), and the belief topic's deadline is met between slow steps. 0 = never.
   std::chrono::milliseconds republish{200};
   /// Catching up: a snapshot that could be adopted is adopted as soon as an input of the step being
   /// assembled is known to be missed (a later sample of the same writer arrived: reliable DDS keeps
   /// each writer's order), or once the replica has been unable to form the step for this long.
   std::chrono::milliseconds catch_up_grace{1000};
-  /// A replica that formed its own beliefs but has not formed step t while another replica announced b^t
-  /// for this long is behind (an input came late or was lost): it stops publishing, withdraws its belief
-  /// writer so the readers' exclusive ownership moves to a replica that is current (Cyclone DDS would
-  /// keep a silent owner for as long as its lease holds), and catches up from a snapshot.
+  /// A replica that formed its own beliefs but has not formed step t while another replica
+  /// announced b^t for this long is behind (an input came late or was lost): it stops publishing,
+  /// withdraws its belief writer so the readers' exclusive ownership moves to a replica that is
+  /// current (Cyclone DDS would keep a silent owner for as long as its lease holds), and catches up
+  /// from a snapshot.
   std::chrono::milliseconds behind_grace{1000};
   /// A replica catching up (or caught up from a snapshot) keeps the newest this many steps of
-  /// observations instead of `window`: snapshots and the command history may arrive well behind them
-  /// (a restarted Cyclone replica got the owner's beliefs ~1 s, ~900 steps of an unpaced mission, late).
+  /// observations instead of `window`: snapshots and the command history may arrive well behind
+  /// them (a restarted Cyclone replica got the owner's beliefs ~1 s, ~900 steps of an unpaced
+  /// mission, late).
   std::uint32_t catch_up_window = 2048;
 };
 
@@ -51,17 +54,21 @@ struct ObservationCounters {
   std::uint64_t malformed = 0;     // does not fit the model (agent, cells, sensors)
   std::uint64_t duplicate = 0;     // (step, agent) already held or already consumed
   std::uint64_t out_of_order = 0;  // beyond the buffering window
-  std::uint64_t superseded = 0;    // catching up: of a step an adopted snapshot covers, or older than the catch-up window
+  std::uint64_t superseded =
+      0;  // catching up: of a step an adopted snapshot covers, or older than the catch-up window
 };
 
 /// How this replica caught up, when it did not start with the mission.
 struct CatchUp {
-  std::uint64_t snapshots_adopted = 0;   // > 1 when the step after a snapshot was missed and it retried
+  std::uint64_t snapshots_adopted =
+      0;  // > 1 when the step after a snapshot was missed and it retried
   std::uint64_t snapshots_rejected = 0;  // digest or shape did not check out
-  std::uint64_t fell_behind = 0;         // times it gave up its own beliefs (and the topic) to catch up again
-  std::optional<std::uint32_t> from_replica;    // the last adopted snapshot's publisher
-  std::optional<std::uint32_t> snapshot_step;   // … and its step s
-  std::optional<std::uint32_t> first_own_step;  // the first b^t this replica formed after adopting (s + 1)
+  std::uint64_t fell_behind =
+      0;  // times it gave up its own beliefs (and the topic) to catch up again
+  std::optional<std::uint32_t> from_replica;   // the last adopted snapshot's publisher
+  std::optional<std::uint32_t> snapshot_step;  // … and its step s
+  std::optional<std::uint32_t>
+      first_own_step;  // the first b^t this replica formed after adopting (s + 1)
 };
 
 class BeliefService final : public Node {
@@ -117,17 +124,21 @@ class BeliefService final : public Node {
   std::map<std::uint32_t, std::uint32_t> commands_;  // step → commanded joint action
   std::optional<std::uint32_t> end_steps_;
   std::optional<Clock::time_point> end_seen_;
-  std::vector<std::optional<std::uint32_t>> newest_observation_;  // per agent: the newest step received
+  std::vector<std::optional<std::uint32_t>>
+      newest_observation_;  // per agent: the newest step received
   std::optional<std::uint32_t> newest_command_;
-  std::optional<std::uint32_t> newest_peer_step_;  // the newest b^t another replica announced (status)
-  std::optional<Clock::time_point> behind_since_;  // since when a peer has announced step behind_step_ …
-  std::uint32_t behind_step_ = 0;                  // … which this replica is still assembling
-  bool stalled_ = false;  // the mission ended with this replica's belief incomplete
+  std::optional<std::uint32_t>
+      newest_peer_step_;  // the newest b^t another replica announced (status)
+  std::optional<Clock::time_point>
+      behind_since_;               // since when a peer has announced step behind_step_ …
+  std::uint32_t behind_step_ = 0;  // … which this replica is still assembling
+  bool stalled_ = false;           // the mission ended with this replica's belief incomplete
   bool started_ = false;
-  bool failed_ = false;  // an observation impossible under the model: the replica stops (fail closed)
-  bool own_belief_ = false;       // formed its newest belief itself (not catching up)
-  bool heard_snapshot_ = false;  // another replica's belief arrived: this one may be late
-  std::optional<Snapshot> snapshot_;               // the newest verified snapshot of another replica
+  bool failed_ =
+      false;  // an observation impossible under the model: the replica stops (fail closed)
+  bool own_belief_ = false;           // formed its newest belief itself (not catching up)
+  bool heard_snapshot_ = false;       // another replica's belief arrived: this one may be late
+  std::optional<Snapshot> snapshot_;  // the newest verified snapshot of another replica
   std::optional<Clock::time_point> usable_since_;  // since when some snapshot ≥ next_step_ was held
   std::optional<transport::BeliefMsg> published_;  // the newest belief this replica published
   Clock::time_point published_at_{};

@@ -4,16 +4,19 @@
 
 int main(int argc, char** argv) {
   using namespace beliefguard;
-  CLI::App app{"beliefguard-belief: a belief replica — b^t from z^t and a^(t-1), with its digest", "beliefguard-belief"};
+  CLI::App app{"beliefguard-belief: a belief replica — b^t from z^t and a^(t-1), with its digest",
+               "beliefguard-belief"};
   services::CommonOptions common;
   services::add_common_options(app, common);
   services::BeliefOptions options;
   app.add_option("--replica", options.replica, "replica id (default 0; replica 0 owns the topic)")
       ->check(CLI::Range(0u, 15u));
   std::uint32_t republish_ms = 200;
-  app.add_option("--republish-ms", republish_ms,
-                 "re-publish the newest belief this often while waiting for the next step (default 200; 0 = never): "
-                 "a standby that takes over must deliver the current step, and the belief deadline is met")
+  app.add_option(
+         "--republish-ms", republish_ms,
+         "re-publish the newest belief this often while waiting for the next step (default 200; 0 "
+         "= never): "
+         "a standby that takes over must deliver the current step, and the belief deadline is met")
       ->check(CLI::Range(0u, 60000u));
   return services::run_process(app, argc, argv, [&] {
     const std::string process = "belief-" + std::to_string(options.replica);
@@ -24,25 +27,32 @@ int main(int argc, char** argv) {
     // Exclusive ownership: the lowest replica id is the strongest writer (hot standby after it).
     options.end_grace = std::chrono::milliseconds(common.step_timeout_ms);
     options.republish = std::chrono::milliseconds(republish_ms);
-    log->info("replica {}: ownership strength {}, re-publish every {} ms", options.replica, 100 - options.replica,
-              republish_ms);
+    log->info("replica {}: ownership strength {}, re-publish every {} ms", options.replica,
+              100 - options.replica, republish_ms);
     auto transport = services::open_for(process, common, model->identity(), 100 - options.replica);
     services::BeliefService node(*model, options, *transport);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;
     const int code = services::run_node(
-        node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
+        node, *transport, loop,
+        [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
     const auto& c = node.counters();
-    log->info("exit {}: {} updates, {} re-published; observations {} accepted, {} malformed, {} duplicate, {} out of order, "
-              "{} superseded by a snapshot",
-              code, node.updates(), node.republished(), c.accepted, c.malformed, c.duplicate, c.out_of_order, c.superseded);
+    log->info(
+        "exit {}: {} updates, {} re-published; observations {} accepted, {} malformed, {} "
+        "duplicate, {} out of order, "
+        "{} superseded by a snapshot",
+        code, node.updates(), node.republished(), c.accepted, c.malformed, c.duplicate,
+        c.out_of_order, c.superseded);
     const auto& u = node.catch_up();
     if (u.snapshots_adopted > 0)
-      log->info("caught up: {} snapshot(s) adopted, {} rejected; last from replica {} at step {}; first own belief {}",
-                u.snapshots_adopted, u.snapshots_rejected, u.from_replica.value_or(0), u.snapshot_step.value_or(0),
-                u.first_own_step ? std::to_string(*u.first_own_step) : std::string("none"));
+      log->info(
+          "caught up: {} snapshot(s) adopted, {} rejected; last from replica {} at step {}; first "
+          "own belief {}",
+          u.snapshots_adopted, u.snapshots_rejected, u.from_replica.value_or(0),
+          u.snapshot_step.value_or(0),
+          u.first_own_step ? std::to_string(*u.first_own_step) : std::string("none"));
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

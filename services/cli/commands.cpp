@@ -48,7 +48,8 @@ std::size_t nonzeros(const std::vector<ObservationMatrix>& ms) {
   return n;
 }
 
-std::size_t parse_joint(const Mpomdp& m, const std::string& text, bool action, const TraceReader& reader, int line) {
+std::size_t parse_joint(
+    const Mpomdp& m, const std::string& text, bool action, const TraceReader& reader, int line) {
   std::string why;
   const std::optional<std::size_t> index =
       action ? m.find_joint_action(text, &why) : m.find_joint_observation(text, &why);
@@ -139,14 +140,16 @@ int run_check_model(const CheckModelOptions& options, std::ostream& out, std::os
           for (std::size_t k = 0; k < names.size(); ++k) s += (k ? " " : "") + names[k];
           return s;
         };
-        out << "  " << i << " " << agent.name << ": " << agent.actions.size() << " actions (" << list(agent.actions)
-            << "), " << agent.observations.size() << " observations (" << list(agent.observations) << ")\n";
+        out << "  " << i << " " << agent.name << ": " << agent.actions.size() << " actions ("
+            << list(agent.actions) << "), " << agent.observations.size() << " observations ("
+            << list(agent.observations) << ")\n";
       }
       out << "states:             " << m.num_states() << '\n';
       out << "joint actions:      " << m.num_joint_actions() << '\n';
       out << "joint observations: " << m.num_joint_observations() << '\n';
       out << "discount:           " << m.discount << '\n';
-      out << "values:             " << (m.values == ValueSense::kReward ? "reward" : "cost") << '\n';
+      out << "values:             " << (m.values == ValueSense::kReward ? "reward" : "cost")
+          << '\n';
       out << "non-zeros:          T " << t_nnz << ", O " << o_nnz << '\n';
     }
     return kExitOk;
@@ -157,7 +160,10 @@ int run_check_model(const CheckModelOptions& options, std::ostream& out, std::os
 }
 
 // ---------------------------------------------------------------------------------------------
-int run_filter(const FilterOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
+int run_filter(const FilterOptions& options,
+               std::istream& in,
+               std::ostream& out,
+               std::ostream& err) {
   Mpomdp m;
   try {
     m = load_or_report(options.file, err).model;
@@ -230,7 +236,12 @@ void write_decision(std::ostream& out,
       .key("feasible")
       .value(report.feasible);
   if (true_state)
-    w.key("true_state").value(*true_state).key("observation").value(observation).key("h_posterior").value(h_posterior);
+    w.key("true_state")
+        .value(*true_state)
+        .key("observation")
+        .value(observation)
+        .key("h_posterior")
+        .value(h_posterior);
   w.key("reason").value(report.reason).key("candidates").begin_array();
   for (const CandidateReport& c : report.candidates) {
     w.begin_object()
@@ -255,9 +266,9 @@ void write_decision(std::ostream& out,
 
 std::string table_header(bool with_state) {
   std::ostringstream s;
-  s << std::left << std::setw(5) << "step" << std::setw(12) << "h" << std::setw(22) << "nominal" << std::setw(22)
-    << "action" << std::setw(9) << "filtered" << std::setw(9) << "feasible" << std::setw(11) << "admissible"
-    << (with_state ? "state after     " : "") << "reason";
+  s << std::left << std::setw(5) << "step" << std::setw(12) << "h" << std::setw(22) << "nominal"
+    << std::setw(22) << "action" << std::setw(9) << "filtered" << std::setw(9) << "feasible"
+    << std::setw(11) << "admissible" << (with_state ? "state after     " : "") << "reason";
   return s.str();
 }
 
@@ -266,14 +277,15 @@ void write_table_row(std::ostream& out,
                      std::size_t step,
                      const DecisionReport& report,
                      const std::string& true_state = {}) {
-  const std::size_t admissible = static_cast<std::size_t>(std::count_if(
-      report.candidates.begin(), report.candidates.end(), [](const CandidateReport& c) { return c.admissible; }));
+  const std::size_t admissible = static_cast<std::size_t>(
+      std::count_if(report.candidates.begin(), report.candidates.end(),
+                    [](const CandidateReport& c) { return c.admissible; }));
   std::ostringstream h;
   h << std::setprecision(5) << report.h;
   out << std::left << std::setw(5) << step << std::setw(12) << h.str() << std::setw(22)
       << (report.nominal ? m.joint_action_name(*report.nominal) : std::string("-")) << std::setw(22)
-      << m.joint_action_name(report.action) << std::setw(9) << (report.filtered ? "yes" : "") << std::setw(9)
-      << (report.feasible ? "yes" : "NO") << std::setw(11)
+      << m.joint_action_name(report.action) << std::setw(9) << (report.filtered ? "yes" : "")
+      << std::setw(9) << (report.feasible ? "yes" : "NO") << std::setw(11)
       << (std::to_string(admissible) + "/" + std::to_string(report.candidates.size()));
   if (!true_state.empty()) out << std::setw(16) << true_state;
   out << report.reason << '\n';
@@ -341,12 +353,18 @@ ShieldSetup setup_shield(const ShieldOptions& options, std::ostream& err) {
   s.lookahead = s.spec.lookahead;
   if (options.algorithm) {
     const std::optional<Algorithm> a = algorithm_from_string(*options.algorithm);
-    if (!a) throw_input_error("--algorithm", {}, "unknown algorithm '" + *options.algorithm + "' (greedy | per-agent | filter)");
+    if (!a)
+      throw_input_error(
+          "--algorithm", {},
+          "unknown algorithm '" + *options.algorithm + "' (greedy | per-agent | filter)");
     s.algorithm = *a;
   }
   if (options.lookahead) {
     const std::optional<Lookahead> l = lookahead_from_string(*options.lookahead);
-    if (!l) throw_input_error("--lookahead", {}, "unknown lookahead '" + *options.lookahead + "' (predicted | worst_case | paper)");
+    if (!l)
+      throw_input_error(
+          "--lookahead", {},
+          "unknown lookahead '" + *options.lookahead + "' (predicted | worst_case | paper)");
     s.lookahead = *l;
   }
   s.constraints = constraints_for(s.spec, s.algorithm, options.spec);
@@ -355,7 +373,10 @@ ShieldSetup setup_shield(const ShieldOptions& options, std::ostream& err) {
 
 }  // namespace
 
-int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
+int run_shield(const ShieldOptions& options,
+               std::istream& in,
+               std::ostream& out,
+               std::ostream& err) {
   ShieldSetup s;
   try {
     s = setup_shield(options, err);
@@ -367,17 +388,21 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
 
   if (options.closed_loop_steps) {
     if (table) out << table_header(true) << '\n';
-    const LoopSummary shielded =
-        closed_loop(s, *options.closed_loop_steps, options.seed, true, table ? nullptr : &out, table ? &out : nullptr);
-    const LoopSummary bare = closed_loop(s, *options.closed_loop_steps, options.seed, false, nullptr, nullptr);
+    const LoopSummary shielded = closed_loop(s, *options.closed_loop_steps, options.seed, true,
+                                             table ? nullptr : &out, table ? &out : nullptr);
+    const LoopSummary bare =
+        closed_loop(s, *options.closed_loop_steps, options.seed, false, nullptr, nullptr);
     if (table) {
-      out << "\nclosed loop, seed " << options.seed << ", " << shielded.steps << " steps, algorithm "
-          << to_string(s.algorithm) << ", lookahead " << to_string(s.lookahead) << ", alpha " << s.spec.alpha0 << '\n';
+      out << "\nclosed loop, seed " << options.seed << ", " << shielded.steps
+          << " steps, algorithm " << to_string(s.algorithm) << ", lookahead "
+          << to_string(s.lookahead) << ", alpha " << s.spec.alpha0 << '\n';
       out << "  shielded:   " << shielded.interventions << " interventions, " << shielded.infeasible
-          << " infeasible steps, min h(b_t) = " << std::setprecision(4) << shielded.min_h << ", steps with h(b_t) < 0: "
-          << shielded.unsafe_beliefs << ", final true state " << s.model.states[shielded.final_state] << '\n';
-      out << "  unshielded: min h(b_t) = " << bare.min_h << ", steps with h(b_t) < 0: " << bare.unsafe_beliefs
-          << ", final true state " << s.model.states[bare.final_state]
+          << " infeasible steps, min h(b_t) = " << std::setprecision(4) << shielded.min_h
+          << ", steps with h(b_t) < 0: " << shielded.unsafe_beliefs << ", final true state "
+          << s.model.states[shielded.final_state] << '\n';
+      out << "  unshielded: min h(b_t) = " << bare.min_h
+          << ", steps with h(b_t) < 0: " << bare.unsafe_beliefs << ", final true state "
+          << s.model.states[bare.final_state]
           << "  (the nominal planner's actions executed unchecked, same seed)\n";
     } else {
       JsonWriter w;
@@ -420,16 +445,20 @@ int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out
     std::size_t step = 0;
     while (std::optional<TraceLine> line = reader.next()) {
       if (line->fields.size() != 2 && line->fields.size() != 3)
-        throw TraceFailure{kExitBadInput, trace_error(reader.name(), line->line,
-                                                      "expected 'EXECUTED OBSERVATION [NOMINAL]', found " +
-                                                          std::to_string(line->fields.size()) + " fields")};
+        throw TraceFailure{kExitBadInput,
+                           trace_error(reader.name(), line->line,
+                                       "expected 'EXECUTED OBSERVATION [NOMINAL]', found " +
+                                           std::to_string(line->fields.size()) + " fields")};
       const std::size_t executed = parse_joint(m, line->fields[0], true, reader, line->line);
       const std::size_t z = parse_joint(m, line->fields[1], false, reader, line->line);
       std::optional<std::size_t> nominal;
-      if (line->fields.size() == 3) nominal = parse_joint(m, line->fields[2], true, reader, line->line);
+      if (line->fields.size() == 3)
+        nominal = parse_joint(m, line->fields[2], true, reader, line->line);
       if (s.algorithm == Algorithm::kFilter && !nominal)
-        throw TraceFailure{kExitBadInput, trace_error(reader.name(), line->line,
-                                                      "algorithm 'filter' needs a NOMINAL joint action (third field)")};
+        throw TraceFailure{
+            kExitBadInput,
+            trace_error(reader.name(), line->line,
+                        "algorithm 'filter' needs a NOMINAL joint action (third field)")};
       const DecisionReport report = sim::decide_flat_step(s.model, decision_settings(s), b,
                                                           previous ? &*previous : nullptr, nominal);
       if (table)

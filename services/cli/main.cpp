@@ -1,66 +1,77 @@
 // `beliefguard`: the command line over the library — check a model, filter a trace, shield a
-// trace or a closed loop with the DTBF algorithms. Exit codes: 0 ok, 2 bad input, 3 impossible observation.
+// trace or a closed loop with the DTBF algorithms. Exit codes: 0 ok, 2 bad input, 3 impossible
+// observation.
 #include <arpa/inet.h>
 
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <sstream>
-
 #include <thread>
 
 #include "commands.hpp"
-#include "simulate_command.hpp"
-#include "evaluate_command.hpp"
 #include "decision_log_check.hpp"
+#include "evaluate_command.hpp"
 #include "run_command.hpp"
+#include "simulate_command.hpp"
 #include "watch_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
-  CLI::App app{"beliefguard: safe joint actions for multi-robot POMDPs via discrete-time barrier functions"};
+  CLI::App app{
+      "beliefguard: safe joint actions for multi-robot POMDPs via discrete-time barrier functions"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("beliefguard 0.1.0"));
 
   CheckModelOptions check;
-  CLI::App* check_cmd = app.add_subcommand("check-model", "Load a .pomdp or .dpomdp file and summarise it");
+  CLI::App* check_cmd =
+      app.add_subcommand("check-model", "Load a .pomdp or .dpomdp file and summarise it");
   check_cmd->add_option("FILE", check.file, "model file (.pomdp, .POMDP, .dpomdp)")->required();
   check_cmd->add_flag("--json", check.json, "one JSON object instead of text");
 
   FilterOptions filter;
-  CLI::App* filter_cmd = app.add_subcommand(
-      "filter",
-      "Run the joint-belief filter (eq. 1) over a trace of 'ACTION OBSERVATION' lines; JSON lines out");
+  CLI::App* filter_cmd = app.add_subcommand("filter",
+                                            "Run the joint-belief filter (eq. 1) over a trace of "
+                                            "'ACTION OBSERVATION' lines; JSON lines out");
   filter_cmd->add_option("FILE", filter.file, "model file")->required();
   filter_cmd->add_option("--trace", filter.trace, "trace file (default: standard input)");
 
   ShieldOptions shield;
   std::string format = "json";
   std::size_t closed_loop = 0;
-  CLI::App* shield_cmd = app.add_subcommand(
-      "shield",
-      "Decide a safe joint action at every step of a trace ('EXECUTED OBSERVATION [NOMINAL]' lines) "
-      "or of a simulated closed loop, with Algorithm 1, 2 or 3");
+  CLI::App* shield_cmd =
+      app.add_subcommand("shield",
+                         "Decide a safe joint action at every step of a trace ('EXECUTED "
+                         "OBSERVATION [NOMINAL]' lines) "
+                         "or of a simulated closed loop, with Algorithm 1, 2 or 3");
   shield_cmd->add_option("FILE", shield.file, "model file")->required();
   shield_cmd->add_option("--spec", shield.spec, "safety spec (YAML)")->required();
-  shield_cmd->add_option("--algorithm", shield.algorithm, "greedy | per-agent | filter (overrides the spec)");
-  shield_cmd->add_option("--lookahead", shield.lookahead, "predicted | worst_case | paper (overrides the spec)");
-  CLI::Option* trace_opt = shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)");
+  shield_cmd->add_option("--algorithm", shield.algorithm,
+                         "greedy | per-agent | filter (overrides the spec)");
+  shield_cmd->add_option("--lookahead", shield.lookahead,
+                         "predicted | worst_case | paper (overrides the spec)");
+  CLI::Option* trace_opt =
+      shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)");
   shield_cmd->add_option("--format", format, "json (one line per decision) | table (for people)")
       ->check(CLI::IsMember({"json", "table"}));
   CLI::Option* loop_opt = shield_cmd->add_option(
       "--closed-loop", closed_loop,
-      "instead of a trace: simulate N steps, drawing the true state and observations from the model; "
+      "instead of a trace: simulate N steps, drawing the true state and observations from the "
+      "model; "
       "the nominal is the myopic reward-maximising action, executed unchecked in a comparison run");
   loop_opt->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))->excludes(trace_opt);
-  shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")->needs(loop_opt);
+  shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")
+      ->needs(loop_opt);
 
   EvaluateOptions evaluate;
   evaluate.jobs = std::max(1u, std::thread::hardware_concurrency());
   CLI::App* evaluate_cmd = app.add_subcommand(
       "evaluate",
-      "Monte Carlo evaluation of the grid case study: K seeded worlds per policy (the same worlds for each), "
+      "Monte Carlo evaluation of the grid case study: K seeded worlds per policy (the same worlds "
+      "for each), "
       "rates with 95% intervals, safety counters; deterministic for a seed whatever --jobs");
-  evaluate_cmd->add_option("--scenario", evaluate.scenario, "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
+  evaluate_cmd
+      ->add_option("--scenario", evaluate.scenario,
+                   "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
       ->required();
   evaluate_cmd->add_option("--worlds", evaluate.worlds, "worlds per policy (default 100)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}));
@@ -68,30 +79,43 @@ int main(int argc, char** argv) {
   evaluate_cmd->add_option("--jobs", evaluate.jobs, "worker threads (default: the number of cores)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
   evaluate_cmd->add_flag("--json", evaluate.json, "one JSON line per policy instead of the table");
-  evaluate_cmd->add_option("--out", evaluate.out_dir, "write evaluation.md and h_distribution.svg into this folder");
-  evaluate_cmd->add_option("--lookahead", evaluate.lookahead, "predicted | worst_case | paper (overrides the scenario)");
-  evaluate_cmd->add_option("--policies", evaluate.policies, "comma-separated subset of nominal,filter,synthesize");
+  evaluate_cmd->add_option("--out", evaluate.out_dir,
+                           "write evaluation.md and h_distribution.svg into this folder");
+  evaluate_cmd->add_option("--lookahead", evaluate.lookahead,
+                           "predicted | worst_case | paper (overrides the scenario)");
+  evaluate_cmd->add_option("--policies", evaluate.policies,
+                           "comma-separated subset of nominal,filter,synthesize");
   evaluate_cmd->add_flag("!--no-progress", evaluate.progress, "no progress bar on stderr");
 
   SimulateOptions simulate;
-  CLI::App* simulate_cmd = app.add_subcommand(
-      "simulate",
-      "One closed-loop mission of the grid case study: true world, sensing, joint belief, decision, true motion");
-  simulate_cmd->add_option("--scenario", simulate.scenario, "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
+  CLI::App* simulate_cmd =
+      app.add_subcommand("simulate",
+                         "One closed-loop mission of the grid case study: true world, sensing, "
+                         "joint belief, decision, true motion");
+  simulate_cmd
+      ->add_option("--scenario", simulate.scenario,
+                   "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
       ->required();
   simulate_cmd->add_option("--seed", simulate.seed, "world and noise seed (default 1)");
-  simulate_cmd->add_option("--policy", simulate.policy, "nominal | filter | synthesize (default filter)")
+  simulate_cmd
+      ->add_option("--policy", simulate.policy, "nominal | filter | synthesize (default filter)")
       ->check(CLI::IsMember({"nominal", "filter", "synthesize"}));
-  simulate_cmd->add_option("--svg", simulate.svg, "write the mission picture (map, trajectory, interventions, h) here");
-  simulate_cmd->add_flag("--json", simulate.json, "one JSON line per step and a final summary line");
-  simulate_cmd->add_option("--lookahead", simulate.lookahead, "predicted | worst_case | paper (overrides the scenario)");
-  simulate_cmd->add_option("--step-limit", simulate.step_limit, "steps before timeout (overrides the scenario)")
+  simulate_cmd->add_option("--svg", simulate.svg,
+                           "write the mission picture (map, trajectory, interventions, h) here");
+  simulate_cmd->add_flag("--json", simulate.json,
+                         "one JSON line per step and a final summary line");
+  simulate_cmd->add_option("--lookahead", simulate.lookahead,
+                           "predicted | worst_case | paper (overrides the scenario)");
+  simulate_cmd
+      ->add_option("--step-limit", simulate.step_limit,
+                   "steps before timeout (overrides the scenario)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
 
   RunOptions run;
   CLI::App* run_cmd = app.add_subcommand(
       "run",
-      "The distributed mission: world, agents, belief replicas, planner and arbiter as separate processes over "
+      "The distributed mission: world, agents, belief replicas, planner and arbiter as separate "
+      "processes over "
       "DDS on loopback; the outcome, logs, decision log and mission picture in --out");
   CLI::Option* run_scenario = run_cmd->add_option(
       "--scenario", run.scenario, "grid scenario file (default deploy/scenarios/subt-12x12.yaml)");
@@ -105,12 +129,20 @@ int main(int argc, char** argv) {
       ->needs(run_model)
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
   run_cmd->add_option("--seed", run.seed, "world and noise seed (default 1)");
-  run_cmd->add_option("--dds", run.dds, "fastdds | cyclonedds | mixed (agents Fast DDS, services Cyclone DDS)")
+  run_cmd
+      ->add_option("--dds", run.dds,
+                   "fastdds | cyclonedds | mixed (agents Fast DDS, services Cyclone DDS)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
-  run_cmd->add_option("--replicas", run.replicas, "belief replicas (default 2: one owner, one hot standby)")->check(CLI::Range(1u, 16u));
-  run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
-  run_cmd->add_option("--out", run.out_dir, "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
-  run_cmd->add_flag("--json", run.json, "a final JSON line with the outcome and every process's exit");
+  run_cmd
+      ->add_option("--replicas", run.replicas,
+                   "belief replicas (default 2: one owner, one hot standby)")
+      ->check(CLI::Range(1u, 16u));
+  run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")
+      ->check(CLI::Range(0u, 232u));
+  run_cmd->add_option("--out", run.out_dir,
+                      "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
+  run_cmd->add_flag("--json", run.json,
+                    "a final JSON line with the outcome and every process's exit");
   run_cmd->add_flag(
       "--external-agents", run.external_agents,
       "start no agent process: other nodes play the agents (idl/beliefguard/AGENT.md)");
@@ -118,17 +150,25 @@ int main(int argc, char** argv) {
       ->add_option("--algorithm", run.algorithm,
                    "filter | greedy | per-agent (default: the spec's; a scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
-  run_cmd->add_option("--step-timeout-ms", run.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+  run_cmd
+      ->add_option("--step-timeout-ms", run.step_timeout_ms,
+                   "deadline of a step's inputs (default 5000)")
       ->check(CLI::Range(1u, 3600000u));
-  run_cmd->add_option("--timeout", run.timeout_s, "seconds before everything is stopped (default 600)")
+  run_cmd
+      ->add_option("--timeout", run.timeout_s, "seconds before everything is stopped (default 600)")
       ->check(CLI::Range(1u, 86400u));
-  run_cmd->add_option("--qos-dir", run.qos_dir, "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
+  run_cmd->add_option("--qos-dir", run.qos_dir,
+                      "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
   run_cmd->add_option("--fault", run.faults,
-                      "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. kill:belief-0@step=20); "
+                      "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. "
+                      "kill:belief-0@step=20); "
                       "repeatable");
   run_cmd->add_option("--placement", run.placement,
-                      "file of PROCESS NAMESPACE lines: each process in its host's network namespace (deploy/netns)");
-  run_cmd->add_option("--peers", run.peers, "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)")
+                      "file of PROCESS NAMESPACE lines: each process in its host's network "
+                      "namespace (deploy/netns)");
+  run_cmd
+      ->add_option("--peers", run.peers,
+                   "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)")
       ->check(CLI::Validator(
           [](std::string& list) {
             std::stringstream s(list);
@@ -142,53 +182,74 @@ int main(int argc, char** argv) {
           "A,B,…"));
 
   CheckLogOptions check_log;
-  CLI::App* check_log_cmd = app.add_subcommand(
-      "check-log",
-      "Audit a mission's decision log: every step decided once, every command checked (or a fallback with its "
-      "reason), replicas agreeing, and every joint action the robots executed among the checked ones");
-  check_log_cmd->add_option("PATH", check_log.path, "decisions.jsonl, or a `beliefguard run --out` folder")->required();
-  check_log_cmd->add_option("--executed", check_log.executed,
-                            "the world's executed log (default: executed.txt beside the decision log)");
-  check_log_cmd->add_flag("--json", check_log.json, "one JSON object with the figures and every problem");
+  CLI::App* check_log_cmd =
+      app.add_subcommand("check-log",
+                         "Audit a mission's decision log: every step decided once, every command "
+                         "checked (or a fallback with its "
+                         "reason), replicas agreeing, and every joint action the robots executed "
+                         "among the checked ones");
+  check_log_cmd
+      ->add_option("PATH", check_log.path, "decisions.jsonl, or a `beliefguard run --out` folder")
+      ->required();
+  check_log_cmd->add_option(
+      "--executed", check_log.executed,
+      "the world's executed log (default: executed.txt beside the decision log)");
+  check_log_cmd->add_flag("--json", check_log.json,
+                          "one JSON object with the figures and every problem");
 
   WatchOptions watch;
-  CLI::App* watch_cmd = app.add_subcommand(
-      "watch",
-      "Follow the belief replicas' digests on the status topic (a read-only DDS participant) and report any "
-      "step where replicas diverge");
+  CLI::App* watch_cmd = app.add_subcommand("watch",
+                                           "Follow the belief replicas' digests on the status "
+                                           "topic (a read-only DDS participant) and report any "
+                                           "step where replicas diverge");
   watch_cmd->add_option("--dds", watch.dds, "fastdds | cyclonedds (default cyclonedds)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
-  watch_cmd->add_option("--domain", watch.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
+  watch_cmd->add_option("--domain", watch.domain, "DDS domain id (default 0)")
+      ->check(CLI::Range(0u, 232u));
   watch_cmd->add_option("--qos", watch.qos, "QoS file (default deploy/qos/<vendor>.xml)");
-  watch_cmd->add_flag("--loopback", watch.loopback, "pin discovery and data to 127.0.0.1 (as `beliefguard run` does)");
-  watch_cmd->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
+  watch_cmd->add_flag("--loopback", watch.loopback,
+                      "pin discovery and data to 127.0.0.1 (as `beliefguard run` does)");
+  watch_cmd
+      ->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
       ->check(CLI::Range(1u, 86400u));
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
 
   RunOptions soak;
   soak.soak = true;
-  soak.seed = 4;  // with the soak scenario: the filter holds the robots back for the whole step limit
+  soak.seed =
+      4;  // with the soak scenario: the filter holds the robots back for the whole step limit
   soak.random_faults = 12;
   soak.out_dir = "beliefguard-soak";
   std::uint32_t soak_minutes = 10;
-  CLI::App* soak_cmd = app.add_subcommand(
-      "soak",
-      "A long distributed mission (default 10 000 steps or 10 minutes, whichever first) with random kill -9 / "
-      "restart faults drawn from a seed; reports steps, faults survived, commands without a check, memory");
-  soak_cmd->add_option("--scenario", soak.scenario, "scenario file (default deploy/scenarios/soak-12x12.yaml)");
+  CLI::App* soak_cmd = app.add_subcommand("soak",
+                                          "A long distributed mission (default 10 000 steps or 10 "
+                                          "minutes, whichever first) with random kill -9 / "
+                                          "restart faults drawn from a seed; reports steps, faults "
+                                          "survived, commands without a check, memory");
+  soak_cmd->add_option("--scenario", soak.scenario,
+                       "scenario file (default deploy/scenarios/soak-12x12.yaml)");
   soak_cmd->add_option("--seed", soak.seed, "world and noise seed (default 4)");
   soak_cmd->add_option("--fault-seed", soak.fault_seed, "seed of the fault plan (default 1)");
-  soak_cmd->add_option("--faults", soak.random_faults, "kill/restart pairs (default 12)")->check(CLI::Range(0u, 1000u));
-  soak_cmd->add_option("--minutes", soak_minutes, "time bound (default 10)")->check(CLI::Range(1u, 1440u));
+  soak_cmd->add_option("--faults", soak.random_faults, "kill/restart pairs (default 12)")
+      ->check(CLI::Range(0u, 1000u));
+  soak_cmd->add_option("--minutes", soak_minutes, "time bound (default 10)")
+      ->check(CLI::Range(1u, 1440u));
   soak_cmd->add_option("--dds", soak.dds, "fastdds | cyclonedds | mixed (default fastdds)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
-  soak_cmd->add_option("--replicas", soak.replicas, "belief replicas (default 2)")->check(CLI::Range(1u, 16u));
-  soak_cmd->add_option("--domain", soak.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
-  soak_cmd->add_option("--out", soak.out_dir, "folder for logs and decisions.jsonl (default beliefguard-soak)");
-  soak_cmd->add_option("--step-timeout-ms", soak.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+  soak_cmd->add_option("--replicas", soak.replicas, "belief replicas (default 2)")
+      ->check(CLI::Range(1u, 16u));
+  soak_cmd->add_option("--domain", soak.domain, "DDS domain id (default 0)")
+      ->check(CLI::Range(0u, 232u));
+  soak_cmd->add_option("--out", soak.out_dir,
+                       "folder for logs and decisions.jsonl (default beliefguard-soak)");
+  soak_cmd
+      ->add_option("--step-timeout-ms", soak.step_timeout_ms,
+                   "deadline of a step's inputs (default 5000)")
       ->check(CLI::Range(1u, 3600000u));
-  soak_cmd->add_option("--fault", soak.faults, "an extra fault before the random ones (as for run); repeatable");
-  soak_cmd->add_flag("--json", soak.json, "a final JSON line (as run's, with memory and fault figures)");
+  soak_cmd->add_option("--fault", soak.faults,
+                       "an extra fault before the random ones (as for run); repeatable");
+  soak_cmd->add_flag("--json", soak.json,
+                     "a final JSON line (as run's, with memory and fault figures)");
 
   try {
     app.parse(argc, argv);

@@ -51,7 +51,7 @@ extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 // RSS over one incarnation's steps once the DDS histories have filled, for "memory does not grow".
 struct MemoryGrowth {
-  std::uint64_t from_step = 0, to_step = 0;  // the judged span
+  std::uint64_t from_step = 0, to_step = 0;                         // the judged span
   std::uint64_t rss_kb_filled = 0, rss_kb_mid = 0, rss_kb_end = 0;  // at its start, 50% and end
   double kb_per_1000_steps = 0;  // least-squares slope of RSS against steps over its second half
   std::size_t samples = 0;       // in the second half
@@ -65,13 +65,14 @@ struct Child {
   std::optional<int> exit;  // of the current incarnation: exit code, or 128 + signal
   bool deferred = false;    // started by a `start` fault, not at launch
   int starts = 0;
-  int killed = 0;           // incarnations ended by a `kill` fault
-  bool killed_last = false; // the current incarnation was ended by a fault (not a failure)
-  // A belief replica restarted by a fault: where its log stood at the restart, until it logs that it caught up.
+  int killed = 0;            // incarnations ended by a `kill` fault
+  bool killed_last = false;  // the current incarnation was ended by a fault (not a failure)
+  // A belief replica restarted by a fault: where its log stood at the restart, until it logs that
+  // it caught up.
   std::optional<std::uintmax_t> catching_up_from;
   // Memory of the current incarnation, sampled from /proc as the mission runs: (decided step, RSS).
   std::vector<std::pair<std::uint64_t, std::uint64_t>> rss_kb;
-  std::uint64_t peak_kb = 0;  // VmHWM, the largest over every incarnation
+  std::uint64_t peak_kb = 0;           // VmHWM, the largest over every incarnation
   std::optional<MemoryGrowth> growth;  // of the incarnation with the longest judged span
 };
 
@@ -91,19 +92,21 @@ std::uint64_t proc_status_kb(pid_t pid, const std::string& key) {
 
 constexpr std::uint64_t kHistoryFilled = 1200;
 
-// Closes an incarnation's memory record. The judged span starts once the DDS histories (1000 samples
-// a topic, some writers sending more than one a step) have filled, kHistoryFilled steps into the
-// incarnation, and ends at its last step; the growth is the slope of a least-squares line through the
-// RSS samples of its second half (half the span: a ramp still filling reads as growth, a plateau as
-// ~0). Samples taken after the last step was decided are dropped: they see the process shutting down.
-// Kept for the incarnation with the longest judged span.
+// Closes an incarnation's memory record. The judged span starts once the DDS histories (1000
+// samples a topic, some writers sending more than one a step) have filled, kHistoryFilled steps
+// into the incarnation, and ends at its last step; the growth is the slope of a least-squares line
+// through the RSS samples of its second half (half the span: a ramp still filling reads as growth,
+// a plateau as ~0). Samples taken after the last step was decided are dropped: they see the process
+// shutting down. Kept for the incarnation with the longest judged span.
 void close_memory_record(Child& c) {
   constexpr std::uint64_t kShortestJudged = 1000;  // below this a slope says little
   std::vector<std::pair<std::uint64_t, std::uint64_t>> r = std::exchange(c.rss_kb, {});
   while (r.size() >= 2 && r[r.size() - 2].first == r.back().first) r.pop_back();
   if (r.size() < 2) return;
   const std::uint64_t from = r.front().first + kHistoryFilled, to = r.back().first;
-  if (to < from + kShortestJudged || (c.growth && to - from <= c.growth->to_step - c.growth->from_step)) return;
+  if (to < from + kShortestJudged ||
+      (c.growth && to - from <= c.growth->to_step - c.growth->from_step))
+    return;
   const std::uint64_t mid = from + (to - from) / 2;
   const auto at = [&](std::uint64_t step) {
     for (const auto& [s, kb] : r)
@@ -122,7 +125,12 @@ void close_memory_record(Child& c) {
   }
   const double den = n * sxx - sx * sx;
   if (n < 5 || den <= 0) return;  // too few samples in the second half to fit a line
-  c.growth = MemoryGrowth{from, to, at(from), at(mid), r.back().second, 1000.0 * (n * sxy - sx * sy) / den,
+  c.growth = MemoryGrowth{from,
+                          to,
+                          at(from),
+                          at(mid),
+                          r.back().second,
+                          1000.0 * (n * sxy - sx * sy) / den,
                           static_cast<std::size_t>(n)};
 }
 
@@ -130,10 +138,13 @@ std::string memory_json(const std::optional<MemoryGrowth>& g) {
   if (!g) return "null";
   char slope[32];
   std::snprintf(slope, sizeof slope, "%.2f", g->kb_per_1000_steps);
-  return "{\"from_step\":" + std::to_string(g->from_step) + ",\"to_step\":" + std::to_string(g->to_step) +
-         ",\"rss_kb_filled\":" + std::to_string(g->rss_kb_filled) + ",\"rss_kb_mid\":" + std::to_string(g->rss_kb_mid) +
-         ",\"rss_kb_end\":" + std::to_string(g->rss_kb_end) + ",\"growth_kb_per_1000_steps\":" + slope +
-         ",\"samples\":" + std::to_string(g->samples) + "}";
+  return "{\"from_step\":" + std::to_string(g->from_step) +
+         ",\"to_step\":" + std::to_string(g->to_step) +
+         ",\"rss_kb_filled\":" + std::to_string(g->rss_kb_filled) +
+         ",\"rss_kb_mid\":" + std::to_string(g->rss_kb_mid) +
+         ",\"rss_kb_end\":" + std::to_string(g->rss_kb_end) +
+         ",\"growth_kb_per_1000_steps\":" + slope + ",\"samples\":" + std::to_string(g->samples) +
+         "}";
 }
 
 fs::path self_dir() {
@@ -293,9 +304,10 @@ std::uint64_t field_uint(const std::string& line, const std::string& key) {
 }  // namespace
 
 int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
-  const fs::path scenario_path = o.scenario.empty() ? default_source_path(o.soak ? "deploy/scenarios/soak-12x12.yaml"
-                                                                             : "deploy/scenarios/subt-12x12.yaml")
-                                                    : fs::absolute(o.scenario);
+  const fs::path scenario_path =
+      o.scenario.empty() ? default_source_path(o.soak ? "deploy/scenarios/soak-12x12.yaml"
+                                                      : "deploy/scenarios/subt-12x12.yaml")
+                         : fs::absolute(o.scenario);
   // Every process loads the same files; loading them here first refuses bad ones before anything
   // starts.
   MissionFiles files;
@@ -329,14 +341,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     err << "beliefguard run: --out " << o.out_dir << ": " << ec.message() << '\n';
     return kExitBadInput;
   }
-  const fs::path qos_dir = o.qos_dir.empty() ? default_source_path("deploy/qos") : fs::absolute(o.qos_dir);
+  const fs::path qos_dir =
+      o.qos_dir.empty() ? default_source_path("deploy/qos") : fs::absolute(o.qos_dir);
   const fs::path bin = self_dir();
   const fs::path decision_log = out_dir / "decisions.jsonl";
   fs::remove(decision_log, ec);  // the arbiter appends: one mission per log
   const fs::path executed_log = out_dir / "executed.txt";
   fs::remove(executed_log, ec);
 
-  // mixed: every agent ↔ service hop crosses vendors (agents Fast DDS, world and services Cyclone DDS).
+  // mixed: every agent ↔ service hop crosses vendors (agents Fast DDS, world and services Cyclone
+  // DDS).
   const std::string agents_vendor = o.dds == "mixed" ? "fastdds" : o.dds;
   const std::string services_vendor = o.dds == "mixed" ? "cyclonedds" : o.dds;
   auto common = [&](const std::string& exe, const std::string& vendor) {
@@ -355,7 +369,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       a.insert(a.end(), {"--model", files.model, "--spec", files.spec, "--steps",
                          std::to_string(*files.steps)});
     }
-    // On one host everything is pinned to 127.0.0.1; across hosts the vendors discover by multicast or peers.
+    // On one host everything is pinned to 127.0.0.1; across hosts the vendors discover by multicast
+    // or peers.
     if (o.placement.empty() && o.peers.empty()) a.push_back("--loopback");
     if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
     const fs::path qos = qos_dir / (vendor + ".xml");
@@ -368,7 +383,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<Child> children;
   {
     Child w{"world", common("beliefguard-world", services_vendor)};
-    w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log", executed_log.string()});
+    w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log",
+                                 executed_log.string()});
     children.push_back(w);
   }
   for (const std::string& name : mission->agent_names()) {
@@ -419,7 +435,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       for (Child& c : children) {
         if (c.name != f.process) continue;
         if (c.name == "world") {
-          err << "beliefguard run: --fault " << f.text << ": the world opens the mission, it cannot start late\n";
+          err << "beliefguard run: --fault " << f.text
+              << ": the world opens the mission, it cannot start late\n";
           return kExitBadInput;
         }
         c.deferred = true;
@@ -442,23 +459,27 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   struct sigaction sa {};
   sa.sa_handler = on_interrupt;
   sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
+  struct sigaction old_int {
+  }, old_term{};
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
 
   pid_t group = 0;
   bool spawn_failed = false;
   const fs::path pids_file = out_dir / "pids.txt";
-  // Across hosts, endpoint discovery between every pair of processes takes longer than on loopback, and the
-  // world starts the mission once it has seen every process's status, not every pair matched: there the others
-  // start first and discover each other before the world (children[0]) joins.
+  // Across hosts, endpoint discovery between every pair of processes takes longer than on loopback,
+  // and the world starts the mission once it has seen every process's status, not every pair
+  // matched: there the others start first and discover each other before the world (children[0])
+  // joins.
   std::vector<std::size_t> order(children.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = o.placement.empty() ? i : (i + 1) % order.size();
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] = o.placement.empty() ? i : (i + 1) % order.size();
   for (std::size_t i : order) {
     Child& c = children[i];
     if (c.deferred) continue;
     if (i == 0 && !o.placement.empty())
-      for (auto until = Clock::now() + kHostsDiscoveryHeadStart; Clock::now() < until && !g_interrupted.load();)
+      for (auto until = Clock::now() + kHostsDiscoveryHeadStart;
+           Clock::now() < until && !g_interrupted.load();)
         std::this_thread::sleep_for(50ms);
     if (const int rc = spawn(c, out_dir / (c.name + ".log"), group); rc != 0) {
       err << "beliefguard run: cannot start " << c.argv[0] << ": " << std::strerror(rc) << '\n';
@@ -500,21 +521,23 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         c.peak_kb = std::max(c.peak_kb, proc_status_kb(c.pid, "VmHWM"));
       }
     }
-    // Replicas restarted (or started late) by a fault are catching up until their log says they caught up.
+    // Replicas restarted (or started late) by a fault are catching up until their log says they
+    // caught up.
     std::vector<std::string> catching_up;
     for (Child& x : children) {
-      if (x.catching_up_from && !x.exit && caught_up_since(out_dir / (x.name + ".log"), *x.catching_up_from))
+      if (x.catching_up_from && !x.exit &&
+          caught_up_since(out_dir / (x.name + ".log"), *x.catching_up_from))
         x.catching_up_from.reset();
       if (x.catching_up_from && !x.exit) catching_up.push_back(x.name);
     }
     if (const std::string waits_for = schedule.held_for(catching_up);
         !waits_for.empty() && held_fault != schedule.fired_count()) {
       held_fault = schedule.fired_count();
-      err << "beliefguard run: fault " << schedule.plan()[schedule.fired_count()].text << " held until " << waits_for
-          << " has caught up\n";
+      err << "beliefguard run: fault " << schedule.plan()[schedule.fired_count()].text
+          << " held until " << waits_for << " has caught up\n";
     }
-    // A soak's plan may outlast its mission: nothing more is injected once the mission is over (a replica
-    // restarted then has nothing to catch up with and would stop with exit code 1).
+    // A soak's plan may outlast its mission: nothing more is injected once the mission is over (a
+    // replica restarted then has nothing to catch up with and would stop with exit code 1).
     const bool mission_over =
         children[0].exit.has_value() || (decided && *decided + 1 >= mission->step_limit());
     while (!(o.soak && mission_over)) {
@@ -523,8 +546,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       Child* c = nullptr;
       for (Child& x : children)
         if (x.name == f->process) c = &x;
-      FiredFault record{f->text, decided,
-                        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - launched).count(), ""};
+      FiredFault record{
+          f->text, decided,
+          std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - launched).count(),
+          ""};
       reap(children);
       if (f->action == FaultSpec::Action::kKill) {
         if (c->pid <= 0 || c->exit) {
@@ -547,8 +572,9 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         else if (is_belief_replica(c->name))
           c->catching_up_from = size_ec ? 0 : log_size;
       }
-      err << "beliefguard run: fault " << f->text << (record.note.empty() ? "" : " not carried out: " + record.note)
-          << " (" << record.ms << " ms after launch"
+      err << "beliefguard run: fault " << f->text
+          << (record.note.empty() ? "" : " not carried out: " + record.note) << " (" << record.ms
+          << " ms after launch"
           << (decided ? ", last decided step " + std::to_string(*decided) : std::string()) << ")\n";
       fired.push_back(std::move(record));
       schedule.fired(Clock::now());
@@ -557,7 +583,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     // Once the world has gone, the others must follow soon (they only finish the last step).
     if (children[0].exit) {
       if (!world_exited) world_exited = Clock::now();
-      if (Clock::now() - *world_exited > std::chrono::milliseconds(o.step_timeout_ms) * 2 + 5s) break;
+      if (Clock::now() - *world_exited > std::chrono::milliseconds(o.step_timeout_ms) * 2 + 5s)
+        break;
     }
     std::this_thread::sleep_for(50ms);
     reap(children);
@@ -610,7 +637,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   DecisionLogAudit audit;
   if (fs::exists(decision_log)) {
     try {
-      audit = audit_decision_log(decision_log.string(), fs::exists(executed_log) ? executed_log.string() : "");
+      audit = audit_decision_log(decision_log.string(),
+                                 fs::exists(executed_log) ? executed_log.string() : "");
     } catch (const std::exception& e) {
       audit.problems.push_back(e.what());
     }
@@ -619,59 +647,72 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const std::uint64_t executed_steps = audit.executed_steps, unchecked = audit.unchecked;
 
   // A time-bounded run (soak) stops every process on purpose: that is not a failure.
-  bool failed = spawn_failed || timed_out || g_interrupted.load() || (outcome == "none" && !bounded_stop) ||
-                !audit.problems.empty();
+  bool failed = spawn_failed || timed_out || g_interrupted.load() ||
+                (outcome == "none" && !bounded_stop) || !audit.problems.empty();
   // A process ended by a kill fault and not restarted is the fault's doing, not a failure.
   for (const Child& c : children) {
     if (c.deferred && c.starts == 0) continue;
-    const bool stopped_by_bound = bounded_stop && c.exit && (*c.exit == 130 || *c.exit == 128 + SIGTERM);
+    const bool stopped_by_bound =
+        bounded_stop && c.exit && (*c.exit == 130 || *c.exit == 128 + SIGTERM);
     failed = failed || (!c.killed_last && !stopped_by_bound && (!c.exit || *c.exit != 0));
   }
   for (const FiredFault& f : fired) failed = failed || !f.note.empty();
   for (std::size_t i = schedule.fired_count(); i < plan.size(); ++i) {
-    if (o.soak) break;  // a soak's plan outlasting the run is expected; the report says how many fired
+    if (o.soak)
+      break;  // a soak's plan outlasting the run is expected; the report says how many fired
     failed = true;
     err << "beliefguard run: fault " << plan[i].text << " never fired (the mission ended first)\n";
   }
-  // A kill is survived when the mission decided further steps after the process came back — or, when
-  // the mission ended before its restart was due, when it went on to its end after the kill.
+  // A kill is survived when the mission decided further steps after the process came back — or,
+  // when the mission ended before its restart was due, when it went on to its end after the kill.
   std::uint64_t kills = 0, survived = 0;
   for (std::size_t i = 0; i < fired.size(); ++i) {
     if (plan[i].action != FaultSpec::Action::kKill || !fired[i].note.empty()) continue;
     ++kills;
     bool restarted = false;
     for (std::size_t j = i + 1; j < fired.size(); ++j) {
-      if (plan[j].process != plan[i].process || plan[j].action != FaultSpec::Action::kRestart) continue;
+      if (plan[j].process != plan[i].process || plan[j].action != FaultSpec::Action::kRestart)
+        continue;
       restarted = true;
-      if (fired[j].note.empty() && decided_at_stop && (!fired[j].step || *decided_at_stop > *fired[j].step)) ++survived;
+      if (fired[j].note.empty() && decided_at_stop &&
+          (!fired[j].step || *decided_at_stop > *fired[j].step))
+        ++survived;
       break;
     }
-    if (!restarted && outcome != "none" && decided_at_stop && fired[i].step && *decided_at_stop > *fired[i].step)
+    if (!restarted && outcome != "none" && decided_at_stop && fired[i].step &&
+        *decided_at_stop > *fired[i].step)
       ++survived;
   }
-  if (timed_out) err << "beliefguard run: the mission did not finish within " << o.timeout_s << " s: stopped\n";
-  if (bounded_stop) err << "beliefguard run: time bound of " << o.stop_after_s << " s reached: every process stopped\n";
+  if (timed_out)
+    err << "beliefguard run: the mission did not finish within " << o.timeout_s << " s: stopped\n";
+  if (bounded_stop)
+    err << "beliefguard run: time bound of " << o.stop_after_s
+        << " s reached: every process stopped\n";
   if (g_interrupted.load()) err << "beliefguard run: interrupted: every process stopped\n";
   for (const Child& c : children)
     if (c.exit && *c.exit != 0 && !c.killed_last)
-      err << "beliefguard run: " << c.name << " exited with " << *c.exit << " (log: " << (out_dir / (c.name + ".log")).string()
-          << ")\n";
+      err << "beliefguard run: " << c.name << " exited with " << *c.exit
+          << " (log: " << (out_dir / (c.name + ".log")).string() << ")\n";
 
   if (o.json) {
-    out << "{\"outcome\":" << services::json_quote(bounded_stop && outcome == "none" ? "stopped" : outcome)
+    out << "{\"outcome\":"
+        << services::json_quote(bounded_stop && outcome == "none" ? "stopped" : outcome)
         << ",\"steps\":" << (bounded_stop && outcome == "none" ? executed_steps : steps)
         << ",\"interventions\":" << interventions << ",\"constraint_violations\":" << violations
         << ",\"belief_safety_violations\":" << belief_violations << ",\"processes\":[";
     for (std::size_t i = 0; i < children.size(); ++i)
       out << (i ? "," : "") << "{\"name\":" << services::json_quote(children[i].name)
-          << ",\"exit\":" << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null"))
+          << ",\"exit\":"
+          << (children[i].exit ? std::to_string(*children[i].exit) : std::string("null"))
           << ",\"starts\":" << children[i].starts << ",\"killed\":" << children[i].killed
-          << ",\"peak_rss_kb\":" << children[i].peak_kb << ",\"memory\":" << memory_json(children[i].growth) << "}";
+          << ",\"peak_rss_kb\":" << children[i].peak_kb
+          << ",\"memory\":" << memory_json(children[i].growth) << "}";
     out << "],\"faults\":[";
     for (std::size_t i = 0; i < fired.size(); ++i)
       out << (i ? "," : "") << "{\"spec\":" << services::json_quote(fired[i].spec)
           << ",\"step\":" << (fired[i].step ? std::to_string(*fired[i].step) : std::string("null"))
-          << ",\"ms\":" << fired[i].ms << ",\"carried_out\":" << (fired[i].note.empty() ? "true" : "false") << "}";
+          << ",\"ms\":" << fired[i].ms
+          << ",\"carried_out\":" << (fired[i].note.empty() ? "true" : "false") << "}";
     out << "],\"executed_steps\":" << executed_steps << ",\"unchecked_commands\":" << unchecked
         << ",\"kills\":" << kills << ",\"kills_survived\":" << survived << "}\n";
   } else {
@@ -690,7 +731,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
           << "), commands executed without a check " << unchecked << '\n';
     if (o.soak) {
       out << "memory (RSS, kB) over each process's longest incarnation, from " << kHistoryFilled
-          << " steps into it (the DDS histories filled) to its end: process | peak | steps judged | RSS at their "
+          << " steps into it (the DDS histories filled) to its end: process | peak | steps judged "
+             "| RSS at their "
              "start | 50% | end | growth in kB per 1000 steps (fit over the second half)\n";
       for (const Child& c : children) {
         out << "  " << c.name << " | " << c.peak_kb << " | ";
@@ -701,13 +743,14 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
         const MemoryGrowth& g = *c.growth;
         char slope[32];
         std::snprintf(slope, sizeof slope, "%+.1f", g.kb_per_1000_steps);
-        out << g.from_step << "–" << g.to_step << " | " << g.rss_kb_filled << " | " << g.rss_kb_mid << " | "
-            << g.rss_kb_end << " | " << slope << '\n';
+        out << g.from_step << "–" << g.to_step << " | " << g.rss_kb_filled << " | " << g.rss_kb_mid
+            << " | " << g.rss_kb_end << " | " << slope << '\n';
       }
     }
     for (const FiredFault& f : fired)
-      out << "  fault " << f.spec << ": " << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at "
-          << f.ms << " ms" << (f.step ? ", after step " + std::to_string(*f.step) : std::string()) << '\n';
+      out << "  fault " << f.spec << ": "
+          << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at " << f.ms
+          << " ms" << (f.step ? ", after step " + std::to_string(*f.step) : std::string()) << '\n';
     out << "logs, decisions.jsonl" << (scenario ? " and mission.svg" : "") << " in "
         << out_dir.string() << '\n';
   }

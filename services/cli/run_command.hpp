@@ -18,25 +18,27 @@ struct RunOptions {
   bool external_agents =
       false;  // no agent process is started: other nodes (robots, ROS 2) play them
   std::uint64_t seed = 1;
-  std::string dds = "fastdds";         // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)
-  std::uint32_t replicas = 2;          // hot standby by default (issue 5)
+  std::string dds =
+      "fastdds";  // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)
+  std::uint32_t replicas = 2;  // hot standby by default (issue 5)
   std::uint32_t domain = 0;
   std::string out_dir = "beliefguard-run";
   bool json = false;
   std::string algorithm;  // filter | greedy | per-agent; "": the spec's (a scenario: filter)
   std::uint32_t step_timeout_ms = 5000;
-  std::uint32_t timeout_s = 600;       // the whole mission, start-up included
-  std::string qos_dir;                 // default: deploy/qos of the source tree
-  std::vector<std::string> faults;     // --fault SPEC, in order (fault_plan.hpp)
+  std::uint32_t timeout_s = 600;    // the whole mission, start-up included
+  std::string qos_dir;              // default: deploy/qos of the source tree
+  std::vector<std::string> faults;  // --fault SPEC, in order (fault_plan.hpp)
   // Soak (`beliefguard soak`): random kill/restart faults drawn from fault_seed, a time bound that
   // ends the run without counting as a failure, and a report of memory and unchecked commands.
   bool soak = false;
   std::uint32_t random_faults = 0;
   std::uint64_t fault_seed = 1;
-  std::uint32_t stop_after_s = 0;      // 0: no time bound (the mission's own end)
-  // Multi-host (deploy/netns): each child in its host's network namespace, no --loopback; peers: unicast discovery.
-  std::string placement;               // file of "PROCESS NAMESPACE" lines ("" = every process on loopback)
-  std::string peers;                   // A,B,… passed to every child as --peers
+  std::uint32_t stop_after_s = 0;  // 0: no time bound (the mission's own end)
+  // Multi-host (deploy/netns): each child in its host's network namespace, no --loopback; peers:
+  // unicast discovery.
+  std::string placement;  // file of "PROCESS NAMESPACE" lines ("" = every process on loopback)
+  std::string peers;      // A,B,… passed to every child as --peers
 };
 
 /// Exit codes: 0 every process exited 0 and the mission ended (whatever its outcome), 1 a process

@@ -60,12 +60,18 @@ std::string step_line(const grid::GridModel& model, const sim::StepRecord& s) {
 std::string final_line(const sim::MissionResult& r) {
   JsonWriter w;
   w.begin_object()
-      .key("outcome").value(sim::to_string(r.outcome))
-      .key("steps").value(r.steps)
-      .key("interventions").value(r.interventions)
-      .key("constraint_violations").value(r.constraint_violations)
-      .key("belief_safety_violations").value(r.belief_safety_violations)
-      .key("infeasible_steps").value(r.infeasible_steps)
+      .key("outcome")
+      .value(sim::to_string(r.outcome))
+      .key("steps")
+      .value(r.steps)
+      .key("interventions")
+      .value(r.interventions)
+      .key("constraint_violations")
+      .value(r.constraint_violations)
+      .key("belief_safety_violations")
+      .value(r.belief_safety_violations)
+      .key("infeasible_steps")
+      .value(r.infeasible_steps)
       .end_object();
   return w.str();
 }
@@ -83,31 +89,34 @@ void print_summary(std::ostream& out,
                    std::uint64_t seed,
                    const sim::MissionResult& r) {
   const grid::GridMap& map = model.map();
-  out << "scenario " << scenario.name << " (" << file << "), " << map.width() << "x" << map.height() << ", "
-      << model.num_robots() << " robots\n"
-      << "policy " << sim::to_string(policy) << ", seed " << seed << ", lookahead " << to_string(settings.lookahead)
-      << ", alpha " << settings.alpha0 << ", step limit " << settings.step_limit << "\n\n";
-  out << "outcome:                  " << sim::to_string(r.outcome) << " after " << r.steps << " steps\n"
+  out << "scenario " << scenario.name << " (" << file << "), " << map.width() << "x" << map.height()
+      << ", " << model.num_robots() << " robots\n"
+      << "policy " << sim::to_string(policy) << ", seed " << seed << ", lookahead "
+      << to_string(settings.lookahead) << ", alpha " << settings.alpha0 << ", step limit "
+      << settings.step_limit << "\n\n";
+  out << "outcome:                  " << sim::to_string(r.outcome) << " after " << r.steps
+      << " steps\n"
       << "sample at:                " << cell_text(map, r.world.sample) << "\n";
   for (std::size_t k : model.params().carriers())
-    out << "final cell of " << std::left << std::setw(12) << model.params().robots[k].name << std::right
-        << cell_text(map, r.trajectory.back()[k]) << (r.world.habitable[r.trajectory.back()[k]] ? "" : " (uninhabitable)")
-        << "\n";
+    out << "final cell of " << std::left << std::setw(12) << model.params().robots[k].name
+        << std::right << cell_text(map, r.trajectory.back()[k])
+        << (r.world.habitable[r.trajectory.back()[k]] ? "" : " (uninhabitable)") << "\n";
   out << "interventions:            " << r.interventions << "\n"
       << "constraint violations:    " << r.constraint_violations << "\n"
       << "belief-safety violations: " << r.belief_safety_violations << "\n"
       << "infeasible steps:         " << r.infeasible_steps << "\n"
-      << "min h(b_t):               " << std::fixed << std::setprecision(4) << r.min_h << std::defaultfloat
-      << std::setprecision(6) << "\n";
+      << "min h(b_t):               " << std::fixed << std::setprecision(4) << r.min_h
+      << std::defaultfloat << std::setprecision(6) << "\n";
   std::size_t shown = 0;
   constexpr std::size_t kShown = 20;
   for (const sim::StepRecord& s : r.steps_taken) {
     if (!s.intervened && s.feasible && !s.constraint_violation) continue;
     if (shown == 0) out << "\nstep  h(b_t)     proposed -> taken\n";
     if (++shown > kShown) continue;
-    out << std::setw(4) << s.step << "  " << std::fixed << std::setprecision(4) << std::setw(8) << s.h_min
-        << std::defaultfloat << std::setprecision(6) << "   " << joint_name(model, s.proposed) << " -> "
-        << joint_name(model, s.taken) << (s.feasible ? "" : "  (infeasible: fallback)")
+    out << std::setw(4) << s.step << "  " << std::fixed << std::setprecision(4) << std::setw(8)
+        << s.h_min << std::defaultfloat << std::setprecision(6) << "   "
+        << joint_name(model, s.proposed) << " -> " << joint_name(model, s.taken)
+        << (s.feasible ? "" : "  (infeasible: fallback)")
         << (s.constraint_violation ? "  (violates the barrier condition)" : "") << "\n";
   }
   if (shown > kShown) out << "... and " << shown - kShown << " more (--json has every step)\n";
@@ -118,7 +127,8 @@ void print_summary(std::ostream& out,
 int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream& err) {
   const std::optional<sim::Policy> policy = sim::policy_from_string(options.policy);
   if (!policy) {
-    err << "--policy: error: unknown policy '" << options.policy << "' (nominal | filter | synthesize)\n";
+    err << "--policy: error: unknown policy '" << options.policy
+        << "' (nominal | filter | synthesize)\n";
     return kExitBadInput;
   }
   GridScenario scenario;
@@ -132,7 +142,8 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   if (options.lookahead) {
     const std::optional<Lookahead> l = lookahead_from_string(*options.lookahead);
     if (!l) {
-      err << "--lookahead: error: unknown lookahead '" << *options.lookahead << "' (predicted | worst_case | paper)\n";
+      err << "--lookahead: error: unknown lookahead '" << *options.lookahead
+          << "' (predicted | worst_case | paper)\n";
       return kExitBadInput;
     }
     settings.lookahead = *l;

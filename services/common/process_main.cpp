@@ -2,13 +2,12 @@
 #include "process_main.hpp"
 
 #include <arpa/inet.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
-
-#include <spdlog/sinks/stdout_color_sinks.h>
 
 #include "transport_factory.hpp"
 
@@ -42,14 +41,18 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->needs(model)
       ->check(CLI::Range(1u, 100000000u));
   app.add_option("--seed", o.seed, "world and noise seed (default 1)");
-  app.add_option("--dds", o.dds, "fastdds | cyclonedds")->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--dds", o.dds, "fastdds | cyclonedds")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--domain", o.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
   app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)");
-  app.add_option("--step-timeout-ms", o.step_timeout_ms, "deadline of a step's inputs (default 5000)")
+  app.add_option("--step-timeout-ms", o.step_timeout_ms,
+                 "deadline of a step's inputs (default 5000)")
       ->check(CLI::Range(1u, 3600000u));
   CLI::Option* loopback =
-      app.add_flag("--loopback", o.loopback, "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
-  app.add_option("--peers", o.peers, "discover by unicast on these hosts' IPv4 addresses, A,B,… (no multicast)")
+      app.add_flag("--loopback", o.loopback,
+                   "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
+  app.add_option("--peers", o.peers,
+                 "discover by unicast on these hosts' IPv4 addresses, A,B,… (no multicast)")
       ->delimiter(',')
       ->check(CLI::Validator(
           [](std::string& peer) {
@@ -60,7 +63,8 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
           },
           "IPV4"))
       ->excludes(loopback);
-  app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "give up after this long without progress (default 60000)")
+  app.add_option("--idle-timeout-ms", o.idle_timeout_ms,
+                 "give up after this long without progress (default 60000)")
       ->check(CLI::Range(1u, 86400000u));
 }
 
@@ -106,8 +110,10 @@ void log_events(spdlog::logger& log, const NodeEvent& e) {
 void arm_teardown_watchdog(int code, std::chrono::milliseconds limit) {
   std::thread([code, limit] {
     std::this_thread::sleep_for(limit);
-    std::fprintf(stderr, "deleting the DDS entities did not finish within %lld ms: exiting with %d without it\n",
-                 static_cast<long long>(limit.count()), code);
+    std::fprintf(
+        stderr,
+        "deleting the DDS entities did not finish within %lld ms: exiting with %d without it\n",
+        static_cast<long long>(limit.count()), code);
     std::fflush(stderr);
     std::_Exit(code);
   }).detach();

@@ -28,11 +28,11 @@ struct CommonOptions {
   std::uint64_t seed = 1;
   std::string dds = "fastdds";
   std::uint32_t domain = 0;
-  std::string qos;                         // profile file, "" = the vendor's built-in defaults
-  std::uint32_t step_timeout_ms = 5000;    // a step's inputs must arrive within this
-  std::uint32_t idle_timeout_ms = 60000;   // no progress for this long: give up (never hang)
-  bool loopback = false;                   // pin the transport to 127.0.0.1
-  std::vector<std::string> peers;          // unicast discovery on these hosts, no multicast (--peers A,B,…)
+  std::string qos;                        // profile file, "" = the vendor's built-in defaults
+  std::uint32_t step_timeout_ms = 5000;   // a step's inputs must arrive within this
+  std::uint32_t idle_timeout_ms = 60000;  // no progress for this long: give up (never hang)
+  bool loopback = false;                  // pin the transport to 127.0.0.1
+  std::vector<std::string> peers;  // unicast discovery on these hosts, no multicast (--peers A,B,…)
 };
 
 /// --scenario | --model --spec --steps, --seed, --dds, --domain, --qos, --step-timeout-ms,
@@ -68,7 +68,8 @@ inline constexpr std::chrono::milliseconds kExitLinger{500};
 /// Deleting the DDS participant at exit can hang: Fast DDS 2.9 was seen, once in a CI soak, to hang
 /// a replica for 15 s after its last log line (then killed by the launcher). After the work is done
 /// and logged, a process that has not exited `limit` later exits anyway with `code`, saying so.
-void arm_teardown_watchdog(int code, std::chrono::milliseconds limit = std::chrono::milliseconds(5000));
+void arm_teardown_watchdog(int code,
+                           std::chrono::milliseconds limit = std::chrono::milliseconds(5000));
 
 /// Parses flags, runs `body` and maps errors to exit codes: 0 ok, 1 failure, 2 bad input.
 /// `body` returns the exit code.

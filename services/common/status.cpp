@@ -114,7 +114,9 @@ void Heartbeat::tick(transport::Transport& t, std::chrono::steady_clock::time_po
       mission_, {{"process", process_}, {"event", "alive"}, {"incarnation", incarnation_}}));
 }
 
-void IncarnationWatch::heard(const std::string& name, const std::string& incarnation, TimePoint now) {
+void IncarnationWatch::heard(const std::string& name,
+                             const std::string& incarnation,
+                             TimePoint now) {
   if (incarnation.empty()) return;
   auto& spans = heard_[name];
   for (auto it = spans.begin(); it != spans.end();)
@@ -129,8 +131,8 @@ std::vector<std::string> IncarnationWatch::clashing(const std::string& name, Tim
   std::vector<std::pair<std::string, Span>> live;
   for (const auto& [incarnation, span] : found->second)
     if (now - span.last <= lease_) live.emplace_back(incarnation, span);
-  // A restart: the old incarnation's last sample precedes the new one's first (give or take a sample
-  // in flight), so the two spans overlap by less than `overlap`.
+  // A restart: the old incarnation's last sample precedes the new one's first (give or take a
+  // sample in flight), so the two spans overlap by less than `overlap`.
   for (std::size_t i = 0; i < live.size(); ++i)
     for (std::size_t j = i + 1; j < live.size(); ++j) {
       const TimePoint from = std::max(live[i].second.first, live[j].second.first);

@@ -80,9 +80,9 @@ class ReadyBeacon {
   bool stopped_ = false;
 };
 
-/// A process's sign of life for the whole run ("process=agent-uav event=alive incarnation=…"), every
-/// `period`: the arbiter tells a dead agent (silent longer than the liveliness lease) from a live
-/// one by it, and a restarted process by its new incarnation.
+/// A process's sign of life for the whole run ("process=agent-uav event=alive incarnation=…"),
+/// every `period`: the arbiter tells a dead agent (silent longer than the liveliness lease) from a
+/// live one by it, and a restarted process by its new incarnation.
 class Heartbeat {
  public:
   Heartbeat(std::string process,

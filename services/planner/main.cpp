@@ -4,15 +4,18 @@
 
 int main(int argc, char** argv) {
   using namespace beliefguard;
-  CLI::App app{"beliefguard-planner: proposes the nominal joint action for each belief", "beliefguard-planner"};
+  CLI::App app{"beliefguard-planner: proposes the nominal joint action for each belief",
+               "beliefguard-planner"};
   services::CommonOptions common;
   services::add_common_options(app, common);
   services::PlannerOptions options;
   std::string source = "nominal";
-  app.add_option("--source", source, "nominal (propose) | external (an outside planner publishes the proposals)")
+  app.add_option("--source", source,
+                 "nominal (propose) | external (an outside planner publishes the proposals)")
       ->check(CLI::IsMember({"nominal", "external"}));
   app.add_option("--unsafe-every", options.unsafe_every,
-                 "fault injection: every N-th step propose an inadmissible joint action on purpose (default 0: never)")
+                 "fault injection: every N-th step propose an inadmissible joint action on purpose "
+                 "(default 0: never)")
       ->check(CLI::Range(0u, 1000000u));
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("planner");
@@ -21,17 +24,20 @@ int main(int argc, char** argv) {
     const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
     options.external = source == "external";
     if (options.unsafe_every > 0)
-      log->warn("fault injection: every {} step(s) an inadmissible proposal on purpose", options.unsafe_every);
+      log->warn("fault injection: every {} step(s) an inadmissible proposal on purpose",
+                options.unsafe_every);
     auto transport = services::open_for("planner", common, model->identity());
     services::PlannerService node(*model, options, *transport);
     services::RunLoopOptions loop;
     loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     loop.linger = services::kExitLinger;
     const int code = services::run_node(
-        node, *transport, loop, [&](const services::NodeEvent& e) { services::log_events(*log, e); },
+        node, *transport, loop,
+        [&](const services::NodeEvent& e) { services::log_events(*log, e); },
         services::g_stop_requested);
-    log->info("exit {}: {} proposals, {} unsafe on purpose ({} of them commanded), {} re-sent", code, node.proposals(),
-              node.unsafe_proposals(), node.unsafe_commanded(), node.resent());
+    log->info("exit {}: {} proposals, {} unsafe on purpose ({} of them commanded), {} re-sent",
+              code, node.proposals(), node.unsafe_proposals(), node.unsafe_commanded(),
+              node.resent());
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

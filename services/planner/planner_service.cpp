@@ -47,7 +47,8 @@ void PlannerService::poll(Clock::time_point now) {
 
   for (const transport::BeliefMsg& m : transport_.take_beliefs()) {
     if (last_step_ && m.step <= *last_step_) continue;  // another replica's copy, or an old step
-    if (commanded_ && m.step <= *commanded_) continue;   // decided already (a restarted planner's history)
+    if (commanded_ && m.step <= *commanded_)
+      continue;  // decided already (a restarted planner's history)
     std::string why;
     const std::unique_ptr<sim::BeliefState> b = belief_of(model_, m, &why);
     if (!b) {
@@ -77,7 +78,8 @@ void PlannerService::poll(Clock::time_point now) {
     last_sent_ = now;
     ++proposals_;
   }
-  if (last_ && (!commanded_ || *commanded_ < last_->step) && now - last_sent_ >= options_.resend_period) {
+  if (last_ && (!commanded_ || *commanded_ < last_->step) &&
+      now - last_sent_ >= options_.resend_period) {
     transport_.publish(*last_);
     last_sent_ = now;
     ++resent_;

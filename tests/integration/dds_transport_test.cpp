@@ -2,15 +2,15 @@
 // directions, malformed and other missions' samples dropped and counted, ROS 2-style readers of the
 // status topic, and the names on the wire.
 #include <dds/dds.h>
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -32,27 +32,31 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// Several Fast DDS participants live in this one process: without intraprocess delivery, as separate
-// processes would be (Fast DDS 2.9 deadlocks now and then otherwise: see the file). Before any participant.
+// Several Fast DDS participants live in this one process: without intraprocess delivery, as
+// separate processes would be (Fast DDS 2.9 deadlocks now and then otherwise: see the file). Before
+// any participant.
 const bool kFastDdsLibrarySettings = [] {
   setenv("FASTRTPS_DEFAULT_PROFILES_FILE", BELIEFGUARD_QOS_DIR "/fastdds_library.xml", 0);
   return true;
 }();
 
-constexpr std::array<Topic, 7> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief, Topic::kProposal,
-                                          Topic::kCommand,  Topic::kActuation,   Topic::kStatus};
+constexpr std::array<Topic, 7> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief,
+                                          Topic::kProposal, Topic::kCommand,     Topic::kActuation,
+                                          Topic::kStatus};
 
 TransportOptions options(std::uint32_t domain, const std::string& vendor, const std::string& name) {
   TransportOptions o;
   o.domain = domain;
   o.participant_name = name;
-  o.qos_file = std::string(BELIEFGUARD_QOS_DIR) + (vendor == "fastdds" ? "/fastdds.xml" : "/cyclonedds.xml");
+  o.qos_file =
+      std::string(BELIEFGUARD_QOS_DIR) + (vendor == "fastdds" ? "/fastdds.xml" : "/cyclonedds.xml");
   o.loopback = true;
   o.belief_strength = 10;
   return o;
 }
 
-// ---- one valid sample per topic, distinguishable by `seq`, and field-by-field comparison -------------------
+// ---- one valid sample per topic, distinguishable by `seq`, and field-by-field comparison
+// -------------------
 
 // Every bit of the 64 used, so a truncating codec shows.
 constexpr std::uint64_t kMission = 0xFEDCBA9876543210ULL;
@@ -120,7 +124,9 @@ CommandMsg command(std::uint32_t seq) {
 ActuationMsg actuation(std::uint32_t seq) {
   return {.step = seq, .mission = kMission, .agent = 2, .action = 7};
 }
-StatusMsg status(std::uint32_t seq) { return {"{\"process\":\"test\",\"seq\":" + std::to_string(seq) + "}"}; }
+StatusMsg status(std::uint32_t seq) {
+  return {"{\"process\":\"test\",\"seq\":" + std::to_string(seq) + "}"};
+}
 
 auto fields(const SensingMsg& m) {
   return std::tie(m.step, m.agent, m.mission, m.kind, m.observation, m.position_reading,
@@ -142,8 +148,9 @@ auto fields(const CommandMsg& m) {
 auto fields(const ActuationMsg& m) { return std::tie(m.step, m.mission, m.agent, m.action); }
 auto fields(const StatusMsg& m) { return std::tie(m.data); }
 
-/// Publishes through `pub` and takes from `sub`, per topic: a probe until discovery has matched the two
-/// (volatile topics lose what is written before), then a burst that must arrive whole, in order, unchanged.
+/// Publishes through `pub` and takes from `sub`, per topic: a probe until discovery has matched the
+/// two (volatile topics lose what is written before), then a burst that must arrive whole, in
+/// order, unchanged.
 class Exchange {
  public:
   Exchange(Transport& pub, Transport& sub) : pub_(pub), sub_(sub) {}
@@ -170,7 +177,8 @@ class Exchange {
       for (Msg& m : (sub_.*take)()) got.push_back(std::move(m));
     }
     ASSERT_EQ(got.size(), kBurst) << "reliable, deep history: nothing may be dropped";
-    for (std::uint32_t i = 0; i < kBurst; ++i) EXPECT_TRUE(fields(got[i]) == fields(make(i + 1))) << "sample " << i;
+    for (std::uint32_t i = 0; i < kBurst; ++i)
+      EXPECT_TRUE(fields(got[i]) == fields(make(i + 1))) << "sample " << i;
     EXPECT_EQ(sub_.counters(t).malformed, 0U);
   }
 
@@ -216,8 +224,9 @@ TEST(DdsTransport, MissingQosFileIsATransportError) {
   EXPECT_THROW(make_transport("fastdds", o), TransportError);
 }
 
-// ---- malformed samples: publish() does not validate, so the test sends them through a transport, and the
-// receiving vendor must drop and count every one while still delivering the valid samples around them ----------
+// ---- malformed samples: publish() does not validate, so the test sends them through a transport,
+// and the receiving vendor must drop and count every one while still delivering the valid samples
+// around them ----------
 
 // Publishes valid samples until one arrives (the endpoints matched), then lets the rest arrive and
 // drops them, so the counters afterwards see only what the test sends next.
@@ -256,7 +265,8 @@ void send_malformed(Transport& pub,
     ASSERT_FALSE(validate(m).empty()) << "the test's malformed sample is valid";
     pub.publish(m);
   }
-  pub.publish(make(2));  // a valid sample after the bad ones: it arrives after them (reliable, in order)
+  pub.publish(
+      make(2));  // a valid sample after the bad ones: it arrives after them (reliable, in order)
   std::vector<Msg> got;
   while (got.empty() && std::chrono::steady_clock::now() < deadline) {
     sub.wait(100ms);
@@ -274,9 +284,10 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
   auto sub = make_transport(to, options(domain, to, "test-bad-sub"));
   for (Topic t : kTopics) sub->subscribe(t);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  send_malformed<SensingMsg>(*pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing,
-                             {[](SensingMsg& m) { m.sample_positive.pop_back(); },  // mismatched lengths
-                              [](SensingMsg& m) { m.agent = 99; }});
+  send_malformed<SensingMsg>(
+      *pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing,
+      {[](SensingMsg& m) { m.sample_positive.pop_back(); },  // mismatched lengths
+       [](SensingMsg& m) { m.agent = 99; }});
   send_malformed<ObservationMsg>(
       *pub, *sub, Topic::kObservation, &observation, &Transport::take_observations,
       {[](ObservationMsg& m) { m.sample_positive[0] = 2; },
@@ -376,13 +387,17 @@ TEST(DdsTransport, ForeignMissionDroppedAndCountedFastDdsToCycloneDds) {
   foreign_mission_every_topic("fastdds", "cyclonedds", 59);
 }
 
-// ---- raw Cyclone participants: what a ROS 2 node (rmw_cyclonedds) would see -----------------------------------
+// ---- raw Cyclone participants: what a ROS 2 node (rmw_cyclonedds) would see
+// -----------------------------------
 
-/// A bare Cyclone participant on a domain that a Cyclone transport in this process has already configured.
+/// A bare Cyclone participant on a domain that a Cyclone transport in this process has already
+/// configured.
 class RawParticipant {
  public:
-  explicit RawParticipant(std::uint32_t domain) : pp_(dds_create_participant(domain, nullptr, nullptr)) {
-    if (pp_ < 0) throw std::runtime_error(std::string("dds_create_participant: ") + dds_strretcode(pp_));
+  explicit RawParticipant(std::uint32_t domain)
+      : pp_(dds_create_participant(domain, nullptr, nullptr)) {
+    if (pp_ < 0)
+      throw std::runtime_error(std::string("dds_create_participant: ") + dds_strretcode(pp_));
   }
   ~RawParticipant() { dds_delete(pp_); }
   RawParticipant(const RawParticipant&) = delete;
@@ -393,7 +408,8 @@ class RawParticipant {
   dds_entity_t pp_;
 };
 
-/// ROS 2 defaults (rmw_qos_profile_default): reliable, volatile, keep last 10, shared, infinite lease and deadline.
+/// ROS 2 defaults (rmw_qos_profile_default): reliable, volatile, keep last 10, shared, infinite
+/// lease and deadline.
 dds_qos_t* ros_default_qos() {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
@@ -407,8 +423,8 @@ void status_as_ros_string(const std::string& vendor, std::uint32_t domain) {
   auto holder = make_transport("cyclonedds", options(domain, "cyclonedds", "test-domain-holder"));
   auto pub = make_transport(vendor, options(domain, vendor, "test-status-pub"));
   RawParticipant raw(domain);
-  const dds_entity_t topic =
-      dds_create_topic(raw.get(), &std_msgs_msg_dds__String__desc, "rt/beliefguard/status", nullptr, nullptr);
+  const dds_entity_t topic = dds_create_topic(raw.get(), &std_msgs_msg_dds__String__desc,
+                                              "rt/beliefguard/status", nullptr, nullptr);
   ASSERT_GT(topic, 0) << dds_strretcode(topic);
   dds_qos_t* qos = ros_default_qos();
   const dds_entity_t reader = dds_create_reader(raw.get(), topic, qos, nullptr);
@@ -425,20 +441,25 @@ void status_as_ros_string(const std::string& vendor, std::uint32_t domain) {
     dds_sample_info_t infos[8];
     const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
     for (dds_return_t i = 0; i < n; ++i)
-      if (infos[i].valid_data) seen.insert(static_cast<std_msgs_msg_dds__String_*>(samples[i])->data);
+      if (infos[i].valid_data)
+        seen.insert(static_cast<std_msgs_msg_dds__String_*>(samples[i])->data);
     if (n > 0) dds_return_loan(reader, samples, n);
   }
-  ASSERT_FALSE(seen.empty()) << "a ROS-default std_msgs/String reader did not match the " << vendor << " status writer";
+  ASSERT_FALSE(seen.empty()) << "a ROS-default std_msgs/String reader did not match the " << vendor
+                             << " status writer";
   std::set<std::string> sent;
   for (std::uint32_t i = 1; i <= seq; ++i) sent.insert(status(i).data);
   for (const std::string& s : seen) EXPECT_EQ(sent.count(s), 1U) << "unexpected status text " << s;
 }
 
 TEST(DdsTransport, StatusReadableAsRosStringFromFastDds) { status_as_ros_string("fastdds", 47); }
-TEST(DdsTransport, StatusReadableAsRosStringFromCycloneDds) { status_as_ros_string("cyclonedds", 48); }
+TEST(DdsTransport, StatusReadableAsRosStringFromCycloneDds) {
+  status_as_ros_string("cyclonedds", 48);
+}
 
-/// A ROS-default writer (volatile, infinite lease, shared) on the proposal topic, as an outside ROS 2 planner
-/// would publish: the ROS-facing readers of both vendors must match it — why they request no lease and no deadline.
+/// A ROS-default writer (volatile, infinite lease, shared) on the proposal topic, as an outside ROS
+/// 2 planner would publish: the ROS-facing readers of both vendors must match it — why they request
+/// no lease and no deadline.
 TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
   constexpr std::uint32_t kDomain = 49;
   auto cyclone = make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-cyclone-sub"));
@@ -468,26 +489,32 @@ TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
     for (ProposalMsg& m : cyclone->take_proposals()) at_cyclone.push_back(std::move(m));
     for (ProposalMsg& m : fast->take_proposals()) at_fast.push_back(std::move(m));
   }
-  ASSERT_FALSE(at_cyclone.empty()) << "the Cyclone transport's proposal reader did not match a ROS-default writer";
-  ASSERT_FALSE(at_fast.empty()) << "the Fast DDS transport's proposal reader did not match a ROS-default writer";
+  ASSERT_FALSE(at_cyclone.empty())
+      << "the Cyclone transport's proposal reader did not match a ROS-default writer";
+  ASSERT_FALSE(at_fast.empty())
+      << "the Fast DDS transport's proposal reader did not match a ROS-default writer";
   const ProposalMsg expected{.step = 3, .joint_action = 5, .source = source};
   EXPECT_TRUE(fields(at_cyclone[0]) == fields(expected));
   EXPECT_TRUE(fields(at_fast[0]) == fields(expected));
 }
 
-// ---- what each transport announces: DCPSPublication as a Cyclone participant sees it --------------------------
+// ---- what each transport announces: DCPSPublication as a Cyclone participant sees it
+// --------------------------
 
 TEST(DdsTransport, AnnouncedTopicAndTypeNamesAreRos2Names) {
   constexpr std::uint32_t kDomain = 50;
-  auto cyclone = make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-announce-cyclone"));
+  auto cyclone =
+      make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-announce-cyclone"));
   auto fast = make_transport("fastdds", options(kDomain, "fastdds", "test-announce-fast"));
   RawParticipant raw(kDomain);
-  const dds_entity_t builtin = dds_create_reader(raw.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  const dds_entity_t builtin =
+      dds_create_reader(raw.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
   ASSERT_GT(builtin, 0) << dds_strretcode(builtin);
 
   std::map<std::string, std::string> expected;  // topic → type
   for (Topic t : kTopics) expected[topic_name(t)] = type_name(t);
-  std::map<std::string, std::set<std::string>> writers;  // topic → participant GUIDs announcing a writer
+  std::map<std::string, std::set<std::string>>
+      writers;  // topic → participant GUIDs announcing a writer
   std::vector<std::string> wrong;
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   auto complete = [&] {
@@ -513,31 +540,42 @@ TEST(DdsTransport, AnnouncedTopicAndTypeNamesAreRos2Names) {
   }
   EXPECT_TRUE(wrong.empty()) << wrong.front();
   for (const auto& [topic, type] : expected)
-    EXPECT_EQ(writers[topic].size(), 2U) << topic << ": a writer from each transport (Fast DDS and Cyclone DDS)";
+    EXPECT_EQ(writers[topic].size(), 2U)
+        << topic << ": a writer from each transport (Fast DDS and Cyclone DDS)";
 }
 
-/// Liveliness: a reader sees the writer of another participant alive, and notices when it goes away.
-void alive_writers_follow_peers(const std::string& from, const std::string& to, std::uint32_t domain) {
+/// Liveliness: a reader sees the writer of another participant alive, and notices when it goes
+/// away.
+void alive_writers_follow_peers(const std::string& from,
+                                const std::string& to,
+                                std::uint32_t domain) {
   auto sub = make_transport(to, options(domain, to, "test-live-sub"));
   sub->subscribe(Topic::kBelief);
   auto pub = make_transport(from, options(domain, from, "test-live-pub"));
   auto until = [&](auto done) {
     const auto deadline = std::chrono::steady_clock::now() + 8s;
-    while (!done(sub->alive_writers(Topic::kBelief)) && std::chrono::steady_clock::now() < deadline) sub->wait(100ms);
+    while (!done(sub->alive_writers(Topic::kBelief)) && std::chrono::steady_clock::now() < deadline)
+      sub->wait(100ms);
     return sub->alive_writers(Topic::kBelief);
   };
-  // Every transport writes every topic, so the reader's own participant contributes one live writer.
+  // Every transport writes every topic, so the reader's own participant contributes one live
+  // writer.
   pub->publish(belief(1));
-  EXPECT_EQ(until([](std::int32_t n) { return n == 2; }), 2) << "the peer's writer never became alive";
+  EXPECT_EQ(until([](std::int32_t n) { return n == 2; }), 2)
+      << "the peer's writer never became alive";
   pub.reset();
-  // Only the peer's departure is asserted: on a loaded machine (sanitizer builds under ctest -j2) the
-  // reader's own writer can miss a 1 s liveliness lease for a moment, so 0 is accepted too.
+  // Only the peer's departure is asserted: on a loaded machine (sanitizer builds under ctest -j2)
+  // the reader's own writer can miss a 1 s liveliness lease for a moment, so 0 is accepted too.
   EXPECT_LE(until([](std::int32_t n) { return n <= 1; }), 1)
       << "the peer's writer is still counted alive after it went away";
 }
 
-TEST(DdsTransport, AliveWritersFollowPeersFastDds) { alive_writers_follow_peers("fastdds", "fastdds", 51); }
-TEST(DdsTransport, AliveWritersFollowPeersCycloneDds) { alive_writers_follow_peers("cyclonedds", "cyclonedds", 52); }
+TEST(DdsTransport, AliveWritersFollowPeersFastDds) {
+  alive_writers_follow_peers("fastdds", "fastdds", 51);
+}
+TEST(DdsTransport, AliveWritersFollowPeersCycloneDds) {
+  alive_writers_follow_peers("cyclonedds", "cyclonedds", 52);
+}
 TEST(DdsTransport, AliveWritersFollowPeersFastDdsToCycloneDds) {
   alive_writers_follow_peers("fastdds", "cyclonedds", 53);
 }
@@ -545,14 +583,15 @@ TEST(DdsTransport, AliveWritersFollowPeersCycloneDdsToFastDds) {
   alive_writers_follow_peers("cyclonedds", "fastdds", 54);
 }
 
-
 /// Exclusive ownership of the belief topic: the strongest writer's samples reach the readers, and a
-/// writer that withdraws (and stops publishing) hands the topic over, although its participant stays
-/// alive: Cyclone DDS deletes the writer (it would otherwise keep it owner for as long as its lease
-/// holds); Fast DDS keeps it and the readers move on its missed 500 ms deadline. Its next publish takes
-/// the topic back.
-/// The withdrawing participant's own reader, which is how a replica hears the others' snapshots, follows too.
-void withdrawn_owner_hands_over(const std::string& writers, const std::string& reader, std::uint32_t domain) {
+/// writer that withdraws (and stops publishing) hands the topic over, although its participant
+/// stays alive: Cyclone DDS deletes the writer (it would otherwise keep it owner for as long as its
+/// lease holds); Fast DDS keeps it and the readers move on its missed 500 ms deadline. Its next
+/// publish takes the topic back. The withdrawing participant's own reader, which is how a replica
+/// hears the others' snapshots, follows too.
+void withdrawn_owner_hands_over(const std::string& writers,
+                                const std::string& reader,
+                                std::uint32_t domain) {
   TransportOptions strong_options = options(domain, writers, "test-strong");
   strong_options.belief_strength = 100;
   TransportOptions weak_options = options(domain, writers, "test-weak");
@@ -582,28 +621,36 @@ void withdrawn_owner_hands_over(const std::string& writers, const std::string& r
       weak->publish(tagged(step, 1));
       ++step;
       sub->wait(50ms);
-      for (const BeliefMsg& b : sub->take_beliefs()) ++(b.replica == 0 ? remote.strong : remote.weak);
+      for (const BeliefMsg& b : sub->take_beliefs())
+        ++(b.replica == 0 ? remote.strong : remote.weak);
       for (const BeliefMsg& b : strong->take_beliefs()) ++(b.replica == 0 ? own.strong : own.weak);
     }
     return std::pair{remote, own};
   };
   const auto never = [](const Seen&, const Seen&) { return false; };
   // Matching: until both readers get the strong writer's samples.
-  auto [remote0, own0] = phase(10s, true, [](const Seen& r, const Seen& o) { return r.strong >= 5 && o.strong >= 5; });
+  auto [remote0, own0] =
+      phase(10s, true, [](const Seen& r, const Seen& o) { return r.strong >= 5 && o.strong >= 5; });
   ASSERT_GE(remote0.strong, 5U) << "the strong writer's samples never reached the reader";
   ASSERT_GE(own0.strong, 5U);
   auto [remote1, own1] = phase(1500ms, true, never);
   EXPECT_GT(remote1.strong, 0U);
-  EXPECT_EQ(remote1.weak, 0U) << "exclusive ownership: the weaker writer's samples must be dropped while the owner writes";
+  EXPECT_EQ(remote1.weak, 0U)
+      << "exclusive ownership: the weaker writer's samples must be dropped while the owner writes";
   EXPECT_EQ(own1.weak, 0U);
 
   strong->withdraw(Topic::kBelief);
   const auto withdrawn = std::chrono::steady_clock::now();
-  auto [remote2, own2] = phase(8s, false, [](const Seen& r, const Seen& o) { return r.weak >= 3 && o.weak >= 3; });
-  EXPECT_GE(remote2.weak, 3U) << "the reader did not move to the next-strongest writer after the owner withdrew";
-  EXPECT_GE(own2.weak, 3U) << "the withdrawing participant's own reader did not hear the other writer";
+  auto [remote2, own2] =
+      phase(8s, false, [](const Seen& r, const Seen& o) { return r.weak >= 3 && o.weak >= 3; });
+  EXPECT_GE(remote2.weak, 3U)
+      << "the reader did not move to the next-strongest writer after the owner withdrew";
+  EXPECT_GE(own2.weak, 3U)
+      << "the withdrawing participant's own reader did not hear the other writer";
   std::cout << writers << " writers, " << reader << " reader: the other writer's samples flowed "
-            << std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - withdrawn).count()
+            << std::chrono::duration_cast<std::chrono::milliseconds>(
+                   std::chrono::steady_clock::now() - withdrawn)
+                   .count()
             << " ms after the owner withdrew\n";
 
   // Publishing again creates the writer anew; once it has matched it owns the topic again.
@@ -614,13 +661,18 @@ void withdrawn_owner_hands_over(const std::string& writers, const std::string& r
   EXPECT_EQ(remote4.weak, 0U) << "the re-created strongest writer did not take the topic back";
 }
 
-TEST(DdsTransport, WithdrawnOwnerHandsOverFastDds) { withdrawn_owner_hands_over("fastdds", "fastdds", 55); }
-TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDds) { withdrawn_owner_hands_over("cyclonedds", "cyclonedds", 56); }
+TEST(DdsTransport, WithdrawnOwnerHandsOverFastDds) {
+  withdrawn_owner_hands_over("fastdds", "fastdds", 55);
+}
+TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDds) {
+  withdrawn_owner_hands_over("cyclonedds", "cyclonedds", 56);
+}
 TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDdsToFastDds) {
   withdrawn_owner_hands_over("cyclonedds", "fastdds", 57);
 }
 
-// ---- the built-in QoS (no qos_file) is what the shipped profiles say ---------------------------------------
+// ---- the built-in QoS (no qos_file) is what the shipped profiles say
+// ---------------------------------------
 
 TEST(DdsQos, BuiltInDefaultsAreTheCycloneProfile) {
   const std::string file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
@@ -656,10 +708,13 @@ TEST(DdsQos, ABadCycloneProfileAttributeNamesTheFileAndTheValue) {
   };
   const std::string zero = error_of("late_joiner_depth=\"0\"");
   EXPECT_NE(zero.find(path), std::string::npos) << zero;
-  EXPECT_NE(zero.find("late_joiner_depth=\"0\": expected a whole number of samples"), std::string::npos) << zero;
+  EXPECT_NE(zero.find("late_joiner_depth=\"0\": expected a whole number of samples"),
+            std::string::npos)
+      << zero;
   EXPECT_NE(error_of("late_joiner_depth=\"x\"").find("late_joiner_depth"), std::string::npos);
   EXPECT_NE(error_of("late_depth=\"1\"").find("unknown attribute late_depth"), std::string::npos);
-  EXPECT_NE(error_of("depth=\"infinite\"").find("depth=\"infinite\": expected a whole number"), std::string::npos);
+  EXPECT_NE(error_of("depth=\"infinite\"").find("depth=\"infinite\": expected a whole number"),
+            std::string::npos);
   EXPECT_EQ(error_of("late_joiner_depth=\"8\""), "");
 }
 
@@ -670,7 +725,8 @@ TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   ASSERT_EQ(factory->load_XML_profiles_file(file), ReturnCode_t::RETCODE_OK) << file;
   fdds::DomainParticipantQos pqos;
-  ASSERT_EQ(factory->get_participant_qos_from_profile("beliefguard.participant.loopback", pqos), ReturnCode_t::RETCODE_OK);
+  ASSERT_EQ(factory->get_participant_qos_from_profile("beliefguard.participant.loopback", pqos),
+            ReturnCode_t::RETCODE_OK);
   // Only to read the profiles: its own domain id, nothing is created on it.
   fdds::DomainParticipant* participant = factory->create_participant(55, pqos);
   ASSERT_NE(participant, nullptr);
@@ -682,7 +738,8 @@ TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
     SCOPED_TRACE(topic_name(t));
     const std::string name = detail::short_name(t);
     fdds::DataWriterQos w;
-    ASSERT_EQ(publisher->get_datawriter_qos_from_profile(name + ".writer", w), ReturnCode_t::RETCODE_OK);
+    ASSERT_EQ(publisher->get_datawriter_qos_from_profile(name + ".writer", w),
+              ReturnCode_t::RETCODE_OK);
     const fdds::DataWriterQos dw = detail::fastdds_default_writer_qos(t);
     EXPECT_EQ(dw.reliability().kind, w.reliability().kind);
     EXPECT_EQ(dw.durability().kind, w.durability().kind);
@@ -694,11 +751,13 @@ TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
     EXPECT_EQ(dw.liveliness().announcement_period, w.liveliness().announcement_period);
     EXPECT_EQ(dw.deadline().period, w.deadline().period);
     EXPECT_EQ(dw.publish_mode().kind, w.publish_mode().kind);
-    EXPECT_EQ(dw.reliable_writer_qos().times.heartbeatPeriod, w.reliable_writer_qos().times.heartbeatPeriod);
+    EXPECT_EQ(dw.reliable_writer_qos().times.heartbeatPeriod,
+              w.reliable_writer_qos().times.heartbeatPeriod);
     EXPECT_TRUE(dw == w) << "another writer QoS differs";
 
     fdds::DataReaderQos r;
-    ASSERT_EQ(subscriber->get_datareader_qos_from_profile(name + ".reader", r), ReturnCode_t::RETCODE_OK);
+    ASSERT_EQ(subscriber->get_datareader_qos_from_profile(name + ".reader", r),
+              ReturnCode_t::RETCODE_OK);
     const fdds::DataReaderQos dr = detail::fastdds_default_reader_qos(t);
     EXPECT_EQ(dr.reliability().kind, r.reliability().kind);
     EXPECT_EQ(dr.durability().kind, r.durability().kind);
@@ -715,7 +774,8 @@ TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
 }
 
 // Without a qos_file the transport runs on those defaults (and the 4 MiB receive buffers): its own
-// reader gets its writer's sample (same participant, so no discovery is needed in a bare namespace).
+// reader gets its writer's sample (same participant, so no discovery is needed in a bare
+// namespace).
 TEST(DdsQos, FastDdsRunsWithoutAQosFile) {
   TransportOptions o;
   o.domain = 56;

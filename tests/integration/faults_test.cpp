@@ -1,6 +1,6 @@
-// Faults of the distributed mission (issue 5): a dead agent, a crashed arbiter, an unsafe planner and
-// a misbehaving participant. First every service in one process over the in-memory transport (the
-// faults at exact points); then real processes through `beliefguard run --fault` over DDS.
+// Faults of the distributed mission (issue 5): a dead agent, a crashed arbiter, an unsafe planner
+// and a misbehaving participant. First every service in one process over the in-memory transport
+// (the faults at exact points); then real processes through `beliefguard run --fault` over DDS.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,14 +31,14 @@
 #include "world_node.hpp"
 
 #ifdef BELIEFGUARD_FAULTS_WITH_DDS
+#include <signal.h>
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <set>
-
-#include <signal.h>
-#include <sys/wait.h>
 
 #include "beliefguard/grid/nominal_planner.hpp"
 #include "cli_runner.hpp"
@@ -49,9 +49,12 @@ namespace {
 
 using namespace std::chrono_literals;
 
-const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
+const std::filesystem::path kScenarios =
+    std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
 
-GridScenario scenario(const std::string& name) { return load_scenario((kScenarios / (name + ".yaml")).string()); }
+GridScenario scenario(const std::string& name) {
+  return load_scenario((kScenarios / (name + ".yaml")).string());
+}
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> out;
@@ -67,7 +70,8 @@ bool is_decision(const std::string& line) { return json_field(line, "command").h
 /// poll in which `dies` first holds.
 class Mortal final : public Node {
  public:
-  Mortal(std::unique_ptr<Node> inner, std::function<bool()> dies) : inner_(std::move(inner)), dies_(std::move(dies)) {}
+  Mortal(std::unique_ptr<Node> inner, std::function<bool()> dies)
+      : inner_(std::move(inner)), dies_(std::move(dies)) {}
   void poll(Clock::time_point now) override {
     if (dead_) return;
     inner_->poll(now);
@@ -91,7 +95,8 @@ class Mortal final : public Node {
 /// `crash_step`: that sample and everything after never leave.
 class CrashBeforeCommand final : public transport::Transport {
  public:
-  CrashBeforeCommand(transport::Transport& inner, std::uint32_t crash_step) : inner_(inner), crash_step_(crash_step) {}
+  CrashBeforeCommand(transport::Transport& inner, std::uint32_t crash_step)
+      : inner_(inner), crash_step_(crash_step) {}
   void publish(const transport::SensingMsg& m) override { inner_.publish(m); }
   void publish(const transport::ObservationMsg& m) override {
     if (!crashed_) inner_.publish(m);
@@ -111,14 +116,20 @@ class CrashBeforeCommand final : public transport::Transport {
   }
   void subscribe(transport::Topic t) override { inner_.subscribe(t); }
   std::vector<transport::SensingMsg> take_sensing() override { return inner_.take_sensing(); }
-  std::vector<transport::ObservationMsg> take_observations() override { return inner_.take_observations(); }
+  std::vector<transport::ObservationMsg> take_observations() override {
+    return inner_.take_observations();
+  }
   std::vector<transport::BeliefMsg> take_beliefs() override { return inner_.take_beliefs(); }
   std::vector<transport::ProposalMsg> take_proposals() override { return inner_.take_proposals(); }
   std::vector<transport::CommandMsg> take_commands() override { return inner_.take_commands(); }
-  std::vector<transport::ActuationMsg> take_actuations() override { return inner_.take_actuations(); }
+  std::vector<transport::ActuationMsg> take_actuations() override {
+    return inner_.take_actuations();
+  }
   std::vector<transport::StatusMsg> take_status() override { return inner_.take_status(); }
   bool wait(std::chrono::milliseconds timeout) override { return inner_.wait(timeout); }
-  transport::ReceiveCounters counters(transport::Topic t) const override { return inner_.counters(t); }
+  transport::ReceiveCounters counters(transport::Topic t) const override {
+    return inner_.counters(t);
+  }
   std::string vendor() const override { return inner_.vendor(); }
   bool crashed() const { return crashed_; }
 
@@ -160,7 +171,9 @@ class Cluster {
 
   const grid::GridModel& model() const { return mission_->grid(); }
   const sim::GridMissionModel& mission() const { return *mission_; }
-  std::unique_ptr<transport::MemoryTransport> endpoint(const std::string& name) { return bus_->endpoint(name); }
+  std::unique_ptr<transport::MemoryTransport> endpoint(const std::string& name) {
+    return bus_->endpoint(name);
+  }
 
   using Make = std::function<std::unique_ptr<Node>(transport::Transport&)>;
   using Wrap = std::function<std::unique_ptr<transport::Transport>(transport::Transport&)>;
@@ -176,7 +189,8 @@ class Cluster {
     raw->thread = std::thread([this, raw] {
       RunLoopOptions loop;
       loop.idle_timeout = 40s;
-      raw->code = run_node(*raw->node, raw->wrapper ? *raw->wrapper : *raw->endpoint, loop, nullptr, stop_);
+      raw->code =
+          run_node(*raw->node, raw->wrapper ? *raw->wrapper : *raw->endpoint, loop, nullptr, stop_);
     });
     return *raw;
   }
@@ -303,7 +317,9 @@ Services spawn_services(Cluster& c, const FaultSetup& s) {
   return out;
 }
 
-agents::AgentNode* spawn_agent(Cluster& c, const std::string& name, const std::function<bool(agents::AgentNode&)>& dies = nullptr) {
+agents::AgentNode* spawn_agent(Cluster& c,
+                               const std::string& name,
+                               const std::function<bool(agents::AgentNode&)>& dies = nullptr) {
   agents::AgentNode* agent = nullptr;
   c.spawn("agent-" + name, [&](transport::Transport& t) -> std::unique_ptr<Node> {
     agents::AgentOptions o;
@@ -335,7 +351,8 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   agents::AgentNode* uav = nullptr;
   for (const grid::RobotSpec& r : sc.params.robots) {
     if (r.name == "uav")
-      uav = spawn_agent(c, r.name, [](agents::AgentNode& a) { return a.actuations_published() >= kDeath; });
+      uav = spawn_agent(c, r.name,
+                        [](agents::AgentNode& a) { return a.actuations_published() >= kDeath; });
     else
       spawn_agent(c, r.name);
   }
@@ -355,7 +372,8 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
       10s))
       << log.str();
   const auto noticed = Clock::now() - died;
-  EXPECT_LT(noticed, setup.agent_lease + 2s) << "the loss must be noticed within the lease, not the step deadline";
+  EXPECT_LT(noticed, setup.agent_lease + 2s)
+      << "the loss must be noticed within the lease, not the step deadline";
   std::this_thread::sleep_for(500ms);  // dead for a while: still nothing but the fallback
   (void)uav;
   // Restart: a new process with the same name; it catches up from the (replayed) history.
@@ -364,13 +382,15 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   c.join();
 
   const grid::GridModel& model = c.model();
-  const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, setup.seed);
+  const sim::MissionResult ref =
+      sim::run_mission(model, sc.mission, sim::Policy::kFilter, setup.seed);
   ASSERT_GT(ref.steps, kDeath + 2);
   EXPECT_NE(svc.world->outcome(), "aborted");
   EXPECT_FALSE(svc.world->outcome().empty());
   const std::vector<std::uint32_t>& commanded = arbiter->commanded();
   ASSERT_GT(commanded.size(), kDeath + 1);
-  for (std::uint32_t t = 0; t < kDeath; ++t) EXPECT_EQ(commanded[t], ref.steps_taken[t].taken) << "step " << t;
+  for (std::uint32_t t = 0; t < kDeath; ++t)
+    EXPECT_EQ(commanded[t], ref.steps_taken[t].taken) << "step " << t;
   const std::size_t fallback = sc.mission.fallback.value_or(0);
   EXPECT_EQ(commanded[kDeath], fallback);
   // What the world executed is what the arbiter commanded, step for step (nothing executed twice,
@@ -378,7 +398,8 @@ TEST(FaultsInProcess, DeadAgentGetsTheFallbackWithItsNameAndTheMissionResumesAft
   EXPECT_EQ((*svc.executed).size(), commanded.size());
   for (std::size_t t = 0; t < std::min(commanded.size(), (*svc.executed).size()); ++t)
     EXPECT_EQ((*svc.executed)[t], commanded[t]) << "step " << t;
-  EXPECT_EQ(restarted->stale_commands(), kDeath) << "the restarted agent must drop the commands of closed steps";
+  EXPECT_EQ(restarted->stale_commands(), kDeath)
+      << "the restarted agent must drop the commands of closed steps";
   EXPECT_GT(restarted->actuations_published(), 0u);
 
   const std::vector<std::string> lines = lines_of(log.str());
@@ -457,7 +478,8 @@ TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestarte
   c.replay();
   c.join();
 
-  const sim::MissionResult ref = sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
+  const sim::MissionResult ref =
+      sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
   EXPECT_EQ(svc.world->outcome(), sim::to_string(ref.outcome));
   ASSERT_EQ((*svc.executed).size(), ref.steps_taken.size());
   for (std::size_t t = 0; t < ref.steps_taken.size(); ++t)
@@ -511,14 +533,18 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
         return w;
       });
   ASSERT_TRUE(c.wait_for([&] { return mortal && mortal->dead(); }, 30s));
-  std::this_thread::sleep_for(300ms);  // dead for a while: the planner keeps re-sending its proposal
+  std::this_thread::sleep_for(
+      300ms);  // dead for a while: the planner keeps re-sending its proposal
   std::size_t sent_before_restart = 0;
-  for (const transport::CommandMsg& cmd : c.commands()) sent_before_restart += cmd.step == kCrash ? 1 : 0;
+  for (const transport::CommandMsg& cmd : c.commands())
+    sent_before_restart += cmd.step == kCrash ? 1 : 0;
   EXPECT_EQ(sent_before_restart, between_log_and_command ? 0u : 1u);
   const std::string before = first_log.str();
   std::istringstream in(before);
-  const DecisionLogState state = read_decision_log(in, "decisions.jsonl", c.model().joint_actions().size());
-  ASSERT_EQ(state.decisions.size(), kCrash + 1) << "the line of step " << kCrash << " is written before its command";
+  const DecisionLogState state =
+      read_decision_log(in, "decisions.jsonl", c.model().joint_actions().size());
+  ASSERT_EQ(state.decisions.size(), kCrash + 1)
+      << "the line of step " << kCrash << " is written before its command";
   std::ostringstream second_log;
   ArbiterService* second = nullptr;
   c.spawn("arbiter", [&](transport::Transport& t) -> std::unique_ptr<Node> {
@@ -530,7 +556,8 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   c.replay();
   c.join();
 
-  const sim::MissionResult ref = sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
+  const sim::MissionResult ref =
+      sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
   ASSERT_GT(ref.steps, kCrash + 2);
   EXPECT_EQ(svc.world->outcome(), sim::to_string(ref.outcome));
   EXPECT_EQ((*svc.executed).size(), ref.steps_taken.size());
@@ -551,7 +578,8 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   ASSERT_EQ(decisions.size(), ref.steps_taken.size());
   for (std::size_t t = 0; t < decisions.size(); ++t) {
     EXPECT_EQ(json_field(decisions[t], "step"), std::to_string(t));
-    EXPECT_EQ(json_field(decisions[t], "command"), std::to_string(ref.steps_taken[t].taken)) << "step " << t;
+    EXPECT_EQ(json_field(decisions[t], "command"), std::to_string(ref.steps_taken[t].taken))
+        << "step " << t;
     EXPECT_EQ(json_field(decisions[t], "fallback"), "false") << "step " << t;
   }
   EXPECT_EQ(json_field(lines.back(), "event"), "end");
@@ -565,7 +593,8 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   std::size_t crash_step_commands = 0;
   for (const transport::CommandMsg& cmd : c.commands()) {
     ASSERT_LT(cmd.step, decisions.size());
-    EXPECT_EQ(json_field(decisions[cmd.step], "command"), std::to_string(cmd.joint_action)) << "step " << cmd.step;
+    EXPECT_EQ(json_field(decisions[cmd.step], "command"), std::to_string(cmd.joint_action))
+        << "step " << cmd.step;
     // Re-sent from the log or not, a command carries the mission and what each robot executes.
     EXPECT_EQ(cmd.mission, c.mission().identity()) << "step " << cmd.step;
     EXPECT_EQ(cmd.local_actions, local_actions(c.mission(), cmd.joint_action))
@@ -577,8 +606,12 @@ void arbiter_crash_resumes(bool between_log_and_command, std::uint64_t seed) {
   for (const auto& p : c.procs()) EXPECT_EQ(p->code, p->node.get() == mortal ? 137 : 0) << p->name;
 }
 
-TEST(FaultsInProcess, ArbiterKilledAfterACommandResumesFromTheLog) { arbiter_crash_resumes(false, 2); }
-TEST(FaultsInProcess, ArbiterKilledBetweenLogLineAndCommandResumesFromTheLog) { arbiter_crash_resumes(true, 3); }
+TEST(FaultsInProcess, ArbiterKilledAfterACommandResumesFromTheLog) {
+  arbiter_crash_resumes(false, 2);
+}
+TEST(FaultsInProcess, ArbiterKilledBetweenLogLineAndCommandResumesFromTheLog) {
+  arbiter_crash_resumes(true, 3);
+}
 
 TEST(FaultsInProcess, UnsafeProposalsAreEveryOneReplacedAndLogged) {
   GridScenario sc = scenario("subt-12x12");
@@ -606,13 +639,15 @@ TEST(FaultsInProcess, UnsafeProposalsAreEveryOneReplacedAndLogged) {
     EXPECT_EQ(json_field(line, "constraint_violation"), "false") << line;
     if (json_field(line, "source") != "unsafe-planner") continue;
     ++unsafe;
-    EXPECT_EQ(std::stoul(json_field(line, "step").value_or("1")) % 2, 0u) << "only every 2nd step: " << line;
+    EXPECT_EQ(std::stoul(json_field(line, "step").value_or("1")) % 2, 0u)
+        << "only every 2nd step: " << line;
     EXPECT_EQ(json_field(line, "proposal_admissible"), "false") << line;
     EXPECT_EQ(json_field(line, "filtered"), "true") << line;
     EXPECT_NE(json_field(line, "command"), json_field(line, "proposed")) << line;
     if (json_field(line, "feasible") == "true") {
       // Algorithm 3 replaced it with an admissible action, and says so.
-      EXPECT_NE(json_field(line, "reason").value_or("").find("nominal rejected"), std::string::npos) << line;
+      EXPECT_NE(json_field(line, "reason").value_or("").find("nominal rejected"), std::string::npos)
+          << line;
     }
   }
   EXPECT_GT(unsafe, 3u) << "the planner must have proposed unsafe actions";
@@ -633,7 +668,8 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
   const std::string d1 =
       R"({"step":1,"proposed":null,"source":null,"command":0,"moves":[],"fallback":true,"filtered":true,)"
       R"("feasible":null,"reason":"inconsistent: x","belief_digest":null,"digests":{}})";
-  std::istringstream good(start + "\n" + d0 + "\n" + R"({"event":"agent_lost","agent":"uav","step":1})" + "\n" + d1 + "\n");
+  std::istringstream good(start + "\n" + d0 + "\n" +
+                          R"({"event":"agent_lost","agent":"uav","step":1})" + "\n" + d1 + "\n");
   const DecisionLogState s = read_decision_log(good, "log", 125);
   ASSERT_EQ(s.decisions.size(), 2u);
   EXPECT_EQ(s.seed, 3u);
@@ -654,12 +690,14 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of(start + "\n" + d1 + "\n").find("log:2: step 1 where step 0 was expected"), std::string::npos);
+  EXPECT_NE(error_of(start + "\n" + d1 + "\n").find("log:2: step 1 where step 0 was expected"),
+            std::string::npos);
   EXPECT_NE(error_of(d0 + "\n").find("log:1: the start line must come first"), std::string::npos);
   EXPECT_NE(error_of(start + "\nnot json\n").find("log:2: not a JSON object"), std::string::npos);
   std::string big = d0;
   big.replace(big.find("\"command\":5"), 11, "\"command\":500");
-  EXPECT_NE(error_of(start + "\n" + big + "\n").find("joint action 500 out of range"), std::string::npos);
+  EXPECT_NE(error_of(start + "\n" + big + "\n").find("joint action 500 out of range"),
+            std::string::npos);
   EXPECT_EQ(complete_prefix("a\nb\npartial"), 4u);
   EXPECT_EQ(complete_prefix("a\n"), 2u);
   EXPECT_EQ(complete_prefix("partial"), 0u);
@@ -675,9 +713,9 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
   EXPECT_THROW(ArbiterService(*mission, o, *endpoint, &out, &s), std::invalid_argument);
 }
 
-
 #ifdef BELIEFGUARD_FAULTS_WITH_DDS
-// ---- Real processes: `beliefguard run` over DDS on loopback, faults injected by the launcher -----------
+// ---- Real processes: `beliefguard run` over DDS on loopback, faults injected by the launcher
+// -----------
 
 namespace fs = std::filesystem;
 
@@ -699,7 +737,9 @@ struct RealRun {
   fs::path out;
   std::vector<std::string> log;        // decisions.jsonl, every line
   std::vector<std::string> decisions;  // its decision lines
-  std::string text(const std::string& process) const { return testing::slurp(out / (process + ".log")); }
+  std::string text(const std::string& process) const {
+    return testing::slurp(out / (process + ".log"));
+  }
 };
 
 /// A scratch folder of executables for BELIEFGUARD_BIN_DIR: the real ones, with `planner_args`
@@ -708,27 +748,31 @@ fs::path bin_dir_with_planner_args(const std::string& name, const std::string& p
   const fs::path real = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
   const fs::path dir = scratch() / ("bin-" + name);
   fs::create_directories(dir);
-  for (const char* exe : {"beliefguard-world", "beliefguard-agent", "beliefguard-belief", "beliefguard-arbiter"}) {
+  for (const char* exe :
+       {"beliefguard-world", "beliefguard-agent", "beliefguard-belief", "beliefguard-arbiter"}) {
     std::error_code ec;
     fs::remove(dir / exe, ec);
     fs::create_symlink(real / exe, dir / exe);
   }
   const fs::path planner = dir / "beliefguard-planner";
-  std::ofstream(planner) << "#!/bin/sh\nexec '" << (real / "beliefguard-planner").string() << "' \"$@\" " << planner_args
-                         << "\n";
+  std::ofstream(planner) << "#!/bin/sh\nexec '" << (real / "beliefguard-planner").string()
+                         << "' \"$@\" " << planner_args << "\n";
   fs::permissions(planner, fs::perms::owner_all);
   return dir;
 }
 
-RealRun run_real(const std::string& name, const std::string& args, const std::optional<fs::path>& bin_dir = {},
+RealRun run_real(const std::string& name,
+                 const std::string& args,
+                 const std::optional<fs::path>& bin_dir = {},
                  const std::string& scenario_file = kScenario) {
   RealRun r;
   r.out = scratch() / ("faults-" + name);
   fs::remove_all(r.out);
   if (bin_dir) ::setenv("BELIEFGUARD_BIN_DIR", bin_dir->c_str(), 1);
   // A generous step deadline: only the injected faults may cause fallbacks, not a loaded machine.
-  r.cli = testing::run_cli("run --scenario " + scenario_file + " --step-timeout-ms 30000 --timeout 150 --json --out " +
-                           r.out.string() + " " + args);
+  r.cli = testing::run_cli("run --scenario " + scenario_file +
+                           " --step-timeout-ms 30000 --timeout 150 --json --out " + r.out.string() +
+                           " " + args);
   if (bin_dir) ::unsetenv("BELIEFGUARD_BIN_DIR");
   const auto lines = r.cli.text_lines();
   if (!lines.empty()) r.summary = nlohmann::json::parse(lines.back(), nullptr, false);
@@ -779,13 +823,17 @@ std::string long_scenario(std::size_t steps) {
 }
 constexpr std::uint64_t kLongSeed = 4;
 
-void expect_decisions_are(const RealRun& r, const sim::MissionResult& ref, std::size_t from = 0,
+void expect_decisions_are(const RealRun& r,
+                          const sim::MissionResult& ref,
+                          std::size_t from = 0,
                           std::size_t to = static_cast<std::size_t>(-1)) {
   to = std::min({to, r.decisions.size(), ref.steps_taken.size()});
   for (std::size_t t = from; t < to; ++t) {
     EXPECT_EQ(json_field(r.decisions[t], "step"), std::to_string(t));
-    EXPECT_EQ(json_field(r.decisions[t], "command"), std::to_string(ref.steps_taken[t].taken)) << "step " << t;
-    EXPECT_EQ(json_field(r.decisions[t], "proposed"), std::to_string(ref.steps_taken[t].proposed)) << "step " << t;
+    EXPECT_EQ(json_field(r.decisions[t], "command"), std::to_string(ref.steps_taken[t].taken))
+        << "step " << t;
+    EXPECT_EQ(json_field(r.decisions[t], "proposed"), std::to_string(ref.steps_taken[t].proposed))
+        << "step " << t;
   }
 }
 
@@ -795,9 +843,10 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
   ASSERT_FALSE(file.empty());
   const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
   ASSERT_EQ(ref.steps, 600u);
-  const RealRun r = run_real("agent", "--dds fastdds --domain 150 --seed " + std::to_string(kLongSeed) +
-                                          " --fault kill:agent-uav@step=" + std::to_string(kKillStep) +
-                                          " --fault restart:agent-uav@after=3000",
+  const RealRun r = run_real("agent",
+                             "--dds fastdds --domain 150 --seed " + std::to_string(kLongSeed) +
+                                 " --fault kill:agent-uav@step=" + std::to_string(kKillStep) +
+                                 " --fault restart:agent-uav@after=3000",
                              std::nullopt, file);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   const std::string outcome = r.summary.value("outcome", "none");
@@ -808,7 +857,8 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
     if (event == "agent_lost" && !lost) {
       lost = i;
       EXPECT_EQ(json_field(r.log[i], "agent"), "uav");
-      // Silent since its last heartbeat (≤ 250 ms before the kill): the lease, not the 30 s deadline.
+      // Silent since its last heartbeat (≤ 250 ms before the kill): the lease, not the 30 s
+      // deadline.
       const std::uint64_t silent = std::stoull(json_field(r.log[i], "silent_ms").value_or("0"));
       EXPECT_LT(silent, 3500u) << r.log[i];
       std::cout << "agent loss noticed " << silent << " ms after its last heartbeat\n";
@@ -824,7 +874,9 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
     if (!is_decision(r.log[i])) continue;
     ++decided;
     EXPECT_EQ(json_field(r.log[i], "fallback"), "true") << r.log[i];
-    EXPECT_NE(json_field(r.log[i], "reason").value_or("").find("lost: agent uav"), std::string::npos) << r.log[i];
+    EXPECT_NE(json_field(r.log[i], "reason").value_or("").find("lost: agent uav"),
+              std::string::npos)
+        << r.log[i];
   }
   for (std::size_t i = 0; i < r.decisions.size(); ++i)
     if (json_field(r.decisions[i], "fallback") == "true") {
@@ -837,7 +889,8 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
   // The restarted agent executed commands again but none of an earlier, closed step; the world
   // saw no actuation for a wrong step (an old command executed would be one).
   const std::string agent_log = r.text("agent-uav");
-  EXPECT_GE(number_before(agent_log, "stale commands not executed").value_or(0), kKillStep) << agent_log;
+  EXPECT_GE(number_before(agent_log, "stale commands not executed").value_or(0), kKillStep)
+      << agent_log;
   EXPECT_GT(number_before(agent_log, "actuations").value_or(0), 0u);
   const std::string world_log = r.text("world");
   EXPECT_EQ(number_before(world_log, "out of order"), 0u) << world_log;
@@ -854,18 +907,21 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
 }
 
 // Mixed vendors: a Cyclone writer serves its volatile history to a new Fast DDS reader, so the
-// restarted agent gets the earlier steps' sensing as a burst, each sample looking like the open step
-// until a later one arrives. It must execute none of their commands: the world sees no actuation for a
-// closed step (it saw hundreds before the agent waited for the open step's sensing to come again).
-// Past step 1000, where the world's status history no longer reaches back to step 0: before that a
-// restarted agent can still take step 0 from the burst for the open step (docs/limits.md).
+// restarted agent gets the earlier steps' sensing as a burst, each sample looking like the open
+// step until a later one arrives. It must execute none of their commands: the world sees no
+// actuation for a closed step (it saw hundreds before the agent waited for the open step's sensing
+// to come again). Past step 1000, where the world's status history no longer reaches back to step
+// 0: before that a restarted agent can still take step 0 from the burst for the open step
+// (docs/limits.md).
 TEST(FaultsRealProcesses, AgentRestartedOverMixedVendorsExecutesNoCommandOfAClosedStep) {
   const std::string file = long_scenario(1800);
   ASSERT_FALSE(file.empty());
   const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
-  const RealRun r = run_real("agent-mixed", "--dds mixed --domain 157 --seed " + std::to_string(kLongSeed) +
-                                                " --fault kill:agent-uav@step=1300 --fault restart:agent-uav@after=1500",
-                             std::nullopt, file);
+  const RealRun r =
+      run_real("agent-mixed",
+               "--dds mixed --domain 157 --seed " + std::to_string(kLongSeed) +
+                   " --fault kill:agent-uav@step=1300 --fault restart:agent-uav@after=1500",
+               std::nullopt, file);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   EXPECT_EQ(r.summary.value("outcome", "none"), sim::to_string(ref.outcome));
   const std::string world_log = r.text("world");
@@ -885,9 +941,10 @@ TEST(FaultsRealProcesses, ArbiterKilledAndRestartedResumesFromTheLogAndTheMissio
   ASSERT_FALSE(file.empty());
   const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
   ASSERT_EQ(ref.steps, 400u);
-  const RealRun r = run_real("arbiter", "--dds cyclonedds --domain 151 --seed " + std::to_string(kLongSeed) +
-                                            " --fault kill:arbiter@step=" + std::to_string(kKillStep) +
-                                            " --fault restart:arbiter@after=1500",
+  const RealRun r = run_real("arbiter",
+                             "--dds cyclonedds --domain 151 --seed " + std::to_string(kLongSeed) +
+                                 " --fault kill:arbiter@step=" + std::to_string(kKillStep) +
+                                 " --fault restart:arbiter@after=1500",
                              std::nullopt, file);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   EXPECT_EQ(r.summary.value("outcome", "none"), sim::to_string(ref.outcome));
@@ -952,8 +1009,9 @@ TEST(FaultsRealProcesses, PaperLookaheadInARealRunIsSimulates) {
   RealRun r;
   r.out = scratch() / "faults-paper";
   fs::remove_all(r.out);
-  r.cli = testing::run_cli("run --scenario " + file.string() + " --dds cyclonedds --domain 154 --seed " +
-                           std::to_string(kSeed) + " --step-timeout-ms 30000 --timeout 150 --json --out " + r.out.string());
+  r.cli = testing::run_cli("run --scenario " + file.string() +
+                           " --dds cyclonedds --domain 154 --seed " + std::to_string(kSeed) +
+                           " --step-timeout-ms 30000 --timeout 150 --json --out " + r.out.string());
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   const nlohmann::json last = nlohmann::json::parse(r.cli.text_lines().back());
   EXPECT_EQ(last["outcome"], sim::to_string(ref.outcome));
@@ -1006,8 +1064,10 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
   std::atomic<bool> finished{false};
   RealRun r;
   std::thread run([&] {
-    r = run_real("external", "--dds cyclonedds --domain " + std::to_string(kDomain) + " --seed " + std::to_string(kSeed),
-                 bin_dir_with_planner_args("external", "--source external"));
+    r = run_real(
+        "external",
+        "--dds cyclonedds --domain " + std::to_string(kDomain) + " --seed " + std::to_string(kSeed),
+        bin_dir_with_planner_args("external", "--source external"));
     finished = true;
   });
   std::optional<transport::ProposalMsg> last;
@@ -1047,7 +1107,8 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
   }
   EXPECT_GE(proposals, ref.steps);  // + the final belief's, which nobody decides
   EXPECT_LE(proposals, ref.steps + 1);
-  EXPECT_EQ(number_before(r.text("planner"), "proposals"), 0u) << "the planner process must stay silent";
+  EXPECT_EQ(number_before(r.text("planner"), "proposals"), 0u)
+      << "the planner process must stay silent";
 }
 
 TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
@@ -1066,8 +1127,9 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   std::atomic<bool> finished{false};
   RealRun r;
   std::thread run([&] {
-    r = run_real("misbehaving", "--dds cyclonedds --domain " + std::to_string(kDomain) + " --seed " +
-                                    std::to_string(kLongSeed),
+    r = run_real("misbehaving",
+                 "--dds cyclonedds --domain " + std::to_string(kDomain) + " --seed " +
+                     std::to_string(kLongSeed),
                  std::nullopt, file);
     finished = true;
   });
@@ -1106,7 +1168,8 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
       if (m.agent >= model.num_robots() || !local_observation(*mission, m, nullptr)) continue;
       if (m.step > open + 1 || m.step + 1 < open) continue;
       auto& held = seen[m.step];
-      if (std::any_of(held.begin(), held.end(), [&](const auto& o) { return o.agent == m.agent; })) continue;
+      if (std::any_of(held.begin(), held.end(), [&](const auto& o) { return o.agent == m.agent; }))
+        continue;
       held.push_back(m);
       if (!inject || m.step % 4 != 0) continue;
       t->publish(m);  // duplicated at once
@@ -1119,10 +1182,11 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
             t->publish(old);
             ++copies;
           }
-        // No well-formed forgery far ahead: that is not a delayed, duplicated, reordered or malformed
-        // sample but a spoofed agent, and it is not harmless yet — inside a replica's window it makes
-        // the replicas diverge (the arbiter detects it: fallback), and to a replica that is catching up
-        // it looks like proof of lost inputs (it chases snapshots). Only authenticated agents stop it.
+        // No well-formed forgery far ahead: that is not a delayed, duplicated, reordered or
+        // malformed sample but a spoofed agent, and it is not harmless yet — inside a replica's
+        // window it makes the replicas diverge (the arbiter detects it: fallback), and to a replica
+        // that is catching up it looks like proof of lost inputs (it chases snapshots). Only
+        // authenticated agents stop it.
         transport::ObservationMsg bad = m;
         bad.agent = 9;  // no such robot in the scenario (the wire allows it)
         t->publish(bad);
@@ -1161,8 +1225,8 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
     }
   }
   run.join();
-  std::cout << "sent " << copies << " copies, " << far_ahead << " far ahead, " << misfit << " misfits, " << invalid
-            << " invalid, " << other << " on other topics\n";
+  std::cout << "sent " << copies << " copies, " << far_ahead << " far ahead, " << misfit
+            << " misfits, " << invalid << " invalid, " << other << " on other topics\n";
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   ASSERT_GT(copies, 20u) << "the participant must actually have misbehaved";
   // The mission is simulate's, step for step; every process finished normally.
@@ -1176,29 +1240,45 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   const std::uint64_t world_resends = number_before(r.text("world"), "times").value_or(0);
   std::uint64_t agent_resends = 0;
   for (const grid::RobotSpec& robot : sc.params.robots)
-    agent_resends += number_before(r.text("agent-" + robot.name), "re-sent unconfirmed").value_or(0);
+    agent_resends +=
+        number_before(r.text("agent-" + robot.name), "re-sent unconfirmed").value_or(0);
   for (const char* name : {"belief-0", "belief-1"}) {
     SCOPED_TRACE(name);
     const std::string replica = r.text(name);
     const std::string exit_line = replica.substr(std::min(replica.size(), replica.rfind("exit ")));
-    EXPECT_EQ(number_before(exit_line, "accepted"), (ref.steps + 1) * model.num_robots()) << exit_line;
+    EXPECT_EQ(number_before(exit_line, "accepted"), (ref.steps + 1) * model.num_robots())
+        << exit_line;
     EXPECT_EQ(number_before(exit_line, "malformed"), misfit) << exit_line;
     EXPECT_EQ(number_before(exit_line, "out of order"), far_ahead) << exit_line;
     EXPECT_GE(number_before(exit_line, "duplicate").value_or(0), copies) << exit_line;
-    EXPECT_LE(number_before(exit_line, "duplicate").value_or(0), copies + world_resends * model.num_robots() + agent_resends)
+    EXPECT_LE(number_before(exit_line, "duplicate").value_or(0),
+              copies + world_resends * model.num_robots() + agent_resends)
         << exit_line;
     EXPECT_EQ(number_before(exit_line, "updates"), ref.steps + 1) << exit_line;
   }
 }
 
-/// Starts one of the mission's executables by hand, beside a `beliefguard run` on `domain` (the same
-/// common flags the launcher gives its own processes); its output goes to `log`.
-pid_t start_beside(const std::string& exe, std::uint32_t domain, const std::string& scenario_file,
-                   const std::vector<std::string>& extra, const fs::path& log) {
+/// Starts one of the mission's executables by hand, beside a `beliefguard run` on `domain` (the
+/// same common flags the launcher gives its own processes); its output goes to `log`.
+pid_t start_beside(const std::string& exe,
+                   std::uint32_t domain,
+                   const std::string& scenario_file,
+                   const std::vector<std::string>& extra,
+                   const fs::path& log) {
   const fs::path bin = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
-  std::vector<std::string> argv{(bin / exe).string(), "--scenario", scenario_file, "--seed",
-                                std::to_string(kLongSeed), "--dds", "fastdds", "--domain", std::to_string(domain),
-                                "--step-timeout-ms", "30000", "--loopback", "--qos",
+  std::vector<std::string> argv{(bin / exe).string(),
+                                "--scenario",
+                                scenario_file,
+                                "--seed",
+                                std::to_string(kLongSeed),
+                                "--dds",
+                                "fastdds",
+                                "--domain",
+                                std::to_string(domain),
+                                "--step-timeout-ms",
+                                "30000",
+                                "--loopback",
+                                "--qos",
                                 std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return testing::spawn_to_file(argv, log, true);
@@ -1212,12 +1292,18 @@ void stop(pid_t pid) {
 
 /// `beliefguard run` over Fast DDS on `domain` with one more process started by hand beside it
 /// (`exe` with `extra` flags; its output in `log`), stopped when the run is over.
-RealRun run_with_one_more(const std::string& name, std::uint32_t domain, const std::string& scenario_file,
-                          const std::string& exe, const std::vector<std::string>& extra, const fs::path& log) {
+RealRun run_with_one_more(const std::string& name,
+                          std::uint32_t domain,
+                          const std::string& scenario_file,
+                          const std::string& exe,
+                          const std::vector<std::string>& extra,
+                          const fs::path& log) {
   const pid_t more = start_beside(exe, domain, scenario_file, extra, log);
   EXPECT_GT(more, 0) << "cannot start " << exe;
-  RealRun r = run_real(name, "--dds fastdds --domain " + std::to_string(domain) + " --seed " + std::to_string(kLongSeed),
-                       std::nullopt, scenario_file);
+  RealRun r = run_real(
+      name,
+      "--dds fastdds --domain " + std::to_string(domain) + " --seed " + std::to_string(kLongSeed),
+      std::nullopt, scenario_file);
   if (more > 0) stop(more);
   return r;
 }
@@ -1249,13 +1335,16 @@ TEST(FaultsRealProcesses, TwoProcessesClaimingOneAgentGetTheFallbackFromThenOn) 
   const std::string file = long_scenario(400);
   ASSERT_FALSE(file.empty());
   const fs::path second_log = scratch() / "second-uav.log";
-  const RealRun r = run_with_one_more("clash", kDomain, file, "beliefguard-agent", {"--agent", "uav"}, second_log);
+  const RealRun r = run_with_one_more("clash", kDomain, file, "beliefguard-agent",
+                                      {"--agent", "uav"}, second_log);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   const std::optional<std::size_t> clash = first_event(r, "agent_clash");
-  ASSERT_TRUE(clash) << "the arbiter never noticed the second agent-uav\n" << testing::slurp(second_log);
+  ASSERT_TRUE(clash) << "the arbiter never noticed the second agent-uav\n"
+                     << testing::slurp(second_log);
   EXPECT_EQ(json_field(r.log[*clash], "agent"), "uav") << r.log[*clash];
   // Both incarnations are named: two distinct 16-digit hex ids.
-  EXPECT_TRUE(std::regex_search(r.log[*clash], std::regex(R"re("incarnations":\["[0-9a-f]{16}","[0-9a-f]{16}"\])re")))
+  EXPECT_TRUE(std::regex_search(
+      r.log[*clash], std::regex(R"re("incarnations":\["[0-9a-f]{16}","[0-9a-f]{16}"\])re")))
       << r.log[*clash];
   EXPECT_GT(expect_fallbacks_after(r, *clash, "two processes claim agent uav"), 300u)
       << "the clash is noticed early (both were heard through the 2 s start-up)";
@@ -1276,11 +1365,13 @@ TEST(FaultsRealProcesses, ASecondArbiterMakesEveryAgentTakeTheFallback) {
   const fs::path second_log = scratch() / "second-arbiter.log";
   const fs::path second_decisions = scratch() / "second-arbiter-decisions.jsonl";
   fs::remove(second_decisions);
-  const RealRun r = run_with_one_more("second-arbiter", kDomain, file, "beliefguard-arbiter",
-                                      {"--algorithm", "filter", "--decision-log", second_decisions.string()}, second_log);
+  const RealRun r = run_with_one_more(
+      "second-arbiter", kDomain, file, "beliefguard-arbiter",
+      {"--algorithm", "filter", "--decision-log", second_decisions.string()}, second_log);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   const std::optional<std::size_t> clash = first_event(r, "arbiter_clash");
-  ASSERT_TRUE(clash) << "the arbiter never noticed the second arbiter\n" << testing::slurp(second_log);
+  ASSERT_TRUE(clash) << "the arbiter never noticed the second arbiter\n"
+                     << testing::slurp(second_log);
   EXPECT_GT(expect_fallbacks_after(r, *clash, "two arbiters are alive"), 250u);
   for (const char* agent : {"agent-uav", "agent-flipper", "agent-segway"}) {
     const std::string log = r.text(agent);

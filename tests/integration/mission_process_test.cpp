@@ -14,20 +14,24 @@
 namespace beliefguard {
 namespace {
 
-const std::string kScenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
+const std::string kScenario =
+    std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 
-void expect_run_is_simulate(const std::string& vendor, std::uint32_t domain, std::uint64_t seed, std::uint32_t replicas) {
+void expect_run_is_simulate(const std::string& vendor,
+                            std::uint32_t domain,
+                            std::uint64_t seed,
+                            std::uint32_t replicas) {
   const GridScenario sc = load_scenario(kScenario);
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
-  const std::filesystem::path out = testing::scratch_dir() / ("run-" + vendor + "-" + std::to_string(domain));
-  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) +
-                                               " --dds " + vendor + " --domain " + std::to_string(domain) +
-                                               " --replicas " + std::to_string(replicas) +
-                                               // A generous step deadline: this test compares with simulate, so a
-                                               // slow sanitizer build on a loaded machine must not trigger fallbacks.
-                                               " --step-timeout-ms 30000 --timeout 90 --json --out " +
-                                               out.string());
+  const std::filesystem::path out =
+      testing::scratch_dir() / ("run-" + vendor + "-" + std::to_string(domain));
+  const testing::CliRun run = testing::run_cli(
+      "run --scenario " + kScenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
+      " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) +
+      // A generous step deadline: this test compares with simulate, so a
+      // slow sanitizer build on a loaded machine must not trigger fallbacks.
+      " --step-timeout-ms 30000 --timeout 90 --json --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto lines = run.lines();
   ASSERT_FALSE(lines.empty());
@@ -37,7 +41,8 @@ void expect_run_is_simulate(const std::string& vendor, std::uint32_t domain, std
   EXPECT_EQ(last["interventions"], ref.interventions);
   EXPECT_EQ(last["constraint_violations"], ref.constraint_violations);
   EXPECT_EQ(last["belief_safety_violations"], ref.belief_safety_violations);
-  EXPECT_EQ(last["processes"].size(), 3 + model.num_robots() + replicas);  // world, planner, arbiter
+  EXPECT_EQ(last["processes"].size(),
+            3 + model.num_robots() + replicas);  // world, planner, arbiter
   for (const auto& p : last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
   // The decision log is run_mission's, step for step.
   std::vector<nlohmann::json> decisions;

@@ -1,6 +1,7 @@
-// Belief replication in one process over the in-memory transport: re-publishing while waiting, a late
-// replica catching up from another replica's snapshot (and retrying when it missed the next step),
-// what it refuses to adopt, and a whole mission with a replica that joins mid-way and agrees bit for bit.
+// Belief replication in one process over the in-memory transport: re-publishing while waiting, a
+// late replica catching up from another replica's snapshot (and retrying when it missed the next
+// step), what it refuses to adopt, and a whole mission with a replica that joins mid-way and agrees
+// bit for bit.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -32,11 +33,15 @@ using namespace std::chrono_literals;
 
 using testing::stay_command;
 
-const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
+const std::filesystem::path kScenarios =
+    std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
 
-GridScenario scenario(const std::string& name) { return load_scenario((kScenarios / (name + ".yaml")).string()); }
+GridScenario scenario(const std::string& name) {
+  return load_scenario((kScenarios / (name + ".yaml")).string());
+}
 
-std::vector<StatusFields> status_events(std::vector<transport::StatusMsg> msgs, const std::string& event) {
+std::vector<StatusFields> status_events(std::vector<transport::StatusMsg> msgs,
+                                        const std::string& event) {
   std::vector<StatusFields> out;
   for (const auto& s : msgs)
     if (auto f = parse_status(s.data); f && status_text(*f, "event") == event) out.push_back(*f);
@@ -132,7 +137,7 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
     poll(5ms);
   }
   ASSERT_EQ(a_.next_step(), 4u);
-  start_b();  // missed z^0 … z^3 and b^0 … b^3
+  start_b();    // missed z^0 … z^3 and b^0 … b^3
   poll(250ms);  // a re-publishes b^3: b's first snapshot
   EXPECT_FALSE(b_->caught_up());
   EXPECT_EQ(b_->next_step(), 0u) << "no input known to be missed: nothing adopted within the grace";
@@ -230,7 +235,8 @@ TEST_F(Replication, MissingTheStepAfterTheSnapshotRetriesWithTheNextOne) {
 }
 
 // Joining a fast mission, old snapshots (the belief history) arrive after newer observations: a
-// snapshot whose next step is already lost is not adopted — the replica waits for one it can go on from.
+// snapshot whose next step is already lost is not adopted — the replica waits for one it can go on
+// from.
 TEST_F(Replication, ASnapshotWhoseNextStepIsLostIsNotAdopted) {
   std::vector<transport::BeliefMsg> history;
   for (std::uint32_t t = 0; t <= 3; ++t) {
@@ -272,7 +278,8 @@ TEST_F(Replication, OwnSamplesAndBadSnapshotsAreNeverAdopted) {
   poll(1000ms);
   EXPECT_EQ(b_->next_step(), 0u);
   EXPECT_EQ(b_->catch_up().snapshots_adopted, 0u);
-  // The transport's receipt checks refuse the forged and the short one already; the replica checks again.
+  // The transport's receipt checks refuse the forged and the short one already; the replica checks
+  // again.
   EXPECT_EQ(b_endpoint_->counters(transport::Topic::kBelief).malformed, 2u);
   EXPECT_EQ(b_->catch_up().snapshots_rejected, 0u);
   EXPECT_FALSE(b_->catch_up().from_replica);
@@ -288,7 +295,8 @@ TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
   poll(5ms);
   ASSERT_TRUE(a_.done());
   start_b();
-  feed_->publish(transport::StatusMsg{"process=world event=end outcome=timeout steps=2"});  // (history, in DDS)
+  feed_->publish(transport::StatusMsg{
+      "process=world event=end outcome=timeout steps=2"});  // (history, in DDS)
   feed_->publish(
       make_belief_msg(*mission_, *a_.belief(), 2, 0, 0));  // (a's transient-local snapshot, in DDS)
   poll(5ms);
@@ -298,12 +306,13 @@ TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
   EXPECT_FALSE(b_->caught_up());
 }
 
-// A replica with beliefs of its own that stops getting an input, with nothing later to show it is lost
-// (here: one agent's z^3 never reaches it and the mission pauses), while another replica announces b^3:
-// after the grace it gives up its own beliefs and the topic (withdraw), publishes nothing, and catches up
-// from the other's snapshot. Replica 0 is the one behind, as on Cyclone DDS where a silent owner keeps
-// the readers for as long as it lives. Replica 1 runs on a bus of its own, so inputs reach one and not
-// the other; its beliefs and status are relayed to replica 0's bus.
+// A replica with beliefs of its own that stops getting an input, with nothing later to show it is
+// lost (here: one agent's z^3 never reaches it and the mission pauses), while another replica
+// announces b^3: after the grace it gives up its own beliefs and the topic (withdraw), publishes
+// nothing, and catches up from the other's snapshot. Replica 0 is the one behind, as on Cyclone DDS
+// where a silent owner keeps the readers for as long as it lives. Replica 1 runs on a bus of its
+// own, so inputs reach one and not the other; its beliefs and status are relayed to replica 0's
+// bus.
 TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   auto other_bus = transport::MemoryBus::create();
   auto other_feed = other_bus->endpoint("feed");
@@ -350,13 +359,15 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   ASSERT_EQ(behind.size(), 1u);
   EXPECT_EQ(status_text(behind[0], "process"), "belief-0");
   EXPECT_EQ(status_text(behind[0], "step"), "3");
-  // It adopts replica 1's b^3 (held since it arrived, so the catch-up grace has run) and publishes nothing.
+  // It adopts replica 1's b^3 (held since it arrived, so the catch-up grace has run) and publishes
+  // nothing.
   EXPECT_EQ(a_.next_step(), 4u);
   EXPECT_EQ(a_.catch_up().snapshot_step, 3u);
   EXPECT_EQ(a_.catch_up().from_replica, 1u);
   const std::uint64_t republished = a_.republished();
   poll_both(1000ms);
-  EXPECT_TRUE(beliefs_of(0).empty()) << "a replica catching up publishes nothing, not even its stale b^2";
+  EXPECT_TRUE(beliefs_of(0).empty())
+      << "a replica catching up publishes nothing, not even its stale b^2";
   EXPECT_EQ(a_.republished(), republished);
   // The mission goes on: both get step 4, and replica 0's own b^4 is replica 1's, bit for bit.
   open_step(4);
@@ -387,7 +398,8 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   agents::WorldOptions world_options;
   world_options.seed = seed;
   for (const grid::RobotSpec& r : sc.params.robots) world_options.expect.insert("agent-" + r.name);
-  for (const char* p : {"belief-0", "belief-1", "planner", "arbiter"}) world_options.expect.insert(p);
+  for (const char* p : {"belief-0", "belief-1", "planner", "arbiter"})
+    world_options.expect.insert(p);
   world_options.idle_timeout = 20s;
   endpoints.push_back(bus->endpoint("world"));
   auto* world = new agents::WorldNode(*mission, world_options, *endpoints.back());
@@ -422,7 +434,8 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   RunLoopOptions loop;
   loop.idle_timeout = 30s;
   for (std::size_t i = 0; i < nodes.size(); ++i)
-    threads.emplace_back([&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
+    threads.emplace_back(
+        [&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
   // Join once the world opened step `join` (the memory bus keeps no history: the late replica has
   // only what is published from now on, which is what a DDS late joiner has for observations).
   std::vector<StatusFields> seen;
@@ -459,11 +472,12 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   std::vector<std::pair<std::string, std::string>> digest2;
   for (const auto& f : seen) {
     if (status_text(f, "event") != "belief") continue;
-    // Replica 0's, or 1's where 0 skipped the step (a replica that fell behind its window under load
-    // catches up again and skips steps).
+    // Replica 0's, or 1's where 0 skipped the step (a replica that fell behind its window under
+    // load catches up again and skips steps).
     if (status_text(f, "replica") == "0" || status_text(f, "replica") == "1")
       digest0[status_text(f, "step")] = status_text(f, "digest");
-    if (status_text(f, "replica") == "2") digest2.emplace_back(status_text(f, "step"), status_text(f, "digest"));
+    if (status_text(f, "replica") == "2")
+      digest2.emplace_back(status_text(f, "step"), status_text(f, "digest"));
   }
   ASSERT_EQ(digest2.size(), late.updates());
   for (const auto& [step, d] : digest2) EXPECT_EQ(d, digest0[step]) << "step " << step;

@@ -1,7 +1,8 @@
-// Hot standby and state transfer with real processes: `beliefguard run --replicas 2` with belief-0 (the
-// owner) killed by SIGKILL mid-mission, over Fast DDS, Cyclone DDS and mixed vendors; a restarted and a
-// late replica catch up. A test participant watches the belief and status topics like the arbiter
-// does, which gives the failover time (owner killed → first belief from the standby).
+// Hot standby and state transfer with real processes: `beliefguard run --replicas 2` with belief-0
+// (the owner) killed by SIGKILL mid-mission, over Fast DDS, Cyclone DDS and mixed vendors; a
+// restarted and a late replica catch up. A test participant watches the belief and status topics
+// like the arbiter does, which gives the failover time (owner killed → first belief from the
+// standby).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,7 +32,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-const std::string kScenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
+const std::string kScenario =
+    std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 const std::string kQosDir = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/qos";
 
 // subt-12x12 with a 1500-step limit: seed 4 then runs the whole 1500 steps (several seconds at full
@@ -40,14 +42,17 @@ std::string long_scenario() {
   std::string text = testing::slurp(kScenario);
   const std::string from = "step_limit: 200";
   const std::size_t at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error(kScenario + ": no \"" + from + "\" to lengthen");
+  if (at == std::string::npos)
+    throw std::runtime_error(kScenario + ": no \"" + from + "\" to lengthen");
   text.replace(at, from.size(), "step_limit: 1500");
   return testing::write_scratch("subt-12x12-long.yaml", text).string();
 }
 
 // b^0 … b^steps of the fault-free mission (run_mission's actions through the world's streams, as
 // `beliefguard run` replays its log), as the digests every replica must publish.
-std::vector<std::string> reference_digests(const grid::GridModel& model, std::uint64_t seed, const sim::MissionResult& ref) {
+std::vector<std::string> reference_digests(const grid::GridModel& model,
+                                           std::uint64_t seed,
+                                           const sim::MissionResult& ref) {
   sim::GridTruth truth(model, seed);
   std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, truth.sense());
   std::vector<std::string> out;
@@ -61,7 +66,8 @@ std::vector<std::string> reference_digests(const grid::GridModel& model, std::ui
   return out;
 }
 
-/// A participant reading what the arbiter reads: beliefs (exclusive ownership, same profile) and status.
+/// A participant reading what the arbiter reads: beliefs (exclusive ownership, same profile) and
+/// status.
 class Watcher {
  public:
   struct Belief {
@@ -70,7 +76,10 @@ class Watcher {
     std::string digest;
   };
   /// `pids` is the launcher's pids.txt: when `victim` leaves it, the kill fault has fired.
-  Watcher(const std::string& vendor, std::uint32_t domain, std::filesystem::path pids, std::string victim)
+  Watcher(const std::string& vendor,
+          std::uint32_t domain,
+          std::filesystem::path pids,
+          std::string victim)
       : pids_(std::move(pids)), victim_(std::move(victim)) {
     transport::TransportOptions o;
     o.domain = domain;
@@ -92,8 +101,10 @@ class Watcher {
         if (!killed_at_) {
           // The launcher rewrites pids.txt right after the SIGKILL (and its waitpid).
           const std::string listed = testing::slurp(pids_);
-          if (listed.find(victim_ + " ") != std::string::npos) seen_victim_ = true;
-          else if (seen_victim_ && listed.find("group ") != std::string::npos) killed_at_ = now;
+          if (listed.find(victim_ + " ") != std::string::npos)
+            seen_victim_ = true;
+          else if (seen_victim_ && listed.find("group ") != std::string::npos)
+            killed_at_ = now;
         }
       }
     });
@@ -120,7 +131,8 @@ class Watcher {
     for (const auto& f : status()) {
       if (services::status_text(f, "event") != "belief") continue;
       out[static_cast<std::uint32_t>(*services::status_uint(f, "replica"))]
-         [static_cast<std::uint32_t>(*services::status_uint(f, "step"))] = services::status_text(f, "digest");
+         [static_cast<std::uint32_t>(*services::status_uint(f, "step"))] =
+             services::status_text(f, "digest");
     }
     return out;
   }
@@ -161,11 +173,12 @@ FaultRun run_with_faults(const std::string& scenario,
   const std::string services_vendor = vendor == "mixed" ? "cyclonedds" : vendor;
   {
     Watcher watcher(services_vendor, domain, r.out / "pids.txt", "belief-0");
-    r.cli = testing::run_cli("run --scenario " + scenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
-                             " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) + " " +
-                             faults +
-                             // Failover takes about a second; the step deadline keeps a margin for loaded machines.
-                             " --step-timeout-ms 10000 --timeout 120 --json --out " + r.out.string());
+    r.cli = testing::run_cli(
+        "run --scenario " + scenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
+        " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) + " " +
+        faults +
+        // Failover takes about a second; the step deadline keeps a margin for loaded machines.
+        " --step-timeout-ms 10000 --timeout 120 --json --out " + r.out.string());
     std::this_thread::sleep_for(200ms);
     r.beliefs = watcher.beliefs();
     r.digests = watcher.digests();
@@ -209,13 +222,16 @@ void expect_mission_unchanged(const FaultRun& r, const Reference& ref) {
     EXPECT_EQ(r.decisions[t]["step"], t);
     EXPECT_EQ(r.decisions[t]["command"], ref.mission.steps_taken[t].taken) << "step " << t;
     EXPECT_EQ(r.decisions[t]["proposed"], ref.mission.steps_taken[t].proposed) << "step " << t;
-    EXPECT_EQ(r.decisions[t]["fallback"], false) << "step " << t << ": " << r.decisions[t]["reason"];
+    EXPECT_EQ(r.decisions[t]["fallback"], false)
+        << "step " << t << ": " << r.decisions[t]["reason"];
     EXPECT_EQ(r.decisions[t]["belief_digest"], ref.digests[t]) << "step " << t;
   }
 }
 
 // Every digest `replica` announced is the fault-free one; returns how many it announced.
-std::size_t expect_digests_are_reference(const FaultRun& r, std::uint32_t replica, const Reference& ref) {
+std::size_t expect_digests_are_reference(const FaultRun& r,
+                                         std::uint32_t replica,
+                                         const Reference& ref) {
   const auto it = r.digests.find(replica);
   if (it == r.digests.end()) return 0;
   for (const auto& [step, d] : it->second) {
@@ -232,7 +248,8 @@ std::size_t expect_digests_are_reference(const FaultRun& r, std::uint32_t replic
 std::optional<double> failover_ms(const FaultRun& r) {
   if (!r.killed_at) return std::nullopt;
   for (const Watcher::Belief& b : r.beliefs)
-    if (b.replica == 1 && b.at > *r.killed_at) return std::chrono::duration<double, std::milli>(b.at - *r.killed_at).count();
+    if (b.replica == 1 && b.at > *r.killed_at)
+      return std::chrono::duration<double, std::milli>(b.at - *r.killed_at).count();
   return std::nullopt;
 }
 
@@ -240,23 +257,27 @@ void kill_owner(const std::string& vendor, std::uint32_t domain) {
   const std::uint64_t seed = 2;  // an 82-step mission: the kill lands mid-mission
   const Reference ref = reference(kScenario, seed);
   ASSERT_GT(ref.mission.steps, 8u);
-  const FaultRun r = run_with_faults(kScenario, vendor, domain, seed, 2, "--fault kill:belief-0@step=4");
+  const FaultRun r =
+      run_with_faults(kScenario, vendor, domain, seed, 2, "--fault kill:belief-0@step=4");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
   // Before the kill the arbiter used the owner's beliefs, after it the standby's.
   ASSERT_FALSE(r.decisions.empty());
-  EXPECT_TRUE(std::any_of(r.decisions.begin(), r.decisions.end(), [](const auto& d) { return d["belief_replica"] == 0; }));
+  EXPECT_TRUE(std::any_of(r.decisions.begin(), r.decisions.end(),
+                          [](const auto& d) { return d["belief_replica"] == 0; }));
   EXPECT_EQ(r.decisions.back()["belief_replica"], 1);
   // The standby published every step, bit for bit the fault-free beliefs (b^0 … b^steps).
   EXPECT_EQ(expect_digests_are_reference(r, 1, ref), ref.mission.steps + 1);
-  EXPECT_LT(expect_digests_are_reference(r, 0, ref), ref.mission.steps + 1) << "the owner was killed";
+  EXPECT_LT(expect_digests_are_reference(r, 0, ref), ref.mission.steps + 1)
+      << "the owner was killed";
   for (const auto& p : r.last["processes"])
     if (p["name"] != "belief-0") {
       EXPECT_EQ(p["exit"], 0) << p["name"];
     }
   const auto f = failover_ms(r);
   ASSERT_TRUE(f) << "no kill seen, or no belief of the standby after it";
-  std::cout << "[ failover ] " << vendor << ": owner killed → standby's first belief at the watcher: " << *f << " ms\n";
+  std::cout << "[ failover ] " << vendor
+            << ": owner killed → standby's first belief at the watcher: " << *f << " ms\n";
   EXPECT_LT(*f, 5000.0) << "the default step deadline";
 }
 
@@ -272,10 +293,10 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain, boo
   const std::string scenario = long_scenario();
   const Reference ref = reference(scenario, seed);
   ASSERT_EQ(ref.mission.steps, 1500u);
-  const FaultRun r =
-      run_with_faults(scenario, vendor, domain, seed, late ? 3 : 2,
-                      std::string("--fault kill:belief-0@step=3 --fault restart:belief-0@after=300") +
-                          (late ? " --fault start:belief-2@step=400" : ""));
+  const FaultRun r = run_with_faults(
+      scenario, vendor, domain, seed, late ? 3 : 2,
+      std::string("--fault kill:belief-0@step=3 --fault restart:belief-0@after=300") +
+          (late ? " --fault start:belief-2@step=400" : ""));
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
   std::map<std::uint32_t, services::StatusFields> caught;
@@ -286,7 +307,8 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain, boo
   if (late) joined.push_back(2);
   for (std::uint32_t k : joined) {
     ASSERT_TRUE(caught.count(k)) << "replica " << k << " did not say it caught up";
-    const std::uint32_t first = static_cast<std::uint32_t>(*services::status_uint(caught[k], "step"));
+    const std::uint32_t first =
+        static_cast<std::uint32_t>(*services::status_uint(caught[k], "step"));
     EXPECT_EQ(services::status_text(caught[k], "digest"), ref.digests.at(first)) << "replica " << k;
     EXPECT_NE(services::status_text(caught[k], "from"), std::to_string(k));
     // Every digest it announced (both incarnations of belief-0) is the fault-free one.
@@ -295,41 +317,49 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain, boo
       EXPECT_GE(announced, ref.mission.steps + 1 - first);
     }
   }
-  // The standby publishes every step unless a late joiner's history delayed one of its inputs past its
-  // window: then it caught up again (and said so) rather than stay stuck.
+  // The standby publishes every step unless a late joiner's history delayed one of its inputs past
+  // its window: then it caught up again (and said so) rather than stay stuck.
   if (expect_digests_are_reference(r, 1, ref) < ref.mission.steps + 1) {
     EXPECT_TRUE(caught.count(1)) << "replica 1 skipped steps without catching up";
   }
   for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
 }
 
-// Fast DDS failed this 1 run in 4–5 until deploy/qos/fastdds.xml had 4 MiB socket receive buffers (a
-// restarted process's transient-local history burst overflowed the 208 KiB default) and a 100 ms
-// heartbeat on every writer (a lost sample waited for the 3 s default): a command came seconds late and
-// the unpaced mission (2–5 ms a step) ended first. Under heavy load any process test here can fail on
-// the arbiter's agent lease instead (services/belief/README.md, limits).
-TEST(ReplicationProcesses, RestartCatchesUpFastDds) { restart_and_late_start("fastdds", 134, false); }
-TEST(ReplicationProcesses, RestartAndLateStartCatchUpCycloneDds) { restart_and_late_start("cyclonedds", 135, true); }
+// Fast DDS failed this 1 run in 4–5 until deploy/qos/fastdds.xml had 4 MiB socket receive buffers
+// (a restarted process's transient-local history burst overflowed the 208 KiB default) and a 100 ms
+// heartbeat on every writer (a lost sample waited for the 3 s default): a command came seconds late
+// and the unpaced mission (2–5 ms a step) ended first. Under heavy load any process test here can
+// fail on the arbiter's agent lease instead (services/belief/README.md, limits).
+TEST(ReplicationProcesses, RestartCatchesUpFastDds) {
+  restart_and_late_start("fastdds", 134, false);
+}
+TEST(ReplicationProcesses, RestartAndLateStartCatchUpCycloneDds) {
+  restart_and_late_start("cyclonedds", 135, true);
+}
 
 // A replica started while the mission runs at full speed (no failover stall): it learns from the
-// observations it gets that it missed earlier ones, adopts the newest snapshot and agrees from then on.
+// observations it gets that it missed earlier ones, adopts the newest snapshot and agrees from then
+// on.
 void late_start(const std::string& vendor, std::uint32_t domain) {
   const std::uint64_t seed = 4;
   const std::string scenario = long_scenario();
   const Reference ref = reference(scenario, seed);
   ASSERT_EQ(ref.mission.steps, 1500u);
-  const FaultRun r = run_with_faults(scenario, vendor, domain, seed, 3, "--fault start:belief-2@step=50");
+  const FaultRun r =
+      run_with_faults(scenario, vendor, domain, seed, 3, "--fault start:belief-2@step=50");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
   std::optional<services::StatusFields> caught;
   for (const auto& f : r.status)
-    if (services::status_text(f, "event") == "caught-up" && services::status_text(f, "replica") == "2") caught = f;
+    if (services::status_text(f, "event") == "caught-up" &&
+        services::status_text(f, "replica") == "2")
+      caught = f;
   ASSERT_TRUE(caught) << "belief-2 did not say it caught up";
   const std::uint32_t first = static_cast<std::uint32_t>(*services::status_uint(*caught, "step"));
   EXPECT_GT(first, 50u);
   EXPECT_GE(expect_digests_are_reference(r, 2, ref), ref.mission.steps + 1 - first);
-  // Replicas 0 and 1 publish every step unless the late joiner's histories delayed one of their inputs
-  // past their window: then they caught up again (and said so) rather than stay stuck.
+  // Replicas 0 and 1 publish every step unless the late joiner's histories delayed one of their
+  // inputs past their window: then they caught up again (and said so) rather than stay stuck.
   for (std::uint32_t k : {0u, 1u}) {
     if (expect_digests_are_reference(r, k, ref) < ref.mission.steps + 1) {
       bool recaught = false;
@@ -340,13 +370,16 @@ void late_start(const std::string& vendor, std::uint32_t domain) {
     }
   }
   for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
-  std::cout << "[ catch-up ] " << vendor << ": belief-2 caught up from replica " << services::status_text(*caught, "from")
-            << "'s b^" << services::status_text(*caught, "snapshot") << ", first own b^" << first << "\n";
+  std::cout << "[ catch-up ] " << vendor << ": belief-2 caught up from replica "
+            << services::status_text(*caught, "from") << "'s b^"
+            << services::status_text(*caught, "snapshot") << ", first own b^" << first << "\n";
 }
 
 // Fast DDS: as for RestartCatchesUpFastDds (failed about 1 run in 3 before).
 TEST(ReplicationProcesses, LateStartWhileTheMissionRunsFastDds) { late_start("fastdds", 137); }
-TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) { late_start("cyclonedds", 136); }
+TEST(ReplicationProcesses, LateStartWhileTheMissionRunsCycloneDds) {
+  late_start("cyclonedds", 136);
+}
 
 }  // namespace
 }  // namespace beliefguard

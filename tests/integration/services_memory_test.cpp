@@ -31,9 +31,12 @@ using namespace std::chrono_literals;
 
 using testing::stay_command;
 
-const std::filesystem::path kScenarios = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
+const std::filesystem::path kScenarios =
+    std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
 
-GridScenario scenario(const std::string& name) { return load_scenario((kScenarios / (name + ".yaml")).string()); }
+GridScenario scenario(const std::string& name) {
+  return load_scenario((kScenarios / (name + ".yaml")).string());
+}
 
 struct MissionRun {
   std::string outcome;
@@ -67,7 +70,8 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   agents::WorldOptions world_options;
   world_options.seed = setup.seed;
   for (const grid::RobotSpec& r : sc.params.robots) world_options.expect.insert("agent-" + r.name);
-  for (std::uint32_t k = 0; k < setup.replicas; ++k) world_options.expect.insert("belief-" + std::to_string(k));
+  for (std::uint32_t k = 0; k < setup.replicas; ++k)
+    world_options.expect.insert("belief-" + std::to_string(k));
   world_options.expect.insert("planner");
   world_options.expect.insert("arbiter");
   world_options.idle_timeout = 20s;
@@ -92,8 +96,9 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   for (std::uint32_t k = 0; k < setup.replicas; ++k) {
     endpoints.push_back(bus->endpoint("belief-" + std::to_string(k)));
     // A window of 64 steps, not the default 8: on a loaded machine one replica's thread can be
-    // starved while the other carries the mission on; 8 steps behind it would (rightly) drop what is
-    // too far ahead and catch up from a snapshot, and the counters below expect every step consumed.
+    // starved while the other carries the mission on; 8 steps behind it would (rightly) drop what
+    // is too far ahead and catch up from a snapshot, and the counters below expect every step
+    // consumed.
     auto* b =
         new BeliefService(*mission, BeliefOptions{k, 64, setup.step_timeout}, *endpoints.back());
     beliefs.push_back(b);
@@ -116,7 +121,8 @@ MissionRun run_distributed(const GridScenario& sc, const MissionSetup& setup) {
   RunLoopOptions loop;
   loop.idle_timeout = 30s;
   for (std::size_t i = 0; i < nodes.size(); ++i)
-    threads.emplace_back([&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
+    threads.emplace_back(
+        [&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
   for (std::thread& t : threads) t.join();
 
   MissionRun run;
@@ -142,7 +148,9 @@ std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
-void expect_same_as_run_mission(const GridScenario& sc, const MissionSetup& setup, sim::Policy policy) {
+void expect_same_as_run_mission(const GridScenario& sc,
+                                const MissionSetup& setup,
+                                sim::Policy policy) {
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, policy, setup.seed);
   const MissionRun run = run_distributed(sc, setup);
@@ -153,7 +161,8 @@ void expect_same_as_run_mission(const GridScenario& sc, const MissionSetup& setu
   ASSERT_EQ(run.commanded.size(), ref.steps_taken.size());
   for (std::size_t t = 0; t < ref.steps_taken.size(); ++t) {
     EXPECT_EQ(run.commanded[t], ref.steps_taken[t].taken) << "step " << t;
-    EXPECT_EQ(run.proposed[t], static_cast<std::int32_t>(ref.steps_taken[t].proposed)) << "step " << t;
+    EXPECT_EQ(run.proposed[t], static_cast<std::int32_t>(ref.steps_taken[t].proposed))
+        << "step " << t;
     EXPECT_EQ(run.executed[t], ref.steps_taken[t].taken) << "step " << t;
   }
   EXPECT_EQ(run.summary.interventions, ref.interventions);
@@ -164,7 +173,8 @@ void expect_same_as_run_mission(const GridScenario& sc, const MissionSetup& setu
     // b^0 … b^steps: one update per step plus the final positions' belief, nothing dropped.
     EXPECT_EQ(run.belief_updates[k], ref.steps + 1);
     EXPECT_EQ(run.belief_counters[k].accepted, (ref.steps + 1) * model.num_robots());
-    EXPECT_EQ(run.belief_counters[k].malformed + run.belief_counters[k].duplicate + run.belief_counters[k].out_of_order,
+    EXPECT_EQ(run.belief_counters[k].malformed + run.belief_counters[k].duplicate +
+                  run.belief_counters[k].out_of_order,
               0u);
   }
   const std::vector<std::string> lines = lines_of(run.decision_log);
@@ -231,7 +241,9 @@ class BeliefReplica : public ::testing::Test {
     z0_ = truth.sense();
     z1_ = truth.sense();
   }
-  transport::ObservationMsg observation(std::uint32_t step, std::uint32_t agent, const grid::GridObservation& z) {
+  transport::ObservationMsg observation(std::uint32_t step,
+                                        std::uint32_t agent,
+                                        const grid::GridObservation& z) {
     return to_observation(to_sensing(*mission_, step, agent, z.robots[agent]));
   }
   void publish_all(std::uint32_t step, const grid::GridObservation& z) {
@@ -285,12 +297,13 @@ TEST_F(BeliefReplica, BadObservationsAreDroppedAndCountedOnce) {
   transport::ObservationMsg wrong_agent = observation(0, 0, z0_);
   wrong_agent.agent = 7;  // valid for the transport (< 16 robots), not for this scenario
   transport::ObservationMsg off_grid = observation(0, 1, z0_);
-  off_grid.position_reading = 100000 % 65536;  // the transport allows < 65536; the 12×12 grid does not
+  off_grid.position_reading =
+      100000 % 65536;  // the transport allows < 65536; the 12×12 grid does not
   feed_->publish(wrong_agent);
   feed_->publish(off_grid);
   feed_->publish(observation(0, 0, z0_));
-  feed_->publish(observation(0, 0, z0_));    // duplicate of a held observation
-  feed_->publish(observation(40, 1, z0_));   // far beyond the window: out of order
+  feed_->publish(observation(0, 0, z0_));   // duplicate of a held observation
+  feed_->publish(observation(40, 1, z0_));  // far beyond the window: out of order
   poll();
   EXPECT_EQ(replica_.counters().malformed, 2u);
   EXPECT_EQ(replica_.counters().duplicate, 1u);
@@ -322,7 +335,8 @@ TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
   const MissionRun run = run_distributed(sc, setup);
   const auto mission = testing::grid_mission(sc);
   const grid::GridModel& model = mission->grid();
-  const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, setup.seed);
+  const sim::MissionResult ref =
+      sim::run_mission(model, sc.mission, sim::Policy::kFilter, setup.seed);
   ASSERT_GE(ref.steps, 3u) << "the reference mission must last past the skipped step";
   const std::size_t fallback = sc.mission.fallback.value_or(0);
   ASSERT_GE(run.commanded.size(), 3u);
@@ -330,7 +344,8 @@ TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
   // half a step), so every step is the fallback, and the mission ends on the step limit.
   EXPECT_EQ(run.commanded[0], ref.steps_taken[0].taken);
   EXPECT_EQ(run.commanded[1], ref.steps_taken[1].taken);
-  for (std::size_t t = 2; t < run.commanded.size(); ++t) EXPECT_EQ(run.commanded[t], fallback) << "step " << t;
+  for (std::size_t t = 2; t < run.commanded.size(); ++t)
+    EXPECT_EQ(run.commanded[t], fallback) << "step " << t;
   EXPECT_EQ(run.summary.fallbacks, run.commanded.size() - 2);
   const std::vector<std::string> lines = lines_of(run.decision_log);
   ASSERT_GE(lines.size(), 4u);
@@ -345,7 +360,8 @@ TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
   // Node order: world, agents, replica, planner, arbiter. The replica could never form the step
   // and says so in its exit code; everybody else finished their job.
   const std::size_t replica = 1 + model.num_robots();
-  for (std::size_t i = 0; i < run.exit_codes.size(); ++i) EXPECT_EQ(run.exit_codes[i], i == replica ? 1 : 0) << i;
+  for (std::size_t i = 0; i < run.exit_codes.size(); ++i)
+    EXPECT_EQ(run.exit_codes[i], i == replica ? 1 : 0) << i;
 }
 
 TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
@@ -555,12 +571,14 @@ TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
   for (const auto& m : world->take_observations()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{0, 1}, {1, 1}}));
   // A replica formed b^0: only step 1's goes out again; once b^1 is there, nothing.
-  world->publish(transport::StatusMsg{format_status({{"process", "belief-1"}, {"event", "belief"}, {"step", "0"}})});
+  world->publish(transport::StatusMsg{
+      format_status({{"process", "belief-1"}, {"event", "belief"}, {"step", "0"}})});
   agent.poll(start + 300ms);
   sent.clear();
   for (const auto& m : world->take_observations()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{1, 1}}));
-  world->publish(transport::StatusMsg{format_status({{"process", "belief-0"}, {"event", "belief"}, {"step", "1"}})});
+  world->publish(transport::StatusMsg{
+      format_status({{"process", "belief-0"}, {"event", "belief"}, {"step", "1"}})});
   agent.poll(start + 450ms);
   agent.poll(start + 600ms);
   EXPECT_TRUE(world->take_observations().empty());

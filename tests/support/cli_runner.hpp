@@ -65,8 +65,8 @@ inline CliRun run_cli(const std::string& args, const std::string& stdin_text = "
   const std::filesystem::path dir = scratch_dir();
   const std::filesystem::path in = dir / "stdin", out = dir / "stdout", err = dir / "stderr";
   std::ofstream(in) << stdin_text;
-  const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < '" + in.string() + "' > '" +
-                              out.string() + "' 2> '" + err.string() + "'";
+  const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < '" +
+                              in.string() + "' > '" + out.string() + "' 2> '" + err.string() + "'";
   const int status = std::system(command.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -78,13 +78,16 @@ inline CliRun run_cli(const std::string& args, const std::string& stdin_text = "
 /// A path inside the checkout, quoted for the shell.
 /// Starts `argv` in the background with its standard output (and, with `with_stderr`, its standard
 /// error) in `out_file`; -1 when it cannot be started.
-inline pid_t spawn_to_file(std::vector<std::string> argv, const std::filesystem::path& out_file, bool with_stderr) {
+inline pid_t spawn_to_file(std::vector<std::string> argv,
+                           const std::filesystem::path& out_file,
+                           bool with_stderr) {
   std::vector<char*> args;
   for (std::string& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   if (with_stderr) posix_spawn_file_actions_adddup2(&actions, 1, 2);
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
@@ -99,7 +102,10 @@ inline std::string repo_path_unquoted(const std::string& relative) {
 }
 
 inline std::string repo_file(const std::string& relative) {
-  return "'" + (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative).string() + "'";
+  return "'" +
+         (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative)
+             .string() +
+         "'";
 }
 
 }  // namespace beliefguard::testing

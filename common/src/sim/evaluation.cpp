@@ -25,7 +25,9 @@ std::string fixed(double v, int digits) {
 }
 
 std::string percent(double rate) { return fixed(100.0 * rate, 1) + "%"; }
-std::string percent_interval(const Interval& i) { return "[" + fixed(100.0 * i.low, 1) + ", " + fixed(100.0 * i.high, 1) + "]"; }
+std::string percent_interval(const Interval& i) {
+  return "[" + fixed(100.0 * i.low, 1) + ", " + fixed(100.0 * i.high, 1) + "]";
+}
 
 // Linear-interpolated quantile of a sorted, non-empty sample.
 double quantile(const std::vector<double>& sorted, double q) {
@@ -64,7 +66,9 @@ PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionS
         ++p.successes;
         steps_to_success += static_cast<double>(m.steps);
         break;
-      case Outcome::kFailure: ++p.failures; break;
+      case Outcome::kFailure:
+        ++p.failures;
+        break;
       case Outcome::kTimeout:
       case Outcome::kCompleted:  // a grid mission ends by its step limit as timeout; kept for
                                  // -Wswitch
@@ -75,14 +79,16 @@ PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionS
     p.constraint_violations += m.constraint_violations;
     p.belief_safety_violations += m.belief_safety_violations;
     p.infeasible_steps += m.infeasible_steps;
-    if (m.infeasible_steps == 0) p.belief_safety_violations_when_feasible += m.belief_safety_violations;
+    if (m.infeasible_steps == 0)
+      p.belief_safety_violations_when_feasible += m.belief_safety_violations;
     p.min_h = std::min(p.min_h, m.min_h);
     longest = std::max(longest, m.h_trace.size());
   }
   p.success_ci = wilson_interval(p.successes, p.worlds);
   p.failure_ci = wilson_interval(p.failures, p.worlds);
   p.timeout_ci = wilson_interval(p.timeouts, p.worlds);
-  p.mean_steps_to_success = p.successes ? steps_to_success / static_cast<double>(p.successes) : kNaN;
+  p.mean_steps_to_success =
+      p.successes ? steps_to_success / static_cast<double>(p.successes) : kNaN;
   p.interventions_per_mission = p.worlds ? interventions / static_cast<double>(p.worlds) : 0.0;
   std::vector<double> column;
   for (std::size_t t = 0; t < longest; ++t) {
@@ -90,15 +96,17 @@ PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionS
     for (const MissionSummary& m : missions)
       if (t < m.h_trace.size() && std::isfinite(m.h_trace[t])) column.push_back(m.h_trace[t]);
     p.running.push_back(column.size());
-    const auto unsafe = std::count_if(column.begin(), column.end(), [](double h) { return h < 0.0; });
-    p.unsafe_share.push_back(column.empty() ? 0.0 : static_cast<double>(unsafe) / static_cast<double>(column.size()));
+    const auto unsafe =
+        std::count_if(column.begin(), column.end(), [](double h) { return h < 0.0; });
+    p.unsafe_share.push_back(
+        column.empty() ? 0.0 : static_cast<double>(unsafe) / static_cast<double>(column.size()));
     if (column.empty()) {
       p.h_quantiles.push_back({kNaN, kNaN, kNaN, kNaN, kNaN});
       continue;
     }
     std::sort(column.begin(), column.end());
-    p.h_quantiles.push_back({column.front(), quantile(column, 0.1), quantile(column, 0.5), quantile(column, 0.9),
-                             column.back()});
+    p.h_quantiles.push_back({column.front(), quantile(column, 0.1), quantile(column, 0.5),
+                             quantile(column, 0.9), column.back()});
   }
   p.missions = std::move(missions);
   return p;
@@ -112,7 +120,8 @@ Interval wilson_interval(std::size_t k, std::size_t n, double z) {
   const double phat = static_cast<double>(k) / nn;
   const double z2 = z * z;
   const double centre = (phat + z2 / (2.0 * nn)) / (1.0 + z2 / nn);
-  const double half = z * std::sqrt(phat * (1.0 - phat) / nn + z2 / (4.0 * nn * nn)) / (1.0 + z2 / nn);
+  const double half =
+      z * std::sqrt(phat * (1.0 - phat) / nn + z2 / (4.0 * nn * nn)) / (1.0 + z2 / nn);
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
@@ -120,7 +129,8 @@ std::uint64_t world_seed(std::uint64_t seed, std::size_t i) {
   return derive_seed(seed, static_cast<std::uint64_t>(i));
 }
 
-std::vector<PolicySummary> evaluate(const grid::GridModel& model, const EvaluationOptions& options) {
+std::vector<PolicySummary> evaluate(const grid::GridModel& model,
+                                    const EvaluationOptions& options) {
   if (options.worlds == 0) throw std::invalid_argument("evaluate: worlds must be at least 1");
   if (options.jobs == 0) throw std::invalid_argument("evaluate: jobs must be at least 1");
   const std::size_t per_policy = options.worlds;
@@ -136,7 +146,8 @@ std::vector<PolicySummary> evaluate(const grid::GridModel& model, const Evaluati
       const std::size_t policy_index = task / per_policy, world = task % per_policy;
       const std::uint64_t seed = world_seed(options.seed, world);
       try {
-        slots[task] = summarise(run_mission(model, options.settings, options.policies[policy_index], seed), seed);
+        slots[task] = summarise(
+            run_mission(model, options.settings, options.policies[policy_index], seed), seed);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(progress_mutex);
         if (!failure) failure = std::current_exception();
@@ -157,33 +168,40 @@ std::vector<PolicySummary> evaluate(const grid::GridModel& model, const Evaluati
 
   std::vector<PolicySummary> out;
   for (std::size_t p = 0; p < options.policies.size(); ++p) {
-    std::vector<MissionSummary> missions(std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>(p * per_policy)),
-                                         std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>((p + 1) * per_policy)));
+    std::vector<MissionSummary> missions(
+        std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>(p * per_policy)),
+        std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>((p + 1) * per_policy)));
     out.push_back(aggregate(options.policies[p], options.settings.lookahead, std::move(missions)));
   }
   return out;
 }
 
-std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, const std::string& title) {
+std::string evaluation_markdown(const std::vector<PolicySummary>& summaries,
+                                const std::string& title) {
   std::ostringstream md;
   md << "### " << title << "\n\n";
-  md << "| policy | lookahead | worlds | success [95% CI] | failure [95% CI] | timeout [95% CI] | mean steps to success "
-        "| interventions / mission | min h | constraint violations | belief-safety violations | belief-safety violations "
+  md << "| policy | lookahead | worlds | success [95% CI] | failure [95% CI] | timeout [95% CI] | "
+        "mean steps to success "
+        "| interventions / mission | min h | constraint violations | belief-safety violations | "
+        "belief-safety violations "
         "in missions feasible throughout | infeasible steps |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const PolicySummary& p : summaries) {
-    md << "| " << to_string(p.policy) << " | " << to_string(p.lookahead) << " | " << p.worlds << " | "
-       << percent(p.success_rate()) << " " << percent_interval(p.success_ci) << " | " << percent(p.failure_rate()) << " "
-       << percent_interval(p.failure_ci) << " | " << percent(p.timeout_rate()) << " " << percent_interval(p.timeout_ci)
-       << " | " << fixed(p.mean_steps_to_success, 1) << " | " << fixed(p.interventions_per_mission, 2) << " | "
-       << fixed(p.min_h, 4) << " | " << p.constraint_violations << " | " << p.belief_safety_violations << " | "
-       << p.belief_safety_violations_when_feasible << " | " << p.infeasible_steps << " |\n";
+    md << "| " << to_string(p.policy) << " | " << to_string(p.lookahead) << " | " << p.worlds
+       << " | " << percent(p.success_rate()) << " " << percent_interval(p.success_ci) << " | "
+       << percent(p.failure_rate()) << " " << percent_interval(p.failure_ci) << " | "
+       << percent(p.timeout_rate()) << " " << percent_interval(p.timeout_ci) << " | "
+       << fixed(p.mean_steps_to_success, 1) << " | " << fixed(p.interventions_per_mission, 2)
+       << " | " << fixed(p.min_h, 4) << " | " << p.constraint_violations << " | "
+       << p.belief_safety_violations << " | " << p.belief_safety_violations_when_feasible << " | "
+       << p.infeasible_steps << " |\n";
   }
   return md.str();
 }
 
 std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const std::string& title) {
-  const double width = 940, left = 70, right = 210, top = 40, plot_h = 300, gap = 60, share_h = 130, bottom = 45;
+  const double width = 940, left = 70, right = 210, top = 40, plot_h = 300, gap = 60, share_h = 130,
+               bottom = 45;
   const double plot_w = width - left - right, height = top + plot_h + gap + share_h + bottom;
   const double share_top = top + plot_h + gap;
   std::size_t t_max = 1;
@@ -200,7 +218,9 @@ std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const st
   const double pad = 0.08 * (h_hi - h_lo);
   h_lo -= pad;
   h_hi += pad;
-  auto sx = [&](double t) { return left + plot_w * t / static_cast<double>(std::max<std::size_t>(1, t_max - 1)); };
+  auto sx = [&](double t) {
+    return left + plot_w * t / static_cast<double>(std::max<std::size_t>(1, t_max - 1));
+  };
   auto sy = [&](double h) { return top + plot_h * (h_hi - h) / (h_hi - h_lo); };
   auto sy_share = [&](double f) { return share_top + share_h * (1.0 - f); };
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
@@ -208,8 +228,8 @@ std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const st
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-  svg << "<defs><clipPath id=\"plot\"><rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << plot_w
-      << "\" height=\"" << plot_h << "\"/></clipPath></defs>\n";
+  svg << "<defs><clipPath id=\"plot\"><rect x=\"" << left << "\" y=\"" << top << "\" width=\""
+      << plot_w << "\" height=\"" << plot_h << "\"/></clipPath></defs>\n";
   svg << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   svg << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << title << "</text>\n";
   for (const auto& [y0, h] : {std::pair{top, plot_h}, std::pair{share_top, share_h}})
@@ -217,20 +237,23 @@ std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const st
         << "\" fill=\"none\" stroke=\"#444\"/>\n";
   for (int i = 0; i <= 5; ++i) {
     const double h = h_lo + (h_hi - h_lo) * i / 5.0;
-    svg << "<text x=\"" << left - 6 << "\" y=\"" << sy(h) + 4 << "\" text-anchor=\"end\">" << fixed(h, 3) << "</text>\n";
+    svg << "<text x=\"" << left - 6 << "\" y=\"" << sy(h) + 4 << "\" text-anchor=\"end\">"
+        << fixed(h, 3) << "</text>\n";
     const double t = static_cast<double>(t_max - 1) * i / 5.0;
-    svg << "<text x=\"" << sx(t) << "\" y=\"" << share_top + share_h + 18 << "\" text-anchor=\"middle\">"
-        << fixed(t, 0) << "</text>\n";
+    svg << "<text x=\"" << sx(t) << "\" y=\"" << share_top + share_h + 18
+        << "\" text-anchor=\"middle\">" << fixed(t, 0) << "</text>\n";
   }
   for (int i = 0; i <= 2; ++i)
-    svg << "<text x=\"" << left - 6 << "\" y=\"" << sy_share(i / 2.0) + 4 << "\" text-anchor=\"end\">" << 50 * i
-        << "%</text>\n";
-  svg << "<text x=\"" << left + plot_w / 2 << "\" y=\"" << height - 10 << "\" text-anchor=\"middle\">step t</text>\n";
-  svg << "<text x=\"16\" y=\"" << top + plot_h / 2 << "\" transform=\"rotate(-90 16 " << top + plot_h / 2
-      << ")\" text-anchor=\"middle\">h(b_t)</text>\n";
-  svg << "<text x=\"" << left << "\" y=\"" << share_top - 8 << "\">share of running missions with h(b_t) &lt; 0</text>\n";
-  svg << "<line x1=\"" << left << "\" x2=\"" << left + plot_w << "\" y1=\"" << sy(0) << "\" y2=\"" << sy(0)
-      << "\" stroke=\"black\" stroke-dasharray=\"6,4\"/>\n";
+    svg << "<text x=\"" << left - 6 << "\" y=\"" << sy_share(i / 2.0) + 4
+        << "\" text-anchor=\"end\">" << 50 * i << "%</text>\n";
+  svg << "<text x=\"" << left + plot_w / 2 << "\" y=\"" << height - 10
+      << "\" text-anchor=\"middle\">step t</text>\n";
+  svg << "<text x=\"16\" y=\"" << top + plot_h / 2 << "\" transform=\"rotate(-90 16 "
+      << top + plot_h / 2 << ")\" text-anchor=\"middle\">h(b_t)</text>\n";
+  svg << "<text x=\"" << left << "\" y=\"" << share_top - 8
+      << "\">share of running missions with h(b_t) &lt; 0</text>\n";
+  svg << "<line x1=\"" << left << "\" x2=\"" << left + plot_w << "\" y1=\"" << sy(0) << "\" y2=\""
+      << sy(0) << "\" stroke=\"black\" stroke-dasharray=\"6,4\"/>\n";
   for (std::size_t k = 0; k < summaries.size(); ++k) {
     const PolicySummary& p = summaries[k];
     const char* colour = colours[k % 5];
@@ -257,14 +280,18 @@ std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const st
         << "\" fill-opacity=\"0.18\" stroke=\"none\"/>\n";
     svg << "<path d=\"" << minimum.str() << "\" fill=\"none\" stroke=\"" << colour
         << "\" stroke-width=\"0.8\" stroke-opacity=\"0.45\" stroke-dasharray=\"2,3\"/>\n";
-    svg << "<path d=\"" << median.str() << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
+    svg << "<path d=\"" << median.str() << "\" fill=\"none\" stroke=\"" << colour
+        << "\" stroke-width=\"2\"/>\n";
     svg << "</g>\n";
-    svg << "<path d=\"" << share.str() << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/>\n";
+    svg << "<path d=\"" << share.str() << "\" fill=\"none\" stroke=\"" << colour
+        << "\" stroke-width=\"1.5\"/>\n";
     const double ly = top + 20.0 + 44.0 * static_cast<double>(k);
-    svg << "<rect x=\"" << left + plot_w + 14 << "\" y=\"" << ly - 10 << "\" width=\"14\" height=\"10\" fill=\""
-        << colour << "\"/>\n";
-    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly << "\">" << to_string(p.policy) << "</text>\n";
-    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly + 15 << "\" font-size=\"10\">median, 10–90%, min (dotted)</text>\n";
+    svg << "<rect x=\"" << left + plot_w + 14 << "\" y=\"" << ly - 10
+        << "\" width=\"14\" height=\"10\" fill=\"" << colour << "\"/>\n";
+    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly << "\">" << to_string(p.policy)
+        << "</text>\n";
+    svg << "<text x=\"" << left + plot_w + 34 << "\" y=\"" << ly + 15
+        << "\" font-size=\"10\">median, 10–90%, min (dotted)</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();

@@ -4,7 +4,9 @@
 
 namespace beliefguard::transport {
 
-std::shared_ptr<MemoryBus> MemoryBus::create() { return std::shared_ptr<MemoryBus>(new MemoryBus()); }
+std::shared_ptr<MemoryBus> MemoryBus::create() {
+  return std::shared_ptr<MemoryBus>(new MemoryBus());
+}
 
 std::unique_ptr<MemoryTransport> MemoryBus::endpoint(std::string name,
                                                      std::optional<std::uint64_t> mission) {
@@ -23,7 +25,8 @@ void MemoryBus::detach(MemoryTransport* t) {
 
 template <typename Msg>
 void MemoryBus::deliver(const Msg& m, Topic topic) {
-  // Like DDS with RELIABLE + KEEP_ALL: every subscribed endpoint (the publisher too) gets every sample.
+  // Like DDS with RELIABLE + KEEP_ALL: every subscribed endpoint (the publisher too) gets every
+  // sample.
   const std::lock_guard<std::mutex> lock(mutex_);
   for (MemoryTransport* t : endpoints_) t->receive(m, topic);
 }

@@ -16,16 +16,21 @@ constexpr std::size_t kMaxText = 4096;
 constexpr std::size_t kMaxFlatStates = std::size_t{1}
                                        << 20;  // config::kMaxFlatStates: load_mission refuses more
 
-std::string check_readings(const std::vector<std::uint32_t>& cells, const std::vector<std::uint8_t>& positive,
+std::string check_readings(const std::vector<std::uint32_t>& cells,
+                           const std::vector<std::uint8_t>& positive,
                            const char* what) {
   if (cells.size() != positive.size())
-    return std::string(what) + ": " + std::to_string(cells.size()) + " cells but " + std::to_string(positive.size()) +
-           " readings";
-  if (cells.size() > kMaxReadings) return std::string(what) + ": " + std::to_string(cells.size()) + " readings";
+    return std::string(what) + ": " + std::to_string(cells.size()) + " cells but " +
+           std::to_string(positive.size()) + " readings";
+  if (cells.size() > kMaxReadings)
+    return std::string(what) + ": " + std::to_string(cells.size()) + " readings";
   for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (cells[i] >= kMaxCells) return std::string(what) + ": cell " + std::to_string(cells[i]) + " out of range";
-    if (positive[i] > 1) return std::string(what) + ": reading " + std::to_string(positive[i]) + " is not 0 or 1";
-    if (i > 0 && cells[i] <= cells[i - 1]) return std::string(what) + ": cells not strictly increasing";
+    if (cells[i] >= kMaxCells)
+      return std::string(what) + ": cell " + std::to_string(cells[i]) + " out of range";
+    if (positive[i] > 1)
+      return std::string(what) + ": reading " + std::to_string(positive[i]) + " is not 0 or 1";
+    if (i > 0 && cells[i] <= cells[i - 1])
+      return std::string(what) + ": cells not strictly increasing";
   }
   return {};
 }
@@ -46,8 +51,10 @@ std::string check_readings_of(const M& m) {
     return "kind " + std::to_string(static_cast<unsigned>(m.kind)) +
            " is neither flat (0) nor grid (1)";
   }
-  if (m.position_reading >= kMaxCells) return "position reading " + std::to_string(m.position_reading) + " out of range";
-  if (std::string why = check_readings(m.sample_cells, m.sample_positive, "sample"); !why.empty()) return why;
+  if (m.position_reading >= kMaxCells)
+    return "position reading " + std::to_string(m.position_reading) + " out of range";
+  if (std::string why = check_readings(m.sample_cells, m.sample_positive, "sample"); !why.empty())
+    return why;
   return check_readings(m.habitability_cells, m.habitability_positive, "habitability");
 }
 
@@ -55,26 +62,40 @@ std::string check_readings_of(const M& m) {
 
 const char* topic_name(Topic t) {
   switch (t) {
-    case Topic::kSensing: return "rt/beliefguard/sensing";
-    case Topic::kObservation: return "rt/beliefguard/observation";
-    case Topic::kBelief: return "rt/beliefguard/belief";
-    case Topic::kProposal: return "rt/beliefguard/proposal";
-    case Topic::kCommand: return "rt/beliefguard/command";
-    case Topic::kActuation: return "rt/beliefguard/actuation";
-    case Topic::kStatus: return "rt/beliefguard/status";
+    case Topic::kSensing:
+      return "rt/beliefguard/sensing";
+    case Topic::kObservation:
+      return "rt/beliefguard/observation";
+    case Topic::kBelief:
+      return "rt/beliefguard/belief";
+    case Topic::kProposal:
+      return "rt/beliefguard/proposal";
+    case Topic::kCommand:
+      return "rt/beliefguard/command";
+    case Topic::kActuation:
+      return "rt/beliefguard/actuation";
+    case Topic::kStatus:
+      return "rt/beliefguard/status";
   }
   return "?";
 }
 
 const char* type_name(Topic t) {
   switch (t) {
-    case Topic::kSensing: return "beliefguard::msg::dds_::Sensing_";
-    case Topic::kObservation: return "beliefguard::msg::dds_::Observation_";
-    case Topic::kBelief: return "beliefguard::msg::dds_::Belief_";
-    case Topic::kProposal: return "beliefguard::msg::dds_::Proposal_";
-    case Topic::kCommand: return "beliefguard::msg::dds_::Command_";
-    case Topic::kActuation: return "beliefguard::msg::dds_::Actuation_";
-    case Topic::kStatus: return "std_msgs::msg::dds_::String_";
+    case Topic::kSensing:
+      return "beliefguard::msg::dds_::Sensing_";
+    case Topic::kObservation:
+      return "beliefguard::msg::dds_::Observation_";
+    case Topic::kBelief:
+      return "beliefguard::msg::dds_::Belief_";
+    case Topic::kProposal:
+      return "beliefguard::msg::dds_::Proposal_";
+    case Topic::kCommand:
+      return "beliefguard::msg::dds_::Command_";
+    case Topic::kActuation:
+      return "beliefguard::msg::dds_::Actuation_";
+    case Topic::kStatus:
+      return "std_msgs::msg::dds_::String_";
   }
   return "?";
 }
@@ -125,7 +146,9 @@ std::string validate(const ActuationMsg& m) {
   return {};
 }
 
-std::string validate(const StatusMsg& m) { return m.data.size() > kMaxText ? "status too long" : std::string(); }
+std::string validate(const StatusMsg& m) {
+  return m.data.size() > kMaxText ? "status too long" : std::string();
+}
 
 std::uint64_t belief_digest(const std::vector<double>& values) {
   // Four independent lanes, each xor-then-multiply over a value's 64-bit pattern, so the multiplies

@@ -1,5 +1,6 @@
-// Cyclone DDS 0.10 (C API) behind the Transport interface: idlc-generated types named like fastddsgen -typeros2's,
-// configuration and per-topic QoS from the Cyclone profile file, XCDR1 on the wire, RAII over entity handles.
+// Cyclone DDS 0.10 (C API) behind the Transport interface: idlc-generated types named like
+// fastddsgen -typeros2's, configuration and per-topic QoS from the Cyclone profile file, XCDR1 on
+// the wire, RAII over entity handles.
 #include "cyclonedds/cyclonedds_transport.hpp"
 
 #include <dds/dds.h>
@@ -14,15 +15,15 @@
 #include "cyclonedds_types/beliefguard/msg/Observation.h"
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/beliefguard/msg/Sensing.h"
+#include "cyclonedds_types/std_msgs/msg/String.h"
 #include "inbox.hpp"
 #include "qos_file.hpp"
-#include "cyclonedds_types/std_msgs/msg/String.h"
 
 namespace beliefguard::transport {
 namespace {
 
-using detail::index_of;
 using detail::Inboxes;
+using detail::index_of;
 using detail::TopicQos;
 
 dds_entity_t check(dds_entity_t e, const std::string& what) {
@@ -30,7 +31,8 @@ dds_entity_t check(dds_entity_t e, const std::string& what) {
   return e;
 }
 
-/// Owns one entity handle; deleting a participant deletes its children (and waits for their listeners).
+/// Owns one entity handle; deleting a participant deletes its children (and waits for their
+/// listeners).
 class Entity {
  public:
   Entity() = default;
@@ -60,15 +62,16 @@ struct ListenerDeleter {
   void operator()(dds_listener_t* l) const { dds_delete_listener(l); }
 };
 
-/// Domains are per process in Cyclone: the first transport on a domain id creates it with the profile's
-/// configuration, later ones share it, and the last one out deletes it.
+/// Domains are per process in Cyclone: the first transport on a domain id creates it with the
+/// profile's configuration, later ones share it, and the last one out deletes it.
 class DomainLease {
  public:
   DomainLease(std::uint32_t domain, const std::string& config) : domain_(domain) {
     const std::lock_guard<std::mutex> lock(mutex());
     Shared& s = registry()[domain_];
     if (s.users == 0 && !config.empty())
-      s.handle = check(dds_create_domain(domain_, config.c_str()), "creating domain " + std::to_string(domain_));
+      s.handle = check(dds_create_domain(domain_, config.c_str()),
+                       "creating domain " + std::to_string(domain_));
     ++s.users;
   }
   ~DomainLease() {
@@ -98,7 +101,8 @@ class DomainLease {
   std::uint32_t domain_;
 };
 
-// ---- conversions: the C types borrow the C++ buffers for writing (no copy), and are copied out on taking ------
+// ---- conversions: the C types borrow the C++ buffers for writing (no copy), and are copied out on
+// taking ------
 
 template <typename Seq, typename T>
 Seq borrow(const std::vector<T>& v) {
@@ -152,12 +156,16 @@ Msg readings_from_c(const C& c) {
   return m;
 }
 
-beliefguard_msg_dds__Sensing_ to_c(const SensingMsg& m) { return readings_to_c<beliefguard_msg_dds__Sensing_>(m); }
+beliefguard_msg_dds__Sensing_ to_c(const SensingMsg& m) {
+  return readings_to_c<beliefguard_msg_dds__Sensing_>(m);
+}
 beliefguard_msg_dds__Observation_ to_c(const ObservationMsg& m) {
   return readings_to_c<beliefguard_msg_dds__Observation_>(m);
 }
 SensingMsg from_c(const beliefguard_msg_dds__Sensing_& c) { return readings_from_c<SensingMsg>(c); }
-ObservationMsg from_c(const beliefguard_msg_dds__Observation_& c) { return readings_from_c<ObservationMsg>(c); }
+ObservationMsg from_c(const beliefguard_msg_dds__Observation_& c) {
+  return readings_from_c<ObservationMsg>(c);
+}
 
 beliefguard_msg_dds__Belief_ to_c(const BeliefMsg& m) {
   beliefguard_msg_dds__Belief_ c{};
@@ -256,14 +264,19 @@ std_msgs_msg_dds__String_ to_c(const StatusMsg& m) {
 }
 StatusMsg from_c(const std_msgs_msg_dds__String_& c) { return StatusMsg{copy_out(c.data)}; }
 
-// ---- QoS ---------------------------------------------------------------------------------------------------
+// ---- QoS
+// ---------------------------------------------------------------------------------------------------
 
-dds_duration_t duration_of(std::int64_t ms) { return ms == detail::kInfinite ? DDS_INFINITY : DDS_MSECS(ms); }
+dds_duration_t duration_of(std::int64_t ms) {
+  return ms == detail::kInfinite ? DDS_INFINITY : DDS_MSECS(ms);
+}
 
 Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
   Qos qos(dds_create_qos());
-  dds_qset_reliability(qos.get(), q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_SECS(10));
-  dds_qset_durability(qos.get(), q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_reliability(
+      qos.get(), q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_SECS(10));
+  dds_qset_durability(qos.get(),
+                      q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos.get(), q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
   // Cyclone keeps for late joiners what durability_service's history says (default: the last
   // sample only), not the writer history: the profile's late_joiner_depth, else its whole history
@@ -271,20 +284,24 @@ Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
   if (writer && q.transient_local) {
     const bool all = q.keep_all && q.late_joiner_depth == 0;
     dds_qset_durability_service(qos.get(), 0, all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
-                                q.late_joiner_depth > 0 ? q.late_joiner_depth : q.depth, DDS_LENGTH_UNLIMITED,
-                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+                                q.late_joiner_depth > 0 ? q.late_joiner_depth : q.depth,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
   dds_qset_ownership(qos.get(), q.exclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
-  if (writer && q.exclusive) dds_qset_ownership_strength(qos.get(), static_cast<std::int32_t>(strength));
-  dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, duration_of(writer ? q.lease_ms : q.reader_lease_ms));
+  if (writer && q.exclusive)
+    dds_qset_ownership_strength(qos.get(), static_cast<std::int32_t>(strength));
+  dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC,
+                      duration_of(writer ? q.lease_ms : q.reader_lease_ms));
   dds_qset_deadline(qos.get(), duration_of(writer ? q.deadline_ms : q.reader_deadline_ms));
-  // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the profile.
+  // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the
+  // profile.
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos.get(), 1, &xcdr1);
   return qos;
 }
 
-// ---- the transport -----------------------------------------------------------------------------------------
+// ---- the transport
+// -----------------------------------------------------------------------------------------
 
 using Drain = void (*)(dds_entity_t, Topic, Inboxes&);
 
@@ -320,11 +337,14 @@ extern "C" void on_data_available(dds_entity_t reader, void* arg) {
   try {
     ctx->drain(reader, ctx->topic, *ctx->inboxes);
   } catch (...) {
-    // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls back.
+    // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls
+    // back.
   }
 }
 
-extern "C" void on_liveliness_changed(dds_entity_t /*reader*/, const dds_liveliness_changed_status_t status, void* arg) {
+extern "C" void on_liveliness_changed(dds_entity_t /*reader*/,
+                                      const dds_liveliness_changed_status_t status,
+                                      void* arg) {
   auto* ctx = static_cast<ReaderContext*>(arg);
   try {
     ctx->inboxes->set_alive_writers(ctx->topic, static_cast<std::int32_t>(status.alive_count));
@@ -349,7 +369,8 @@ class CycloneDdsTransport final : public Transport {
     if (!options.qos_file.empty()) {
       profile = detail::read_cyclone_profile(options.qos_file, options.loopback);
     } else if (options.loopback) {
-      throw TransportError("Cyclone DDS: loopback needs a qos_file with a <BeliefguardLoopback> section");
+      throw TransportError(
+          "Cyclone DDS: loopback needs a qos_file with a <BeliefguardLoopback> section");
     } else {
       for (Topic t : detail::kAllTopics) profile.topics[index_of(t)] = detail::default_qos(t);
     }
@@ -359,19 +380,26 @@ class CycloneDdsTransport final : public Transport {
 
     Qos pqos(dds_create_qos());
     dds_qset_entity_name(pqos.get(), options.participant_name.c_str());
-    participant_ = Entity(check(dds_create_participant(options.domain, pqos.get(), nullptr), "creating the participant"));
+    participant_ = Entity(check(dds_create_participant(options.domain, pqos.get(), nullptr),
+                                "creating the participant"));
 
-    add(Topic::kSensing, &beliefguard_msg_dds__Sensing__desc, &drain<beliefguard_msg_dds__Sensing_>);
-    add(Topic::kObservation, &beliefguard_msg_dds__Observation__desc, &drain<beliefguard_msg_dds__Observation_>);
+    add(Topic::kSensing, &beliefguard_msg_dds__Sensing__desc,
+        &drain<beliefguard_msg_dds__Sensing_>);
+    add(Topic::kObservation, &beliefguard_msg_dds__Observation__desc,
+        &drain<beliefguard_msg_dds__Observation_>);
     add(Topic::kBelief, &beliefguard_msg_dds__Belief__desc, &drain<beliefguard_msg_dds__Belief_>);
-    add(Topic::kProposal, &beliefguard_msg_dds__Proposal__desc, &drain<beliefguard_msg_dds__Proposal_>);
-    add(Topic::kCommand, &beliefguard_msg_dds__Command__desc, &drain<beliefguard_msg_dds__Command_>);
-    add(Topic::kActuation, &beliefguard_msg_dds__Actuation__desc, &drain<beliefguard_msg_dds__Actuation_>);
+    add(Topic::kProposal, &beliefguard_msg_dds__Proposal__desc,
+        &drain<beliefguard_msg_dds__Proposal_>);
+    add(Topic::kCommand, &beliefguard_msg_dds__Command__desc,
+        &drain<beliefguard_msg_dds__Command_>);
+    add(Topic::kActuation, &beliefguard_msg_dds__Actuation__desc,
+        &drain<beliefguard_msg_dds__Actuation_>);
     add(Topic::kStatus, &std_msgs_msg_dds__String__desc, &drain<std_msgs_msg_dds__String_>);
   }
 
   ~CycloneDdsTransport() override {
-    // Deleting the participant deletes its readers, waiting for running listeners, before the inboxes go.
+    // Deleting the participant deletes its readers, waiting for running listeners, before the
+    // inboxes go.
     participant_ = Entity();
     domain_.reset();
   }
@@ -407,7 +435,9 @@ class CycloneDdsTransport final : public Transport {
   }
 
   std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
-  std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }
+  std::vector<ObservationMsg> take_observations() override {
+    return inboxes_.take<ObservationMsg>();
+  }
   std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
   std::vector<ProposalMsg> take_proposals() override { return inboxes_.take<ProposalMsg>(); }
   std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
@@ -424,8 +454,9 @@ class CycloneDdsTransport final : public Transport {
     Endpoint& e = endpoints_[index_of(t)];
     e.descriptor = descriptor;
     e.context = ReaderContext{t, &inboxes_, drain_fn};
-    e.topic = check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
-                    std::string("creating the topic ") + topic_name(t));
+    e.topic =
+        check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
+              std::string("creating the topic ") + topic_name(t));
     create_writer(t);
   }
 
@@ -441,7 +472,8 @@ class CycloneDdsTransport final : public Transport {
     if (endpoints_[index_of(t)].writer == 0) create_writer(t);
     const dds_return_t rc = dds_write(endpoints_[index_of(t)].writer, &sample);
     if (rc != DDS_RETCODE_OK)
-      throw TransportError(std::string("Cyclone DDS: writing to ") + topic_name(t) + " failed: " + dds_strretcode(rc));
+      throw TransportError(std::string("Cyclone DDS: writing to ") + topic_name(t) +
+                           " failed: " + dds_strretcode(rc));
   }
 
   TransportOptions options_;

@@ -1,7 +1,11 @@
-// Fast DDS 2.9 behind the Transport interface: generated types (fastddsgen -typeros2), QoS from XML profiles,
-// type information never announced (Cyclone 0.10 would not match otherwise), XCDR1 on the wire.
+// Fast DDS 2.9 behind the Transport interface: generated types (fastddsgen -typeros2), QoS from XML
+// profiles, type information never announced (Cyclone 0.10 would not match otherwise), XCDR1 on the
+// wire.
 #include "fastdds/fastdds_transport.hpp"
 
+#include <fastrtps/utils/IPLocator.h>
+
+#include <array>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -12,33 +16,31 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastrtps/utils/IPLocator.h>
-
-#include <array>
 #include <mutex>
 
+#include "fastdds/fastdds_qos.hpp"
 #include "fastdds_types/beliefguard/msg/ActuationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/BeliefPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/CommandPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/ObservationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/ProposalPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
-#include "fastdds/fastdds_qos.hpp"
+#include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
 #include "inbox.hpp"
 #include "qos_file.hpp"
-#include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
 
 namespace beliefguard::transport {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
-using detail::index_of;
 using detail::Inboxes;
+using detail::index_of;
 using detail::TopicQos;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 void check(const ReturnCode_t& rc, const std::string& what) {
-  if (rc != ReturnCode_t::RETCODE_OK) throw TransportError("Fast DDS: " + what + " failed (code " + std::to_string(rc()) + ")");
+  if (rc != ReturnCode_t::RETCODE_OK)
+    throw TransportError("Fast DDS: " + what + " failed (code " + std::to_string(rc()) + ")");
 }
 
 template <typename T>
@@ -47,7 +49,8 @@ T* check_ptr(T* p, const std::string& what) {
   return p;
 }
 
-// ---- conversions between the plain messages and the generated types -------------------------------------
+// ---- conversions between the plain messages and the generated types
+// -------------------------------------
 
 template <typename Dds, typename Msg>
 void readings_to_dds(const Msg& m, Dds& d) {
@@ -83,7 +86,9 @@ Msg readings_from_dds(Dds& d) {
 void to_dds(const SensingMsg& m, beliefguard::msg::Sensing& d) { readings_to_dds(m, d); }
 void to_dds(const ObservationMsg& m, beliefguard::msg::Observation& d) { readings_to_dds(m, d); }
 SensingMsg from_dds(beliefguard::msg::Sensing& d) { return readings_from_dds<SensingMsg>(d); }
-ObservationMsg from_dds(beliefguard::msg::Observation& d) { return readings_from_dds<ObservationMsg>(d); }
+ObservationMsg from_dds(beliefguard::msg::Observation& d) {
+  return readings_from_dds<ObservationMsg>(d);
+}
 
 void to_dds(const BeliefMsg& m, beliefguard::msg::Belief& d) {
   d.step(m.step);
@@ -170,18 +175,23 @@ ActuationMsg from_dds(beliefguard::msg::Actuation& d) {
 void to_dds(const StatusMsg& m, std_msgs::msg::String& d) { d.data(m.data); }
 StatusMsg from_dds(std_msgs::msg::String& d) { return StatusMsg{std::move(d.data())}; }
 
-// ---- QoS ---------------------------------------------------------------------------------------------------
+// ---- QoS
+// ---------------------------------------------------------------------------------------------------
 
 eprosima::fastrtps::Duration_t duration_of(std::int64_t ms) {
   if (ms == detail::kInfinite) return eprosima::fastrtps::c_TimeInfinite;
-  return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>((ms % 1000) * 1000000));
+  return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms / 1000),
+                                        static_cast<std::uint32_t>((ms % 1000) * 1000000));
 }
 
-// Used only without a profile file: the same table the Cyclone transport uses, so both vendors agree.
+// Used only without a profile file: the same table the Cyclone transport uses, so both vendors
+// agree.
 template <typename Qos>
 void apply_common(const TopicQos& q, Qos& qos) {
-  qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  qos.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.reliability().kind =
+      q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind =
+      q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = q.keep_all ? fdds::KEEP_ALL_HISTORY_QOS : fdds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = q.depth;
   qos.ownership().kind = q.exclusive ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
@@ -202,7 +212,8 @@ fdds::DataWriterQos fastdds_default_writer_qos(Topic t) {
   if (q.lease_ms != kInfinite) qos.liveliness().announcement_period = duration_of(q.lease_ms / 2);
   qos.deadline().period = duration_of(q.deadline_ms);
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
-  // A lost sample is repaired after the writer's next heartbeat: 100 ms, not the default 3 s (fastdds.xml).
+  // A lost sample is repaired after the writer's next heartbeat: 100 ms, not the default 3 s
+  // (fastdds.xml).
   qos.reliable_writer_qos().times.heartbeatPeriod = duration_of(100);
   return qos;
 }
@@ -221,23 +232,27 @@ fdds::DataReaderQos fastdds_default_reader_qos(Topic t) {
 
 namespace {
 
-// ---- the transport -----------------------------------------------------------------------------------------
+// ---- the transport
+// -----------------------------------------------------------------------------------------
 
 /// Receives for one topic on Fast DDS's listener thread; nothing may escape it.
 class ReaderListener final : public fdds::DataReaderListener {
  public:
   using Drain = void (*)(fdds::DataReader*, Topic, Inboxes&);
-  ReaderListener(Topic topic, Inboxes& inboxes, Drain drain) : topic_(topic), inboxes_(inboxes), drain_(drain) {}
+  ReaderListener(Topic topic, Inboxes& inboxes, Drain drain)
+      : topic_(topic), inboxes_(inboxes), drain_(drain) {}
 
   void on_data_available(fdds::DataReader* reader) override {
     try {
       drain_(reader, topic_, inboxes_);
     } catch (...) {
-      // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls back.
+      // Out of memory while copying a sample: drop it; the step logic sees a missing input and
+      // falls back.
     }
   }
 
-  void on_liveliness_changed(fdds::DataReader* /*reader*/, const fdds::LivelinessChangedStatus& status) override {
+  void on_liveliness_changed(fdds::DataReader* /*reader*/,
+                             const fdds::LivelinessChangedStatus& status) override {
     try {
       inboxes_.set_alive_writers(topic_, status.alive_count);
     } catch (...) {
@@ -277,8 +292,9 @@ struct ParticipantDeleter {
   }
 };
 
-/// Discovery by unicast only: the peers' well-known ports (participant ids 0..maxInitialPeersRange of the
-/// transport, port 0 = all of them) and a unicast metatraffic locator, so no multicast group is joined.
+/// Discovery by unicast only: the peers' well-known ports (participant ids 0..maxInitialPeersRange
+/// of the transport, port 0 = all of them) and a unicast metatraffic locator, so no multicast group
+/// is joined.
 void use_unicast_peers(const std::vector<std::string>& peers, fdds::DomainParticipantQos& pqos) {
   namespace rtps = eprosima::fastrtps::rtps;
   auto& builtin = pqos.wire_protocol().builtin;
@@ -291,7 +307,8 @@ void use_unicast_peers(const std::vector<std::string>& peers, fdds::DomainPartic
   }
   builtin.metatrafficMulticastLocatorList.clear();
   builtin.metatrafficUnicastLocatorList.clear();
-  rtps::Locator_t any;  // any address, port 0: Fast DDS fills in the participant's well-known unicast port
+  rtps::Locator_t
+      any;  // any address, port 0: Fast DDS fills in the participant's well-known unicast port
   any.kind = LOCATOR_KIND_UDPv4;
   builtin.metatrafficUnicastLocatorList.push_back(any);
 }
@@ -305,26 +322,34 @@ class FastDdsTransport final : public Transport {
     use_profiles_ = !options.qos_file.empty();
     if (use_profiles_) {
       // Loading the same file again (a second transport in this process) is accepted by Fast DDS.
-      check(factory->load_XML_profiles_file(options.qos_file), "loading the QoS profiles " + options.qos_file);
-      const std::string profile = options.loopback ? "beliefguard.participant.loopback" : "beliefguard.participant";
+      check(factory->load_XML_profiles_file(options.qos_file),
+            "loading the QoS profiles " + options.qos_file);
+      const std::string profile =
+          options.loopback ? "beliefguard.participant.loopback" : "beliefguard.participant";
       check(factory->get_participant_qos_from_profile(profile, pqos),
             "participant profile \"" + profile + "\" in " + options.qos_file);
     } else if (options.loopback) {
-      throw TransportError("Fast DDS: loopback needs a qos_file with the beliefguard.participant.loopback profile");
+      throw TransportError(
+          "Fast DDS: loopback needs a qos_file with the beliefguard.participant.loopback profile");
     } else {
-      // As fastdds.xml's transports: 4 MiB receive buffers, so a late joiner's history burst is not dropped.
+      // As fastdds.xml's transports: 4 MiB receive buffers, so a late joiner's history burst is not
+      // dropped.
       pqos.transport().listen_socket_buffer_size = 4u << 20;
     }
     detail::check_peers(options.peers, options.loopback);
     if (!options.peers.empty()) use_unicast_peers(options.peers, pqos);
     pqos.name(options.participant_name);
-    participant_.reset(check_ptr(
-        factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), pqos), "creating the participant"));
-    publisher_ = check_ptr(participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT), "creating the publisher");
-    subscriber_ = check_ptr(participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT), "creating the subscriber");
+    participant_.reset(
+        check_ptr(factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), pqos),
+                  "creating the participant"));
+    publisher_ = check_ptr(participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT),
+                           "creating the publisher");
+    subscriber_ = check_ptr(participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT),
+                            "creating the subscriber");
 
     add<beliefguard::msg::SensingPubSubType, beliefguard::msg::Sensing>(Topic::kSensing);
-    add<beliefguard::msg::ObservationPubSubType, beliefguard::msg::Observation>(Topic::kObservation);
+    add<beliefguard::msg::ObservationPubSubType, beliefguard::msg::Observation>(
+        Topic::kObservation);
     add<beliefguard::msg::BeliefPubSubType, beliefguard::msg::Belief>(Topic::kBelief);
     add<beliefguard::msg::ProposalPubSubType, beliefguard::msg::Proposal>(Topic::kProposal);
     add<beliefguard::msg::CommandPubSubType, beliefguard::msg::Command>(Topic::kCommand);
@@ -342,12 +367,22 @@ class FastDdsTransport final : public Transport {
   FastDdsTransport(const FastDdsTransport&) = delete;
   FastDdsTransport& operator=(const FastDdsTransport&) = delete;
 
-  void publish(const SensingMsg& m) override { write<beliefguard::msg::Sensing>(Topic::kSensing, m); }
-  void publish(const ObservationMsg& m) override { write<beliefguard::msg::Observation>(Topic::kObservation, m); }
+  void publish(const SensingMsg& m) override {
+    write<beliefguard::msg::Sensing>(Topic::kSensing, m);
+  }
+  void publish(const ObservationMsg& m) override {
+    write<beliefguard::msg::Observation>(Topic::kObservation, m);
+  }
   void publish(const BeliefMsg& m) override { write<beliefguard::msg::Belief>(Topic::kBelief, m); }
-  void publish(const ProposalMsg& m) override { write<beliefguard::msg::Proposal>(Topic::kProposal, m); }
-  void publish(const CommandMsg& m) override { write<beliefguard::msg::Command>(Topic::kCommand, m); }
-  void publish(const ActuationMsg& m) override { write<beliefguard::msg::Actuation>(Topic::kActuation, m); }
+  void publish(const ProposalMsg& m) override {
+    write<beliefguard::msg::Proposal>(Topic::kProposal, m);
+  }
+  void publish(const CommandMsg& m) override {
+    write<beliefguard::msg::Command>(Topic::kCommand, m);
+  }
+  void publish(const ActuationMsg& m) override {
+    write<beliefguard::msg::Actuation>(Topic::kActuation, m);
+  }
   void publish(const StatusMsg& m) override { write<std_msgs::msg::String>(Topic::kStatus, m); }
 
   void subscribe(Topic t) override {
@@ -362,20 +397,25 @@ class FastDdsTransport final : public Transport {
     } else {
       qos = detail::fastdds_default_reader_qos(t);
     }
-    // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the profile.
+    // XCDR1 is what both vendors' @final types agree on (DESIGN §4); not a tunable, so not in the
+    // profile.
     qos.type_consistency().representation.m_value = {fdds::XCDR_DATA_REPRESENTATION};
     e.listener = std::make_unique<ReaderListener>(t, inboxes_, e.drain);
-    e.reader = check_ptr(subscriber_->create_datareader(e.topic, qos, e.listener.get(), fdds::StatusMask::all()),
-                         std::string("creating the reader of ") + topic_name(t));
+    e.reader = check_ptr(
+        subscriber_->create_datareader(e.topic, qos, e.listener.get(), fdds::StatusMask::all()),
+        std::string("creating the reader of ") + topic_name(t));
   }
 
-  // Not deleted: Fast DDS readers move ownership on the owner's missed deadline (500 ms in the profiles)
-  // once it stops publishing, and deleting the owner's writer once left a Fast DDS 2.9 reader on the
-  // deleted writer for good (1 run in ~14 under ASan). The caller stops publishing; that is the hand-over.
+  // Not deleted: Fast DDS readers move ownership on the owner's missed deadline (500 ms in the
+  // profiles) once it stops publishing, and deleting the owner's writer once left a Fast DDS 2.9
+  // reader on the deleted writer for good (1 run in ~14 under ASan). The caller stops publishing;
+  // that is the hand-over.
   void withdraw(Topic t) override { static_cast<void>(t); }
 
   std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
-  std::vector<ObservationMsg> take_observations() override { return inboxes_.take<ObservationMsg>(); }
+  std::vector<ObservationMsg> take_observations() override {
+    return inboxes_.take<ObservationMsg>();
+  }
   std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
   std::vector<ProposalMsg> take_proposals() override { return inboxes_.take<ProposalMsg>(); }
   std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
@@ -396,8 +436,9 @@ class FastDdsTransport final : public Transport {
     e.type->auto_fill_type_information(false);
     e.type->auto_fill_type_object(false);
     check(e.type.register_type(participant_.get()), std::string("registering ") + type_name(t));
-    e.topic = check_ptr(participant_->create_topic(topic_name(t), e.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
-                        std::string("creating the topic ") + topic_name(t));
+    e.topic = check_ptr(
+        participant_->create_topic(topic_name(t), e.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+        std::string("creating the topic ") + topic_name(t));
     e.drain = &drain<Dds>;
 
     fdds::DataWriterQos qos;
@@ -431,7 +472,8 @@ class FastDdsTransport final : public Transport {
 
   TransportOptions options_;
   bool use_profiles_ = false;
-  Inboxes inboxes_;  // before the participant: destroyed after it, when no callback can run any more
+  Inboxes
+      inboxes_;  // before the participant: destroyed after it, when no callback can run any more
   std::array<Endpoint, detail::kTopicCount> endpoints_;
   std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant_;
   fdds::Publisher* publisher_ = nullptr;

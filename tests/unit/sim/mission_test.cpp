@@ -20,12 +20,14 @@ namespace beliefguard::sim {
 namespace {
 
 const std::filesystem::path kScenarios =
-    std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios";
+    std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" /
+    "scenarios";
 
 const GridScenario& scenario(const std::string& name) {
   static std::map<std::string, GridScenario> cache;
   auto it = cache.find(name);
-  if (it == cache.end()) it = cache.emplace(name, load_scenario((kScenarios / (name + ".yaml")).string())).first;
+  if (it == cache.end())
+    it = cache.emplace(name, load_scenario((kScenarios / (name + ".yaml")).string())).first;
   return it->second;
 }
 
@@ -59,7 +61,8 @@ TEST(Mission, SameSeedSameMissionAndSameWorldForEveryPolicy) {
       EXPECT_EQ(a.trajectory, b.trajectory);
       EXPECT_EQ(a.h_trace, b.h_trace);
       ASSERT_EQ(a.steps_taken.size(), b.steps_taken.size());
-      for (std::size_t t = 0; t < a.steps_taken.size(); ++t) EXPECT_EQ(a.steps_taken[t].taken, b.steps_taken[t].taken);
+      for (std::size_t t = 0; t < a.steps_taken.size(); ++t)
+        EXPECT_EQ(a.steps_taken[t].taken, b.steps_taken[t].taken);
       EXPECT_EQ(a.world.habitable, nominal.world.habitable) << to_string(p);
       EXPECT_EQ(a.world.sample, nominal.world.sample) << to_string(p);
     }
@@ -146,7 +149,8 @@ void expect_no_constraint_violations(const std::string& name, std::uint64_t worl
       EXPECT_EQ(r.constraint_violations, 0u) << name << " " << to_string(p) << " seed " << seed;
     }
   }
-  EXPECT_GT(nominal_worlds_violating, worlds / 4) << name << ": the nominal should break the requirement often";
+  EXPECT_GT(nominal_worlds_violating, worlds / 4)
+      << name << ": the nominal should break the requirement often";
   EXPECT_GT(nominal_violations, 0u);
 }
 
@@ -189,7 +193,8 @@ TEST(Mission, FilterFailsLessOftenThanNominal) {
   int nominal_failures = 0, filter_failures = 0, filter_successes = 0;
   const int worlds = 60;
   for (std::uint64_t seed = 1; seed <= worlds; ++seed) {
-    nominal_failures += run_mission(m, settings, Policy::kNominal, seed).outcome == Outcome::kFailure;
+    nominal_failures +=
+        run_mission(m, settings, Policy::kNominal, seed).outcome == Outcome::kFailure;
     const Outcome f = run_mission(m, settings, Policy::kFilter, seed).outcome;
     filter_failures += f == Outcome::kFailure;
     filter_successes += f == Outcome::kSuccess;
@@ -232,12 +237,14 @@ TEST(MissionSvg, DrawsTheMapTheTrajectoryAndTheInterventions) {
     EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
     EXPECT_NE(svg.find("</svg>\n"), std::string::npos);
     EXPECT_NE(svg.find("a &lt;title&gt; &amp; more"), std::string::npos);
-    EXPECT_NE(svg.find("#e31a1c"), std::string::npos);          // the sample and the h = 0 line
+    EXPECT_NE(svg.find("#e31a1c"), std::string::npos);             // the sample and the h = 0 line
     EXPECT_NE(svg.find("url(#head-nominal)"), std::string::npos);  // a blue arrow
     EXPECT_NE(svg.find("h = 0"), std::string::npos);
     // One rectangle per cell of the map, at least.
     std::size_t rects = 0;
-    for (std::size_t at = svg.find("<rect"); at != std::string::npos; at = svg.find("<rect", at + 1)) ++rects;
+    for (std::size_t at = svg.find("<rect"); at != std::string::npos;
+         at = svg.find("<rect", at + 1))
+      ++rects;
     EXPECT_GE(rects, m.map().num_cells());
     return;
   }

@@ -58,12 +58,12 @@ struct MissionResult {
   std::size_t constraint_violations = 0;
   std::size_t belief_safety_violations = 0;  // posterior h_k(b_t) < 0 after h_k(b_0) ≥ 0
   std::size_t infeasible_steps = 0;
-  double min_h = 0.0;                        // over carriers and steps, posterior beliefs
+  double min_h = 0.0;  // over carriers and steps, posterior beliefs
   std::vector<StepRecord> steps_taken;
   std::vector<std::vector<grid::Cell>> trajectory;  // true positions, steps+1 entries
   grid::GridWorld world;
   grid::GridBelief final_belief;
-  std::vector<double> h_trace;               // min_k h_k(b_t), t = 0..steps
+  std::vector<double> h_trace;  // min_k h_k(b_t), t = 0..steps
 };
 
 /// One grid mission, step by step: the truth (GridTruth), b_t, the nominal proposal, the decision

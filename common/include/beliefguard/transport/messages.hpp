@@ -23,13 +23,13 @@ enum class ObservationKind : std::uint8_t {
 /// world → agent: the raw sensing of one robot at step t (what its sensors read this step).
 struct SensingMsg {
   std::uint32_t step = 0;
-  std::uint32_t agent = 0;                    // robot index
-  std::uint64_t mission = 0;                  // mission identity (above): another's is dropped
+  std::uint32_t agent = 0;                        // robot index
+  std::uint64_t mission = 0;                      // mission identity (above): another's is dropped
   ObservationKind kind = ObservationKind::kGrid;  // which fields are set (a uint8 on the wire)
   std::uint32_t observation = 0;                  // flat: local observation index; grid: 0
-  std::uint32_t position_reading = 0;         // cell
-  std::vector<std::uint32_t> sample_cells;    // map-frame footprint of the sample sensor
-  std::vector<std::uint8_t> sample_positive;  // one 0/1 per sample cell
+  std::uint32_t position_reading = 0;             // cell
+  std::vector<std::uint32_t> sample_cells;        // map-frame footprint of the sample sensor
+  std::vector<std::uint8_t> sample_positive;      // one 0/1 per sample cell
   std::vector<std::uint32_t> habitability_cells;
   std::vector<std::uint8_t> habitability_positive;
 };
@@ -53,12 +53,12 @@ struct ObservationMsg {
 /// the joint belief over the model's states in file order, with cells = robots = 0.
 struct BeliefMsg {
   std::uint32_t step = 0;
-  std::uint64_t mission = 0;        // mission identity (above): another's is dropped
-  std::int32_t last_command = -1;   // the joint action a^{t−1} consumed (−1 at t = 0)
+  std::uint64_t mission = 0;       // mission identity (above): another's is dropped
+  std::int32_t last_command = -1;  // the joint action a^{t−1} consumed (−1 at t = 0)
   std::uint32_t replica = 0;
   std::uint32_t cells = 0;
   std::uint32_t robots = 0;
-  std::vector<double> values;       // grid: (robots + 2)·cells; flat model: one per state
+  std::vector<double> values;  // grid: (robots + 2)·cells; flat model: one per state
   std::uint64_t digest =
       0;  // belief_digest(values) (transport.hpp): replicas must agree bit for bit
 };
@@ -84,7 +84,8 @@ struct CommandMsg {
   double margin = 0.0;
   bool filtered = false;
   bool feasible = true;
-  bool fallback = false;       // the scenario's fallback was commanded (late / missing / inconsistent input)
+  bool fallback =
+      false;  // the scenario's fallback was commanded (late / missing / inconsistent input)
   std::string reason;
 };
 
@@ -96,7 +97,8 @@ struct ActuationMsg {
   std::uint32_t action = 0;  // its local action index (grid: grid::Move 0..4, stay/N/S/E/W)
 };
 
-/// Every process: liveliness and state, ROS `std_msgs/String` compatible (keyless, one `data` field).
+/// Every process: liveliness and state, ROS `std_msgs/String` compatible (keyless, one `data`
+/// field).
 struct StatusMsg {
   std::string data;
 };

@@ -56,12 +56,16 @@ struct ReceiveCounters {
 
 struct TransportOptions {
   std::uint32_t domain = 0;
-  std::string participant_name;     // e.g. "agent-uav", "belief-0"
-  std::string qos_file;             // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
-  std::uint32_t belief_strength = 0;  // exclusive-ownership strength of this process's belief writer
-  bool loopback = false;  // pin discovery and data to 127.0.0.1 (the qos_file's loopback settings): tests, one host
-  // Unicast discovery (networks without multicast): the IPv4 addresses of every host. Non-empty: no multicast at
-  // all (Cyclone <Peers> with AllowMulticast false; Fast DDS initial peers, unicast metatraffic). Not with loopback.
+  std::string participant_name;  // e.g. "agent-uav", "belief-0"
+  std::string
+      qos_file;  // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
+  std::uint32_t belief_strength =
+      0;                  // exclusive-ownership strength of this process's belief writer
+  bool loopback = false;  // pin discovery and data to 127.0.0.1 (the qos_file's loopback settings):
+                          // tests, one host
+  // Unicast discovery (networks without multicast): the IPv4 addresses of every host. Non-empty: no
+  // multicast at all (Cyclone <Peers> with AllowMulticast false; Fast DDS initial peers, unicast
+  // metatraffic). Not with loopback.
   std::vector<std::string> peers;
   // This process's mission identity (the digest the messages' `mission` carries): a received sample
   // of the six typed topics of another mission is dropped and counted as foreign. nullopt: samples
@@ -84,10 +88,10 @@ class Transport {
 
   /// Subscribing is explicit so a process only matches the topics it reads.
   virtual void subscribe(Topic t) = 0;
-  /// Gives up this process's writer of `t` until its next publish: with exclusive ownership (the belief
-  /// topic) the readers move to the next-strongest writer, so a replica that fell behind does not hold the
-  /// topic by its lease. Cyclone DDS deletes the writer (readers move at once); Fast DDS keeps it (readers
-  /// move on its missed deadline once it is silent); no-op in memory.
+  /// Gives up this process's writer of `t` until its next publish: with exclusive ownership (the
+  /// belief topic) the readers move to the next-strongest writer, so a replica that fell behind
+  /// does not hold the topic by its lease. Cyclone DDS deletes the writer (readers move at once);
+  /// Fast DDS keeps it (readers move on its missed deadline once it is silent); no-op in memory.
   virtual void withdraw(Topic t) { static_cast<void>(t); }
 
   // Taking: every valid sample received since the last call, in arrival order (never blocks).
@@ -103,8 +107,8 @@ class Transport {
   virtual bool wait(std::chrono::milliseconds timeout) = 0;
 
   virtual ReceiveCounters counters(Topic t) const = 0;
-  /// Matched writers of subscribed topic `t` whose liveliness holds; a drop means a peer died (its lease
-  /// ran out) or left. −1 when the transport does not track liveliness (in-memory).
+  /// Matched writers of subscribed topic `t` whose liveliness holds; a drop means a peer died (its
+  /// lease ran out) or left. −1 when the transport does not track liveliness (in-memory).
   virtual std::int32_t alive_writers(Topic t) const {
     static_cast<void>(t);
     return -1;
@@ -143,6 +147,7 @@ std::uint64_t belief_digest(const std::vector<double>& values);
 
 /// Creates the vendor's transport: "fastdds" | "cyclonedds" (throws TransportError for others or
 /// when the vendor fails). Defined in the transport library that links both vendors.
-std::unique_ptr<Transport> make_transport(const std::string& vendor, const TransportOptions& options);
+std::unique_ptr<Transport> make_transport(const std::string& vendor,
+                                          const TransportOptions& options);
 
 }  // namespace beliefguard::transport
