@@ -504,13 +504,15 @@ class Truth {
   std::unique_ptr<sim::MissionTruth> truth_;
 };
 
-transport::StatusMsg world_status(const std::string& event,
-                                  const std::string& key,
-                                  std::uint32_t value) {
-  services::StatusFields f{{"process", "world"}, {"event", event}, {key, std::to_string(value)}};
-  if (event == "end")
-    f["outcome"] = "timeout";  // the bench's step limit; "aborted" would fail the services
-  return transport::StatusMsg{services::format_status(f)};
+/// The world's clock: step `value` opens, or the mission ends after `value` steps (timeout: the
+/// bench's step limit; "aborted" would fail the services).
+transport::ClockMsg world_clock(transport::ClockEvent event, std::uint32_t value) {
+  transport::ClockMsg c;
+  c.mission = model().mission->identity();
+  c.event = event;
+  c.step = value;
+  c.outcome = transport::ClockOutcome::kTimeout;
+  return c;
 }
 
 /// One agent: its own participant (as its own process would have) and a thread blocked in the
@@ -616,7 +618,7 @@ class Pipeline {
       return services::open_transport(v, o);
     };
     world_ = open(services_vendor, "world");
-    world_->subscribe(transport::Topic::kStatus);
+    world_->subscribe(transport::Topic::kHeartbeat);
     if (g_settings.breakdown) {
       world_->subscribe(transport::Topic::kBelief);
       world_->subscribe(transport::Topic::kProposal);
@@ -635,12 +637,8 @@ class Pipeline {
       if (const std::string f = children_.failures(); f.find("exited") != std::string::npos)
         return f;
       (void)world_->wait(100ms);
-      for (const transport::StatusMsg& s : world_->take_status()) {
-        const auto fields = services::parse_status(s.data);
-        if (fields && services::status_text(*fields, "event") == "ready")
-          if (const std::string who = services::status_text(*fields, "process"); expect.count(who))
-            ready.insert(who);
-      }
+      for (const transport::HeartbeatMsg& h : world_->take_heartbeats())
+        if (expect.count(h.process)) ready.insert(h.process);
     }
     // The endpoints of the other topics may still be matching (DDS discovery is per endpoint):
     // settle, as the world does; step 0 (untimed) then re-sends its observations until its command
@@ -661,7 +659,7 @@ class Pipeline {
   /// again every second until the command comes (the belief drops the duplicates): for step 0,
   /// whose samples may meet readers that are still matching.
   std::optional<double> step(std::uint32_t t, std::string& why, bool resend = false) {
-    world_->publish(world_status("step", "step", t));
+    world_->publish(world_clock(transport::ClockEvent::kStep, t));
     const std::vector<transport::ObservationMsg> z = truth_.observe(t);
     Clock::time_point sent;
     auto publish = [&] {
@@ -719,7 +717,7 @@ class Pipeline {
   /// The world's end after `steps` steps, the final observation, and every service's exit; "" or
   /// why not.
   std::string finish(std::uint32_t steps) {
-    world_->publish(world_status("end", "steps", steps));
+    world_->publish(world_clock(transport::ClockEvent::kEnd, steps));
     const std::vector<transport::ObservationMsg> z = truth_.observe(steps);
     for (std::size_t i = 0; i < z.size(); ++i) agents_[i]->transport().publish(z[i]);
     (void)children_.wait_all(std::chrono::milliseconds(g_settings.step_timeout_ms) + 15s);
@@ -742,7 +740,7 @@ class Pipeline {
       (void)world_->wait(20ms);
       const auto beliefs = world_->take_beliefs();
       const auto proposals = world_->take_proposals();
-      (void)world_->take_status();
+      (void)world_->take_heartbeats();
       const Clock::time_point now = Clock::now();
       const std::lock_guard<std::mutex> lock(mutex_);
       for (const auto& b : beliefs) belief_at_.emplace(b.step, now);
@@ -957,7 +955,7 @@ void bm_step_compute(benchmark::State& state) {
   std::vector<double> us, belief_us, planner_us, arbiter_us;
   std::uint32_t t = 0;
   for (auto _ : state) {
-    world->publish(world_status("step", "step", t));
+    world->publish(world_clock(transport::ClockEvent::kStep, t));
     const auto z = truth.observe(t);
     const Clock::time_point start = Clock::now();
     for (const auto& o : z) agent->publish(o);

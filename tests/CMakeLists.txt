@@ -86,6 +86,7 @@ beliefguard_test(fault_plan_test
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
+    ${unit}/services/control_plane_test.cpp
   LIBS beliefguard_process)
 
 # The distributed mission's integration tests (tests/integration/CMakeLists.txt).

@@ -37,43 +37,31 @@ AgentNode::AgentNode(const sim::MissionModel& model,
       options_(std::move(options)),
       transport_(transport),
       robot_(find_agent(model, options_.name)),
-      beacon_("agent-" + options_.name, model.identity()),
-      heartbeat_("agent-" + options_.name, model.identity()),
+      heartbeat_(
+          "agent-" + options_.name, model.identity(), services::Heartbeat::Liveness::kWatched),
       gate_("agent-" + options_.name, model.identity()),
       arbiters_(std::chrono::milliseconds(1000), std::chrono::milliseconds(750)) {
   transport_.subscribe(transport::Topic::kSensing);
   transport_.subscribe(transport::Topic::kCommand);
-  transport_.subscribe(transport::Topic::kStatus);
+  transport_.subscribe(transport::Topic::kClock);
+  transport_.subscribe(transport::Topic::kHeartbeat);  // the arbiters'
+  transport_.subscribe(transport::Topic::kBelief);     // a belief of step t confirms observation t
 }
 
 bool AgentNode::done() const {
   if (!gate_.refused().empty()) return true;
   // The last sensing (of the final positions) is still turned into an observation: the final
   // belief is judged by the safety counters.
-  return end_steps_ && last_sensed_ && *last_sensed_ >= *end_steps_;
+  return clock_.end_steps && last_sensed_ && *last_sensed_ >= *clock_.end_steps;
 }
 
 void AgentNode::poll(Clock::time_point now) {
-  for (const transport::StatusMsg& s : transport_.take_status()) {
-    const auto fields = services::parse_status(s.data);
-    if (!fields || !gate_.admit(*fields)) continue;
-    if (services::status_text(*fields, "process") == "arbiter" &&
-        services::status_text(*fields, "event") == "alive")
-      arbiters_.heard("arbiter", services::status_text(*fields, "incarnation"), now);
-    if (services::status_text(*fields, "event") == "belief")
-      if (const auto step = services::status_uint(*fields, "step"))
-        unconfirmed_.erase(unconfirmed_.begin(),
-                           unconfirmed_.upper_bound(static_cast<std::uint32_t>(
-                               std::min<std::uint64_t>(*step, 0xFFFFFFFFu))));
-    const auto world = services::world_status(*fields);
-    if (!world) continue;
-    started_ = true;
-    if (world->end) {
-      if (!end_steps_) end_steps_ = world->step;
-    } else if (!open_step_ || world->step > *open_step_) {
-      open_step_ = world->step;
-    }
-  }
+  for (const transport::HeartbeatMsg& h : transport_.take_heartbeats())
+    if (gate_.admit(h) && h.process == "arbiter")
+      arbiters_.heard("arbiter", services::hex_digest(h.incarnation), now);
+  for (const transport::BeliefMsg& b : transport_.take_beliefs())
+    unconfirmed_.erase(unconfirmed_.begin(), unconfirmed_.upper_bound(b.step));
+  services::read_clock(transport_, gate_, clock_);
   if (const std::vector<std::string> clash = arbiters_.clashing("arbiter", now);
       !clash.empty() && !arbiter_clash_) {
     arbiter_clash_ = true;
@@ -88,8 +76,7 @@ void AgentNode::poll(Clock::time_point now) {
              : std::string("the model has no fallback: this agent executes nothing from now on")));
   }
   if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
-  if (started_) beacon_.stop();
-  beacon_.tick(transport_, now);
+  if (clock_.started || last_sensed_) heartbeat_.start();
   heartbeat_.tick(transport_, now);
 
   for (const transport::SensingMsg& m : transport_.take_sensing()) {
@@ -103,7 +90,6 @@ void AgentNode::poll(Clock::time_point now) {
         transport_.publish(*last_observation_);
       continue;
     }
-    started_ = true;
     last_sensed_ = m.step;
     progressed(now);
     if (options_.skip_observation_steps.count(m.step)) {
@@ -152,15 +138,15 @@ void AgentNode::poll(Clock::time_point now) {
 
 void AgentNode::execute_open_command(Clock::time_point now) {
   // Only the open step's command is executed. The world sends sensing of its open step only, so
-  // the step last sensed is the open one unless the world's status already announced a later one;
+  // the step last sensed is the open one unless the clock already opened a later one;
   // commands of earlier steps (a restarted agent gets them from the transient-local history) are
   // dropped unexecuted.
-  // A flat model observes only after acting: step 0 has no sensing, the world's step status opens
+  // A flat model observes only after acting: step 0 has no sensing, the clock opens
   // it.
   std::optional<std::uint32_t> sensed = last_sensed_;
-  if (!sensed && !model_.observes_at_start() && open_step_ == 0u) sensed = 0;
+  if (!sensed && !model_.observes_at_start() && clock_.open_step == 0u) sensed = 0;
   if (!sensed) return;
-  const std::uint32_t open = open_step_ ? std::max(*open_step_, *sensed) : *sensed;
+  const std::uint32_t open = clock_.open_step ? std::max(*clock_.open_step, *sensed) : *sensed;
   for (auto it = pending_.begin(); it != pending_.end() && it->first < open;) {
     ++stale_commands_;
     events_.info("command for step " + std::to_string(it->first) +

@@ -50,7 +50,7 @@ class AgentNode final : public services::Node {
   /// later.
   std::uint64_t observations_resent() const { return observations_resent_; }
   /// The step the world has open, as far as this agent knows.
-  std::optional<std::uint32_t> open_step() const { return open_step_; }
+  std::optional<std::uint32_t> open_step() const { return clock_.open_step; }
 
  private:
   const sim::MissionModel& model_;
@@ -61,14 +61,12 @@ class AgentNode final : public services::Node {
   void actuate(std::uint32_t step, std::size_t joint_action);  // publishes this agent's part
 
   std::optional<std::uint32_t> last_sensed_;  // highest step whose sensing was handled
-  std::optional<std::uint32_t> open_step_;    // the world's latest "step" status
   std::optional<transport::ObservationMsg>
       last_observation_;  // of last_sensed_, re-sent with the sensing
   std::map<std::uint32_t, transport::CommandMsg>
       pending_;                                 // commands waiting for their step to open
   std::optional<std::uint32_t> last_actuated_;  // highest step actuated
-  std::optional<std::uint32_t> end_steps_;      // the world's final step count, once it ended
-  bool started_ = false;
+  services::ClockState clock_;                  // the open step and the end, from the world
   std::uint64_t observations_published_ = 0;
   std::uint64_t actuations_published_ = 0;
   std::uint64_t stale_commands_ = 0;
@@ -81,7 +79,6 @@ class AgentNode final : public services::Node {
   // for good, and with it every later belief. The replicas drop the repeats as duplicates.
   std::map<std::uint32_t, transport::ObservationMsg> unconfirmed_;
   services::Clock::time_point unconfirmed_sent_{};
-  services::ReadyBeacon beacon_;
   services::Heartbeat heartbeat_;
   services::MissionGate gate_;
   std::optional<std::uint32_t> resent_step_;  // a step whose sensing arrived a second time

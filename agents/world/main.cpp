@@ -1,4 +1,5 @@
-// beliefguard-world: the ground-truth simulator process (stands in for the robots' physics).
+// beliefguard-world: the ground-truth simulator process (stands in for the robots' physics), or
+// with --external the step clock alone, beside the team's own robots.
 #include <atomic>
 #include <fstream>
 #include <stdexcept>
@@ -26,6 +27,10 @@ int main(int argc, char** argv) {
       "write the joint action executed at each step here as it is executed (\"STEP JOINT_ACTION\" "
       "lines, "
       "flushed each: the file is complete up to the last executed step even after kill -9)");
+  bool external = false;
+  app.add_flag("--external", external,
+               "the robots keep the truth and sense themselves: keep the step clock only (a "
+               "--model mission; it ends at --steps)");
   std::vector<std::string> skip_ready;
   app.add_option("--skip-ready", skip_ready,
                  "a process not to wait for (started later, e.g. belief-2); repeatable");
@@ -34,14 +39,21 @@ int main(int argc, char** argv) {
     services::log_startup(*log, "world", common);
     services::install_stop_handlers();
     const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
+    if (external && model->kind() == sim::ModelKind::kGrid)
+      throw InputError(Diagnostic{Severity::kError,
+                                  common.scenario,
+                                  {},
+                                  "--external: the grid's world is the case study's simulator; a "
+                                  "world of your own robots needs a --model mission"});
     agents::WorldOptions options;
     options.seed = common.seed;
+    options.external = external;
     options.start_timeout = std::chrono::milliseconds(start_timeout_ms);
     options.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
-    // A ready beacon proves the status topic matched between that process and the world, not that
-    // every agent's observation writer matched every replica (Fast DDS ↔ Cyclone DDS matching takes
-    // 1.5–4.5 s, DESIGN §4): at 500 ms a standby replica of a mixed run sometimes missed step 0's
-    // observations and could never form a belief.
+    // A ready heartbeat proves the heartbeat topic matched between that process and the world, not
+    // that every agent's observation writer matched every replica (Fast DDS ↔ Cyclone DDS matching
+    // takes 1.5–4.5 s, DESIGN §4): at 500 ms a standby replica of a mixed run sometimes missed step
+    // 0's observations and could never form a belief.
     options.settle = std::chrono::milliseconds(2000);
     options.end_handshake = std::chrono::milliseconds(5000);
     for (const std::string& name : model->agent_names()) options.expect.insert("agent-" + name);

@@ -1,5 +1,6 @@
 // The world simulator's step: execute the joint action once every agent's actuation arrived, then
-// send the next sensing and judge the outcome, as the in-process mission does.
+// open the next step on the clock, send its sensing and judge the outcome, as the in-process
+// mission does. External (the robots keep the truth and sense): the clock only.
 #include "world_node.hpp"
 
 #include "mission_codec.hpp"
@@ -10,9 +11,26 @@ namespace beliefguard::agents {
 using services::Clock;
 
 namespace {
-std::optional<std::string> outcome_of(const sim::MissionTruth& truth) {
-  if (const std::optional<sim::Outcome> o = truth.outcome()) return std::string(sim::to_string(*o));
+std::optional<std::string> outcome_of(const sim::MissionTruth* truth) {
+  if (truth == nullptr) return std::nullopt;  // the robots keep the truth
+  if (const std::optional<sim::Outcome> o = truth->outcome())
+    return std::string(sim::to_string(*o));
   return std::nullopt;
+}
+
+transport::ClockOutcome clock_outcome(const std::string& outcome) {
+  switch (sim::outcome_from_string(outcome).value_or(sim::Outcome::kCompleted)) {
+    case sim::Outcome::kSuccess:
+      return transport::ClockOutcome::kSuccess;
+    case sim::Outcome::kFailure:
+      return transport::ClockOutcome::kFailure;
+    case sim::Outcome::kTimeout:
+      return transport::ClockOutcome::kTimeout;
+    case sim::Outcome::kCompleted:
+      break;
+  }
+  return outcome == "aborted" ? transport::ClockOutcome::kAborted
+                              : transport::ClockOutcome::kCompleted;
 }
 }  // namespace
 
@@ -22,28 +40,31 @@ WorldNode::WorldNode(const sim::MissionModel& model,
     : model_(model),
       options_(std::move(options)),
       transport_(transport),
-      truth_(model.truth(options_.seed)),
+      truth_(options_.external ? nullptr : model.truth(options_.seed)),
       mine_(services::hex_digest(model.identity())),
+      gate_("world", model.identity()),
       actions_(model.num_agents()),
       created_(Clock::now()) {
   transport_.subscribe(transport::Topic::kActuation);
-  transport_.subscribe(transport::Topic::kStatus);
+  transport_.subscribe(transport::Topic::kHeartbeat);
+  transport_.subscribe(transport::Topic::kStatus);  // the arbiter's "done"
 }
 
 void WorldNode::poll(Clock::time_point now) {
-  for (const transport::StatusMsg& s : transport_.take_status()) {
-    const auto fields = services::parse_status(s.data);
-    if (!fields) continue;
-    const std::string event = services::status_text(*fields, "event");
-    const std::string who = services::status_text(*fields, "process");
-    if (const std::string theirs = services::status_text(*fields, "mission");
-        !theirs.empty() && theirs != mine_) {
-      if (event == "ready") refuse(who, theirs);
+  for (const transport::HeartbeatMsg& h : transport_.take_heartbeats()) {
+    if (h.mission != model_.identity()) {
+      if (h.state == transport::HeartbeatState::kReady) refuse(h.process, h.mission);
       continue;
     }
-    if (event == "done" && who == "arbiter" && ended_) arbiter_done_ = true;
-    if (event != "ready") continue;
-    if (options_.expect.count(who) && ready_.insert(who).second) events_.info(who + " is ready");
+    if (options_.expect.count(h.process) && ready_.insert(h.process).second)
+      events_.info(h.process + " is ready");
+  }
+  for (const transport::StatusMsg& s : transport_.take_status()) {
+    const auto fields = services::parse_status(s.data);
+    if (!fields || !gate_.admit(*fields)) continue;
+    if (services::status_text(*fields, "event") == "done" &&
+        services::status_text(*fields, "process") == "arbiter" && ended_)
+      arbiter_done_ = true;
   }
   if (ended_) {
     if (handshake_over_) return;
@@ -127,7 +148,7 @@ void WorldNode::start(Clock::time_point now) {
                ")");
   // The truth holds the open step's sensing (the grid's b_0 observation is taken at the start
   // cells).
-  if (const auto outcome = outcome_of(*truth_)) {
+  if (const auto outcome = outcome_of(truth_.get())) {
     end(*outcome);
     publish_step();
     return;
@@ -136,44 +157,50 @@ void WorldNode::start(Clock::time_point now) {
   publish_step();
 }
 
-void WorldNode::refuse(const std::string& process, const std::string& theirs) {
+void WorldNode::refuse(const std::string& process, std::uint64_t theirs) {
   // Never merged into the mission: its samples carry the other identity and every receiver drops
-  // them. The refusal goes out on every ready beacon (the first may precede the match of its
+  // them. The refusal goes out on every ready heartbeat (the first may precede the match of its
   // reader).
-  if (refused_.insert(process + " " + theirs).second)
-    events_.error(process + " was started for mission " + theirs + ", this mission is " + mine_ +
-                  " (other model or spec files): refused");
-  transport_.publish(services::mission_status(
-      model_.identity(),
-      {{"process", "world"}, {"event", "refused"}, {"target", process}, {"theirs", theirs}}));
+  if (refused_.insert({process, theirs}).second)
+    events_.error(process + " was started for mission " + services::hex_digest(theirs) +
+                  ", this mission is " + mine_ + " (other model or spec files): refused");
+  transport::ClockMsg m;
+  m.mission = model_.identity();
+  m.event = transport::ClockEvent::kRefused;
+  m.step = step_;
+  m.process = process;
+  m.theirs = theirs;
+  transport_.publish(m);
 }
 
 void WorldNode::publish_step_status() {
-  transport_.publish(services::mission_status(
-      model_.identity(),
-      {{"process", "world"}, {"event", "step"}, {"step", std::to_string(step_)}}));
+  transport::ClockMsg m;
+  m.mission = model_.identity();
+  m.event = transport::ClockEvent::kStep;
+  m.step = step_;
+  transport_.publish(m);
 }
 
 void WorldNode::publish_step() {
   sensing_sent_ = Clock::now();
-  const std::optional<sim::JointObservation>& z = truth_->observation();
-  if (!z) {
-    // Nothing to sense before the first action (a flat model): the step status alone opens the
-    // step, so it is what goes out again.
+  if (truth_ == nullptr || !truth_->observation()) {
+    // Nothing to sense before the first action (a flat model), or the robots sense (external): the
+    // clock alone opens the step, so it is what goes out again.
     if (!ended_) publish_step_status();
     return;
   }
-  for (std::size_t i = 0; i < z->size(); ++i)
-    transport_.publish(services::to_sensing(model_, step_, static_cast<std::uint32_t>(i), (*z)[i]));
+  const sim::JointObservation& z = *truth_->observation();
+  for (std::size_t i = 0; i < z.size(); ++i)
+    transport_.publish(services::to_sensing(model_, step_, static_cast<std::uint32_t>(i), z[i]));
 }
 
 void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
   progressed(now);
   if (options_.on_executed) options_.on_executed(step_, joint_action);
-  truth_->execute(joint_action);
+  if (truth_ != nullptr) truth_->execute(joint_action);
   ++step_;
   for (auto& a : actions_) a.reset();
-  std::optional<std::string> outcome = outcome_of(*truth_);
+  std::optional<std::string> outcome = outcome_of(truth_.get());
   if (!outcome && step_ >= model_.step_limit()) outcome = sim::to_string(model_.outcome_at_limit());
   if (outcome) {
     // The end first, then the last sensing: the belief of the final positions still gets computed
@@ -199,11 +226,12 @@ void WorldNode::end(const std::string& outcome) {
 }
 
 void WorldNode::publish_end() {
-  transport_.publish(
-      services::mission_status(model_.identity(), {{"process", "world"},
-                                                   {"event", "end"},
-                                                   {"outcome", outcome_},
-                                                   {"steps", std::to_string(step_)}}));
+  transport::ClockMsg m;
+  m.mission = model_.identity();
+  m.event = transport::ClockEvent::kEnd;
+  m.step = step_;
+  m.outcome = clock_outcome(outcome_);
+  transport_.publish(m);
 }
 
 }  // namespace beliefguard::agents

@@ -15,15 +15,21 @@
 #include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
+#include "status.hpp"
 
 namespace beliefguard::agents {
 
 struct WorldOptions {
   std::uint64_t seed = 1;
-  /// Processes whose ready beacon the world waits for before step 0 ("agent-uav", "belief-0", …).
+  /// The robots keep the truth and sense themselves (`--world external`): the world keeps the clock
+  /// only, opening step t + 1 once every agent's actuation of step t arrived, and ends the mission
+  /// at the model's step limit.
+  bool external = false;
+  /// Processes whose ready heartbeat the world waits for before step 0 ("agent-uav", "belief-0",
+  /// …).
   std::set<std::string> expect;
   std::chrono::milliseconds start_timeout{30000};
-  /// After the last ready beacon, wait this long before step 0: a beacon proves the status topic
+  /// After the last ready heartbeat, wait this long before step 0: it proves the heartbeat topic
   /// matched, the other topics' endpoints may still be matching (DDS discovery is per endpoint).
   std::chrono::milliseconds settle{0};
   /// No complete set of actuations for this long: the mission is aborted (a robot process died).
@@ -68,7 +74,7 @@ class WorldNode final : public services::Node {
   void start(services::Clock::time_point now);
   void publish_step();  // the open step's sensing (or, with none, its status) again
   void publish_step_status();
-  void refuse(const std::string& process, const std::string& theirs);
+  void refuse(const std::string& process, std::uint64_t theirs);
   void apply(std::size_t joint_action, services::Clock::time_point now);
   void end(const std::string& outcome);
   void publish_end();
@@ -78,7 +84,8 @@ class WorldNode final : public services::Node {
   transport::Transport& transport_;
   std::unique_ptr<sim::MissionTruth> truth_;
   std::string mine_;               // this mission's identity, hex
-  std::set<std::string> refused_;  // "process identity" pairs refused (each logged once)
+  services::MissionGate gate_;     // the status lines of this mission
+  std::set<std::pair<std::string, std::uint64_t>> refused_;  // (process, its mission): logged once
   std::set<std::string> ready_;
   bool started_ = false;
   bool ended_ = false;

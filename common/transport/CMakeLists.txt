@@ -14,6 +14,8 @@ set(idl_files
   beliefguard/msg/Proposal
   beliefguard/msg/Command
   beliefguard/msg/Actuation
+  beliefguard/msg/Clock
+  beliefguard/msg/Heartbeat
   std_msgs/msg/String
 )
 

@@ -16,10 +16,10 @@
 
 namespace beliefguard::transport::detail {
 
-constexpr std::size_t kTopicCount = 7;
+constexpr std::size_t kTopicCount = 9;
 constexpr std::array<Topic, kTopicCount> kAllTopics = {
-    Topic::kSensing, Topic::kObservation, Topic::kBelief, Topic::kProposal,
-    Topic::kCommand, Topic::kActuation,   Topic::kStatus};
+    Topic::kSensing,   Topic::kObservation, Topic::kBelief, Topic::kProposal, Topic::kCommand,
+    Topic::kActuation, Topic::kStatus,      Topic::kClock,  Topic::kHeartbeat};
 
 inline std::size_t index_of(Topic t) { return static_cast<std::size_t>(t); }
 
@@ -89,6 +89,8 @@ class Inboxes {
     if constexpr (std::is_same_v<Msg, CommandMsg>) return commands_;
     if constexpr (std::is_same_v<Msg, ActuationMsg>) return actuations_;
     if constexpr (std::is_same_v<Msg, StatusMsg>) return status_;
+    if constexpr (std::is_same_v<Msg, ClockMsg>) return clock_;
+    if constexpr (std::is_same_v<Msg, HeartbeatMsg>) return heartbeats_;
   }
 
   const std::optional<std::uint64_t> mission_;
@@ -104,6 +106,8 @@ class Inboxes {
   std::vector<CommandMsg> commands_;
   std::vector<ActuationMsg> actuations_;
   std::vector<StatusMsg> status_;
+  std::vector<ClockMsg> clock_;
+  std::vector<HeartbeatMsg> heartbeats_;
 };
 
 /// The short name of a topic ("belief"), which the QoS profiles are keyed by.

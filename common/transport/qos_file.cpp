@@ -93,7 +93,10 @@ TopicQos parse_topic(const std::string& path, const std::string& attrs, TopicQos
 
 TopicQos default_qos(Topic t) {
   TopicQos q;
-  if (t == Topic::kStatus || t == Topic::kBelief || t == Topic::kCommand) q.transient_local = true;
+  if (t == Topic::kStatus || t == Topic::kBelief || t == Topic::kCommand || t == Topic::kClock)
+    q.transient_local = true;
+  // A late joiner needs the clock's newest samples only: the open step or the end, and refusals.
+  if (t == Topic::kClock) q.late_joiner_depth = 16;
   // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not ROS-facing)
   // request one, since a requested lease would not match ROS 2's infinite-lease writers.
   // The rest as deploy/qos/cyclonedds.xml (dds_transport_test compares them): the belief owner's 500 ms

@@ -13,6 +13,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Proposal.msg"
   "msg/Command.msg"
   "msg/Actuation.msg"
+  "msg/Clock.msg"
+  "msg/Heartbeat.msg"
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -61,12 +61,13 @@ ArbiterService::ArbiterService(const sim::MissionModel& model,
       log_(decision_log),
       paper_(model.lookahead() == Lookahead::kPaper),
       incarnations_(options_.agent_lease, kClashOverlap),
-      beacon_("arbiter", model.identity()),
-      heartbeat_("arbiter", model.identity()),
+      heartbeat_("arbiter", model.identity(), Heartbeat::Liveness::kWatched),
       gate_("arbiter", model.identity()) {
   transport_.subscribe(transport::Topic::kBelief);
   transport_.subscribe(transport::Topic::kProposal);
-  transport_.subscribe(transport::Topic::kStatus);
+  transport_.subscribe(transport::Topic::kStatus);  // the replicas' digests
+  transport_.subscribe(transport::Topic::kClock);
+  transport_.subscribe(transport::Topic::kHeartbeat);
   if (paper_) transport_.subscribe(transport::Topic::kObservation);
   agents_.resize(model_.num_agents());
   if (resume) {
@@ -169,7 +170,8 @@ void ArbiterService::note_alive(std::size_t robot,
   a.last_seen = now;
   const bool new_incarnation = !incarnation.empty() && incarnation != a.incarnation;
   if (!incarnation.empty()) a.incarnation = incarnation;
-  // Back on a heartbeat (it names its incarnation); a ready beacon alone could be a stale sample.
+  // Back on a heartbeat (it names its incarnation); a ready heartbeat alone could be a stale
+  // sample.
   if (a.lost && !incarnation.empty())
     mark_back(robot, new_incarnation ? "its heartbeat, a new incarnation" : "its heartbeat again",
               now);
@@ -200,7 +202,7 @@ void ArbiterService::check_agents(Clock::time_point now) {
   }
   peak_alive_ = std::max(peak_alive_, alive);
   // After the world's end the agents finish and go quiet: that is no loss.
-  if (!started_ || finished_ || end_steps_) return;
+  if (!clock_.started || finished_ || clock_.end_steps) return;
   check_clashes(now);
   // A resumed arbiter also counts an agent it never heard from (one that died while the arbiter
   // was down must be noticed too), after a grace for discovery: a restarted participant can take
@@ -282,11 +284,11 @@ void ArbiterService::check_clashes(Clock::time_point now) {
       json += (json.empty() ? "" : ",") + json_quote(i);
     }
     const std::string what = "two arbiters are alive (incarnations " + list + "; this one " +
-                             heartbeat_.incarnation() + ")";
+                             hex_digest(heartbeat_.incarnation()) + ")";
     events_.error(what + ": every later step gets the fallback");
     write_line("{\"event\":\"arbiter_clash\",\"step\":" + std::to_string(step_) +
-               ",\"incarnations\":[" + json + "],\"self\":" + json_quote(heartbeat_.incarnation()) +
-               "}");
+               ",\"incarnations\":[" + json +
+               "],\"self\":" + json_quote(hex_digest(heartbeat_.incarnation())) + "}");
     if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
   }
 }
@@ -312,11 +314,10 @@ void ArbiterService::write_header() {
 void ArbiterService::poll(Clock::time_point now) {
   take_inputs(now);
   if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
-  if (started_) beacon_.stop();
-  beacon_.tick(transport_, now);
+  if (clock_.started) heartbeat_.start();
   heartbeat_.tick(transport_, now);
-  incarnations_.heard("arbiter", heartbeat_.incarnation(),
-                      now);  // itself, whether or not it reads its own samples
+  // Itself, whether or not it reads its own samples.
+  incarnations_.heard("arbiter", hex_digest(heartbeat_.incarnation()), now);
   // Resumed: the logged commands again (the new writer's transient-local history is empty; agents
   // and replicas ignore repeats), so a late joiner still gets the open step's command.
   for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
@@ -326,13 +327,13 @@ void ArbiterService::poll(Clock::time_point now) {
     progressed(now);
     activity_ = now;
   }
-  if (end_steps_ && step_ >= *end_steps_) {
+  if (clock_.end_steps && step_ >= *clock_.end_steps) {
     // Wait for the belief of the final positions (the safety counters judge it), within a deadline.
-    const bool final_judged =
-        judged_.count(*end_steps_) > 0 || (judged_through_ && *end_steps_ <= *judged_through_);
+    const bool final_judged = judged_.count(*clock_.end_steps) > 0 ||
+                              (judged_through_ && *clock_.end_steps <= *judged_through_);
     if (final_judged || now - *end_seen_ > options_.step_timeout) {
       if (!final_judged)
-        events_.warn("no belief of the final step " + std::to_string(*end_steps_) +
+        events_.warn("no belief of the final step " + std::to_string(*clock_.end_steps) +
                      " before the deadline");
       finish();
     }
@@ -340,40 +341,38 @@ void ArbiterService::poll(Clock::time_point now) {
 }
 
 void ArbiterService::take_inputs(Clock::time_point now) {
+  for (const transport::HeartbeatMsg& h : transport_.take_heartbeats()) {
+    if (!gate_.admit(h)) continue;
+    // Every heartbeat tells incarnations apart (two processes of one name are heard from the
+    // start); only an alive one brings a lost agent back: a ready one could be a stale sample.
+    const std::string incarnation = hex_digest(h.incarnation);
+    const bool alive = h.state == transport::HeartbeatState::kAlive;
+    if (h.process == "arbiter") {
+      incarnations_.heard("arbiter", incarnation, now);
+    } else if (h.process.rfind("agent-", 0) == 0) {
+      if (const auto robot = model_.agent_index(h.process.substr(6))) {
+        incarnations_.heard(h.process, incarnation, now);
+        note_alive(*robot, alive ? incarnation : std::string(), now);
+      }
+    }
+  }
+  const bool had_end = clock_.end_steps.has_value();
+  for (const std::uint32_t opened : read_clock(transport_, gate_, clock_)) {
+    if (opened < step_) continue;
+    auto& in = inputs_[opened];
+    if (!in.opened) {
+      in.opened = now;
+      activity_ = now;
+    }
+  }
+  if (clock_.end_steps && !had_end) {
+    end_seen_ = now;
+    summary_.outcome = transport::to_string(clock_.outcome);
+    summary_.steps = *clock_.end_steps;
+  }
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
     if (!fields || !gate_.admit(*fields)) continue;
-    if (status_text(*fields, "process") == "arbiter") {
-      if (status_text(*fields, "event") == "alive")
-        incarnations_.heard("arbiter", status_text(*fields, "incarnation"), now);
-      continue;
-    }
-    if (const std::string process = status_text(*fields, "process");
-        process.rfind("agent-", 0) == 0) {
-      if (const auto robot = model_.agent_index(process.substr(6))) {
-        incarnations_.heard(process, status_text(*fields, "incarnation"), now);
-        note_alive(*robot, status_text(*fields, "incarnation"), now);
-      }
-      continue;
-    }
-    if (const auto world = world_status(*fields)) {
-      started_ = true;
-      if (world->end) {
-        if (!end_steps_) {
-          end_steps_ = world->step;
-          end_seen_ = now;
-          summary_.outcome = world->outcome;
-          summary_.steps = world->step;
-        }
-      } else if (world->step >= step_) {
-        auto& in = inputs_[world->step];
-        if (!in.opened) {
-          in.opened = now;
-          activity_ = now;
-        }
-      }
-      continue;
-    }
     if (status_text(*fields, "event") == "belief") {
       const auto step = status_uint(*fields, "step");
       const auto replica = status_uint(*fields, "replica");
@@ -467,7 +466,7 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
       const std::vector<double> h = model_.h(*b);
       if (m.step == 0) {
         audit_.start(h);
-      } else if (audit_.started() && (!end_steps_ || m.step <= *end_steps_)) {
+      } else if (audit_.started() && (!clock_.end_steps || m.step <= *clock_.end_steps)) {
         audit_.judge(h);
         summary_.belief_safety_violations = audit_.violations();
       }
@@ -487,7 +486,7 @@ void ArbiterService::on_belief(const transport::BeliefMsg& m) {
 }
 
 bool ArbiterService::try_decide(Clock::time_point now) {
-  if (end_steps_ && step_ >= *end_steps_) return false;
+  if (clock_.end_steps && step_ >= *clock_.end_steps) return false;
   auto it = inputs_.find(step_);
   if (it == inputs_.end() || !it->second.opened) return false;  // the world has not opened the step
   StepInputs& in = it->second;

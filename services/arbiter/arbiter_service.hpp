@@ -129,9 +129,8 @@ class ArbiterService final : public Node {
   std::optional<std::string> inconsistent_;  // latched: every later step gets the fallback
   sim::BeliefSafetyAudit audit_;
   std::map<std::uint32_t, bool> judged_;  // belief steps counted for belief safety
-  std::optional<std::uint32_t> end_steps_;
+  ClockState clock_;                      // the world's clock: started, and the end
   std::optional<Clock::time_point> end_seen_;
-  bool started_ = false;
   bool finished_ = false;
   ArbiterSummary summary_;
   std::vector<std::uint32_t> commanded_;  // keep_history only
@@ -151,7 +150,6 @@ class ArbiterService final : public Node {
   std::optional<Clock::time_point>
       first_started_;                            // when this arbiter first saw the mission running
   std::optional<std::uint32_t> judged_through_;  // resumed: beliefs up to here were counted already
-  ReadyBeacon beacon_;
   Heartbeat heartbeat_;  // agents tell one arbiter from two by it
   MissionGate gate_;
   bool arbiter_clash_ = false;  // another live arbiter was heard (latched)

@@ -16,11 +16,14 @@ BeliefService::BeliefService(const sim::MissionModel& model,
       options_(options),
       transport_(transport),
       newest_observation_(model.num_agents()),
-      beacon_("belief-" + std::to_string(options.replica), model.identity()),
+      heartbeat_("belief-" + std::to_string(options.replica),
+                 model.identity(),
+                 Heartbeat::Liveness::kUntilStart),
       gate_("belief-" + std::to_string(options.replica), model.identity()) {
   transport_.subscribe(transport::Topic::kObservation);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);
+  transport_.subscribe(transport::Topic::kClock);
   // The other replicas' snapshots, for catching up (TRANSIENT_LOCAL: a late reader gets the
   // newest).
   transport_.subscribe(transport::Topic::kBelief);
@@ -30,22 +33,19 @@ void BeliefService::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take_status()) {
     const auto fields = parse_status(s.data);
     if (!fields || !gate_.admit(*fields)) continue;
-    if (const auto world = world_status(*fields)) {
-      started_ = true;
-      if (world->end && !end_steps_) {
-        end_steps_ = world->step;
-        end_seen_ = now;
-      }
-    } else if (status_text(*fields, "event") == "belief") {
+    if (status_text(*fields, "event") == "belief") {
       const auto replica = status_uint(*fields, "replica");
       const auto step = status_uint(*fields, "step");
       if (replica && step && *replica <= 0xFFFFFFFFu && *step <= 0xFFFFFFFFu)
         on_peer_belief(static_cast<std::uint32_t>(*replica), static_cast<std::uint32_t>(*step));
     }
   }
+  const bool had_end = clock_.end_steps.has_value();
+  read_clock(transport_, gate_, clock_);
+  if (clock_.end_steps && !had_end) end_seen_ = now;
   if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
-  if (started_) beacon_.stop();
-  beacon_.tick(transport_, now);
+  if (clock_.started) heartbeat_.start();
+  heartbeat_.tick(transport_, now);
 
   for (const transport::ObservationMsg& m : transport_.take_observations()) on_observation(m);
   for (const transport::CommandMsg& c : transport_.take_commands()) on_command(c);
@@ -54,17 +54,18 @@ void BeliefService::poll(Clock::time_point now) {
   if (failed_ || stalled_) return;
   if (check_behind(now))
     while (!failed_ && try_adopt(now)) progressed(now);
-  if (end_steps_ && next_step_ > *end_steps_ && !own_belief_) {
+  if (clock_.end_steps && next_step_ > *clock_.end_steps && !own_belief_) {
     stalled_ = true;
-    events_.error("the mission ended at step " + std::to_string(*end_steps_) +
+    events_.error("the mission ended at step " + std::to_string(*clock_.end_steps) +
                   " before this replica caught up (it had only adopted the snapshot b^" +
                   std::to_string(next_step_ - 1) + "): stopping");
     return;
   }
-  if (end_steps_ && next_step_ <= *end_steps_ && now - *end_seen_ > options_.end_grace) {
+  if (clock_.end_steps && next_step_ <= *clock_.end_steps &&
+      now - *end_seen_ > options_.end_grace) {
     stalled_ = true;
     events_.error(
-        "the mission ended at step " + std::to_string(*end_steps_) +
+        "the mission ended at step " + std::to_string(*clock_.end_steps) +
         " but this replica could not form b^" + std::to_string(next_step_) + " (inputs missing" +
         (own_belief_ ? std::string() : std::string(", and no snapshot to catch up from")) +
         "): stopping");
@@ -193,7 +194,7 @@ bool BeliefService::check_behind(Clock::time_point now) {
     return true;
   }
   if (!own_belief_ || !newest_peer_step_ || *newest_peer_step_ < next_step_ ||
-      (end_steps_ && next_step_ > *end_steps_)) {
+      (clock_.end_steps && next_step_ > *clock_.end_steps)) {
     behind_since_.reset();
     return false;
   }

@@ -22,8 +22,10 @@ namespace beliefguard::services {
 
 struct BeliefOptions {
   std::uint32_t replica = 0;
-  /// Observations are buffered at most this many steps ahead of the step being assembled.
-  std::uint32_t window = 8;
+  /// Observations are buffered at most this many steps ahead of the step being assembled: a
+  /// standby that falls behind a fast owner (a loaded host) still has the observations the agents
+  /// stopped re-sending once the owner's belief confirmed them; a far-future step is dropped.
+  std::uint32_t window = 64;
   /// After the world's end, how long the replica may still take to publish the final belief; a
   /// replica stuck on an incomplete step then stops and reports failure.
   std::chrono::milliseconds end_grace{5000};
@@ -79,7 +81,8 @@ class BeliefService final : public Node {
 
   void poll(Clock::time_point now) override;
   bool done() const override {
-    return (end_steps_ && next_step_ > *end_steps_) || stalled_ || !gate_.refused().empty();
+    return (clock_.end_steps && next_step_ > *clock_.end_steps) || stalled_ ||
+           !gate_.refused().empty();
   }
   int exit_code() const override {
     return !gate_.refused().empty() ? 2 : failed_ || stalled_ ? 1 : 0;
@@ -122,7 +125,7 @@ class BeliefService final : public Node {
   std::uint32_t next_step_ = 0;
   std::map<std::uint32_t, std::vector<std::optional<sim::LocalObservation>>> observations_;
   std::map<std::uint32_t, std::uint32_t> commands_;  // step → commanded joint action
-  std::optional<std::uint32_t> end_steps_;
+  ClockState clock_;                                 // the world's clock: started, and the end
   std::optional<Clock::time_point> end_seen_;
   std::vector<std::optional<std::uint32_t>>
       newest_observation_;  // per agent: the newest step received
@@ -133,7 +136,6 @@ class BeliefService final : public Node {
       behind_since_;               // since when a peer has announced step behind_step_ …
   std::uint32_t behind_step_ = 0;  // … which this replica is still assembling
   bool stalled_ = false;           // the mission ended with this replica's belief incomplete
-  bool started_ = false;
   bool failed_ =
       false;  // an observation impossible under the model: the replica stops (fail closed)
   bool own_belief_ = false;           // formed its newest belief itself (not catching up)
@@ -146,7 +148,7 @@ class BeliefService final : public Node {
   std::uint64_t republished_ = 0;
   ObservationCounters counters_;
   CatchUp catch_up_;
-  ReadyBeacon beacon_;
+  Heartbeat heartbeat_;
   MissionGate gate_;
 };
 

@@ -143,6 +143,12 @@ int main(int argc, char** argv) {
                       "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
   run_cmd->add_flag("--json", run.json,
                     "a final JSON line with the outcome and every process's exit");
+  run_cmd
+      ->add_option_function<std::string>(
+          "--world", [&run](const std::string& w) { run.world_external = w == "external"; },
+          "sim (default): the simulated world; external: the robots keep the truth and sense, the "
+          "world process keeps the step clock only (a --model mission, idl/beliefguard/AGENT.md)")
+      ->check(CLI::IsMember({"sim", "external"}));
   run_cmd->add_flag(
       "--external-agents", run.external_agents,
       "start no agent process: other nodes play the agents (idl/beliefguard/AGENT.md)");

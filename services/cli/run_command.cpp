@@ -330,6 +330,17 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   }
   const std::string mission_name =
       scenario ? scenario->name : fs::path(files.model).stem().string();
+  if (o.world_external && scenario) {
+    err << "beliefguard run: --world external: the grid's world is the case study's simulator; a "
+           "world of your own robots needs a --model mission\n";
+    return kExitBadInput;
+  }
+  if (o.world_external && !o.external_agents) {
+    err << "beliefguard run: --world external: the robots sense and act themselves, so they are "
+           "the "
+           "agents: add --external-agents (idl/beliefguard/AGENT.md)\n";
+    return kExitBadInput;
+  }
   if (o.dds != "fastdds" && o.dds != "cyclonedds" && o.dds != "mixed") {
     err << "beliefguard run: --dds " << o.dds << ": expected fastdds, cyclonedds or mixed\n";
     return kExitBadInput;
@@ -385,10 +396,11 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     Child w{"world", common("beliefguard-world", services_vendor)};
     w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log",
                                  executed_log.string()});
+    if (o.world_external) w.argv.push_back("--external");
     children.push_back(w);
   }
   for (const std::string& name : mission->agent_names()) {
-    if (o.external_agents) break;  // the world still waits for their ready beacons
+    if (o.external_agents) break;  // the world still waits for their ready heartbeats
     Child a{"agent-" + name, common("beliefguard-agent", agents_vendor)};
     a.argv.insert(a.argv.end(), {"--agent", name});
     children.push_back(a);

@@ -17,6 +17,7 @@ struct RunOptions {
   std::size_t steps = 0;  // the mission's length
   bool external_agents =
       false;  // no agent process is started: other nodes (robots, ROS 2) play them
+  bool world_external = false;  // --world external: the robots keep the truth; the world the clock
   std::uint64_t seed = 1;
   std::string dds =
       "fastdds";  // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)

@@ -40,6 +40,7 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
     return kExitBadInput;
   }
   transport->subscribe(transport::Topic::kStatus);
+  transport->subscribe(transport::Topic::kClock);
 
   std::map<std::uint64_t, std::map<std::uint64_t, std::string>> digests;  // step → replica → digest
   std::map<std::uint64_t, bool> diverged;                                  // steps already reported
@@ -50,14 +51,14 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
   const auto limit = started + std::chrono::seconds(o.seconds > 0 ? o.seconds : o.max_seconds);
   while (Clock::now() < limit && !(ended && Clock::now() - *ended > std::chrono::seconds(2))) {
     (void)transport->wait(std::chrono::milliseconds(100));
+    for (const transport::ClockMsg& c : transport->take_clock()) {
+      if (c.event != transport::ClockEvent::kEnd || ended) continue;
+      if (o.seconds == 0) ended = Clock::now();
+      outcome = transport::to_string(c.outcome);
+    }
     for (const transport::StatusMsg& s : transport->take_status()) {
       const auto fields = services::parse_status(s.data);
       if (!fields) continue;
-      if (const auto world = services::world_status(*fields); world && world->end && !ended) {
-        if (o.seconds == 0) ended = Clock::now();
-        outcome = world->outcome;
-        continue;
-      }
       if (services::status_text(*fields, "event") != "belief") continue;
       const auto step = services::status_uint(*fields, "step");
       const auto replica = services::status_uint(*fields, "replica");

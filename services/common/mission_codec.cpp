@@ -136,10 +136,4 @@ std::vector<std::uint32_t> local_actions(const sim::MissionModel& model, std::si
   return out;
 }
 
-std::string hex_digest(std::uint64_t digest) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(digest));
-  return buf;
-}
-
 }  // namespace beliefguard::services

@@ -11,6 +11,7 @@
 
 #include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/messages.hpp"
+#include "status.hpp"  // hex_digest
 
 namespace beliefguard::services {
 
@@ -39,8 +40,5 @@ std::unique_ptr<sim::BeliefState> belief_of(const sim::MissionModel& model,
 
 /// Each agent's local action in `joint_action` (CommandMsg::local_actions).
 std::vector<std::uint32_t> local_actions(const sim::MissionModel& model, std::size_t joint_action);
-
-/// Lower-case hex of a digest (JSON and status text carry 64-bit values as strings).
-std::string hex_digest(std::uint64_t digest);
 
 }  // namespace beliefguard::services

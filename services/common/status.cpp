@@ -1,4 +1,4 @@
-// The status topic's key=value text and the ready beacon every process sends at start-up.
+// The status topic's key=value text, the mission gate, the clock reader and the heartbeat.
 #include "status.hpp"
 
 #include <algorithm>
@@ -49,69 +49,76 @@ std::string status_text(const StatusFields& fields, const std::string& key) {
   return it == fields.end() ? std::string() : it->second;
 }
 
-std::optional<WorldStatus> world_status(const StatusFields& fields) {
-  if (status_text(fields, "process") != "world") return std::nullopt;
-  const std::string event = status_text(fields, "event");
-  WorldStatus s;
-  if (event == "step") {
-    const auto step = status_uint(fields, "step");
-    if (!step || *step > 0xFFFFFFFFu) return std::nullopt;
-    s.step = static_cast<std::uint32_t>(*step);
-    return s;
-  }
-  if (event == "end") {
-    const auto steps = status_uint(fields, "steps");
-    if (!steps || *steps > 0xFFFFFFFFu) return std::nullopt;
-    s.end = true;
-    s.step = static_cast<std::uint32_t>(*steps);
-    s.outcome = status_text(fields, "outcome");
-    return s;
-  }
-  return std::nullopt;
+std::string hex_digest(std::uint64_t value) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(value));
+  return hex;
 }
 
 transport::StatusMsg mission_status(std::uint64_t mission, StatusFields fields) {
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(mission));
-  fields["mission"] = hex;
+  fields["mission"] = hex_digest(mission);
   return transport::StatusMsg{format_status(fields)};
 }
 
 bool MissionGate::admit(const StatusFields& fields) {
   const std::string stamp = status_text(fields, "mission");
-  if (stamp.empty()) return true;
-  char mine[17];
-  std::snprintf(mine, sizeof mine, "%016llx", static_cast<unsigned long long>(mission_));
-  if (stamp == mine) return true;
-  if (refused_.empty() && status_text(fields, "process") == "world" &&
-      status_text(fields, "event") == "refused" && status_text(fields, "target") == process_ &&
-      status_text(fields, "theirs") == mine)
-    refused_ = "the world of mission " + stamp +
-               " refused this process: it was started for mission " + mine +
+  return stamp.empty() || stamp == hex_digest(mission_);
+}
+
+bool MissionGate::admit(const transport::ClockMsg& m) {
+  if (m.mission == mission_) return true;
+  if (refused_.empty() && m.event == transport::ClockEvent::kRefused && m.process == process_ &&
+      m.theirs == mission_)
+    refused_ = "the world of mission " + hex_digest(m.mission) +
+               " refused this process: it was started for mission " + hex_digest(mission_) +
                " (other model or spec files)";
   return false;
 }
 
-void ReadyBeacon::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
-  if (stopped_ || (last_ && now - *last_ < period_)) return;
-  last_ = now;
-  t.publish(mission_status(mission_, {{"process", process_}, {"event", "ready"}}));
+std::vector<std::uint32_t> read_clock(transport::Transport& t,
+                                      MissionGate& gate,
+                                      ClockState& state) {
+  std::vector<std::uint32_t> opened;
+  for (const transport::ClockMsg& m : t.take_clock()) {
+    if (!gate.admit(m)) continue;
+    if (m.event == transport::ClockEvent::kStep) {
+      state.started = true;
+      if (!state.open_step || m.step > *state.open_step) state.open_step = m.step;
+      opened.push_back(m.step);
+    } else if (m.event == transport::ClockEvent::kEnd) {
+      state.started = true;
+      if (!state.end_steps) {
+        state.end_steps = m.step;
+        state.outcome = m.outcome;
+      }
+    }
+  }
+  return opened;
 }
 
-Heartbeat::Heartbeat(std::string process, std::uint64_t mission, std::chrono::milliseconds period)
-    : process_(std::move(process)), mission_(mission), period_(period) {
+Heartbeat::Heartbeat(std::string process,
+                     std::uint64_t mission,
+                     Liveness liveness,
+                     std::chrono::milliseconds ready_period,
+                     std::chrono::milliseconds alive_period)
+    : process_(std::move(process)),
+      mission_(mission),
+      liveness_(liveness),
+      ready_period_(ready_period),
+      alive_period_(alive_period) {
   std::random_device device;  // only tells incarnations apart; never part of the mission's maths
-  const std::uint64_t r = (static_cast<std::uint64_t>(device()) << 32) ^ device();
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(r));
-  incarnation_ = hex;
+  do {
+    incarnation_ = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  } while (incarnation_ == 0);
 }
 
 void Heartbeat::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
-  if (last_ && now - *last_ < period_) return;
+  const bool ready = state_ == transport::HeartbeatState::kReady;
+  if (!ready && liveness_ == Liveness::kUntilStart) return;
+  const auto period = ready ? ready_period_ : alive_period_;
+  if (last_ && now - *last_ < period) return;
   last_ = now;
-  t.publish(mission_status(
-      mission_, {{"process", process_}, {"event", "alive"}, {"incarnation", incarnation_}}));
+  t.publish(transport::HeartbeatMsg{mission_, process_, state_, incarnation_});
 }
 
 void IncarnationWatch::heard(const std::string& name,

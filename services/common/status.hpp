@@ -1,5 +1,7 @@
-// The status topic's text (ROS std_msgs/String): space-separated key=value pairs, readable with
-// `ros2 topic echo`, e.g. "process=world event=end outcome=success steps=14".
+// The control plane every node shares: the status topic's text (ROS std_msgs/String,
+// space-separated key=value pairs readable with `ros2 topic echo`, e.g. "process=belief-0
+// event=belief step=3 …"), the typed clock (the world opens steps and ends the mission) and the
+// typed heartbeats.
 #pragma once
 
 #include <chrono>
@@ -22,28 +24,22 @@ std::optional<StatusFields> parse_status(const std::string& text);
 std::optional<std::uint64_t> status_uint(const StatusFields& fields, const std::string& key);
 std::string status_text(const StatusFields& fields, const std::string& key);
 
-/// What the world announces: a step opened, or the mission's end.
-struct WorldStatus {
-  bool end = false;
-  std::uint32_t step = 0;  // the step opened, or the number of steps at the end
-  std::string outcome;     // end only: success | failure | timeout | aborted
-};
-/// nullopt unless `fields` is a well-formed world status.
-std::optional<WorldStatus> world_status(const StatusFields& fields);
-
 /// A status line of `mission`: the fields with "mission=<hex identity>" added.
 transport::StatusMsg mission_status(std::uint64_t mission, StatusFields fields);
 
-/// Keeps a process to its own mission on the shared status topic. Lines stamped with another
-/// mission's identity are not admitted (a process started with other model or spec files, or
-/// another mission's on this domain id); lines without a stamp are (tools, tests). The world
-/// refuses a process of another mission by name; the gate of that process then latches refused()
-/// with both identities.
+/// Keeps a process to its own mission on the shared status and control topics. Status lines
+/// stamped with another mission's identity are not admitted (a process started with other model or
+/// spec files, or another mission's on this domain id); lines without a stamp are (tools, tests).
+/// Clock and heartbeat samples are admitted when of this mission. The world refuses a process of
+/// another mission by name on the clock; the gate of that process then latches refused() with both
+/// identities.
 class MissionGate {
  public:
   MissionGate(std::string process, std::uint64_t mission)
       : process_(std::move(process)), mission_(mission) {}
   bool admit(const StatusFields& fields);
+  bool admit(const transport::ClockMsg& m);
+  bool admit(const transport::HeartbeatMsg& m) const { return m.mission == mission_; }
   /// Why this process was refused ("" while it is not).
   const std::string& refused() const { return refused_; }
   /// The refusal once, the first time it is asked for after it happened (for the node's log).
@@ -53,6 +49,7 @@ class MissionGate {
     return refused_;
   }
   std::uint64_t mission() const { return mission_; }
+  const std::string& process() const { return process_; }
 
  private:
   std::string process_;
@@ -61,43 +58,51 @@ class MissionGate {
   bool reported_ = false;
 };
 
-/// "I am up" sent every `period` until the process sees the world start the mission, so the world
-/// knows everybody's readers exist before it publishes step 0 (DDS discovery is asynchronous).
-class ReadyBeacon {
- public:
-  explicit ReadyBeacon(std::string process,
-                       std::uint64_t mission,
-                       std::chrono::milliseconds period = std::chrono::milliseconds(200))
-      : process_(std::move(process)), mission_(mission), period_(period) {}
-  void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
-  void stop() { stopped_ = true; }
-
- private:
-  std::string process_;
-  std::uint64_t mission_;
-  std::chrono::milliseconds period_;
-  std::optional<std::chrono::steady_clock::time_point> last_;
-  bool stopped_ = false;
+/// What a node knows of the mission's clock.
+struct ClockState {
+  bool started = false;                    // the world has opened step 0 (or ended the mission)
+  std::optional<std::uint32_t> open_step;  // the newest step opened
+  std::optional<std::uint32_t> end_steps;  // the mission is over after this many steps
+  transport::ClockOutcome outcome = transport::ClockOutcome::kCompleted;  // once end_steps is set
 };
 
-/// A process's sign of life for the whole run ("process=agent-uav event=alive incarnation=…"),
-/// every `period`: the arbiter tells a dead agent (silent longer than the liveliness lease) from a
-/// live one by it, and a restarted process by its new incarnation.
+/// Takes the clock samples, admits those of the gate's mission (a refusal of this process latches
+/// the gate) and applies them to `state`; returns the steps this call saw opened, in arrival order.
+std::vector<std::uint32_t> read_clock(transport::Transport& t,
+                                      MissionGate& gate,
+                                      ClockState& state);
+
+/// A process's sign of life on the heartbeat topic: READY every `ready_period` until start() (the
+/// world opened step 0: it knows everybody's readers exist before it publishes step 0, since DDS
+/// discovery is asynchronous); then, for a process whose liveness others watch (`kWatched`: the
+/// agents and the arbiter), ALIVE every `alive_period` for the whole run. The arbiter tells a dead
+/// agent (silent longer than the liveliness lease) from a live one by it, a restarted process by
+/// its new incarnation, and the agents one arbiter from two.
 class Heartbeat {
  public:
+  enum class Liveness { kUntilStart, kWatched };
   Heartbeat(std::string process,
             std::uint64_t mission,
-            std::chrono::milliseconds period = std::chrono::milliseconds(250));
+            Liveness liveness,
+            std::chrono::milliseconds ready_period = std::chrono::milliseconds(200),
+            std::chrono::milliseconds alive_period = std::chrono::milliseconds(250));
   void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
-  const std::string& incarnation() const { return incarnation_; }
+  void start() { state_ = transport::HeartbeatState::kAlive; }
+  std::uint64_t incarnation() const { return incarnation_; }
 
  private:
   std::string process_;
   std::uint64_t mission_;
-  std::chrono::milliseconds period_;
-  std::string incarnation_;  // random per process start, hex
+  Liveness liveness_;
+  std::chrono::milliseconds ready_period_, alive_period_;
+  transport::HeartbeatState state_ = transport::HeartbeatState::kReady;
+  std::uint64_t incarnation_;  // random per process start, never 0
   std::optional<std::chrono::steady_clock::time_point> last_;
 };
+
+/// A digest, mission identity or incarnation as 16 lower-case hex digits, as logs and status print
+/// it.
+std::string hex_digest(std::uint64_t value);
 
 /// Tells a restarted process from two live processes that claim one name (a robot started twice, or
 /// another mission's agent on this domain). A restarted process's incarnation is first heard after

@@ -12,10 +12,10 @@ PlannerService::PlannerService(const sim::MissionModel& model,
     : model_(model),
       options_(options),
       transport_(transport),
-      beacon_("planner", model.identity()),
+      heartbeat_("planner", model.identity(), Heartbeat::Liveness::kUntilStart),
       gate_("planner", model.identity()) {
   transport_.subscribe(transport::Topic::kBelief);
-  transport_.subscribe(transport::Topic::kStatus);
+  transport_.subscribe(transport::Topic::kClock);
   transport_.subscribe(transport::Topic::kCommand);
 }
 
@@ -29,17 +29,10 @@ std::optional<std::size_t> PlannerService::unsafe_action(const sim::BeliefState&
 }
 
 void PlannerService::poll(Clock::time_point now) {
-  for (const transport::StatusMsg& s : transport_.take_status()) {
-    const auto fields = parse_status(s.data);
-    if (!fields || !gate_.admit(*fields)) continue;
-    if (const auto world = world_status(*fields)) {
-      started_ = true;
-      ended_ = ended_ || world->end;
-    }
-  }
+  read_clock(transport_, gate_, clock_);
   if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
-  if (started_) beacon_.stop();
-  beacon_.tick(transport_, now);
+  if (clock_.started) heartbeat_.start();
+  heartbeat_.tick(transport_, now);
   for (const transport::CommandMsg& c : transport_.take_commands()) {
     if (!commanded_ || c.step > *commanded_) commanded_ = c.step;
     unsafe_commanded_ += unsafe_steps_.erase(c.step);

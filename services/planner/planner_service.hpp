@@ -34,7 +34,7 @@ class PlannerService final : public Node {
                  transport::Transport& transport);
 
   void poll(Clock::time_point now) override;
-  bool done() const override { return ended_ || !gate_.refused().empty(); }
+  bool done() const override { return clock_.end_steps || !gate_.refused().empty(); }
   int exit_code() const override { return gate_.refused().empty() ? 0 : 2; }
   const std::string& refused() const { return gate_.refused(); }
 
@@ -56,14 +56,13 @@ class PlannerService final : public Node {
   std::optional<std::uint32_t> commanded_;  // highest step whose command was seen
   std::optional<transport::ProposalMsg> last_;
   Clock::time_point last_sent_{};
-  bool started_ = false;
-  bool ended_ = false;
+  ClockState clock_;
   std::uint64_t proposals_ = 0;
   std::uint64_t unsafe_proposals_ = 0;
   std::uint64_t unsafe_commanded_ = 0;
   std::set<std::uint32_t> unsafe_steps_;  // proposed unsafe, command not seen yet
   std::uint64_t resent_ = 0;
-  ReadyBeacon beacon_;
+  Heartbeat heartbeat_;
   MissionGate gate_;
 };
 

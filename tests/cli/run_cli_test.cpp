@@ -46,6 +46,28 @@ TEST(RunModelCli, AFallbackThatIsNotAJointActionIsRefused) {
   EXPECT_FALSE(fs::exists(testing::scratch_dir() / "out-bad-fallback"));
 }
 
+TEST(RunModelCli, TheExternalWorldNeedsAModelAndTheRobotsAsAgents) {
+  const std::string spec =
+      "alpha: 0.3\nalgorithm: filter\nbarrier:\n  at_least: {states: [tiger-left], p: 0.3}\n";
+  testing::CliRun r = run_with_spec("external-no-agents", spec, "--steps 3 --world external");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--world external: the robots sense and act themselves, so they are the "
+                       "agents: add --external-agents"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(testing::scratch_dir() / "out-external-no-agents"));
+  const fs::path out = testing::scratch_dir() / "out-external-grid";
+  r = testing::run_cli("run --world external --external-agents --domain 99 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--world external: the grid's world is the case study's simulator"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = testing::run_cli("run --world moon --domain 99");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--world"), std::string::npos) << r.err;
+}
+
 TEST(RunModelCli, AFlatModelNeedsItsLengthAndASpecAndNotAScenarioToo) {
   const std::string spec =
       "alpha: 0.3\nalgorithm: filter\nbarrier:\n  at_least: {states: [tiger-left], p: 0.3}\n";

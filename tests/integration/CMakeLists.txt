@@ -31,10 +31,10 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
-  # Your model over DDS: run --model equals shield --closed-loop, per vendor (domains 90–95, 100–129).
+  # Your model over DDS: run --model equals shield --closed-loop, per vendor (domains 90–95, 100–132).
   beliefguard_test(flat_mission_process_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/flat_mission_process_test.cpp
-    LIBS beliefguard_dds nlohmann_json::nlohmann_json
+    LIBS beliefguard_dds beliefguard_config nlohmann_json::nlohmann_json
     ENVIRONMENT "${process_test_env}")
   target_compile_definitions(flat_mission_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(flat_mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief

@@ -40,9 +40,9 @@ const bool kFastDdsLibrarySettings = [] {
   return true;
 }();
 
-constexpr std::array<Topic, 7> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief,
+constexpr std::array<Topic, 9> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief,
                                           Topic::kProposal, Topic::kCommand,     Topic::kActuation,
-                                          Topic::kStatus};
+                                          Topic::kStatus,   Topic::kClock,       Topic::kHeartbeat};
 
 TransportOptions options(std::uint32_t domain, const std::string& vendor, const std::string& name) {
   TransportOptions o;
@@ -127,6 +127,21 @@ ActuationMsg actuation(std::uint32_t seq) {
 StatusMsg status(std::uint32_t seq) {
   return {"{\"process\":\"test\",\"seq\":" + std::to_string(seq) + "}"};
 }
+ClockMsg clock_sample(std::uint32_t seq) {
+  // Every event in turn, with every field set.
+  return {.mission = kMission,
+          .event = static_cast<ClockEvent>(seq % 3),
+          .step = seq,
+          .outcome = static_cast<ClockOutcome>(seq % 5),
+          .process = "agent-ugv é",
+          .theirs = kMission ^ seq};
+}
+HeartbeatMsg heartbeat(std::uint32_t seq) {
+  return {.mission = kMission,
+          .process = "agent-" + std::to_string(seq),
+          .state = static_cast<HeartbeatState>(seq % 2),
+          .incarnation = 0xF00D0000ULL + seq};
+}
 
 auto fields(const SensingMsg& m) {
   return std::tie(m.step, m.agent, m.mission, m.kind, m.observation, m.position_reading,
@@ -147,6 +162,12 @@ auto fields(const CommandMsg& m) {
 }
 auto fields(const ActuationMsg& m) { return std::tie(m.step, m.mission, m.agent, m.action); }
 auto fields(const StatusMsg& m) { return std::tie(m.data); }
+auto fields(const ClockMsg& m) {
+  return std::tie(m.mission, m.event, m.step, m.outcome, m.process, m.theirs);
+}
+auto fields(const HeartbeatMsg& m) {
+  return std::tie(m.mission, m.process, m.state, m.incarnation);
+}
 
 /// Publishes through `pub` and takes from `sub`, per topic: a probe until discovery has matched the
 /// two (volatile topics lose what is written before), then a burst that must arrive whole, in
@@ -192,6 +213,8 @@ class Exchange {
     check(Topic::kCommand, &command, &Transport::take_commands);
     check(Topic::kActuation, &actuation, &Transport::take_actuations);
     check(Topic::kStatus, &status, &Transport::take_status);
+    check(Topic::kClock, &clock_sample, &Transport::take_clock);
+    check(Topic::kHeartbeat, &heartbeat, &Transport::take_heartbeats);
   }
 
  private:
@@ -320,6 +343,21 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                                {[](ActuationMsg& m) { m.agent = 16; }});
   send_malformed<StatusMsg>(*pub, *sub, Topic::kStatus, &status, &Transport::take_status,
                             {[](StatusMsg& m) { m.data.assign(5000, 's'); }});
+  send_malformed<ClockMsg>(*pub, *sub, Topic::kClock, &clock_sample, &Transport::take_clock,
+                           {[](ClockMsg& m) { m.event = static_cast<ClockEvent>(3); },
+                            [](ClockMsg& m) {
+                              m.event = ClockEvent::kEnd;
+                              m.outcome = static_cast<ClockOutcome>(5);
+                            },
+                            [](ClockMsg& m) {
+                              m.event = ClockEvent::kRefused;
+                              m.process.clear();
+                            }});
+  send_malformed<HeartbeatMsg>(*pub, *sub, Topic::kHeartbeat, &heartbeat,
+                               &Transport::take_heartbeats,
+                               {[](HeartbeatMsg& m) { m.incarnation = 0; },
+                                [](HeartbeatMsg& m) { m.state = static_cast<HeartbeatState>(2); },
+                                [](HeartbeatMsg& m) { m.process.clear(); }});
 }
 
 TEST(DdsTransport, MalformedSamplesDroppedAndCountedCycloneDdsToFastDds) {
@@ -378,6 +416,21 @@ void foreign_mission_every_topic(const std::string& from,
   send_foreign<CommandMsg>(*pub, *sub, Topic::kCommand, &command, &Transport::take_commands);
   send_foreign<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation,
                              &Transport::take_actuations);
+  // The control plane is delivered whatever its mission: the world refuses another mission's
+  // process by its heartbeat, and that process hears the refusal on the clock (MissionGate judges).
+  ASSERT_TRUE(matched_and_drained(*pub, *sub, &clock_sample, &Transport::take_clock));
+  ClockMsg other = clock_sample(2);  // a refusal
+  other.mission = kMission ^ 1;
+  pub->publish(other);
+  std::vector<ClockMsg> got;
+  for (const auto deadline = std::chrono::steady_clock::now() + 8s;
+       got.empty() && std::chrono::steady_clock::now() < deadline;) {
+    sub->wait(100ms);
+    got = sub->take_clock();
+  }
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_TRUE(fields(got[0]) == fields(other));
+  EXPECT_EQ(sub->counters(Topic::kClock).foreign, 0U);
 }
 
 TEST(DdsTransport, ForeignMissionDroppedAndCountedCycloneDdsToFastDds) {

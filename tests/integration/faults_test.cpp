@@ -114,6 +114,12 @@ class CrashBeforeCommand final : public transport::Transport {
   void publish(const transport::StatusMsg& m) override {
     if (!crashed_) inner_.publish(m);
   }
+  void publish(const transport::ClockMsg& m) override {
+    if (!crashed_) inner_.publish(m);
+  }
+  void publish(const transport::HeartbeatMsg& m) override {
+    if (!crashed_) inner_.publish(m);
+  }
   void subscribe(transport::Topic t) override { inner_.subscribe(t); }
   std::vector<transport::SensingMsg> take_sensing() override { return inner_.take_sensing(); }
   std::vector<transport::ObservationMsg> take_observations() override {
@@ -126,6 +132,10 @@ class CrashBeforeCommand final : public transport::Transport {
     return inner_.take_actuations();
   }
   std::vector<transport::StatusMsg> take_status() override { return inner_.take_status(); }
+  std::vector<transport::ClockMsg> take_clock() override { return inner_.take_clock(); }
+  std::vector<transport::HeartbeatMsg> take_heartbeats() override {
+    return inner_.take_heartbeats();
+  }
   bool wait(std::chrono::milliseconds timeout) override { return inner_.wait(timeout); }
   transport::ReceiveCounters counters(transport::Topic t) const override {
     return inner_.counters(t);
@@ -159,7 +169,7 @@ class Cluster {
         mission_(testing::grid_mission(sc)),
         bus_(transport::MemoryBus::create()),
         recorder_(bus_->endpoint("recorder")) {
-    recorder_->subscribe(transport::Topic::kStatus);
+    recorder_->subscribe(transport::Topic::kClock);
     recorder_->subscribe(transport::Topic::kCommand);
     recorder_->subscribe(transport::Topic::kBelief);
   }
@@ -198,8 +208,7 @@ class Cluster {
   /// What the recorder saw so far (call often: it drains the recorder's inbox).
   void record() {
     const std::lock_guard<std::mutex> lock(mutex_);
-    for (auto& s : recorder_->take_status())
-      if (status_process(s.data) == "world") world_status_.push_back(s);
+    for (auto& c : recorder_->take_clock()) world_clock_.push_back(c);
     for (auto& c : recorder_->take_commands()) commands_.push_back(c);
     for (auto& b : recorder_->take_beliefs()) beliefs_.push_back(b);
   }
@@ -207,7 +216,7 @@ class Cluster {
     record();
     auto feed = bus_->endpoint("replay");
     const std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& s : world_status_) feed->publish(s);
+    for (const auto& c : world_clock_) feed->publish(c);
     for (const auto& b : beliefs_) feed->publish(b);
     for (const auto& c : commands_) feed->publish(c);
   }
@@ -242,7 +251,7 @@ class Cluster {
   std::atomic<bool> stop_{false};
   std::vector<std::unique_ptr<Proc>> procs_;
   std::mutex mutex_;
-  std::vector<transport::StatusMsg> world_status_;
+  std::vector<transport::ClockMsg> world_clock_;
   std::vector<transport::CommandMsg> commands_;
   std::vector<transport::BeliefMsg> beliefs_;
 };
@@ -1124,6 +1133,7 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   t->subscribe(transport::Topic::kObservation);
   t->subscribe(transport::Topic::kBelief);
   t->subscribe(transport::Topic::kStatus);
+  t->subscribe(transport::Topic::kClock);
   std::atomic<bool> finished{false};
   RealRun r;
   std::thread run([&] {
@@ -1149,10 +1159,11 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   while (!finished) {
     t->wait(10ms);
     beliefs = beliefs || !t->take_beliefs().empty();
+    for (const auto& c : t->take_clock())
+      if (c.event == transport::ClockEvent::kStep) open = std::max(open, c.step);
     for (const auto& s : t->take_status()) {
       const auto f = parse_status(s.data);
       if (!f) continue;
-      if (const auto w = world_status(*f); w && !w->end) open = std::max(open, w->step);
       if (status_text(*f, "event") == "belief") replicas_heard.insert(status_text(*f, "process"));
     }
     // Every replica must hear every sample, so none is missed for counting: start once both
@@ -1207,7 +1218,11 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
                                             .joint_action = 1,
                                             .source = "misbehaving"});
         t->publish(transport::StatusMsg{"this is not key=value text"});
-        t->publish(transport::StatusMsg{"process=world event=step step=banana"});
+        transport::ClockMsg garbage;  // an event that does not exist
+        garbage.mission = m.mission;
+        garbage.event = static_cast<transport::ClockEvent>(7);
+        garbage.step = m.step + 1;
+        t->publish(garbage);
         other += 4;
       }
     }

@@ -12,12 +12,16 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <memory>
 #include <optional>
 #include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "beliefguard/config/mission_loader.hpp"
+#include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "cli_runner.hpp"
 #include "test_paths.hpp"
@@ -267,13 +271,21 @@ TEST_P(FlatMissionProcesses, AProcessOfAnotherSpecIsRefusedAndChangesNothing) {
 
 // The agents played by one plain DDS participant of the test's, written from
 // idl/beliefguard/AGENT.md: the launcher starts no agent process; the participant announces each
-// agent, turns the world's sensing into observations and executes each open step's local actions.
-// The mission is the shield's.
+// agent on the heartbeat topic, follows the clock, turns sensing into observations and executes
+// each open step's local actions. With `robots` (the --world external case) it is the robots as
+// well: it keeps the truth (the core library's simulation of the model, drawn with the seed the
+// world would use) and senses after acting. The mission is the shield's.
+struct Robots {
+  std::unique_ptr<sim::MissionModel> model;
+  std::unique_ptr<sim::MissionTruth> truth;
+};
+
 void play_the_agents(const std::string& vendor,
                      std::uint32_t domain,
                      const std::vector<std::string>& names,
                      const fs::path& out,
-                     const std::atomic<bool>& finished) {
+                     const std::atomic<bool>& finished,
+                     Robots* robots = nullptr) {
   using namespace std::chrono_literals;
   using Clock = std::chrono::steady_clock;
   // The mission identity, from the decision log's first line (AGENT.md: "Who you are").
@@ -294,55 +306,51 @@ void play_the_agents(const std::string& vendor,
   o.loopback = true;
   o.mission = mission;
   const std::unique_ptr<transport::Transport> t = transport::make_transport(vendor, o);
-  for (transport::Topic topic :
-       {transport::Topic::kStatus, transport::Topic::kSensing, transport::Topic::kCommand})
+  for (transport::Topic topic : {transport::Topic::kClock, transport::Topic::kSensing,
+                                 transport::Topic::kCommand, transport::Topic::kBelief})
     t->subscribe(topic);
-  auto status = [&](const std::string& text) {
-    t->publish(transport::StatusMsg{text + " mission=" + mission_hex});
-  };
   std::optional<std::uint32_t> open;
+  bool ended = false;
   std::map<std::uint32_t, transport::CommandMsg> commands;
   std::map<std::pair<std::uint32_t, std::uint32_t>, transport::ObservationMsg>
-      observed;  // (step, agent)
+      unconfirmed;  // (step, agent)
   std::optional<std::uint32_t> actuated;
   Clock::time_point beacon{}, resent = Clock::now();
+  auto observe = [&](std::uint32_t step, std::uint32_t agent, std::uint32_t z) {
+    transport::ObservationMsg m;
+    m.step = step;
+    m.agent = agent;
+    m.mission = mission;
+    m.kind = transport::ObservationKind::kFlat;
+    m.observation = z;
+    if (unconfirmed.emplace(std::make_pair(step, agent), m).second) t->publish(m);
+  };
   while (!finished) {
     t->wait(10ms);
     const Clock::time_point now = Clock::now();
     if (now - beacon >= 200ms) {
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        if (!open) status("process=agent-" + names[i] + " event=ready");
-        status("process=agent-" + names[i] + " event=alive incarnation=" + std::string(15, '0') +
-               std::to_string(i));
-      }
+      for (std::size_t i = 0; i < names.size(); ++i)
+        t->publish(transport::HeartbeatMsg{
+            mission, "agent-" + names[i],
+            open ? transport::HeartbeatState::kAlive : transport::HeartbeatState::kReady,
+            0x1000 + i});
       beacon = now;
     }
-    for (const transport::StatusMsg& s : t->take_status()) {
-      std::map<std::string, std::string> f;  // key=value pairs, in any order
-      std::istringstream words(s.data);
-      for (std::string w; words >> w;)
-        if (const auto eq = w.find('='); eq != std::string::npos)
-          f[w.substr(0, eq)] = w.substr(eq + 1);
-      if (f["process"] != "world" || f["event"] != "step" || f["mission"] != mission_hex) continue;
-      const auto step = static_cast<std::uint32_t>(std::stoul(f["step"]));
-      if (!open || step > *open) open = step;
+    for (const transport::ClockMsg& c : t->take_clock()) {
+      if (c.mission != mission) continue;
+      if (c.event == transport::ClockEvent::kStep && (!open || c.step > *open)) open = c.step;
+      ended = ended || c.event == transport::ClockEvent::kEnd;
     }
-    for (const transport::SensingMsg& z : t->take_sensing()) {
-      transport::ObservationMsg m;
-      m.step = z.step;
-      m.agent = z.agent;
-      m.mission = mission;
-      m.kind = transport::ObservationKind::kFlat;
-      m.observation = z.observation;
-      if (observed.emplace(std::make_pair(z.step, z.agent), m).second) t->publish(m);
-    }
-    if (now - resent >= 1s) {  // AGENT.md: again every second (the replicas drop repeats)
-      for (const auto& [key, m] : observed)
-        if (open && key.first + 2 >= *open) t->publish(m);
+    for (const transport::SensingMsg& z : t->take_sensing())
+      observe(z.step, z.agent, z.observation);
+    for (const transport::BeliefMsg& b : t->take_beliefs())  // b^t formed: z^t arrived
+      unconfirmed.erase(unconfirmed.begin(), unconfirmed.upper_bound({b.step, 0xFFFFFFFFu}));
+    if (now - resent >= 1s) {  // AGENT.md: again every second until a belief of its step
+      for (const auto& [key, m] : unconfirmed) t->publish(m);
       resent = now;
     }
     for (const transport::CommandMsg& c : t->take_commands()) commands.emplace(c.step, c);
-    if (!open || (actuated && *actuated >= *open)) continue;
+    if (!open || ended || (actuated && *actuated >= *open)) continue;
     const auto c = commands.find(*open);
     if (c == commands.end()) continue;
     for (std::uint32_t i = 0; i < names.size(); ++i) {
@@ -354,6 +362,12 @@ void play_the_agents(const std::string& vendor,
       t->publish(a);
     }
     actuated = *open;
+    if (robots != nullptr) {  // act, then sense: the observation of step open + 1
+      robots->truth->execute(c->second.joint_action);
+      const sim::JointObservation& z = *robots->truth->observation();
+      for (std::uint32_t i = 0; i < names.size(); ++i)
+        observe(*open + 1, i, std::get<std::uint32_t>(z[i]));
+    }
   }
 }
 
@@ -363,6 +377,27 @@ TEST_P(FlatMissionProcesses, APlainParticipantPlaysTheAgentsFromAgentMd) {
   const std::string participant_vendor = vendor() == "mixed" ? "fastdds" : vendor();
   c.beside = [this, participant_vendor](const fs::path& out, const std::atomic<bool>& finished) {
     play_the_agents(participant_vendor, domain(93), {"uav", "ugv"}, out, finished);
+  };
+  expect_run_is_shield(c);
+}
+
+// --world external: no simulated world, the world process keeps the clock only; the participant is
+// the robots (truth, sensing, acting) and the agents. Drawn with the seed the world would use, the
+// mission is still the shield's.
+TEST_P(FlatMissionProcesses, WithTheWorldExternalThePlainParticipantIsTheRobots) {
+  FlatCase c = shipped_two_lane(vendor(), domain(130));
+  c.extra = "--world external --external-agents";
+  auto robots = std::make_shared<Robots>();
+  MissionFiles files;
+  files.model = testing::repo_path_unquoted("deploy/models/two_lane.dpomdp");
+  files.spec = testing::repo_path_unquoted("deploy/models/two_lane-safety.yaml");
+  files.steps = c.steps;
+  robots->model = load_mission(files);
+  robots->truth = robots->model->truth(c.seed);
+  const std::string participant_vendor = vendor() == "mixed" ? "fastdds" : vendor();
+  c.beside = [this, participant_vendor, robots](const fs::path& out,
+                                                const std::atomic<bool>& finished) {
+    play_the_agents(participant_vendor, domain(130), {"uav", "ugv"}, out, finished, robots.get());
   };
   expect_run_is_shield(c);
 }

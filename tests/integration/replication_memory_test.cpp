@@ -31,6 +31,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
+using testing::clock_end;
+using testing::clock_step;
 using testing::stay_command;
 
 const std::filesystem::path kScenarios =
@@ -77,7 +79,7 @@ class Replication : public ::testing::Test {
   // The world opens step t: a^{t−1} (all stay), then every robot's z^t.
   void open_step(std::uint32_t t, bool observations = true) {
     if (t > 0) feed_->publish(stay_command(t - 1));
-    feed_->publish(transport::StatusMsg{"process=world event=step step=" + std::to_string(t)});
+    feed_->publish(clock_step(mission_->identity(), t));
     if (observations)
       for (std::uint32_t i = 0; i < model_.num_robots(); ++i) observe(t, i);
   }
@@ -291,12 +293,12 @@ TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
     poll(5ms);
   }
   feed_->publish(stay_command(2));
-  feed_->publish(transport::StatusMsg{"process=world event=end outcome=timeout steps=2"});
+  feed_->publish(clock_end(mission_->identity(), 2, transport::ClockOutcome::kTimeout));
   poll(5ms);
   ASSERT_TRUE(a_.done());
   start_b();
-  feed_->publish(transport::StatusMsg{
-      "process=world event=end outcome=timeout steps=2"});  // (history, in DDS)
+  feed_->publish(clock_end(mission_->identity(), 2,
+                           transport::ClockOutcome::kTimeout));  // (history, in DDS)
   feed_->publish(
       make_belief_msg(*mission_, *a_.belief(), 2, 0, 0));  // (a's transient-local snapshot, in DDS)
   poll(5ms);
@@ -323,7 +325,7 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   BeliefService other(*mission_, BeliefOptions{1, 8, 5000ms}, *other_endpoint);
   auto step_for_other = [&](std::uint32_t t) {
     if (t > 0) other_feed->publish(stay_command(t - 1));
-    other_feed->publish(transport::StatusMsg{"process=world event=step step=" + std::to_string(t)});
+    other_feed->publish(clock_step(mission_->identity(), t));
     for (std::uint32_t i = 0; i < model_.num_robots(); ++i)
       other_feed->publish(to_observation(to_sensing(*mission_, t, i, z_[t].robots[i])));
   };
@@ -427,6 +429,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   nodes.emplace_back(arbiter);
   auto watch = bus->endpoint("watch");
   watch->subscribe(transport::Topic::kStatus);
+  watch->subscribe(transport::Topic::kClock);
 
   std::atomic<bool> stop{false};
   std::vector<int> codes(nodes.size() + 1, -1);
@@ -443,9 +446,9 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
     watch->wait(50ms);
     for (const auto& s : watch->take_status())
       if (auto f = parse_status(s.data)) seen.push_back(*f);
-    const bool opened = std::any_of(seen.begin(), seen.end(), [&](const StatusFields& f) {
-      const auto w = world_status(f);
-      return w && !w->end && w->step >= join;
+    const auto clock = watch->take_clock();
+    const bool opened = std::any_of(clock.begin(), clock.end(), [&](const transport::ClockMsg& c) {
+      return c.event == transport::ClockEvent::kStep && c.step >= join;
     });
     if (opened) break;
   }

@@ -377,7 +377,7 @@ TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
   const grid::GridBelief b0 = model.initial_belief();
   grid::GridBelief other = b0;
   other.habitable[0] = 0.25;  // one value differs: a replica that diverged
-  feed->publish(transport::StatusMsg{"process=world event=step step=0"});
+  feed->publish(testing::clock_step(mission->identity(), 0));
   feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(b0), 0, -1, 0));
   feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(other), 0, -1, 1));
   feed->publish(transport::ProposalMsg{.step = 0, .joint_action = 7, .source = "test"});
@@ -389,7 +389,7 @@ TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
   EXPECT_NE(commands[0].reason.find("replicas disagree"), std::string::npos) << commands[0].reason;
   EXPECT_EQ(commands[0].proposed, 7);
   // Latched: the next step gets the fallback too, even with agreeing inputs (fail closed).
-  feed->publish(transport::StatusMsg{"process=world event=step step=1"});
+  feed->publish(testing::clock_step(mission->identity(), 1));
   feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(b0), 1, 0, 0));
   feed->publish(transport::ProposalMsg{.step = 1, .joint_action = 7, .source = "test"});
   arbiter.poll(Clock::now());
@@ -414,7 +414,7 @@ TEST(ServicesMemory, NoDecisionBeforeTheDeadlineWithoutAProposal) {
   const auto mission = testing::grid_mission(sc);
   ArbiterService arbiter(*mission, o, *endpoint, nullptr);
   const Clock::time_point t0 = Clock::now();
-  feed->publish(transport::StatusMsg{"process=world event=step step=0"});
+  feed->publish(testing::clock_step(mission->identity(), 0));
   feed->publish(make_belief_msg(*mission, *mission->prior(), 0, -1, 0));
   arbiter.poll(t0);
   arbiter.poll(t0 + 500ms);
@@ -449,7 +449,7 @@ struct EndingWorld {
     agents::WorldOptions o;
     o.resend_period = 100ms;
     o.end_handshake = 1000ms;
-    peer->subscribe(transport::Topic::kStatus);
+    peer->subscribe(transport::Topic::kClock);
     mission = testing::grid_mission(sc);
     world = std::make_unique<agents::WorldNode>(*mission, o, *world_end);
     poll();  // nobody to wait for: step 0 opens
@@ -465,8 +465,8 @@ struct EndingWorld {
   }
   std::size_t ends_heard() {
     std::size_t n = 0;
-    for (const transport::StatusMsg& s : peer->take_status())
-      if (const auto f = parse_status(s.data); f && world_status(*f) && world_status(*f)->end) ++n;
+    for (const transport::ClockMsg& c : peer->take_clock())
+      if (c.event == transport::ClockEvent::kEnd) ++n;
     return n;
   }
 };
@@ -571,14 +571,12 @@ TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
   for (const auto& m : world->take_observations()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{0, 1}, {1, 1}}));
   // A replica formed b^0: only step 1's goes out again; once b^1 is there, nothing.
-  world->publish(transport::StatusMsg{
-      format_status({{"process", "belief-1"}, {"event", "belief"}, {"step", "0"}})});
+  world->publish(make_belief_msg(*mission, *mission->prior(), 0, -1, 1));
   agent.poll(start + 300ms);
   sent.clear();
   for (const auto& m : world->take_observations()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{1, 1}}));
-  world->publish(transport::StatusMsg{
-      format_status({{"process", "belief-0"}, {"event", "belief"}, {"step", "1"}})});
+  world->publish(make_belief_msg(*mission, *mission->prior(), 1, 0, 0));
   agent.poll(start + 450ms);
   agent.poll(start + 600ms);
   EXPECT_TRUE(world->take_observations().empty());
@@ -697,7 +695,7 @@ class FlatReplica : public ::testing::Test {
 };
 
 TEST_F(FlatReplica, TheFirstBeliefIsThePriorAndAnIndexOutOfRangeIsMalformed) {
-  feed_->publish(transport::StatusMsg{"process=world event=step step=0"});
+  feed_->publish(testing::clock_step(mission_->identity(), 0));
   poll();
   const auto b0 = feed_->take_beliefs();
   ASSERT_EQ(b0.size(), 1u);
@@ -718,7 +716,7 @@ TEST_F(FlatReplica, TheFirstBeliefIsThePriorAndAnIndexOutOfRangeIsMalformed) {
 }
 
 TEST_F(FlatReplica, AnImpossibleObservationStopsTheReplicaNamingTheStepAndTheAgents) {
-  feed_->publish(transport::StatusMsg{"process=world event=step step=0"});
+  feed_->publish(testing::clock_step(mission_->identity(), 0));
   poll();
   (void)feed_->take_beliefs();
   feed_->publish(command(0, 0));      // look at a red lamp …

@@ -39,6 +39,27 @@ inline transport::CommandMsg stay_command(std::uint32_t step) {
   return c;
 }
 
+/// The world's clock opening step `t` of `mission`.
+inline transport::ClockMsg clock_step(std::uint64_t mission, std::uint32_t t) {
+  transport::ClockMsg c;
+  c.mission = mission;
+  c.event = transport::ClockEvent::kStep;
+  c.step = t;
+  return c;
+}
+
+/// The world's clock ending `mission` after `steps` steps.
+inline transport::ClockMsg clock_end(std::uint64_t mission,
+                                     std::uint32_t steps,
+                                     transport::ClockOutcome outcome) {
+  transport::ClockMsg c;
+  c.mission = mission;
+  c.event = transport::ClockEvent::kEnd;
+  c.step = steps;
+  c.outcome = outcome;
+  return c;
+}
+
 /// A grid belief's wire values.
 inline std::vector<double> values_of(const grid::GridBelief& b) {
   return sim::GridMissionModel::wrap(b)->values();

@@ -52,6 +52,8 @@ void MemoryTransport::receive(const Msg& m, Topic topic) {
   if constexpr (std::is_same_v<Msg, CommandMsg>) commands_.push_back(m);
   if constexpr (std::is_same_v<Msg, ActuationMsg>) actuations_.push_back(m);
   if constexpr (std::is_same_v<Msg, StatusMsg>) status_.push_back(m);
+  if constexpr (std::is_same_v<Msg, ClockMsg>) clock_.push_back(m);
+  if constexpr (std::is_same_v<Msg, HeartbeatMsg>) heartbeats_.push_back(m);
   pending_ = true;
   arrived_.notify_all();
 }
@@ -71,6 +73,8 @@ void MemoryTransport::publish(const ProposalMsg& m) { bus_->deliver(m, Topic::kP
 void MemoryTransport::publish(const CommandMsg& m) { bus_->deliver(m, Topic::kCommand); }
 void MemoryTransport::publish(const ActuationMsg& m) { bus_->deliver(m, Topic::kActuation); }
 void MemoryTransport::publish(const StatusMsg& m) { bus_->deliver(m, Topic::kStatus); }
+void MemoryTransport::publish(const ClockMsg& m) { bus_->deliver(m, Topic::kClock); }
+void MemoryTransport::publish(const HeartbeatMsg& m) { bus_->deliver(m, Topic::kHeartbeat); }
 
 void MemoryTransport::subscribe(Topic t) {
   const std::lock_guard<std::mutex> lock(mutex_);
@@ -84,6 +88,8 @@ std::vector<ProposalMsg> MemoryTransport::take_proposals() { return take(proposa
 std::vector<CommandMsg> MemoryTransport::take_commands() { return take(commands_); }
 std::vector<ActuationMsg> MemoryTransport::take_actuations() { return take(actuations_); }
 std::vector<StatusMsg> MemoryTransport::take_status() { return take(status_); }
+std::vector<ClockMsg> MemoryTransport::take_clock() { return take(clock_); }
+std::vector<HeartbeatMsg> MemoryTransport::take_heartbeats() { return take(heartbeats_); }
 
 bool MemoryTransport::wait(std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mutex_);

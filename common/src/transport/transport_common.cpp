@@ -76,6 +76,10 @@ const char* topic_name(Topic t) {
       return "rt/beliefguard/actuation";
     case Topic::kStatus:
       return "rt/beliefguard/status";
+    case Topic::kClock:
+      return "rt/beliefguard/clock";
+    case Topic::kHeartbeat:
+      return "rt/beliefguard/heartbeat";
   }
   return "?";
 }
@@ -96,6 +100,10 @@ const char* type_name(Topic t) {
       return "beliefguard::msg::dds_::Actuation_";
     case Topic::kStatus:
       return "std_msgs::msg::dds_::String_";
+    case Topic::kClock:
+      return "beliefguard::msg::dds_::Clock_";
+    case Topic::kHeartbeat:
+      return "beliefguard::msg::dds_::Heartbeat_";
   }
   return "?";
 }
@@ -148,6 +156,49 @@ std::string validate(const ActuationMsg& m) {
 
 std::string validate(const StatusMsg& m) {
   return m.data.size() > kMaxText ? "status too long" : std::string();
+}
+
+const char* to_string(ClockOutcome o) {
+  switch (o) {
+    case ClockOutcome::kCompleted:
+      return "completed";
+    case ClockOutcome::kSuccess:
+      return "success";
+    case ClockOutcome::kFailure:
+      return "failure";
+    case ClockOutcome::kTimeout:
+      return "timeout";
+    case ClockOutcome::kAborted:
+      return "aborted";
+  }
+  return "?";
+}
+
+std::string validate(const ClockMsg& m) {
+  switch (m.event) {
+    case ClockEvent::kStep:
+      break;
+    case ClockEvent::kEnd:
+      if (m.outcome > ClockOutcome::kAborted)
+        return "outcome " + std::to_string(static_cast<unsigned>(m.outcome)) + " is not 0..4";
+      break;
+    case ClockEvent::kRefused:
+      if (m.process.empty()) return "a refusal naming no process";
+      break;
+    default:
+      return "event " + std::to_string(static_cast<unsigned>(m.event)) + " is not 0..2";
+  }
+  if (m.process.size() > kMaxText) return "process name too long";
+  return {};
+}
+
+std::string validate(const HeartbeatMsg& m) {
+  if (m.process.empty() || m.process.size() > kMaxText)
+    return "process name of " + std::to_string(m.process.size()) + " characters";
+  if (m.state > HeartbeatState::kAlive)
+    return "state " + std::to_string(static_cast<unsigned>(m.state)) + " is not 0 or 1";
+  if (m.incarnation == 0) return "incarnation 0";
+  return {};
 }
 
 std::uint64_t belief_digest(const std::vector<double>& values) {

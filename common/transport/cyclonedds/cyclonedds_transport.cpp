@@ -11,7 +11,9 @@
 
 #include "cyclonedds_types/beliefguard/msg/Actuation.h"
 #include "cyclonedds_types/beliefguard/msg/Belief.h"
+#include "cyclonedds_types/beliefguard/msg/Clock.h"
 #include "cyclonedds_types/beliefguard/msg/Command.h"
+#include "cyclonedds_types/beliefguard/msg/Heartbeat.h"
 #include "cyclonedds_types/beliefguard/msg/Observation.h"
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/beliefguard/msg/Sensing.h"
@@ -264,6 +266,44 @@ std_msgs_msg_dds__String_ to_c(const StatusMsg& m) {
 }
 StatusMsg from_c(const std_msgs_msg_dds__String_& c) { return StatusMsg{copy_out(c.data)}; }
 
+beliefguard_msg_dds__Clock_ to_c(const ClockMsg& m) {
+  beliefguard_msg_dds__Clock_ c{};
+  c.mission = m.mission;
+  c.event = static_cast<std::uint8_t>(m.event);
+  c.step = m.step;
+  c.outcome = static_cast<std::uint8_t>(m.outcome);
+  c.process = borrow(m.process);
+  c.theirs = m.theirs;
+  return c;
+}
+ClockMsg from_c(const beliefguard_msg_dds__Clock_& c) {
+  ClockMsg m;
+  m.mission = c.mission;
+  m.event = static_cast<ClockEvent>(c.event);
+  m.step = c.step;
+  m.outcome = static_cast<ClockOutcome>(c.outcome);
+  m.process = copy_out(c.process);
+  m.theirs = c.theirs;
+  return m;
+}
+
+beliefguard_msg_dds__Heartbeat_ to_c(const HeartbeatMsg& m) {
+  beliefguard_msg_dds__Heartbeat_ c{};
+  c.mission = m.mission;
+  c.process = borrow(m.process);
+  c.state = static_cast<std::uint8_t>(m.state);
+  c.incarnation = m.incarnation;
+  return c;
+}
+HeartbeatMsg from_c(const beliefguard_msg_dds__Heartbeat_& c) {
+  HeartbeatMsg m;
+  m.mission = c.mission;
+  m.process = copy_out(c.process);
+  m.state = static_cast<HeartbeatState>(c.state);
+  m.incarnation = c.incarnation;
+  return m;
+}
+
 // ---- QoS
 // ---------------------------------------------------------------------------------------------------
 
@@ -395,6 +435,9 @@ class CycloneDdsTransport final : public Transport {
     add(Topic::kActuation, &beliefguard_msg_dds__Actuation__desc,
         &drain<beliefguard_msg_dds__Actuation_>);
     add(Topic::kStatus, &std_msgs_msg_dds__String__desc, &drain<std_msgs_msg_dds__String_>);
+    add(Topic::kClock, &beliefguard_msg_dds__Clock__desc, &drain<beliefguard_msg_dds__Clock_>);
+    add(Topic::kHeartbeat, &beliefguard_msg_dds__Heartbeat__desc,
+        &drain<beliefguard_msg_dds__Heartbeat_>);
   }
 
   ~CycloneDdsTransport() override {
@@ -414,6 +457,8 @@ class CycloneDdsTransport final : public Transport {
   void publish(const CommandMsg& m) override { write(Topic::kCommand, to_c(m)); }
   void publish(const ActuationMsg& m) override { write(Topic::kActuation, to_c(m)); }
   void publish(const StatusMsg& m) override { write(Topic::kStatus, to_c(m)); }
+  void publish(const ClockMsg& m) override { write(Topic::kClock, to_c(m)); }
+  void publish(const HeartbeatMsg& m) override { write(Topic::kHeartbeat, to_c(m)); }
 
   void subscribe(Topic t) override {
     const std::lock_guard<std::mutex> lock(subscribe_mutex_);
@@ -443,6 +488,8 @@ class CycloneDdsTransport final : public Transport {
   std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
   std::vector<ActuationMsg> take_actuations() override { return inboxes_.take<ActuationMsg>(); }
   std::vector<StatusMsg> take_status() override { return inboxes_.take<StatusMsg>(); }
+  std::vector<ClockMsg> take_clock() override { return inboxes_.take<ClockMsg>(); }
+  std::vector<HeartbeatMsg> take_heartbeats() override { return inboxes_.take<HeartbeatMsg>(); }
 
   bool wait(std::chrono::milliseconds timeout) override { return inboxes_.wait(timeout); }
   ReceiveCounters counters(Topic t) const override { return inboxes_.counters(t); }

@@ -21,7 +21,9 @@
 #include "fastdds/fastdds_qos.hpp"
 #include "fastdds_types/beliefguard/msg/ActuationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/BeliefPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/ClockPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/CommandPubSubTypes.h"
+#include "fastdds_types/beliefguard/msg/HeartbeatPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/ObservationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/ProposalPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
@@ -174,6 +176,40 @@ ActuationMsg from_dds(beliefguard::msg::Actuation& d) {
 
 void to_dds(const StatusMsg& m, std_msgs::msg::String& d) { d.data(m.data); }
 StatusMsg from_dds(std_msgs::msg::String& d) { return StatusMsg{std::move(d.data())}; }
+
+void to_dds(const ClockMsg& m, beliefguard::msg::Clock& d) {
+  d.mission(m.mission);
+  d.event(static_cast<std::uint8_t>(m.event));
+  d.step(m.step);
+  d.outcome(static_cast<std::uint8_t>(m.outcome));
+  d.process(m.process);
+  d.theirs(m.theirs);
+}
+ClockMsg from_dds(beliefguard::msg::Clock& d) {
+  ClockMsg m;
+  m.mission = d.mission();
+  m.event = static_cast<ClockEvent>(d.event());
+  m.step = d.step();
+  m.outcome = static_cast<ClockOutcome>(d.outcome());
+  m.process = std::move(d.process());
+  m.theirs = d.theirs();
+  return m;
+}
+
+void to_dds(const HeartbeatMsg& m, beliefguard::msg::Heartbeat& d) {
+  d.mission(m.mission);
+  d.process(m.process);
+  d.state(static_cast<std::uint8_t>(m.state));
+  d.incarnation(m.incarnation);
+}
+HeartbeatMsg from_dds(beliefguard::msg::Heartbeat& d) {
+  HeartbeatMsg m;
+  m.mission = d.mission();
+  m.process = std::move(d.process());
+  m.state = static_cast<HeartbeatState>(d.state());
+  m.incarnation = d.incarnation();
+  return m;
+}
 
 // ---- QoS
 // ---------------------------------------------------------------------------------------------------
@@ -355,6 +391,8 @@ class FastDdsTransport final : public Transport {
     add<beliefguard::msg::CommandPubSubType, beliefguard::msg::Command>(Topic::kCommand);
     add<beliefguard::msg::ActuationPubSubType, beliefguard::msg::Actuation>(Topic::kActuation);
     add<std_msgs::msg::StringPubSubType, std_msgs::msg::String>(Topic::kStatus);
+    add<beliefguard::msg::ClockPubSubType, beliefguard::msg::Clock>(Topic::kClock);
+    add<beliefguard::msg::HeartbeatPubSubType, beliefguard::msg::Heartbeat>(Topic::kHeartbeat);
   }
 
   ~FastDdsTransport() override {
@@ -384,6 +422,10 @@ class FastDdsTransport final : public Transport {
     write<beliefguard::msg::Actuation>(Topic::kActuation, m);
   }
   void publish(const StatusMsg& m) override { write<std_msgs::msg::String>(Topic::kStatus, m); }
+  void publish(const ClockMsg& m) override { write<beliefguard::msg::Clock>(Topic::kClock, m); }
+  void publish(const HeartbeatMsg& m) override {
+    write<beliefguard::msg::Heartbeat>(Topic::kHeartbeat, m);
+  }
 
   void subscribe(Topic t) override {
     const std::lock_guard<std::mutex> lock(subscribe_mutex_);
@@ -421,6 +463,8 @@ class FastDdsTransport final : public Transport {
   std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
   std::vector<ActuationMsg> take_actuations() override { return inboxes_.take<ActuationMsg>(); }
   std::vector<StatusMsg> take_status() override { return inboxes_.take<StatusMsg>(); }
+  std::vector<ClockMsg> take_clock() override { return inboxes_.take<ClockMsg>(); }
+  std::vector<HeartbeatMsg> take_heartbeats() override { return inboxes_.take<HeartbeatMsg>(); }
 
   bool wait(std::chrono::milliseconds timeout) override { return inboxes_.wait(timeout); }
   ReceiveCounters counters(Topic t) const override { return inboxes_.counters(t); }

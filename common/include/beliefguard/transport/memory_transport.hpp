@@ -52,6 +52,8 @@ class MemoryTransport final : public Transport {
   void publish(const CommandMsg& m) override;
   void publish(const ActuationMsg& m) override;
   void publish(const StatusMsg& m) override;
+  void publish(const ClockMsg& m) override;
+  void publish(const HeartbeatMsg& m) override;
   void subscribe(Topic t) override;
   std::vector<SensingMsg> take_sensing() override;
   std::vector<ObservationMsg> take_observations() override;
@@ -60,6 +62,8 @@ class MemoryTransport final : public Transport {
   std::vector<CommandMsg> take_commands() override;
   std::vector<ActuationMsg> take_actuations() override;
   std::vector<StatusMsg> take_status() override;
+  std::vector<ClockMsg> take_clock() override;
+  std::vector<HeartbeatMsg> take_heartbeats() override;
   bool wait(std::chrono::milliseconds timeout) override;
   ReceiveCounters counters(Topic t) const override;
   std::string vendor() const override { return "memory"; }
@@ -80,7 +84,7 @@ class MemoryTransport final : public Transport {
   std::condition_variable arrived_;
   bool pending_ = false;
   std::set<Topic> subscribed_;
-  ReceiveCounters counters_[7];
+  ReceiveCounters counters_[9];  // one per Topic
   std::vector<SensingMsg> sensing_;
   std::vector<ObservationMsg> observations_;
   std::vector<BeliefMsg> beliefs_;
@@ -88,6 +92,8 @@ class MemoryTransport final : public Transport {
   std::vector<CommandMsg> commands_;
   std::vector<ActuationMsg> actuations_;
   std::vector<StatusMsg> status_;
+  std::vector<ClockMsg> clock_;
+  std::vector<HeartbeatMsg> heartbeats_;
 };
 
 }  // namespace beliefguard::transport

@@ -9,7 +9,9 @@
 namespace beliefguard::transport {
 
 // Every message but status carries `mission`, the mission identity: a 64-bit digest of the model
-// and safety-spec files. A receiver given one (TransportOptions::mission) drops any other's.
+// and safety-spec files. A receiver given one (TransportOptions::mission) drops any other's data;
+// the control plane (clock, heartbeat) is delivered whatever its mission, for the receiving node's
+// MissionGate to judge.
 
 /// Which model an observation or sensing sample belongs to, so which of its fields are set.
 enum class ObservationKind : std::uint8_t {
@@ -95,6 +97,52 @@ struct ActuationMsg {
   std::uint64_t mission = 0;  // mission identity (above): another's is dropped
   std::uint32_t agent = 0;
   std::uint32_t action = 0;  // its local action index (grid: grid::Move 0..4, stay/N/S/E/W)
+};
+
+/// What a clock sample says (a uint8 on the wire).
+enum class ClockEvent : std::uint8_t {
+  kStep = 0,     // step `step` is open
+  kEnd = 1,      // the mission is over after `step` steps, with `outcome`
+  kRefused = 2,  // `process`, started with mission `theirs`, is not part of this mission
+};
+
+/// How a mission ended, on the wire (a uint8): sim::Outcome and the world's own abort.
+enum class ClockOutcome : std::uint8_t {
+  kCompleted = 0,
+  kSuccess = 1,
+  kFailure = 2,
+  kTimeout = 3,
+  kAborted = 4,
+};
+const char* to_string(
+    ClockOutcome o);  // "completed" | "success" | "failure" | "timeout" | "aborted"
+
+/// world → every process: the mission's step clock, the only thing that opens a step or ends the
+/// mission. Read by every service and robot node; of another mission only kRefused is read (by
+/// the process it names).
+struct ClockMsg {
+  std::uint64_t mission = 0;
+  ClockEvent event = ClockEvent::kStep;
+  std::uint32_t step = 0;  // kStep: the step opened; kEnd: the number of steps
+  ClockOutcome outcome = ClockOutcome::kCompleted;  // kEnd only
+  std::string process;                              // kRefused only
+  std::uint64_t theirs = 0;                         // kRefused only: that process's mission
+};
+
+/// What a heartbeat says of its sender (a uint8 on the wire).
+enum class HeartbeatState : std::uint8_t {
+  kReady = 0,  // up, its readers exist, waiting for step 0
+  kAlive = 1,  // running
+};
+
+/// Every process → the world (who is ready), the arbiter (which agents live), the agents (one
+/// arbiter or two). Not filtered by mission at receipt: the world refuses another mission's process
+/// by it.
+struct HeartbeatMsg {
+  std::uint64_t mission = 0;
+  std::string process;  // world, agent-<name>, belief-<k>, planner, arbiter
+  HeartbeatState state = HeartbeatState::kReady;
+  std::uint64_t incarnation = 0;  // random per process start, never 0
 };
 
 /// Every process: liveliness and state, ROS `std_msgs/String` compatible (keyless, one `data`

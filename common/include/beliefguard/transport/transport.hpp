@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "beliefguard/transport/messages.hpp"
@@ -17,7 +18,17 @@ namespace beliefguard::transport {
 
 /// ROS 2 naming: topic `rt/beliefguard/<name>`, type `beliefguard::msg::dds_::<Name>_`
 /// (status: `rt/beliefguard/status` with type `std_msgs::msg::dds_::String_`).
-enum class Topic { kSensing, kObservation, kBelief, kProposal, kCommand, kActuation, kStatus };
+enum class Topic {
+  kSensing,
+  kObservation,
+  kBelief,
+  kProposal,
+  kCommand,
+  kActuation,
+  kStatus,
+  kClock,
+  kHeartbeat
+};
 const char* topic_name(Topic t);  // "rt/beliefguard/observation", …
 const char* type_name(Topic t);   // "beliefguard::msg::dds_::Observation_", …
 
@@ -68,8 +79,8 @@ struct TransportOptions {
   // metatraffic). Not with loopback.
   std::vector<std::string> peers;
   // This process's mission identity (the digest the messages' `mission` carries): a received sample
-  // of the six typed topics of another mission is dropped and counted as foreign. nullopt: samples
-  // of any mission are accepted.
+  // of a data topic (all but status, clock and heartbeat) of another mission is dropped and counted
+  // as foreign. nullopt: samples of any mission are accepted.
   std::optional<std::uint64_t> mission;
 };
 
@@ -85,6 +96,8 @@ class Transport {
   virtual void publish(const CommandMsg& m) = 0;
   virtual void publish(const ActuationMsg& m) = 0;
   virtual void publish(const StatusMsg& m) = 0;
+  virtual void publish(const ClockMsg& m) = 0;
+  virtual void publish(const HeartbeatMsg& m) = 0;
 
   /// Subscribing is explicit so a process only matches the topics it reads.
   virtual void subscribe(Topic t) = 0;
@@ -102,6 +115,8 @@ class Transport {
   virtual std::vector<CommandMsg> take_commands() = 0;
   virtual std::vector<ActuationMsg> take_actuations() = 0;
   virtual std::vector<StatusMsg> take_status() = 0;
+  virtual std::vector<ClockMsg> take_clock() = 0;
+  virtual std::vector<HeartbeatMsg> take_heartbeats() = 0;
 
   /// Blocks until a sample of any subscribed topic arrives or `timeout` passes; true if one did.
   virtual bool wait(std::chrono::milliseconds timeout) = 0;
@@ -125,14 +140,21 @@ std::string validate(const ProposalMsg& m);
 std::string validate(const CommandMsg& m);
 std::string validate(const ActuationMsg& m);
 std::string validate(const StatusMsg& m);
+std::string validate(const ClockMsg& m);
+std::string validate(const HeartbeatMsg& m);
+
+/// The control plane: delivered whatever the mission, so the world can refuse another mission's
+/// process and that process can hear it (services::MissionGate judges them).
+template <typename Msg>
+constexpr bool kControlPlane = std::is_same_v<Msg, ClockMsg> || std::is_same_v<Msg, HeartbeatMsg>;
 
 /// Receipt as every implementation applies it, in one place: validate(m), then the mission filter
-/// on the six typed topics (status has no mission). Pure, so a vendor's listener runs it before
-/// taking its inbox lock.
+/// on the data topics (status has no mission; the control plane is judged by the node). Pure, so
+/// a vendor's listener runs it before taking its inbox lock.
 template <typename Msg>
 Receipt receipt(const Msg& m, const std::optional<std::uint64_t>& mission) {
   if (!validate(m).empty()) return Receipt::kMalformed;
-  if constexpr (requires { m.mission; }) {
+  if constexpr (requires { m.mission; } && !kControlPlane<Msg>) {
     if (mission.has_value() && m.mission != *mission) return Receipt::kForeign;
   }
   return Receipt::kAccepted;
