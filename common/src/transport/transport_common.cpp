@@ -1,6 +1,7 @@
 // Topic and type names, receipt validation and the belief digest, shared by every transport.
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "beliefguard/transport/transport.hpp"
 
@@ -56,6 +57,51 @@ std::string check_readings_of(const M& m) {
   if (std::string why = check_readings(m.sample_cells, m.sample_positive, "sample"); !why.empty())
     return why;
   return check_readings(m.habitability_cells, m.habitability_positive, "habitability");
+}
+
+}  // namespace
+
+namespace {
+
+// The digest of BeliefMsg::digest (transport.hpp). kCheckRange: also whether every value is in
+// [0, 1] (so finite), in the same pass — a reader's receipt check is one read of the values, not
+// two; nullopt when one is not.
+template <bool kCheckRange>
+std::optional<std::uint64_t> digest_of(const std::vector<double>& values) {
+  // Four independent lanes, each xor-then-multiply over a value's 64-bit pattern, so the multiplies
+  // of neighbouring values overlap (byte-wise FNV-1a over 2025 doubles cost ~4.6 belief updates).
+  // The lanes are folded with the count and finished with splitmix64's mixer.
+  constexpr std::uint64_t kMultiplier = 0x9E3779B97F4A7C15ULL;
+  std::uint64_t lane[4] = {0x243F6A8885A308D3ULL, 0x13198A2E03707344ULL, 0xA4093822299F31D0ULL,
+                           0x082EFA98EC4E6C89ULL};
+  const std::size_t n = values.size();
+  const double* v = values.data();
+  bool in_range = true;
+  auto bits = [v](std::size_t k) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, &v[k], sizeof w);
+    return w;
+  };
+  // `!(x >= 0 && x <= 1)` is true for NaN as well; `&=` keeps the loop free of branches.
+  auto check = [&in_range, v](std::size_t k) {
+    if constexpr (kCheckRange) in_range &= v[k] >= 0.0 && v[k] <= 1.0;
+  };
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (std::size_t k = 0; k < 4; ++k) {
+      check(i + k);
+      lane[k] = (lane[k] ^ bits(i + k)) * kMultiplier;
+    }
+  for (std::size_t k = 0; i < n; ++i, ++k) {
+    check(i);
+    lane[k] = (lane[k] ^ bits(i)) * kMultiplier;
+  }
+  if (!in_range) return std::nullopt;
+  std::uint64_t z = static_cast<std::uint64_t>(n);
+  for (std::uint64_t l : lane) z = (z ^ (l >> 29) ^ l) * kMultiplier;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
 }
 
 }  // namespace
@@ -127,9 +173,9 @@ std::string validate(const BeliefMsg& m) {
     if (m.values.size() != expected)
       return std::to_string(m.values.size()) + " values, expected " + std::to_string(expected);
   }
-  for (double v : m.values)
-    if (!std::isfinite(v) || v < 0.0 || v > 1.0) return "a value outside [0, 1] or not finite";
-  if (belief_digest(m.values) != m.digest) return "digest does not match the values";
+  const std::optional<std::uint64_t> digest = digest_of<true>(m.values);
+  if (!digest) return "a value outside [0, 1] or not finite";
+  if (*digest != m.digest) return "digest does not match the values";
   return {};
 }
 
@@ -202,27 +248,7 @@ std::string validate(const HeartbeatMsg& m) {
 }
 
 std::uint64_t belief_digest(const std::vector<double>& values) {
-  // Four independent lanes, each xor-then-multiply over a value's 64-bit pattern, so the multiplies
-  // of neighbouring values overlap (byte-wise FNV-1a over 2025 doubles cost ~4.6 belief updates).
-  // The lanes are folded with the count and finished with splitmix64's mixer.
-  constexpr std::uint64_t kMultiplier = 0x9E3779B97F4A7C15ULL;
-  std::uint64_t lane[4] = {0x243F6A8885A308D3ULL, 0x13198A2E03707344ULL, 0xA4093822299F31D0ULL,
-                           0x082EFA98EC4E6C89ULL};
-  const std::size_t n = values.size();
-  std::size_t i = 0;
-  auto bits = [&values](std::size_t k) {
-    std::uint64_t w = 0;
-    std::memcpy(&w, &values[k], sizeof w);
-    return w;
-  };
-  for (; i + 4 <= n; i += 4)
-    for (std::size_t k = 0; k < 4; ++k) lane[k] = (lane[k] ^ bits(i + k)) * kMultiplier;
-  for (std::size_t k = 0; i < n; ++i, ++k) lane[k] = (lane[k] ^ bits(i)) * kMultiplier;
-  std::uint64_t z = static_cast<std::uint64_t>(n);
-  for (std::uint64_t l : lane) z = (z ^ (l >> 29) ^ l) * kMultiplier;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  return *digest_of<false>(values);
 }
 
 }  // namespace beliefguard::transport
