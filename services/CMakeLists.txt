@@ -31,6 +31,12 @@ if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
   target_compile_definitions(beliefguard_service_common PRIVATE BELIEFGUARD_HAVE_DDS=1)
 endif()
 
+# Child processes in one process group (spawn, reap, stop, memory): the launcher, the step-latency
+# bench and the tests' process helpers share it, so it links nothing but the standard library.
+add_library(beliefguard_process_group STATIC common/process_group.cpp common/memory_growth.cpp)
+target_include_directories(beliefguard_process_group PUBLIC common)
+target_link_libraries(beliefguard_process_group PRIVATE beliefguard_flags)
+
 # The executables' shared main() plumbing (flags, spdlog logger, signals).
 add_library(beliefguard_process STATIC common/process_main.cpp)
 target_link_libraries(beliefguard_process PUBLIC beliefguard_service_common beliefguard_config CLI11::CLI11 spdlog::spdlog

@@ -84,6 +84,8 @@ beliefguard_test(cli_test
 beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
+beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp
+  LIBS beliefguard_process_group)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
   LIBS beliefguard_process)
