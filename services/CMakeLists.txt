@@ -67,7 +67,8 @@ beliefguard_service_executable(beliefguard-arbiter arbiter/main.cpp beliefguard_
 add_subdirectory(${PROJECT_SOURCE_DIR}/agents ${PROJECT_BINARY_DIR}/agents)
 
 # `beliefguard run` (the launcher) lives in the CLI; it replays the decision log with the mission engine.
-target_sources(beliefguard PRIVATE cli/run_command.cpp cli/fault_plan.cpp cli/decision_log_check.cpp cli/watch_command.cpp)
-target_link_libraries(beliefguard PRIVATE nlohmann_json::nlohmann_json)
+target_sources(beliefguard PRIVATE cli/run_command.cpp cli/supervisor.cpp cli/run_report.cpp cli/fault_plan.cpp
+  cli/decision_log_check.cpp cli/watch_command.cpp)
+target_link_libraries(beliefguard PRIVATE nlohmann_json::nlohmann_json beliefguard_process_group)
 target_sources(beliefguard PRIVATE cli/placement.cpp)
 target_compile_definitions(beliefguard PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

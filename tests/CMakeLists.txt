@@ -84,6 +84,11 @@ beliefguard_test(cli_test
 beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
+beliefguard_test(run_report_test
+  SOURCES ${unit}/cli/run_report_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/run_report.cpp
+          ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp
+  LIBS beliefguard_service_common nlohmann_json::nlohmann_json)
+target_include_directories(run_report_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp
   LIBS beliefguard_process_group)
 beliefguard_test(teardown_watchdog_test

@@ -1,0 +1,169 @@
+#include "run_report.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "json_text.hpp"
+
+namespace beliefguard::cli {
+namespace {
+
+std::uint64_t field_uint(const std::string& line, const std::string& key) {
+  const auto v = services::json_field(line, key);
+  if (!v) return 0;
+  try {
+    return std::stoull(*v);
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
+std::string optional_text(const std::optional<std::uint64_t>& v, const std::string& none) {
+  return v ? std::to_string(*v) : none;
+}
+
+std::string memory_json(const std::optional<services::MemoryGrowth>& g) {
+  if (!g) return "null";
+  char slope[32];
+  std::snprintf(slope, sizeof slope, "%.2f", g->kb_per_1000_steps);
+  return "{\"from_step\":" + std::to_string(g->from_step) +
+         ",\"to_step\":" + std::to_string(g->to_step) +
+         ",\"rss_kb_filled\":" + std::to_string(g->rss_kb_filled) +
+         ",\"rss_kb_mid\":" + std::to_string(g->rss_kb_mid) +
+         ",\"rss_kb_end\":" + std::to_string(g->rss_kb_end) +
+         ",\"growth_kb_per_1000_steps\":" + slope + ",\"samples\":" + std::to_string(g->samples) +
+         "}";
+}
+
+std::string process_json(const ProcessRecord& p) {
+  return "{\"name\":" + services::json_quote(p.name) +
+         ",\"exit\":" + (p.exit ? std::to_string(*p.exit) : std::string("null")) +
+         ",\"starts\":" + std::to_string(p.starts) + ",\"killed\":" + std::to_string(p.killed) +
+         ",\"peak_rss_kb\":" + std::to_string(p.peak_rss_kb) +
+         ",\"memory\":" + memory_json(p.memory) + "}";
+}
+
+std::string fault_json(const FiredFault& f) {
+  return "{\"spec\":" + services::json_quote(f.spec) +
+         ",\"step\":" + optional_text(f.step, "null") + ",\"ms\":" + std::to_string(f.ms) +
+         ",\"carried_out\":" + (f.note.empty() ? "true" : "false") + "}";
+}
+
+void write_memory_table(const RunReport& r, std::ostream& out) {
+  out << "memory (RSS, kB) over each process's longest incarnation, from "
+      << r.memory_judged_after_steps
+      << " steps into it (the DDS histories filled) to its end: process | peak | steps judged "
+         "| RSS at their start | 50% | end | growth in kB per 1000 steps (fit over the second "
+         "half)\n";
+  for (const ProcessRecord& p : r.processes) {
+    out << "  " << p.name << " | " << p.peak_rss_kb << " | ";
+    if (!p.memory) {
+      out << "no incarnation long enough to judge\n";
+      continue;
+    }
+    const services::MemoryGrowth& g = *p.memory;
+    char slope[32];
+    std::snprintf(slope, sizeof slope, "%+.1f", g.kb_per_1000_steps);
+    out << g.from_step << "–" << g.to_step << " | " << g.rss_kb_filled << " | " << g.rss_kb_mid
+        << " | " << g.rss_kb_end << " | " << slope << '\n';
+  }
+}
+
+}  // namespace
+
+DecisionLogRead read_decision_log(const std::filesystem::path& decision_log) {
+  DecisionLogRead r;
+  std::ifstream in(decision_log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    if (services::json_field(line, "event") == "end") {
+      r.end.outcome = services::json_field(line, "outcome").value_or("none");
+      r.end.steps = field_uint(line, "steps");
+      r.end.interventions = field_uint(line, "interventions");
+      r.end.constraint_violations = field_uint(line, "constraint_violations");
+      r.end.belief_safety_violations = field_uint(line, "belief_safety_violations");
+    } else if (services::json_field(line, "command")) {
+      sim::LoggedStep step;
+      step.commanded = field_uint(line, "command");
+      if (const auto p = services::json_field(line, "proposed"); p && *p != "null")
+        step.proposed = field_uint(line, "proposed");
+      r.logged.push_back(step);
+    }
+  }
+  return r;
+}
+
+KillCount count_kills(const std::vector<FaultSpec>& plan,
+                      const std::vector<FiredFault>& fired,
+                      std::optional<std::uint64_t> decided_at_stop,
+                      const std::string& outcome) {
+  KillCount count;
+  for (std::size_t i = 0; i < fired.size(); ++i) {
+    if (plan[i].action != FaultSpec::Action::kKill || !fired[i].note.empty()) continue;
+    ++count.kills;
+    bool restarted = false;
+    for (std::size_t j = i + 1; j < fired.size(); ++j) {
+      if (plan[j].process != plan[i].process || plan[j].action != FaultSpec::Action::kRestart)
+        continue;
+      restarted = true;
+      if (fired[j].note.empty() && decided_at_stop &&
+          (!fired[j].step || *decided_at_stop > *fired[j].step))
+        ++count.survived;
+      break;
+    }
+    if (!restarted && outcome != "none" && decided_at_stop && fired[i].step &&
+        *decided_at_stop > *fired[i].step)
+      ++count.survived;
+  }
+  return count;
+}
+
+std::string run_report_json(const RunReport& r) {
+  // A time-bounded run that stopped before the end line says so, with the steps the world executed.
+  const bool stopped = r.bounded_stop && r.end.outcome == "none";
+  std::ostringstream out;
+  out << "{\"outcome\":" << services::json_quote(stopped ? "stopped" : r.end.outcome)
+      << ",\"steps\":" << (stopped ? r.executed_steps : r.end.steps)
+      << ",\"interventions\":" << r.end.interventions
+      << ",\"constraint_violations\":" << r.end.constraint_violations
+      << ",\"belief_safety_violations\":" << r.end.belief_safety_violations << ",\"processes\":[";
+  for (std::size_t i = 0; i < r.processes.size(); ++i)
+    out << (i ? "," : "") << process_json(r.processes[i]);
+  out << "],\"faults\":[";
+  for (std::size_t i = 0; i < r.faults.size(); ++i)
+    out << (i ? "," : "") << fault_json(r.faults[i]);
+  out << "],\"executed_steps\":" << r.executed_steps
+      << ",\"unchecked_commands\":" << r.unchecked_commands << ",\"kills\":" << r.kills.kills
+      << ",\"kills_survived\":" << r.kills.survived << "}\n";
+  return out.str();
+}
+
+std::string run_report_text(const RunReport& r) {
+  std::ostringstream out;
+  out << r.mission_name << " over " << r.dds << " (domain " << r.domain << ", seed " << r.seed
+      << ", " << r.replicas << (r.replicas == 1 ? " replica" : " replicas")
+      << "): " << r.end.outcome << " after " << r.end.steps << " steps, " << r.end.interventions
+      << " interventions, " << r.end.constraint_violations << " constraint violations, "
+      << r.end.belief_safety_violations << " belief-safety violations\n";
+  for (const ProcessRecord& p : r.processes) {
+    out << "  " << p.name << ": exit " << (p.exit ? std::to_string(*p.exit) : std::string("?"));
+    if (p.starts > 1 || p.killed > 0 || p.deferred)
+      out << " (started " << p.starts << "×, killed " << p.killed << "× by faults)";
+    out << '\n';
+  }
+  if (r.soak || !r.faults.empty())
+    out << "steps executed " << r.executed_steps << ", kills " << r.kills.kills << " (survived "
+        << r.kills.survived << "), commands executed without a check " << r.unchecked_commands
+        << '\n';
+  if (r.soak) write_memory_table(r, out);
+  for (const FiredFault& f : r.faults)
+    out << "  fault " << f.spec << ": "
+        << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at " << f.ms
+        << " ms" << (f.step ? ", after step " + std::to_string(*f.step) : std::string()) << '\n';
+  out << "logs, decisions.jsonl" << (r.picture ? " and mission.svg" : "") << " in " << r.out_dir
+      << '\n';
+  return out.str();
+}
+
+}  // namespace beliefguard::cli
