@@ -21,7 +21,7 @@ target_link_libraries(grid_bench PRIVATE beliefguard_math benchmark::benchmark b
 if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
   add_executable(step_latency_bench step_latency_bench.cpp)
   target_link_libraries(step_latency_bench PRIVATE beliefguard_belief_service beliefguard_planner_service
-    beliefguard_arbiter_service beliefguard_config benchmark::benchmark beliefguard_flags)
+    beliefguard_arbiter_service beliefguard_config beliefguard_process_group benchmark::benchmark beliefguard_flags)
   target_compile_definitions(step_latency_bench PRIVATE
     BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BELIEFGUARD_SERVICES_DIR="$<TARGET_FILE_DIR:beliefguard-belief>")

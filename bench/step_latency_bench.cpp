@@ -8,11 +8,7 @@
 // system-wide on Linux, so the processes' clocks agree. The same services' code run in this process
 // over the in-memory transport (no DDS, no thread wake-ups) gives the compute floor of a step.
 #include <benchmark/benchmark.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/utsname.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -45,6 +41,7 @@
 #include "beliefguard/transport/memory_transport.hpp"
 #include "mission_codec.hpp"
 #include "planner_service.hpp"
+#include "process_group.hpp"
 #include "status.hpp"
 #include "transport_factory.hpp"
 
@@ -183,121 +180,32 @@ double us_between(Clock::time_point a, Clock::time_point b) {
 // ---- child processes
 // -----------------------------------------------------------------------------------------
 
-/// The processes this program started, in one process group of their own; the destructor stops
-/// whatever is still running (SIGTERM, then SIGKILL) and reaps it.
-class Children {
- public:
-  ~Children() { stop(); }
+/// Starts a child of this program in `group` (stopped, SIGTERM then SIGKILL, when the group goes):
+/// stdout and stderr into `log`, argv[0] looked up on PATH (ddsperf), `env` as its environment.
+/// "" or why it could not start.
+std::string start_child(services::ProcessGroup& group,
+                        const std::string& name,
+                        std::vector<std::string> argv,
+                        const fs::path& log,
+                        const std::vector<std::string>& env) {
+  services::ProcessGroup::StartOptions options;
+  options.search_path = true;
+  options.environment = env;
+  return group.start(name, std::move(argv), log, std::move(options));
+}
 
-  /// posix_spawn with stdout and stderr into `log`; `env` replaces the environment when not empty.
-  bool spawn(const std::string& name,
-             std::vector<std::string> argv,
-             const fs::path& log,
-             const std::vector<std::string>& env = {}) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    posix_spawnattr_setpgroup(&attr, group_);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-    std::vector<char*> args;
-    for (std::string& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    std::vector<std::string> env_copy = env;
-    std::vector<char*> envp;
-    for (std::string& e : env_copy) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    pid_t pid = -1;
-    const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(),
-                                env.empty() ? environ : envp.data());
-    posix_spawn_file_actions_destroy(&actions);
-    posix_spawnattr_destroy(&attr);
-    if (rc != 0) {
-      error_ = "cannot start " + argv[0] + ": " + std::strerror(rc);
-      return false;
-    }
-    if (group_ == 0) group_ = pid;
-    procs_.push_back({name, pid, std::nullopt, log});
-    return true;
+/// "" when every child exited 0, else which did not, with its log.
+std::string failures(services::ProcessGroup& group) {
+  group.reap();
+  std::string out;
+  for (const services::ProcessGroup::Member& p : group.members()) {
+    if (p.pid <= 0 || (p.exit && *p.exit == 0)) continue;  // never started, or fine
+    out += (out.empty() ? "" : "; ") + p.name +
+           (p.exit ? " exited " + std::to_string(*p.exit) : " still running") + " (log " +
+           p.log.string() + ")";
   }
-
-  /// Waits until every child exited or `timeout` passed; true when all did.
-  bool wait_all(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    for (;;) {
-      reap();
-      if (all_exited()) return true;
-      if (Clock::now() > deadline) return false;
-      std::this_thread::sleep_for(20ms);
-    }
-  }
-
-  /// Exit code of child `name` (128 + signal), nullopt while running.
-  std::optional<int> exit_of(const std::string& name) {
-    reap();
-    for (const Proc& p : procs_)
-      if (p.name == name) return p.exit;
-    return std::nullopt;
-  }
-
-  /// "" when every child exited 0, else which did not, with its log.
-  std::string failures() {
-    reap();
-    std::string out;
-    for (const Proc& p : procs_) {
-      if (p.exit && *p.exit == 0) continue;
-      out += (out.empty() ? "" : "; ") + p.name +
-             (p.exit ? " exited " + std::to_string(*p.exit) : " still running") + " (log " +
-             p.log.string() + ")";
-    }
-    return out;
-  }
-
-  void stop() {
-    if (group_ <= 0) return;
-    reap();
-    if (!all_exited()) {
-      killpg(group_, SIGTERM);
-      if (!wait_all(3000ms)) {
-        killpg(group_, SIGKILL);
-        for (Proc& p : procs_) {
-          if (p.exit) continue;
-          int status = 0;
-          waitpid(p.pid, &status, 0);
-          p.exit = 128 + SIGKILL;
-        }
-      }
-    }
-    group_ = 0;
-  }
-
-  const std::string& error() const { return error_; }
-
- private:
-  struct Proc {
-    std::string name;
-    pid_t pid;
-    std::optional<int> exit;
-    fs::path log;
-  };
-  void reap() {
-    for (Proc& p : procs_) {
-      if (p.exit) continue;
-      int status = 0;
-      if (waitpid(p.pid, &status, WNOHANG) == p.pid)
-        p.exit = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-  }
-  bool all_exited() const {
-    return std::all_of(procs_.begin(), procs_.end(),
-                       [](const Proc& p) { return p.exit.has_value(); });
-  }
-  pid_t group_ = 0;
-  std::vector<Proc> procs_;
-  std::string error_;
-};
+  return out;
+}
 
 fs::path scratch_root() {
   static const fs::path root = [] {
@@ -410,18 +318,17 @@ RttResult run_ddsperf(const std::string& rate, const std::string& trigger) {
   const fs::path dir = scratch_root() / ("ddsperf" + (rate.empty() ? std::string() : "-" + rate) +
                                          (trigger.empty() ? std::string() : "-" + trigger));
   fs::create_directories(dir);
-  Children children;
-  if (!children.spawn("pong", pong, dir / "pong.log", env) ||
-      !children.spawn("ping", ping, dir / "ping.log", env)) {
-    r.error = children.error() + " (ddsperf is in the Debian package cyclonedds-tools)";
+  services::ProcessGroup children;
+  std::string why = start_child(children, "pong", pong, dir / "pong.log", env);
+  if (why.empty()) why = start_child(children, "ping", ping, dir / "ping.log", env);
+  if (!why.empty()) {
+    r.error = why + " (ddsperf is in the Debian package cyclonedds-tools)";
     return r;
   }
   // ping ends by itself (-D); pong is stopped once ping is done.
   const auto ping_deadline =
       std::chrono::milliseconds(static_cast<long>((static_cast<double>(secs) + 14) * 1000));
-  const auto until = Clock::now() + ping_deadline;
-  while (!children.exit_of("ping") && Clock::now() < until) std::this_thread::sleep_for(50ms);
-  const std::optional<int> ping_exit = children.exit_of("ping");
+  const std::optional<int> ping_exit = children.wait("ping", ping_deadline);
   children.stop();
   if (!ping_exit || *ping_exit != 0) {
     r.error = "ddsperf ping " +
@@ -602,10 +509,13 @@ class Pipeline {
                                    (dir_ / "decisions.jsonl").string()});
     fs::remove(dir_ / "decisions.jsonl");
     const std::vector<std::string> env = service_environment();
-    if (!children_.spawn("belief-0", belief, dir_ / "belief-0.log", env) ||
-        !children_.spawn("planner", common("beliefguard-planner"), dir_ / "planner.log", env) ||
-        !children_.spawn("arbiter", arbiter, dir_ / "arbiter.log", env))
-      return children_.error();
+    for (auto& [name, argv] :
+         {std::pair{"belief-0", belief}, std::pair{"planner", common("beliefguard-planner")},
+          std::pair{"arbiter", arbiter}})
+      if (std::string why =
+              start_child(children_, name, argv, dir_ / (name + std::string(".log")), env);
+          !why.empty())
+        return why;
 
     auto open = [&](const std::string& v, const std::string& name) {
       transport::TransportOptions o;
@@ -631,8 +541,8 @@ class Pipeline {
     const auto deadline = Clock::now() + 30s;
     while (ready != expect) {
       if (Clock::now() > deadline)
-        return "the services did not come up within 30 s: " + children_.failures();
-      if (const std::string f = children_.failures(); f.find("exited") != std::string::npos)
+        return "the services did not come up within 30 s: " + failures(children_);
+      if (const std::string f = failures(children_); f.find("exited") != std::string::npos)
         return f;
       (void)world_->wait(100ms);
       for (const transport::StatusMsg& s : world_->take_status()) {
@@ -687,7 +597,7 @@ class Pipeline {
     }
     if (!all) {
       why = "step " + std::to_string(t) +
-            ": not every agent received its command: " + children_.failures();
+            ": not every agent received its command: " + failures(children_);
       return std::nullopt;
     }
     Clock::time_point last_received = sent;
@@ -723,7 +633,7 @@ class Pipeline {
     const std::vector<transport::ObservationMsg> z = truth_.observe(steps);
     for (std::size_t i = 0; i < z.size(); ++i) agents_[i]->transport().publish(z[i]);
     (void)children_.wait_all(std::chrono::milliseconds(g_settings.step_timeout_ms) + 15s);
-    std::string f = children_.failures();
+    std::string f = failures(children_);
     children_.stop();
     return f;
   }
@@ -754,8 +664,8 @@ class Pipeline {
   std::uint32_t domain_;
   fs::path dir_;
   Truth truth_;
-  Children
-      children_;  // declared before the transports: they are closed before the children are stopped
+  // Declared before the transports: they are closed before the children are stopped.
+  services::ProcessGroup children_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::unique_ptr<transport::Transport> world_;
@@ -883,13 +793,16 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   // mixed as the pipeline's mixed: this end (the agents') on Fast DDS, the far end on Cyclone DDS.
   const std::string near = vendor == "mixed" ? "fastdds" : vendor;
   const std::string far = vendor == "mixed" ? "cyclonedds" : vendor;
-  Children children;
+  services::ProcessGroup children;
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec || !children.spawn(
-                "pong", {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
-                dir / "pong.log", service_environment()))
-    return fail("cannot start the pong process: " + children.error());
+  if (ec) return fail("cannot start the pong process: " + ec.message());
+  if (const std::string why =
+          start_child(children, "pong",
+                      {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
+                      dir / "pong.log", service_environment());
+      !why.empty())
+    return fail("cannot start the pong process: " + why);
   auto t = services::open_transport(near, transport_options(near, domain, "ping"));
   t->subscribe(transport::Topic::kCommand);
   // One round trip (with a resend each 100 ms until the first answer: discovery is asynchronous).
@@ -926,7 +839,7 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
     std::this_thread::sleep_for(g_settings.gap);
   }
   t->publish(transport::ProposalMsg{.step = 0, .joint_action = 0, .source = "end"});
-  if (!children.wait_all(10s) || !children.failures().empty()) fail("pong: " + children.failures());
+  if (!children.wait_all(10s) || !failures(children).empty()) fail("pong: " + failures(children));
   const Stats s = stats_of(us);
   rtt_results()["transport-" + vendor].rtt = s;
   rtt_results()["transport-" + vendor].ok = !us.empty();
