@@ -15,7 +15,9 @@ function(beliefguard_test name)
     BELIEFGUARD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     BELIEFGUARD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     BELIEFGUARD_CLI_PATH="$<TARGET_FILE:beliefguard>")
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main beliefguard_flags)
+  # support/cli_runner.hpp starts processes through the process group.
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} beliefguard_process_group GTest::gtest GTest::gtest_main
+    beliefguard_flags)
   set(labels unit)
   if(name STREQUAL "property_test")
     set(labels property)
@@ -89,8 +91,7 @@ beliefguard_test(run_report_test
           ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp
   LIBS beliefguard_service_common nlohmann_json::nlohmann_json)
 target_include_directories(run_report_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
-beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp
-  LIBS beliefguard_process_group)
+beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
   LIBS beliefguard_process)

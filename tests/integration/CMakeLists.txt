@@ -71,8 +71,8 @@ if(TARGET beliefguard_dds)
     BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BELIEFGUARD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     BELIEFGUARD_CLI_PATH="$<TARGET_FILE:beliefguard>")
-  target_link_libraries(multihost_test PRIVATE beliefguard_config nlohmann_json::nlohmann_json
-    GTest::gtest GTest::gtest_main beliefguard_flags)
+  target_link_libraries(multihost_test PRIVATE beliefguard_config beliefguard_process_group
+    nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main beliefguard_flags)
   add_dependencies(multihost_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
   set_target_properties(multihost_test PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})

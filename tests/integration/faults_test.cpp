@@ -31,8 +31,6 @@
 #include "world_node.hpp"
 
 #ifdef BELIEFGUARD_FAULTS_WITH_DDS
-#include <signal.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -1258,13 +1256,14 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   }
 }
 
-/// Starts one of the mission's executables by hand, beside a `beliefguard run` on `domain` (the
-/// same common flags the launcher gives its own processes); its output goes to `log`.
-pid_t start_beside(const std::string& exe,
-                   std::uint32_t domain,
-                   const std::string& scenario_file,
-                   const std::vector<std::string>& extra,
-                   const fs::path& log) {
+/// Starts one of the mission's executables by hand in `group`, beside a `beliefguard run` on
+/// `domain` (the same common flags the launcher gives its own processes); its output goes to `log`.
+void start_beside(services::ProcessGroup& group,
+                  const std::string& exe,
+                  std::uint32_t domain,
+                  const std::string& scenario_file,
+                  const std::vector<std::string>& extra,
+                  const fs::path& log) {
   const fs::path bin = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
   std::vector<std::string> argv{(bin / exe).string(),
                                 "--scenario",
@@ -1281,13 +1280,7 @@ pid_t start_beside(const std::string& exe,
                                 "--qos",
                                 std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml"};
   argv.insert(argv.end(), extra.begin(), extra.end());
-  return testing::spawn_to_file(argv, log, true);
-}
-
-void stop(pid_t pid) {
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  EXPECT_EQ(group.start(exe, argv, log), "");
 }
 
 /// `beliefguard run` over Fast DDS on `domain` with one more process started by hand beside it
@@ -1298,13 +1291,13 @@ RealRun run_with_one_more(const std::string& name,
                           const std::string& exe,
                           const std::vector<std::string>& extra,
                           const fs::path& log) {
-  const pid_t more = start_beside(exe, domain, scenario_file, extra, log);
-  EXPECT_GT(more, 0) << "cannot start " << exe;
+  services::ProcessGroup more;
+  start_beside(more, exe, domain, scenario_file, extra, log);
   RealRun r = run_real(
       name,
       "--dds fastdds --domain " + std::to_string(domain) + " --seed " + std::to_string(kLongSeed),
       std::nullopt, scenario_file);
-  if (more > 0) stop(more);
+  more.stop();
   return r;
 }
 

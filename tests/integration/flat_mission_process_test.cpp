@@ -4,8 +4,6 @@
 // for bit — over Fast DDS, Cyclone DDS and mixed vendors, for MADP and Cassandra models, Algorithms
 // 1-3, every lookahead, and with the owner replica killed mid-mission. Each test its own domain id.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
 
 #include <atomic>
 #include <chrono>
@@ -237,27 +235,20 @@ TEST_P(FlatMissionProcesses, AProcessOfAnotherSpecIsRefusedAndChangesNothing) {
   const std::string agent_vendor = vendor() == "mixed" ? "fastdds" : vendor();
   const fs::path log = testing::scratch_dir() / ("foreign-agent-" + vendor() + ".log");
   const fs::path bin = fs::path(BELIEFGUARD_CLI_PATH).parent_path();
-  const pid_t foreign = testing::spawn_to_file(
-      {(bin / "beliefguard-agent").string(), "--model",
-       testing::repo_path_unquoted("deploy/models/two_lane.dpomdp"), "--spec", other_spec.string(),
-       "--steps", "16", "--agent", "uav", "--dds", agent_vendor, "--domain",
-       std::to_string(c.domain), "--loopback", "--qos",
-       testing::repo_path_unquoted("deploy/qos/" + agent_vendor + ".xml")},
-      log, true);
-  ASSERT_GT(foreign, 0);
+  services::ProcessGroup foreign;
+  ASSERT_EQ(
+      foreign.start("foreign-agent",
+                    {(bin / "beliefguard-agent").string(), "--model",
+                     testing::repo_path_unquoted("deploy/models/two_lane.dpomdp"), "--spec",
+                     other_spec.string(), "--steps", "16", "--agent", "uav", "--dds", agent_vendor,
+                     "--domain", std::to_string(c.domain), "--loopback", "--qos",
+                     testing::repo_path_unquoted("deploy/qos/" + agent_vendor + ".xml")},
+                    log),
+      "");
   expect_run_is_shield(c);
-  int status = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  pid_t done = 0;
-  while ((done = waitpid(foreign, &status, WNOHANG)) == 0 &&
-         std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  if (done == 0) {
-    ::kill(foreign, SIGKILL);
-    waitpid(foreign, &status, 0);
-    FAIL() << "the agent of the other spec was never refused\n" << testing::slurp(log);
-  }
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << testing::slurp(log);
+  const std::optional<int> exit = foreign.wait("foreign-agent", std::chrono::seconds(20));
+  if (!exit) FAIL() << "the agent of the other spec was never refused\n" << testing::slurp(log);
+  EXPECT_EQ(*exit, 2) << testing::slurp(log);
   const std::string text = testing::slurp(log);
   EXPECT_TRUE(
       std::regex_search(text, std::regex("the world of mission [0-9a-f]{16} refused this process: "

@@ -4,11 +4,7 @@
 // DDS domain id, 180–188; 187 and 189 are the soaks).
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
-
-#include <fcntl.h>
 
 #include <cerrno>
 #include <chrono>
@@ -25,8 +21,6 @@
 #include "beliefguard/transport/transport.hpp"
 #include "cli_runner.hpp"
 #include "status.hpp"
-
-extern char** environ;
 
 namespace beliefguard {
 namespace {
@@ -147,16 +141,9 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
   std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "run",      "--scenario", kScenario, "--seed",  "7",
                                 "--dds",              "fastdds",  "--domain",   "183",     "--fault", "kill:agent-uav@step=2",
                                 "--timeout",          "120",      "--out",      out.string()};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t launcher = -1;
-  ASSERT_EQ(posix_spawn(&launcher, argv[0], &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  // The launcher's stdout (its report) joins its stderr in the file: only stderr is read.
+  services::ProcessGroup launcher;
+  ASSERT_EQ(launcher.start("launcher", args, err_file), "");
 
   // Wait until the fault has fired (the agent's pid leaves pids.txt), with a bound.
   std::map<std::string, pid_t> pids;
@@ -168,11 +155,8 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
   }
   ASSERT_TRUE(pids.count("world")) << testing::slurp(err_file);
   ASSERT_FALSE(pids.count("agent-uav")) << "the fault did not fire: " << testing::slurp(err_file);
-  ASSERT_EQ(::kill(launcher, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(waitpid(launcher, &status, 0), launcher);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 1);
+  ASSERT_TRUE(launcher.signal("launcher", SIGINT));
+  EXPECT_EQ(launcher.wait("launcher", 60s), 1);  // an exit code, not a signal
   const std::string err = testing::slurp(err_file);
   EXPECT_NE(err.find("interrupted: every process stopped"), std::string::npos) << err;
   for (const auto& [name, pid] : pids) {
@@ -183,19 +167,22 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
   }
 }
 
-// Starts `beliefguard watch` in the background; returns its pid, output in `out_file`.
-pid_t start_watch(const std::vector<std::string>& extra, const fs::path& out_file) {
+// Starts `beliefguard watch` in the background in `group`; its standard output in `out_file`.
+void start_watch(services::ProcessGroup& group,
+                 const std::vector<std::string>& extra,
+                 const fs::path& out_file) {
   std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "watch", "--dds", "cyclonedds", "--loopback", "--json"};
   args.insert(args.end(), extra.begin(), extra.end());
-  const pid_t pid = testing::spawn_to_file(args, out_file, false);
-  EXPECT_GT(pid, 0) << "cannot start " << args[0];
-  return pid;
+  services::ProcessGroup::StartOptions stdout_only;
+  stdout_only.stderr_to_log = false;
+  EXPECT_EQ(group.start("watch", args, out_file, stdout_only), "");
 }
 
-int wait_exit(pid_t pid) {
-  int status = 0;
-  EXPECT_EQ(waitpid(pid, &status, 0), pid);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+// The watch's exit code; a watch still running after two minutes is a failure (and is stopped).
+int wait_exit(services::ProcessGroup& group) {
+  const std::optional<int> exit = group.wait("watch", 120s);
+  EXPECT_TRUE(exit) << "beliefguard watch still runs";
+  return exit.value_or(-1);
 }
 
 std::vector<nlohmann::json> json_lines(const fs::path& file) {
@@ -209,7 +196,8 @@ std::vector<nlohmann::json> json_lines(const fs::path& file) {
 TEST(Watch, FollowsEveryReplicasDigestOfARealRun) {
   const fs::path dir = testing::scratch_dir() / "watch-run";
   fs::create_directories(dir);
-  const pid_t watch = start_watch({"--domain", "184"}, dir / "watch.out");
+  services::ProcessGroup watch;
+  start_watch(watch, {"--domain", "184"}, dir / "watch.out");
   const testing::CliRun run = testing::run_cli("run --scenario " + kScenario +
                                                " --seed 7 --dds cyclonedds --domain 184 --replicas 2 --timeout 120"
                                                " --step-timeout-ms 30000 --out " +
@@ -247,7 +235,8 @@ TEST(Watch, NamesTheStepWhereAReplicaPublishesADifferentDigest) {
   digest(1, 1, "00000000000000cc");
   const fs::path dir = testing::scratch_dir() / "watch-divergence";
   fs::create_directories(dir);
-  const pid_t watch = start_watch({"--domain", "185", "--seconds", "4"}, dir / "watch.out");
+  services::ProcessGroup watch;
+  start_watch(watch, {"--domain", "185", "--seconds", "4"}, dir / "watch.out");
   EXPECT_EQ(wait_exit(watch), 1);
   const std::vector<nlohmann::json> lines = json_lines(dir / "watch.out");
   ASSERT_EQ(lines.size(), 2u);
@@ -262,7 +251,8 @@ TEST(Watch, NamesTheStepWhereAReplicaPublishesADifferentDigest) {
 TEST(Watch, SaysSoWhenNothingIsHeard) {
   const fs::path dir = testing::scratch_dir() / "watch-silence";
   fs::create_directories(dir);
-  const pid_t watch = start_watch({"--domain", "186", "--seconds", "1"}, dir / "watch.out");
+  services::ProcessGroup watch;
+  start_watch(watch, {"--domain", "186", "--seconds", "1"}, dir / "watch.out");
   EXPECT_EQ(wait_exit(watch), 1);
 }
 

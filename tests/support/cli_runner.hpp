@@ -1,9 +1,8 @@
 // Runs the real `beliefguard` binary for the CLI tests: arguments through the shell, optional
-// standard input, stdout/stderr captured to files in a per-process scratch folder.
+// standard input, stdout/stderr captured to files in a per-process scratch folder. Processes
+// started beside it use services::ProcessGroup.
 #pragma once
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +13,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+// Processes a test starts beside the CLI go through the launcher's own process group.
+#include "process_group.hpp"
 
 namespace beliefguard::testing {
 
@@ -75,32 +77,13 @@ inline CliRun run_cli(const std::string& args, const std::string& stdin_text = "
   return r;
 }
 
-/// A path inside the checkout, quoted for the shell.
-/// Starts `argv` in the background with its standard output (and, with `with_stderr`, its standard
-/// error) in `out_file`; -1 when it cannot be started.
-inline pid_t spawn_to_file(std::vector<std::string> argv,
-                           const std::filesystem::path& out_file,
-                           bool with_stderr) {
-  std::vector<char*> args;
-  for (std::string& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  if (with_stderr) posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
 /// A path inside the checkout, unquoted (for argv).
 inline std::string repo_path_unquoted(const std::string& relative) {
   return (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative)
       .string();
 }
 
+/// A path inside the checkout, quoted for the shell.
 inline std::string repo_file(const std::string& relative) {
   return "'" +
          (std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / relative)
