@@ -9,7 +9,10 @@ cd "$(dirname "$0")/.."
 seed="${1:-10}"
 ./scripts/install-deps.sh >/dev/null
 cmake --preset release >/dev/null
-cmake --build --preset release >/dev/null
+# Only what the main job runs: the command line and the five service programs (the tests and
+# benchmarks are scripts/test.sh's).
+cmake --build --preset release --target beliefguard beliefguard-world beliefguard-agent \
+  beliefguard-belief beliefguard-planner beliefguard-arbiter >/dev/null
 mkdir -p out
 ./build/release/services/beliefguard run --scenario deploy/scenarios/subt-12x12.yaml --seed "$seed" \
   --dds mixed --out out/run
