@@ -10,7 +10,7 @@ target_include_directories(beliefguard PRIVATE cli)
 target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config beliefguard_service_common CLI11::CLI11
   beliefguard_flags)
 
-# --- The distributed mission (DESIGN §3): service libraries (transport-agnostic, testable over the
+# --- The distributed mission (docs/design.md §3): service libraries (transport-agnostic, testable over the
 # in-memory transport) and one executable per process. Executables land beside `beliefguard` so
 # the launcher finds them next to itself.
 find_package(spdlog REQUIRED)

@@ -1,5 +1,5 @@
 # Writes idlc's input from a ROS 2-named IDL file: the structs wrapped in `module dds_` and suffixed `_`,
-# so Cyclone registers the same type name as fastddsgen -typeros2 (DESIGN §4). Run with cmake -P.
+# so Cyclone registers the same type name as fastddsgen -typeros2 (docs/design.md §4). Run with cmake -P.
 # Inputs: IN (the .idl), OUT (the variant to write).
 file(READ "${IN}" text)
 string(REGEX REPLACE "module msg {" "module msg { module dds_ {" text "${text}")

@@ -1,4 +1,4 @@
-# The paper's case study (§V, DESIGN §2): a UAV and a Flipper scout for a Segway that must reach
+# The paper's case study (§V, docs/design.md §2): a UAV and a Flipper scout for a Segway that must reach
 # the sample without entering uninhabitable ground, with P(Segway's cell habitable) ≥ 0.95.
 # Map: '#' wall, '.' free, one letter per robot start (U = uav, F = flipper, S = segway).
 name: subt-12x12

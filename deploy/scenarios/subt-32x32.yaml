@@ -1,4 +1,4 @@
-# The case study (§V, DESIGN §2) on a 32×32 building of six rooms joined by doorways: a UAV and a Flipper scout for a Segway that must reach
+# The case study (§V, docs/design.md §2) on a 32×32 building of six rooms joined by doorways: a UAV and a Flipper scout for a Segway that must reach
 # the sample without entering uninhabitable ground, with P(Segway's cell habitable) ≥ 0.95.
 # Map: '#' wall, '.' free, one letter per robot start (U = uav, F = flipper, S = segway).
 name: subt-32x32

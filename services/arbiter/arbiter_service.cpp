@@ -192,7 +192,7 @@ void ArbiterService::mark_back(std::size_t robot,
 
 void ArbiterService::check_agents(Clock::time_point now) {
   // Logged for diagnosis: the belief topic's reader requests a lease (the ROS-facing status reader
-  // cannot, DESIGN §4) and every participant has a writer on it.
+  // cannot, docs/design.md §4) and every participant has a writer on it.
   const std::int32_t alive = transport_.alive_writers(transport::Topic::kBelief);
   if (alive != last_alive_) {
     events_.info("liveliness: " + std::to_string(alive) +
@@ -206,7 +206,7 @@ void ArbiterService::check_agents(Clock::time_point now) {
   check_clashes(now);
   // A resumed arbiter also counts an agent it never heard from (one that died while the arbiter
   // was down must be noticed too), after a grace for discovery: a restarted participant can take
-  // seconds to match every endpoint (Fast DDS, DESIGN §4). A first start waits for the agents'
+  // seconds to match every endpoint (Fast DDS, docs/design.md §4). A first start waits for the agents'
   // first status instead.
   if (!first_started_) first_started_ = now;
   if (resumed_ && now - *first_started_ > kResumeDiscoveryGrace)

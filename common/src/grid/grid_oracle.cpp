@@ -83,7 +83,7 @@ GridOracle::GridOracle(const GridModel& model,
     if (lookahead_ == Lookahead::kWorstCase)
       build_worst_case(k);
     else
-      build_predicted(k);  // also `paper` before the first observation (DESIGN §1)
+      build_predicted(k);  // also `paper` before the first observation (docs/design.md §1)
   }
 }
 

@@ -1,4 +1,4 @@
-// Parser for MADP's `.dpomdp` format (DESIGN §6): a fixed, newline-sensitive preamble, then
+// Parser for MADP's `.dpomdp` format (docs/design.md §6): a fixed, newline-sensitive preamble, then
 // Cassandra-style T/O/R entries over joint actions and joint observations, fed to ModelBuilder.
 #include <algorithm>
 #include <climits>

@@ -1,4 +1,4 @@
-// Cassandra `.pomdp` reader (DESIGN §6): free-form tokens into ModelBuilder calls, one agent.
+// Cassandra `.pomdp` reader (docs/design.md §6): free-form tokens into ModelBuilder calls, one agent.
 // Linear in the input, bounded in memory, and every rejection names FILE:LINE:COL.
 #include <algorithm>
 #include <cstddef>
@@ -428,7 +428,7 @@ class PomdpParser {
                          " states need more than " + std::to_string(ModelBuilder::kMaxEntries) + " rows");
     first_entry_ = at.where;
     std::vector<AgentSpec> agents;
-    // DESIGN §1: agents a file does not name are called by their index.
+    // docs/design.md §1: agents a file does not name are called by their index.
     agents.push_back(AgentSpec{"0", actions_.names, observations_.names});
     builder_.emplace(file_, std::move(agents), states_.names, at.where);
     builder_->set_discount(discount_);

@@ -1,5 +1,5 @@
 // Algorithms 1–3 of the paper (§IV) over a DecisionOracle: evaluate every candidate against every
-// constraint, then choose by the algorithm's rule; the tie and infeasible rules are DESIGN §1's.
+// constraint, then choose by the algorithm's rule; the tie and infeasible rules are docs/design.md §1's.
 #include "beliefguard/synthesis/synthesis.hpp"
 
 #include <algorithm>
@@ -14,7 +14,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// x ties with the best value when within kTieTolerance·max(1, |best|) (DESIGN §1).
+// x ties with the best value when within kTieTolerance·max(1, |best|) (docs/design.md §1).
 bool ties_with(double x, double best) {
   return std::abs(x - best) <= kTieTolerance * std::max(1.0, std::abs(best));
 }

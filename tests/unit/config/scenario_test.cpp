@@ -1,4 +1,4 @@
-// Tests for scenario files: the shipped scenarios parse to DESIGN §2's defaults, and every bad value
+// Tests for scenario files: the shipped scenarios parse to docs/design.md §2's defaults, and every bad value
 // is an InputError at FILE:LINE:COL of the key or value, naming the key.
 #include "beliefguard/config/scenario.hpp"
 
@@ -107,7 +107,7 @@ TEST(Scenario, TheSmallExampleParses) {
   EXPECT_EQ(s.mission.step_limit, 50u);
   ASSERT_TRUE(s.mission.fallback.has_value());
   EXPECT_EQ(*s.mission.fallback, 0u);
-  // Left out: DESIGN §2's values.
+  // Left out: docs/design.md §2's values.
   EXPECT_DOUBLE_EQ(s.params.position_accuracy, 0.8);
   EXPECT_DOUBLE_EQ(s.params.habitability_prior, 0.5);
 }

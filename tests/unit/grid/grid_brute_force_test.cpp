@@ -21,7 +21,7 @@ GridMap make_map(const std::vector<std::string>& rows, double success = 0.9) {
   return GridMap(static_cast<int>(rows[0].size()), static_cast<int>(rows.size()), walls, success);
 }
 
-// ---- The joint model written out from DESIGN §2, independent of the precomputed tables. ----
+// ---- The joint model written out from docs/design.md §2, independent of the precomputed tables. ----
 
 bool free_cell(const GridMap& map, int x, int y) {
   return x >= 0 && y >= 0 && x < map.width() && y < map.height() && !map.is_wall(map.cell(x, y));

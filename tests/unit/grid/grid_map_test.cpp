@@ -18,7 +18,7 @@ GridMap make_map(const std::vector<std::string>& rows, double success = 0.9) {
   return GridMap(static_cast<int>(rows[0].size()), static_cast<int>(rows.size()), walls, success);
 }
 
-// The model written out directly (DESIGN §2), for comparison with the precomputed tables.
+// The model written out directly (docs/design.md §2), for comparison with the precomputed tables.
 std::map<Cell, double> naive_motion(const GridMap& map, Cell c, Move m) {
   std::map<Cell, double> out;
   if (m == Move::kStay) return {{c, 1.0}};

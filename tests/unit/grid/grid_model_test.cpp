@@ -18,7 +18,7 @@ GridMap make_map(const std::vector<std::string>& rows, double success = 0.9) {
   return GridMap(static_cast<int>(rows[0].size()), static_cast<int>(rows.size()), walls, success);
 }
 
-// uav / flipper / segway with DESIGN §2's sensors.
+// uav / flipper / segway with docs/design.md §2's sensors.
 GridParams team(GridMap map, Cell uav, Cell flipper, Cell segway) {
   GridParams p;
   p.map = std::move(map);

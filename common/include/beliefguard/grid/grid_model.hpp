@@ -1,4 +1,4 @@
-// The case study's MPOMDP (paper §V, DESIGN §2) kept factored: per-robot position distributions,
+// The case study's MPOMDP (paper §V, docs/design.md §2) kept factored: per-robot position distributions,
 // a Bernoulli per cell for habitability and a categorical for the sample. Detections are reported
 // in the map frame, so every factor updates exactly and the joint belief is never formed.
 #pragma once
@@ -42,7 +42,7 @@ struct RobotSpec {
   std::optional<HabitabilitySensor> habitability_sensor;
 };
 
-/// Weights of the expected immediate reward r(b, a) (DESIGN §2): information gain for scouts;
+/// Weights of the expected immediate reward r(b, a) (docs/design.md §2): information gain for scouts;
 /// for carriers attraction to likely sample cells, progress toward the most likely one, and a
 /// large cost on likely uninhabitable cells.
 struct RewardWeights {

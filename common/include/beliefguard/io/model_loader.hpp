@@ -17,9 +17,9 @@ struct LoadedModel {
   std::vector<Diagnostic> warnings;
 };
 
-/// Cassandra's format (DESIGN §6). `file` names the input in diagnostics.
+/// Cassandra's format (docs/design.md §6). `file` names the input in diagnostics.
 LoadedModel parse_pomdp(std::string_view text, const std::string& file);
-/// MADP's format (DESIGN §6).
+/// MADP's format (docs/design.md §6).
 LoadedModel parse_dpomdp(std::string_view text, const std::string& file);
 
 /// Reads a file and picks the parser: `.dpomdp` (any case) → MADP, anything else with an

@@ -14,7 +14,7 @@
 namespace beliefguard {
 
 enum class Algorithm { kGreedy, kPerAgent, kFilter };
-/// What b⁺ is for a candidate action (DESIGN §1).
+/// What b⁺ is for a candidate action (docs/design.md §1).
 enum class Lookahead { kPredicted, kWorstCase, kPaper };
 
 const char* to_string(Algorithm algorithm);  // "greedy" | "per-agent" | "filter"
