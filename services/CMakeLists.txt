@@ -20,10 +20,12 @@ add_library(beliefguard_service_common STATIC
   common/status.cpp
   common/node.cpp
   common/json_text.cpp
+  common/decision_log_format.cpp
   common/transport_factory.cpp
 )
 target_include_directories(beliefguard_service_common PUBLIC common)
-target_link_libraries(beliefguard_service_common PUBLIC beliefguard_math beliefguard_transport PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_service_common PUBLIC beliefguard_math beliefguard_transport
+  PRIVATE nlohmann_json::nlohmann_json beliefguard_flags)
 # OFF builds the services over the in-memory transport only (their --dds then refuses to start).
 option(BELIEFGUARD_SERVICES_DDS "Link the service processes with beliefguard_dds when it exists" ON)
 if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)

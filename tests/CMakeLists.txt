@@ -92,6 +92,9 @@ beliefguard_test(run_report_test
   LIBS beliefguard_service_common nlohmann_json::nlohmann_json)
 target_include_directories(run_report_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp)
+beliefguard_test(decision_log_format_test
+  SOURCES ${unit}/services/decision_log_format_test.cpp
+  LIBS beliefguard_service_common)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
     ${unit}/services/control_plane_test.cpp

@@ -4,11 +4,9 @@
 
 #include <algorithm>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
-#include "json_text.hpp"
 #include "mission_codec.hpp"
 
 namespace beliefguard::services {
@@ -24,28 +22,11 @@ constexpr std::chrono::milliseconds kClashOverlap{750};
 double finite_or(double x, double otherwise) { return std::isfinite(x) ? x : otherwise; }
 
 // Each agent's local action, by name.
-std::string json_moves(const sim::MissionModel& model, std::size_t a) {
-  std::string out = "[";
+std::vector<std::string> moves(const sim::MissionModel& model, std::size_t a) {
+  std::vector<std::string> out;
   for (std::size_t i = 0; i < model.num_agents(); ++i)
-    out += (i ? "," : "") + json_quote(model.local_action_name(i, model.local_action(a, i)));
-  return out + "]";
-}
-
-std::string json_doubles(const std::vector<double>& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + json_number(v[i]);
-  return out + "]";
-}
-
-std::string json_digests(const std::map<std::uint32_t, std::uint64_t>& digests) {
-  std::string out = "{";
-  bool first = true;
-  for (const auto& [replica, d] : digests) {
-    out +=
-        (first ? "" : ",") + json_quote(std::to_string(replica)) + ":" + json_quote(hex_digest(d));
-    first = false;
-  }
-  return out + "}";
+    out.push_back(model.local_action_name(i, model.local_action(a, i)));
+  return out;
 }
 
 }  // namespace
@@ -77,11 +58,8 @@ ArbiterService::ArbiterService(const sim::MissionModel& model,
   }
 }
 
-void ArbiterService::write_line(const std::string& line) {
-  if (!log_) return;
-  *log_ << line << '\n';
-  log_->flush();
-  if (!*log_)
+void ArbiterService::write_line(const DecisionLogRecord& line) {
+  if (!log_.write(line))
     throw std::runtime_error(
         "the decision log cannot be written: nothing is commanded without its log line");
 }
@@ -106,8 +84,8 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
     summary_.fallbacks += c.fallback ? 1 : 0;
     if (d.belief_digest) used_digest_[c.step] = *d.belief_digest;
     // Fail closed stays latched across a restart.
-    if (c.fallback && c.reason.rfind("inconsistent", 0) == 0 && !inconsistent_)
-      inconsistent_ = c.reason;
+    if (c.fallback && d.cause && latches(*d.cause) && !latched_)
+      latched_ = Latch{*d.cause, c.reason};
     record_decision(c);
   }
   summary_.agents_lost = state.agents_lost;
@@ -140,20 +118,18 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
   }
   events_.info("resuming from the decision log: " + std::to_string(state.decisions.size()) +
                " decisions logged, next step " + std::to_string(step_) +
-               (inconsistent_ ? " (latched: " + *inconsistent_ + ")" : std::string()));
-  write_line("{\"event\":\"resume\",\"next_step\":" + std::to_string(step_) +
-             ",\"decisions\":" + std::to_string(summary_.decisions) +
-             ",\"resumes\":" + std::to_string(state.resumes + 1) + "}");
+               (latched_ ? " (latched: " + latched_->reason + ")" : std::string()));
+  write_line(LogResume{step_, summary_.decisions, state.resumes + 1});
 }
 
-std::string ArbiterService::safety_fields() const {
+void ArbiterService::add_safety_fields(LogDecision& line) const {
   // The belief-safety count so far and the beliefs it covers: a resumed arbiter continues it (the
   // beliefs' transient-local history holds only the last 1000).
   std::optional<std::uint32_t> through = judged_through_;
   if (!judged_.empty() && (!through || judged_.rbegin()->first > *through))
     through = judged_.rbegin()->first;
-  return ",\"belief_safety_violations\":" + std::to_string(summary_.belief_safety_violations) +
-         ",\"judged_through\":" + (through ? std::to_string(*through) : std::string("null"));
+  line.belief_safety_violations = summary_.belief_safety_violations;
+  line.judged_through = through;
 }
 
 std::vector<std::string> ArbiterService::lost_agents() const {
@@ -185,9 +161,7 @@ void ArbiterService::mark_back(std::size_t robot,
   a.last_seen = now;
   const std::string& name = model_.agent_names()[robot];
   events_.info("agent " + name + " is back: " + evidence);
-  write_line("{\"event\":\"agent_back\",\"agent\":" + json_quote(name) +
-             ",\"step\":" + std::to_string(step_) + ",\"evidence\":" + json_quote(evidence) +
-             ",\"incarnation\":" + json_quote(a.incarnation) + "}");
+  write_line(LogAgentBack{name, step_, evidence, a.incarnation});
 }
 
 void ArbiterService::check_agents(Clock::time_point now) {
@@ -234,11 +208,7 @@ void ArbiterService::check_agents(Clock::time_point now) {
     events_.error("agent " + name + " lost: silent for " + std::to_string(silent) +
                   " ms, the mission stalled for " + std::to_string(stalled) +
                   " ms; every step gets the fallback until it is back");
-    write_line("{\"event\":\"agent_lost\",\"agent\":" + json_quote(name) +
-               ",\"step\":" + std::to_string(step_) + ",\"silent_ms\":" + std::to_string(silent) +
-               ",\"stalled_ms\":" + std::to_string(stalled) +
-               ",\"alive_writers\":" + std::to_string(alive) +
-               ",\"alive_writers_peak\":" + std::to_string(peak_alive_) + "}");
+    write_line(LogAgentLost{name, step_, silent, stalled, alive, peak_alive_});
   }
 }
 
@@ -252,20 +222,16 @@ void ArbiterService::check_clashes(Clock::time_point now) {
     const std::string& name = model_.agent_names()[r];
     std::vector<std::string> clash = incarnations_.clashing("agent-" + name, now);
     if (clash == a.clash) continue;
-    std::string list, json;
-    for (const std::string& i : clash) {
-      list += (list.empty() ? "" : ", ") + i;
-      json += (json.empty() ? "" : ",") + json_quote(i);
-    }
+    std::string list;
+    for (const std::string& i : clash) list += (list.empty() ? "" : ", ") + i;
     if (!clash.empty() && a.clash.empty()) {
       ++summary_.agent_clashes;
       const std::string what = "two processes claim agent " + name + " (incarnations " + list + ")";
       events_.error(
           what +
           ": the joint belief may hold either's observations; every later step gets the fallback");
-      write_line("{\"event\":\"agent_clash\",\"agent\":" + json_quote(name) +
-                 ",\"step\":" + std::to_string(step_) + ",\"incarnations\":[" + json + "]}");
-      if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
+      write_line(LogAgentClash{name, step_, clash});
+      if (!latched_) latched_ = Latch{FallbackCause::kAgentClash, "inconsistent: " + what};
     } else if (clash.empty()) {
       events_.info("agent " + name + ": one live process again (incarnation " + a.incarnation +
                    ")");
@@ -278,37 +244,28 @@ void ArbiterService::check_clashes(Clock::time_point now) {
   if (const std::vector<std::string> arbiters = incarnations_.clashing("arbiter", now);
       !arbiters.empty() && !arbiter_clash_) {
     arbiter_clash_ = true;
-    std::string list, json;
-    for (const std::string& i : arbiters) {
-      list += (list.empty() ? "" : ", ") + i;
-      json += (json.empty() ? "" : ",") + json_quote(i);
-    }
+    std::string list;
+    for (const std::string& i : arbiters) list += (list.empty() ? "" : ", ") + i;
     const std::string what = "two arbiters are alive (incarnations " + list + "; this one " +
                              hex_digest(heartbeat_.incarnation()) + ")";
     events_.error(what + ": every later step gets the fallback");
-    write_line("{\"event\":\"arbiter_clash\",\"step\":" + std::to_string(step_) +
-               ",\"incarnations\":[" + json +
-               "],\"self\":" + json_quote(hex_digest(heartbeat_.incarnation())) + "}");
-    if (!inconsistent_) inconsistent_ = "inconsistent: " + what;
+    write_line(LogArbiterClash{step_, arbiters, hex_digest(heartbeat_.incarnation())});
+    if (!latched_) latched_ = Latch{FallbackCause::kArbiterClash, "inconsistent: " + what};
   }
 }
 
 void ArbiterService::write_header() {
-  if (!log_) return;
-  std::string robots = "[";
-  for (std::size_t r = 0; r < model_.num_agents(); ++r)
-    robots += (r ? "," : "") + json_quote(model_.agent_names()[r]);
-  robots += "]";
-  *log_ << "{\"event\":\"start\",\"scenario\":" << json_quote(options_.scenario)
-        << ",\"mission\":" << json_quote(hex_digest(model_.identity()))
-        << ",\"model\":" << json_quote(sim::to_string(model_.kind()))
-        << ",\"seed\":" << options_.seed
-        << ",\"algorithm\":" << json_quote(to_string(model_.algorithm()))
-        << ",\"lookahead\":" << json_quote(to_string(model_.lookahead())) << ",\"fallback\":"
-        << (model_.fallback() ? std::to_string(*model_.fallback()) : std::string("null"))
-        << ",\"step_timeout_ms\":" << options_.step_timeout.count() << ",\"robots\":" << robots
-        << "}\n";
-  log_->flush();
+  LogStart start;
+  start.scenario = options_.scenario;
+  start.mission = hex_digest(model_.identity());
+  start.model = sim::to_string(model_.kind());
+  start.seed = options_.seed;
+  start.algorithm = to_string(model_.algorithm());
+  start.lookahead = to_string(model_.lookahead());
+  if (model_.fallback()) start.fallback = static_cast<std::uint32_t>(*model_.fallback());
+  start.step_timeout_ms = static_cast<std::uint64_t>(options_.step_timeout.count());
+  start.robots = model_.agent_names();
+  (void)log_.write(start);  // a log that cannot take it refuses the first decision
 }
 
 void ArbiterService::poll(Clock::time_point now) {
@@ -444,11 +401,11 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
                     std::to_string(replica) + "'s belief",
                 Clock::now());
   if (const auto used = used_digest_.find(step); used != used_digest_.end()) {
-    if (used->second != digest && !inconsistent_) {
-      inconsistent_ = "inconsistent: replica " + std::to_string(replica) + " reported digest " +
+    if (used->second != digest && !latched_) {
+      latched_ = Latch{FallbackCause::kInconsistent, "inconsistent: replica " + std::to_string(replica) + " reported digest " +
                       hex_digest(digest) + " for step " + std::to_string(step) +
-                      ", the command used " + hex_digest(used->second);
-      events_.error(*inconsistent_ + "; every later step gets the fallback");
+                      ", the command used " + hex_digest(used->second)};
+      events_.error(latched_->reason + "; every later step gets the fallback");
     }
     return;
   }
@@ -490,14 +447,14 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   auto it = inputs_.find(step_);
   if (it == inputs_.end() || !it->second.opened) return false;  // the world has not opened the step
   StepInputs& in = it->second;
-  if (inconsistent_) {
-    command_fallback(in, *inconsistent_);
+  if (latched_) {
+    command_fallback(in, latched_->cause, latched_->reason);
     return true;
   }
   if (const std::vector<std::string> lost = lost_agents(); !lost.empty()) {
     std::string names;
     for (const std::string& n : lost) names += (names.empty() ? "" : ", ") + n;
-    command_fallback(in, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names +
+    command_fallback(in, FallbackCause::kLost, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names +
                              " silent longer than the " +
                              std::to_string(options_.agent_lease.count()) + " ms lease");
     return true;
@@ -507,12 +464,13 @@ bool ArbiterService::try_decide(Clock::time_point now) {
     const std::uint64_t first = in.digests.begin()->second;
     for (const auto& [replica, d] : in.digests) {
       if (d != first) {
-        inconsistent_ = "inconsistent: replicas disagree on the belief of step " +
+        latched_ = Latch{FallbackCause::kInconsistent,
+                         "inconsistent: replicas disagree on the belief of step " +
                         std::to_string(step_) + " (replica " +
                         std::to_string(in.digests.begin()->first) + " " + hex_digest(first) +
-                        ", replica " + std::to_string(replica) + " " + hex_digest(d) + ")";
-        events_.error(*inconsistent_ + "; every later step gets the fallback");
-        command_fallback(in, *inconsistent_);
+                             ", replica " + std::to_string(replica) + " " + hex_digest(d) + ")"};
+        events_.error(latched_->reason + "; every later step gets the fallback");
+        command_fallback(in, latched_->cause, latched_->reason);
         return true;
       }
     }
@@ -525,7 +483,7 @@ bool ArbiterService::try_decide(Clock::time_point now) {
     std::string why;
     std::unique_ptr<sim::BeliefState> b = belief_of(model_, *in.belief, &why);
     if (!b) {
-      command_fallback(in, "inconsistent: belief of step " + std::to_string(step_) +
+      command_fallback(in, FallbackCause::kBeliefMismatch, "inconsistent: belief of step " + std::to_string(step_) +
                                " does not fit the model: " + why);
       return true;
     }
@@ -541,7 +499,7 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   if (!in.proposal) missing += std::string(missing.empty() ? "" : " and ") + "the proposal";
   if (!have_observations)
     missing += std::string(missing.empty() ? "" : " and ") + "the observations";
-  command_fallback(in, "late: " + missing + " of step " + std::to_string(step_) +
+  command_fallback(in, FallbackCause::kLate, "late: " + missing + " of step " + std::to_string(step_) +
                            " did not arrive within " +
                            std::to_string(options_.step_timeout.count()) + " ms");
   return true;
@@ -579,22 +537,26 @@ void ArbiterService::decide_step(StepInputs& in, const sim::BeliefState& b) {
   c.reason = report.reason;
 
   // Write-ahead: the line (with its check) is on disk before anyone can act on the command.
-  if (log_) {
-    std::ostringstream line;
-    line << "{\"step\":" << step_ << ",\"proposed\":" << proposed
-         << ",\"source\":" << json_quote(in.proposal->source) << ",\"command\":" << taken
-         << ",\"moves\":" << json_moves(model_, taken) << ",\"fallback\":false"
-         << ",\"filtered\":" << (c.filtered ? "true" : "false")
-         << ",\"feasible\":" << (report.feasible ? "true" : "false") << ",\"proposal_admissible\":"
-         << (report.candidates[proposed].admissible ? "true" : "false")
-         << ",\"constraint_violation\":" << (violation ? "true" : "false")
-         << ",\"h\":" << json_doubles(h) << ",\"h_min\":" << json_number(h_min)
-         << ",\"margin\":" << (margin ? json_number(*margin) : "null")
-         << ",\"reason\":" << json_quote(report.reason)
-         << ",\"belief_replica\":" << in.belief->replica
-         << ",\"belief_digest\":" << json_quote(hex_digest(in.belief->digest))
-         << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
-    write_line(line.str());
+  if (log_.enabled()) {
+    LogDecision line;
+    line.step = step_;
+    line.proposed = static_cast<std::uint32_t>(proposed);
+    line.source = in.proposal->source;
+    line.command = static_cast<std::uint32_t>(taken);
+    line.moves = moves(model_, taken);
+    line.filtered = c.filtered;
+    line.feasible = report.feasible;
+    line.proposal_admissible = report.candidates[proposed].admissible;
+    line.constraint_violation = violation;
+    line.h = h;
+    line.h_min = h_min;  // written null when not finite
+    line.margin = margin;
+    line.reason = report.reason;
+    line.belief_replica = in.belief->replica;
+    line.belief_digest = in.belief->digest;
+    line.digests = in.digests;
+    add_safety_fields(line);
+    write_line(line);
   }
   transport_.publish(c);
 
@@ -609,7 +571,9 @@ void ArbiterService::decide_step(StepInputs& in, const sim::BeliefState& b) {
   forget_old_steps();
 }
 
-void ArbiterService::command_fallback(StepInputs& in, const std::string& reason) {
+void ArbiterService::command_fallback(StepInputs& in,
+                                      FallbackCause cause,
+                                      const std::string& reason) {
   const std::size_t fallback =
       model_.fallback().value_or(0);  // none declared: joint action 0 (the grid: all stay)
   transport::CommandMsg c;
@@ -622,18 +586,23 @@ void ArbiterService::command_fallback(StepInputs& in, const std::string& reason)
   c.feasible = false;
   c.fallback = true;
   c.reason = reason;
-  if (log_) {  // write-ahead, as every decision
-    std::ostringstream line;
-    line << "{\"step\":" << step_
-         << ",\"proposed\":" << (in.proposal ? std::to_string(in.proposal->joint_action) : "null")
-         << ",\"source\":" << (in.proposal ? json_quote(in.proposal->source) : "null")
-         << ",\"command\":" << fallback << ",\"moves\":" << json_moves(model_, fallback)
-         << ",\"fallback\":true"
-         << ",\"filtered\":" << (c.filtered ? "true" : "false") << ",\"feasible\":null"
-         << ",\"reason\":" << json_quote(reason) << ",\"belief_digest\":"
-         << (in.belief ? json_quote(hex_digest(in.belief->digest)) : "null")
-         << ",\"digests\":" << json_digests(in.digests) << safety_fields() << "}";
-    write_line(line.str());
+  if (log_.enabled()) {  // write-ahead, as every decision
+    LogDecision line;
+    line.step = step_;
+    if (in.proposal) {
+      line.proposed = in.proposal->joint_action;
+      line.source = in.proposal->source;
+    }
+    line.command = static_cast<std::uint32_t>(fallback);
+    line.moves = moves(model_, fallback);
+    line.fallback = true;
+    line.filtered = c.filtered;
+    line.reason = reason;
+    line.cause = cause;
+    if (in.belief) line.belief_digest = in.belief->digest;
+    line.digests = in.digests;
+    add_safety_fields(line);
+    write_line(line);
   }
   transport_.publish(c);
   events_.warn("step " + std::to_string(step_) + ": fallback commanded: " + reason);
@@ -673,18 +642,18 @@ void ArbiterService::forget_old_steps() {
 
 void ArbiterService::finish() {
   finished_ = true;
-  if (log_) {
-    *log_ << "{\"event\":\"end\",\"outcome\":" << json_quote(summary_.outcome)
-          << ",\"steps\":" << summary_.steps << ",\"decisions\":" << summary_.decisions
-          << ",\"interventions\":" << summary_.interventions
-          << ",\"constraint_violations\":" << summary_.constraint_violations
-          << ",\"belief_safety_violations\":" << summary_.belief_safety_violations
-          << ",\"fallbacks\":" << summary_.fallbacks
-          << ",\"dropped_proposals\":" << summary_.dropped_proposals
-          << ",\"agents_lost\":" << summary_.agents_lost
-          << ",\"agent_clashes\":" << summary_.agent_clashes << "}\n";
-    log_->flush();
-  }
+  LogEnd end;
+  end.outcome = summary_.outcome;
+  end.steps = summary_.steps;
+  end.decisions = summary_.decisions;
+  end.interventions = summary_.interventions;
+  end.constraint_violations = summary_.constraint_violations;
+  end.belief_safety_violations = summary_.belief_safety_violations;
+  end.fallbacks = summary_.fallbacks;
+  end.dropped_proposals = summary_.dropped_proposals;
+  end.agents_lost = summary_.agents_lost;
+  end.agent_clashes = summary_.agent_clashes;
+  (void)log_.write(end);  // as before: the mission is over, a failed end line does not stop it
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) +
                " steps, " + std::to_string(summary_.interventions) + " interventions, " +
                std::to_string(summary_.fallbacks) + " fallbacks)");

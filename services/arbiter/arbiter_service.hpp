@@ -17,6 +17,7 @@
 #include "beliefguard/synthesis/synthesis.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "decision_log.hpp"
+#include "decision_log_format.hpp"
 #include "node.hpp"
 #include "status.hpp"
 
@@ -92,7 +93,7 @@ class ArbiterService final : public Node {
   void on_belief(const transport::BeliefMsg& m);
   bool try_decide(Clock::time_point now);
   void decide_step(StepInputs& in, const sim::BeliefState& b);
-  void command_fallback(StepInputs& in, const std::string& reason);
+  void command_fallback(StepInputs& in, FallbackCause cause, const std::string& reason);
   void record_decision(const transport::CommandMsg& c);
   void forget_old_steps();
   void finish();
@@ -100,12 +101,12 @@ class ArbiterService final : public Node {
   void resume_from(const DecisionLogState& state);
   /// Writes one line and flushes; throws when the log cannot take it (the command then stays
   /// unpublished).
-  void write_line(const std::string& line);
+  void write_line(const DecisionLogRecord& line);
   void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
   void check_agents(Clock::time_point now);
   void check_clashes(Clock::time_point now);
   void mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now);
-  std::string safety_fields() const;
+  void add_safety_fields(LogDecision& line) const;
 
   struct AgentLife {
     std::optional<Clock::time_point>
@@ -119,14 +120,18 @@ class ArbiterService final : public Node {
   const sim::MissionModel& model_;
   ArbiterOptions options_;
   transport::Transport& transport_;
-  std::ostream* log_;
+  DecisionLogWriter log_;
   bool paper_ = false;
   std::uint32_t step_ = 0;  // the step to decide
   std::map<std::uint32_t, StepInputs> inputs_;
   std::map<std::uint32_t, std::uint64_t> used_digest_;  // decided step → digest of the belief used
   std::unique_ptr<sim::BeliefState> previous_belief_;   // b^{t−1} (paper lookahead)
   std::optional<std::uint32_t> previous_step_;
-  std::optional<std::string> inconsistent_;  // latched: every later step gets the fallback
+  struct Latch {
+    FallbackCause cause;
+    std::string reason;
+  };
+  std::optional<Latch> latched_;  // every later step gets the fallback (fail closed)
   sim::BeliefSafetyAudit audit_;
   std::map<std::uint32_t, bool> judged_;  // belief steps counted for belief safety
   ClockState clock_;                      // the world's clock: started, and the end

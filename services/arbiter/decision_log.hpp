@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "beliefguard/transport/messages.hpp"
+#include "decision_log_format.hpp"
 
 namespace beliefguard::services {
 
@@ -18,6 +19,7 @@ struct LoggedDecision {
   std::optional<std::uint64_t>
       belief_digest;  // the belief it was decided on (none for some fallbacks)
   bool constraint_violation = false;
+  std::optional<FallbackCause> cause;  // a fallback's: what the latch is restored from
 };
 
 /// What an earlier arbiter of the same mission logged.
@@ -37,8 +39,10 @@ struct DecisionLogState {
   std::vector<double> h_at_start;  // h_k(b^0), from step 0's line (empty if a fallback)
 };
 
-/// Parses a decision log. Throws std::invalid_argument naming `where:LINE` when a line is not
-/// one this project writes, steps are not consecutive from 0, or there is no start line first.
+/// Parses a decision log (read_decision_log in decision_log_format.hpp) for a resume. Throws
+/// DecisionLogError ("where:LINE: error: …") when a line is not one this project writes, steps
+/// are not consecutive from 0, a joint action is out of range, a fallback has no cause, or there
+/// is no start line first.
 /// A final line without its newline must have been cut off by the crash: pass complete lines only
 /// (complete_prefix).
 DecisionLogState read_decision_log(std::istream& in,

@@ -6,19 +6,20 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <ostream>
 #include <set>
 #include <stdexcept>
+#include <variant>
 
 #include "commands.hpp"
+#include "decision_log_format.hpp"
 #include "json_text.hpp"
+#include "status.hpp"
 
 namespace beliefguard::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 struct LoggedStep {
   std::uint64_t command = 0;
@@ -40,52 +41,39 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log, const std::
     ++n;
     if (text.empty()) continue;
     ++a.lines;
-    json j;
+    services::DecisionLogRecord record;
     try {
-      j = json::parse(text);
-    } catch (const json::exception& e) {
-      a.problems.push_back(where(decision_log, n) + ": not a JSON line (" + e.what() + ")");
+      record = services::parse_decision_log_line(text, where(decision_log, n));
+    } catch (const services::DecisionLogError& e) {
+      a.problems.push_back(e.place() + ": " + e.detail());
       continue;
     }
-    if (!j.is_object()) {
-      a.problems.push_back(where(decision_log, n) + ": not a JSON object");
-      continue;
-    }
-    if (j.contains("event")) {
-      if (j["event"] == "end" && j.contains("outcome") && j["outcome"].is_string())
-        a.outcome = j["outcome"].get<std::string>();
-      continue;  // start, end and any other event line carry no command
-    }
-    if (!j.contains("step") || !j["step"].is_number_unsigned() || !j.contains("command") ||
-        !j["command"].is_number_unsigned()) {
-      a.problems.push_back(where(decision_log, n) + ": a decision line without an unsigned step and command");
-      continue;
-    }
-    const std::uint64_t step = j["step"].get<std::uint64_t>();
-    const std::uint64_t command = j["command"].get<std::uint64_t>();
+    if (const auto* end = std::get_if<services::LogEnd>(&record)) a.outcome = end->outcome;
+    const auto* d = std::get_if<services::LogDecision>(&record);
+    if (!d) continue;  // start, end and the other event lines carry no command
+    const std::uint64_t step = d->step;
+    const std::uint64_t command = d->command;
     const std::string at = where(decision_log, n) + " (step " + std::to_string(step) + ")";
-    const bool fallback = j.value("fallback", false);
-    const bool checked = j.contains("feasible") && j["feasible"].is_boolean();
-    const bool has_reason = j.contains("reason") && j["reason"].is_string() && !j["reason"].get<std::string>().empty();
-    if (!checked && !(fallback && has_reason))
-      a.problems.push_back(at + ": command " + std::to_string(command) + " with neither a check nor a fallback reason");
+    const bool checked = d->feasible.has_value();
+    if (!checked && !(d->fallback && !d->reason.empty()))
+      a.problems.push_back(at + ": command " + std::to_string(command) +
+                           " with neither a check nor a fallback reason");
     else
       ok[step].insert(command);
 
     // Replicas must agree bit for bit: every digest on the line, and the one the decision used.
-    if (j.contains("digests") && j["digests"].is_object()) {
-      std::map<std::string, std::string> digests;
-      for (const auto& [replica, d] : j["digests"].items())
-        if (d.is_string()) digests[replica] = d.get<std::string>();
-      if (j.contains("belief_digest") && j["belief_digest"].is_string() && j.contains("belief_replica"))
-        digests["used"] = j["belief_digest"].get<std::string>();
-      std::set<std::string> distinct;
-      for (const auto& [replica, d] : digests) distinct.insert(d);
-      if (distinct.size() > 1) {
-        std::string list;
-        for (const auto& [replica, d] : digests) list += (list.empty() ? "" : ", ") + replica + "=" + d;
-        a.problems.push_back(at + ": replicas disagree on the belief (" + list + ")");
-      }
+    std::map<std::string, std::string> digests;
+    for (const auto& [replica, digest] : d->digests)
+      digests[std::to_string(replica)] = services::hex_digest(digest);
+    if (d->belief_digest && d->belief_replica)
+      digests["used"] = services::hex_digest(*d->belief_digest);
+    std::set<std::string> distinct;
+    for (const auto& [replica, digest] : digests) distinct.insert(digest);
+    if (distinct.size() > 1) {
+      std::string list;
+      for (const auto& [replica, digest] : digests)
+        list += (list.empty() ? "" : ", ") + replica + "=" + digest;
+      a.problems.push_back(at + ": replicas disagree on the belief (" + list + ")");
     }
 
     if (const auto seen = steps.find(step); seen != steps.end()) {
@@ -106,7 +94,7 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log, const std::
     steps[step] = {command, n};
     a.last_step = a.last_step ? std::max(*a.last_step, step) : step;
     ++a.decisions;
-    a.fallbacks += fallback ? 1 : 0;
+    a.fallbacks += d->fallback ? 1 : 0;
   }
 
   if (!executed_log.empty()) {

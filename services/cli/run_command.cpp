@@ -390,6 +390,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       supervise(supervisor_options(o, *mission->mission, *paths), processes, *plan, err);
 
   const DecisionLogRead log = read_decision_log(paths->decision_log);
+  for (const std::string& e : log.errors) err << "beliefguard run: " << e << '\n';
   draw_mission(o, *mission, log, paths->out_dir, err);
   const DecisionLogAudit audit = audit_run(*paths, err);
   const bool failed = run_failed(o, run, log.end, audit, *plan, err);

@@ -3,21 +3,13 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <variant>
 
+#include "decision_log_format.hpp"
 #include "json_text.hpp"
 
 namespace beliefguard::cli {
 namespace {
-
-std::uint64_t field_uint(const std::string& line, const std::string& key) {
-  const auto v = services::json_field(line, key);
-  if (!v) return 0;
-  try {
-    return std::stoull(*v);
-  } catch (const std::exception&) {
-    return 0;
-  }
-}
 
 std::string optional_text(const std::optional<std::uint64_t>& v, const std::string& none) {
   return v ? std::to_string(*v) : none;
@@ -75,19 +67,27 @@ void write_memory_table(const RunReport& r, std::ostream& out) {
 DecisionLogRead read_decision_log(const std::filesystem::path& decision_log) {
   DecisionLogRead r;
   std::ifstream in(decision_log);
+  std::uint64_t n = 0;
   for (std::string line; std::getline(in, line);) {
+    ++n;
     if (line.empty()) continue;
-    if (services::json_field(line, "event") == "end") {
-      r.end.outcome = services::json_field(line, "outcome").value_or("none");
-      r.end.steps = field_uint(line, "steps");
-      r.end.interventions = field_uint(line, "interventions");
-      r.end.constraint_violations = field_uint(line, "constraint_violations");
-      r.end.belief_safety_violations = field_uint(line, "belief_safety_violations");
-    } else if (services::json_field(line, "command")) {
+    services::DecisionLogRecord record;
+    try {
+      record = services::parse_decision_log_line(line, decision_log.string() + ":" + std::to_string(n));
+    } catch (const services::DecisionLogError& e) {
+      r.errors.push_back(e.what());
+      continue;
+    }
+    if (const auto* end = std::get_if<services::LogEnd>(&record)) {
+      r.end.outcome = end->outcome;
+      r.end.steps = end->steps;
+      r.end.interventions = end->interventions;
+      r.end.constraint_violations = end->constraint_violations;
+      r.end.belief_safety_violations = end->belief_safety_violations;
+    } else if (const auto* d = std::get_if<services::LogDecision>(&record)) {
       sim::LoggedStep step;
-      step.commanded = field_uint(line, "command");
-      if (const auto p = services::json_field(line, "proposed"); p && *p != "null")
-        step.proposed = field_uint(line, "proposed");
+      step.commanded = d->command;
+      step.proposed = d->proposed;
       r.logged.push_back(step);
     }
   }

@@ -27,8 +27,10 @@ struct MissionEnd {
 struct DecisionLogRead {
   MissionEnd end;                       // the last end line's (MissionEnd{} when it has none)
   std::vector<sim::LoggedStep> logged;  // every command line, in the log's order
+  std::vector<std::string> errors;      // "FILE:LINE: error: …" for each line skipped
 };
-/// A missing file reads as an empty log.
+/// A missing file reads as an empty log; a line that does not parse is skipped and named in
+/// `errors` (the rest of the log still counts).
 DecisionLogRead read_decision_log(const std::filesystem::path& decision_log);
 
 struct FiredFault {

@@ -8,8 +8,9 @@
 #include <ostream>
 #include <thread>
 #include <utility>
+#include <variant>
 
-#include "json_text.hpp"
+#include "decision_log_format.hpp"
 #include "process_group.hpp"
 
 namespace beliefguard::cli {
@@ -64,13 +65,12 @@ class DecisionLogTail {
     for (std::size_t nl; (nl = pending_.find('\n')) != std::string::npos;) {
       const std::string line = pending_.substr(0, nl);
       pending_.erase(0, nl + 1);
-      if (!services::json_field(line, "command")) continue;
-      const auto step = services::json_field(line, "step");
-      if (!step) continue;
       try {
-        const std::uint64_t t = std::stoull(*step);
-        highest_ = highest_ ? std::max(*highest_, t) : t;
-      } catch (const std::exception&) {
+        const services::DecisionLogRecord r = services::parse_decision_log_line(line, path_.string());
+        if (const auto* d = std::get_if<services::LogDecision>(&r))
+          highest_ = highest_ ? std::max<std::uint64_t>(*highest_, d->step) : d->step;
+      } catch (const services::DecisionLogError&) {
+        // Only progress is followed here; the audit after the run names every bad line.
       }
     }
     return highest_;

@@ -674,7 +674,7 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
       R"("belief_replica":0,"belief_digest":"00000000000000ff","digests":{}})";
   const std::string d1 =
       R"({"step":1,"proposed":null,"source":null,"command":0,"moves":[],"fallback":true,"filtered":true,)"
-      R"("feasible":null,"reason":"inconsistent: x","belief_digest":null,"digests":{}})";
+      R"("feasible":null,"reason":"inconsistent: x","cause":"inconsistent","belief_digest":null,"digests":{}})";
   std::istringstream good(start + "\n" + d0 + "\n" +
                           R"({"event":"agent_lost","agent":"uav","step":1})" + "\n" + d1 + "\n");
   const DecisionLogState s = read_decision_log(good, "log", 125);
@@ -697,13 +697,18 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of(start + "\n" + d1 + "\n").find("log:2: step 1 where step 0 was expected"),
+  EXPECT_NE(error_of(start + "\n" + d1 + "\n").find("log:2: error: step 1 where step 0 was expected"),
             std::string::npos);
-  EXPECT_NE(error_of(d0 + "\n").find("log:1: the start line must come first"), std::string::npos);
-  EXPECT_NE(error_of(start + "\nnot json\n").find("log:2: not a JSON object"), std::string::npos);
+  EXPECT_NE(error_of(d0 + "\n").find("log:1: error: the start line must come first"), std::string::npos);
+  EXPECT_NE(error_of(start + "\nnot json\n").find("log:2: error: not a JSON line"), std::string::npos);
   std::string big = d0;
   big.replace(big.find("\"command\":5"), 11, "\"command\":500");
   EXPECT_NE(error_of(start + "\n" + big + "\n").find("joint action 500 out of range"),
+            std::string::npos);
+  std::string no_cause = d1;
+  no_cause.replace(no_cause.find(R"("cause":"inconsistent",)"), 23, "");
+  EXPECT_NE(error_of(start + "\n" + d0 + "\n" + no_cause + "\n")
+                .find("log:3: error: a fallback without a \"cause\""),
             std::string::npos);
   EXPECT_EQ(complete_prefix("a\nb\npartial"), 4u);
   EXPECT_EQ(complete_prefix("a\n"), 2u);
@@ -718,6 +723,47 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
   o.seed = 4;
   std::ostringstream out;
   EXPECT_THROW(ArbiterService(*mission, o, *endpoint, &out, &s), std::invalid_argument);
+}
+
+// A resumed arbiter restores its fail-closed latch from the logged cause, whatever the reason's
+// text says.
+TEST(FaultsInProcess, ResumedLatchComesFromTheLoggedCause) {
+  const GridScenario sc = scenario("subt-12x12");
+  const auto mission = testing::grid_mission(sc);
+  auto resumed_with = [&](FallbackCause cause, const std::string& reason) {
+    DecisionLogState s;
+    s.scenario = "s";
+    s.mission = hex_digest(mission->identity());
+    s.seed = 4;
+    s.algorithm = to_string(mission->algorithm());
+    s.lookahead = to_string(mission->lookahead());
+    LoggedDecision d;
+    d.command.step = 0;
+    d.command.fallback = true;
+    d.command.filtered = true;
+    d.command.reason = reason;
+    d.cause = cause;
+    s.decisions.push_back(d);
+    auto bus = transport::MemoryBus::create();
+    auto endpoint = bus->endpoint("arbiter");
+    ArbiterOptions o;
+    o.scenario = "s";
+    o.seed = 4;
+    std::ostringstream log;
+    ArbiterService arbiter(*mission, o, *endpoint, &log, &s);
+    std::string events;
+    for (const NodeEvent& e : arbiter.events().take()) events += e.text + "\n";
+    EXPECT_NE(log.str().find(R"("event":"resume")"), std::string::npos) << log.str();
+    return events;
+  };
+  EXPECT_NE(resumed_with(FallbackCause::kInconsistent, "replicas disagreed")
+                .find("(latched: replicas disagreed)"),
+            std::string::npos);
+  EXPECT_NE(resumed_with(FallbackCause::kArbiterClash, "two arbiters").find("(latched: two arbiters)"),
+            std::string::npos);
+  // The old prefix test would have latched on this one; the cause says it was only late.
+  EXPECT_EQ(resumed_with(FallbackCause::kLate, "inconsistent-looking: late input").find("latched"),
+            std::string::npos);
 }
 
 #ifdef BELIEFGUARD_FAULTS_WITH_DDS
