@@ -180,8 +180,8 @@ void ArbiterService::check_agents(Clock::time_point now) {
   check_clashes(now);
   // A resumed arbiter also counts an agent it never heard from (one that died while the arbiter
   // was down must be noticed too), after a grace for discovery: a restarted participant can take
-  // seconds to match every endpoint (Fast DDS, docs/design.md §4). A first start waits for the agents'
-  // first status instead.
+  // seconds to match every endpoint (Fast DDS, docs/design.md §4). A first start waits for the
+  // agents' first status instead.
   if (!first_started_) first_started_ = now;
   if (resumed_ && now - *first_started_ > kResumeDiscoveryGrace)
     for (AgentLife& a : agents_)
@@ -402,9 +402,10 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
                 Clock::now());
   if (const auto used = used_digest_.find(step); used != used_digest_.end()) {
     if (used->second != digest && !latched_) {
-      latched_ = Latch{FallbackCause::kInconsistent, "inconsistent: replica " + std::to_string(replica) + " reported digest " +
-                      hex_digest(digest) + " for step " + std::to_string(step) +
-                      ", the command used " + hex_digest(used->second)};
+      latched_ = Latch{FallbackCause::kInconsistent,
+                       "inconsistent: replica " + std::to_string(replica) + " reported digest " +
+                           hex_digest(digest) + " for step " + std::to_string(step) +
+                           ", the command used " + hex_digest(used->second)};
       events_.error(latched_->reason + "; every later step gets the fallback");
     }
     return;
@@ -454,9 +455,10 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   if (const std::vector<std::string> lost = lost_agents(); !lost.empty()) {
     std::string names;
     for (const std::string& n : lost) names += (names.empty() ? "" : ", ") + n;
-    command_fallback(in, FallbackCause::kLost, "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names +
-                             " silent longer than the " +
-                             std::to_string(options_.agent_lease.count()) + " ms lease");
+    command_fallback(in, FallbackCause::kLost,
+                     "lost: agent" + std::string(lost.size() > 1 ? "s " : " ") + names +
+                         " silent longer than the " + std::to_string(options_.agent_lease.count()) +
+                         " ms lease");
     return true;
   }
   // Replicas must agree bit for bit before anything is decided on their belief.
@@ -466,8 +468,8 @@ bool ArbiterService::try_decide(Clock::time_point now) {
       if (d != first) {
         latched_ = Latch{FallbackCause::kInconsistent,
                          "inconsistent: replicas disagree on the belief of step " +
-                        std::to_string(step_) + " (replica " +
-                        std::to_string(in.digests.begin()->first) + " " + hex_digest(first) +
+                             std::to_string(step_) + " (replica " +
+                             std::to_string(in.digests.begin()->first) + " " + hex_digest(first) +
                              ", replica " + std::to_string(replica) + " " + hex_digest(d) + ")"};
         events_.error(latched_->reason + "; every later step gets the fallback");
         command_fallback(in, latched_->cause, latched_->reason);
@@ -483,8 +485,9 @@ bool ArbiterService::try_decide(Clock::time_point now) {
     std::string why;
     std::unique_ptr<sim::BeliefState> b = belief_of(model_, *in.belief, &why);
     if (!b) {
-      command_fallback(in, FallbackCause::kBeliefMismatch, "inconsistent: belief of step " + std::to_string(step_) +
-                               " does not fit the model: " + why);
+      command_fallback(in, FallbackCause::kBeliefMismatch,
+                       "inconsistent: belief of step " + std::to_string(step_) +
+                           " does not fit the model: " + why);
       return true;
     }
     const std::uint32_t decided = step_;
@@ -499,9 +502,10 @@ bool ArbiterService::try_decide(Clock::time_point now) {
   if (!in.proposal) missing += std::string(missing.empty() ? "" : " and ") + "the proposal";
   if (!have_observations)
     missing += std::string(missing.empty() ? "" : " and ") + "the observations";
-  command_fallback(in, FallbackCause::kLate, "late: " + missing + " of step " + std::to_string(step_) +
-                           " did not arrive within " +
-                           std::to_string(options_.step_timeout.count()) + " ms");
+  command_fallback(in, FallbackCause::kLate,
+                   "late: " + missing + " of step " + std::to_string(step_) +
+                       " did not arrive within " + std::to_string(options_.step_timeout.count()) +
+                       " ms");
   return true;
 }
 

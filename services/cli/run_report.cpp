@@ -73,7 +73,8 @@ DecisionLogRead read_decision_log(const std::filesystem::path& decision_log) {
     if (line.empty()) continue;
     services::DecisionLogRecord record;
     try {
-      record = services::parse_decision_log_line(line, decision_log.string() + ":" + std::to_string(n));
+      record =
+          services::parse_decision_log_line(line, decision_log.string() + ":" + std::to_string(n));
     } catch (const services::DecisionLogError& e) {
       r.errors.push_back(e.what());
       continue;

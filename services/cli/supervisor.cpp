@@ -66,7 +66,8 @@ class DecisionLogTail {
       const std::string line = pending_.substr(0, nl);
       pending_.erase(0, nl + 1);
       try {
-        const services::DecisionLogRecord r = services::parse_decision_log_line(line, path_.string());
+        const services::DecisionLogRecord r =
+            services::parse_decision_log_line(line, path_.string());
         if (const auto* d = std::get_if<services::LogDecision>(&r))
           highest_ = highest_ ? std::max<std::uint64_t>(*highest_, d->step) : d->step;
       } catch (const services::DecisionLogError&) {

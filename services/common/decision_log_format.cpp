@@ -79,7 +79,8 @@ ordered_json to_json(const LogDecision& d) {
   if (!d.fallback) j["belief_replica"] = nullable(d.belief_replica);
   j["belief_digest"] = hex_or_null(d.belief_digest);
   ordered_json digests = ordered_json::object();
-  for (const auto& [replica, digest] : d.digests) digests[std::to_string(replica)] = hex_digest(digest);
+  for (const auto& [replica, digest] : d.digests)
+    digests[std::to_string(replica)] = hex_digest(digest);
   j["digests"] = std::move(digests);
   if (d.belief_safety_violations) {
     j["belief_safety_violations"] = *d.belief_safety_violations;
@@ -96,9 +97,12 @@ ordered_json to_json(const LogResume& r) {
 }
 
 ordered_json to_json(const LogAgentLost& e) {
-  return {{"event", "agent_lost"},        {"agent", e.agent},
-          {"step", e.step},               {"silent_ms", e.silent_ms},
-          {"stalled_ms", e.stalled_ms},   {"alive_writers", e.alive_writers},
+  return {{"event", "agent_lost"},
+          {"agent", e.agent},
+          {"step", e.step},
+          {"silent_ms", e.silent_ms},
+          {"stalled_ms", e.stalled_ms},
+          {"alive_writers", e.alive_writers},
           {"alive_writers_peak", e.alive_writers_peak}};
 }
 
@@ -164,9 +168,15 @@ void dump(const ordered_json& j, std::string& out) {
       out += ']';
       return;
     }
-    case ordered_json::value_t::string: out += json_quote(j.get_ref<const std::string&>()); return;
-    case ordered_json::value_t::number_float: out += json_number(j.get<double>()); return;
-    default: out += j.dump(); return;  // null, booleans, integers
+    case ordered_json::value_t::string:
+      out += json_quote(j.get_ref<const std::string&>());
+      return;
+    case ordered_json::value_t::number_float:
+      out += json_number(j.get<double>());
+      return;
+    default:
+      out += j.dump();
+      return;  // null, booleans, integers
   }
 }
 
@@ -181,7 +191,9 @@ class Fields {
   [[noreturn]] void fail(const std::string& detail) const {
     throw DecisionLogError(place_, detail + " in " + kind_);
   }
-  [[noreturn]] void wrong(const std::string& key, const json& v, const std::string& expected) const {
+  [[noreturn]] void wrong(const std::string& key,
+                          const json& v,
+                          const std::string& expected) const {
     fail("\"" + key + "\" is " + v.dump() + ", expected " + expected);
   }
   // nullptr when absent or null.
@@ -212,7 +224,9 @@ class Fields {
     const json* v = get(key);
     return v ? std::optional(as_uint(key, *v, max)) : std::nullopt;
   }
-  std::uint64_t uint_or_zero(const std::string& key) const { return nullable_uint(key).value_or(0); }
+  std::uint64_t uint_or_zero(const std::string& key) const {
+    return nullable_uint(key).value_or(0);
+  }
   std::int64_t int_or_zero(const std::string& key,
                            std::int64_t min = INT64_MIN,
                            std::int64_t max = INT64_MAX) const {
@@ -221,8 +235,9 @@ class Fields {
     if (!v->is_number_integer()) wrong(key, *v, "an integer");
     if (v->is_number_unsigned() && v->get<std::uint64_t>() > static_cast<std::uint64_t>(max))
       wrong(key, *v, "an integer up to " + std::to_string(max));
-    const std::int64_t x = v->is_number_unsigned() ? static_cast<std::int64_t>(v->get<std::uint64_t>())
-                                                   : v->get<std::int64_t>();
+    const std::int64_t x = v->is_number_unsigned()
+                               ? static_cast<std::int64_t>(v->get<std::uint64_t>())
+                               : v->get<std::int64_t>();
     if (x < min || x > max)
       wrong(key, *v, "an integer in " + std::to_string(min) + ".." + std::to_string(max));
     return x;
@@ -331,7 +346,8 @@ LogStart parse_start(const Fields& f) {
 LogDecision parse_decision(const Fields& f) {
   LogDecision d;
   d.step = static_cast<std::uint32_t>(f.uint("step", kMaxU32));
-  if (const auto p = f.nullable_uint("proposed", kMaxU32)) d.proposed = static_cast<std::uint32_t>(*p);
+  if (const auto p = f.nullable_uint("proposed", kMaxU32))
+    d.proposed = static_cast<std::uint32_t>(*p);
   d.source = f.nullable_text("source");
   d.command = static_cast<std::uint32_t>(f.uint("command", kMaxU32));
   d.moves = f.texts("moves");
@@ -362,7 +378,9 @@ LogDecision parse_decision(const Fields& f) {
   return d;
 }
 
-std::uint32_t step_of(const Fields& f) { return static_cast<std::uint32_t>(f.uint("step", kMaxU32)); }
+std::uint32_t step_of(const Fields& f) {
+  return static_cast<std::uint32_t>(f.uint("step", kMaxU32));
+}
 
 }  // namespace
 
@@ -381,13 +399,15 @@ std::optional<FallbackCause> fallback_cause_from_string(std::string_view text) {
 bool latches(FallbackCause cause) {
   switch (cause) {
     case FallbackCause::kLate:
-    case FallbackCause::kLost: return false;  // both end when the input or the agent is back
+    case FallbackCause::kLost:
+      return false;  // both end when the input or the agent is back
+    // One belief that does not fit the model costs its step only, live or resumed alike.
+    case FallbackCause::kBeliefMismatch:
+      return false;
     case FallbackCause::kInconsistent:
     case FallbackCause::kAgentClash:
-    case FallbackCause::kArbiterClash: return true;
-    // The live arbiter falls back for that one step only, but a resumed one has always latched
-    // on it (its reason starts "inconsistent"): kept, failing closed.
-    case FallbackCause::kBeliefMismatch: return true;
+    case FallbackCause::kArbiterClash:
+      return true;
   }
   return true;
 }
@@ -427,7 +447,8 @@ DecisionLogRecord parse_decision_log_line(const std::string& text, const std::st
     e.step = step_of(f);
     e.silent_ms = f.int_or_zero("silent_ms");
     e.stalled_ms = f.int_or_zero("stalled_ms");
-    e.alive_writers = static_cast<std::int32_t>(f.int_or_zero("alive_writers", INT32_MIN, INT32_MAX));
+    e.alive_writers =
+        static_cast<std::int32_t>(f.int_or_zero("alive_writers", INT32_MIN, INT32_MAX));
     e.alive_writers_peak =
         static_cast<std::int32_t>(f.int_or_zero("alive_writers_peak", INT32_MIN, INT32_MAX));
     return e;
@@ -435,7 +456,8 @@ DecisionLogRecord parse_decision_log_line(const std::string& text, const std::st
   if (kind == "agent_back")
     return LogAgentBack{f.text("agent"), step_of(f), f.text_or("evidence", ""),
                         f.text_or("incarnation", "")};
-  if (kind == "agent_clash") return LogAgentClash{f.text("agent"), step_of(f), f.texts("incarnations")};
+  if (kind == "agent_clash")
+    return LogAgentClash{f.text("agent"), step_of(f), f.texts("incarnations")};
   if (kind == "arbiter_clash")
     return LogArbiterClash{step_of(f), f.texts("incarnations"), f.text_or("self", "")};
   if (kind == "end") {

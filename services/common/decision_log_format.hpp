@@ -1,5 +1,6 @@
 // The arbiter's write-ahead decision log (decisions.jsonl): one typed record per kind of line, one
-// writer and one reader. The arbiter, its resume, check-log and the launcher's report all use these.
+// writer and one reader. The arbiter, its resume, check-log and the launcher's report all use
+// these.
 #pragma once
 
 #include <cstdint>
@@ -68,8 +69,8 @@ struct LogDecision {
   std::optional<double> margin;  // of the commanded action; null when it has none
   std::optional<std::uint32_t> belief_replica;
   // Both kinds:
-  std::optional<std::uint64_t> belief_digest;       // the belief decided on
-  std::map<std::uint32_t, std::uint64_t> digests;   // replica → digest heard for the step
+  std::optional<std::uint64_t> belief_digest;             // the belief decided on
+  std::map<std::uint32_t, std::uint64_t> digests;         // replica → digest heard for the step
   std::optional<std::uint64_t> belief_safety_violations;  // the count so far …
   std::optional<std::uint32_t> judged_through;  // … and the beliefs it covers (written with it)
   bool operator==(const LogDecision&) const = default;

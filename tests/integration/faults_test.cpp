@@ -697,10 +697,13 @@ TEST(FaultsInProcess, DecisionLogReadBackChecksEveryLine) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of(start + "\n" + d1 + "\n").find("log:2: error: step 1 where step 0 was expected"),
+  EXPECT_NE(
+      error_of(start + "\n" + d1 + "\n").find("log:2: error: step 1 where step 0 was expected"),
+      std::string::npos);
+  EXPECT_NE(error_of(d0 + "\n").find("log:1: error: the start line must come first"),
             std::string::npos);
-  EXPECT_NE(error_of(d0 + "\n").find("log:1: error: the start line must come first"), std::string::npos);
-  EXPECT_NE(error_of(start + "\nnot json\n").find("log:2: error: not a JSON line"), std::string::npos);
+  EXPECT_NE(error_of(start + "\nnot json\n").find("log:2: error: not a JSON line"),
+            std::string::npos);
   std::string big = d0;
   big.replace(big.find("\"command\":5"), 11, "\"command\":500");
   EXPECT_NE(error_of(start + "\n" + big + "\n").find("joint action 500 out of range"),
@@ -759,8 +762,9 @@ TEST(FaultsInProcess, ResumedLatchComesFromTheLoggedCause) {
   EXPECT_NE(resumed_with(FallbackCause::kInconsistent, "replicas disagreed")
                 .find("(latched: replicas disagreed)"),
             std::string::npos);
-  EXPECT_NE(resumed_with(FallbackCause::kArbiterClash, "two arbiters").find("(latched: two arbiters)"),
-            std::string::npos);
+  EXPECT_NE(
+      resumed_with(FallbackCause::kArbiterClash, "two arbiters").find("(latched: two arbiters)"),
+      std::string::npos);
   // The old prefix test would have latched on this one; the cause says it was only late.
   EXPECT_EQ(resumed_with(FallbackCause::kLate, "inconsistent-looking: late input").find("latched"),
             std::string::npos);

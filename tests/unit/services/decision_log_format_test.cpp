@@ -90,23 +90,26 @@ TEST(DecisionLogFormat, EveryRecordKindRoundTrips) {
   ASSERT_EQ(back.size(), expected.size());
   for (std::size_t i = 0; i < back.size(); ++i) {
     EXPECT_EQ(back[i].line, i + 1);
-    EXPECT_TRUE(back[i].record == expected[i]) << "line " << i + 1 << ": " << to_json_line(expected[i]);
+    EXPECT_TRUE(back[i].record == expected[i])
+        << "line " << i + 1 << ": " << to_json_line(expected[i]);
   }
 }
 
 TEST(DecisionLogFormat, TheBytesAreTheOnesTheArbiterAlwaysWrote) {
   // Field order, 17 significant digits, null for what is not there: as the hand-built lines were.
-  EXPECT_EQ(to_json_line(fallback_decision()),
-            R"({"step":8,"proposed":null,"source":null,"command":0,"moves":["stay","stay"],)"
-            R"("fallback":true,"filtered":true,"feasible":null,)"
-            R"("reason":"late: the belief of step 8 did not arrive within 5000 ms","cause":"late",)"
-            R"("belief_digest":null,"digests":{},"belief_safety_violations":3,"judged_through":null})");
+  EXPECT_EQ(
+      to_json_line(fallback_decision()),
+      R"({"step":8,"proposed":null,"source":null,"command":0,"moves":["stay","stay"],)"
+      R"("fallback":true,"filtered":true,"feasible":null,)"
+      R"("reason":"late: the belief of step 8 did not arrive within 5000 ms","cause":"late",)"
+      R"("belief_digest":null,"digests":{},"belief_safety_violations":3,"judged_through":null})");
   LogDecision d = checked_decision();
   d.h = {0.1};
   d.margin.reset();
   const std::string line = to_json_line(d);
-  EXPECT_NE(line.find(R"("h":[0.10000000000000001],"h_min":-2.4999999999999999e-17,"margin":null,)"),
-            std::string::npos)
+  EXPECT_NE(
+      line.find(R"("h":[0.10000000000000001],"h_min":-2.4999999999999999e-17,"margin":null,)"),
+      std::string::npos)
       << line;
   EXPECT_NE(line.find(R"("digests":{"0":"00ff00ff00ff00ff","1":"00ff00ff00ff00ff"})"),
             std::string::npos)
@@ -140,7 +143,8 @@ TEST(DecisionLogFormat, AMalformedLineOfEachKindNamesTheLineAndTheField) {
       {R"({"step":3,"command":1,"belief_digest":"xyz"})",
        R"(decisions.jsonl:4: error: "belief_digest" is "xyz", expected 16 hex digits in a decision line)"},
       {R"({"step":3,"command":1,"fallback":true,"cause":"tired"})",
-       "decisions.jsonl:4: error: \"cause\" is \"tired\", expected one of late, lost, inconsistent, "
+       "decisions.jsonl:4: error: \"cause\" is \"tired\", expected one of late, lost, "
+       "inconsistent, "
        "belief_mismatch, agent_clash, arbiter_clash in a decision line"},
       {R"({"step":3,"command":1,"h":[0.1,"x"]})",
        R"(decisions.jsonl:4: error: "h" is [0.1,"x"], expected an array of numbers in a decision line)"},
@@ -175,7 +179,8 @@ TEST(DecisionLogFormat, AnUnknownEventKindIsAnError) {
 }
 
 TEST(DecisionLogFormat, TheReaderNamesTheLineOfTheFirstBadOne) {
-  std::istringstream in(to_json_line(every_kind()[0]) + "\n\n" + R"({"step":0,"command":-2})" + "\n");
+  std::istringstream in(to_json_line(every_kind()[0]) + "\n\n" + R"({"step":0,"command":-2})" +
+                        "\n");
   try {
     (void)read_decision_log(in, "run/decisions.jsonl");
     FAIL() << "a bad line was read";
@@ -195,6 +200,7 @@ TEST(DecisionLogFormat, TheCauseHasItsTextAndSaysWhetherItLatches) {
   EXPECT_FALSE(fallback_cause_from_string("inconsistent: replicas disagree"));
   EXPECT_FALSE(latches(FallbackCause::kLate));
   EXPECT_FALSE(latches(FallbackCause::kLost));
+  EXPECT_FALSE(latches(FallbackCause::kBeliefMismatch));  // as the live arbiter: that step only
   EXPECT_TRUE(latches(FallbackCause::kInconsistent));
   EXPECT_TRUE(latches(FallbackCause::kAgentClash));
   EXPECT_TRUE(latches(FallbackCause::kArbiterClash));
