@@ -112,17 +112,18 @@ TEST(ProcessGroup, KillEndsOneMemberAndLeavesTheOthers) {
 }
 
 TEST(ProcessGroup, StopTermsTheGroupAndKillsWhatIgnoresSigterm) {
-  const fs::path stubborn_log = scratch("stubborn.log");
+  const fs::path term_ignored_log = scratch("ignores-term.log");
   ProcessGroup g;
-  ASSERT_EQ(g.start("stubborn", sh("trap '' TERM; echo ready; sleep 30"), stubborn_log), "");
+  ASSERT_EQ(g.start("ignores-term", sh("trap '' TERM; echo ready; sleep 30"), term_ignored_log),
+            "");
   ASSERT_EQ(g.start("polite", {"/bin/sleep", "30"}, scratch("polite.log")), "");
-  ASSERT_TRUE(log_holds(stubborn_log, "ready"));  // SIGTERM is ignored from here on
+  ASSERT_TRUE(log_holds(term_ignored_log, "ready"));  // SIGTERM is ignored from here on
   const auto before = Clock::now();
   g.stop(300ms);
   EXPECT_GE(Clock::now() - before, 300ms);  // it had its grace period
   EXPECT_LT(Clock::now() - before, 10s);
   EXPECT_EQ(g.member("polite").exit, 128 + SIGTERM);
-  EXPECT_EQ(g.member("stubborn").exit, 128 + SIGKILL);
+  EXPECT_EQ(g.member("ignores-term").exit, 128 + SIGKILL);
   EXPECT_TRUE(g.all_exited());
 }
 
