@@ -1087,7 +1087,8 @@ int main(int argc, char** argv) {
   if (!g_settings.out.empty()) {
     std::ofstream out(g_settings.out);
     out << "# Per-step latency of the distributed mission\n\n"
-        << "Measured by `bench/step_latency.sh` (bench/step_latency_bench.cpp); docs/design.md §4's "
+        << "Measured by `bench/step_latency.sh` (bench/step_latency_bench.cpp); docs/design.md "
+           "§4's "
            "target: p50 within 4× the "
            "ddsperf round trip (the pipeline has four one-way hops).\n\n"
         << t;

@@ -52,8 +52,8 @@ int main(int argc, char** argv) {
     options.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
     // A ready heartbeat proves the heartbeat topic matched between that process and the world, not
     // that every agent's observation writer matched every replica (Fast DDS ↔ Cyclone DDS matching
-    // takes 1.5–4.5 s, docs/design.md §4): at 500 ms a standby replica of a mixed run sometimes missed step
-    // 0's observations and could never form a belief.
+    // takes 1.5–4.5 s, docs/design.md §4): at 500 ms a standby replica of a mixed run sometimes
+    // missed step 0's observations and could never form a belief.
     options.settle = std::chrono::milliseconds(2000);
     options.end_handshake = std::chrono::milliseconds(5000);
     for (const std::string& name : model->agent_names()) options.expect.insert("agent-" + name);

@@ -83,8 +83,8 @@ class WorldNode final : public services::Node {
   WorldOptions options_;
   transport::Transport& transport_;
   std::unique_ptr<sim::MissionTruth> truth_;
-  std::string mine_;               // this mission's identity, hex
-  services::MissionGate gate_;     // the status lines of this mission
+  std::string mine_;                                         // this mission's identity, hex
+  services::MissionGate gate_;                               // the status lines of this mission
   std::set<std::pair<std::string, std::uint64_t>> refused_;  // (process, its mission): logged once
   std::set<std::string> ready_;
   bool started_ = false;

@@ -15,8 +15,11 @@ namespace {
   throw TransportError("QoS file " + path + ": " + why);
 }
 
-bool parse_bool_choice(const std::string& path, const std::string& attr, const std::string& value,
-                       const char* yes, const char* no) {
+bool parse_bool_choice(const std::string& path,
+                       const std::string& attr,
+                       const std::string& value,
+                       const char* yes,
+                       const char* no) {
   if (value == yes) return true;
   if (value == no) return false;
   fail(path, attr + "=\"" + value + "\": expected " + yes + " or " + no);
@@ -33,7 +36,9 @@ std::int64_t parse_ms(const std::string& path, const std::string& attr, const st
   fail(path, attr + "=\"" + value + "\": expected a positive number of milliseconds or infinite");
 }
 
-std::int32_t parse_count(const std::string& path, const std::string& attr, const std::string& value) {
+std::int32_t parse_count(const std::string& path,
+                         const std::string& attr,
+                         const std::string& value) {
   try {
     std::size_t used = 0;
     const long long n = std::stoll(value, &used);
@@ -58,7 +63,8 @@ std::string cut_section(std::string& text, const std::string& tag) {
 
 TopicQos parse_topic(const std::string& path, const std::string& attrs, TopicQos q) {
   static const std::regex attr_re(R"re(([a-z_]+)\s*=\s*"([^"]*)")re");
-  for (auto it = std::sregex_iterator(attrs.begin(), attrs.end(), attr_re); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(attrs.begin(), attrs.end(), attr_re);
+       it != std::sregex_iterator(); ++it) {
     const std::string key = (*it)[1];
     const std::string value = (*it)[2];
     if (key == "name") continue;
@@ -97,10 +103,10 @@ TopicQos default_qos(Topic t) {
     q.transient_local = true;
   // A late joiner needs the clock's newest samples only: the open step or the end, and refusals.
   if (t == Topic::kClock) q.late_joiner_depth = 16;
-  // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not ROS-facing)
-  // request one, since a requested lease would not match ROS 2's infinite-lease writers.
-  // The rest as deploy/qos/cyclonedds.xml (dds_transport_test compares them): the belief owner's 500 ms
-  // lease and deadline hand the topic to the standby ~0.5 s after it dies.
+  // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not
+  // ROS-facing) request one, since a requested lease would not match ROS 2's infinite-lease
+  // writers. The rest as deploy/qos/cyclonedds.xml (dds_transport_test compares them): the belief
+  // owner's 500 ms lease and deadline hand the topic to the standby ~0.5 s after it dies.
   q.lease_ms = 1000;
   if (t == Topic::kBelief) {
     q.exclusive = true;
@@ -133,7 +139,8 @@ CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
   }
   static const std::regex topic_re(R"re(<Topic\s([^>]*)/>)re");
   static const std::regex name_re(R"re(name\s*=\s*"([^"]*)")re");
-  for (auto it = std::sregex_iterator(qos.begin(), qos.end(), topic_re); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(qos.begin(), qos.end(), topic_re);
+       it != std::sregex_iterator(); ++it) {
     const std::string attrs = (*it)[1];
     std::smatch name;
     if (!std::regex_search(attrs, name, name_re)) fail(path, "a <Topic> without a name");
@@ -146,13 +153,15 @@ CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
     if (!known) fail(path, "unknown topic \"" + std::string(name[1]) + "\"");
   }
   if (loopback) {
-    if (loop.empty()) fail(path, "loopback requested but there is no <BeliefguardLoopback> section");
+    if (loop.empty())
+      fail(path, "loopback requested but there is no <BeliefguardLoopback> section");
     // A later <Domain> overrides the earlier one setting by setting, so the loopback pinning wins.
     const std::size_t close = text.rfind("</CycloneDDS>");
     if (close == std::string::npos) fail(path, "no </CycloneDDS>");
     text.insert(close, loop);
   }
-  // Cyclone reads its configuration from a string when it starts with '<': drop the XML declaration.
+  // Cyclone reads its configuration from a string when it starts with '<': drop the XML
+  // declaration.
   if (text.rfind("<?xml", 0) == 0) text.erase(0, text.find("?>") + 2);
   const std::size_t first = text.find('<');
   profile.config = first == std::string::npos ? std::string() : text.substr(first);
@@ -160,11 +169,13 @@ CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
 }
 
 void check_peers(const std::vector<std::string>& peers, bool loopback) {
-  if (!peers.empty() && loopback) throw TransportError("discovery peers and loopback exclude each other");
+  if (!peers.empty() && loopback)
+    throw TransportError("discovery peers and loopback exclude each other");
   for (const std::string& p : peers) {
     in_addr a{};
     if (inet_pton(AF_INET, p.c_str(), &a) != 1)
-      throw TransportError("discovery peer \"" + p + "\": expected an IPv4 address such as 10.77.0.10");
+      throw TransportError("discovery peer \"" + p +
+                           "\": expected an IPv4 address such as 10.77.0.10");
   }
 }
 
@@ -173,13 +184,17 @@ std::string with_cyclone_peers(std::string config, const std::vector<std::string
   // Without multicast a participant must have a participant index, so peers know which ports to try
   // (the same ports Fast DDS's initial peers cover: participant ids 0..40).
   std::string domain =
-      "<Domain id=\"any\"><General><AllowMulticast>false</AllowMulticast></General><Discovery><Peers>";
+      "<Domain "
+      "id=\"any\"><General><AllowMulticast>false</AllowMulticast></General><Discovery><Peers>";
   for (const std::string& p : peers) domain += "<Peer address=\"" + p + "\"/>";
-  domain += "</Peers><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-            "</Discovery></Domain>";
+  domain +=
+      "</Peers><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</"
+      "MaxAutoParticipantIndex>"
+      "</Discovery></Domain>";
   if (config.empty()) return "<CycloneDDS>" + domain + "</CycloneDDS>";
   const std::size_t close = config.rfind("</CycloneDDS>");
-  if (close == std::string::npos) throw TransportError("Cyclone DDS configuration without </CycloneDDS>");
+  if (close == std::string::npos)
+    throw TransportError("Cyclone DDS configuration without </CycloneDDS>");
   config.insert(close, domain);
   return config;
 }

@@ -155,7 +155,7 @@ class ArbiterService final : public Node {
   std::optional<Clock::time_point>
       first_started_;                            // when this arbiter first saw the mission running
   std::optional<std::uint32_t> judged_through_;  // resumed: beliefs up to here were counted already
-  Heartbeat heartbeat_;  // agents tell one arbiter from two by it
+  Heartbeat heartbeat_;                          // agents tell one arbiter from two by it
   MissionGate gate_;
   bool arbiter_clash_ = false;  // another live arbiter was heard (latched)
 };

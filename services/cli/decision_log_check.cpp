@@ -26,16 +26,20 @@ struct LoggedStep {
   std::uint64_t line = 0;
 };
 
-std::string where(const std::string& file, std::uint64_t line) { return file + ":" + std::to_string(line); }
+std::string where(const std::string& file, std::uint64_t line) {
+  return file + ":" + std::to_string(line);
+}
 
 }  // namespace
 
-DecisionLogAudit audit_decision_log(const std::string& decision_log, const std::string& executed_log) {
+DecisionLogAudit audit_decision_log(const std::string& decision_log,
+                                    const std::string& executed_log) {
   std::ifstream in(decision_log);
   if (!in) throw std::runtime_error(decision_log + ": cannot open the decision log");
   DecisionLogAudit a;
-  std::map<std::uint64_t, LoggedStep> steps;            // step → the first checked decision
-  std::map<std::uint64_t, std::set<std::uint64_t>> ok;  // step → commands shown checked (or fallbacks with a reason)
+  std::map<std::uint64_t, LoggedStep> steps;  // step → the first checked decision
+  std::map<std::uint64_t, std::set<std::uint64_t>>
+      ok;  // step → commands shown checked (or fallbacks with a reason)
   std::uint64_t n = 0;
   for (std::string text; std::getline(in, text);) {
     ++n;
@@ -79,16 +83,18 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log, const std::
     if (const auto seen = steps.find(step); seen != steps.end()) {
       if (seen->second.command != command)
         a.problems.push_back(at + ": step decided twice with different commands (" +
-                             std::to_string(seen->second.command) + " at line " + std::to_string(seen->second.line) +
-                             ", now " + std::to_string(command) + ")");
+                             std::to_string(seen->second.command) + " at line " +
+                             std::to_string(seen->second.line) + ", now " +
+                             std::to_string(command) + ")");
       else
         ++a.relogged;
       continue;
     }
     if (a.last_step && step != *a.last_step + 1 && step > *a.last_step)
-      a.problems.push_back(at + ": steps " + std::to_string(*a.last_step + 1) + ".." + std::to_string(step - 1) +
-                           " were never decided");
-    if (!a.last_step && step != 0) a.problems.push_back(at + ": the first decision is not for step 0");
+      a.problems.push_back(at + ": steps " + std::to_string(*a.last_step + 1) + ".." +
+                           std::to_string(step - 1) + " were never decided");
+    if (!a.last_step && step != 0)
+      a.problems.push_back(at + ": the first decision is not for step 0");
     if (a.last_step && step < *a.last_step)
       a.problems.push_back(at + ": out of order (after step " + std::to_string(*a.last_step) + ")");
     steps[step] = {command, n};
@@ -107,7 +113,8 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log, const std::
       std::uint64_t step = 0, action = 0;
       char extra = 0;
       if (std::sscanf(text.c_str(), "%" SCNu64 " %" SCNu64 " %c", &step, &action, &extra) != 2) {
-        a.problems.push_back(where(executed_log, line) + ": expected \"STEP JOINT_ACTION\", got '" + text + "'");
+        a.problems.push_back(where(executed_log, line) + ": expected \"STEP JOINT_ACTION\", got '" +
+                             text + "'");
         continue;
       }
       ++a.executed_steps;
@@ -142,17 +149,21 @@ int run_check_log(const CheckLogOptions& o, std::ostream& out, std::ostream& err
         << ",\"last_step\":" << (a.last_step ? std::to_string(*a.last_step) : std::string("null"))
         << ",\"fallbacks\":" << a.fallbacks << ",\"relogged\":" << a.relogged
         << ",\"executed_steps\":" << a.executed_steps << ",\"unchecked_commands\":" << a.unchecked
-        << ",\"outcome\":" << (a.outcome ? services::json_quote(*a.outcome) : std::string("null")) << ",\"problems\":[";
-    for (std::size_t i = 0; i < a.problems.size(); ++i) out << (i ? "," : "") << services::json_quote(a.problems[i]);
+        << ",\"outcome\":" << (a.outcome ? services::json_quote(*a.outcome) : std::string("null"))
+        << ",\"problems\":[";
+    for (std::size_t i = 0; i < a.problems.size(); ++i)
+      out << (i ? "," : "") << services::json_quote(a.problems[i]);
     out << "]}\n";
   } else {
     out << log.string() << ": " << a.decisions << " decisions"
-        << (a.last_step ? " (steps 0.." + std::to_string(*a.last_step) + ")" : std::string()) << ", " << a.fallbacks
-        << " fallbacks, " << a.relogged << " re-logged after a restart";
-    if (!executed.empty()) out << "; " << a.executed_steps << " executed steps, " << a.unchecked << " without a check";
+        << (a.last_step ? " (steps 0.." + std::to_string(*a.last_step) + ")" : std::string())
+        << ", " << a.fallbacks << " fallbacks, " << a.relogged << " re-logged after a restart";
+    if (!executed.empty())
+      out << "; " << a.executed_steps << " executed steps, " << a.unchecked << " without a check";
     out << "; outcome " << a.outcome.value_or("none (no end line)") << '\n';
     for (const std::string& p : a.problems) out << "  problem: " << p << '\n';
-    if (a.problems.empty()) out << "  every step decided once, every command checked, replicas agree\n";
+    if (a.problems.empty())
+      out << "  every step decided once, every command checked, replicas agree\n";
   }
   return a.problems.empty() ? kExitOk : kExitFailure;
 }

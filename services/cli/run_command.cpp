@@ -86,7 +86,8 @@ bool valid_options(const RunOptions& o, const LoadedMission& m, std::ostream& er
     return false;
   }
   if (o.world_external && !o.external_agents) {
-    err << "beliefguard run: --world external: the robots sense and act themselves, so they are the "
+    err << "beliefguard run: --world external: the robots sense and act themselves, so they are "
+           "the "
            "agents: add --external-agents (idl/beliefguard/AGENT.md)\n";
     return false;
   }

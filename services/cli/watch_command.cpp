@@ -29,7 +29,8 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
   t.loopback = o.loopback;
   t.qos_file = o.qos;
   if (t.qos_file.empty()) {
-    const std::filesystem::path shipped = std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos" / (o.dds + ".xml");
+    const std::filesystem::path shipped =
+        std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos" / (o.dds + ".xml");
     if (std::filesystem::exists(shipped)) t.qos_file = shipped.string();
   }
   std::unique_ptr<transport::Transport> transport;
@@ -43,7 +44,7 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
   transport->subscribe(transport::Topic::kClock);
 
   std::map<std::uint64_t, std::map<std::uint64_t, std::string>> digests;  // step → replica → digest
-  std::map<std::uint64_t, bool> diverged;                                  // steps already reported
+  std::map<std::uint64_t, bool> diverged;                                 // steps already reported
   std::uint64_t divergences = 0, reports = 0;
   std::optional<Clock::time_point> ended;
   std::string outcome;
@@ -72,11 +73,11 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
         diverged[*step] = true;
         ++divergences;
         if (o.json)
-          out << "{\"event\":\"divergence\",\"step\":" << *step << ",\"replicas\":{\"" << other << "\":\"" << d << "\",\""
-              << *replica << "\":\"" << digest << "\"}}\n";
+          out << "{\"event\":\"divergence\",\"step\":" << *step << ",\"replicas\":{\"" << other
+              << "\":\"" << d << "\",\"" << *replica << "\":\"" << digest << "\"}}\n";
         else
-          out << "DIVERGENCE at step " << *step << ": replica " << other << " published " << d << ", replica "
-              << *replica << " published " << digest << '\n';
+          out << "DIVERGENCE at step " << *step << ": replica " << other << " published " << d
+              << ", replica " << *replica << " published " << digest << '\n';
         out.flush();
       }
     }
@@ -88,16 +89,20 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
     compared += at.size() > 1 ? 1 : 0;
   }
   if (o.json) {
-    out << "{\"event\":\"summary\",\"steps\":" << digests.size() << ",\"steps_compared\":" << compared
-        << ",\"replicas\":" << replicas.size() << ",\"digest_reports\":" << reports << ",\"divergences\":" << divergences
-        << ",\"outcome\":" << (outcome.empty() ? std::string("null") : services::json_quote(outcome)) << "}\n";
+    out << "{\"event\":\"summary\",\"steps\":" << digests.size()
+        << ",\"steps_compared\":" << compared << ",\"replicas\":" << replicas.size()
+        << ",\"digest_reports\":" << reports << ",\"divergences\":" << divergences
+        << ",\"outcome\":"
+        << (outcome.empty() ? std::string("null") : services::json_quote(outcome)) << "}\n";
   } else {
-    out << "watched " << digests.size() << " steps from " << replicas.size() << " replicas (" << compared
-        << " steps published by two or more): "
-        << (divergences == 0 ? std::string("replicas agree") : std::to_string(divergences) + " divergent steps")
+    out << "watched " << digests.size() << " steps from " << replicas.size() << " replicas ("
+        << compared << " steps published by two or more): "
+        << (divergences == 0 ? std::string("replicas agree")
+                             : std::to_string(divergences) + " divergent steps")
         << (outcome.empty() ? std::string() : "; mission ended: " + outcome) << '\n';
   }
-  if (reports == 0) err << "beliefguard watch: no belief digest heard on domain " << o.domain << '\n';
+  if (reports == 0)
+    err << "beliefguard watch: no belief digest heard on domain " << o.domain << '\n';
   return divergences == 0 && reports > 0 ? kExitOk : kExitFailure;
 }
 

@@ -1,7 +1,7 @@
 // `beliefguard run` as a user drives it: faults injected with --fault, a fault that never fires,
 // a bad spec, Ctrl-C stopping every process; `beliefguard watch` beside a run and against a
-// replica that publishes a wrong digest; the executed log after a kill of the world (each test its own
-// DDS domain id, 180–188; 187 and 189 are the soaks).
+// replica that publishes a wrong digest; the executed log after a kill of the world (each test its
+// own DDS domain id, 180–188; 187 and 189 are the soaks).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -28,7 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-const std::string kScenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
+const std::string kScenario =
+    std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 
 std::map<std::string, pid_t> read_pids(const fs::path& file) {
   std::map<std::string, pid_t> pids;
@@ -55,10 +56,11 @@ TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
   const fs::path out = testing::scratch_dir() / "kill-standby";
-  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) +
-                                               " --dds cyclonedds --domain 180 --replicas 2 --fault kill:belief-1@step=5"
-                                               " --step-timeout-ms 30000 --timeout 120 --json --out " +
-                                               out.string());
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + kScenario + " --seed " + std::to_string(seed) +
+                       " --dds cyclonedds --domain 180 --replicas 2 --fault kill:belief-1@step=5"
+                       " --step-timeout-ms 30000 --timeout 120 --json --out " +
+                       out.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json last = run.lines().back();
   EXPECT_EQ(last["outcome"], sim::to_string(ref.outcome));
@@ -86,15 +88,16 @@ TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
 }
 
 TEST(Launcher, TheExecutedLogSurvivesAKillOfTheWorld) {
-  // The world writes executed.txt as it executes each step (flushed), not at exit: killed with -9 it
-  // leaves every step it executed, in order, each the command the decision log holds for that step.
-  // The soak scenario: long enough that the kill lands mid-mission (subt-12x12's 27 steps take less
-  // than the launcher's 50 ms poll).
+  // The world writes executed.txt as it executes each step (flushed), not at exit: killed with -9
+  // it leaves every step it executed, in order, each the command the decision log holds for that
+  // step. The soak scenario: long enough that the kill lands mid-mission (subt-12x12's 27 steps
+  // take less than the launcher's 50 ms poll).
   const fs::path out = testing::scratch_dir() / "kill-world";
-  const testing::CliRun run = testing::run_cli("run --scenario " + std::string(BELIEFGUARD_SOURCE_DIR) +
-                                               "/deploy/scenarios/soak-12x12.yaml --seed 4 --dds fastdds --domain 188"
-                                               " --fault kill:world@step=1000 --step-timeout-ms 1000 --timeout 120 --out " +
-                                               out.string());
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + std::string(BELIEFGUARD_SOURCE_DIR) +
+                       "/deploy/scenarios/soak-12x12.yaml --seed 4 --dds fastdds --domain 188"
+                       " --fault kill:world@step=1000 --step-timeout-ms 1000 --timeout 120 --out " +
+                       out.string());
   EXPECT_EQ(run.exit_code, 1) << "a mission without its world has no outcome: " << run.err;
   const std::vector<nlohmann::json> d = decisions(out / "decisions.jsonl");
   std::ifstream in(out / "executed.txt");
@@ -110,24 +113,29 @@ TEST(Launcher, TheExecutedLogSurvivesAKillOfTheWorld) {
 
 TEST(Launcher, AFaultThatNeverFiresFailsTheRun) {
   const fs::path out = testing::scratch_dir() / "never-fires";
-  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario +
-                                               " --seed 3 --dds cyclonedds --domain 181 --replicas 2"
-                                               " --fault kill:belief-1@step=100000 --timeout 120 --json --out " +
-                                               out.string());
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + kScenario +
+                       " --seed 3 --dds cyclonedds --domain 181 --replicas 2"
+                       " --fault kill:belief-1@step=100000 --timeout 120 --json --out " +
+                       out.string());
   EXPECT_EQ(run.exit_code, 1) << run.err;
-  EXPECT_NE(run.err.find("fault kill:belief-1@step=100000 never fired"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("fault kill:belief-1@step=100000 never fired"), std::string::npos)
+      << run.err;
   EXPECT_EQ(run.lines().back()["outcome"], "success");
 }
 
 TEST(Launcher, ABadFaultSpecStartsNothing) {
   const fs::path out = testing::scratch_dir() / "bad-spec";
   const testing::CliRun run =
-      testing::run_cli("run --scenario " + kScenario + " --domain 182 --fault kill:belief-9@step=1 --out " + out.string());
+      testing::run_cli("run --scenario " + kScenario +
+                       " --domain 182 --fault kill:belief-9@step=1 --out " + out.string());
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("--fault kill:belief-9@step=1: no process 'belief-9'"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("--fault kill:belief-9@step=1: no process 'belief-9'"), std::string::npos)
+      << run.err;
   EXPECT_FALSE(fs::exists(out / "pids.txt"));
   const testing::CliRun world =
-      testing::run_cli("run --scenario " + kScenario + " --domain 182 --fault start:world@step=1 --out " + out.string());
+      testing::run_cli("run --scenario " + kScenario +
+                       " --domain 182 --fault start:world@step=1 --out " + out.string());
   EXPECT_EQ(world.exit_code, 2);
   EXPECT_NE(world.err.find("the world opens the mission"), std::string::npos) << world.err;
 }
@@ -138,9 +146,22 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
   const fs::path out = testing::scratch_dir() / "ctrl-c";
   fs::create_directories(out);
   const fs::path err_file = out / "launcher.err";
-  std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "run",      "--scenario", kScenario, "--seed",  "7",
-                                "--dds",              "fastdds",  "--domain",   "183",     "--fault", "kill:agent-uav@step=2",
-                                "--timeout",          "120",      "--out",      out.string()};
+  std::vector<std::string> args{BELIEFGUARD_CLI_PATH,
+                                "run",
+                                "--scenario",
+                                kScenario,
+                                "--seed",
+                                "7",
+                                "--dds",
+                                "fastdds",
+                                "--domain",
+                                "183",
+                                "--fault",
+                                "kill:agent-uav@step=2",
+                                "--timeout",
+                                "120",
+                                "--out",
+                                out.string()};
   // The launcher's stdout (its report) joins its stderr in the file: only stderr is read.
   services::ProcessGroup launcher;
   ASSERT_EQ(launcher.start("launcher", args, err_file), "");
@@ -171,7 +192,8 @@ TEST(Launcher, CtrlCStopsEveryProcess) {
 void start_watch(services::ProcessGroup& group,
                  const std::vector<std::string>& extra,
                  const fs::path& out_file) {
-  std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "watch", "--dds", "cyclonedds", "--loopback", "--json"};
+  std::vector<std::string> args{BELIEFGUARD_CLI_PATH, "watch",      "--dds",
+                                "cyclonedds",         "--loopback", "--json"};
   args.insert(args.end(), extra.begin(), extra.end());
   services::ProcessGroup::StartOptions stdout_only;
   stdout_only.stderr_to_log = false;
@@ -198,10 +220,11 @@ TEST(Watch, FollowsEveryReplicasDigestOfARealRun) {
   fs::create_directories(dir);
   services::ProcessGroup watch;
   start_watch(watch, {"--domain", "184"}, dir / "watch.out");
-  const testing::CliRun run = testing::run_cli("run --scenario " + kScenario +
-                                               " --seed 7 --dds cyclonedds --domain 184 --replicas 2 --timeout 120"
-                                               " --step-timeout-ms 30000 --out " +
-                                               (dir / "run").string());
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + kScenario +
+                       " --seed 7 --dds cyclonedds --domain 184 --replicas 2 --timeout 120"
+                       " --step-timeout-ms 30000 --out " +
+                       (dir / "run").string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(wait_exit(watch), 0);
   const std::vector<nlohmann::json> lines = json_lines(dir / "watch.out");
@@ -223,11 +246,12 @@ TEST(Watch, NamesTheStepWhereAReplicaPublishesADifferentDigest) {
   o.loopback = true;
   auto t = transport::make_transport("cyclonedds", o);
   auto digest = [&](int replica, int step, const std::string& d) {
-    t->publish(transport::StatusMsg{services::format_status({{"process", "belief-" + std::to_string(replica)},
-                                                              {"event", "belief"},
-                                                              {"replica", std::to_string(replica)},
-                                                              {"step", std::to_string(step)},
-                                                              {"digest", d}})});
+    t->publish(transport::StatusMsg{
+        services::format_status({{"process", "belief-" + std::to_string(replica)},
+                                 {"event", "belief"},
+                                 {"replica", std::to_string(replica)},
+                                 {"step", std::to_string(step)},
+                                 {"digest", d}})});
   };
   digest(0, 0, "00000000000000aa");
   digest(1, 0, "00000000000000aa");

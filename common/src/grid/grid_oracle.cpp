@@ -16,10 +16,11 @@ using Mask = std::uint32_t;  // over a carrier reading's cells: at most 9 (r and
 
 void check_belief(const GridModel& model, const GridBelief& b, const char* what) {
   const auto n = static_cast<Eigen::Index>(model.map().num_cells());
-  bool ok = b.position.size() == model.num_robots() && b.habitable.size() == n &&
-            b.sample.size() == n;
+  bool ok =
+      b.position.size() == model.num_robots() && b.habitable.size() == n && b.sample.size() == n;
   for (const Eigen::VectorXd& p : b.position) ok = ok && p.size() == n;
-  if (!ok) throw std::invalid_argument(std::string("GridOracle: ") + what + " does not fit the model");
+  if (!ok)
+    throw std::invalid_argument(std::string("GridOracle: ") + what + " does not fit the model");
 }
 
 // Keeps the inclusion-maximal masks: covering more cells only lowers the worst case (each extra
@@ -265,8 +266,10 @@ void GridOracle::build_worst_case(std::size_t k) {
         double total = 0.0;
         for (std::size_t c = first; c < candidates.size(); ++c) {
           const Cell x = candidates[c];
-          if (used[c] || model_.sample_footprint(carrier, x) != model_.sample_footprint(carrier, rep) ||
-              model_.habitability_footprint(carrier, x) != model_.habitability_footprint(carrier, rep))
+          if (used[c] ||
+              model_.sample_footprint(carrier, x) != model_.sample_footprint(carrier, rep) ||
+              model_.habitability_footprint(carrier, x) !=
+                  model_.habitability_footprint(carrier, rep))
             continue;
           used[c] = 1;
           const double p = predicted[x] * model_.position_likelihood(r, x);

@@ -24,14 +24,16 @@ constexpr std::size_t kMaxAgents = 64;
 constexpr std::size_t kMaxStates = 1'000'000;
 constexpr std::size_t kMaxChoices = 100'000;  // actions or observations of one agent
 constexpr std::size_t kMaxJoint = 1'000'000;  // joint actions or joint observations
-// The builder keeps per-(state, joint action) bookkeeping and a dense |Q|×|A| reward: bound that product
-// (and |Z|·|A| for the observation matrices) so memory stays in the low hundreds of MB at worst.
+// The builder keeps per-(state, joint action) bookkeeping and a dense |Q|×|A| reward: bound that
+// product (and |Z|·|A| for the observation matrices) so memory stays in the low hundreds of MB at
+// worst.
 constexpr std::size_t kMaxPairs = 4'000'000;
 
 constexpr std::size_t kAny = ModelBuilder::kAny;
 
 constexpr const char* kPreambleOrder =
-    "(the preamble is agents, discount, values, states, start, actions, observations, in this order)";
+    "(the preamble is agents, discount, values, states, start, actions, observations, in this "
+    "order)";
 
 struct Token {
   std::string_view text;
@@ -51,10 +53,13 @@ bool is_digit(char c) { return c >= '0' && c <= '9'; }
 // MADP identifiers: a letter, then letters, digits, '-' and '_'.
 bool is_identifier(std::string_view s) {
   if (s.empty() || !is_alpha(s.front())) return false;
-  return std::all_of(s.begin() + 1, s.end(), [](char c) { return is_alpha(c) || is_digit(c) || c == '-' || c == '_'; });
+  return std::all_of(s.begin() + 1, s.end(),
+                     [](char c) { return is_alpha(c) || is_digit(c) || c == '-' || c == '_'; });
 }
 
-int clamp_int(std::size_t v) { return v > static_cast<std::size_t>(INT_MAX) ? INT_MAX : static_cast<int>(v); }
+int clamp_int(std::size_t v) {
+  return v > static_cast<std::size_t>(INT_MAX) ? INT_MAX : static_cast<int>(v);
+}
 
 // A token as it appears in a message: quoted, non-printable bytes escaped, long tokens cut.
 std::string describe(std::string_view token) {
@@ -102,7 +107,8 @@ class LineReader {
   SourceLocation end_location() const {
     const std::size_t last_newline = text_.rfind('\n');
     std::size_t lines = 1 + static_cast<std::size_t>(std::count(text_.begin(), text_.end(), '\n'));
-    const std::size_t column = last_newline == std::string_view::npos ? text_.size() + 1 : text_.size() - last_newline;
+    const std::size_t column =
+        last_newline == std::string_view::npos ? text_.size() + 1 : text_.size() - last_newline;
     return {clamp_int(lines), clamp_int(column)};
   }
 
@@ -169,7 +175,8 @@ struct JointPattern {
       return;
     }
     const bool any = std::find(parts.begin(), parts.end(), kAny) != parts.end();
-    const bool all_any = std::all_of(parts.begin(), parts.end(), [](std::size_t p) { return p == kAny; });
+    const bool all_any =
+        std::all_of(parts.begin(), parts.end(), [](std::size_t p) { return p == kAny; });
     if (all_any) {
       fn(kAny);
       return;
@@ -226,7 +233,9 @@ class DpomdpParser {
   [[noreturn]] void fail(SourceLocation where, const std::string& message) const {
     throw_input_error(file_, where, message);
   }
-  [[noreturn]] void fail_at(const Line& line, const Token& token, const std::string& message) const {
+  [[noreturn]] void fail_at(const Line& line,
+                            const Token& token,
+                            const std::string& message) const {
     fail({line.number, token.column}, message);
   }
   [[noreturn]] void fail_end_of_line(const Line& line, const std::string& expected) const {
@@ -247,10 +256,12 @@ class DpomdpParser {
     const Token& first = line->tokens[0];
     if (first.text != keyword) fail_at(*line, first, expected + ", found " + describe(first.text));
     if (keyword != "start") {
-      if (line->tokens.size() < 2) fail_end_of_line(*line, "expected ':' after '" + std::string(keyword) + "'");
+      if (line->tokens.size() < 2)
+        fail_end_of_line(*line, "expected ':' after '" + std::string(keyword) + "'");
       if (line->tokens[1].text != ":")
         fail_at(*line, line->tokens[1],
-                "expected ':' after '" + std::string(keyword) + "', found " + describe(line->tokens[1].text));
+                "expected ':' after '" + std::string(keyword) + "', found " +
+                    describe(line->tokens[1].text));
     }
     return *line;
   }
@@ -262,15 +273,20 @@ class DpomdpParser {
                   std::size_t limit,
                   NameTable& out) {
     const std::vector<Token>& tokens = line.tokens;
-    if (first >= tokens.size()) fail_end_of_line(line, "expected the number of " + what + "s or their names");
+    if (first >= tokens.size())
+      fail_end_of_line(line, "expected the number of " + what + "s or their names");
     const Token& head = tokens[first];
     if (tokens.size() == first + 1 && is_digit(head.text.front())) {
       const std::optional<std::size_t> n = io::parse_index(head.text);
-      if (!n) fail_at(line, head, "expected the number of " + what + "s (a whole number), found " + describe(head.text));
+      if (!n)
+        fail_at(
+            line, head,
+            "expected the number of " + what + "s (a whole number), found " + describe(head.text));
       if (*n == 0) fail_at(line, head, "expected at least one " + what + ", found 0");
       if (*n > limit)
         fail_at(line, head,
-                "expected at most " + std::to_string(limit) + " " + what + "s, found " + describe(head.text));
+                "expected at most " + std::to_string(limit) + " " + what + "s, found " +
+                    describe(head.text));
       out.names.reserve(*n);
       for (std::size_t i = 0; i < *n; ++i) out.names.push_back(std::to_string(i));
       return;
@@ -283,11 +299,13 @@ class DpomdpParser {
       const Token& t = tokens[i];
       if (!is_identifier(t.text))
         fail_at(line, t,
-                "expected a " + what + " name (a letter followed by letters, digits, '-' or '_'), found " +
+                "expected a " + what +
+                    " name (a letter followed by letters, digits, '-' or '_'), found " +
                     describe(t.text));
       const auto [it, inserted] = out.index.emplace(t.text, out.names.size());
       if (!inserted)
-        fail_at(line, t, "expected distinct " + what + " names, found " + describe(t.text) + " twice");
+        fail_at(line, t,
+                "expected distinct " + what + " names, found " + describe(t.text) + " twice");
       out.names.emplace_back(t.text);
     }
   }
@@ -306,9 +324,13 @@ class DpomdpParser {
 
   // The single number after `keyword:`.
   const Token& single_value(const Line& line, const std::string& what) {
-    if (line.tokens.size() < 3) fail_end_of_line(line, "expected " + what + " after '" + std::string(line.tokens[0].text) + ":'");
+    if (line.tokens.size() < 3)
+      fail_end_of_line(line,
+                       "expected " + what + " after '" + std::string(line.tokens[0].text) + ":'");
     if (line.tokens.size() > 3)
-      fail_at(line, line.tokens[3], "expected the end of the line after " + what + ", found " + describe(line.tokens[3].text));
+      fail_at(line, line.tokens[3],
+              "expected the end of the line after " + what + ", found " +
+                  describe(line.tokens[3].text));
     return line.tokens[2];
   }
 
@@ -317,7 +339,8 @@ class DpomdpParser {
     const Token& t = single_value(line, "the discount factor");
     const std::optional<double> d = io::parse_number(t.text);
     if (!d) fail_at(line, t, "expected the discount factor (a number), found " + describe(t.text));
-    if (!(*d >= 0.0 && *d <= 1.0)) fail_at(line, t, "expected a discount factor in [0, 1], found " + describe(t.text));
+    if (!(*d >= 0.0 && *d <= 1.0))
+      fail_at(line, t, "expected a discount factor in [0, 1], found " + describe(t.text));
     discount_ = *d;
     reader_.consume();
   }
@@ -332,7 +355,8 @@ class DpomdpParser {
     } else if (t.text == "rewards" || t.text == "costs") {
       // Written by some tools (pomdp-solve's ejs examples); the meaning is unambiguous.
       values_ = t.text == "rewards" ? ValueSense::kReward : ValueSense::kCost;
-      warn({line.number, t.column}, "'values: " + std::string(t.text) + "' is not standard; read as 'values: " +
+      warn({line.number, t.column}, "'values: " + std::string(t.text) +
+                                        "' is not standard; read as 'values: " +
                                         std::string(t.text.substr(0, t.text.size() - 1)) + "'");
     } else {
       fail_at(line, t, "expected 'reward' or 'cost' after 'values:', found " + describe(t.text));
@@ -355,7 +379,9 @@ class DpomdpParser {
     }
     if (is_digit(t.text.front())) {
       const std::optional<std::size_t> i = io::parse_index(t.text);
-      if (!i) fail_at(line, t, std::string("expected a ") + role + " name or index, found " + describe(t.text));
+      if (!i)
+        fail_at(line, t,
+                std::string("expected a ") + role + " name or index, found " + describe(t.text));
       if (*i >= states_.names.size())
         fail_at(line, t,
                 std::string(role) + " index " + describe(t.text) + " out of range: expected 0.." +
@@ -364,7 +390,9 @@ class DpomdpParser {
     }
     const auto it = states_.index.find(t.text);
     if (it == states_.index.end())
-      fail_at(line, t, std::string("expected a ") + role + " name or index, found unknown state " + describe(t.text));
+      fail_at(line, t,
+              std::string("expected a ") + role + " name or index, found unknown state " +
+                  describe(t.text));
     return it->second;
   }
 
@@ -376,14 +404,16 @@ class DpomdpParser {
     start_where_ = {line.number, line.tokens[0].column};
     std::size_t first = 1;
     enum class Kind { kPlain, kInclude, kExclude } kind = Kind::kPlain;
-    if (line.tokens.size() > 1 && (line.tokens[1].text == "include" || line.tokens[1].text == "exclude")) {
+    if (line.tokens.size() > 1 &&
+        (line.tokens[1].text == "include" || line.tokens[1].text == "exclude")) {
       kind = line.tokens[1].text == "include" ? Kind::kInclude : Kind::kExclude;
       first = 2;
     }
     if (line.tokens.size() <= first) fail_end_of_line(line, "expected ':' after 'start'");
     if (line.tokens[first].text != ":")
       fail_at(line, line.tokens[first],
-              "expected ':', 'include:' or 'exclude:' after 'start', found " + describe(line.tokens[first].text));
+              "expected ':', 'include:' or 'exclude:' after 'start', found " +
+                  describe(line.tokens[first].text));
     ++first;
 
     if (kind != Kind::kPlain) {
@@ -397,10 +427,13 @@ class DpomdpParser {
       }
       const bool include = kind == Kind::kInclude;
       const std::size_t support = include ? count : n - count;
-      if (support == 0) fail_at(line, line.tokens[0], "'start exclude:' excludes every state: expected at least one left");
+      if (support == 0)
+        fail_at(line, line.tokens[0],
+                "'start exclude:' excludes every state: expected at least one left");
       start_ = Eigen::VectorXd::Zero(nq);
       for (std::size_t q = 0; q < n; ++q)
-        if (listed[q] == include) start_[static_cast<Eigen::Index>(q)] = 1.0 / static_cast<double>(support);
+        if (listed[q] == include)
+          start_[static_cast<Eigen::Index>(q)] = 1.0 / static_cast<double>(support);
       reader_.consume();
       return;
     }
@@ -424,12 +457,14 @@ class DpomdpParser {
         std::size_t filled = 0;
         read_numbers_into_start(line, first, filled);
         if (filled != n)
-          fail_end_of_line(line, "expected " + std::to_string(n) + " start probabilities (one per state), found " +
+          fail_end_of_line(line, "expected " + std::to_string(n) +
+                                     " start probabilities (one per state), found " +
                                      std::to_string(filled) + " and then");
         reader_.consume();
         return;
       }
-      warn(start_where_, "several states after 'start:'; read as 'start include:' (a uniform start over them)");
+      warn(start_where_,
+           "several states after 'start:'; read as 'start include:' (a uniform start over them)");
       std::vector<bool> listed(n, false);
       std::size_t count = 0;
       for (std::size_t i = first; i < line.tokens.size(); ++i) {
@@ -454,7 +489,9 @@ class DpomdpParser {
     if (next == nullptr) fail(reader_.end_location(), expected + ", found end of input");
     if (next->tokens[0].text == "uniform") {
       if (next->tokens.size() > 1)
-        fail_at(*next, next->tokens[1], "expected the end of the line after 'uniform', found " + describe(next->tokens[1].text));
+        fail_at(*next, next->tokens[1],
+                "expected the end of the line after 'uniform', found " +
+                    describe(next->tokens[1].text));
       start_ = Eigen::VectorXd::Constant(nq, 1.0 / static_cast<double>(n));
       reader_.consume();
       return;
@@ -471,18 +508,20 @@ class DpomdpParser {
       reader_.consume();
     }
     if (filled != n)
-      fail(last_end, "expected " + std::to_string(n) + " start probabilities (one per state), found " +
-                         std::to_string(filled));
+      fail(last_end, "expected " + std::to_string(n) +
+                         " start probabilities (one per state), found " + std::to_string(filled));
   }
 
   void read_numbers_into_start(const Line& line, std::size_t first, std::size_t& filled) {
     for (std::size_t i = first; i < line.tokens.size(); ++i) {
       const Token& t = line.tokens[i];
       const std::optional<double> v = io::parse_number(t.text);
-      if (!v) fail_at(line, t, "expected a start probability (a number), found " + describe(t.text));
+      if (!v)
+        fail_at(line, t, "expected a start probability (a number), found " + describe(t.text));
       if (filled >= static_cast<std::size_t>(start_.size()))
         fail_at(line, t,
-                "expected " + std::to_string(start_.size()) + " start probabilities (one per state), found more");
+                "expected " + std::to_string(start_.size()) +
+                    " start probabilities (one per state), found more");
       start_[static_cast<Eigen::Index>(filled++)] = *v;
     }
   }
@@ -494,21 +533,25 @@ class DpomdpParser {
     if (header.tokens.size() > 2)
       fail_at(header, header.tokens[2],
               std::string("expected the ") + keyword + " of agent '" + agents_[0].name +
-                  "' on the next line (one line per agent), found " + describe(header.tokens[2].text));
+                  "' on the next line (one line per agent), found " +
+                  describe(header.tokens[2].text));
     const int header_line = header.number;
     reader_.consume();
     const std::size_t n = agents_.size();
     for (std::size_t k = 0; k < n; ++k) {
       const Line* line = reader_.peek();
-      const std::string expected = "expected " + std::to_string(n) + " lines after '" + keyword + ":' (line " +
-                                   std::to_string(header_line) + "), one per agent, found " + std::to_string(k);
+      const std::string expected = "expected " + std::to_string(n) + " lines after '" + keyword +
+                                   ":' (line " + std::to_string(header_line) +
+                                   "), one per agent, found " + std::to_string(k);
       if (line == nullptr) fail(reader_.end_location(), expected + " before the end of input");
       const std::string_view head = line->tokens[0].text;
       if (head == "observations" || head == "T" || head == "O" || head == "R")
         fail_at(*line, line->tokens[0], expected + " before " + describe(head));
       std::vector<NameTable>& tables = actions ? actions_ : observations_;
-      read_names(*line, 0, std::string(actions ? "action" : "observation") + " of agent '" + agents_[k].name + "'",
-                 kMaxChoices, tables[k]);
+      read_names(
+          *line, 0,
+          std::string(actions ? "action" : "observation") + " of agent '" + agents_[k].name + "'",
+          kMaxChoices, tables[k]);
       if (actions)
         agents_[k].actions = tables[k].names;
       else
@@ -524,7 +567,8 @@ class DpomdpParser {
       for (const AgentSpec& a : agents_) {
         const std::size_t r = actions ? a.actions.size() : a.observations.size();
         if (size > kMaxJoint / r)
-          fail(agents_where_, std::string("model too large: more than ") + std::to_string(kMaxJoint) + " joint " +
+          fail(agents_where_, std::string("model too large: more than ") +
+                                  std::to_string(kMaxJoint) + " joint " +
                                   (actions ? "actions" : "observations"));
         size *= r;
       }
@@ -534,9 +578,10 @@ class DpomdpParser {
     const std::size_t nz = joint_size(false);
     const std::size_t nq = states_.names.size();
     if (nq > kMaxPairs / na || nz > kMaxPairs / na)
-      fail(states_where_, "model too large: " + std::to_string(nq) + " states, " + std::to_string(na) +
-                              " joint actions and " + std::to_string(nz) + " joint observations (|Q|·|A| and |Z|·|A| " +
-                              "must stay below " + std::to_string(kMaxPairs) + ")");
+      fail(states_where_, "model too large: " + std::to_string(nq) + " states, " +
+                              std::to_string(na) + " joint actions and " + std::to_string(nz) +
+                              " joint observations (|Q|·|A| and |Z|·|A| " + "must stay below " +
+                              std::to_string(kMaxPairs) + ")");
     builder_.emplace(file_, agents_, states_.names, states_where_);
   }
 
@@ -559,12 +604,14 @@ class DpomdpParser {
       segments_.push_back(Segment{start, i - start});
       start = i + 1;
     }
-    if (segments_.empty()) fail_end_of_line(line, std::string("expected ") + roles[0] + " after '" +
-                                                    std::string(line.tokens[0].text) + ":'");
+    if (segments_.empty())
+      fail_end_of_line(line, std::string("expected ") + roles[0] + " after '" +
+                                 std::string(line.tokens[0].text) + ":'");
     if (segments_.size() > num_roles) {
       const Segment& extra = segments_[num_roles];
       fail_at(line, line.tokens[extra.begin - 1],
-              std::string("expected the end of the line after ") + roles[num_roles - 1] + ", found ':'");
+              std::string("expected the end of the line after ") + roles[num_roles - 1] +
+                  ", found ':'");
     }
   }
 
@@ -572,7 +619,8 @@ class DpomdpParser {
   std::size_t state_segment(const Line& line, const Segment& s, const char* role) {
     if (s.count > 1)
       fail_at(line, line.tokens[s.begin + 1],
-              std::string("expected ':' after the ") + role + ", found " + describe(line.tokens[s.begin + 1].text));
+              std::string("expected ':' after the ") + role + ", found " +
+                  describe(line.tokens[s.begin + 1].text));
     return resolve_state(line, line.tokens[s.begin], role, true);
   }
 
@@ -584,21 +632,27 @@ class DpomdpParser {
     const std::string whose = std::string(what) + " of agent '" + agents_[agent].name + "'";
     if (is_digit(t.text.front())) {
       const std::optional<std::size_t> i = io::parse_index(t.text);
-      if (!i) fail_at(line, t, "expected an " + whose + " (a name, an index or '*'), found " + describe(t.text));
+      if (!i)
+        fail_at(line, t,
+                "expected an " + whose + " (a name, an index or '*'), found " + describe(t.text));
       if (*i >= table.names.size())
         fail_at(line, t,
-                std::string(what) + " index " + describe(t.text) + " out of range for agent '" + agents_[agent].name +
-                    "': expected 0.." + std::to_string(table.names.size() - 1));
+                std::string(what) + " index " + describe(t.text) + " out of range for agent '" +
+                    agents_[agent].name + "': expected 0.." +
+                    std::to_string(table.names.size() - 1));
       return *i;
     }
     const auto it = table.index.find(t.text);
     if (it == table.index.end())
-      fail_at(line, t, "expected an " + whose + " (a name, an index or '*'), found unknown name " + describe(t.text));
+      fail_at(line, t,
+              "expected an " + whose + " (a name, an index or '*'), found unknown name " +
+                  describe(t.text));
     return it->second;
   }
 
   // A joint action/observation from `count` tokens starting at tokens[begin].
-  void joint_tokens(const Line& line, std::size_t begin, std::size_t count, bool actions, JointPattern& out) {
+  void joint_tokens(
+      const Line& line, std::size_t begin, std::size_t count, bool actions, JointPattern& out) {
     const std::size_t n = agents_.size();
     const JointSpace& space = actions ? builder_->joint_actions() : builder_->joint_observations();
     const char* what = actions ? "joint action" : "joint observation";
@@ -609,15 +663,16 @@ class DpomdpParser {
         out.joint = kAny;
         return;
       }
-      const std::optional<std::size_t> i = is_digit(first.text.front()) ? io::parse_index(first.text) : std::nullopt;
+      const std::optional<std::size_t> i =
+          is_digit(first.text.front()) ? io::parse_index(first.text) : std::nullopt;
       if (!i)
         fail_at(line, first,
                 std::string("expected a ") + what + " (a joint index, '*' or " + std::to_string(n) +
                     " parts, one per agent), found " + describe(first.text));
       if (*i >= space.size())
         fail_at(line, first,
-                std::string(what) + " index " + describe(first.text) + " out of range: expected 0.." +
-                    std::to_string(space.size() - 1));
+                std::string(what) + " index " + describe(first.text) +
+                    " out of range: expected 0.." + std::to_string(space.size() - 1));
       out.joint = *i;
       return;
     }
@@ -627,12 +682,14 @@ class DpomdpParser {
                   " parts, one per agent), found " + std::to_string(count) + " parts");
     out.per_agent = true;
     out.parts.resize(n);
-    for (std::size_t k = 0; k < n; ++k) out.parts[k] = resolve_part(line, line.tokens[begin + k], k, actions);
+    for (std::size_t k = 0; k < n; ++k)
+      out.parts[k] = resolve_part(line, line.tokens[begin + k], k, actions);
   }
 
   double number_token(const Line& line, const Token& t, const char* what) {
     const std::optional<double> v = io::parse_number(t.text);
-    if (!v) fail_at(line, t, std::string("expected ") + what + " (a number), found " + describe(t.text));
+    if (!v)
+      fail_at(line, t, std::string("expected ") + what + " (a number), found " + describe(t.text));
     return *v;
   }
 
@@ -665,14 +722,17 @@ class DpomdpParser {
     const Token& head = line.tokens[0];
     if (head.text != "T" && head.text != "O" && head.text != "R") {
       if (io::parse_number(head.text))
-        fail_at(line, head, "expected 'T:', 'O:' or 'R:', found the number " + describe(head.text) +
-                                " (no entry before it takes a row or matrix, or it has too many rows)");
+        fail_at(line, head,
+                "expected 'T:', 'O:' or 'R:', found the number " + describe(head.text) +
+                    " (no entry before it takes a row or matrix, or it has too many rows)");
       fail_at(line, head, "expected 'T:', 'O:' or 'R:', found " + describe(head.text));
     }
-    if (line.tokens.size() < 2) fail_end_of_line(line, "expected ':' after '" + std::string(head.text) + "'");
+    if (line.tokens.size() < 2)
+      fail_end_of_line(line, "expected ':' after '" + std::string(head.text) + "'");
     if (line.tokens[1].text != ":")
       fail_at(line, line.tokens[1],
-              "expected ':' after '" + std::string(head.text) + "', found " + describe(line.tokens[1].text));
+              "expected ':' after '" + std::string(head.text) + "', found " +
+                  describe(line.tokens[1].text));
     if (head.text == "T")
       parse_transition(line);
     else if (head.text == "O")
@@ -682,7 +742,8 @@ class DpomdpParser {
   }
 
   void parse_transition(const Line& line) {
-    static constexpr const char* kRoles[] = {"a joint action", "a state", "a successor state", "a probability"};
+    static constexpr const char* kRoles[] = {"a joint action", "a state", "a successor state",
+                                             "a probability"};
     split(line, kRoles, 4);
     const Segment& sja = segments_[0];
     joint_tokens(line, sja.begin, sja.count, true, ja_);
@@ -692,16 +753,20 @@ class DpomdpParser {
       reader_.consume();
       const MatrixKind kind = matrix_kind(header, nq, nq, "T", true, true);
       if (kind == MatrixKind::kUniform) {
-        each_ja([&](std::size_t a) { builder_->set_transition(a, kAny, kAny, 1.0 / static_cast<double>(nq), uniform_where_); });
+        each_ja([&](std::size_t a) {
+          builder_->set_transition(a, kAny, kAny, 1.0 / static_cast<double>(nq), uniform_where_);
+        });
       } else if (kind == MatrixKind::kIdentity) {
         each_ja([&](std::size_t a) {
           builder_->set_transition(a, kAny, kAny, 0.0, uniform_where_);
-          for (std::size_t q = 0; q < nq; ++q) builder_->set_transition(a, q, q, 1.0, uniform_where_);
+          for (std::size_t q = 0; q < nq; ++q)
+            builder_->set_transition(a, q, q, 1.0, uniform_where_);
         });
       } else {
-        read_rows(header, nq, nq, "T", "successor state", [&](std::size_t r, std::size_t c, double v, SourceLocation w) {
-          each_ja([&](std::size_t a) { builder_->set_transition(a, r, c, v, w); });
-        });
+        read_rows(header, nq, nq, "T", "successor state",
+                  [&](std::size_t r, std::size_t c, double v, SourceLocation w) {
+                    each_ja([&](std::size_t a) { builder_->set_transition(a, r, c, v, w); });
+                  });
       }
       return;
     }
@@ -711,11 +776,14 @@ class DpomdpParser {
       reader_.consume();
       const MatrixKind kind = matrix_kind(header, 1, nq, "T", true, false);
       if (kind == MatrixKind::kUniform) {
-        each_ja([&](std::size_t a) { builder_->set_transition(a, q, kAny, 1.0 / static_cast<double>(nq), uniform_where_); });
-      } else {
-        read_rows(header, 1, nq, "T", "successor state", [&](std::size_t, std::size_t c, double v, SourceLocation w) {
-          each_ja([&](std::size_t a) { builder_->set_transition(a, q, c, v, w); });
+        each_ja([&](std::size_t a) {
+          builder_->set_transition(a, q, kAny, 1.0 / static_cast<double>(nq), uniform_where_);
         });
+      } else {
+        read_rows(header, 1, nq, "T", "successor state",
+                  [&](std::size_t, std::size_t c, double v, SourceLocation w) {
+                    each_ja([&](std::size_t a) { builder_->set_transition(a, q, c, v, w); });
+                  });
       }
       return;
     }
@@ -723,15 +791,17 @@ class DpomdpParser {
     const std::size_t left = final_number(line, 4, "the probability", p);
     if (left > 1)
       fail_at(line, line.tokens[segments_[2].begin + 1],
-              "expected ':' after the successor state, found " + describe(line.tokens[segments_[2].begin + 1].text));
-    const std::size_t q2 = resolve_state(line, line.tokens[segments_[2].begin], "successor state", true);
+              "expected ':' after the successor state, found " +
+                  describe(line.tokens[segments_[2].begin + 1].text));
+    const std::size_t q2 =
+        resolve_state(line, line.tokens[segments_[2].begin], "successor state", true);
     each_ja([&](std::size_t a) { builder_->set_transition(a, q, q2, p, number_where_); });
     reader_.consume();
   }
 
   void parse_observation(const Line& line) {
-    static constexpr const char* kRoles[] = {"a joint action", "a successor state", "a joint observation",
-                                             "a probability"};
+    static constexpr const char* kRoles[] = {"a joint action", "a successor state",
+                                             "a joint observation", "a probability"};
     split(line, kRoles, 4);
     const Segment& sja = segments_[0];
     joint_tokens(line, sja.begin, sja.count, true, ja_);
@@ -742,11 +812,14 @@ class DpomdpParser {
       reader_.consume();
       const MatrixKind kind = matrix_kind(header, nq, nz, "O", true, false);
       if (kind == MatrixKind::kUniform) {
-        each_ja([&](std::size_t a) { builder_->set_observation(a, kAny, kAny, 1.0 / static_cast<double>(nz), uniform_where_); });
-      } else {
-        read_rows(header, nq, nz, "O", "joint observation", [&](std::size_t r, std::size_t c, double v, SourceLocation w) {
-          each_ja([&](std::size_t a) { builder_->set_observation(a, r, c, v, w); });
+        each_ja([&](std::size_t a) {
+          builder_->set_observation(a, kAny, kAny, 1.0 / static_cast<double>(nz), uniform_where_);
         });
+      } else {
+        read_rows(header, nq, nz, "O", "joint observation",
+                  [&](std::size_t r, std::size_t c, double v, SourceLocation w) {
+                    each_ja([&](std::size_t a) { builder_->set_observation(a, r, c, v, w); });
+                  });
       }
       return;
     }
@@ -756,11 +829,14 @@ class DpomdpParser {
       reader_.consume();
       const MatrixKind kind = matrix_kind(header, 1, nz, "O", true, false);
       if (kind == MatrixKind::kUniform) {
-        each_ja([&](std::size_t a) { builder_->set_observation(a, q2, kAny, 1.0 / static_cast<double>(nz), uniform_where_); });
-      } else {
-        read_rows(header, 1, nz, "O", "joint observation", [&](std::size_t, std::size_t c, double v, SourceLocation w) {
-          each_ja([&](std::size_t a) { builder_->set_observation(a, q2, c, v, w); });
+        each_ja([&](std::size_t a) {
+          builder_->set_observation(a, q2, kAny, 1.0 / static_cast<double>(nz), uniform_where_);
         });
+      } else {
+        read_rows(header, 1, nz, "O", "joint observation",
+                  [&](std::size_t, std::size_t c, double v, SourceLocation w) {
+                    each_ja([&](std::size_t a) { builder_->set_observation(a, q2, c, v, w); });
+                  });
       }
       return;
     }
@@ -768,19 +844,21 @@ class DpomdpParser {
     const std::size_t left = final_number(line, 4, "the probability", p);
     joint_tokens(line, segments_[2].begin, left, false, jo_);
     each_ja([&](std::size_t a) {
-      jo_.for_each(builder_->joint_observations(), [&](std::size_t z) { builder_->set_observation(a, q2, z, p, number_where_); });
+      jo_.for_each(builder_->joint_observations(),
+                   [&](std::size_t z) { builder_->set_observation(a, q2, z, p, number_where_); });
     });
     reader_.consume();
   }
 
   void parse_reward(const Line& line) {
-    static constexpr const char* kRoles[] = {"a joint action", "a state", "a successor state", "a joint observation",
-                                             "a value"};
+    static constexpr const char* kRoles[] = {"a joint action", "a state", "a successor state",
+                                             "a joint observation", "a value"};
     split(line, kRoles, 5);
     const Segment& sja = segments_[0];
     joint_tokens(line, sja.begin, sja.count, true, ja_);
     if (segments_.size() == 1)
-      fail_end_of_line(line, "expected ':' and a state after the joint action (R has no whole-matrix form)");
+      fail_end_of_line(
+          line, "expected ':' and a state after the joint action (R has no whole-matrix form)");
     const std::size_t nq = builder_->num_states();
     const std::size_t nz = builder_->num_joint_observations();
     const SourceLocation where{line.number, head_column(line)};
@@ -789,9 +867,11 @@ class DpomdpParser {
       const int header = line.number;
       reader_.consume();
       matrix_kind(header, nq, nz, "R", false, false);
-      read_rows(header, nq, nz, "R", "joint observation", [&](std::size_t r, std::size_t c, double v, SourceLocation) {
-        add_rewards(1, q, [&](std::size_t a) { builder_->set_reward(a, q, r, c, v, where); });
-      });
+      read_rows(header, nq, nz, "R", "joint observation",
+                [&](std::size_t r, std::size_t c, double v, SourceLocation) {
+                  add_rewards(1, q,
+                              [&](std::size_t a) { builder_->set_reward(a, q, r, c, v, where); });
+                });
       return;
     }
     if (segments_.size() == 3) {  // R: ja : s : s'  + row over joint observations
@@ -799,9 +879,11 @@ class DpomdpParser {
       const int header = line.number;
       reader_.consume();
       matrix_kind(header, 1, nz, "R", false, false);
-      read_rows(header, 1, nz, "R", "joint observation", [&](std::size_t, std::size_t c, double v, SourceLocation) {
-        add_rewards(1, q, [&](std::size_t a) { builder_->set_reward(a, q, q2, c, v, where); });
-      });
+      read_rows(header, 1, nz, "R", "joint observation",
+                [&](std::size_t, std::size_t c, double v, SourceLocation) {
+                  add_rewards(1, q,
+                              [&](std::size_t a) { builder_->set_reward(a, q, q2, c, v, where); });
+                });
       return;
     }
     const std::size_t q2 = state_segment(line, segments_[2], "successor state");
@@ -809,7 +891,8 @@ class DpomdpParser {
     const std::size_t left = final_number(line, 5, "the value", value);
     joint_tokens(line, segments_[3].begin, left, false, jo_);
     add_rewards(jo_.calls(builder_->joint_observations()), q, [&](std::size_t a) {
-      jo_.for_each(builder_->joint_observations(), [&](std::size_t z) { builder_->set_reward(a, q, q2, z, value, number_where_); });
+      jo_.for_each(builder_->joint_observations(),
+                   [&](std::size_t z) { builder_->set_reward(a, q, q2, z, value, number_where_); });
     });
     reader_.consume();
   }
@@ -820,11 +903,16 @@ class DpomdpParser {
 
   // Looks at the line after a row/matrix header: `uniform`, `identity` (consumed), or numbers
   // (left for read_rows).
-  MatrixKind matrix_kind(int header, std::size_t rows, std::size_t cols, const char* what, bool allow_uniform,
+  MatrixKind matrix_kind(int header,
+                         std::size_t rows,
+                         std::size_t cols,
+                         const char* what,
+                         bool allow_uniform,
                          bool allow_identity) {
     const Line* next = reader_.peek();
-    const std::string shape = rows == 1 ? "a row of " + std::to_string(cols) + " numbers"
-                                        : "a " + std::to_string(rows) + "×" + std::to_string(cols) + " matrix";
+    const std::string shape =
+        rows == 1 ? "a row of " + std::to_string(cols) + " numbers"
+                  : "a " + std::to_string(rows) + "×" + std::to_string(cols) + " matrix";
     std::string expected = "expected " + shape;
     if (allow_uniform) expected += allow_identity ? ", 'uniform' or 'identity'" : " or 'uniform'";
     expected += std::string(" for the ") + what + " entry of line " + std::to_string(header);
@@ -835,7 +923,8 @@ class DpomdpParser {
     if (uniform || identity) {
       if (next->tokens.size() > 1)
         fail_at(*next, next->tokens[1],
-                "expected the end of the line after " + describe(t.text) + ", found " + describe(next->tokens[1].text));
+                "expected the end of the line after " + describe(t.text) + ", found " +
+                    describe(next->tokens[1].text));
       uniform_where_ = {next->number, t.column};
       reader_.consume();
       return uniform ? MatrixKind::kUniform : MatrixKind::kIdentity;
@@ -846,26 +935,35 @@ class DpomdpParser {
 
   // Exactly `rows` lines of exactly `cols` numbers; fn(row, col, value, where) for each.
   template <typename Fn>
-  void read_rows(int header, std::size_t rows, std::size_t cols, const char* what, const char* col_word, Fn&& fn) {
+  void read_rows(int header,
+                 std::size_t rows,
+                 std::size_t cols,
+                 const char* what,
+                 const char* col_word,
+                 Fn&& fn) {
     for (std::size_t r = 0; r < rows; ++r) {
       const Line* line = reader_.peek();
-      const std::string expected = "expected " + std::to_string(rows) + (rows == 1 ? " row" : " rows") + " of " +
-                                   std::to_string(cols) + " numbers for the " + what + " entry of line " +
-                                   std::to_string(header) + ", found " + std::to_string(r) + " rows and then ";
+      const std::string expected =
+          "expected " + std::to_string(rows) + (rows == 1 ? " row" : " rows") + " of " +
+          std::to_string(cols) + " numbers for the " + what + " entry of line " +
+          std::to_string(header) + ", found " + std::to_string(r) + " rows and then ";
       if (line == nullptr) fail(reader_.end_location(), expected + "end of input");
-      if (!io::parse_number(line->tokens[0].text)) fail_at(*line, line->tokens[0], expected + describe(line->tokens[0].text));
+      if (!io::parse_number(line->tokens[0].text))
+        fail_at(*line, line->tokens[0], expected + describe(line->tokens[0].text));
       const std::vector<Token>& tokens = line->tokens;
       if (tokens.size() > cols)
         fail_at(*line, tokens[cols],
-                "expected " + std::to_string(cols) + " numbers in this row (one per " + col_word + "), found more");
+                "expected " + std::to_string(cols) + " numbers in this row (one per " + col_word +
+                    "), found more");
       for (std::size_t c = 0; c < tokens.size(); ++c) {
         const std::optional<double> v = io::parse_number(tokens[c].text);
         if (!v) fail_at(*line, tokens[c], "expected a number, found " + describe(tokens[c].text));
         fn(r, c, *v, SourceLocation{line->number, tokens[c].column});
       }
       if (tokens.size() < cols)
-        fail_end_of_line(*line, "expected " + std::to_string(cols) + " numbers in this row (one per " + col_word +
-                                    "), found " + std::to_string(tokens.size()));
+        fail_end_of_line(*line, "expected " + std::to_string(cols) +
+                                    " numbers in this row (one per " + col_word + "), found " +
+                                    std::to_string(tokens.size()));
       reader_.consume();
     }
   }
@@ -883,7 +981,8 @@ class DpomdpParser {
     const std::size_t calls = ja_.calls(builder_->joint_actions());
     const std::size_t room = ModelBuilder::kMaxEntries - reward_rules_;
     if (per_ja > room || calls > room / per_ja)
-      fail(current_where(), "model too large: more than " + std::to_string(ModelBuilder::kMaxEntries) +
+      fail(current_where(), "model too large: more than " +
+                                std::to_string(ModelBuilder::kMaxEntries) +
                                 " reward entries after expanding wildcards");
     reward_rules_ += calls * per_ja;
     each_ja(fn);

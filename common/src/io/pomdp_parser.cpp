@@ -1,5 +1,5 @@
-// Cassandra `.pomdp` reader (docs/design.md §6): free-form tokens into ModelBuilder calls, one agent.
-// Linear in the input, bounded in memory, and every rejection names FILE:LINE:COL.
+// Cassandra `.pomdp` reader (docs/design.md §6): free-form tokens into ModelBuilder calls, one
+// agent. Linear in the input, bounded in memory, and every rejection names FILE:LINE:COL.
 #include <algorithm>
 #include <cstddef>
 #include <initializer_list>
@@ -37,8 +37,9 @@ struct Token {
 };
 
 int clamp_to_int(std::size_t v) {
-  return v > static_cast<std::size_t>(std::numeric_limits<int>::max()) ? std::numeric_limits<int>::max()
-                                                                       : static_cast<int>(v);
+  return v > static_cast<std::size_t>(std::numeric_limits<int>::max())
+             ? std::numeric_limits<int>::max()
+             : static_cast<int>(v);
 }
 
 /// What a diagnostic shows for a token: quoted, shortened (a hostile token may be megabytes).
@@ -60,7 +61,7 @@ std::string describe(const Token& t) {
 /// anything (as in Cassandra's lexer), which keeps name lists and `start: uniform` unambiguous.
 bool is_keyword(std::string_view w) {
   static constexpr std::string_view kKeywords[] = {
-      "discount", "values", "states", "actions", "observations", "start", "include", "exclude",
+      "discount", "values", "states", "actions", "observations", "start",  "include", "exclude",
       "T",        "O",      "R",      "uniform", "identity",     "reward", "cost"};
   return std::find(std::begin(kKeywords), std::end(kKeywords), w) != std::end(kKeywords);
 }
@@ -87,7 +88,9 @@ class Lexer {
     return SourceLocation{clamp_to_int(line_), clamp_to_int(pos_ - line_start_ + 1)};
   }
 
-  static bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+  static bool is_blank(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+  }
 
   void advance() {
     while (pos_ < text_.size()) {
@@ -172,12 +175,14 @@ class PomdpParser {
         continue;
       }
       if (builder_) {
-        if (t.is("discount") || t.is("values") || t.is("states") || t.is("actions") || t.is("observations") ||
-            t.is("start"))
-          fail(t.where, "'" + std::string(t.text) + "' must come before the first T/O/R entry (line " +
+        if (t.is("discount") || t.is("values") || t.is("states") || t.is("actions") ||
+            t.is("observations") || t.is("start"))
+          fail(t.where, "'" + std::string(t.text) +
+                            "' must come before the first T/O/R entry (line " +
                             std::to_string(first_entry_.line) + ")");
-        fail(t.where, "expected an entry 'T:', 'O:' or 'R:', found " + describe(t) +
-                          (looks_like_number(t) ? " (too many numbers in the entry before it?)" : ""));
+        fail(t.where,
+             "expected an entry 'T:', 'O:' or 'R:', found " + describe(t) +
+                 (looks_like_number(t) ? " (too many numbers in the entry before it?)" : ""));
       }
       if (t.is("discount")) {
         parse_discount(t);
@@ -193,7 +198,8 @@ class PomdpParser {
         parse_start(t);
       } else {
         fail(t.where,
-             "expected a preamble item (discount:, values:, states:, actions:, observations:, start:) or an "
+             "expected a preamble item (discount:, values:, states:, actions:, observations:, "
+             "start:) or an "
              "entry (T:, O:, R:), found " +
                  describe(t));
       }
@@ -225,8 +231,8 @@ class PomdpParser {
 
   void check_not_given(const Token& kw, bool given, SourceLocation first) const {
     if (given)
-      fail(kw.where, "'" + std::string(kw.text) + ":' given twice (first at line " + std::to_string(first.line) +
-                         ")");
+      fail(kw.where, "'" + std::string(kw.text) + ":' given twice (first at line " +
+                         std::to_string(first.line) + ")");
   }
 
   double expect_number(const char* what) {
@@ -243,7 +249,8 @@ class PomdpParser {
     expect_colon(kw);
     const Token t = lex_.peek();
     const double d = expect_number("a discount factor (a number in [0, 1])");
-    if (!(d >= 0.0 && d <= 1.0)) fail(t.where, "expected a discount factor in [0, 1], found " + describe(t));
+    if (!(d >= 0.0 && d <= 1.0))
+      fail(t.where, "expected a discount factor in [0, 1], found " + describe(t));
     discount_ = d;
     has_discount_ = true;
     discount_where_ = kw.where;
@@ -282,13 +289,14 @@ class PomdpParser {
         first.text.front() <= '9') {
       const Token t = lex_.next();
       const std::optional<std::size_t> n = io::parse_index(t.text);
-      if (!n) fail(t.where, std::string("expected a number of ") + set.plural + " or a list of names, found " +
-                                describe(t));
+      if (!n)
+        fail(t.where, std::string("expected a number of ") + set.plural +
+                          " or a list of names, found " + describe(t));
       if (*n == 0) fail(t.where, std::string("expected at least one ") + set.what + ", found 0");
       if (*n > count_limit())
-        fail(t.where, std::string("too many ") + set.plural + ": " + std::string(t.text) + " (at most " +
-                          std::to_string(count_limit()) + " in a file of " + std::to_string(text_.size()) +
-                          " bytes)");
+        fail(t.where, std::string("too many ") + set.plural + ": " + std::string(t.text) +
+                          " (at most " + std::to_string(count_limit()) + " in a file of " +
+                          std::to_string(text_.size()) + " bytes)");
       set.names.reserve(*n);
       for (std::size_t i = 0; i < *n; ++i) set.names.push_back(std::to_string(i));
       return;
@@ -298,21 +306,23 @@ class PomdpParser {
       check_name(t, set);
       const auto [it, inserted] = set.index.emplace(t.text, set.names.size());
       if (!inserted)
-        fail(t.where, std::string("duplicate ") + set.what + " name " + describe(t) + " (it is " + set.what +
-                          " " + std::to_string(it->second) + ")");
+        fail(t.where, std::string("duplicate ") + set.what + " name " + describe(t) + " (it is " +
+                          set.what + " " + std::to_string(it->second) + ")");
       set.names.emplace_back(t.text);
     }
     if (set.names.empty())
-      fail(lex_.peek().where, std::string("expected a number of ") + set.plural + " or a list of names, found " +
-                                  describe(lex_.peek()));
+      fail(lex_.peek().where, std::string("expected a number of ") + set.plural +
+                                  " or a list of names, found " + describe(lex_.peek()));
   }
 
   void check_name(const Token& t, const NameSet& set) const {
     const char c = t.text.front();
     // A leading digit, sign or dot reads as an index or number elsewhere in the file.
     if ((c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == '*')
-      fail(t.where, std::string("expected ") + set.a_what + " name (a word not starting with a digit, sign, '.' "
-                    "or '*'), found " + describe(t));
+      fail(t.where, std::string("expected ") + set.a_what +
+                        " name (a word not starting with a digit, sign, '.' "
+                        "or '*'), found " +
+                        describe(t));
   }
 
   /// `start: <|Q| numbers> | uniform | <state name or index>`, `start include: <states>`,
@@ -340,8 +350,8 @@ class PomdpParser {
       }
       if (all) std::fill(member.begin(), member.end(), 1);
       if (listed == 0)
-        fail(lex_.peek().where, "expected a list of states after 'start " + std::string(mode.text) + ":', found " +
-                                    describe(lex_.peek()));
+        fail(lex_.peek().where, "expected a list of states after 'start " + std::string(mode.text) +
+                                    ":', found " + describe(lex_.peek()));
       if (mode.text == "exclude")
         for (char& m : member) m = m == 0 ? 1 : 0;
       set_uniform_start(member, kw.where, "'start exclude:' leaves no state");
@@ -351,7 +361,8 @@ class PomdpParser {
     const Token& first = lex_.peek();
     if (first.is("uniform")) {
       lex_.next();
-      start_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nq), 1.0 / static_cast<double>(nq));
+      start_ =
+          Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nq), 1.0 / static_cast<double>(nq));
       return;
     }
     if (first.kind == TokenKind::kWord && !is_keyword(first.text) && !looks_like_number(first)) {
@@ -394,11 +405,13 @@ class PomdpParser {
     const SourceLocation at = values.size() > nq ? tokens.back().where : lex_.peek().where;
     fail(at, "expected a start distribution of " + std::to_string(nq) +
                  " probabilities, 'uniform' or a state, found " +
-                 (values.size() > nq ? std::string("more numbers") : describe(lex_.peek())) + " after " +
-                 std::to_string(std::min(values.size(), nq)) + " number(s)");
+                 (values.size() > nq ? std::string("more numbers") : describe(lex_.peek())) +
+                 " after " + std::to_string(std::min(values.size(), nq)) + " number(s)");
   }
 
-  void set_uniform_start(const std::vector<char>& member, SourceLocation where, const char* empty_message) {
+  void set_uniform_start(const std::vector<char>& member,
+                         SourceLocation where,
+                         const char* empty_message) {
     const auto count = static_cast<std::size_t>(std::count(member.begin(), member.end(), 1));
     if (count == 0) fail(where, empty_message);
     start_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(member.size()));
@@ -425,7 +438,8 @@ class PomdpParser {
     // builder's entry budget can never load, so refuse them before anything is allocated per row.
     if (na > ModelBuilder::kMaxEntries / 2 / nq)
       fail(at.where, "model too large: " + std::to_string(na) + " actions x " + std::to_string(nq) +
-                         " states need more than " + std::to_string(ModelBuilder::kMaxEntries) + " rows");
+                         " states need more than " + std::to_string(ModelBuilder::kMaxEntries) +
+                         " rows");
     first_entry_ = at.where;
     std::vector<AgentSpec> agents;
     // docs/design.md §1: agents a file does not name are called by their index.
@@ -448,17 +462,21 @@ class PomdpParser {
       const char c = t.text.front();
       if (c >= '0' && c <= '9') {
         const std::optional<std::size_t> i = io::parse_index(t.text);
-        if (!i) fail(t.where, std::string("expected ") + set.a_what + " index, name or '*', found " + describe(t));
+        if (!i)
+          fail(t.where,
+               std::string("expected ") + set.a_what + " index, name or '*', found " + describe(t));
         if (*i >= set.names.size())
-          fail(t.where, std::string(set.what) + " index " + std::string(t.text) + " out of range (there are " +
-                            std::to_string(set.names.size()) + " " + set.plural + ")");
+          fail(t.where, std::string(set.what) + " index " + std::string(t.text) +
+                            " out of range (there are " + std::to_string(set.names.size()) + " " +
+                            set.plural + ")");
         return *i;
       }
       if (const auto it = set.index.find(t.text); it != set.index.end()) return it->second;
       if (!is_keyword(t.text) && !looks_like_number(t))
         fail(t.where, std::string("unknown ") + set.what + " " + describe(t));
     }
-    fail(t.where, std::string("expected ") + set.a_what + " name, index or '*', found " + describe(t));
+    fail(t.where,
+         std::string("expected ") + set.a_what + " name, index or '*', found " + describe(t));
   }
 
   bool next_is_colon() const { return lex_.peek().kind == TokenKind::kColon; }
@@ -504,7 +522,8 @@ class PomdpParser {
 
   // R rules are one per number read, so the input's length bounds them; the builder indexes them
   // by how they name the row, so many `*` rules do not multiply the reduction's cost.
-  void put_r(std::size_t a, std::size_t q, std::size_t q2, std::size_t z, double v, SourceLocation where) {
+  void put_r(
+      std::size_t a, std::size_t q, std::size_t q2, std::size_t z, double v, SourceLocation where) {
     builder_->set_reward(a, q, q2, z, v, where);
   }
 
@@ -517,8 +536,8 @@ class PomdpParser {
       std::optional<double> v;
       if (t.kind == TokenKind::kWord) v = io::parse_number(t.text);
       if (!v)
-        fail(t.where, "expected " + std::to_string(count) + " numbers in " + what() + ", found " + describe(t) +
-                          " after " + std::to_string(i));
+        fail(t.where, "expected " + std::to_string(count) + " numbers in " + what() + ", found " +
+                          describe(t) + " after " + std::to_string(i));
       put(i, *v, t.where);
     }
   }
@@ -529,7 +548,9 @@ class PomdpParser {
   };
 
   /// "the 'T: listen : tiger-left' entry (a row of 2)", for messages about short rows and matrices.
-  static std::string entry_name(const Token& kw, std::initializer_list<Ref> refs, const std::string& shape) {
+  static std::string entry_name(const Token& kw,
+                                std::initializer_list<Ref> refs,
+                                const std::string& shape) {
     std::string out = "the '" + std::string(kw.text) + ":";
     bool first = true;
     for (const Ref& r : refs) {
@@ -562,8 +583,13 @@ class PomdpParser {
         return;
       }
       read_numbers(
-          nq * nq, [&] { return entry_name(kw, {{&actions_, a}}, matrix_of(nq, nq)); },
-          [&](std::size_t i, double p, SourceLocation where) { put_t(a, i / nq, i % nq, p, where); });
+          nq * nq,
+          [&] {
+            return entry_name(kw, {{&actions_, a}}, matrix_of(nq, nq));
+          },
+          [&](std::size_t i, double p, SourceLocation where) {
+            put_t(a, i / nq, i % nq, p, where);
+          });
       return;
     }
     lex_.next();
@@ -575,7 +601,10 @@ class PomdpParser {
         return;
       }
       read_numbers(
-          nq, [&] { return entry_name(kw, {{&actions_, a}, {&states_, q}}, row_of(nq)); },
+          nq,
+          [&] {
+            return entry_name(kw, {{&actions_, a}, {&states_, q}}, row_of(nq));
+          },
           [&](std::size_t i, double p, SourceLocation where) { put_t(a, q, i, p, where); });
       return;
     }
@@ -599,8 +628,13 @@ class PomdpParser {
         return;
       }
       read_numbers(
-          nq * nz, [&] { return entry_name(kw, {{&actions_, a}}, matrix_of(nq, nz)); },
-          [&](std::size_t i, double p, SourceLocation where) { put_o(a, i / nz, i % nz, p, where); });
+          nq * nz,
+          [&] {
+            return entry_name(kw, {{&actions_, a}}, matrix_of(nq, nz));
+          },
+          [&](std::size_t i, double p, SourceLocation where) {
+            put_o(a, i / nz, i % nz, p, where);
+          });
       return;
     }
     lex_.next();
@@ -612,7 +646,10 @@ class PomdpParser {
         return;
       }
       read_numbers(
-          nz, [&] { return entry_name(kw, {{&actions_, a}, {&states_, q2}}, row_of(nz)); },
+          nz,
+          [&] {
+            return entry_name(kw, {{&actions_, a}, {&states_, q2}}, row_of(nz));
+          },
           [&](std::size_t i, double p, SourceLocation where) { put_o(a, q2, i, p, where); });
       return;
     }
@@ -641,7 +678,9 @@ class PomdpParser {
             return entry_name(kw, {{&actions_, a}, {&states_, q}},
                               matrix_of(nq, nz) + " over successor states and observations");
           },
-          [&](std::size_t i, double v, SourceLocation where) { put_r(a, q, i / nz, i % nz, v, where); });
+          [&](std::size_t i, double v, SourceLocation where) {
+            put_r(a, q, i / nz, i % nz, v, where);
+          });
       return;
     }
     lex_.next();
@@ -650,7 +689,8 @@ class PomdpParser {
       read_numbers(
           nz,
           [&] {
-            return entry_name(kw, {{&actions_, a}, {&states_, q}, {&states_, q2}}, row_of(nz) + " over observations");
+            return entry_name(kw, {{&actions_, a}, {&states_, q}, {&states_, q2}},
+                              row_of(nz) + " over observations");
           },
           [&](std::size_t i, double v, SourceLocation where) { put_r(a, q, q2, i, v, where); });
       return;

@@ -1,5 +1,6 @@
 // Algorithms 1–3 of the paper (§IV) over a DecisionOracle: evaluate every candidate against every
-// constraint, then choose by the algorithm's rule; the tie and infeasible rules are docs/design.md §1's.
+// constraint, then choose by the algorithm's rule; the tie and infeasible rules are docs/design.md
+// §1's.
 #include "beliefguard/synthesis/synthesis.hpp"
 
 #include <algorithm>

@@ -247,8 +247,6 @@ std::string validate(const HeartbeatMsg& m) {
   return {};
 }
 
-std::uint64_t belief_digest(const std::vector<double>& values) {
-  return *digest_of<false>(values);
-}
+std::uint64_t belief_digest(const std::vector<double>& values) { return *digest_of<false>(values); }
 
 }  // namespace beliefguard::transport

@@ -333,8 +333,8 @@ Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
   dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC,
                       duration_of(writer ? q.lease_ms : q.reader_lease_ms));
   dds_qset_deadline(qos.get(), duration_of(writer ? q.deadline_ms : q.reader_deadline_ms));
-  // XCDR1 is what both vendors' @final types agree on (docs/design.md §4); not a tunable, so not in the
-  // profile.
+  // XCDR1 is what both vendors' @final types agree on (docs/design.md §4); not a tunable, so not in
+  // the profile.
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos.get(), 1, &xcdr1);
   return qos;

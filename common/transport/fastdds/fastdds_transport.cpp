@@ -439,8 +439,8 @@ class FastDdsTransport final : public Transport {
     } else {
       qos = detail::fastdds_default_reader_qos(t);
     }
-    // XCDR1 is what both vendors' @final types agree on (docs/design.md §4); not a tunable, so not in the
-    // profile.
+    // XCDR1 is what both vendors' @final types agree on (docs/design.md §4); not a tunable, so not
+    // in the profile.
     qos.type_consistency().representation.m_value = {fdds::XCDR_DATA_REPRESENTATION};
     e.listener = std::make_unique<ReaderListener>(t, inboxes_, e.drain);
     e.reader = check_ptr(

@@ -1,5 +1,5 @@
-// Tests for scenario files: the shipped scenarios parse to docs/design.md §2's defaults, and every bad value
-// is an InputError at FILE:LINE:COL of the key or value, naming the key.
+// Tests for scenario files: the shipped scenarios parse to docs/design.md §2's defaults, and every
+// bad value is an InputError at FILE:LINE:COL of the key or value, naming the key.
 #include "beliefguard/config/scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -13,7 +13,8 @@ namespace beliefguard {
 namespace {
 
 const std::filesystem::path kScenarios =
-    std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios";
+    std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" /
+    "scenarios";
 
 const std::string kValid = R"(name: tiny
 size: [5, 4]
@@ -120,8 +121,9 @@ TEST(Scenario, FallbackIsMixedRadixFirstRobotMostSignificant) {
 }
 
 TEST(Scenario, MapAsAListOfRows) {
-  const std::string text = with("map: |\n  #####\n  #US.#\n  #F..#\n  #####\n",
-                                "map:\n  - \"#####\"\n  - \"#US.#\"\n  - \"#F..#\"\n  - \"#####\"\n");
+  const std::string text =
+      with("map: |\n  #####\n  #US.#\n  #F..#\n  #####\n",
+           "map:\n  - \"#####\"\n  - \"#US.#\"\n  - \"#F..#\"\n  - \"#####\"\n");
   const GridScenario s = parse_scenario(text, "s.yaml");
   EXPECT_EQ(s.params.robots[2].start, s.params.map.cell(2, 1));
   expect_error(with("\"#F..#\"", "\"#F.x#\"", text), At{6, "x#"}, "unexpected 'x'");
@@ -214,29 +216,36 @@ TEST(Scenario, BadValues) {
                "mission.step_limit: must be in 1..");
   expect_error(with("step_limit: 50", "step_limit: 2.5"), At{29, "2.5"},
                "mission.step_limit: expected a whole number, found '2.5'");
-  expect_error(with("hit: 0.9", "hit: 1.2"), At{13, "1.2"}, "sensors.sample.hit: must be a probability");
+  expect_error(with("hit: 0.9", "hit: 1.2"), At{13, "1.2"},
+               "sensors.sample.hit: must be a probability");
   expect_error(with("false_alarm: 0.05", "false_alarm: 0.95"), At{13, "0.95"},
                "sensors.sample.false_alarm: must be below hit");
   expect_error(with("accuracy: 0.95", "accuracy: 0.4"), At{18, "0.4"},
                "sensors.habitability.accuracy: must be in (0.5, 1]");
-  expect_error(with("radius: 2", "radius: -1"), At{13, "-1"}, "sensors.sample.radius: must be in [0, 16]");
+  expect_error(with("radius: 2", "radius: -1"), At{13, "-1"},
+               "sensors.sample.radius: must be in [0, 16]");
   expect_error(with("role: carrier", "role: porter"), At{20, "porter"},
                "robots.role: expected scout or carrier, found 'porter'");
-  expect_error(with("role: carrier", "role: scout"), At{9, "-"}, "needs at least one robot with role carrier");
+  expect_error(with("role: carrier", "role: scout"), At{9, "-"},
+               "needs at least one robot with role carrier");
   expect_error(with("name: flipper", "name: uav"), At{14, "uav"}, "duplicate robot name 'uav'");
-  expect_error(with("name: flipper", "name: \"flip per\""), At{14, "\"flip"}, "robots.name: expected letters");
+  expect_error(with("name: flipper", "name: \"flip per\""), At{14, "\"flip"},
+               "robots.name: expected letters");
   expect_error(with("start: F", "start: FF"), At{16, "FF"}, "robots.start: expected one letter");
-  expect_error(with("start: F", "start: U"), At{16, "U"}, "symbol 'U' is already robot 'uav''s start");
-  expect_error(with("rewards", "rewards", with("motion:", "rewards:\n  carrier_danger: -1\nmotion:")),
-               "s.yaml:23:19", "rewards.carrier_danger: must be ≥ 0");
+  expect_error(with("start: F", "start: U"), At{16, "U"},
+               "symbol 'U' is already robot 'uav''s start");
+  expect_error(
+      with("rewards", "rewards", with("motion:", "rewards:\n  carrier_danger: -1\nmotion:")),
+      "s.yaml:23:19", "rewards.carrier_danger: must be ≥ 0");
   expect_error(with("motion:", "planner:\n  sample_confidence: 2\nmotion:"), "s.yaml:23:22",
                "planner.sample_confidence: must be a probability in [0, 1]");
 }
 
 TEST(Scenario, FallbackErrors) {
-  expect_error(with("fallback: stay,stay,stay", "fallback: stay,stay"), At{30, "stay"},
-               "mission.fallback: expected one move per robot (3, comma-separated, e.g. stay,stay,stay), "
-               "found 'stay,stay'");
+  expect_error(
+      with("fallback: stay,stay,stay", "fallback: stay,stay"), At{30, "stay"},
+      "mission.fallback: expected one move per robot (3, comma-separated, e.g. stay,stay,stay), "
+      "found 'stay,stay'");
   expect_error(with("fallback: stay,stay,stay", "fallback: stay,jump,stay"), At{30, "stay"},
                "mission.fallback: unknown move 'jump' for robot 'flipper'");
   expect_error(with("fallback: stay,stay,stay", "fallback: [stay, stay, stay]"), At{30, "["},
@@ -249,10 +258,12 @@ TEST(Scenario, MapErrorsPointAtTheCharacter) {
                "map: row 3 is 6 characters wide, row 1 is 5");
   expect_error(with("#F..#", "#F.#"), "s.yaml:6:7", "map: row 3 is 4 characters wide");
   expect_error(with("#F..#", "#FS.#"), At{6, "S"}, "map: start letter 'S' appears twice");
-  expect_error(with("#F..#", "#...#"), At{16, "F"}, "symbol 'F' of robot 'flipper' does not appear in the map");
+  expect_error(with("#F..#", "#...#"), At{16, "F"},
+               "symbol 'F' of robot 'flipper' does not appear in the map");
   expect_error(with("size: [5, 4]", "size: [5, 5]"), At{2, "["},
                "size: [5, 5] does not match the map, which is 5 wide and 4 high");
-  expect_error(with("size: [5, 4]", "size: [5, x]"), At{2, "x"}, "size: height: expected a whole number");
+  expect_error(with("size: [5, 4]", "size: [5, x]"), At{2, "x"},
+               "size: height: expected a whole number");
   expect_error(with("size: [5, 4]", "size: [5]"), At{2, "["}, "size: expected [width, height]");
   expect_error(with("size: [5, 4]", "size: [0, 4]"), At{2, "0"}, "size: width must be in 1..512");
   expect_error(with("map: |", "map: {a: 1}"), At{3, "{"}, "map: expected the map as ASCII art");

@@ -1,6 +1,7 @@
 // The factored grid belief against the joint belief it stands for: on a 3×3 grid with one unknown
 // cell, enumerate (positions × habitability × sample), apply eq. (1) with the exact joint model,
-// marginalise and compare every factor; and the oracle's worst_case against enumerated observations.
+// marginalise and compare every factor; and the oracle's worst_case against enumerated
+// observations.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,7 +22,8 @@ GridMap make_map(const std::vector<std::string>& rows, double success = 0.9) {
   return GridMap(static_cast<int>(rows[0].size()), static_cast<int>(rows.size()), walls, success);
 }
 
-// ---- The joint model written out from docs/design.md §2, independent of the precomputed tables. ----
+// ---- The joint model written out from docs/design.md §2, independent of the precomputed tables.
+// ----
 
 bool free_cell(const GridMap& map, int x, int y) {
   return x >= 0 && y >= 0 && x < map.width() && y < map.height() && !map.is_wall(map.cell(x, y));
@@ -101,8 +103,12 @@ struct Joint {
   }
 };
 
-double joint_likelihood(const GridModel& model, const Joint& j, const std::vector<Cell>& x, int h,
-                        std::size_t s, const GridObservation& z) {
+double joint_likelihood(const GridModel& model,
+                        const Joint& j,
+                        const std::vector<Cell>& x,
+                        int h,
+                        std::size_t s,
+                        const GridObservation& z) {
   const GridParams& p = model.params();
   double l = 1.0;
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -115,10 +121,11 @@ double joint_likelihood(const GridModel& model, const Joint& j, const std::vecto
       return c;
     };
     const std::vector<Cell> sample_fp =
-        robot.sample_sensor ? footprint(model.map(), x[i], robot.sample_sensor->radius) : std::vector<Cell>{};
-    const std::vector<Cell> hab_fp = robot.habitability_sensor
-                                         ? footprint(model.map(), x[i], robot.habitability_sensor->radius)
-                                         : std::vector<Cell>{};
+        robot.sample_sensor ? footprint(model.map(), x[i], robot.sample_sensor->radius)
+                            : std::vector<Cell>{};
+    const std::vector<Cell> hab_fp =
+        robot.habitability_sensor ? footprint(model.map(), x[i], robot.habitability_sensor->radius)
+                                  : std::vector<Cell>{};
     if (cells_of(o.sample) != sample_fp || cells_of(o.habitability) != hab_fp) return 0.0;
     for (const auto& r : o.sample) {
       const bool here = r.cell == j.sample_cells[s];
@@ -187,8 +194,8 @@ TinyCase tiny_setup(double position_accuracy) {
   GridParams p;
   p.map = make_map({"..#", "...", "..."});
   p.position_accuracy = position_accuracy;
-  p.robots.push_back({"uav", RobotRole::kScout, 0, SampleSensor{1.0, 0.9, 0.05},
-                      HabitabilitySensor{1.0, 0.65}});
+  p.robots.push_back(
+      {"uav", RobotRole::kScout, 0, SampleSensor{1.0, 0.9, 0.05}, HabitabilitySensor{1.0, 0.65}});
   p.robots.push_back({"flipper", RobotRole::kScout, 6, SampleSensor{0.0, 0.6, 0.1},
                       HabitabilitySensor{1.5, 0.95}});
   p.robots.push_back({"segway", RobotRole::kCarrier, 4, std::nullopt, std::nullopt});
@@ -218,7 +225,8 @@ void expect_factors_match(const TinyCase& st, const GridBelief& b, const Joint& 
     sample[j.sample_cells[s]] += p;
   });
   for (std::size_t i = 0; i < 3; ++i)
-    EXPECT_LT((pos[i] - b.position[i]).cwiseAbs().maxCoeff(), 1e-12) << "robot " << i << " step " << step;
+    EXPECT_LT((pos[i] - b.position[i]).cwiseAbs().maxCoeff(), 1e-12)
+        << "robot " << i << " step " << step;
   EXPECT_NEAR(b.habitable[j.unknown], hab, 1e-12) << "step " << step;
   for (Cell c = 0; c < 9; ++c)
     if (c != j.unknown) {
@@ -243,7 +251,8 @@ TEST(GridBruteForce, FactoredUpdateIsTheJointBayesUpdate) {
       truth = st.model.move(truth, a, rng);
       const GridObservation z = st.model.sense(truth, world, rng);
 
-      // A tampered observation first: possible under the joint model iff the factored update accepts it.
+      // A tampered observation first: possible under the joint model iff the factored update
+      // accepts it.
       GridObservation bad = z;
       const std::size_t who = rng() % 3;
       switch (rng() % 3) {
@@ -283,11 +292,15 @@ TEST(GridBruteForce, FactoredUpdateIsTheJointBayesUpdate) {
 // ---- worst_case against enumerated observations. ----
 
 // min over z with positive likelihood of h_k(update(b, a, z)). Enumerates, per robot, every
-// (position reading, footprint) with positive likelihood — except that a robot other than k gets one
-// reading per footprint, since its reading enters only its own position factor (the joint test above
-// checks the factors) — and every value of every reading; a reading of a cell whose habitability is
-// certain is fixed to its one value that keeps that certainty possible, as it moves nothing.
-std::optional<double> brute_worst(const GridModel& model, const GridBelief& b, std::size_t a, std::size_t k) {
+// (position reading, footprint) with positive likelihood — except that a robot other than k gets
+// one reading per footprint, since its reading enters only its own position factor (the joint test
+// above checks the factors) — and every value of every reading; a reading of a cell whose
+// habitability is certain is fixed to its one value that keeps that certainty possible, as it moves
+// nothing.
+std::optional<double> brute_worst(const GridModel& model,
+                                  const GridBelief& b,
+                                  std::size_t a,
+                                  std::size_t k) {
   const GridParams& p = model.params();
   const std::size_t n = model.num_robots();
   std::vector<std::vector<RobotObservation>> skeletons(n);
@@ -384,7 +397,8 @@ TEST(GridBruteForce, WorstCaseOneScoutAndASensingCarrier) {
   GridParams p;
   p.map = make_map({"..#", "...", "..."});
   p.robots.push_back({"flipper", RobotRole::kScout, 0, std::nullopt, HabitabilitySensor{1.0, 0.8}});
-  p.robots.push_back({"segway", RobotRole::kCarrier, 4, std::nullopt, HabitabilitySensor{0.0, 0.9}});
+  p.robots.push_back(
+      {"segway", RobotRole::kCarrier, 4, std::nullopt, HabitabilitySensor{0.0, 0.9}});
   const GridModel model(p);
   expect_worst_case_matches(model, 21, 25);
 }
@@ -392,8 +406,10 @@ TEST(GridBruteForce, WorstCaseOneScoutAndASensingCarrier) {
 TEST(GridBruteForce, WorstCaseTwoOverlappingScouts) {
   GridParams p;
   p.map = make_map({"...", "..."});
-  p.robots.push_back({"uav", RobotRole::kScout, 0, SampleSensor{0.0, 0.9, 0.05}, HabitabilitySensor{1.0, 0.65}});
-  p.robots.push_back({"flipper", RobotRole::kScout, 2, std::nullopt, HabitabilitySensor{1.0, 0.95}});
+  p.robots.push_back(
+      {"uav", RobotRole::kScout, 0, SampleSensor{0.0, 0.9, 0.05}, HabitabilitySensor{1.0, 0.65}});
+  p.robots.push_back(
+      {"flipper", RobotRole::kScout, 2, std::nullopt, HabitabilitySensor{1.0, 0.95}});
   p.robots.push_back({"segway", RobotRole::kCarrier, 4, std::nullopt, std::nullopt});
   const GridModel model(p);
   expect_worst_case_matches(model, 5, 12);

@@ -113,8 +113,8 @@ TEST(GridMap, DiskIsEuclideanFreeAndSorted) {
   const GridMap map = make_map({".....", ".....", "..#..", ".....", "....."});
   const Cell centre = map.cell(2, 1);
   EXPECT_EQ(map.disk(centre, 0.0), (std::vector<Cell>{centre}));
-  EXPECT_EQ(map.disk(centre, 1.0),
-            (std::vector<Cell>{map.cell(2, 0), map.cell(1, 1), centre, map.cell(3, 1)}));  // (2,2) wall
+  EXPECT_EQ(map.disk(centre, 1.0), (std::vector<Cell>{map.cell(2, 0), map.cell(1, 1), centre,
+                                                      map.cell(3, 1)}));  // (2,2) wall
   EXPECT_EQ(map.disk(centre, 1.5).size(), 8u);
   const auto r2 = map.disk(map.cell(0, 0), 2.0);
   EXPECT_EQ(r2.size(), 6u);  // (0,0) (1,0) (2,0) (0,1) (1,1) (0,2)
@@ -130,8 +130,8 @@ TEST(GridMap, DistancesGoAroundWalls) {
   EXPECT_EQ(d[map.cell(3, 0)], 3);
   EXPECT_EQ(d[map.cell(0, 2)], 8);
   EXPECT_EQ(d[map.cell(0, 1)], -1);  // wall
-  const auto blocked =
-      map.distances_from(map.cell(0, 0), [&](Cell c) { return !map.is_wall(c) && c != map.cell(3, 1); });
+  const auto blocked = map.distances_from(
+      map.cell(0, 0), [&](Cell c) { return !map.is_wall(c) && c != map.cell(3, 1); });
   EXPECT_EQ(blocked[map.cell(0, 2)], -1);
 }
 

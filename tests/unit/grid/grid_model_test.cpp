@@ -22,8 +22,8 @@ GridMap make_map(const std::vector<std::string>& rows, double success = 0.9) {
 GridParams team(GridMap map, Cell uav, Cell flipper, Cell segway) {
   GridParams p;
   p.map = std::move(map);
-  p.robots.push_back({"uav", RobotRole::kScout, uav, SampleSensor{2.0, 0.9, 0.05},
-                      HabitabilitySensor{2.0, 0.65}});
+  p.robots.push_back(
+      {"uav", RobotRole::kScout, uav, SampleSensor{2.0, 0.9, 0.05}, HabitabilitySensor{2.0, 0.65}});
   p.robots.push_back({"flipper", RobotRole::kScout, flipper, SampleSensor{1.0, 0.6, 0.1},
                       HabitabilitySensor{1.0, 0.95}});
   p.robots.push_back({"segway", RobotRole::kCarrier, segway, std::nullopt, std::nullopt});
@@ -197,8 +197,9 @@ Eigen::VectorXd naive_rewards(const GridModel& model, const GridBelief& b) {
             }
           d = dist[best];
           const double dd = d < 0 ? static_cast<double>(n) : d;
-          r += px * (p.rewards.carrier_sample * b.sample[x] -
-                     p.rewards.carrier_danger * (1 - b.habitable[x]) - p.rewards.carrier_progress * dd);
+          r += px *
+               (p.rewards.carrier_sample * b.sample[x] -
+                p.rewards.carrier_danger * (1 - b.habitable[x]) - p.rewards.carrier_progress * dd);
         } else {
           if (robot.habitability_sensor)
             for (Cell c : map.disk(x, robot.habitability_sensor->radius))
@@ -230,9 +231,9 @@ TEST(GridModel, RewardsPreferTheSampleAndAvoidDanger) {
   const GridModel model(team(make_map({".....", ".....", "....."}, 1.0), 0, 1, 7));
   GridBelief b = model.initial_belief();
   b.sample.setZero();
-  b.sample[9] = 1.0;          // (4, 1): east of the segway at (2, 1)
-  b.habitable[6] = 0.0;       // (1, 1): west is deadly
-  b.habitable[8] = 1.0;       // (3, 1): east is known safe
+  b.sample[9] = 1.0;     // (4, 1): east of the segway at (2, 1)
+  b.habitable[6] = 0.0;  // (1, 1): west is deadly
+  b.habitable[8] = 1.0;  // (3, 1): east is known safe
   const Eigen::VectorXd r = model.expected_rewards(b);
   const std::size_t east = 3, west = 4, stay = 0;
   EXPECT_GT(r[static_cast<Eigen::Index>(east)], r[static_cast<Eigen::Index>(stay)]);

@@ -1,16 +1,16 @@
-// The case study's MPOMDP (paper §V, docs/design.md §2) kept factored: per-robot position distributions,
-// a Bernoulli per cell for habitability and a categorical for the sample. Detections are reported
-// in the map frame, so every factor updates exactly and the joint belief is never formed.
+// The case study's MPOMDP (paper §V, docs/design.md §2) kept factored: per-robot position
+// distributions, a Bernoulli per cell for habitability and a categorical for the sample. Detections
+// are reported in the map frame, so every factor updates exactly and the joint belief is never
+// formed.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "beliefguard/grid/grid_map.hpp"
 #include "beliefguard/model/joint_space.hpp"
@@ -42,15 +42,15 @@ struct RobotSpec {
   std::optional<HabitabilitySensor> habitability_sensor;
 };
 
-/// Weights of the expected immediate reward r(b, a) (docs/design.md §2): information gain for scouts;
-/// for carriers attraction to likely sample cells, progress toward the most likely one, and a
-/// large cost on likely uninhabitable cells.
+/// Weights of the expected immediate reward r(b, a) (docs/design.md §2): information gain for
+/// scouts; for carriers attraction to likely sample cells, progress toward the most likely one, and
+/// a large cost on likely uninhabitable cells.
 struct RewardWeights {
   double habitability_information = 1.0;  // scouts: Σ entropy of habitability in the footprint
   double sample_information = 4.0;        // scouts: Σ entropy of "sample here" in the footprint
   double carrier_sample = 50.0;           // carriers: P(on the sample cell) after the move
-  double carrier_progress = 2.0;          // carriers: −E[path length to the most likely sample cell]
-  double carrier_danger = 100.0;          // carriers: P(on an uninhabitable cell) after the move
+  double carrier_progress = 2.0;  // carriers: −E[path length to the most likely sample cell]
+  double carrier_danger = 100.0;  // carriers: P(on an uninhabitable cell) after the move
 };
 
 /// How ground-truth worlds are drawn (a scenario setting; the belief never sees it).
@@ -60,10 +60,11 @@ struct WorldGeneration {
 
 struct GridParams {
   GridMap map{1, 1, {false}, 0.9};
-  std::vector<RobotSpec> robots;     // agent order; every robot has the five moves
-  double position_accuracy = 0.8;    // position sensor: true cell, else a uniform neighbour
-  double habitability_prior = 0.5;   // belief prior of every free cell except start cells (known habitable)
-  double safety_threshold = 0.95;    // h_k(b) = P(carrier k's cell habitable) − threshold
+  std::vector<RobotSpec> robots;   // agent order; every robot has the five moves
+  double position_accuracy = 0.8;  // position sensor: true cell, else a uniform neighbour
+  double habitability_prior =
+      0.5;  // belief prior of every free cell except start cells (known habitable)
+  double safety_threshold = 0.95;  // h_k(b) = P(carrier k's cell habitable) − threshold
   RewardWeights rewards;
   WorldGeneration world;
 
@@ -89,8 +90,9 @@ struct CellReading {
 
 struct RobotObservation {
   Cell position_reading = 0;
-  std::vector<CellReading> sample;        // one per cell of the sample sensor's footprint, sorted by cell
-  std::vector<CellReading> habitability;  // one per cell of the habitability sensor's footprint, sorted by cell
+  std::vector<CellReading> sample;  // one per cell of the sample sensor's footprint, sorted by cell
+  std::vector<CellReading>
+      habitability;  // one per cell of the habitability sensor's footprint, sorted by cell
 };
 
 /// z^t: every robot's local observation, in robot order.
@@ -120,12 +122,17 @@ class GridModel {
   GridBelief initial_belief() const;
 
   /// Tᵀ_m p for one robot's position distribution.
-  void predict_position(std::size_t robot, const Eigen::VectorXd& p, Move m, Eigen::VectorXd& out) const;
+  void predict_position(std::size_t robot,
+                        const Eigen::VectorXd& p,
+                        Move m,
+                        Eigen::VectorXd& out) const;
   /// The prediction step of every factor (habitability and sample are static).
   GridBelief predict(const GridBelief& b, std::size_t joint_action) const;
   /// Eq. (1) per factor. Returns nullopt for an impossible observation (a position reading or a
   /// footprint inconsistent with every cell the robot can be in, or a zero-likelihood detection).
-  std::optional<GridBelief> update(const GridBelief& b, std::size_t joint_action, const GridObservation& z) const;
+  std::optional<GridBelief> update(const GridBelief& b,
+                                   std::size_t joint_action,
+                                   const GridObservation& z) const;
 
   /// The factors of update() one at a time (the oracle's lookaheads reuse them). Each returns the
   /// factor's posterior normalised by its own likelihood, nullopt when that likelihood is zero.
@@ -151,8 +158,12 @@ class GridModel {
   Eigen::VectorXd expected_rewards(const GridBelief& b) const;
 
   /// Ground truth: one step of true motion and the observation it produces.
-  std::vector<Cell> move(const std::vector<Cell>& positions, std::size_t joint_action, std::mt19937_64& rng) const;
-  GridObservation sense(const std::vector<Cell>& positions, const GridWorld& world, std::mt19937_64& rng) const;
+  std::vector<Cell> move(const std::vector<Cell>& positions,
+                         std::size_t joint_action,
+                         std::mt19937_64& rng) const;
+  GridObservation sense(const std::vector<Cell>& positions,
+                        const GridWorld& world,
+                        std::mt19937_64& rng) const;
 
   /// Footprint cells of a robot's sensors when it stands on `c` (cached).
   const std::vector<Cell>& sample_footprint(std::size_t robot, Cell c) const;

@@ -13,7 +13,8 @@ namespace beliefguard {
 
 struct LoadedModel {
   Mpomdp model;
-  /// Non-standard dialect accepted (e.g. `values: rewards`, a start line naming states): each names its line.
+  /// Non-standard dialect accepted (e.g. `values: rewards`, a start line naming states): each names
+  /// its line.
   std::vector<Diagnostic> warnings;
 };
 
