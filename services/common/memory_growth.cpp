@@ -1,5 +1,6 @@
 #include "memory_growth.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace beliefguard::services {
@@ -17,25 +18,34 @@ std::optional<MemoryGrowth> fit_memory_growth(std::vector<RssSample> r,
       if (s.step >= step) return s.kb;
     return r.back().kb;
   };
-  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (const RssSample& s : r) {
-    if (s.step < mid) continue;
-    const double x = static_cast<double>(s.step - mid), y = static_cast<double>(s.kb);
-    n += 1;
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
+  // A leak grows RSS in every window of the second half; a one-off step-up (a new high-water mark
+  // of the DDS pools when a peer dies or a replica catches up) grows it in one. The median of the
+  // windows' slopes reads the first and not the second, up to two step-ups in the half.
+  constexpr int kWindows = 5;
+  std::vector<double> slopes;
+  std::size_t judged = 0;
+  for (int w = 0; w < kWindows; ++w) {
+    const std::uint64_t lo = mid + (to - mid) * w / kWindows,
+                        hi = mid + (to - mid) * (w + 1) / kWindows;
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const RssSample& s : r) {
+      if (s.step < lo || s.step > hi || (w + 1 < kWindows && s.step == hi)) continue;
+      const double x = static_cast<double>(s.step - lo), y = static_cast<double>(s.kb);
+      n += 1;
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    judged += static_cast<std::size_t>(n);
+    const double den = n * sxx - sx * sx;
+    if (n >= 2 && den > 0) slopes.push_back(1000.0 * (n * sxy - sx * sy) / den);
   }
-  const double den = n * sxx - sx * sx;
-  if (n < 5 || den <= 0) return std::nullopt;
-  return MemoryGrowth{from,
-                      to,
-                      at(from),
-                      at(mid),
-                      r.back().kb,
-                      1000.0 * (n * sxy - sx * sy) / den,
-                      static_cast<std::size_t>(n)};
+  if (judged < 5 || slopes.empty()) return std::nullopt;
+  std::sort(slopes.begin(), slopes.end());
+  const std::size_t k = slopes.size();
+  const double median = k % 2 ? slopes[k / 2] : (slopes[k / 2 - 1] + slopes[k / 2]) / 2;
+  return MemoryGrowth{from, to, at(from), at(mid), r.back().kb, median, judged};
 }
 
 std::optional<MemoryGrowth> longest_memory_growth(

@@ -26,16 +26,19 @@ void soak(const std::string& dds, int domain) {
   EXPECT_EQ(r["kills"], 8) << r.dump();
   EXPECT_EQ(r["kills_survived"], r["kills"]) << r.dump();
   EXPECT_EQ(r["constraint_violations"], 0);
-  // Memory must not grow with the steps: over each process's longest incarnation, from 1200 steps in
-  // (the DDS histories filled) to its end, the least-squares slope of RSS over the second half. What
-  // remains is not per step: RSS steps up 0.1-0.6 MB when another process is killed or restarted, or
-  // a replica falls behind and catches up from a snapshot (Fast DDS's pools and per-reader change
-  // lists reach a new high-water mark), then stays flat. Five soaks like this one (fault seeds 3 ×3,
-  // 1, 2) measured at most 177 kB per 1000 steps (the world) and 164 (a replica); a fault-free soak on
-  // a loaded machine, 320 (a replica that fell behind twice). 600 leaves room for that and fails a
-  // process that keeps ~0.6 kB or more a step (the world kept ~57 bytes: a 50 000-step run shows that).
-  // Each fault carried out inside the judged half may add its step-up (0.6 MB) on top: the faults
-  // cluster there when a replica kill is held for a catch-up (seen: 350 with three faults in it).
+  // Memory must not grow with the steps: over each process's longest incarnation, from 1200 steps
+  // in (the DDS histories filled) to its end, the slope of RSS over the second half (the median of
+  // five windows' slopes). What remains is not per step: RSS steps up 0.1-0.6 MB when another
+  // process is killed or restarted, or a replica falls behind and catches up from a snapshot (Fast
+  // DDS's pools and per-reader change lists reach a new high-water mark), then stays flat; once in
+  // CI the mixed soak's arbiter stepped up 4.8 MB in one go, which a slope over the whole half read
+  // as 1585 kB per 1000 steps and the windows' median reads as flat. Five soaks like this one
+  // (fault seeds 3 ×3, 1, 2) measured at most 177 kB per 1000 steps (the world) and 164 (a
+  // replica); a fault-free soak on a loaded machine, 320 (a replica that fell behind twice). 600
+  // leaves room for that and fails a process that keeps ~0.6 kB or more a step (the world kept ~57
+  // bytes: a 50 000-step run shows that). Faults inside the judged half may each add a step-up on
+  // top, more than the median skips when they cluster there (a replica kill is held for a catch-up:
+  // seen with three faults in it).
   constexpr double kMaxGrowthKbPer1000Steps = 600;
   constexpr double kStepUpPerFaultKb = 600;
   auto allowance = [&](const nlohmann::json& m) {

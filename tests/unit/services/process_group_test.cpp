@@ -259,6 +259,22 @@ TEST(MemoryGrowth, ALeakReadsAsItsSlope) {
   EXPECT_EQ(g->rss_kb_mid, 10000u + 1800u);       // at step 3600
 }
 
+TEST(MemoryGrowth, AStepUpIsNotALeakButALeakAfterOneStillIs) {
+  // Flat, then one 4.8 MB step-up (a new high-water mark of the DDS pools) in the judged half.
+  std::vector<RssSample> r = ramp(0, 8000, 20000, 0);
+  for (RssSample s : ramp(8010, 10000, 24800, 0)) r.push_back(s);
+  const auto stepped = fit_memory_growth(r, 1200);
+  ASSERT_TRUE(stepped);
+  EXPECT_NEAR(stepped->kb_per_1000_steps, 0.0, 1e-9);
+  EXPECT_EQ(stepped->rss_kb_end, 24800u);
+  // The same step-up on top of a leak of 0.5 kB a step: the leak's rate is still read.
+  std::vector<RssSample> leaking = ramp(0, 8000, 20000, 0.5);
+  for (RssSample s : ramp(8010, 10000, 24800 + 4005, 0.5)) leaking.push_back(s);
+  const auto g = fit_memory_growth(leaking, 1200);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->kb_per_1000_steps, 500.0, 1.0);
+}
+
 TEST(MemoryGrowth, SamplesOfTheShutdownAreDroppedAndShortSpansNotJudged) {
   std::vector<RssSample> r = ramp(0, 3000, 10000, 0);
   r.push_back({3000, 1});  // the last step again, the process going away
