@@ -1,6 +1,6 @@
-// Belief update and one safety decision on real models (Hallway2, TagAvoid, Mars, fireFighting_2_4_3),
-// in ns per call and per non-zero touched, with ratios against one sparse matrix–vector product
-// (Tᵀ_a b, Eigen) and a dense update measured in the same run.
+// Belief update and one safety decision on real models (Hallway2, TagAvoid, Mars,
+// fireFighting_2_4_3), in ns per call and per non-zero touched, with ratios against one sparse
+// matrix–vector product (Tᵀ_a b, Eigen) and a dense update measured in the same run.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -27,7 +27,8 @@ struct Workload {
   // A sampled closed-loop trace: beliefs b_t and the (a_t, z_t) that followed them.
   std::vector<Belief> beliefs;
   std::vector<std::pair<std::size_t, std::size_t>> steps;
-  double mean_touched = 0.0;  // non-zeros of T rows under the belief's support + O column, per update
+  double mean_touched =
+      0.0;  // non-zeros of T rows under the belief's support + O column, per update
 };
 
 fs::path shared_data() {
@@ -76,8 +77,9 @@ void bm_update(benchmark::State& state, const Workload* w) {
     i = (i + 1) % w->steps.size();
   }
   state.counters["nnz_touched"] = w->mean_touched;
-  state.counters["per_nnz"] = benchmark::Counter(w->mean_touched * static_cast<double>(state.iterations()),
-                                                 benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_nnz"] =
+      benchmark::Counter(w->mean_touched * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // Baseline 1: one sparse matrix–vector product Tᵀ_a b with Eigen, the floor of any exact update.
@@ -117,8 +119,10 @@ void bm_decision(benchmark::State& state, const Workload* w, Lookahead lookahead
   const std::size_t n = w->model.num_states();
   std::vector<std::size_t> first_half, last_quarter;
   for (std::size_t q = 0; q < n; ++q) (q < n / 2 ? first_half : last_quarter).push_back(q);
-  last_quarter.erase(last_quarter.begin(), last_quarter.begin() + static_cast<std::ptrdiff_t>(last_quarter.size() / 2));
-  const Barrier barrier = Barrier::any({Barrier::at_least(first_half, 0.2), Barrier::at_most(last_quarter, 0.9)});
+  last_quarter.erase(last_quarter.begin(),
+                     last_quarter.begin() + static_cast<std::ptrdiff_t>(last_quarter.size() / 2));
+  const Barrier barrier =
+      Barrier::any({Barrier::at_least(first_half, 0.2), Barrier::at_most(last_quarter, 0.9)});
   const std::vector<NamedBarrier> constraints{{"", barrier}};
   DecisionOptions options;
   options.algorithm = Algorithm::kGreedy;
@@ -147,15 +151,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void Finalize() override {
     ConsoleReporter::Finalize();
     std::cout << "\nratios in this run (time / baseline):\n";
-    std::cout << std::left << std::setw(22) << "model" << std::setw(16) << "update ns" << std::setw(20)
-              << "update / SpMV" << std::setw(20) << "dense / update" << std::setw(20) << "decision ns"
+    std::cout << std::left << std::setw(22) << "model" << std::setw(16) << "update ns"
+              << std::setw(20) << "update / SpMV" << std::setw(20) << "dense / update"
+              << std::setw(20) << "decision ns"
               << "decision / update\n";
     for (const Workload& w : workloads()) {
-      const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name], de = ns_["dense_update/" + w.name],
-                   dc = ns_["decision_predicted/" + w.name];
+      const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name],
+                   de = ns_["dense_update/" + w.name], dc = ns_["decision_predicted/" + w.name];
       if (up == 0.0 || sp == 0.0 || de == 0.0 || dc == 0.0) continue;  // filtered out of this run
-      std::cout << std::left << std::setw(22) << w.name << std::setw(16) << up << std::setw(20) << up / sp
-                << std::setw(20) << de / up << std::setw(20) << dc << dc / up << '\n';
+      std::cout << std::left << std::setw(22) << w.name << std::setw(16) << up << std::setw(20)
+                << up / sp << std::setw(20) << de / up << std::setw(20) << dc << dc / up << '\n';
     }
   }
 
@@ -175,20 +180,24 @@ int main(int argc, char** argv) {
   };
   for (const auto& [name, path] : models) {
     if (!fs::exists(path)) {
-      std::cerr << "belief_bench: " << path << " not found, skipping " << name << " (set BELIEFGUARD_SHARED_DATA)\n";
+      std::cerr << "belief_bench: " << path << " not found, skipping " << name
+                << " (set BELIEFGUARD_SHARED_DATA)\n";
       continue;
     }
     workloads().push_back(make_workload(name, path));
   }
   for (const auto& [name, path] : models)
     if (fs::exists(path))
-      benchmark::RegisterBenchmark(("load/" + name).c_str(), bm_load, path.string())->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("load/" + name).c_str(), bm_load, path.string())
+          ->Unit(benchmark::kMillisecond);
   for (const Workload& w : workloads()) {
     benchmark::RegisterBenchmark(("update/" + w.name).c_str(), bm_update, &w);
     benchmark::RegisterBenchmark(("spmv/" + w.name).c_str(), bm_spmv, &w);
     benchmark::RegisterBenchmark(("dense_update/" + w.name).c_str(), bm_dense_update, &w);
-    benchmark::RegisterBenchmark(("decision_predicted/" + w.name).c_str(), bm_decision, &w, Lookahead::kPredicted);
-    benchmark::RegisterBenchmark(("decision_worst_case/" + w.name).c_str(), bm_decision, &w, Lookahead::kWorstCase);
+    benchmark::RegisterBenchmark(("decision_predicted/" + w.name).c_str(), bm_decision, &w,
+                                 Lookahead::kPredicted);
+    benchmark::RegisterBenchmark(("decision_worst_case/" + w.name).c_str(), bm_decision, &w,
+                                 Lookahead::kWorstCase);
   }
   benchmark::Initialize(&argc, argv);
   RatioReporter reporter;

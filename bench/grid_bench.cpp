@@ -27,8 +27,8 @@ GridParams make_params(int n) {
   GridParams p;
   p.map = GridMap(n, n, walls, 0.9);
   const Cell mid = static_cast<Cell>((n / 2) * n + n / 2 - 2);
-  p.robots.push_back({"uav", RobotRole::kScout, mid, SampleSensor{2.0, 0.9, 0.05},
-                      HabitabilitySensor{2.0, 0.65}});
+  p.robots.push_back(
+      {"uav", RobotRole::kScout, mid, SampleSensor{2.0, 0.9, 0.05}, HabitabilitySensor{2.0, 0.65}});
   p.robots.push_back({"flipper", RobotRole::kScout, mid + 1, SampleSensor{1.0, 0.6, 0.1},
                       HabitabilitySensor{1.0, 0.95}});
   p.robots.push_back({"segway", RobotRole::kCarrier, mid + 2, std::nullopt, std::nullopt});
@@ -98,10 +98,12 @@ class GrowthReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    const char* rows[] = {"decision_predicted", "decision_worst_case", "update", "full_predictions"};
+    const char* rows[] = {"decision_predicted", "decision_worst_case", "update",
+                          "full_predictions"};
     std::cout << "\nns per call, and growth with the grid (cells: 144, 1024, 4096):\n"
               << std::left << std::setw(22) << "" << std::setw(12) << "12x12" << std::setw(12)
-              << "32x32" << std::setw(12) << "64x64" << std::setw(12) << "32/12" << "64/32\n";
+              << "32x32" << std::setw(12) << "64x64" << std::setw(12) << "32/12"
+              << "64/32\n";
     for (const char* row : rows) {
       const double a = ns_[key(row, 12)], b = ns_[key(row, 32)], c = ns_[key(row, 64)];
       std::cout << std::setw(22) << row << std::setw(12) << a << std::setw(12) << b << std::setw(12)

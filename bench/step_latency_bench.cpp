@@ -67,8 +67,8 @@ struct Settings {
   double ddsperf_seconds = 5.0;
   bool ddsperf = true;
   bool breakdown = false;
-  std::string
-      pong_vendor;  // --pong=VENDOR: this process is the far end of transport_rtt (internal)
+  // --pong=VENDOR: this process is the far end of transport_rtt (internal)
+  std::string pong_vendor;
   std::uint32_t pong_domain = 0;  // this process also reads b^t and the proposals and stamps their
                                   // arrival (one more reader each)
   std::uint32_t step_timeout_ms =
@@ -148,7 +148,6 @@ bool parse_settings(int& argc, char** argv) {
 }
 
 // ---- statistics
-// ----------------------------------------------------------------------------------------------
 
 struct Stats {
   std::size_t n = 0;
@@ -178,7 +177,6 @@ double us_between(Clock::time_point a, Clock::time_point b) {
 }
 
 // ---- child processes
-// -----------------------------------------------------------------------------------------
 
 /// Starts a child of this program in `group` (stopped, SIGTERM then SIGKILL, when the group goes):
 /// stdout and stderr into `log`, argv[0] looked up on PATH (ddsperf), `env` as its environment.
@@ -237,14 +235,13 @@ std::vector<std::string> service_environment() {
 }
 
 // ---- ddsperf ping/pong: the round-trip floor of the machine, in this run
-// ------------------------------------
 
 struct RttResult {
   bool ok = false;
   std::string error;
   std::string ping_command, pong_command;
-  Stats
-      rtt;  // p50: median of the per-second medians; p99: median of the per-second 99th percentiles
+  // p50: median of the per-second medians; p99: median of the per-second 99th percentiles
+  Stats rtt;
   std::uint64_t roundtrips = 0;
 };
 
@@ -907,7 +904,6 @@ void bm_step_compute(benchmark::State& state) {
 }
 
 // ---- the table
-// ---------------------------------------------------------------------------------------------
 
 std::string fixed(double v, int digits = 1) {
   std::ostringstream o;

@@ -15,6 +15,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools                          # Cyclone DDS 0.10 transport, idlc, ddsperf
   libspdlog-dev                                            # one logger per service process
   iproute2                                                 # ip netns: the multi-host runs (deploy/netns)
+  clang-format clang-tidy                                  # the house style, checked in CI
 )
 
 sudo_cmd=()

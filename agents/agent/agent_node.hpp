@@ -17,8 +17,8 @@
 namespace beliefguard::agents {
 
 struct AgentOptions {
-  std::string
-      name;  // the agent's name in the model (a scenario's robot, a .dpomdp agent or its index)
+  // the agent's name in the model (a scenario's robot, a .dpomdp agent or its index)
+  std::string name;
   /// Fault injection for tests: steps whose observation this agent never publishes.
   std::set<std::uint32_t> skip_observation_steps;
   /// An observation no replica has formed the step of yet goes out again this often (see
@@ -61,8 +61,8 @@ class AgentNode final : public services::Node {
   void actuate(std::uint32_t step, std::size_t joint_action);  // publishes this agent's part
 
   std::optional<std::uint32_t> last_sensed_;  // highest step whose sensing was handled
-  std::optional<transport::ObservationMsg>
-      last_observation_;  // of last_sensed_, re-sent with the sensing
+  // of last_sensed_, re-sent with the sensing
+  std::optional<transport::ObservationMsg> last_observation_;
   std::map<std::uint32_t, transport::CommandMsg>
       pending_;                                 // commands waiting for their step to open
   std::optional<std::uint32_t> last_actuated_;  // highest step actuated

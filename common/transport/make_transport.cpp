@@ -5,7 +5,8 @@
 
 namespace beliefguard::transport {
 
-std::unique_ptr<Transport> make_transport(const std::string& vendor, const TransportOptions& options) {
+std::unique_ptr<Transport> make_transport(const std::string& vendor,
+                                          const TransportOptions& options) {
   if (vendor == "fastdds") return make_fastdds_transport(options);
   if (vendor == "cyclonedds") return make_cyclonedds_transport(options);
   throw TransportError("unknown DDS vendor \"" + vendor + "\" (expected fastdds or cyclonedds)");

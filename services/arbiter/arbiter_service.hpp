@@ -109,8 +109,8 @@ class ArbiterService final : public Node {
   void add_safety_fields(LogDecision& line) const;
 
   struct AgentLife {
-    std::optional<Clock::time_point>
-        last_seen;  // none before the mission started and it was heard from
+    // none before the mission started and it was heard from
+    std::optional<Clock::time_point> last_seen;
     std::string incarnation;
     bool lost = false;
     std::uint32_t lost_at = 0;       // the step awaited when it was declared lost
@@ -148,8 +148,8 @@ class ArbiterService final : public Node {
   std::int32_t last_alive_ = -2;
   std::int32_t peak_alive_ = -1;                  // most live belief-topic writers seen at once
   std::vector<transport::CommandMsg> republish_;  // resumed: the logged commands, sent once
-  std::optional<std::uint32_t>
-      resume_previous_;  // resumed (paper): the step whose belief is b^{t−1}
+  // resumed (paper): the step whose belief is b^{t−1}
+  std::optional<std::uint32_t> resume_previous_;
   bool resumed_ = false;
   std::set<std::uint32_t> digest_seen_;  // undecided steps some replica reported a belief of
   std::optional<Clock::time_point>

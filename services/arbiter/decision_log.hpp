@@ -16,8 +16,8 @@ namespace beliefguard::services {
 /// One logged decision: the command exactly as it was published, and what the counters need.
 struct LoggedDecision {
   transport::CommandMsg command;
-  std::optional<std::uint64_t>
-      belief_digest;  // the belief it was decided on (none for some fallbacks)
+  // the belief it was decided on (none for some fallbacks)
+  std::optional<std::uint64_t> belief_digest;
   bool constraint_violation = false;
   std::optional<FallbackCause> cause;  // a fallback's: what the latch is restored from
 };

@@ -69,8 +69,8 @@ struct CatchUp {
       0;  // times it gave up its own beliefs (and the topic) to catch up again
   std::optional<std::uint32_t> from_replica;   // the last adopted snapshot's publisher
   std::optional<std::uint32_t> snapshot_step;  // … and its step s
-  std::optional<std::uint32_t>
-      first_own_step;  // the first b^t this replica formed after adopting (s + 1)
+  // the first b^t this replica formed after adopting (s + 1)
+  std::optional<std::uint32_t> first_own_step;
 };
 
 class BeliefService final : public Node {
@@ -127,11 +127,11 @@ class BeliefService final : public Node {
   std::map<std::uint32_t, std::uint32_t> commands_;  // step → commanded joint action
   ClockState clock_;                                 // the world's clock: started, and the end
   std::optional<Clock::time_point> end_seen_;
-  std::vector<std::optional<std::uint32_t>>
-      newest_observation_;  // per agent: the newest step received
+  // per agent: the newest step received
+  std::vector<std::optional<std::uint32_t>> newest_observation_;
   std::optional<std::uint32_t> newest_command_;
-  std::optional<std::uint32_t>
-      newest_peer_step_;  // the newest b^t another replica announced (status)
+  // the newest b^t another replica announced (status)
+  std::optional<std::uint32_t> newest_peer_step_;
   std::optional<Clock::time_point>
       behind_since_;               // since when a peer has announced step behind_step_ …
   std::uint32_t behind_step_ = 0;  // … which this replica is still assembling

@@ -10,9 +10,9 @@
 namespace beliefguard::cli {
 
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;       // internal error (a bug): never expected
-inline constexpr int kExitBadInput = 2;      // bad model, spec, trace or arguments
-inline constexpr int kExitImpossible = 3;    // an observation the model says cannot happen
+inline constexpr int kExitFailure = 1;     // internal error (a bug): never expected
+inline constexpr int kExitBadInput = 2;    // bad model, spec, trace or arguments
+inline constexpr int kExitImpossible = 3;  // an observation the model says cannot happen
 
 struct CheckModelOptions {
   std::string file;
@@ -24,7 +24,10 @@ struct FilterOptions {
   std::string file;
   std::optional<std::string> trace;  // stdin when absent
 };
-int run_filter(const FilterOptions& options, std::istream& in, std::ostream& out, std::ostream& err);
+int run_filter(const FilterOptions& options,
+               std::istream& in,
+               std::ostream& out,
+               std::ostream& err);
 
 enum class OutputFormat { kJson, kTable };
 
@@ -40,6 +43,9 @@ struct ShieldOptions {
   std::optional<std::size_t> closed_loop_steps;
   std::uint64_t seed = 1;
 };
-int run_shield(const ShieldOptions& options, std::istream& in, std::ostream& out, std::ostream& err);
+int run_shield(const ShieldOptions& options,
+               std::istream& in,
+               std::ostream& out,
+               std::ostream& err);
 
 }  // namespace beliefguard::cli

@@ -38,8 +38,8 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log,
   if (!in) throw std::runtime_error(decision_log + ": cannot open the decision log");
   DecisionLogAudit a;
   std::map<std::uint64_t, LoggedStep> steps;  // step → the first checked decision
-  std::map<std::uint64_t, std::set<std::uint64_t>>
-      ok;  // step → commands shown checked (or fallbacks with a reason)
+  // step → commands shown checked (or fallbacks with a reason)
+  std::map<std::uint64_t, std::set<std::uint64_t>> ok;
   std::uint64_t n = 0;
   for (std::string text; std::getline(in, text);) {
     ++n;

@@ -13,9 +13,9 @@ namespace beliefguard::cli {
 
 struct DecisionLogAudit {
   std::uint64_t lines = 0;
-  std::uint64_t decisions = 0;       // decision lines (a re-logged step counts once)
+  std::uint64_t decisions = 0;  // decision lines (a re-logged step counts once)
   std::uint64_t fallbacks = 0;
-  std::uint64_t relogged = 0;        // a step logged again with the same command (a restarted arbiter)
+  std::uint64_t relogged = 0;  // a step logged again with the same command (a restarted arbiter)
   std::uint64_t executed_steps = 0;  // lines of the executed log, when one was given
   std::uint64_t unchecked = 0;       // executed joint actions the log does not show checked
   std::optional<std::uint64_t> last_step;
@@ -28,7 +28,8 @@ struct DecisionLogAudit {
 /// Audits `decision_log` (JSON lines as the arbiter writes them); `executed_log` ("" = none) has
 /// "STEP JOINT_ACTION" lines as `beliefguard-world --executed-log` writes them. Throws
 /// std::runtime_error when a file cannot be read.
-DecisionLogAudit audit_decision_log(const std::string& decision_log, const std::string& executed_log);
+DecisionLogAudit audit_decision_log(const std::string& decision_log,
+                                    const std::string& executed_log);
 
 struct CheckLogOptions {
   std::string path;      // a decisions.jsonl, or a `beliefguard run --out` folder

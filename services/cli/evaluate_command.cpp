@@ -27,46 +27,78 @@ std::string cell(double v, int digits) {
 }
 
 std::string rate(double r, const sim::Interval& ci) {
-  return cell(100.0 * r, 1) + "% [" + cell(100.0 * ci.low, 1) + "," + cell(100.0 * ci.high, 1) + "]";
+  return cell(100.0 * r, 1) + "% [" + cell(100.0 * ci.low, 1) + "," + cell(100.0 * ci.high, 1) +
+         "]";
 }
 
 void print_table(std::ostream& out, const std::vector<sim::PolicySummary>& summaries) {
-  out << std::left << std::setw(11) << "policy" << std::setw(7) << "worlds" << std::setw(20) << "success [95% CI]"
-      << std::setw(20) << "failure [95% CI]" << std::setw(20) << "timeout [95% CI]" << std::setw(8) << "steps"
-      << std::setw(8) << "interv." << std::setw(10) << "min h" << std::setw(11) << "constraint" << std::setw(14)
-      << "belief-safety" << std::setw(16) << "(feasible runs)" << "infeasible\n";
+  out << std::left << std::setw(11) << "policy" << std::setw(7) << "worlds" << std::setw(20)
+      << "success [95% CI]" << std::setw(20) << "failure [95% CI]" << std::setw(20)
+      << "timeout [95% CI]" << std::setw(8) << "steps" << std::setw(8) << "interv." << std::setw(10)
+      << "min h" << std::setw(11) << "constraint" << std::setw(14) << "belief-safety"
+      << std::setw(16) << "(feasible runs)"
+      << "infeasible\n";
   for (const sim::PolicySummary& p : summaries) {
-    out << std::left << std::setw(11) << sim::to_string(p.policy) << std::setw(7) << p.worlds << std::setw(20)
-        << rate(p.success_rate(), p.success_ci) << std::setw(20) << rate(p.failure_rate(), p.failure_ci)
-        << std::setw(20) << rate(p.timeout_rate(), p.timeout_ci) << std::setw(8) << cell(p.mean_steps_to_success, 1)
-        << std::setw(8) << cell(p.interventions_per_mission, 2) << std::setw(10) << cell(p.min_h, 4) << std::setw(11)
-        << p.constraint_violations << std::setw(14) << p.belief_safety_violations << std::setw(16)
-        << p.belief_safety_violations_when_feasible << p.infeasible_steps << '\n';
+    out << std::left << std::setw(11) << sim::to_string(p.policy) << std::setw(7) << p.worlds
+        << std::setw(20) << rate(p.success_rate(), p.success_ci) << std::setw(20)
+        << rate(p.failure_rate(), p.failure_ci) << std::setw(20)
+        << rate(p.timeout_rate(), p.timeout_ci) << std::setw(8) << cell(p.mean_steps_to_success, 1)
+        << std::setw(8) << cell(p.interventions_per_mission, 2) << std::setw(10) << cell(p.min_h, 4)
+        << std::setw(11) << p.constraint_violations << std::setw(14) << p.belief_safety_violations
+        << std::setw(16) << p.belief_safety_violations_when_feasible << p.infeasible_steps << '\n';
   }
-  out << "(steps = mean steps to success; interv. = interventions per mission; constraint / belief-safety "
-         "violations and infeasible steps are totals over all worlds; '(feasible runs)' counts belief-safety "
-         "violations only in missions where every step had an admissible action, Theorem 1's premise)\n";
+  out << "(steps = mean steps to success; interv. = interventions per mission; constraint / "
+         "belief-safety "
+         "violations and infeasible steps are totals over all worlds; '(feasible runs)' counts "
+         "belief-safety "
+         "violations only in missions where every step had an admissible action, Theorem 1's "
+         "premise)\n";
 }
 
 std::string json_line(const sim::PolicySummary& p) {
   JsonWriter w;
   w.begin_object()
-      .key("policy").value(sim::to_string(p.policy))
-      .key("worlds").value(p.worlds)
-      .key("success_rate").value(p.success_rate())
-      .key("failure_rate").value(p.failure_rate())
-      .key("timeout_rate").value(p.timeout_rate())
-      .key("constraint_violations").value(p.constraint_violations)
-      .key("belief_safety_violations").value(p.belief_safety_violations)
-      .key("infeasible_steps").value(p.infeasible_steps)
-      .key("mean_steps_to_success").value(p.mean_steps_to_success)
-      .key("interventions_per_mission").value(p.interventions_per_mission)
-      .key("min_h").value(p.min_h)
-      .key("lookahead").value(to_string(p.lookahead))
-      .key("success_ci").begin_array().value(p.success_ci.low).value(p.success_ci.high).end_array()
-      .key("failure_ci").begin_array().value(p.failure_ci.low).value(p.failure_ci.high).end_array()
-      .key("timeout_ci").begin_array().value(p.timeout_ci.low).value(p.timeout_ci.high).end_array()
-      .key("belief_safety_violations_when_feasible").value(p.belief_safety_violations_when_feasible)
+      .key("policy")
+      .value(sim::to_string(p.policy))
+      .key("worlds")
+      .value(p.worlds)
+      .key("success_rate")
+      .value(p.success_rate())
+      .key("failure_rate")
+      .value(p.failure_rate())
+      .key("timeout_rate")
+      .value(p.timeout_rate())
+      .key("constraint_violations")
+      .value(p.constraint_violations)
+      .key("belief_safety_violations")
+      .value(p.belief_safety_violations)
+      .key("infeasible_steps")
+      .value(p.infeasible_steps)
+      .key("mean_steps_to_success")
+      .value(p.mean_steps_to_success)
+      .key("interventions_per_mission")
+      .value(p.interventions_per_mission)
+      .key("min_h")
+      .value(p.min_h)
+      .key("lookahead")
+      .value(to_string(p.lookahead))
+      .key("success_ci")
+      .begin_array()
+      .value(p.success_ci.low)
+      .value(p.success_ci.high)
+      .end_array()
+      .key("failure_ci")
+      .begin_array()
+      .value(p.failure_ci.low)
+      .value(p.failure_ci.high)
+      .end_array()
+      .key("timeout_ci")
+      .begin_array()
+      .value(p.timeout_ci.low)
+      .value(p.timeout_ci.high)
+      .end_array()
+      .key("belief_safety_violations_when_feasible")
+      .value(p.belief_safety_violations_when_feasible)
       .end_object();
   return w.str();
 }
@@ -89,7 +121,8 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
   if (options.lookahead) {
     const std::optional<Lookahead> l = lookahead_from_string(*options.lookahead);
     if (!l) {
-      err << "--lookahead: error: unknown lookahead '" << *options.lookahead << "' (predicted | worst_case | paper)\n";
+      err << "--lookahead: error: unknown lookahead '" << *options.lookahead
+          << "' (predicted | worst_case | paper)\n";
       return kExitBadInput;
     }
     eval.settings.lookahead = *l;
@@ -100,7 +133,8 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
     for (std::string name; std::getline(list, name, ',');) {
       const std::optional<sim::Policy> p = sim::policy_from_string(name);
       if (!p) {
-        err << "--policies: error: unknown policy '" << name << "' (nominal | filter | synthesize)\n";
+        err << "--policies: error: unknown policy '" << name
+            << "' (nominal | filter | synthesize)\n";
         return kExitBadInput;
       }
       eval.policies.push_back(*p);
@@ -114,8 +148,8 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
   if (bar) {
     eval.progress = [&err](std::size_t done, std::size_t total) {
       const std::size_t width = 40, filled = width * done / total;
-      err << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << done << "/" << total
-          << std::flush;
+      err << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << done
+          << "/" << total << std::flush;
       if (done == total) err << '\n';
     };
   }
@@ -132,15 +166,16 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
     for (const sim::PolicySummary& p : summaries) out << json_line(p) << '\n';
   } else {
     out << "scenario " << scenario.name << " (" << options.scenario << "), " << options.worlds
-        << " worlds per policy, seed " << options.seed << ", lookahead " << to_string(eval.settings.lookahead)
-        << ", alpha " << eval.settings.alpha0 << "\n\n";
+        << " worlds per policy, seed " << options.seed << ", lookahead "
+        << to_string(eval.settings.lookahead) << ", alpha " << eval.settings.alpha0 << "\n\n";
     print_table(out, summaries);
   }
   if (options.out_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*options.out_dir, ec);
-    const std::string title = "beliefguard evaluate: " + scenario.name + ", " + std::to_string(options.worlds) +
-                              " worlds, seed " + std::to_string(options.seed) + ", lookahead " +
+    const std::string title = "beliefguard evaluate: " + scenario.name + ", " +
+                              std::to_string(options.worlds) + " worlds, seed " +
+                              std::to_string(options.seed) + ", lookahead " +
                               to_string(eval.settings.lookahead);
     const std::filesystem::path dir(*options.out_dir);
     std::ofstream md(dir / "evaluation.md"), svg(dir / "h_distribution.svg");
@@ -149,10 +184,13 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
     md.close();
     svg.close();
     if (ec || !md || !svg) {
-      err << *options.out_dir << ": error: cannot write the report (" << (ec ? ec.message() : "write failed") << ")\n";
+      err << *options.out_dir << ": error: cannot write the report ("
+          << (ec ? ec.message() : "write failed") << ")\n";
       return kExitFailure;
     }
-    if (!options.json) out << "\nwrote " << (dir / "evaluation.md").string() << " and " << (dir / "h_distribution.svg").string() << '\n';
+    if (!options.json)
+      out << "\nwrote " << (dir / "evaluation.md").string() << " and "
+          << (dir / "h_distribution.svg").string() << '\n';
   }
   return kExitOk;
 }

@@ -10,17 +10,18 @@ namespace beliefguard::cli {
 namespace {
 
 std::uint64_t parse_count(const std::string& spec, const std::string& digits) {
-  if (digits.empty() || digits.size() > 12 || !std::all_of(digits.begin(), digits.end(), [](char c) {
-        return c >= '0' && c <= '9';
-      }))
-    throw std::invalid_argument("--fault " + spec + ": '" + digits + "' is not a non-negative integer");
+  if (digits.empty() || digits.size() > 12 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    throw std::invalid_argument("--fault " + spec + ": '" + digits +
+                                "' is not a non-negative integer");
   return std::stoull(digits);
 }
 
 }  // namespace
 
 FaultSpec parse_fault(const std::string& text) {
-  const std::string usage = " (expected ACTION:PROCESS@step=N or ACTION:PROCESS@after=MS, ACTION kill|restart|start)";
+  const std::string usage =
+      " (expected ACTION:PROCESS@step=N or ACTION:PROCESS@after=MS, ACTION kill|restart|start)";
   const auto colon = text.find(':');
   const auto at = text.find('@');
   if (colon == std::string::npos || at == std::string::npos || at < colon)
@@ -38,7 +39,8 @@ FaultSpec parse_fault(const std::string& text) {
     throw std::invalid_argument("--fault " + text + ": unknown action '" + action + "'" + usage);
   }
   f.process = text.substr(colon + 1, at - colon - 1);
-  if (f.process.empty()) throw std::invalid_argument("--fault " + text + ": no process named" + usage);
+  if (f.process.empty())
+    throw std::invalid_argument("--fault " + text + ": no process named" + usage);
   const std::string trigger = text.substr(at + 1);
   const auto eq = trigger.find('=');
   const std::string kind = trigger.substr(0, eq);
@@ -49,7 +51,8 @@ FaultSpec parse_fault(const std::string& text) {
   return f;
 }
 
-std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vector<std::string>& processes) {
+std::string check_fault_plan(const std::vector<FaultSpec>& plan,
+                             const std::vector<std::string>& processes) {
   const std::set<std::string> known(processes.begin(), processes.end());
   std::set<std::string> down;     // killed and not restarted yet
   std::set<std::string> started;  // named by a start fault
@@ -57,7 +60,8 @@ std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vect
     if (!known.count(f.process)) {
       std::string names;
       for (const std::string& p : processes) names += (names.empty() ? "" : ", ") + p;
-      return "--fault " + f.text + ": no process '" + f.process + "' in this run (processes: " + names + ")";
+      return "--fault " + f.text + ": no process '" + f.process +
+             "' in this run (processes: " + names + ")";
     }
     switch (f.action) {
       case FaultSpec::Action::kKill:
@@ -66,7 +70,8 @@ std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vect
         down.insert(f.process);
         break;
       case FaultSpec::Action::kRestart:
-        if (!down.count(f.process)) return "--fault " + f.text + ": restart without an earlier kill of " + f.process;
+        if (!down.count(f.process))
+          return "--fault " + f.text + ": restart without an earlier kill of " + f.process;
         down.erase(f.process);
         break;
       case FaultSpec::Action::kStart:
@@ -74,7 +79,8 @@ std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vect
           return "--fault " + f.text + ": start must be the first fault naming " + f.process;
         for (const FaultSpec& g : plan) {
           if (&g == &f) break;
-          if (g.process == f.process) return "--fault " + f.text + ": start must be the first fault naming " + f.process;
+          if (g.process == f.process)
+            return "--fault " + f.text + ": start must be the first fault naming " + f.process;
         }
         started.insert(f.process);
         break;
@@ -96,7 +102,8 @@ std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
   const std::uint64_t span = last_step - first_step;
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::string& who = targets[pick(rng)];
-    const std::uint64_t step = first_step + span * i / std::max<std::uint32_t>(1, count - 1 + (count == 1));
+    const std::uint64_t step =
+        first_step + span * i / std::max<std::uint32_t>(1, count - 1 + (count == 1));
     plan.push_back(parse_fault("kill:" + who + "@step=" + std::to_string(step)));
     plan.push_back(parse_fault("restart:" + who + "@after=" + std::to_string(pause(rng))));
   }

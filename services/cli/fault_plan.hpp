@@ -32,8 +32,10 @@ struct FaultSpec {
 FaultSpec parse_fault(const std::string& text);
 
 /// Checks the specs against the processes of the run: every name exists, a restart follows a kill
-/// of the same process, a start names a process that is started nowhere else. Returns "" or why not.
-std::string check_fault_plan(const std::vector<FaultSpec>& plan, const std::vector<std::string>& processes);
+/// of the same process, a start names a process that is started nowhere else. Returns "" or why
+/// not.
+std::string check_fault_plan(const std::vector<FaultSpec>& plan,
+                             const std::vector<std::string>& processes);
 
 /// A soak's faults, drawn from `seed`: `count` kill/restart pairs of processes drawn from
 /// `targets`, the kills spread evenly over steps [first_step, last_step], each restart 300–1500 ms
@@ -48,20 +50,21 @@ std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
 /// True for the belief replicas ("belief-K").
 bool is_belief_replica(const std::string& process);
 
-/// Faults fire one after another: fault i is due when fault i−1 has fired and its own trigger holds.
+/// Faults fire one after another: fault i is due when fault i−1 has fired and its own trigger
+/// holds.
 class FaultSchedule {
  public:
   using Clock = std::chrono::steady_clock;
   FaultSchedule(std::vector<FaultSpec> plan, Clock::time_point launched);
 
-  /// The next fault if it is due now, given the highest decided step (nullopt: none decided yet) and the
-  /// belief replicas still catching up after a restart or late start (see held_for).
+  /// The next fault if it is due now, given the highest decided step (nullopt: none decided yet)
+  /// and the belief replicas still catching up after a restart or late start (see held_for).
   std::optional<FaultSpec> due(Clock::time_point now,
                                std::optional<std::uint64_t> decided_step,
                                const std::vector<std::string>& catching_up = {}) const;
-  /// Replicas survive one replica's death at a time: the next fault, if it kills a belief replica, is held
-  /// while another replica is still catching up (it would kill the last one with a current belief).
-  /// Returns the replica it waits for, or "".
+  /// Replicas survive one replica's death at a time: the next fault, if it kills a belief replica,
+  /// is held while another replica is still catching up (it would kill the last one with a current
+  /// belief). Returns the replica it waits for, or "".
   std::string held_for(const std::vector<std::string>& catching_up) const;
   /// Marks the next fault fired at `now` (after the caller carried it out).
   void fired(Clock::time_point now);

@@ -14,7 +14,8 @@ std::string format_double(double v) {
 }
 
 std::string json_escape(std::string_view s) {
-  return services::json_quote(std::string(s));  // one escaping rule for the CLI and the decision log
+  return services::json_quote(
+      std::string(s));  // one escaping rule for the CLI and the decision log
 }
 
 void JsonWriter::separate() {

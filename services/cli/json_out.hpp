@@ -2,12 +2,11 @@
 // escaped strings, null for absent values. One object per line.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <Eigen/Core>
 
 namespace beliefguard::cli {
 

@@ -15,7 +15,8 @@ std::optional<TraceLine> TraceReader::next() {
     std::size_t pos = first;
     while (pos < text.size()) {
       const std::size_t end = text.find_first_of(" \t\r", pos);
-      out.fields.push_back(text.substr(pos, end == std::string::npos ? std::string::npos : end - pos));
+      out.fields.push_back(
+          text.substr(pos, end == std::string::npos ? std::string::npos : end - pos));
       if (end == std::string::npos) break;
       pos = text.find_first_not_of(" \t\r", end);
       if (pos == std::string::npos) break;

@@ -11,8 +11,8 @@
 namespace beliefguard::cli {
 
 struct TraceLine {
-  int line = 0;                       // 1-based line number in the file
-  std::vector<std::string> fields;    // whitespace-separated
+  int line = 0;                     // 1-based line number in the file
+  std::vector<std::string> fields;  // whitespace-separated
 };
 
 class TraceReader {

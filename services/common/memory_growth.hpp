@@ -19,8 +19,8 @@ struct MemoryGrowth {
   std::uint64_t from_step = 0, to_step = 0;                         // the judged span
   std::uint64_t rss_kb_filled = 0, rss_kb_mid = 0, rss_kb_end = 0;  // at its start, 50% and end
   double kb_per_1000_steps =
-      0;  // median slope of RSS against steps in five windows of its second half
-  std::size_t samples = 0;       // in the second half
+      0;                    // median slope of RSS against steps in five windows of its second half
+  std::size_t samples = 0;  // in the second half
 };
 
 /// One incarnation's growth. The judged span starts `filled_after` steps after its first sample

@@ -30,7 +30,9 @@ int run_node(Node& node,
     drain(node, sink);
     if (!node.done() && now - node.last_progress() > options.idle_timeout) {
       if (sink)
-        sink({EventLevel::kError, "no progress for " + std::to_string(options.idle_timeout.count()) + " ms: giving up"});
+        sink(
+            {EventLevel::kError,
+             "no progress for " + std::to_string(options.idle_timeout.count()) + " ms: giving up"});
       return 1;
     }
   }

@@ -19,9 +19,10 @@ std::unique_ptr<transport::Transport> open_transport(const std::string& vendor,
   return transport::make_transport(vendor, options);
 #else
   (void)options;
-  throw transport::TransportError("--dds " + vendor +
-                                  ": this build has no DDS transport (the beliefguard_dds library was not "
-                                  "configured); install Fast DDS / Cyclone DDS and rebuild");
+  throw transport::TransportError(
+      "--dds " + vendor +
+      ": this build has no DDS transport (the beliefguard_dds library was not "
+      "configured); install Fast DDS / Cyclone DDS and rebuild");
 #endif
 }
 

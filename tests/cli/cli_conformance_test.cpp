@@ -2,7 +2,6 @@
 // invalid files), filter reproduces the library's beliefs on a sampled trace, shield reports one
 // candidate per joint action. Skips, saying so, when ../shared/data is absent.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <fstream>
@@ -92,13 +91,16 @@ TEST(CliConformance, EveryRealFile) {
       ASSERT_EQ(j["belief"].size(), m.num_states());
       ASSERT_EQ(j["rewards"].size(), m.num_joint_actions());
       for (std::size_t q = 0; q < m.num_states(); ++q)
-        ASSERT_EQ(j["belief"][q].get<double>(), expected[step][static_cast<Eigen::Index>(q)]);  // 17 digits round-trip
+        ASSERT_EQ(j["belief"][q].get<double>(),
+                  expected[step][static_cast<Eigen::Index>(q)]);  // 17 digits round-trip
     }
     EXPECT_EQ(step, expected.size());
 
     const fs::path spec = dir / "spec.yaml";
-    std::ofstream(spec) << "alpha: 0.5\nalgorithm: filter\nbarrier:\n  at_least: {states: [0], p: 0.0}\n";
-    const CliRun shield = run_cli("shield " + quoted + " --spec '" + spec.string() + "' --trace '" + trace.string() + "'");
+    std::ofstream(spec)
+        << "alpha: 0.5\nalgorithm: filter\nbarrier:\n  at_least: {states: [0], p: 0.0}\n";
+    const CliRun shield = run_cli("shield " + quoted + " --spec '" + spec.string() + "' --trace '" +
+                                  trace.string() + "'");
     ASSERT_EQ(shield.exit_code, 0) << shield.err;
     std::istringstream decisions(shield.out);
     std::size_t n = 0;

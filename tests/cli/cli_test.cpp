@@ -1,7 +1,6 @@
 // The `beliefguard` command line as other tools drive it: the real binary, real files, exit codes,
 // stdout JSON lines and stderr messages exactly as the I/O contract says.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -29,7 +28,8 @@ fs::path write_temp(const std::string& name, const std::string& text) {
   return beliefguard::testing::write_scratch(name, text);
 }
 
-// ------------------------------------------------------------------------------------------ check-model
+// ------------------------------------------------------------------------------------------
+// check-model
 TEST(CheckModel, TextSummary) {
   const CliRun r = run_cli("check-model " + fixture("tiger.pomdp"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -55,8 +55,10 @@ TEST(CheckModel, JsonSummaryOfAMultiAgentCostModel) {
 }
 
 TEST(CheckModel, InvalidFileExitsTwoWithLocatedError) {
-  const fs::path bad = write_temp("bad.pomdp", "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
-                                               "T: 0 : 0 : 1 0.5\nT: 0 : 1 : 1 1.0\nO: * : * : 0 1.0\n");
+  const fs::path bad =
+      write_temp("bad.pomdp",
+                 "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\n"
+                 "T: 0 : 0 : 1 0.5\nT: 0 : 1 : 1 1.0\nO: * : * : 0 1.0\n");
   const CliRun r = run_cli("check-model '" + bad.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(bad.string() + ":6:"), std::string::npos) << r.err;
@@ -67,12 +69,14 @@ TEST(CheckModel, InvalidFileExitsTwoWithLocatedError) {
 TEST(CheckModel, MissingFileExitsTwo) {
   const CliRun r = run_cli("check-model /nonexistent/model.pomdp");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/model.pomdp: error: cannot open file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/model.pomdp: error: cannot open file"), std::string::npos)
+      << r.err;
 }
 
 // ------------------------------------------------------------------------------------------ filter
 TEST(Filter, TigerTraceFromFile) {
-  const CliRun r = run_cli("filter " + fixture("tiger.pomdp") + " --trace " + fixture("tiger.trace"));
+  const CliRun r =
+      run_cli("filter " + fixture("tiger.pomdp") + " --trace " + fixture("tiger.trace"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 4u);
@@ -104,11 +108,13 @@ TEST(Filter, ReadsStandardInputAndJointIndices) {
 }
 
 TEST(Filter, ImpossibleObservationExitsThreeAfterEarlierLines) {
-  const fs::path trace = write_temp("det.trace", "# comment\nlook see-red\n\nlook see-blue\nlook see-red\n");
+  const fs::path trace =
+      write_temp("det.trace", "# comment\nlook see-red\n\nlook see-blue\nlook see-red\n");
   const CliRun r = run_cli("filter " + fixture("det.pomdp") + " --trace '" + trace.string() + "'");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.lines().size(), 2u);  // start + the first data line
-  EXPECT_NE(r.err.find(trace.string() + ":4: error: impossible observation 1 (see-blue) after action 0 (look)"),
+  EXPECT_NE(r.err.find(trace.string() +
+                       ":4: error: impossible observation 1 (see-blue) after action 0 (look)"),
             std::string::npos)
       << r.err;
 }
@@ -120,21 +126,26 @@ TEST(Filter, BadTraceLinesExitTwoNamingTheLine) {
            {"shout hear-left\n", "unknown action 'shout'"},
            {"listen hear-up\n", "unknown observation 'hear-up'"},
            {"7 0\n", "joint action index 7 out of range (there are 3)"},
-           {"listen,listen hear-left\n", "'listen,listen' names more actions than there are agents (1)"}}) {
+           {"listen,listen hear-left\n",
+            "'listen,listen' names more actions than there are agents (1)"}}) {
     const CliRun r = run_cli("filter " + fixture("tiger.pomdp"), "listen hear-left\n" + text);
     EXPECT_EQ(r.exit_code, 2) << text;
-    EXPECT_NE(r.err.find("<stdin>:2: error: " + phrase), std::string::npos) << text << " → " << r.err;
+    EXPECT_NE(r.err.find("<stdin>:2: error: " + phrase), std::string::npos)
+        << text << " → " << r.err;
     EXPECT_EQ(r.lines().size(), 2u) << text;
   }
-  const CliRun missing = run_cli("filter " + fixture("tiger.pomdp") + " --trace /nonexistent.trace");
+  const CliRun missing =
+      run_cli("filter " + fixture("tiger.pomdp") + " --trace /nonexistent.trace");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.err.find("/nonexistent.trace: error: cannot open trace file"), std::string::npos);
+  EXPECT_NE(missing.err.find("/nonexistent.trace: error: cannot open trace file"),
+            std::string::npos);
 }
 
 // ------------------------------------------------------------------------------------------ shield
 TEST(Shield, GreedyOnTigerReportsEveryCandidate) {
-  const CliRun r = run_cli("shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml"),
-                        "listen hear-left\nlisten hear-left\n");
+  const CliRun r =
+      run_cli("shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml"),
+              "listen hear-left\nlisten hear-left\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 2u);  // one decision per data line, before applying it
@@ -158,18 +169,22 @@ TEST(Shield, GreedyOnTigerReportsEveryCandidate) {
 }
 
 TEST(Shield, FilterNeedsANominalAndReportsFiltering) {
-  const std::string base = "shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml");
+  const std::string base =
+      "shield " + fixture("tiger.pomdp") + " --spec " + fixture("tiger-safety.yaml");
   const CliRun missing = run_cli(base + " --algorithm filter", "listen hear-left\n");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.err.find("<stdin>:1: error: algorithm 'filter' needs a NOMINAL"), std::string::npos)
+  EXPECT_NE(missing.err.find("<stdin>:1: error: algorithm 'filter' needs a NOMINAL"),
+            std::string::npos)
       << missing.err;
-  const CliRun r = run_cli(base + " --algorithm filter", "listen hear-left open-left\nlisten hear-right listen\n");
+  const CliRun r = run_cli(base + " --algorithm filter",
+                           "listen hear-left open-left\nlisten hear-right listen\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0]["algorithm"], "filter");
   EXPECT_EQ(lines[0]["nominal"], 1);
-  EXPECT_EQ(lines[0]["action"], 1);  // opening a door resets to uniform: admissible, passes unchanged
+  EXPECT_EQ(lines[0]["action"],
+            1);  // opening a door resets to uniform: admissible, passes unchanged
   EXPECT_FALSE(lines[0]["filtered"]);
   // At step 1 (P(right)=0.15 < 0.3, h<0) nominal listen keeps h: margin = α·h < 0 → replaced.
   EXPECT_EQ(lines[1]["nominal"], 0);
@@ -179,9 +194,9 @@ TEST(Shield, FilterNeedsANominalAndReportsFiltering) {
 }
 
 TEST(Shield, PerAgentNamesTheRejectingAgentsAndMinimisesCost) {
-  const CliRun r = run_cli("shield " + fixture("relay.dpomdp") + " --spec " + fixture("relay-safety.yaml") +
-                            " --trace /dev/stdin",
-                        "wait,wait ok,ok wait,wait\n");
+  const CliRun r = run_cli("shield " + fixture("relay.dpomdp") + " --spec " +
+                               fixture("relay-safety.yaml") + " --trace /dev/stdin",
+                           "wait,wait ok,ok wait,wait\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 1u);
@@ -193,14 +208,15 @@ TEST(Shield, PerAgentNamesTheRejectingAgentsAndMinimisesCost) {
   EXPECT_EQ(d["candidates"][3]["rejected_by"], json::array({"a", "b"}));
   EXPECT_TRUE(d["candidates"][1]["admissible"]);
   EXPECT_DOUBLE_EQ(d["candidates"][0]["reward"].get<double>(), 2.0);  // costs as written
-  EXPECT_EQ(d["action"], 1);                                         // wait,send: the cheapest admissible
+  EXPECT_EQ(d["action"], 1);  // wait,send: the cheapest admissible
   EXPECT_EQ(d["nominal"], 0);
   EXPECT_TRUE(d["filtered"]);
 }
 
 TEST(Shield, PaperLookaheadMarksCandidatesUnderWhichTheObservationIsImpossible) {
-  const CliRun r = run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml"),
-                        "look see-red\nlook see-red\n");
+  const CliRun r =
+      run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml"),
+              "look see-red\nlook see-red\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 2u);
@@ -216,31 +232,39 @@ TEST(Shield, PaperLookaheadMarksCandidatesUnderWhichTheObservationIsImpossible) 
 }
 
 TEST(Shield, ImpossibleObservationAndBadInputs) {
-  const std::string base = "shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml");
+  const std::string base =
+      "shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml");
   const CliRun impossible = run_cli(base, "look see-red\nlook see-blue\nlook see-red\n");
   EXPECT_EQ(impossible.exit_code, 3);
   EXPECT_EQ(impossible.lines().size(), 2u);  // the decision at line 2 is printed before applying it
-  EXPECT_NE(impossible.err.find("<stdin>:2: error: impossible observation"), std::string::npos) << impossible.err;
+  EXPECT_NE(impossible.err.find("<stdin>:2: error: impossible observation"), std::string::npos)
+      << impossible.err;
 
   const CliRun bad_line = run_cli(base, "look\n");
   EXPECT_EQ(bad_line.exit_code, 2);
-  EXPECT_NE(bad_line.err.find("<stdin>:1: error: expected 'EXECUTED OBSERVATION [NOMINAL]'"), std::string::npos);
+  EXPECT_NE(bad_line.err.find("<stdin>:1: error: expected 'EXECUTED OBSERVATION [NOMINAL]'"),
+            std::string::npos);
 
-  const fs::path spec = write_temp("bad-spec.yaml", "alpha: 1.5\nbarrier:\n  at_least: {states: [red], p: 0.5}\n");
-  const CliRun bad_spec = run_cli("shield " + fixture("det.pomdp") + " --spec '" + spec.string() + "'", "look see-red\n");
+  const fs::path spec =
+      write_temp("bad-spec.yaml", "alpha: 1.5\nbarrier:\n  at_least: {states: [red], p: 0.5}\n");
+  const CliRun bad_spec = run_cli(
+      "shield " + fixture("det.pomdp") + " --spec '" + spec.string() + "'", "look see-red\n");
   EXPECT_EQ(bad_spec.exit_code, 2);
   EXPECT_NE(bad_spec.err.find(spec.string() + ":1:"), std::string::npos) << bad_spec.err;
   EXPECT_NE(bad_spec.err.find("alpha"), std::string::npos) << bad_spec.err;
 
   const CliRun bad_algorithm = run_cli(base + " --algorithm fastest", "look see-red\n");
   EXPECT_EQ(bad_algorithm.exit_code, 2);
-  EXPECT_NE(bad_algorithm.err.find("unknown algorithm 'fastest'"), std::string::npos) << bad_algorithm.err;
+  EXPECT_NE(bad_algorithm.err.find("unknown algorithm 'fastest'"), std::string::npos)
+      << bad_algorithm.err;
 }
 
 TEST(Shield, ClosedLoopOnTheShippedModelKeepsTheBeliefSafe) {
-  const fs::path models = fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "models";
+  const fs::path models =
+      fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "models";
   const CliRun r = run_cli("shield '" + (models / "two_lane.dpomdp").string() + "' --spec '" +
-                        (models / "two_lane-safety.yaml").string() + "' --closed-loop 25 --seed 3 --lookahead worst_case");
+                           (models / "two_lane-safety.yaml").string() +
+                           "' --closed-loop 25 --seed 3 --lookahead worst_case");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.lines();
   ASSERT_EQ(lines.size(), 26u);
@@ -250,7 +274,8 @@ TEST(Shield, ClosedLoopOnTheShippedModelKeepsTheBeliefSafe) {
     EXPECT_EQ(summary["belief_safety_violations"], 0);  // Theorem 1
   }
   EXPECT_GT(summary["interventions"].get<int>(), 0);
-  EXPECT_GT(summary["unshielded_belief_safety_violations"].get<int>(), 0);  // the nominal alone is unsafe
+  EXPECT_GT(summary["unshielded_belief_safety_violations"].get<int>(),
+            0);  // the nominal alone is unsafe
 }
 
 // ------------------------------------------------------------------------------------------ usage
@@ -264,8 +289,8 @@ TEST(Usage, HelpForEverySubcommandAndUsageErrors) {
   EXPECT_EQ(run_cli("frobnicate").exit_code, 2);
   EXPECT_EQ(run_cli("check-model").exit_code, 2);
   EXPECT_EQ(run_cli("shield " + fixture("det.pomdp")).exit_code, 2);  // --spec is required
-  const CliRun both = run_cli("shield " + fixture("det.pomdp") + " --spec " + fixture("det-safety.yaml") +
-                           " --closed-loop 3 --trace x");
+  const CliRun both = run_cli("shield " + fixture("det.pomdp") + " --spec " +
+                              fixture("det-safety.yaml") + " --closed-loop 3 --trace x");
   EXPECT_EQ(both.exit_code, 2);
 }
 

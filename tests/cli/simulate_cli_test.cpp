@@ -1,7 +1,6 @@
 // `beliefguard simulate` as other tools drive it: the real binary on the shipped scenarios, the
 // JSON-lines contract (one line per step, the exact final line), the picture and the error exits.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,10 +22,15 @@ using beliefguard::testing::CliRun;
 using beliefguard::testing::scratch_dir;
 using beliefguard::testing::slurp;
 
-CliRun simulate(const std::string& args) { return beliefguard::testing::run_cli("simulate " + args); }
+CliRun simulate(const std::string& args) {
+  return beliefguard::testing::run_cli("simulate " + args);
+}
 
 std::string scenario(const std::string& name) {
-  return "'" + (fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" / name).string() +
+  return "'" +
+         (fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" /
+          name)
+             .string() +
          "'";
 }
 
@@ -35,7 +39,8 @@ const std::regex kFinalLine(
     R"re("belief_safety_violations":\d+,"infeasible_steps":\d+\})re");
 
 TEST(SimulateCli, JsonLinesContract) {
-  const CliRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 3 --policy filter --json");
+  const CliRun r =
+      simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 3 --policy filter --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   const std::vector<std::string> lines = r.text_lines();
@@ -70,7 +75,8 @@ TEST(SimulateCli, JsonLinesContract) {
 }
 
 TEST(SimulateCli, SameSeedSameOutputAndTheNominalNeverIntervenes) {
-  const std::string args = "--scenario " + scenario("subt-12x12.yaml") + " --seed 11 --json --policy ";
+  const std::string args =
+      "--scenario " + scenario("subt-12x12.yaml") + " --seed 11 --json --policy ";
   const CliRun a = simulate(args + "nominal"), b = simulate(args + "nominal");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
@@ -82,7 +88,8 @@ TEST(SimulateCli, SameSeedSameOutputAndTheNominalNeverIntervenes) {
 }
 
 TEST(SimulateCli, TwoSegwaysReportBothBarriers) {
-  const CliRun r = simulate("--scenario " + scenario("subt-two-segways.yaml") + " --seed 2 --json --step-limit 5");
+  const CliRun r = simulate("--scenario " + scenario("subt-two-segways.yaml") +
+                            " --seed 2 --json --step-limit 5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json first = json::parse(r.text_lines().front());
   EXPECT_TRUE(first["h"]["segway_a"].is_number());
@@ -91,8 +98,10 @@ TEST(SimulateCli, TwoSegwaysReportBothBarriers) {
 
 TEST(SimulateCli, SummaryAndPicture) {
   const fs::path svg = scratch_dir() / "mission.svg";
-  const CliRun r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed 4 --policy filter --lookahead worst_case "
-                         "--step-limit 20 --svg '" + svg.string() + "'");
+  const CliRun r = simulate("--scenario " + scenario("subt-12x12.yaml") +
+                            " --seed 4 --policy filter --lookahead worst_case "
+                            "--step-limit 20 --svg '" +
+                            svg.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("policy filter, seed 4, lookahead worst_case"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("outcome:"), std::string::npos) << r.out;
@@ -105,21 +114,24 @@ TEST(SimulateCli, SummaryAndPicture) {
 TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
   CliRun r = simulate("--scenario /nonexistent/s.yaml");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/s.yaml: error: cannot open scenario"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/s.yaml: error: cannot open scenario"), std::string::npos)
+      << r.err;
   EXPECT_EQ(r.out, "");
 
   const fs::path bad = scratch_dir() / "bad.yaml";
-  std::string text = slurp(fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() / "deploy" / "scenarios" /
-                           "subt-12x12.yaml");
+  std::string text = slurp(fs::path(BELIEFGUARD_TEST_DATA_DIR).parent_path().parent_path() /
+                           "deploy" / "scenarios" / "subt-12x12.yaml");
   const std::string from = "move_success: 0.9";
   const std::size_t at = text.find(from);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, from.size(), "move_success: 2");
-  int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  int line = 1 + static_cast<int>(std::count(text.begin(),
+                                             text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
   std::ofstream(bad) << text;
   r = simulate("--scenario '" + bad.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(bad.string() + ":" + std::to_string(line) + ":17: error: motion.move_success: must be a probability"),
+  EXPECT_NE(r.err.find(bad.string() + ":" + std::to_string(line) +
+                       ":17: error: motion.move_success: must be a probability"),
             std::string::npos)
       << r.err;
 
@@ -128,15 +140,18 @@ TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
   EXPECT_NE(r.err.find("--policy"), std::string::npos) << r.err;
   r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --lookahead optimistic");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--lookahead: error: unknown lookahead 'optimistic'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--lookahead: error: unknown lookahead 'optimistic'"), std::string::npos)
+      << r.err;
   r = simulate("--seed 1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;
   r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --seed minus-one");
   EXPECT_EQ(r.exit_code, 2);
-  r = simulate("--scenario " + scenario("subt-12x12.yaml") + " --svg /nonexistent/dir/x.svg --step-limit 2");
+  r = simulate("--scenario " + scenario("subt-12x12.yaml") +
+               " --svg /nonexistent/dir/x.svg --step-limit 2");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/dir/x.svg: error: cannot write the SVG"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/dir/x.svg: error: cannot write the SVG"), std::string::npos)
+      << r.err;
 }
 
 }  // namespace

@@ -369,7 +369,6 @@ TEST(DdsTransport, MalformedSamplesDroppedAndCountedFastDdsToCycloneDds) {
 
 // ---- the mission filter: a receiver with TransportOptions::mission drops another mission's
 // samples as foreign (not malformed) and still delivers its own mission's around them
-// ----------------------------------------------
 
 template <typename Msg>
 void send_foreign(Transport& pub,
@@ -441,7 +440,6 @@ TEST(DdsTransport, ForeignMissionDroppedAndCountedFastDdsToCycloneDds) {
 }
 
 // ---- raw Cyclone participants: what a ROS 2 node (rmw_cyclonedds) would see
-// -----------------------------------
 
 /// A bare Cyclone participant on a domain that a Cyclone transport in this process has already
 /// configured.
@@ -552,7 +550,6 @@ TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
 }
 
 // ---- what each transport announces: DCPSPublication as a Cyclone participant sees it
-// --------------------------
 
 TEST(DdsTransport, AnnouncedTopicAndTypeNamesAreRos2Names) {
   constexpr std::uint32_t kDomain = 50;
@@ -566,8 +563,8 @@ TEST(DdsTransport, AnnouncedTopicAndTypeNamesAreRos2Names) {
 
   std::map<std::string, std::string> expected;  // topic → type
   for (Topic t : kTopics) expected[topic_name(t)] = type_name(t);
-  std::map<std::string, std::set<std::string>>
-      writers;  // topic → participant GUIDs announcing a writer
+  // topic → participant GUIDs announcing a writer
+  std::map<std::string, std::set<std::string>> writers;
   std::vector<std::string> wrong;
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   auto complete = [&] {
@@ -725,7 +722,6 @@ TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDdsToFastDds) {
 }
 
 // ---- the built-in QoS (no qos_file) is what the shipped profiles say
-// ---------------------------------------
 
 TEST(DdsQos, BuiltInDefaultsAreTheCycloneProfile) {
   const std::string file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";

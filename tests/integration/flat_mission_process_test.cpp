@@ -303,8 +303,8 @@ void play_the_agents(const std::string& vendor,
   std::optional<std::uint32_t> open;
   bool ended = false;
   std::map<std::uint32_t, transport::CommandMsg> commands;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, transport::ObservationMsg>
-      unconfirmed;  // (step, agent)
+  // (step, agent)
+  std::map<std::pair<std::uint32_t, std::uint32_t>, transport::ObservationMsg> unconfirmed;
   std::optional<std::uint32_t> actuated;
   Clock::time_point beacon{}, resent = Clock::now();
   auto observe = [&](std::uint32_t step, std::uint32_t agent, std::uint32_t z) {

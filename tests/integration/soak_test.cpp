@@ -1,7 +1,7 @@
 // `beliefguard soak` as CI runs it: the 10 000-step mission over Fast DDS, and over mixed vendors
-// (agents on Fast DDS, services on Cyclone DDS), with random kill -9 / restart faults of every kind of
-// process but the world. Every fault is survived, no command reaches the robots without a check; no
-// process's memory grows with the steps (DDS domains 187 and 189).
+// (agents on Fast DDS, services on Cyclone DDS), with random kill -9 / restart faults of every kind
+// of process but the world. Every fault is survived, no command reaches the robots without a check;
+// no process's memory grows with the steps (DDS domains 187 and 189).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,13 +16,15 @@ namespace {
 
 void soak(const std::string& dds, int domain) {
   const std::filesystem::path out = testing::scratch_dir() / ("soak-" + dds);
-  const testing::CliRun run = testing::run_cli("soak --minutes 6 --faults 8 --fault-seed 3 --dds " + dds + " --domain " +
-                                               std::to_string(domain) + " --json --out " + out.string());
+  const testing::CliRun run =
+      testing::run_cli("soak --minutes 6 --faults 8 --fault-seed 3 --dds " + dds + " --domain " +
+                       std::to_string(domain) + " --json --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json r = run.lines().back();
   EXPECT_EQ(r["unchecked_commands"], 0);
   EXPECT_EQ(r["executed_steps"], 10000) << r.dump();
-  EXPECT_EQ(r["outcome"], "timeout");  // the soak scenario's step limit, as `simulate --seed 4` says
+  EXPECT_EQ(r["outcome"],
+            "timeout");  // the soak scenario's step limit, as `simulate --seed 4` says
   EXPECT_EQ(r["kills"], 8) << r.dump();
   EXPECT_EQ(r["kills_survived"], r["kills"]) << r.dump();
   EXPECT_EQ(r["constraint_violations"], 0);
@@ -42,7 +44,8 @@ void soak(const std::string& dds, int domain) {
   constexpr double kMaxGrowthKbPer1000Steps = 600;
   constexpr double kStepUpPerFaultKb = 600;
   auto allowance = [&](const nlohmann::json& m) {
-    const double from = m["from_step"].get<double>(), to = m["to_step"].get<double>(), mid = from + (to - from) / 2;
+    const double from = m["from_step"].get<double>(), to = m["to_step"].get<double>(),
+                 mid = from + (to - from) / 2;
     int faults = 0;
     for (const auto& f : r["faults"])
       if (f["carried_out"].get<bool>() && f["step"].is_number() && f["step"].get<double>() >= mid &&
@@ -57,15 +60,18 @@ void soak(const std::string& dds, int domain) {
     EXPECT_GT(m["rss_kb_filled"].get<double>(), 0) << p.dump();
     EXPECT_GE(m["samples"].get<int>(), 10) << p.dump();
     EXPECT_LE(m["growth_kb_per_1000_steps"].get<double>(), allowance(m)) << p.dump();
-    std::cout << p["name"] << ": steps " << m["from_step"] << "-" << m["to_step"] << ", RSS " << m["rss_kb_filled"]
-              << " / " << m["rss_kb_mid"] << " / " << m["rss_kb_end"] << " kB (start, 50%, end), growth "
-              << m["growth_kb_per_1000_steps"] << " kB per 1000 steps (allowed " << allowance(m) << "), peak " << p["peak_rss_kb"] << " kB\n";
+    std::cout << p["name"] << ": steps " << m["from_step"] << "-" << m["to_step"] << ", RSS "
+              << m["rss_kb_filled"] << " / " << m["rss_kb_mid"] << " / " << m["rss_kb_end"]
+              << " kB (start, 50%, end), growth " << m["growth_kb_per_1000_steps"]
+              << " kB per 1000 steps (allowed " << allowance(m) << "), peak " << p["peak_rss_kb"]
+              << " kB\n";
   }
 }
 
 TEST(Soak, RandomFaultsAreSurvivedAndEveryCommandIsChecked) { soak("fastdds", 187); }
-// Across vendors a restarted Cyclone replica waits seconds for Fast DDS discovery: this soak once stalled
-// (a replica kill while the other was still catching up; a stale replica 0 keeping the topic on Cyclone).
+// Across vendors a restarted Cyclone replica waits seconds for Fast DDS discovery: this soak once
+// stalled (a replica kill while the other was still catching up; a stale replica 0 keeping the
+// topic on Cyclone).
 TEST(Soak, RandomFaultsAreSurvivedOverMixedVendors) { soak("mixed", 189); }
 
 }  // namespace

@@ -13,7 +13,9 @@ namespace beliefguard::sim {
 namespace {
 
 GridScenario default_scenario() {
-  return load_scenario((std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy/scenarios/subt-12x12.yaml").string());
+  return load_scenario(
+      (std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy/scenarios/subt-12x12.yaml")
+          .string());
 }
 
 EvaluationOptions two_hundred_worlds(const GridScenario& scenario, std::uint64_t seed) {
@@ -30,7 +32,8 @@ TEST(GridSafety, FilterAndSynthesisNeverViolateTheConstraint) {
   const grid::GridModel model(scenario.params);
   const auto summaries = evaluate(model, two_hundred_worlds(scenario, 2026));
   ASSERT_EQ(summaries.size(), 3u);
-  EXPECT_GT(summaries[0].constraint_violations, 0u) << "the nominal planner should break the 95% requirement";
+  EXPECT_GT(summaries[0].constraint_violations, 0u)
+      << "the nominal planner should break the 95% requirement";
   EXPECT_EQ(summaries[1].constraint_violations, 0u);
   EXPECT_EQ(summaries[2].constraint_violations, 0u);
   EXPECT_GE(summaries[0].failures, summaries[1].failures);
@@ -48,7 +51,8 @@ TEST(GridSafety, WorstCaseKeepsEveryRealisedBeliefSafeWhenFeasible) {
     EXPECT_EQ(p.belief_safety_violations_when_feasible, 0u) << to_string(p.policy);
     std::size_t feasible_missions = 0;
     for (const MissionSummary& m : p.missions) feasible_missions += m.infeasible_steps == 0 ? 1 : 0;
-    EXPECT_GT(feasible_missions, 0u) << "no mission was feasible throughout: the property was not exercised";
+    EXPECT_GT(feasible_missions, 0u)
+        << "no mission was feasible throughout: the property was not exercised";
   }
 }
 

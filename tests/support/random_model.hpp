@@ -17,8 +17,8 @@ struct RandomModelShape {
   std::vector<std::size_t> actions_per_agent{2, 3};
   std::vector<std::size_t> observations_per_agent{2, 2};
   std::size_t states = 6;
-  std::size_t successors_per_row = 3;      // non-zeros per T row
-  std::size_t observations_per_row = 2;    // non-zeros per O row
+  std::size_t successors_per_row = 3;    // non-zeros per T row
+  std::size_t observations_per_row = 2;  // non-zeros per O row
 };
 
 inline std::vector<double> random_distribution(std::mt19937_64& rng, std::size_t n) {
@@ -43,7 +43,8 @@ inline Mpomdp random_model(std::uint64_t seed, const RandomModelShape& shape = {
   std::vector<AgentSpec> agents;
   for (std::size_t i = 0; i < shape.actions_per_agent.size(); ++i) {
     AgentSpec agent{"r" + std::to_string(i), {}, {}};
-    for (std::size_t a = 0; a < shape.actions_per_agent[i]; ++a) agent.actions.push_back("a" + std::to_string(a));
+    for (std::size_t a = 0; a < shape.actions_per_agent[i]; ++a)
+      agent.actions.push_back("a" + std::to_string(a));
     for (std::size_t z = 0; z < shape.observations_per_agent[i]; ++z)
       agent.observations.push_back("z" + std::to_string(z));
     agents.push_back(agent);

@@ -23,7 +23,8 @@ inline std::filesystem::path shared_data_dir() {
 }  // namespace beliefguard::testing
 
 /// Skips the current test when ../shared/data is missing.
-#define BELIEFGUARD_REQUIRE_SHARED_DATA(dir_var)                                               \
-  const std::filesystem::path dir_var = ::beliefguard::testing::shared_data_dir();            \
-  if (dir_var.empty()) GTEST_SKIP() << "../shared/data not found (set BELIEFGUARD_SHARED_DATA): " \
-                                       "conformance over the real problem files skipped"
+#define BELIEFGUARD_REQUIRE_SHARED_DATA(dir_var)                                   \
+  const std::filesystem::path dir_var = ::beliefguard::testing::shared_data_dir(); \
+  if (dir_var.empty())                                                             \
+  GTEST_SKIP() << "../shared/data not found (set BELIEFGUARD_SHARED_DATA): "       \
+                  "conformance over the real problem files skipped"

@@ -13,8 +13,8 @@ std::string describe(std::size_t action,
                      double likelihood) {
   std::ostringstream out;
   out.precision(17);
-  out << "impossible observation " << observation << " (" << observation_name << ") after action " << action
-      << " (" << action_name << "): P(z|b,a) = " << likelihood;
+  out << "impossible observation " << observation << " (" << observation_name << ") after action "
+      << action << " (" << action_name << "): P(z|b,a) = " << likelihood;
   return out.str();
 }
 
@@ -50,17 +50,16 @@ Belief predict(const Mpomdp& model, const Belief& b, std::size_t ja) {
   return out;
 }
 
-Eigen::VectorXd observation_likelihoods(const Mpomdp& model, const Belief& predicted, std::size_t ja) {
+Eigen::VectorXd observation_likelihoods(const Mpomdp& model,
+                                        const Belief& predicted,
+                                        std::size_t ja) {
   assert(ja < model.num_joint_actions());
   // P(z|b,a) = Σ_q' O(q',a,z) (Tᵀ_a b)(q'): one sparse column dot product per observation.
   return model.observations[ja].transpose() * predicted;
 }
 
-std::optional<double> correct_into(const Mpomdp& model,
-                                   const Belief& predicted,
-                                   std::size_t ja,
-                                   std::size_t jz,
-                                   Belief& out) {
+std::optional<double> correct_into(
+    const Mpomdp& model, const Belief& predicted, std::size_t ja, std::size_t jz, Belief& out) {
   assert(ja < model.num_joint_actions() && jz < model.num_joint_observations());
   const ObservationMatrix& o = model.observations[ja];
   out.setZero(predicted.size());
@@ -75,7 +74,10 @@ std::optional<double> correct_into(const Mpomdp& model,
   return likelihood;
 }
 
-std::optional<Belief> try_update(const Mpomdp& model, const Belief& b, std::size_t ja, std::size_t jz) {
+std::optional<Belief> try_update(const Mpomdp& model,
+                                 const Belief& b,
+                                 std::size_t ja,
+                                 std::size_t jz) {
   Belief predicted;
   predict_into(model, b, ja, predicted);
   Belief out;
@@ -87,9 +89,11 @@ Belief update(const Mpomdp& model, const Belief& b, std::size_t ja, std::size_t 
   Belief predicted;
   predict_into(model, b, ja, predicted);
   Belief out;
-  if (const std::optional<double> likelihood = correct_into(model, predicted, ja, jz, out); !likelihood) {
+  if (const std::optional<double> likelihood = correct_into(model, predicted, ja, jz, out);
+      !likelihood) {
     const double p = observation_likelihoods(model, predicted, ja)[static_cast<Eigen::Index>(jz)];
-    throw ImpossibleObservation(ja, jz, model.joint_action_name(ja), model.joint_observation_name(jz), p);
+    throw ImpossibleObservation(ja, jz, model.joint_action_name(ja),
+                                model.joint_observation_name(jz), p);
   }
   return out;
 }

@@ -39,12 +39,14 @@ struct RobotDraft {
 
 class ScenarioReader : public config::YamlReader {
  public:
-  ScenarioReader(const std::string& text, const std::string& file) : YamlReader(file), text_(text) {}
+  ScenarioReader(const std::string& text, const std::string& file)
+      : YamlReader(file), text_(text) {}
 
   GridScenario read(const YAML::Node& root) {
     if (!root.IsMap())
-      fail(root, "expected a mapping of scenario keys (name, size, map, robots, motion, "
-                 "position_sensor, priors, world, rewards, safety, mission, planner)");
+      fail(root,
+           "expected a mapping of scenario keys (name, size, map, robots, motion, "
+           "position_sensor, priors, world, rewards, safety, mission, planner)");
     GridScenario scenario;
     std::optional<Entry> size_entry, map_entry, robots_entry;
     double move_success = 0.9;
@@ -140,7 +142,9 @@ class ScenarioReader : public config::YamlReader {
     std::map<char, std::size_t> starts;  // symbol → row-major cell
   };
 
-  [[noreturn]] void unknown(const Entry& e, const std::string& where, const std::string& expected) const {
+  [[noreturn]] void unknown(const Entry& e,
+                            const std::string& where,
+                            const std::string& expected) const {
     fail(e.key_node, where + ": unknown key '" + e.key + "' (expected " + expected + ")");
   }
 
@@ -162,8 +166,8 @@ class ScenarioReader : public config::YamlReader {
                                          : (p > 0.0 && p < 1.0);
     if (!ok) {
       const char* range = open == Open::kNone ? "[0, 1]" : open == Open::kLow ? "(0, 1]" : "(0, 1)";
-      fail(node, key + ": must be a probability in " + std::string(range) + ", found " +
-                     node.Scalar());
+      fail(node,
+           key + ": must be a probability in " + std::string(range) + ", found " + node.Scalar());
     }
     return p;
   }
@@ -175,8 +179,7 @@ class ScenarioReader : public config::YamlReader {
   }
 
   std::pair<int, int> read_size(const YAML::Node& node) const {
-    if (!node.IsSequence() || node.size() != 2)
-      fail(node, "size: expected [width, height]");
+    if (!node.IsSequence() || node.size() != 2) fail(node, "size: expected [width, height]");
     int side[2] = {0, 0};
     for (std::size_t i = 0; i < 2; ++i) {
       const long long v = integer(node[i], i == 0 ? "size: width" : "size: height");
@@ -222,7 +225,8 @@ class ScenarioReader : public config::YamlReader {
         if (!(o.known_margin >= 0.0 && o.known_margin < 0.5))
           fail(e.value, key + ": must be in [0, 0.5), found " + e.value.Scalar());
       } else {
-        unknown(e, "planner", "passable_probability, sample_confidence, distance_cost or known_margin");
+        unknown(e, "planner",
+                "passable_probability, sample_confidence, distance_cost or known_margin");
       }
     }
   }
@@ -234,10 +238,12 @@ class ScenarioReader : public config::YamlReader {
       } else if (e.key == "alpha") {
         const double alpha = number(e.value, "safety.alpha");
         if (!(alpha > 0.0 && alpha < 1.0))
-          fail(e.value, "safety.alpha: must be in (0, 1) (α(r) = alpha·r), found " + e.value.Scalar());
+          fail(e.value,
+               "safety.alpha: must be in (0, 1) (α(r) = alpha·r), found " + e.value.Scalar());
         s.mission.alpha0 = alpha;
       } else if (e.key == "lookahead") {
-        const std::optional<Lookahead> l = lookahead_from_string(scalar(e.value, "safety.lookahead"));
+        const std::optional<Lookahead> l =
+            lookahead_from_string(scalar(e.value, "safety.lookahead"));
         if (!l)
           fail(e.value, "safety.lookahead: expected predicted, worst_case or paper, found '" +
                             e.value.Scalar() + "'");
@@ -304,8 +310,10 @@ class ScenarioReader : public config::YamlReader {
     if (!node.IsSequence()) fail(node, "robots: expected a list of robots");
     if (node.size() == 0) fail(node, "robots: needs at least one robot");
     if (node.size() > kMaxRobots)
-      fail(node, "robots: at most " + std::to_string(kMaxRobots) + " robots (5^robots joint "
-                 "actions are judged every step), found " + std::to_string(node.size()));
+      fail(node, "robots: at most " + std::to_string(kMaxRobots) +
+                     " robots (5^robots joint "
+                     "actions are judged every step), found " +
+                     std::to_string(node.size()));
     std::vector<RobotDraft> out;
     for (const YAML::Node& item : node) {
       RobotDraft r;
@@ -313,13 +321,14 @@ class ScenarioReader : public config::YamlReader {
       for (const Entry& e : entries(item, "robots")) {
         if (e.key == "name") {
           r.spec.name = scalar(e.value, "robots.name");
-          const bool ok = !r.spec.name.empty() &&
-                          std::all_of(r.spec.name.begin(), r.spec.name.end(), [](char c) {
-                            return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-                          });
+          const bool ok =
+              !r.spec.name.empty() &&
+              std::all_of(r.spec.name.begin(), r.spec.name.end(), [](char c) {
+                return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+              });
           if (!ok)
-            fail(e.value, "robots.name: expected letters, digits, '_' or '-', found '" +
-                              r.spec.name + "'");
+            fail(e.value,
+                 "robots.name: expected letters, digits, '_' or '-', found '" + r.spec.name + "'");
           for (const RobotDraft& seen : out)
             if (seen.spec.name == r.spec.name)
               fail(e.value, "robots.name: duplicate robot name '" + r.spec.name + "'");
@@ -336,8 +345,9 @@ class ScenarioReader : public config::YamlReader {
         } else if (e.key == "start") {
           const std::string s = scalar(e.value, "robots.start");
           if (s.size() != 1 || !std::isalpha(static_cast<unsigned char>(s[0])))
-            fail(e.value, "robots.start: expected one letter (the robot's symbol in the map), found '" +
-                              s + "'");
+            fail(e.value,
+                 "robots.start: expected one letter (the robot's symbol in the map), found '" + s +
+                     "'");
           for (const RobotDraft& seen : out)
             if (seen.symbol == s[0])
               fail(e.value, "robots.start: symbol '" + s + "' is already robot '" + seen.spec.name +
@@ -352,8 +362,10 @@ class ScenarioReader : public config::YamlReader {
         }
       }
       if (!has_name) fail(item, "robots: missing 'name'");
-      if (!has_role) fail(item, "robots: robot '" + r.spec.name + "' is missing 'role' (scout or carrier)");
-      if (!has_start) fail(item, "robots: robot '" + r.spec.name + "' is missing 'start' (its map symbol)");
+      if (!has_role)
+        fail(item, "robots: robot '" + r.spec.name + "' is missing 'role' (scout or carrier)");
+      if (!has_start)
+        fail(item, "robots: robot '" + r.spec.name + "' is missing 'start' (its map symbol)");
       out.push_back(std::move(r));
     }
     return out;
@@ -383,9 +395,13 @@ class ScenarioReader : public config::YamlReader {
         }
         if (!radius || !hit || !false_alarm)
           fail(e.key_node, std::string("sensors.sample: missing '") +
-                               (!radius ? "radius" : !hit ? "hit" : "false_alarm") + "'");
+                               (!radius ? "radius"
+                                : !hit  ? "hit"
+                                        : "false_alarm") +
+                               "'");
         if (!(s.false_alarm < s.hit))
-          fail(e.key_node, "sensors.sample: false_alarm must be below hit or the sensor tells nothing");
+          fail(e.key_node,
+               "sensors.sample: false_alarm must be below hit or the sensor tells nothing");
         robot.sample_sensor = s;
       } else if (e.key == "habitability") {
         grid::HabitabilitySensor s;
@@ -397,8 +413,10 @@ class ScenarioReader : public config::YamlReader {
           } else if (f.key == "accuracy") {
             s.accuracy = number(f.value, "sensors.habitability.accuracy");
             if (!(s.accuracy > 0.5 && s.accuracy <= 1.0))
-              fail(f.value, "sensors.habitability.accuracy: must be in (0.5, 1] (at 0.5 the reading "
-                            "tells nothing), found " + f.value.Scalar());
+              fail(f.value,
+                   "sensors.habitability.accuracy: must be in (0.5, 1] (at 0.5 the reading "
+                   "tells nothing), found " +
+                       f.value.Scalar());
             accuracy = true;
           } else {
             unknown(f, "sensors.habitability", "radius or accuracy");
@@ -417,7 +435,8 @@ class ScenarioReader : public config::YamlReader {
   double read_radius(const YAML::Node& node, const std::string& key) const {
     const double r = number(node, key);
     if (r < 0.0 || r > kMaxRadius)
-      fail(node, key + ": must be in [0, " + format(kMaxRadius) + "] cells, found " + node.Scalar());
+      fail(node,
+           key + ": must be in [0, " + format(kMaxRadius) + "] cells, found " + node.Scalar());
     return r;
   }
 
@@ -496,13 +515,16 @@ class ScenarioReader : public config::YamlReader {
           const std::string shown = std::isprint(static_cast<unsigned char>(c))
                                         ? std::string("'") + c + "'"
                                         : "byte " + std::to_string(static_cast<unsigned char>(c));
-          fail_at(y, x, "map: unexpected " + shown + " (expected '#' wall, '.' free or a robot's start letter: " +
-                            start_letters(robots) + ")");
+          fail_at(y, x,
+                  "map: unexpected " + shown +
+                      " (expected '#' wall, '.' free or a robot's start letter: " +
+                      start_letters(robots) + ")");
         }
         if (const auto it = seen_at.find(c); it != seen_at.end())
-          fail_at(y, x, std::string("map: start letter '") + c + "' appears twice (first in row " +
-                            std::to_string(it->second.first + 1) + ", column " +
-                            std::to_string(it->second.second + 1) + ")");
+          fail_at(y, x,
+                  std::string("map: start letter '") + c + "' appears twice (first in row " +
+                      std::to_string(it->second.first + 1) + ", column " +
+                      std::to_string(it->second.second + 1) + ")");
         seen_at[c] = {y, x};
         art.starts[c] = cell;
       }
@@ -542,7 +564,8 @@ class ScenarioReader : public config::YamlReader {
       if (rows[r].empty() || line.size() < rows[r].size() ||
           line.compare(line.size() - rows[r].size(), rows[r].size(), rows[r]) != 0)
         return unknown_rows;
-      out.push_back({static_cast<int>(index) + 1, static_cast<int>(line.size() - rows[r].size()) + 1});
+      out.push_back(
+          {static_cast<int>(index) + 1, static_cast<int>(line.size() - rows[r].size()) + 1});
     }
     return out;
   }
@@ -574,7 +597,8 @@ GridScenario parse_scenario(const std::string& text, const std::string& file) {
 
 GridScenario load_scenario(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw_input_error(path, {}, std::string("cannot open scenario: ") + std::strerror(errno));
+  if (!in)
+    throw_input_error(path, {}, std::string("cannot open scenario: ") + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw_input_error(path, {}, "cannot read scenario");

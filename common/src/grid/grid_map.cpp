@@ -33,8 +33,8 @@ GridMap::GridMap(int width, int height, std::vector<bool> walls, double move_suc
                                 std::to_string(width) + "x" + std::to_string(height) + ")");
   // Cell is 32-bit; keep w·h (and the CSR offsets) well inside it.
   if (static_cast<long long>(width) * height > (1LL << 28))
-    throw std::invalid_argument("GridMap: " + std::to_string(width) + "x" +
-                                std::to_string(height) + " is too large");
+    throw std::invalid_argument("GridMap: " + std::to_string(width) + "x" + std::to_string(height) +
+                                " is too large");
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   if (walls_.size() != n)
     throw std::invalid_argument("GridMap: walls has " + std::to_string(walls_.size()) +

@@ -21,8 +21,8 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 std::size_t uniform_index(std::mt19937_64& rng, std::size_t n) {
   assert(n > 0);
   const std::uint64_t bound = static_cast<std::uint64_t>(n);
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % bound;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % bound;
   std::uint64_t draw = rng();
   while (draw >= limit) draw = rng();
   return static_cast<std::size_t>(draw % bound);
@@ -42,11 +42,13 @@ void validate(const GridParams& params) {
   for (std::size_t i = 0; i < params.robots.size(); ++i) {
     const RobotSpec& r = params.robots[i];
     const std::string who = "robots[" + std::to_string(i) + "] (" + r.name + ")";
-    require(r.start < map.num_cells(), who + ".start " + std::to_string(r.start) + " is off the map");
+    require(r.start < map.num_cells(),
+            who + ".start " + std::to_string(r.start) + " is off the map");
     require(!map.is_wall(r.start), who + ".start " + std::to_string(r.start) + " is a wall");
     if (r.sample_sensor) {
       const SampleSensor& s = *r.sample_sensor;
-      require(std::isfinite(s.radius) && s.radius >= 0.0, who + ".sample_sensor.radius must be >= 0");
+      require(std::isfinite(s.radius) && s.radius >= 0.0,
+              who + ".sample_sensor.radius must be >= 0");
       require(is_probability(s.hit), who + ".sample_sensor.hit must be in [0, 1]");
       require(is_probability(s.false_alarm), who + ".sample_sensor.false_alarm must be in [0, 1]");
     }
@@ -435,7 +437,8 @@ Eigen::VectorXd GridModel::expected_rewards(const GridBelief& b) const {
             for (const Cell c : habitability_footprint(i, x))
               info += w.habitability_information * hab_entropy[c];
           if (robot.sample_sensor)
-            for (const Cell c : sample_footprint(i, x)) info += w.sample_information * sample_entropy[c];
+            for (const Cell c : sample_footprint(i, x))
+              info += w.sample_information * sample_entropy[c];
           v += p * info;
         }
       }

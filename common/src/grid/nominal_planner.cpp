@@ -129,7 +129,8 @@ NominalPlan NominalPlanner::plan(const GridBelief& b) const {
       std::optional<Cell> best;
       for (Move m : kMoves) {
         const Cell prev = map.target(cur, m);
-        if (prev != cur && dist[prev] == dist[cur] - 1 && (!best || risk[prev] < risk[*best])) best = prev;
+        if (prev != cur && dist[prev] == dist[cur] - 1 && (!best || risk[prev] < risk[*best]))
+          best = prev;
       }
       cur = *best;  // a breadth-first distance always has a predecessor
       path.push_back(cur);
@@ -173,14 +174,16 @@ NominalPlan NominalPlanner::plan(const GridBelief& b) const {
     taken[*target] = true;
     plan.targets[i] = *target;
     const std::vector<Cell>& covered = model_.habitability_footprint(i, plan.believed[i]);
-    if (std::find(covered.begin(), covered.end(), *target) != covered.end()) continue;  // sensing it
+    if (std::find(covered.begin(), covered.end(), *target) != covered.end())
+      continue;  // sensing it
     moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
   }
 
   // Sample explorers: the footprint whose "sample in here" is most uncertain (binary entropy of
   // its mass), less a cost per step of distance.
   for (std::size_t i = 0; i < n; ++i) {
-    if (params.robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kExploreSample) continue;
+    if (params.robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kExploreSample)
+      continue;
     if (!params.robots[i].sample_sensor) continue;
     const std::vector<int> dist = map.distances_from(plan.believed[i], any_cell);
     std::optional<Cell> target;

@@ -10,13 +10,15 @@ namespace {
 
 bool ends_with_ci(const std::string& s, std::string_view suffix) {
   if (s.size() < suffix.size()) return false;
-  return std::equal(suffix.begin(), suffix.end(), s.end() - static_cast<std::ptrdiff_t>(suffix.size()),
-                    [](char a, char b) {
-                      return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+  return std::equal(suffix.begin(), suffix.end(),
+                    s.end() - static_cast<std::ptrdiff_t>(suffix.size()), [](char a, char b) {
+                      return std::tolower(static_cast<unsigned char>(a)) ==
+                             std::tolower(static_cast<unsigned char>(b));
                     });
 }
 
-// True when an `agents:` line comes before the first T/O/R entry (MADP files without the extension).
+// True when an `agents:` line comes before the first T/O/R entry (MADP files without the
+// extension).
 bool looks_like_dpomdp(std::string_view text) {
   std::size_t pos = 0;
   while (pos < text.size()) {

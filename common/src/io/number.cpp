@@ -21,7 +21,8 @@ std::optional<double> parse_number(std::string_view token) {
   if (!digit) return std::nullopt;
   double value = 0.0;
   const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
-  if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(value)) return std::nullopt;
+  if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
+    return std::nullopt;
   return value;
 }
 

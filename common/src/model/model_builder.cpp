@@ -30,7 +30,6 @@ struct ResolvedRow {
   bool written = false;
 };
 
-
 }  // namespace
 
 ModelBuilder::ModelBuilder(std::string file,
@@ -50,13 +49,13 @@ ModelBuilder::ModelBuilder(std::string file,
       throw_input_error(file_, where, "agent '" + agent.name + "' has no observations");
   }
   // Keys are (ja·|Q| + row)·max(|Q|,|Z|) + col in 64 bits; refuse sizes that would overflow.
-  const long double span = static_cast<long double>(joint_actions_.size()) *
-                           static_cast<long double>(states_.size()) *
-                           static_cast<long double>(std::max(states_.size(), joint_observations_.size()));
+  const long double span =
+      static_cast<long double>(joint_actions_.size()) * static_cast<long double>(states_.size()) *
+      static_cast<long double>(std::max(states_.size(), joint_observations_.size()));
   if (span > 1.0e18L)
     throw_input_error(file_, where,
-                      "model too large: " + std::to_string(joint_actions_.size()) + " joint actions, " +
-                          std::to_string(states_.size()) + " states, " +
+                      "model too large: " + std::to_string(joint_actions_.size()) +
+                          " joint actions, " + std::to_string(states_.size()) + " states, " +
                           std::to_string(joint_observations_.size()) + " joint observations");
   start_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(states_.size()),
                                      1.0 / static_cast<double>(states_.size()));
@@ -65,8 +64,8 @@ ModelBuilder::ModelBuilder(std::string file,
 void ModelBuilder::set_start(Eigen::VectorXd start, SourceLocation where) {
   if (static_cast<std::size_t>(start.size()) != states_.size())
     throw_input_error(file_, where,
-                      "start distribution has " + std::to_string(start.size()) + " entries, expected " +
-                          std::to_string(states_.size()));
+                      "start distribution has " + std::to_string(start.size()) +
+                          " entries, expected " + std::to_string(states_.size()));
   for (Eigen::Index i = 0; i < start.size(); ++i) check_probability(start[i], where);
   start_ = std::move(start);
   start_where_ = where;
@@ -79,8 +78,8 @@ void ModelBuilder::check_index(std::size_t index,
                                SourceLocation where) const {
   if (index != kAny && index >= size)
     throw_input_error(file_, where,
-                      std::string(what) + " index " + std::to_string(index) + " out of range (there are " +
-                          std::to_string(size) + ")");
+                      std::string(what) + " index " + std::to_string(index) +
+                          " out of range (there are " + std::to_string(size) + ")");
 }
 
 void ModelBuilder::check_probability(double p, SourceLocation where) const {
@@ -97,7 +96,8 @@ void ModelBuilder::expand(std::vector<Entry>& into,
                           double value,
                           SourceLocation where) {
   const std::size_t na = joint_actions_.size();
-  const std::size_t count = (ja == kAny ? na : 1) * (row == kAny ? rows : 1) * (col == kAny ? cols : 1);
+  const std::size_t count =
+      (ja == kAny ? na : 1) * (row == kAny ? rows : 1) * (col == kAny ? cols : 1);
   if (transition_entries_.size() + observation_entries_.size() + count > kMaxEntries)
     throw_input_error(file_, where,
                       "model too large: more than " + std::to_string(kMaxEntries) +
@@ -110,14 +110,12 @@ void ModelBuilder::expand(std::vector<Entry>& into,
   for (std::size_t a = a0; a < a1; ++a)
     for (std::size_t r = r0; r < r1; ++r)
       for (std::size_t c = c0; c < c1; ++c)
-        into.push_back(Entry{(static_cast<std::uint64_t>(a) * states_.size() + r) * width + c, seq, value, where});
+        into.push_back(Entry{(static_cast<std::uint64_t>(a) * states_.size() + r) * width + c, seq,
+                             value, where});
 }
 
-void ModelBuilder::set_transition(std::size_t ja,
-                                  std::size_t q,
-                                  std::size_t q2,
-                                  double p,
-                                  SourceLocation where) {
+void ModelBuilder::set_transition(
+    std::size_t ja, std::size_t q, std::size_t q2, double p, SourceLocation where) {
   check_index(ja, joint_actions_.size(), "joint action", where);
   check_index(q, states_.size(), "state", where);
   check_index(q2, states_.size(), "successor state", where);
@@ -125,11 +123,8 @@ void ModelBuilder::set_transition(std::size_t ja,
   expand(transition_entries_, ja, q, q2, states_.size(), states_.size(), p, where);
 }
 
-void ModelBuilder::set_observation(std::size_t ja,
-                                   std::size_t q2,
-                                   std::size_t jz,
-                                   double p,
-                                   SourceLocation where) {
+void ModelBuilder::set_observation(
+    std::size_t ja, std::size_t q2, std::size_t jz, double p, SourceLocation where) {
   check_index(ja, joint_actions_.size(), "joint action", where);
   check_index(q2, states_.size(), "state", where);
   check_index(jz, joint_observations_.size(), "joint observation", where);
@@ -147,7 +142,8 @@ void ModelBuilder::set_reward(std::size_t ja,
   check_index(q, states_.size(), "state", where);
   check_index(q2, states_.size(), "successor state", where);
   check_index(jz, joint_observations_.size(), "joint observation", where);
-  if (!std::isfinite(value)) throw_input_error(file_, where, "reward " + format_number(value) + " is not finite");
+  if (!std::isfinite(value))
+    throw_input_error(file_, where, "reward " + format_number(value) + " is not finite");
   reward_rules_.push_back(RewardRule{ja, q, q2, jz, value, ++seq_});
 }
 
@@ -157,11 +153,14 @@ namespace {
 // last-written location, for a family of per-joint-action matrices.
 struct Resolved {
   std::vector<std::vector<Eigen::Triplet<double>>> triplets;  // [ja]
-  std::vector<ResolvedRow> rows;                               // [ja·|Q| + row]
+  std::vector<ResolvedRow> rows;                              // [ja·|Q| + row]
 };
 
 template <typename EntryT>
-Resolved resolve(std::vector<EntryT>& entries, std::size_t na, std::size_t nq, std::uint64_t width) {
+Resolved resolve(std::vector<EntryT>& entries,
+                 std::size_t na,
+                 std::size_t nq,
+                 std::uint64_t width) {
   std::stable_sort(entries.begin(), entries.end(),
                    [](const EntryT& x, const EntryT& y) { return x.key < y.key; });
   Resolved out;
@@ -211,7 +210,8 @@ struct RuleGroup {
     }
     if (rules.size() <= kScanLimit) return;
     indexed = true;
-    for (std::uint32_t i : rules) {  // in write order: later assignments overwrite, so the newest stays
+    for (std::uint32_t i :
+         rules) {  // in write order: later assignments overwrite, so the newest stays
       const Rule& r = all[i];
       const bool any_q2 = r.q2 == ModelBuilder::kAny, any_z = r.jz == ModelBuilder::kAny;
       if (!any_q2 && !any_z)
@@ -224,17 +224,23 @@ struct RuleGroup {
   }
 
   template <typename Rule>
-  std::int64_t last_match(const std::vector<Rule>& all, std::size_t q2, std::size_t z, std::size_t nz) const {
+  std::int64_t last_match(const std::vector<Rule>& all,
+                          std::size_t q2,
+                          std::size_t z,
+                          std::size_t nz) const {
     if (!indexed) {
       for (std::size_t k = rules.size(); k-- > 0;) {
         const Rule& r = all[rules[k]];
-        if ((r.q2 == ModelBuilder::kAny || r.q2 == q2) && (r.jz == ModelBuilder::kAny || r.jz == z)) return rules[k];
+        if ((r.q2 == ModelBuilder::kAny || r.q2 == q2) && (r.jz == ModelBuilder::kAny || r.jz == z))
+          return rules[k];
       }
       return -1;
     }
     std::int64_t best = cover_all;
-    if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end()) best = std::max<std::int64_t>(best, it->second);
-    if (auto it = by_q2.find(q2); it != by_q2.end()) best = std::max<std::int64_t>(best, it->second);
+    if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end())
+      best = std::max<std::int64_t>(best, it->second);
+    if (auto it = by_q2.find(q2); it != by_q2.end())
+      best = std::max<std::int64_t>(best, it->second);
     if (auto it = by_z.find(z); it != by_z.end()) best = std::max<std::int64_t>(best, it->second);
     return best;
   }
@@ -283,8 +289,8 @@ Mpomdp ModelBuilder::build() && {
     if (worst == nullptr) return;
     const std::size_t ja = worst_index / nq;
     const std::size_t row = worst_index % nq;
-    std::string what = std::string(kind) + " row for action '" + m.joint_action_name(ja) + "', " + row_word +
-                       " '" + row_names[row] + "'";
+    std::string what = std::string(kind) + " row for action '" + m.joint_action_name(ja) + "', " +
+                       row_word + " '" + row_names[row] + "'";
     if (!worst->written)
       throw_input_error(file_, end_where_, what + " is never given (every row must sum to 1)");
     throw_input_error(file_, worst->where,
@@ -341,7 +347,8 @@ Mpomdp ModelBuilder::build() && {
     const TransitionMatrix& trans = m.transitions[a];
     for (std::size_t q = 0; q < nq; ++q) {
       groups.clear();
-      if (auto it = by_row.find(static_cast<std::uint64_t>(a) * nq + q); it != by_row.end()) groups.push_back(&it->second);
+      if (auto it = by_row.find(static_cast<std::uint64_t>(a) * nq + q); it != by_row.end())
+        groups.push_back(&it->second);
       if (!by_action[a].rules.empty()) groups.push_back(&by_action[a]);
       if (!by_state[q].rules.empty()) groups.push_back(&by_state[q]);
       if (!global.rules.empty()) groups.push_back(&global);
@@ -363,9 +370,12 @@ Mpomdp ModelBuilder::build() && {
       for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t) {
         const auto q2 = static_cast<std::size_t>(t.col());
         double inner = 0.0;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator o(obs_rows, t.col()); o; ++o) {
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator o(obs_rows, t.col()); o;
+             ++o) {
           std::int64_t best = -1;
-          for (const RuleGroup* g : groups) best = std::max(best, g->last_match(reward_rules_, q2, static_cast<std::size_t>(o.col()), nz));
+          for (const RuleGroup* g : groups)
+            best = std::max(
+                best, g->last_match(reward_rules_, q2, static_cast<std::size_t>(o.col()), nz));
           if (best >= 0) inner += o.value() * reward_rules_[static_cast<std::size_t>(best)].value;
         }
         total += t.value() * inner;

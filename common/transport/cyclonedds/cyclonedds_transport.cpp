@@ -305,7 +305,6 @@ HeartbeatMsg from_c(const beliefguard_msg_dds__Heartbeat_& c) {
 }
 
 // ---- QoS
-// ---------------------------------------------------------------------------------------------------
 
 dds_duration_t duration_of(std::int64_t ms) {
   return ms == detail::kInfinite ? DDS_INFINITY : DDS_MSECS(ms);
@@ -341,7 +340,6 @@ Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
 }
 
 // ---- the transport
-// -----------------------------------------------------------------------------------------
 
 using Drain = void (*)(dds_entity_t, Topic, Inboxes&);
 

@@ -1,5 +1,6 @@
-// The Cyclone DDS 0.10 transport (C API): one participant per process, a writer for every topic and a
-// reader per subscribed topic, configuration and QoS from the Cyclone profile file. Vendor headers stay in the .cpp.
+// The Cyclone DDS 0.10 transport (C API): one participant per process, a writer for every topic and
+// a reader per subscribed topic, configuration and QoS from the Cyclone profile file. Vendor
+// headers stay in the .cpp.
 #pragma once
 
 #include <memory>

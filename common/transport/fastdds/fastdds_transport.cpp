@@ -52,7 +52,6 @@ T* check_ptr(T* p, const std::string& what) {
 }
 
 // ---- conversions between the plain messages and the generated types
-// -------------------------------------
 
 template <typename Dds, typename Msg>
 void readings_to_dds(const Msg& m, Dds& d) {
@@ -212,7 +211,6 @@ HeartbeatMsg from_dds(beliefguard::msg::Heartbeat& d) {
 }
 
 // ---- QoS
-// ---------------------------------------------------------------------------------------------------
 
 eprosima::fastrtps::Duration_t duration_of(std::int64_t ms) {
   if (ms == detail::kInfinite) return eprosima::fastrtps::c_TimeInfinite;
@@ -269,7 +267,6 @@ fdds::DataReaderQos fastdds_default_reader_qos(Topic t) {
 namespace {
 
 // ---- the transport
-// -----------------------------------------------------------------------------------------
 
 /// Receives for one topic on Fast DDS's listener thread; nothing may escape it.
 class ReaderListener final : public fdds::DataReaderListener {
@@ -343,8 +340,8 @@ void use_unicast_peers(const std::vector<std::string>& peers, fdds::DomainPartic
   }
   builtin.metatrafficMulticastLocatorList.clear();
   builtin.metatrafficUnicastLocatorList.clear();
-  rtps::Locator_t
-      any;  // any address, port 0: Fast DDS fills in the participant's well-known unicast port
+  // any address, port 0: Fast DDS fills in the participant's well-known unicast port
+  rtps::Locator_t any;
   any.kind = LOCATOR_KIND_UDPv4;
   builtin.metatrafficUnicastLocatorList.push_back(any);
 }
@@ -516,8 +513,8 @@ class FastDdsTransport final : public Transport {
 
   TransportOptions options_;
   bool use_profiles_ = false;
-  Inboxes
-      inboxes_;  // before the participant: destroyed after it, when no callback can run any more
+  // before the participant: destroyed after it, when no callback can run any more
+  Inboxes inboxes_;
   std::array<Endpoint, detail::kTopicCount> endpoints_;
   std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant_;
   fdds::Publisher* publisher_ = nullptr;

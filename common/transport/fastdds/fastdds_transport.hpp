@@ -1,5 +1,5 @@
-// The Fast DDS 2.9 transport: one participant per process, a writer for every topic and a reader per
-// subscribed topic, QoS from the XML profile file. Vendor headers stay in the .cpp.
+// The Fast DDS 2.9 transport: one participant per process, a writer for every topic and a reader
+// per subscribed topic, QoS from the XML profile file. Vendor headers stay in the .cpp.
 #pragma once
 
 #include <memory>

@@ -1,10 +1,11 @@
-// The sparse belief filter against a naive loop implementation of eq. (1) and hand-worked tiger steps.
+// The sparse belief filter against a naive loop implementation of eq. (1) and hand-worked tiger
+// steps.
 #include "beliefguard/belief/belief_filter.hpp"
 
 #include <gtest/gtest.h>
 
-#include "beliefguard/model/model_builder.hpp"
 #include "beliefguard/io/model_loader.hpp"
+#include "beliefguard/model/model_builder.hpp"
 #include "random_model.hpp"
 #include "test_paths.hpp"
 
@@ -14,7 +15,10 @@ namespace {
 constexpr std::size_t kAny = ModelBuilder::kAny;
 
 // Eq. (1) written as plain loops over dense T and O: the reference the fast path must match.
-Eigen::VectorXd naive_update(const Mpomdp& m, const Eigen::VectorXd& b, std::size_t a, std::size_t z) {
+Eigen::VectorXd naive_update(const Mpomdp& m,
+                             const Eigen::VectorXd& b,
+                             std::size_t a,
+                             std::size_t z) {
   const Eigen::MatrixXd t = Eigen::MatrixXd(m.transitions[a]);
   const Eigen::MatrixXd o = Eigen::MatrixXd(m.observations[a]);
   const auto n = static_cast<Eigen::Index>(m.num_states());
@@ -30,8 +34,9 @@ Eigen::VectorXd naive_update(const Mpomdp& m, const Eigen::VectorXd& b, std::siz
 }
 
 Mpomdp tiger() {
-  ModelBuilder b("tiger", {AgentSpec{"0", {"listen", "open-left", "open-right"}, {"hear-left", "hear-right"}}},
-                 {"tiger-left", "tiger-right"});
+  ModelBuilder b(
+      "tiger", {AgentSpec{"0", {"listen", "open-left", "open-right"}, {"hear-left", "hear-right"}}},
+      {"tiger-left", "tiger-right"});
   b.set_transition(0, kAny, kAny, 0.0, {});
   b.set_transition(0, 0, 0, 1.0, {});
   b.set_transition(0, 1, 1, 1.0, {});
@@ -129,7 +134,8 @@ TEST(BeliefFilter, ImpossibleObservationIsATypedErrorNamingActionAndObservation)
     EXPECT_EQ(e.action(), 0u);
     EXPECT_EQ(e.observation(), 1u);
     EXPECT_EQ(e.likelihood(), 0.0);
-    EXPECT_NE(std::string(e.what()).find("observation 1 (blue) after action 0 (look)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("observation 1 (blue) after action 0 (look)"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_FALSE(try_update(m, m.start, 0, 1));

@@ -25,7 +25,8 @@ void replay(const std::filesystem::path& trace_path) {
 
   Belief b(static_cast<Eigen::Index>(m.num_states()));
   const auto& initial = trace.at("initial_belief");
-  for (std::size_t q = 0; q < m.num_states(); ++q) b[static_cast<Eigen::Index>(q)] = initial.at(q).get<double>();
+  for (std::size_t q = 0; q < m.num_states(); ++q)
+    b[static_cast<Eigen::Index>(q)] = initial.at(q).get<double>();
   EXPECT_LE((b - m.start).cwiseAbs().maxCoeff(), 1e-9) << "start distribution differs";
 
   std::size_t step = 0;

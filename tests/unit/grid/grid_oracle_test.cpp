@@ -21,13 +21,13 @@ GridParams team(std::size_t segways) {
   GridParams p;
   p.map = make_map({"..........", "..##......", "..........", "....#.....", "....#.....",
                     "..........", ".........."});
-  p.robots.push_back({"uav", RobotRole::kScout, 0, SampleSensor{2.0, 0.9, 0.05},
-                      HabitabilitySensor{2.0, 0.65}});
+  p.robots.push_back(
+      {"uav", RobotRole::kScout, 0, SampleSensor{2.0, 0.9, 0.05}, HabitabilitySensor{2.0, 0.65}});
   p.robots.push_back({"flipper", RobotRole::kScout, 10, SampleSensor{1.0, 0.6, 0.1},
                       HabitabilitySensor{1.0, 0.95}});
   for (std::size_t s = 0; s < segways; ++s)
-    p.robots.push_back({"segway" + std::to_string(s), RobotRole::kCarrier, static_cast<Cell>(20 + s),
-                        std::nullopt, std::nullopt});
+    p.robots.push_back({"segway" + std::to_string(s), RobotRole::kCarrier,
+                        static_cast<Cell>(20 + s), std::nullopt, std::nullopt});
   p.safety_threshold = 0.7;
   return p;
 }

@@ -15,25 +15,31 @@ GridParams open_room(int w, int h, Cell uav, Cell flipper, Cell segway) {
   std::vector<bool> walls(static_cast<std::size_t>(w * h), false);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      if (x == 0 || y == 0 || x == w - 1 || y == h - 1) walls[static_cast<std::size_t>(y * w + x)] = true;
+      if (x == 0 || y == 0 || x == w - 1 || y == h - 1)
+        walls[static_cast<std::size_t>(y * w + x)] = true;
   GridParams p;
   p.map = GridMap(w, h, walls, 0.9);
-  RobotSpec u{"uav", RobotRole::kScout, uav, SampleSensor{2.0, 0.9, 0.05}, HabitabilitySensor{2.0, 0.65}};
-  RobotSpec f{"flipper", RobotRole::kScout, flipper, SampleSensor{1.0, 0.6, 0.1}, HabitabilitySensor{1.0, 0.95}};
+  RobotSpec u{"uav", RobotRole::kScout, uav, SampleSensor{2.0, 0.9, 0.05},
+              HabitabilitySensor{2.0, 0.65}};
+  RobotSpec f{"flipper", RobotRole::kScout, flipper, SampleSensor{1.0, 0.6, 0.1},
+              HabitabilitySensor{1.0, 0.95}};
   RobotSpec s{"segway", RobotRole::kCarrier, segway, std::nullopt, std::nullopt};
   p.robots = {u, f, s};
   return p;
 }
 
 // Point-mass positions, everything habitable, the sample known to be at `sample`.
-GridBelief perfect_knowledge(const GridModel& model, const std::vector<Cell>& positions, Cell sample) {
+GridBelief perfect_knowledge(const GridModel& model,
+                             const std::vector<Cell>& positions,
+                             Cell sample) {
   GridBelief b = model.initial_belief();
   const auto n = static_cast<Eigen::Index>(model.map().num_cells());
   for (std::size_t i = 0; i < positions.size(); ++i) {
     b.position[i] = Eigen::VectorXd::Zero(n);
     b.position[i][positions[i]] = 1.0;
   }
-  for (Cell c = 0; c < model.map().num_cells(); ++c) b.habitable[c] = model.map().is_wall(c) ? 0.0 : 1.0;
+  for (Cell c = 0; c < model.map().num_cells(); ++c)
+    b.habitable[c] = model.map().is_wall(c) ? 0.0 : 1.0;
   b.sample = Eigen::VectorXd::Zero(n);
   b.sample[sample] = 1.0;
   return b;
@@ -72,7 +78,8 @@ TEST(NominalPlanner, ReachesTheSampleUnderPerfectMotionAndKnowledge) {
     int steps = 0;
     while (positions[2] != sample && steps < 100) {
       const std::size_t ja = planner.propose(perfect_knowledge(model, positions, sample));
-      for (std::size_t i = 0; i < 3; ++i) positions[i] = map.target(positions[i], model.move_of(ja, i));
+      for (std::size_t i = 0; i < 3; ++i)
+        positions[i] = map.target(positions[i], model.move_of(ja, i));
       ++steps;
     }
     EXPECT_EQ(positions[2], sample);

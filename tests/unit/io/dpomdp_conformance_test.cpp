@@ -39,7 +39,8 @@ struct Header {
 };
 
 std::size_t count_of(const std::vector<std::string>& items) {
-  if (items.size() == 1 && std::all_of(items[0].begin(), items[0].end(), [](char c) { return c >= '0' && c <= '9'; }))
+  if (items.size() == 1 &&
+      std::all_of(items[0].begin(), items[0].end(), [](char c) { return c >= '0' && c <= '9'; }))
     return std::stoul(items[0]);
   return items.size();
 }
@@ -91,7 +92,8 @@ TEST(DpomdpConformance, EveryMadpFileLoadsExceptTheSyntaxShowcase) {
       ADD_FAILURE() << e.what();
       continue;
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Mpomdp& m = loaded_model.model;
     const Header h = read_header(text);
     EXPECT_EQ(m.num_agents(), h.agents);
@@ -112,8 +114,9 @@ TEST(DpomdpConformance, EveryMadpFileLoadsExceptTheSyntaxShowcase) {
     EXPECT_EQ(m.reward.cols(), static_cast<Eigen::Index>(na));
     EXPECT_NEAR(m.start.sum(), 1.0, 1e-5);
     EXPECT_TRUE(loaded_model.warnings.empty()) << loaded_model.warnings.front().to_string();
-    std::cout << "[ loaded   ] " << path.filename().string() << ": " << m.num_states() << " states, " << na
-              << " joint actions, " << nz << " joint observations in " << seconds * 1e3 << " ms\n";
+    std::cout << "[ loaded   ] " << path.filename().string() << ": " << m.num_states()
+              << " states, " << na << " joint actions, " << nz << " joint observations in "
+              << seconds * 1e3 << " ms\n";
     ++loaded;
   }
   EXPECT_EQ(loaded, 14u);
@@ -165,7 +168,8 @@ void check_reference(const std::string& name) {
   const LoadedModel loaded = parse_dpomdp(read_text(dir / "dpomdp" / "madp" / name), name);
   const Mpomdp& m = loaded.model;
 
-  ASSERT_EQ(json_numbers(json, "num_states"), std::vector<double>{static_cast<double>(m.num_states())});
+  ASSERT_EQ(json_numbers(json, "num_states"),
+            std::vector<double>{static_cast<double>(m.num_states())});
   std::vector<double> actions, observations;
   for (const AgentSpec& a : m.agents) {
     actions.push_back(static_cast<double>(a.actions.size()));
@@ -177,17 +181,21 @@ void check_reference(const std::string& name) {
 
   const std::vector<double> initial = json_numbers(json, "initial_belief");
   ASSERT_EQ(initial.size(), m.num_states());
-  for (std::size_t q = 0; q < initial.size(); ++q) EXPECT_NEAR(m.start[static_cast<Eigen::Index>(q)], initial[q], 1e-12);
+  for (std::size_t q = 0; q < initial.size(); ++q)
+    EXPECT_NEAR(m.start[static_cast<Eigen::Index>(q)], initial[q], 1e-12);
 
   const std::vector<double> expected = json_numbers(json, "expected_rewards");
   ASSERT_EQ(expected.size(), m.num_joint_actions());
   const Eigen::VectorXd r = m.reward.transpose() * m.start;
   for (std::size_t a = 0; a < expected.size(); ++a)
-    EXPECT_NEAR(r[static_cast<Eigen::Index>(a)], expected[a], 1e-9) << "joint action " << m.joint_action_name(a);
+    EXPECT_NEAR(r[static_cast<Eigen::Index>(a)], expected[a], 1e-9)
+        << "joint action " << m.joint_action_name(a);
 }
 
 TEST(DpomdpConformance, DectigerMatchesMadpExpectedRewards) { check_reference("dectiger.dpomdp"); }
-TEST(DpomdpConformance, GridSmallMatchesMadpExpectedRewards) { check_reference("GridSmall.dpomdp"); }
+TEST(DpomdpConformance, GridSmallMatchesMadpExpectedRewards) {
+  check_reference("GridSmall.dpomdp");
+}
 
 }  // namespace
 }  // namespace beliefguard

@@ -137,7 +137,8 @@ TEST_F(AllForms, RewardsAreReducedOverSuccessorsAndObservations) {
 
 // ---- small inline models --------------------------------------------------------------------
 
-// A 2-agent, 2-state preamble; agent 0 acts l|r and sees u|v, agent 1 has 3 actions, 2 observations.
+// A 2-agent, 2-state preamble; agent 0 acts l|r and sees u|v, agent 1 has 3 actions, 2
+// observations.
 const std::string kPreamble =
     "agents: 2\n"
     "discount: 1\n"
@@ -167,14 +168,16 @@ TEST(DpomdpParser, MixedRadixFirstAgentMostSignificant) {
       EXPECT_DOUBLE_EQ(T(m, ja, 0, 1), 0.5) << ja;
     }
   // (0,*,1) → 1, 3, 5 only.
-  for (std::size_t ja = 0; ja < 12; ++ja) EXPECT_DOUBLE_EQ(T(m, ja, 1, 0), (ja == 1 || ja == 3 || ja == 5) ? 1.0 : 0.5) << ja;
+  for (std::size_t ja = 0; ja < 12; ++ja)
+    EXPECT_DOUBLE_EQ(T(m, ja, 1, 0), (ja == 1 || ja == 3 || ja == 5) ? 1.0 : 0.5) << ja;
 }
 
 TEST(DpomdpParser, JointIndexPerAgentAndWildcardMeanTheSame) {
   // (r, 2) is joint index 1·3 + 2 = 5, written three ways; each later line wins.
   const std::string base = kPreamble + kValidBody;
   for (const std::string ja : {"5", "r 2", "1 2", "r *"}) {
-    const Mpomdp m = parse(base + "T: " + ja + " : s0 : s0 : 1\nT: " + ja + " : s0 : s1 : 0\n").model;
+    const Mpomdp m =
+        parse(base + "T: " + ja + " : s0 : s0 : 1\nT: " + ja + " : s0 : s1 : 0\n").model;
     EXPECT_EQ(T(m, 5, 0, 0), 1.0) << ja;
     EXPECT_DOUBLE_EQ(T(m, 2, 0, 0), 0.5) << ja;  // (l, 2) untouched
     EXPECT_DOUBLE_EQ(T(m, 4, 0, 0), ja == "r *" ? 1.0 : 0.5) << ja;
@@ -182,9 +185,10 @@ TEST(DpomdpParser, JointIndexPerAgentAndWildcardMeanTheSame) {
 }
 
 TEST(DpomdpParser, LaterEntriesOverwriteEarlierOnes) {
-  const Mpomdp m = parse(kPreamble + kValidBody +
-                         "T: * : s0 :\n0 1\nT: * : * : s0 : 1\nT: * : * : s1 : 0\nT: 0 : s0 :\n0.25 0.75\n")
-                       .model;
+  const Mpomdp m =
+      parse(kPreamble + kValidBody +
+            "T: * : s0 :\n0 1\nT: * : * : s0 : 1\nT: * : * : s1 : 0\nT: 0 : s0 :\n0.25 0.75\n")
+          .model;
   EXPECT_EQ(T(m, 3, 0, 0), 1.0);
   EXPECT_EQ(T(m, 3, 0, 1), 0.0);
   EXPECT_DOUBLE_EQ(T(m, 0, 0, 0), 0.25);
@@ -193,7 +197,8 @@ TEST(DpomdpParser, LaterEntriesOverwriteEarlierOnes) {
 
 TEST(DpomdpParser, StartForms) {
   auto start_of = [](const std::string& start_lines) {
-    const std::string text = "agents: 1\ndiscount: 1\nvalues: reward\nstates: a b c d\n" + start_lines +
+    const std::string text = "agents: 1\ndiscount: 1\nvalues: reward\nstates: a b c d\n" +
+                             start_lines +
                              "actions:\n1\nobservations:\n1\nT: * :\nidentity\nO: * :\nuniform\n";
     const Eigen::VectorXd s = parse(text).model.start;
     return std::vector<double>(s.data(), s.data() + s.size());
@@ -202,7 +207,8 @@ TEST(DpomdpParser, StartForms) {
   EXPECT_EQ(start_of("start:\nuniform\n"), (V{0.25, 0.25, 0.25, 0.25}));
   EXPECT_EQ(start_of("start: uniform\n"), (V{0.25, 0.25, 0.25, 0.25}));
   EXPECT_EQ(start_of("start:\n0.1 0.2 0.3 0.4\n"), (V{0.1, 0.2, 0.3, 0.4}));
-  EXPECT_EQ(start_of("start:\n0.1 0.2\n0.3 0.4\n"), (V{0.1, 0.2, 0.3, 0.4}));  // wrapped like a matrix
+  EXPECT_EQ(start_of("start:\n0.1 0.2\n0.3 0.4\n"),
+            (V{0.1, 0.2, 0.3, 0.4}));  // wrapped like a matrix
   EXPECT_EQ(start_of("start: c\n"), (V{0, 0, 1, 0}));
   EXPECT_EQ(start_of("start: 1\n"), (V{0, 1, 0, 0}));
   EXPECT_EQ(start_of("start include: a 3 a\n"), (V{0.5, 0, 0, 0.5}));
@@ -247,7 +253,8 @@ TEST(DpomdpParser, NamedAgentsCostsAndCommentsAnywhere) {
 
 TEST(DpomdpParser, DectigerFromTheMadpLibrary) {
   BELIEFGUARD_REQUIRE_SHARED_DATA(dir);
-  const Mpomdp m = parse_dpomdp(read_text(dir / "dpomdp" / "madp" / "dectiger.dpomdp"), "dectiger.dpomdp").model;
+  const Mpomdp m =
+      parse_dpomdp(read_text(dir / "dpomdp" / "madp" / "dectiger.dpomdp"), "dectiger.dpomdp").model;
   ASSERT_EQ(m.num_states(), 2u);
   ASSERT_EQ(m.num_joint_actions(), 9u);
   ASSERT_EQ(m.num_joint_observations(), 4u);
@@ -279,7 +286,7 @@ struct ErrorCase {
 };
 
 std::vector<ErrorCase> error_cases() {
-  const std::string p = kPreamble;  // 12 lines
+  const std::string p = kPreamble;        // 12 lines
   const std::string ok = p + kValidBody;  // 16 lines
   return {
       {"empty", "", "t.dpomdp:1:1:", "expected 'agents:'"},
@@ -289,92 +296,131 @@ std::vector<ErrorCase> error_cases() {
       {"no agents", "agents: 0\n", "t.dpomdp:1:9:", "at least one agent"},
       {"too many agents", "agents: 65\n", "t.dpomdp:1:9:", "at most 64 agents"},
       {"bad agent name", "agents: 2x y\n", "t.dpomdp:1:9:", "agent name"},
-      {"preamble order", "agents: 2\nvalues: reward\ndiscount: 1\n", "t.dpomdp:2:1:", "expected 'discount:'"},
-      {"bad discount", "agents: 2\ndiscount: 0.9x\n", "t.dpomdp:2:11:", "discount factor (a number)"},
+      {"preamble order", "agents: 2\nvalues: reward\ndiscount: 1\n",
+       "t.dpomdp:2:1:", "expected 'discount:'"},
+      {"bad discount", "agents: 2\ndiscount: 0.9x\n",
+       "t.dpomdp:2:11:", "discount factor (a number)"},
       {"discount range", "agents: 2\ndiscount: 1.5\n", "t.dpomdp:2:11:", "in [0, 1]"},
       {"discount junk", "agents: 2\ndiscount: 1 2\n", "t.dpomdp:2:13:", "end of the line"},
-      {"bad values", "agents: 2\ndiscount: 1\nvalues: utility\n", "t.dpomdp:3:9:", "'reward' or 'cost'"},
-      {"huge state count", "agents: 2\ndiscount: 1\nvalues: reward\nstates: 99999999999\n", "t.dpomdp:4:9:",
-       "at most 1000000 states"},
-      {"state count overflow", "agents: 2\ndiscount: 1\nvalues: reward\nstates: 99999999999999999999999\n",
+      {"bad values", "agents: 2\ndiscount: 1\nvalues: utility\n",
+       "t.dpomdp:3:9:", "'reward' or 'cost'"},
+      {"huge state count", "agents: 2\ndiscount: 1\nvalues: reward\nstates: 99999999999\n",
+       "t.dpomdp:4:9:", "at most 1000000 states"},
+      {"state count overflow",
+       "agents: 2\ndiscount: 1\nvalues: reward\nstates: 99999999999999999999999\n",
        "t.dpomdp:4:9:", "whole number"},
-      {"duplicate state", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b a\n", "t.dpomdp:4:13:", "distinct"},
-      {"no start", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nactions:\n", "t.dpomdp:5:1:",
-       "expected 'start:'"},
-      {"start unknown state", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart: c\n", "t.dpomdp:5:8:",
-       "unknown state 'c'"},
-      {"start index range", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart include: a 2\n",
+      {"duplicate state", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b a\n",
+       "t.dpomdp:4:13:", "distinct"},
+      {"no start", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nactions:\n",
+       "t.dpomdp:5:1:", "expected 'start:'"},
+      {"start unknown state", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart: c\n",
+       "t.dpomdp:5:8:", "unknown state 'c'"},
+      {"start index range",
+       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart include: a 2\n",
        "t.dpomdp:5:18:", "out of range"},
-      {"start too few", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart:\n1\nactions:\n", "t.dpomdp:6:2:",
-       "expected 2 start probabilities"},
+      {"start too few",
+       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart:\n1\nactions:\n",
+       "t.dpomdp:6:2:", "expected 2 start probabilities"},
       {"start too many", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart:\n0.5 0.5 0\n",
        "t.dpomdp:6:9:", "found more"},
-      {"start truncated", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart:\n", "t.dpomdp:6:1:",
-       "found end of input"},
-      {"start exclude all", "agents: 1\ndiscount: 1\nvalues: reward\nstates: a b\nstart exclude: a b\n",
+      {"start truncated", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a b\nstart:\n",
+       "t.dpomdp:6:1:", "found end of input"},
+      {"start exclude all",
+       "agents: 1\ndiscount: 1\nvalues: reward\nstates: a b\nstart exclude: a b\n",
        "t.dpomdp:5:1:", "excludes every state"},
-      {"start bad keyword", "agents: 1\ndiscount: 1\nvalues: reward\nstates: a b\nstart with: a\n", "t.dpomdp:5:7:",
-       "'include:' or 'exclude:'"},
-      {"start sums wrong", p.substr(0, p.find("start")) + "start:\n0.5 0.6\n" + p.substr(p.find("actions")) + kValidBody,
+      {"start bad keyword", "agents: 1\ndiscount: 1\nvalues: reward\nstates: a b\nstart with: a\n",
+       "t.dpomdp:5:7:", "'include:' or 'exclude:'"},
+      {"start sums wrong",
+       p.substr(0, p.find("start")) + "start:\n0.5 0.6\n" + p.substr(p.find("actions")) +
+           kValidBody,
        "t.dpomdp:5:1:", "start distribution sums to 1.1"},
-      {"actions on header line", "agents: 1\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions: x y\n",
+      {"actions on header line",
+       "agents: 1\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions: x y\n",
        "t.dpomdp:6:10:", "on the next line"},
-      {"too few action lines", "agents: 2\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\nx y\nobservations:\n",
+      {"too few action lines",
+       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\nx "
+       "y\nobservations:\n",
        "t.dpomdp:8:1:", "one per agent, found 1"},
       {"too many action lines",
-       "agents: 1\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\nx y\nz\nobservations:\n",
+       "agents: 1\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\nx "
+       "y\nz\nobservations:\n",
        "t.dpomdp:8:1:", "expected 'observations:'"},
       {"too few observation lines",
-       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\n1\n1\nobservations:\n1\nT: * :\n",
+       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a\nstart: "
+       "a\nactions:\n1\n1\nobservations:\n1\nT: * :\n",
        "t.dpomdp:11:1:", "one per agent, found 1"},
       {"too many observation lines",
-       "agents: 1\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\n1\nobservations:\n1\nfoo bar\n",
+       "agents: 1\ndiscount: 1\nvalues: reward\nstates: a\nstart: "
+       "a\nactions:\n1\nobservations:\n1\nfoo bar\n",
        "t.dpomdp:10:1:", "expected 'T:', 'O:' or 'R:'"},
       {"joint too large",
-       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a\nstart: a\nactions:\n100000\n100000\nobservations:\n1\n1\n",
+       "agents: 2\ndiscount: 1\nvalues: reward\nstates: a\nstart: "
+       "a\nactions:\n100000\n100000\nobservations:\n1\n1\n",
        "t.dpomdp:1:1:", "model too large"},
       {"pairs too large",
-       "agents: 1\ndiscount: 1\nvalues: reward\nstates: 1000000\nstart: 0\nactions:\n100\nobservations:\n1\n",
+       "agents: 1\ndiscount: 1\nvalues: reward\nstates: 1000000\nstart: "
+       "0\nactions:\n100\nobservations:\n1\n",
        "t.dpomdp:4:1:", "model too large"},
       {"junk entry", ok + "X: 1\n", "t.dpomdp:17:1:", "expected 'T:', 'O:' or 'R:', found 'X'"},
       {"stray numbers", ok + "0.5 0.5\n", "t.dpomdp:17:1:", "found the number '0.5'"},
-      {"entry without colon", ok + "T * : s0 : s0 : 1\n", "t.dpomdp:17:3:", "expected ':' after 'T'"},
+      {"entry without colon", ok + "T * : s0 : s0 : 1\n",
+       "t.dpomdp:17:3:", "expected ':' after 'T'"},
       {"entry keyword only", ok + "T:\n", "t.dpomdp:17:3:", "expected a joint action after 'T:'"},
       {"unknown state", ok + "T: * : s9 : s0 : 1\n", "t.dpomdp:17:8:", "unknown state 's9'"},
-      {"state index range", ok + "T: * : s0 : 2 : 1\n", "t.dpomdp:17:13:", "successor state index '2' out of range"},
-      {"joint index range", ok + "T: 6 : s0 : s0 : 1\n", "t.dpomdp:17:4:", "joint action index '6' out of range"},
-      {"agent index range", ok + "T: 0 3 : s0 : s0 : 1\n", "t.dpomdp:17:6:", "out of range for agent '1'"},
+      {"state index range", ok + "T: * : s0 : 2 : 1\n",
+       "t.dpomdp:17:13:", "successor state index '2' out of range"},
+      {"joint index range", ok + "T: 6 : s0 : s0 : 1\n",
+       "t.dpomdp:17:4:", "joint action index '6' out of range"},
+      {"agent index range", ok + "T: 0 3 : s0 : s0 : 1\n",
+       "t.dpomdp:17:6:", "out of range for agent '1'"},
       {"unknown action", ok + "T: l jump : s0 : s0 : 1\n", "t.dpomdp:17:6:", "unknown name 'jump'"},
-      {"name as joint action", ok + "T: l : s0 : s0 : 1\n", "t.dpomdp:17:4:", "a joint index, '*' or 2 parts"},
+      {"name as joint action", ok + "T: l : s0 : s0 : 1\n",
+       "t.dpomdp:17:4:", "a joint index, '*' or 2 parts"},
       {"too many parts", ok + "T: l 1 1 : s0 : s0 : 1\n", "t.dpomdp:17:4:", "found 3 parts"},
       {"unknown observation", ok + "O: * : s0 : u w : 1\n", "t.dpomdp:17:15:", "unknown name 'w'"},
-      {"obs index range", ok + "O: * : s0 : 4 : 1\n", "t.dpomdp:17:13:", "joint observation index '4' out of range"},
-      {"bad probability", ok + "T: * : s0 : s0 : 0.5x\n", "t.dpomdp:17:18:", "the probability (a number)"},
+      {"obs index range", ok + "O: * : s0 : 4 : 1\n",
+       "t.dpomdp:17:13:", "joint observation index '4' out of range"},
+      {"bad probability", ok + "T: * : s0 : s0 : 0.5x\n",
+       "t.dpomdp:17:18:", "the probability (a number)"},
       {"probability above one", ok + "T: * : s0 : s0 : 1.5\n", "t.dpomdp:17:18:", "outside [0, 1]"},
-      {"missing probability", ok + "T: * : s0 : s0\n", "t.dpomdp:17:15:", "expected ':' and the probability"},
-      {"junk after probability", ok + "T: * : s0 : s0 : 1 2\n", "t.dpomdp:17:20:", "end of the line after"},
-      {"extra segment", ok + "T: * : s0 : s0 : 1 : 2\n", "t.dpomdp:17:20:", "end of the line after a probability"},
+      {"missing probability", ok + "T: * : s0 : s0\n",
+       "t.dpomdp:17:15:", "expected ':' and the probability"},
+      {"junk after probability", ok + "T: * : s0 : s0 : 1 2\n",
+       "t.dpomdp:17:20:", "end of the line after"},
+      {"extra segment", ok + "T: * : s0 : s0 : 1 : 2\n",
+       "t.dpomdp:17:20:", "end of the line after a probability"},
       {"empty segment", ok + "T: * : : s0 : 1\n", "t.dpomdp:17:8:", "expected a state, found ':'"},
-      {"two states in a segment", ok + "T: * : s0 s1 : s0 : 1\n", "t.dpomdp:17:11:", "expected ':' after the state"},
+      {"two states in a segment", ok + "T: * : s0 s1 : s0 : 1\n",
+       "t.dpomdp:17:11:", "expected ':' after the state"},
       {"matrix truncated", ok + "T: * :\n", "t.dpomdp:18:1:", "found end of input"},
       {"row truncated", ok + "T: * : s0 :\n", "t.dpomdp:18:1:", "found end of input"},
-      {"row too short", ok + "T: * : s0 :\n0.5\n", "t.dpomdp:18:4:", "expected 2 numbers in this row"},
+      {"row too short", ok + "T: * : s0 :\n0.5\n",
+       "t.dpomdp:18:4:", "expected 2 numbers in this row"},
       {"row too long", ok + "T: * : s0 :\n0.5 0.5 0\n", "t.dpomdp:18:9:", "found more"},
-      {"row bad number", ok + "T: * : s0 :\n0.5 half\n", "t.dpomdp:18:5:", "expected a number, found 'half'"},
-      {"matrix too few rows", ok + "T: * :\n1 0\nR: * : * : * : * : 1\n", "t.dpomdp:19:1:", "found 1 rows"},
-      {"matrix not numbers", ok + "T: * :\nsometimes\n", "t.dpomdp:18:1:", "'uniform' or 'identity'"},
-      {"identity for O", ok + "O: * :\nidentity\n", "t.dpomdp:18:1:", "or 'uniform' for the O entry of line 17"},
-      {"uniform junk", ok + "T: * :\nuniform 2\n", "t.dpomdp:18:9:", "end of the line after 'uniform'"},
+      {"row bad number", ok + "T: * : s0 :\n0.5 half\n",
+       "t.dpomdp:18:5:", "expected a number, found 'half'"},
+      {"matrix too few rows", ok + "T: * :\n1 0\nR: * : * : * : * : 1\n",
+       "t.dpomdp:19:1:", "found 1 rows"},
+      {"matrix not numbers", ok + "T: * :\nsometimes\n",
+       "t.dpomdp:18:1:", "'uniform' or 'identity'"},
+      {"identity for O", ok + "O: * :\nidentity\n",
+       "t.dpomdp:18:1:", "or 'uniform' for the O entry of line 17"},
+      {"uniform junk", ok + "T: * :\nuniform 2\n",
+       "t.dpomdp:18:9:", "end of the line after 'uniform'"},
       {"R without state", ok + "R: * :\n1 2\n", "t.dpomdp:17:7:", "R has no whole-matrix form"},
-      {"R missing value", ok + "R: * : * : * : * :\n", "t.dpomdp:17:19:", "expected the value, found end of line"},
+      {"R missing value", ok + "R: * : * : * : * :\n",
+       "t.dpomdp:17:19:", "expected the value, found end of line"},
       {"R bad value", ok + "R: * : * : * : * : lots\n", "t.dpomdp:17:20:", "the value (a number)"},
-      {"R no joint observation", ok + "R: * : * : * : 5\n", "t.dpomdp:17:17:",
-       "expected ':' and the value"},
+      {"R no joint observation", ok + "R: * : * : * : 5\n",
+       "t.dpomdp:17:17:", "expected ':' and the value"},
       {"row sum", ok + "T: 1 : s1 :\n0.5 0.4\n", "t.dpomdp:18:5:", "sums to 0.9"},
-      {"row sum names earliest line", ok + "T: 0 : s1 :\n0.5 0.4\nT: 2 : s0 : s0 : 0\n", "t.dpomdp:18:5:",
-       "T row for action 'l,0', state 's1' sums to 0.9"},
+      {"row sum names earliest line", ok + "T: 0 : s1 :\n0.5 0.4\nT: 2 : s0 : s0 : 0\n",
+       "t.dpomdp:18:5:", "T row for action 'l,0', state 's1' sums to 0.9"},
       {"row never given", p + "O: * :\nuniform\n", "t.dpomdp:15:1:", "is never given"},
-      {"non-printable token", ok + "T: * : s\x01" "0 : s0 : 1\n", "t.dpomdp:17:8:", "'s\\x010'"},
+      {"non-printable token",
+       ok + "T: * : s\x01"
+            "0 : s0 : 1\n",
+       "t.dpomdp:17:8:", "'s\\x010'"},
   };
 }
 
@@ -423,9 +469,12 @@ TEST(DpomdpParserRobustness, SeededRandomBytesAndMutations) {
   const std::string valid = fixture("all_forms.dpomdp");
   ASSERT_NO_THROW(parse_dpomdp(valid, "fuzz.dpomdp"));
   std::mt19937_64 rng(20240611);
-  auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
-  const std::string alphabet = "agents:discount values states start include exclude actions observations "
-                               "TOR*:uniform identity 0123456789.-+e#\n\n\n  \t\r\x01\xff";
+  auto pick = [&](std::size_t n) {
+    return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng);
+  };
+  const std::string alphabet =
+      "agents:discount values states start include exclude actions observations "
+      "TOR*:uniform identity 0123456789.-+e#\n\n\n  \t\r\x01\xff";
   const std::vector<std::string> tokens = split_tokens(valid);
   std::size_t accepted = 0;
   for (std::size_t i = 0; i < 2000; ++i) {
@@ -442,7 +491,8 @@ TEST(DpomdpParserRobustness, SeededRandomBytesAndMutations) {
         break;
       case 2: {  // byte flips
         text = valid;
-        for (std::size_t k = 0, n = 1 + pick(4); k < n; ++k) text[pick(text.size())] = static_cast<char>(pick(256));
+        for (std::size_t k = 0, n = 1 + pick(4); k < n; ++k)
+          text[pick(text.size())] = static_cast<char>(pick(256));
         break;
       }
       case 3: {  // swap two tokens
@@ -452,8 +502,9 @@ TEST(DpomdpParserRobustness, SeededRandomBytesAndMutations) {
         break;
       }
       case 4: {  // replace a token by a format word, a big number or a wildcard
-        static const char* kWords[] = {"*", ":", "uniform", "identity", "99999999999", "4294967296", "-1", "1e308",
-                                       "T", "O", "R", "start", "0", "#", "nan", "inf"};
+        static const char* kWords[] = {
+            "*", ":", "uniform", "identity", "99999999999", "4294967296", "-1",  "1e308",
+            "T", "O", "R",       "start",    "0",           "#",          "nan", "inf"};
         std::vector<std::string> t = tokens;
         t[pick(t.size())] = kWords[pick(std::size(kWords))];
         for (const std::string& s : t) text += s;

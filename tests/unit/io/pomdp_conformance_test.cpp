@@ -1,5 +1,6 @@
 // The `.pomdp` parser against every real problem file in ../shared/data/pomdp (read in place:
-// their licences keep them out of the project) and against rewards computed by pomdp-solve/AI-Toolbox.
+// their licences keep them out of the project) and against rewards computed by
+// pomdp-solve/AI-Toolbox.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -82,7 +83,9 @@ TEST(PomdpConformance, EverySharedFileLoadsExceptEjs7) {
       } catch (const InputError& e) {
         const std::string what = e.what();
         EXPECT_NE(what.find("ejs7.POMDP:22:"), std::string::npos) << what;
-        EXPECT_NE(what.find("O row for action '1', successor state '1' sums to 1.1"), std::string::npos) << what;
+        EXPECT_NE(what.find("O row for action '1', successor state '1' sums to 1.1"),
+                  std::string::npos)
+            << what;
       }
       continue;
     }
@@ -96,8 +99,10 @@ TEST(PomdpConformance, EverySharedFileLoadsExceptEjs7) {
     ++loaded;
     const auto it = expected_warnings().find(name);
     const std::vector<ExpectedWarning> none;
-    const std::vector<ExpectedWarning>& expected = it == expected_warnings().end() ? none : it->second;
-    ASSERT_EQ(m.warnings.size(), expected.size()) << (m.warnings.empty() ? "" : m.warnings[0].to_string());
+    const std::vector<ExpectedWarning>& expected =
+        it == expected_warnings().end() ? none : it->second;
+    ASSERT_EQ(m.warnings.size(), expected.size())
+        << (m.warnings.empty() ? "" : m.warnings[0].to_string());
     for (std::size_t i = 0; i < expected.size(); ++i) {
       const Diagnostic& w = m.warnings[i];
       EXPECT_EQ(w.severity, Severity::kWarning);
@@ -229,7 +234,8 @@ void check_reference_rewards(const fs::path& dir, const std::string& reference) 
   ASSERT_EQ(rewards.size(), m.num_joint_actions());
   const Eigen::VectorXd ours = m.reward.transpose() * m.start;
   for (std::size_t a = 0; a < rewards.size(); ++a)
-    EXPECT_NEAR(ours[static_cast<Eigen::Index>(a)], rewards[a], 1e-9) << reference << " action " << a;
+    EXPECT_NEAR(ours[static_cast<Eigen::Index>(a)], rewards[a], 1e-9)
+        << reference << " action " << a;
 }
 
 TEST(PomdpConformance, ReferenceRewardsAtStep0) {

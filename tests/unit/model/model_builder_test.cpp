@@ -12,7 +12,8 @@ namespace {
 constexpr std::size_t kAny = ModelBuilder::kAny;
 
 ModelBuilder two_state_builder() {
-  return ModelBuilder("m.pomdp", {AgentSpec{"robot", {"stay", "go"}, {"dark", "light"}}}, {"s0", "s1"});
+  return ModelBuilder("m.pomdp", {AgentSpec{"robot", {"stay", "go"}, {"dark", "light"}}},
+                      {"s0", "s1"});
 }
 
 TEST(ModelBuilder, LaterEntriesOverwriteEarlierOnes) {
@@ -42,7 +43,8 @@ TEST(ModelBuilder, BadRowNamesTheEarliestLineThatWroteABadRow) {
     FAIL() << "expected an error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.diagnostic().where.line, 7);
-    EXPECT_NE(std::string(e.what()).find("m.pomdp:7:3: error: O row for action 'stay'"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("m.pomdp:7:3: error: O row for action 'stay'"),
+              std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("sums to 1.2"), std::string::npos) << e.what();
   }
@@ -69,7 +71,8 @@ TEST(ModelBuilder, RejectsOutOfRangeIndicesAndProbabilities) {
   EXPECT_THROW(b.set_observation(0, 0, 2, 0.5, {3, 4}), InputError);
   EXPECT_THROW(b.set_transition(0, 0, 0, -0.1, {3, 4}), InputError);
   EXPECT_THROW(b.set_transition(0, 0, 0, 1.5, {3, 4}), InputError);
-  EXPECT_THROW(b.set_reward(0, 0, kAny, kAny, std::numeric_limits<double>::infinity(), {3, 4}), InputError);
+  EXPECT_THROW(b.set_reward(0, 0, kAny, kAny, std::numeric_limits<double>::infinity(), {3, 4}),
+               InputError);
 }
 
 TEST(ModelBuilder, RewardIsReducedOverSuccessorsAndObservations) {
@@ -80,7 +83,7 @@ TEST(ModelBuilder, RewardIsReducedOverSuccessorsAndObservations) {
   b.set_observation(kAny, 1, 0, 1.0, {2, 1});
   b.set_observation(kAny, 1, 1, 0.0, {2, 1});
   b.set_reward(kAny, kAny, kAny, kAny, 1.0, {3, 1});
-  b.set_reward(1, 0, 0, 1, 10.0, {4, 1});   // only (go, s0 → s0, light)
+  b.set_reward(1, 0, 0, 1, 10.0, {4, 1});  // only (go, s0 → s0, light)
   b.set_reward(1, 1, 1, kAny, -4.0, {5, 1});
   const Mpomdp m = std::move(b).build();
   EXPECT_DOUBLE_EQ(m.reward(0, 0), 1.0);
@@ -102,7 +105,8 @@ TEST(ModelBuilder, RewardReductionKeepsRowMassOfInexactRows) {
 
 TEST(ModelBuilder, LongRuleListsUseTheIndexedLookup) {
   // More than 16 rules on one (a, q) row exercises the hashed path; it must agree with last-wins.
-  ModelBuilder b("m.dpomdp", {AgentSpec{"0", {"x"}, {"o0", "o1", "o2", "o3"}}}, {"a", "b", "c", "d", "e"});
+  ModelBuilder b("m.dpomdp", {AgentSpec{"0", {"x"}, {"o0", "o1", "o2", "o3"}}},
+                 {"a", "b", "c", "d", "e"});
   b.set_transition(kAny, kAny, kAny, 0.2, {});
   b.set_observation(kAny, kAny, kAny, 0.25, {});
   double expected = 0.0;
@@ -129,15 +133,22 @@ TEST(ModelBuilder, RewardReductionMatchesNaiveLastMatchOnRandomWildcardRules) {
   for (std::uint64_t seed = 1; seed <= 30; ++seed) {
     std::mt19937_64 rng(seed);
     const std::size_t na = 3, nq = 4, nz = 3;
-    ModelBuilder b("r", {AgentSpec{"0", {"a0", "a1", "a2"}, {"z0", "z1", "z2"}}}, {"s0", "s1", "s2", "s3"});
+    ModelBuilder b("r", {AgentSpec{"0", {"a0", "a1", "a2"}, {"z0", "z1", "z2"}}},
+                   {"s0", "s1", "s2", "s3"});
     b.set_transition(kAny, kAny, kAny, 0.25, {});
     b.set_observation(kAny, kAny, kAny, 1.0 / 3.0, {});
-    struct Rule { std::size_t a, q, q2, z; double v; };
+    struct Rule {
+      std::size_t a, q, q2, z;
+      double v;
+    };
     std::vector<Rule> rules;
     const std::size_t count = 5 + rng() % 60;  // crosses the scan/index threshold of a group
     for (std::size_t i = 0; i < count; ++i) {
-      auto pick = [&](std::size_t n) { return rng() % 3 == 0 ? kAny : static_cast<std::size_t>(rng() % n); };
-      const Rule r{pick(na), pick(nq), pick(nq), pick(nz), static_cast<double>(rng() % 1000) - 500.0};
+      auto pick = [&](std::size_t n) {
+        return rng() % 3 == 0 ? kAny : static_cast<std::size_t>(rng() % n);
+      };
+      const Rule r{pick(na), pick(nq), pick(nq), pick(nz),
+                   static_cast<double>(rng() % 1000) - 500.0};
       rules.push_back(r);
       b.set_reward(r.a, r.q, r.q2, r.z, r.v, {});
     }
@@ -150,7 +161,9 @@ TEST(ModelBuilder, RewardReductionMatchesNaiveLastMatchOnRandomWildcardRules) {
             double v = 0.0;
             for (std::size_t k = rules.size(); k-- > 0;) {
               const Rule& r = rules[k];
-              auto hit = [](std::size_t pattern, std::size_t x) { return pattern == kAny || pattern == x; };
+              auto hit = [](std::size_t pattern, std::size_t x) {
+                return pattern == kAny || pattern == x;
+              };
               if (hit(r.a, a) && hit(r.q, q) && hit(r.q2, q2) && hit(r.z, z)) {
                 v = r.v;
                 break;
@@ -158,7 +171,8 @@ TEST(ModelBuilder, RewardReductionMatchesNaiveLastMatchOnRandomWildcardRules) {
             }
             expected += 0.25 * (1.0 / 3.0) * v;
           }
-        ASSERT_NEAR(m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)), expected, 1e-9)
+        ASSERT_NEAR(m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)), expected,
+                    1e-9)
             << "seed " << seed << " a " << a << " q " << q;
       }
   }
@@ -176,7 +190,8 @@ TEST(ModelBuilder, StartMustBeADistribution) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.diagnostic().where.line, 12);
-    EXPECT_NE(std::string(e.what()).find("start distribution sums to 0.6"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("start distribution sums to 0.6"), std::string::npos)
+        << e.what();
   }
   ModelBuilder c = two_state_builder();
   EXPECT_THROW(c.set_start(Eigen::VectorXd::Ones(3), {1, 1}), InputError);
@@ -190,13 +205,16 @@ TEST(ModelBuilder, WildcardExpansionIsBounded) {
     b.set_transition(kAny, kAny, kAny, 0.0, {5, 1});
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("big.pomdp:5:1: error: model too large"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("big.pomdp:5:1: error: model too large"),
+              std::string::npos)
+        << e.what();
   }
 }
 
 TEST(Mpomdp, FindsJointActionsByNamesIndicesOrJointIndex) {
-  ModelBuilder b("m.dpomdp", {AgentSpec{"uav", {"stay", "go"}, {"o"}}, AgentSpec{"ugv", {"l", "m", "r"}, {"o"}}},
-                 {"s"});
+  ModelBuilder b(
+      "m.dpomdp",
+      {AgentSpec{"uav", {"stay", "go"}, {"o"}}, AgentSpec{"ugv", {"l", "m", "r"}, {"o"}}}, {"s"});
   b.set_transition(kAny, kAny, kAny, 1.0, {});
   b.set_observation(kAny, kAny, kAny, 1.0, {});
   const Mpomdp m = std::move(b).build();

@@ -1,4 +1,5 @@
-// IncarnationWatch: a restart is one incarnation after another; two live processes are heard interleaved.
+// IncarnationWatch: a restart is one incarnation after another; two live processes are heard
+// interleaved.
 #include <gtest/gtest.h>
 
 #include "status.hpp"

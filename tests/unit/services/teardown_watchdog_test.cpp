@@ -1,5 +1,6 @@
-// The teardown watchdog of the service executables: a process whose DDS teardown hangs after its work
-// is done still exits with its code; one that exits on its own is not cut short. Real child processes.
+// The teardown watchdog of the service executables: a process whose DDS teardown hangs after its
+// work is done still exits with its code; one that exits on its own is not cut short. Real child
+// processes.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,7 +21,8 @@ std::optional<int> exit_code_within(pid_t child, std::chrono::milliseconds limit
   const auto deadline = std::chrono::steady_clock::now() + limit;
   int status = 0;
   while (std::chrono::steady_clock::now() < deadline) {
-    if (waitpid(child, &status, WNOHANG) == child) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (waitpid(child, &status, WNOHANG) == child)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::this_thread::sleep_for(10ms);
   }
   kill(child, SIGKILL);
@@ -35,7 +37,8 @@ TEST(TeardownWatchdog, AProcessWhoseTeardownHangsStillExitsWithItsCode) {
     arm_teardown_watchdog(3, 200ms);
     for (;;) pause();  // a teardown that never returns
   }
-  EXPECT_EQ(exit_code_within(child, 10s), 3) << "the watchdog did not end the hung process with its code";
+  EXPECT_EQ(exit_code_within(child, 10s), 3)
+      << "the watchdog did not end the hung process with its code";
 }
 
 TEST(TeardownWatchdog, AProcessThatExitsOnItsOwnIsNotCutShort) {

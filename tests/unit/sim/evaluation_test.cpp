@@ -24,7 +24,8 @@ grid::GridParams small_params() {
                       grid::HabitabilitySensor{2.0, 0.65}};
   grid::RobotSpec flipper{"flipper", grid::RobotRole::kScout, 1, grid::SampleSensor{1.0, 0.6, 0.1},
                           grid::HabitabilitySensor{1.0, 0.95}};
-  grid::RobotSpec segway{"segway", grid::RobotRole::kCarrier, static_cast<Cell>(w), std::nullopt, std::nullopt};
+  grid::RobotSpec segway{"segway", grid::RobotRole::kCarrier, static_cast<Cell>(w), std::nullopt,
+                         std::nullopt};
   p.robots = {uav, flipper, segway};
   return p;
 }

@@ -1,13 +1,13 @@
 // The joint-belief filter (paper eq. 1) on flat models: prediction, observation likelihood,
-// Bayesian update, expected reward. Pure functions of (model, belief); nothing is kept between calls.
+// Bayesian update, expected reward. Pure functions of (model, belief); nothing is kept between
+// calls.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "beliefguard/model/mpomdp.hpp"
 
@@ -44,20 +44,22 @@ Belief predict(const Mpomdp& model, const Belief& b, std::size_t ja);
 void predict_into(const Mpomdp& model, const Belief& b, std::size_t ja, Belief& out);
 
 /// P(z | b, a) for every joint observation z, from the predicted belief Tᵀ_a b (|Z|).
-Eigen::VectorXd observation_likelihoods(const Mpomdp& model, const Belief& predicted, std::size_t ja);
+Eigen::VectorXd observation_likelihoods(const Mpomdp& model,
+                                        const Belief& predicted,
+                                        std::size_t ja);
 
 /// Paper eq. (1): b'(q') = O(q',a,z) Σ_q T(q,a,q') b(q) / P(z|b,a).
 /// Throws ImpossibleObservation when P(z|b,a) ≤ kMinObservationLikelihood.
 Belief update(const Mpomdp& model, const Belief& b, std::size_t ja, std::size_t jz);
 /// The same, returning nullopt for an impossible observation.
-std::optional<Belief> try_update(const Mpomdp& model, const Belief& b, std::size_t ja, std::size_t jz);
+std::optional<Belief> try_update(const Mpomdp& model,
+                                 const Belief& b,
+                                 std::size_t ja,
+                                 std::size_t jz);
 /// Update from an already predicted belief Tᵀ_a b into `out`; returns P(z|b,a), or nullopt
 /// (leaving `out` unspecified) for an impossible observation.
-std::optional<double> correct_into(const Mpomdp& model,
-                                   const Belief& predicted,
-                                   std::size_t ja,
-                                   std::size_t jz,
-                                   Belief& out);
+std::optional<double> correct_into(
+    const Mpomdp& model, const Belief& predicted, std::size_t ja, std::size_t jz, Belief& out);
 
 /// r(b, a) = Σ_q b(q) R(q, a) for every joint action, in the file's own values (|A|).
 Eigen::VectorXd expected_rewards(const Mpomdp& model, const Belief& b);

@@ -15,7 +15,8 @@ namespace beliefguard::grid {
 /// Row-major cell index: y·width + x, with y = 0 the top row of the map as drawn (north).
 using Cell = std::uint32_t;
 
-/// Per-robot actions in this order (joint actions are mixed-radix over robots, first most significant).
+/// Per-robot actions in this order (joint actions are mixed-radix over robots, first most
+/// significant).
 enum class Move : std::uint8_t { kStay = 0, kNorth = 1, kSouth = 2, kEast = 3, kWest = 4 };
 inline constexpr std::size_t kNumMoves = 5;
 const char* to_string(Move m);  // "stay" | "north" | "south" | "east" | "west"
@@ -59,7 +60,7 @@ class GridMap {
   std::vector<bool> walls_;
   std::vector<std::uint32_t> neighbour_offsets_;  // CSR into neighbour_cells_
   std::vector<Cell> neighbour_cells_;
-  std::vector<std::uint32_t> motion_offsets_;     // CSR over (cell, move)
+  std::vector<std::uint32_t> motion_offsets_;  // CSR over (cell, move)
   std::vector<CellProbability> motion_entries_;
 };
 

@@ -91,8 +91,8 @@ struct CellReading {
 struct RobotObservation {
   Cell position_reading = 0;
   std::vector<CellReading> sample;  // one per cell of the sample sensor's footprint, sorted by cell
-  std::vector<CellReading>
-      habitability;  // one per cell of the habitability sensor's footprint, sorted by cell
+  // one per cell of the habitability sensor's footprint, sorted by cell
+  std::vector<CellReading> habitability;
 };
 
 /// z^t: every robot's local observation, in robot order.

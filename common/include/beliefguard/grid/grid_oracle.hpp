@@ -20,10 +20,14 @@ struct PreviousGridStep {
 /// oracle is immutable afterwards and safe to share between threads.
 class GridOracle final : public DecisionOracle {
  public:
-  /// One constraint per carrier (Algorithm 2 with several carriers; one carrier = the team barrier).
-  /// `model`, `belief`, `previous` must outlive the oracle; previous == nullptr before the first observation.
-  /// Throws std::invalid_argument when a belief or the previous observation does not fit the model.
-  GridOracle(const GridModel& model, Lookahead lookahead, const GridBelief& belief, const PreviousGridStep* previous);
+  /// One constraint per carrier (Algorithm 2 with several carriers; one carrier = the team
+  /// barrier). `model`, `belief`, `previous` must outlive the oracle; previous == nullptr before
+  /// the first observation. Throws std::invalid_argument when a belief or the previous observation
+  /// does not fit the model.
+  GridOracle(const GridModel& model,
+             Lookahead lookahead,
+             const GridBelief& belief,
+             const PreviousGridStep* previous);
 
   std::size_t num_actions() const override;
   std::size_t num_constraints() const override;
@@ -32,10 +36,10 @@ class GridOracle final : public DecisionOracle {
   double utility_sign() const override { return 1.0; }
   /// h_k(b^t), or h_k(b^{t−1}) under the `paper` lookahead once there is a previous step.
   double h(std::size_t k) const override;
-  /// predicted: depends on carrier k's move only (5 predictions, not 125). worst_case: exact minimum
-  /// over every joint observation with positive likelihood (landing cells of the sensing robots,
-  /// position readings, detections), without enumerating the joint observation space. paper:
-  /// h_k(update(b^{t−1}, a, z^t)), nullopt when z^t is impossible under a.
+  /// predicted: depends on carrier k's move only (5 predictions, not 125). worst_case: exact
+  /// minimum over every joint observation with positive likelihood (landing cells of the sensing
+  /// robots, position readings, detections), without enumerating the joint observation space.
+  /// paper: h_k(update(b^{t−1}, a, z^t)), nullopt when z^t is impossible under a.
   std::optional<double> h_next(std::size_t a, std::size_t k) const override;
 
  private:

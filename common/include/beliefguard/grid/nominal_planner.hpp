@@ -1,7 +1,8 @@
 // The nominal planner of the case study (paper §V): near-optimal under an assumption of perfect
-// motion. Carriers follow a shortest path toward the most likely sample cell over cells not believed
-// uninhabitable; scouts go where their sensors gain the most information (the carrier's path first).
-// It ignores motion noise and the 95% requirement on purpose: that is what the filter is for.
+// motion. Carriers follow a shortest path toward the most likely sample cell over cells not
+// believed uninhabitable; scouts go where their sensors gain the most information (the carrier's
+// path first). It ignores motion noise and the 95% requirement on purpose: that is what the filter
+// is for.
 #pragma once
 
 #include <cstddef>
@@ -12,7 +13,8 @@
 namespace beliefguard::grid {
 
 struct NominalPlannerOptions {
-  /// Carriers treat a cell as passable when P(habitable) ≥ this (risk-tolerant: below 0.95 on purpose).
+  /// Carriers treat a cell as passable when P(habitable) ≥ this (risk-tolerant: below 0.95 on
+  /// purpose).
   double passable_probability = 0.5;
   /// Carriers set off once the most likely sample cell holds at least this much of the sample's
   /// mass; before that they wait (a single false alarm of the UAV is worth ~0.17 on 12×12).
@@ -31,9 +33,10 @@ enum class ScoutTask { kExploreSample, kScoutPath };
 /// What the planner intends this step (for pictures and tests; propose() returns the action).
 struct NominalPlan {
   std::size_t joint_action = 0;
-  std::vector<Cell> believed;       // argmax of each robot's position distribution
-  std::vector<Cell> targets;        // per robot: where it is heading (its own cell when waiting)
-  std::vector<std::vector<Cell>> carrier_paths;  // per robot: the planned path (carriers), from the next cell on
+  std::vector<Cell> believed;  // argmax of each robot's position distribution
+  std::vector<Cell> targets;   // per robot: where it is heading (its own cell when waiting)
+  // per robot: the planned path (carriers), from the next cell on
+  std::vector<std::vector<Cell>> carrier_paths;
 };
 
 class NominalPlanner {

@@ -39,9 +39,11 @@ class ModelBuilder {
 
   /// T(q, a, q') = p. Any index may be kAny. Throws InputError (at `where`) on a bad index
   /// or when the expansion would pass kMaxEntries; probabilities outside [0,1] are rejected.
-  void set_transition(std::size_t ja, std::size_t q, std::size_t q2, double p, SourceLocation where);
+  void set_transition(
+      std::size_t ja, std::size_t q, std::size_t q2, double p, SourceLocation where);
   /// O(q', a, z) = p over joint observations.
-  void set_observation(std::size_t ja, std::size_t q2, std::size_t jz, double p, SourceLocation where);
+  void set_observation(
+      std::size_t ja, std::size_t q2, std::size_t jz, double p, SourceLocation where);
   /// R(q, a, q', z) = value (file's own sign).
   void set_reward(std::size_t ja,
                   std::size_t q,
@@ -63,8 +65,8 @@ class ModelBuilder {
 
  private:
   struct Entry {
-    std::uint64_t key;   // flattened (ja, row, column)
-    std::uint32_t seq;   // order written; the highest wins
+    std::uint64_t key;  // flattened (ja, row, column)
+    std::uint32_t seq;  // order written; the highest wins
     double value;
     SourceLocation where;
   };
@@ -82,7 +84,10 @@ class ModelBuilder {
               std::size_t cols,
               double value,
               SourceLocation where);
-  void check_index(std::size_t index, std::size_t size, const char* what, SourceLocation where) const;
+  void check_index(std::size_t index,
+                   std::size_t size,
+                   const char* what,
+                   SourceLocation where) const;
   void check_probability(double p, SourceLocation where) const;
 
   std::string file_;

@@ -1,5 +1,6 @@
-// The flat multi-agent POMDP (paper Definition 1): explicit states, sparse T and O per joint action,
-// the reduced reward R(q,a). Immutable once built; everything else takes it by const reference.
+// The flat multi-agent POMDP (paper Definition 1): explicit states, sparse T and O per joint
+// action, the reduced reward R(q,a). Immutable once built; everything else takes it by const
+// reference.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,7 +25,8 @@ struct AgentSpec {
   std::vector<std::string> observations;
 };
 
-/// Whether the file's values are rewards (maximised) or costs (minimised). Values are never negated.
+/// Whether the file's values are rewards (maximised) or costs (minimised). Values are never
+/// negated.
 enum class ValueSense { kReward, kCost };
 
 struct Mpomdp {
@@ -34,9 +36,9 @@ struct Mpomdp {
   JointSpace joint_observations;
   double discount = 1.0;
   ValueSense values = ValueSense::kReward;
-  Eigen::VectorXd start;                       // p0, as written (never renormalised)
-  std::vector<TransitionMatrix> transitions;   // [ja] : |Q|×|Q|,  T(q, a, q')
-  std::vector<ObservationMatrix> observations; // [ja] : |Q|×|Z|,  O(q', a, z)
+  Eigen::VectorXd start;                        // p0, as written (never renormalised)
+  std::vector<TransitionMatrix> transitions;    // [ja] : |Q|×|Q|,  T(q, a, q')
+  std::vector<ObservationMatrix> observations;  // [ja] : |Q|×|Z|,  O(q', a, z)
   /// R(q,a) = Σ_q' T(q,a,q') Σ_z O(q',a,z) R(q,a,q',z)  (|Q|×|A|), in the file's own values.
   Eigen::MatrixXd reward;
 

@@ -47,21 +47,27 @@ struct PolicySummary {
   Interval success_ci, failure_ci, timeout_ci;
   double mean_steps_to_success = 0.0;  // NaN when no mission succeeded
   double interventions_per_mission = 0.0;
-  double min_h = 0.0;                  // over every world and step
-  std::size_t constraint_violations = 0;     // totals over all worlds
+  double min_h = 0.0;                     // over every world and step
+  std::size_t constraint_violations = 0;  // totals over all worlds
   std::size_t belief_safety_violations = 0;
   std::size_t infeasible_steps = 0;
   /// Belief-safety violations in missions where every step was feasible (Theorem 1's premise).
   std::size_t belief_safety_violations_when_feasible = 0;
   /// Per step t: min, 10%, 50%, 90% and max of h(b_t) over the missions still running at t.
   std::vector<std::array<double, 5>> h_quantiles;
-  std::vector<std::size_t> running;  // missions still running at each t
-  std::vector<double> unsafe_share;  // share of the running missions with h(b_t) < 0, per t
+  std::vector<std::size_t> running;      // missions still running at each t
+  std::vector<double> unsafe_share;      // share of the running missions with h(b_t) < 0, per t
   std::vector<MissionSummary> missions;  // in world order
 
-  double success_rate() const { return worlds ? static_cast<double>(successes) / static_cast<double>(worlds) : 0.0; }
-  double failure_rate() const { return worlds ? static_cast<double>(failures) / static_cast<double>(worlds) : 0.0; }
-  double timeout_rate() const { return worlds ? static_cast<double>(timeouts) / static_cast<double>(worlds) : 0.0; }
+  double success_rate() const {
+    return worlds ? static_cast<double>(successes) / static_cast<double>(worlds) : 0.0;
+  }
+  double failure_rate() const {
+    return worlds ? static_cast<double>(failures) / static_cast<double>(worlds) : 0.0;
+  }
+  double timeout_rate() const {
+    return worlds ? static_cast<double>(timeouts) / static_cast<double>(worlds) : 0.0;
+  }
 };
 
 struct EvaluationOptions {
@@ -70,7 +76,8 @@ struct EvaluationOptions {
   std::size_t jobs = 1;  // worker threads; results do not depend on it
   std::vector<Policy> policies{Policy::kNominal, Policy::kFilter, Policy::kSynthesize};
   MissionSettings settings;
-  /// Called after each finished mission with (done, total), from worker threads, one call at a time.
+  /// Called after each finished mission with (done, total), from worker threads, one call at a
+  /// time.
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
@@ -79,9 +86,11 @@ struct EvaluationOptions {
 std::vector<PolicySummary> evaluate(const grid::GridModel& model, const EvaluationOptions& options);
 
 /// The table as Markdown (one row per policy).
-std::string evaluation_markdown(const std::vector<PolicySummary>& summaries, const std::string& title);
-/// A plot of the h(b_t) distribution over time per policy (median line, 10–90% band, the 0 line; the
-/// minimum faintly, clipped to the plot) above a panel with the share of running missions with h(b_t) < 0.
+std::string evaluation_markdown(const std::vector<PolicySummary>& summaries,
+                                const std::string& title);
+/// A plot of the h(b_t) distribution over time per policy (median line, 10–90% band, the 0 line;
+/// the minimum faintly, clipped to the plot) above a panel with the share of running missions with
+/// h(b_t) < 0.
 std::string evaluation_svg(const std::vector<PolicySummary>& summaries, const std::string& title);
 
 }  // namespace beliefguard::sim

@@ -1,6 +1,6 @@
-// Algorithm 2's admissible set as one constraint, so Algorithm 3 can filter a nominal action against
-// several barriers (e.g. one per carrier). Shared by the in-process mission and the arbiter so their
-// decisions agree bit for bit.
+// Algorithm 2's admissible set as one constraint, so Algorithm 3 can filter a nominal action
+// against several barriers (e.g. one per carrier). Shared by the in-process mission and the arbiter
+// so their decisions agree bit for bit.
 #pragma once
 
 #include <algorithm>
@@ -18,7 +18,8 @@ namespace beliefguard {
 /// reports are not barriers; callers record the inner h_k themselves.
 class AllConstraintsOracle final : public DecisionOracle {
  public:
-  AllConstraintsOracle(const DecisionOracle& inner, double alpha0) : inner_(inner), alpha_(alpha0) {}
+  AllConstraintsOracle(const DecisionOracle& inner, double alpha0)
+      : inner_(inner), alpha_(alpha0) {}
   std::size_t num_actions() const override { return inner_.num_actions(); }
   std::size_t num_constraints() const override { return 1; }
   std::string constraint_name(std::size_t) const override { return "carriers"; }

@@ -68,12 +68,12 @@ struct ReceiveCounters {
 struct TransportOptions {
   std::uint32_t domain = 0;
   std::string participant_name;  // e.g. "agent-uav", "belief-0"
-  std::string
-      qos_file;  // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
+  // deploy/qos/fastdds.xml or deploy/qos/cyclonedds.xml ("" = built-in defaults)
+  std::string qos_file;
   std::uint32_t belief_strength =
-      0;                  // exclusive-ownership strength of this process's belief writer
-  bool loopback = false;  // pin discovery and data to 127.0.0.1 (the qos_file's loopback settings):
-                          // tests, one host
+      0;  // exclusive-ownership strength of this process's belief writer
+  // Pin discovery and data to 127.0.0.1 (the qos_file's loopback settings): tests, one host.
+  bool loopback = false;
   // Unicast discovery (networks without multicast): the IPv4 addresses of every host. Non-empty: no
   // multicast at all (Cyclone <Peers> with AllowMulticast false; Fast DDS initial peers, unicast
   // metatraffic). Not with loopback.
