@@ -27,8 +27,8 @@ struct Workload {
   // A sampled closed-loop trace: beliefs b_t and the (a_t, z_t) that followed them.
   std::vector<Belief> beliefs;
   std::vector<std::pair<std::size_t, std::size_t>> steps;
-  double mean_touched =
-      0.0;  // non-zeros of T rows under the belief's support + O column, per update
+  // non-zeros of T rows under the belief's support + O column, per update
+  double mean_touched = 0.0;
 };
 
 fs::path shared_data() {

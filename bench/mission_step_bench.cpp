@@ -97,8 +97,8 @@ void bm_replica_step(benchmark::State& state) {
     replica = std::make_unique<services::BeliefService>(*t->mission, services::BeliefOptions{},
                                                         *endpoint);
     replica->poll(Clock::now());  // b^0: the prior
-    (void)feed->take_beliefs();
-    (void)feed->take_status();
+    (void)feed->take<transport::BeliefMsg>();
+    (void)feed->take<transport::StatusMsg>();
     step = 1;
   };
   fresh();
@@ -118,10 +118,10 @@ void bm_replica_step(benchmark::State& state) {
       feed->publish(services::to_observation(
           services::to_sensing(*t->mission, step, i, t->observed[step - 1][i])));
     replica->poll(Clock::now());
-    const auto beliefs = feed->take_beliefs();
+    const auto beliefs = feed->take<transport::BeliefMsg>();
     if (beliefs.size() != 1 || beliefs[0].step != step)
       return state.SkipWithError("the replica did not form the step");
-    (void)feed->take_status();
+    (void)feed->take<transport::StatusMsg>();
     ++step;
   }
 }

@@ -59,9 +59,9 @@ using Clock = std::chrono::steady_clock;
 
 struct Settings {
   std::uint32_t steps = 1000;
-  std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
-  std::uint32_t domain_base =
-      100;  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3
+  std::vector<std::string> vendors = services::deployment_names();
+  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3
+  std::uint32_t domain_base = 100;
   std::chrono::microseconds gap{
       1000};  // between a step's command and the next step (the world's own work)
   double ddsperf_seconds = 5.0;
@@ -106,7 +106,7 @@ bool parse_settings(int& argc, char** argv) {
       } else if (key == "--vendors") {
         g_settings.vendors = split(value, ',');
         for (const std::string& v : g_settings.vendors)
-          if (v != "fastdds" && v != "cyclonedds" && v != "mixed") throw std::invalid_argument(v);
+          if (!services::find_deployment(v)) throw std::invalid_argument(v);
       } else if (key == "--domain-base") {
         g_settings.domain_base = static_cast<std::uint32_t>(std::stoul(value));
         if (g_settings.domain_base > 222) throw std::invalid_argument(value);
@@ -450,7 +450,7 @@ class AgentEndpoint {
   void loop() {
     while (!stop_) {
       (void)t_->wait(20ms);
-      std::vector<transport::CommandMsg> cmds = t_->take_commands();
+      std::vector<transport::CommandMsg> cmds = t_->take<transport::CommandMsg>();
       if (cmds.empty()) continue;
       const Clock::time_point now = Clock::now();
       const std::lock_guard<std::mutex> lock(m_);
@@ -479,10 +479,9 @@ class Pipeline {
   /// Starts the services and waits until they are up and matched; "" or why not.
   std::string start() {
     fs::create_directories(dir_);
-    // mixed, as `beliefguard run --dds mixed`: agents on Fast DDS, world and services on Cyclone
-    // DDS.
-    const std::string agents_vendor = vendor_ == "mixed" ? "fastdds" : vendor_;
-    const std::string services_vendor = vendor_ == "mixed" ? "cyclonedds" : vendor_;
+    // As `beliefguard run --dds <deployment>`: the agents' vendor and the rest's.
+    const std::string agents_vendor = services::find_deployment(vendor_)->agents;
+    const std::string services_vendor = services::find_deployment(vendor_)->services;
     const fs::path qos_dir = fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos";
     const fs::path bin = g_settings.services_dir;
     auto common = [&](const std::string& exe) {
@@ -544,7 +543,7 @@ class Pipeline {
       if (const std::string f = failures(children_); f.find("exited") != std::string::npos)
         return f;
       (void)world_->wait(100ms);
-      for (const transport::HeartbeatMsg& h : world_->take_heartbeats())
+      for (const transport::HeartbeatMsg& h : world_->take<transport::HeartbeatMsg>())
         if (expect.count(h.process)) ready.insert(h.process);
     }
     // The endpoints of the other topics may still be matching (DDS discovery is per endpoint):
@@ -645,9 +644,9 @@ class Pipeline {
   void observe() {
     while (!stop_observer_) {
       (void)world_->wait(20ms);
-      const auto beliefs = world_->take_beliefs();
-      const auto proposals = world_->take_proposals();
-      (void)world_->take_heartbeats();
+      const auto beliefs = world_->take<transport::BeliefMsg>();
+      const auto proposals = world_->take<transport::ProposalMsg>();
+      (void)world_->take<transport::HeartbeatMsg>();
       const Clock::time_point now = Clock::now();
       const std::lock_guard<std::mutex> lock(mutex_);
       for (const auto& b : beliefs) belief_at_.emplace(b.step, now);
@@ -763,7 +762,7 @@ int run_pong() {
   const auto deadline = Clock::now() + 300s;
   while (Clock::now() < deadline) {
     (void)t->wait(20ms);
-    for (const transport::ProposalMsg& p : t->take_proposals()) {
+    for (const transport::ProposalMsg& p : t->take<transport::ProposalMsg>()) {
       if (p.source == "end") {
         std::this_thread::sleep_for(200ms);
         return 0;
@@ -785,9 +784,9 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   if (!services::dds_available()) return fail("this build has no DDS transport");
   const fs::path dir = scratch_root() / ("transport-rtt-" + vendor);
   fs::create_directories(dir);
-  // mixed as the pipeline's mixed: this end (the agents') on Fast DDS, the far end on Cyclone DDS.
-  const std::string near = vendor == "mixed" ? "fastdds" : vendor;
-  const std::string far = vendor == "mixed" ? "cyclonedds" : vendor;
+  // As the pipeline's deployment: this end on the agents' vendor, the far end on the services'.
+  const std::string near = services::find_deployment(vendor)->agents;
+  const std::string far = services::find_deployment(vendor)->services;
   services::ProcessGroup children;
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
@@ -809,7 +808,7 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
     auto last = sent;
     while (Clock::now() < deadline) {
       (void)t->wait(10ms);
-      for (const transport::CommandMsg& c : t->take_commands())
+      for (const transport::CommandMsg& c : t->take<transport::CommandMsg>())
         if (c.step == step) return us_between(sent, Clock::now());
       if (Clock::now() - last > resend) {
         last = sent = Clock::now();
@@ -875,7 +874,7 @@ void bm_step_compute(benchmark::State& state) {
     planner.poll(now);
     const Clock::time_point proposed = Clock::now();
     arbiter.poll(now);
-    const std::vector<transport::CommandMsg> cmds = agent->take_commands();
+    const std::vector<transport::CommandMsg> cmds = agent->take<transport::CommandMsg>();
     const Clock::time_point end = Clock::now();
     belief_us.push_back(us_between(now, believed));
     planner_us.push_back(us_between(believed, proposed));
@@ -956,7 +955,7 @@ std::string table(const std::string& load_before) {
        "to ddsperf at 1 kHz "
        "| ratio to transport RTT |\n"
     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const std::string vendor : {"fastdds", "cyclonedds", "mixed"}) {
+  for (const std::string& vendor : services::deployment_names()) {
     const auto it = step_results().find(vendor);
     if (it == step_results().end()) continue;
     const StepResult& r = it->second;
@@ -979,7 +978,7 @@ std::string table(const std::string& load_before) {
   if (hot) row("ddsperf ping/pong RTT, back to back (listener)", hot->rtt, hot->roundtrips);
   if (paced) row("ddsperf ping/pong RTT, 1 kHz (listener)", paced->rtt, paced->roundtrips);
   if (handed) row("ddsperf ping/pong RTT, 1 kHz (waitset)", handed->rtt, handed->roundtrips);
-  for (const std::string vendor : {"fastdds", "cyclonedds", "mixed"})
+  for (const std::string& vendor : services::deployment_names())
     if (const RttResult* r = find("transport-" + vendor))
       row("transport RTT, " + vendor + ", 1 kHz", r->rtt, r->rtt.n);
   if (const auto it = step_results().find("in-process");
@@ -1055,7 +1054,7 @@ int main(int argc, char** argv) {
       ->Iterations(g_settings.steps)
       ->UseManualTime()
       ->Unit(benchmark::kMicrosecond);
-  const std::vector<std::string> order{"fastdds", "cyclonedds", "mixed"};
+  const std::vector<std::string> order = services::deployment_names();
   for (std::size_t k = 0; k < order.size(); ++k) {
     if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) ==
         g_settings.vendors.end())

@@ -75,7 +75,7 @@ target_compile_definitions(property_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJE
 beliefguard_test(transport_test
   SOURCES ${unit}/transport/memory_transport_test.cpp
   LIBS beliefguard_transport)
-beliefguard_test(interface_files_test SOURCES ${unit}/transport/interface_files_test.cpp)
+beliefguard_test(interface_files_test SOURCES ${unit}/transport/interface_files_test.cpp LIBS beliefguard_transport)
 target_compile_definitions(interface_files_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp

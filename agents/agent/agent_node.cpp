@@ -56,10 +56,10 @@ bool AgentNode::done() const {
 }
 
 void AgentNode::poll(Clock::time_point now) {
-  for (const transport::HeartbeatMsg& h : transport_.take_heartbeats())
+  for (const transport::HeartbeatMsg& h : transport_.take<transport::HeartbeatMsg>())
     if (gate_.admit(h) && h.process == "arbiter")
       arbiters_.heard("arbiter", services::hex_digest(h.incarnation), now);
-  for (const transport::BeliefMsg& b : transport_.take_beliefs())
+  for (const transport::BeliefMsg& b : transport_.take<transport::BeliefMsg>())
     unconfirmed_.erase(unconfirmed_.begin(), unconfirmed_.upper_bound(b.step));
   services::read_clock(transport_, gate_, clock_);
   if (const std::vector<std::string> clash = arbiters_.clashing("arbiter", now);
@@ -79,7 +79,7 @@ void AgentNode::poll(Clock::time_point now) {
   if (clock_.started || last_sensed_) heartbeat_.start();
   heartbeat_.tick(transport_, now);
 
-  for (const transport::SensingMsg& m : transport_.take_sensing()) {
+  for (const transport::SensingMsg& m : transport_.take<transport::SensingMsg>()) {
     if (m.agent != robot_) continue;  // another robot's sensors
     if (last_sensed_ && m.step <= *last_sensed_) {
       // The world re-sends the open step's sensing until the step completes; the observation goes
@@ -110,7 +110,7 @@ void AgentNode::poll(Clock::time_point now) {
     unconfirmed_sent_ = now;
   }
 
-  for (const transport::CommandMsg& c : transport_.take_commands()) {
+  for (const transport::CommandMsg& c : transport_.take<transport::CommandMsg>()) {
     if (last_actuated_ && c.step <= *last_actuated_) continue;  // a repeat of an executed command
     if (c.joint_action >= model_.num_joint_actions()) {
       events_.error("command for step " + std::to_string(c.step) + " names joint action " +

@@ -51,7 +51,7 @@ WorldNode::WorldNode(const sim::MissionModel& model,
 }
 
 void WorldNode::poll(Clock::time_point now) {
-  for (const transport::HeartbeatMsg& h : transport_.take_heartbeats()) {
+  for (const transport::HeartbeatMsg& h : transport_.take<transport::HeartbeatMsg>()) {
     if (h.mission != model_.identity()) {
       if (h.state == transport::HeartbeatState::kReady) refuse(h.process, h.mission);
       continue;
@@ -59,7 +59,7 @@ void WorldNode::poll(Clock::time_point now) {
     if (options_.expect.count(h.process) && ready_.insert(h.process).second)
       events_.info(h.process + " is ready");
   }
-  for (const transport::StatusMsg& s : transport_.take_status()) {
+  for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
     const auto fields = services::parse_status(s.data);
     if (!fields || !gate_.admit(*fields)) continue;
     if (services::status_text(*fields, "event") == "done" &&
@@ -108,7 +108,7 @@ void WorldNode::poll(Clock::time_point now) {
     ++resends_;
     publish_step();
   }
-  for (const transport::ActuationMsg& m : transport_.take_actuations()) {
+  for (const transport::ActuationMsg& m : transport_.take<transport::ActuationMsg>()) {
     if (!started_ || m.step != step_) {
       ++counters_.out_of_order;
       events_.warn("actuation of agent " + std::to_string(m.agent) + " for step " +

@@ -91,8 +91,8 @@ class WorldNode final : public services::Node {
   bool ended_ = false;
   services::Clock::time_point ended_at_{};
   bool arbiter_done_ = false;  // the arbiter announced the end of its work
-  bool handshake_over_ =
-      false;  // the arbiter is done, or end_handshake passed without word from it
+  // the arbiter is done, or end_handshake passed without word from it
+  bool handshake_over_ = false;
   std::string outcome_;
   std::uint32_t step_ = 0;                           // the open step
   std::vector<std::optional<std::size_t>> actions_;  // local actions received for the open step

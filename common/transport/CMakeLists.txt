@@ -81,7 +81,7 @@ if(BELIEFGUARD_SANITIZE)
 endif()
 
 add_library(beliefguard_dds STATIC
-  make_transport.cpp
+  vendors.cpp
   fastdds/fastdds_transport.cpp
   cyclonedds/cyclonedds_transport.cpp
   qos_file.cpp

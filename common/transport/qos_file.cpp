@@ -8,6 +8,8 @@
 #include <regex>
 #include <sstream>
 
+#include "beliefguard/transport/transport.hpp"
+
 namespace beliefguard::transport::detail {
 namespace {
 
@@ -99,16 +101,16 @@ TopicQos parse_topic(const std::string& path, const std::string& attrs, TopicQos
 
 TopicQos default_qos(Topic t) {
   TopicQos q;
-  if (t == Topic::kStatus || t == Topic::kBelief || t == Topic::kCommand || t == Topic::kClock)
-    q.transient_local = true;
+  const QosRole role = info(t).qos;
+  q.transient_local = role != QosRole::kStream;
   // A late joiner needs the clock's newest samples only: the open step or the end, and refusals.
-  if (t == Topic::kClock) q.late_joiner_depth = 16;
+  if (role == QosRole::kLatchedFew) q.late_joiner_depth = 16;
   // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not
   // ROS-facing) request one, since a requested lease would not match ROS 2's infinite-lease
   // writers. The rest as deploy/qos/cyclonedds.xml (dds_transport_test compares them): the belief
   // owner's 500 ms lease and deadline hand the topic to the standby ~0.5 s after it dies.
   q.lease_ms = 1000;
-  if (t == Topic::kBelief) {
+  if (role == QosRole::kOwned) {
     q.exclusive = true;
     q.late_joiner_depth = 1;  // a late replica, planner or arbiter needs the newest belief only
     q.lease_ms = 500;
@@ -127,7 +129,7 @@ CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
   std::string text = buffer.str();
 
   CycloneProfile profile;
-  for (Topic t : kAllTopics) profile.topics[index_of(t)] = default_qos(t);
+  for (const TopicInfo& row : kTopics) profile.topics[index_of(row.topic)] = default_qos(row.topic);
 
   std::string qos;
   std::string loop;
@@ -145,9 +147,10 @@ CycloneProfile read_cyclone_profile(const std::string& path, bool loopback) {
     std::smatch name;
     if (!std::regex_search(attrs, name, name_re)) fail(path, "a <Topic> without a name");
     bool known = false;
-    for (Topic t : kAllTopics) {
-      if (name[1] != short_name(t)) continue;
-      profile.topics[index_of(t)] = parse_topic(path, attrs, profile.topics[index_of(t)]);
+    for (const TopicInfo& row : kTopics) {
+      if (name[1] != row.short_name) continue;
+      TopicQos& q = profile.topics[index_of(row.topic)];
+      q = parse_topic(path, attrs, q);
       known = true;
     }
     if (!known) fail(path, "unknown topic \"" + std::string(name[1]) + "\"");

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "inbox.hpp"
+#include "beliefguard/transport/topics.hpp"
 
 namespace beliefguard::transport::detail {
 
@@ -24,8 +24,8 @@ struct TopicQos {
   std::int32_t late_joiner_depth = 0;
   bool exclusive = false;
   std::int64_t lease_ms = kInfinite;  // offered by writers (AUTOMATIC liveliness)
-  std::int64_t reader_lease_ms =
-      kInfinite;  // requested by readers: finite ones do not match ROS 2 writers
+  // requested by readers: finite ones do not match ROS 2 writers
+  std::int64_t reader_lease_ms = kInfinite;
   std::int64_t deadline_ms = kInfinite;         // offered by writers
   std::int64_t reader_deadline_ms = kInfinite;  // requested by readers
 };

@@ -298,7 +298,7 @@ void ArbiterService::poll(Clock::time_point now) {
 }
 
 void ArbiterService::take_inputs(Clock::time_point now) {
-  for (const transport::HeartbeatMsg& h : transport_.take_heartbeats()) {
+  for (const transport::HeartbeatMsg& h : transport_.take<transport::HeartbeatMsg>()) {
     if (!gate_.admit(h)) continue;
     // Every heartbeat tells incarnations apart (two processes of one name are heard from the
     // start); only an alive one brings a lost agent back: a ready one could be a stale sample.
@@ -327,7 +327,7 @@ void ArbiterService::take_inputs(Clock::time_point now) {
     summary_.outcome = transport::to_string(clock_.outcome);
     summary_.steps = *clock_.end_steps;
   }
-  for (const transport::StatusMsg& s : transport_.take_status()) {
+  for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
     const auto fields = parse_status(s.data);
     if (!fields || !gate_.admit(*fields)) continue;
     if (status_text(*fields, "event") == "belief") {
@@ -345,8 +345,8 @@ void ArbiterService::take_inputs(Clock::time_point now) {
       note_digest(static_cast<std::uint32_t>(*step), static_cast<std::uint32_t>(*replica), digest);
     }
   }
-  for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m);
-  for (const transport::ProposalMsg& p : transport_.take_proposals()) {
+  for (const transport::BeliefMsg& m : transport_.take<transport::BeliefMsg>()) on_belief(m);
+  for (const transport::ProposalMsg& p : transport_.take<transport::ProposalMsg>()) {
     // The planner sends its proposal again until it sees the command: an identical repeat is no
     // news.
     if (const auto it = recent_proposals_.find(p.step);
@@ -375,7 +375,7 @@ void ArbiterService::take_inputs(Clock::time_point now) {
     in.proposal = p;
   }
   if (paper_) {
-    for (const transport::ObservationMsg& m : transport_.take_observations()) {
+    for (const transport::ObservationMsg& m : transport_.take<transport::ObservationMsg>()) {
       if (m.step < step_) continue;
       std::optional<sim::LocalObservation> z = local_observation(model_, m, nullptr);
       if (!z) continue;

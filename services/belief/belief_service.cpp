@@ -30,7 +30,7 @@ BeliefService::BeliefService(const sim::MissionModel& model,
 }
 
 void BeliefService::poll(Clock::time_point now) {
-  for (const transport::StatusMsg& s : transport_.take_status()) {
+  for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
     const auto fields = parse_status(s.data);
     if (!fields || !gate_.admit(*fields)) continue;
     if (status_text(*fields, "event") == "belief") {
@@ -47,9 +47,10 @@ void BeliefService::poll(Clock::time_point now) {
   if (clock_.started) heartbeat_.start();
   heartbeat_.tick(transport_, now);
 
-  for (const transport::ObservationMsg& m : transport_.take_observations()) on_observation(m);
-  for (const transport::CommandMsg& c : transport_.take_commands()) on_command(c);
-  for (const transport::BeliefMsg& m : transport_.take_beliefs()) on_belief(m, now);
+  for (const transport::ObservationMsg& m : transport_.take<transport::ObservationMsg>())
+    on_observation(m);
+  for (const transport::CommandMsg& c : transport_.take<transport::CommandMsg>()) on_command(c);
+  for (const transport::BeliefMsg& m : transport_.take<transport::BeliefMsg>()) on_belief(m, now);
   while (!failed_ && (try_consume(now) || try_adopt(now))) progressed(now);
   if (failed_ || stalled_) return;
   if (check_behind(now))

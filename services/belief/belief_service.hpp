@@ -56,17 +56,17 @@ struct ObservationCounters {
   std::uint64_t malformed = 0;     // does not fit the model (agent, cells, sensors)
   std::uint64_t duplicate = 0;     // (step, agent) already held or already consumed
   std::uint64_t out_of_order = 0;  // beyond the buffering window
-  std::uint64_t superseded =
-      0;  // catching up: of a step an adopted snapshot covers, or older than the catch-up window
+  // catching up: of a step an adopted snapshot covers, or older than the catch-up window
+  std::uint64_t superseded = 0;
 };
 
 /// How this replica caught up, when it did not start with the mission.
 struct CatchUp {
-  std::uint64_t snapshots_adopted =
-      0;  // > 1 when the step after a snapshot was missed and it retried
+  // > 1 when the step after a snapshot was missed and it retried
+  std::uint64_t snapshots_adopted = 0;
   std::uint64_t snapshots_rejected = 0;  // digest or shape did not check out
-  std::uint64_t fell_behind =
-      0;  // times it gave up its own beliefs (and the topic) to catch up again
+  // times it gave up its own beliefs (and the topic) to catch up again
+  std::uint64_t fell_behind = 0;
   std::optional<std::uint32_t> from_replica;   // the last adopted snapshot's publisher
   std::optional<std::uint32_t> snapshot_step;  // … and its step s
   // the first b^t this replica formed after adopting (s + 1)
@@ -136,8 +136,8 @@ class BeliefService final : public Node {
       behind_since_;               // since when a peer has announced step behind_step_ …
   std::uint32_t behind_step_ = 0;  // … which this replica is still assembling
   bool stalled_ = false;           // the mission ended with this replica's belief incomplete
-  bool failed_ =
-      false;  // an observation impossible under the model: the replica stops (fail closed)
+  // an observation impossible under the model: the replica stops (fail closed)
+  bool failed_ = false;
   bool own_belief_ = false;           // formed its newest belief itself (not catching up)
   bool heard_snapshot_ = false;       // another replica's belief arrived: this one may be late
   std::optional<Snapshot> snapshot_;  // the newest verified snapshot of another replica

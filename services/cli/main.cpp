@@ -15,6 +15,18 @@
 #include "simulate_command.hpp"
 #include "watch_command.hpp"
 
+namespace {
+namespace services = beliefguard::services;
+
+// What `--dds` of run and soak takes, with what "mixed" puts where.
+std::string deployments_help() {
+  std::string help = services::one_of(services::deployment_names());
+  if (const auto mixed = services::find_deployment("mixed"))
+    help += " (mixed: agents on " + mixed->agents + ", the rest on " + mixed->services + ")";
+  return help;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace beliefguard::cli;
   CLI::App app{
@@ -129,10 +141,8 @@ int main(int argc, char** argv) {
       ->needs(run_model)
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
   run_cmd->add_option("--seed", run.seed, "world and noise seed (default 1)");
-  run_cmd
-      ->add_option("--dds", run.dds,
-                   "fastdds | cyclonedds | mixed (agents Fast DDS, services Cyclone DDS)")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
+  run_cmd->add_option("--dds", run.dds, deployments_help())
+      ->check(CLI::IsMember(services::deployment_names()));
   run_cmd
       ->add_option("--replicas", run.replicas,
                    "belief replicas (default 2: one owner, one hot standby)")
@@ -208,8 +218,8 @@ int main(int argc, char** argv) {
                                            "Follow the belief replicas' digests on the status "
                                            "topic (a read-only DDS participant) and report any "
                                            "step where replicas diverge");
-  watch_cmd->add_option("--dds", watch.dds, "fastdds | cyclonedds (default cyclonedds)")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  watch_cmd->add_option("--dds", watch.dds, services::one_of(services::vendor_names()))
+      ->check(CLI::IsMember(services::vendor_names()));
   watch_cmd->add_option("--domain", watch.domain, "DDS domain id (default 0)")
       ->check(CLI::Range(0u, 232u));
   watch_cmd->add_option("--qos", watch.qos, "QoS file (default deploy/qos/<vendor>.xml)");
@@ -240,8 +250,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0u, 1000u));
   soak_cmd->add_option("--minutes", soak_minutes, "time bound (default 10)")
       ->check(CLI::Range(1u, 1440u));
-  soak_cmd->add_option("--dds", soak.dds, "fastdds | cyclonedds | mixed (default fastdds)")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds", "mixed"}));
+  soak_cmd->add_option("--dds", soak.dds, deployments_help())
+      ->check(CLI::IsMember(services::deployment_names()));
   soak_cmd->add_option("--replicas", soak.replicas, "belief replicas (default 2)")
       ->check(CLI::Range(1u, 16u));
   soak_cmd->add_option("--domain", soak.domain, "DDS domain id (default 0)")

@@ -76,8 +76,9 @@ std::optional<LoadedMission> load_run_mission(const RunOptions& o, std::ostream&
 
 // What the files alone cannot tell: the options' combinations.
 bool valid_options(const RunOptions& o, const LoadedMission& m, std::ostream& err) {
-  if (o.dds != "fastdds" && o.dds != "cyclonedds" && o.dds != "mixed") {
-    err << "beliefguard run: --dds " << o.dds << ": expected fastdds, cyclonedds or mixed\n";
+  if (!services::find_deployment(o.dds)) {
+    err << "beliefguard run: --dds " << o.dds << ": expected "
+        << services::one_of(services::deployment_names()) << "\n";
     return false;
   }
   if (o.world_external && m.scenario) {
@@ -149,10 +150,11 @@ std::vector<std::string> common_argv(const RunOptions& o,
   return a;
 }
 
-// mixed: every agent ↔ service hop crosses vendors (agents Fast DDS, world and services Cyclone
-// DDS).
-std::string agents_vendor(const RunOptions& o) { return o.dds == "mixed" ? "fastdds" : o.dds; }
-std::string services_vendor(const RunOptions& o) { return o.dds == "mixed" ? "cyclonedds" : o.dds; }
+// The deployment's vendor for the robots' processes and for the rest (transport/vendors.hpp).
+std::string agents_vendor(const RunOptions& o) { return services::find_deployment(o.dds)->agents; }
+std::string services_vendor(const RunOptions& o) {
+  return services::find_deployment(o.dds)->services;
+}
 
 ProcessSpec world_process(const RunOptions& o, const LoadedMission& m, const RunPaths& paths) {
   ProcessSpec w{"world", common_argv(o, m.files, paths, "beliefguard-world", services_vendor(o))};

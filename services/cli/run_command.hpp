@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "transport_factory.hpp"
+
 namespace beliefguard::cli {
 
 struct RunOptions {
@@ -15,12 +17,12 @@ struct RunOptions {
   std::string model;      // or a .pomdp/.dpomdp model with its
   std::string spec;       // safety spec and
   std::size_t steps = 0;  // the mission's length
-  bool external_agents =
-      false;  // no agent process is started: other nodes (robots, ROS 2) play them
+  // no agent process is started: other nodes (robots, ROS 2) play them
+  bool external_agents = false;
   bool world_external = false;  // --world external: the robots keep the truth; the world the clock
   std::uint64_t seed = 1;
-  std::string dds =
-      "fastdds";  // fastdds | cyclonedds | mixed (agents Fast DDS, the rest Cyclone DDS)
+  // A deployment (transport/vendors.hpp): one vendor for every process, or mixed.
+  std::string dds = services::default_vendor();
   std::uint32_t replicas = 2;  // hot standby by default (issue 5)
   std::uint32_t domain = 0;
   std::string out_dir = "beliefguard-run";

@@ -1,6 +1,7 @@
 // The digest watcher: status samples in, one line per divergence and a summary out.
 #include "watch_command.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -19,8 +20,10 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
-  if (o.dds != "fastdds" && o.dds != "cyclonedds") {
-    err << "beliefguard watch: --dds " << o.dds << ": expected fastdds or cyclonedds\n";
+  const std::vector<std::string> vendors = services::vendor_names();
+  if (std::find(vendors.begin(), vendors.end(), o.dds) == vendors.end()) {
+    err << "beliefguard watch: --dds " << o.dds << ": expected " << services::one_of(vendors)
+        << "\n";
     return kExitBadInput;
   }
   transport::TransportOptions t;
@@ -52,12 +55,12 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
   const auto limit = started + std::chrono::seconds(o.seconds > 0 ? o.seconds : o.max_seconds);
   while (Clock::now() < limit && !(ended && Clock::now() - *ended > std::chrono::seconds(2))) {
     (void)transport->wait(std::chrono::milliseconds(100));
-    for (const transport::ClockMsg& c : transport->take_clock()) {
+    for (const transport::ClockMsg& c : transport->take<transport::ClockMsg>()) {
       if (c.event != transport::ClockEvent::kEnd || ended) continue;
       if (o.seconds == 0) ended = Clock::now();
       outcome = transport::to_string(c.outcome);
     }
-    for (const transport::StatusMsg& s : transport->take_status()) {
+    for (const transport::StatusMsg& s : transport->take<transport::StatusMsg>()) {
       const auto fields = services::parse_status(s.data);
       if (!fields) continue;
       if (services::status_text(*fields, "event") != "belief") continue;

@@ -6,15 +6,17 @@
 #include <iosfwd>
 #include <string>
 
+#include "transport_factory.hpp"
+
 namespace beliefguard::cli {
 
 struct WatchOptions {
-  std::string dds = "cyclonedds";
+  std::string dds = services::default_vendor();
   std::uint32_t domain = 0;
   std::string qos;  // default: deploy/qos/<vendor>.xml of the source tree
   bool loopback = false;
-  std::uint32_t seconds =
-      0;  // 0: until the world announces the end (then 2 s more for the last digests)
+  // 0: until the world announces the end (then 2 s more for the last digests)
+  std::uint32_t seconds = 0;
   std::uint32_t max_seconds = 3600;
   bool json = false;
 };

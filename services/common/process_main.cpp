@@ -41,8 +41,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->needs(model)
       ->check(CLI::Range(1u, 100000000u));
   app.add_option("--seed", o.seed, "world and noise seed (default 1)");
-  app.add_option("--dds", o.dds, "fastdds | cyclonedds")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--dds", o.dds, one_of(vendor_names()))->check(CLI::IsMember(vendor_names()));
   app.add_option("--domain", o.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
   app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)");
   app.add_option("--step-timeout-ms", o.step_timeout_ms,

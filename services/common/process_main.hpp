@@ -17,6 +17,7 @@
 #include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node_events.hpp"
+#include "transport_factory.hpp"
 
 namespace beliefguard::services {
 
@@ -26,7 +27,7 @@ struct CommonOptions {
   std::string spec;       // its safety spec and
   std::size_t steps = 0;  // the mission's length (flat models only)
   std::uint64_t seed = 1;
-  std::string dds = "fastdds";
+  std::string dds = default_vendor();  // a registered vendor (transport/vendors.hpp)
   std::uint32_t domain = 0;
   std::string qos;                        // profile file, "" = the vendor's built-in defaults
   std::uint32_t step_timeout_ms = 5000;   // a step's inputs must arrive within this

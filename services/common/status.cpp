@@ -79,7 +79,7 @@ std::vector<std::uint32_t> read_clock(transport::Transport& t,
                                       MissionGate& gate,
                                       ClockState& state) {
   std::vector<std::uint32_t> opened;
-  for (const transport::ClockMsg& m : t.take_clock()) {
+  for (const transport::ClockMsg& m : t.take<transport::ClockMsg>()) {
     if (!gate.admit(m)) continue;
     if (m.event == transport::ClockEvent::kStep) {
       state.started = true;

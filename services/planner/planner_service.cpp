@@ -33,12 +33,12 @@ void PlannerService::poll(Clock::time_point now) {
   if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
   if (clock_.started) heartbeat_.start();
   heartbeat_.tick(transport_, now);
-  for (const transport::CommandMsg& c : transport_.take_commands()) {
+  for (const transport::CommandMsg& c : transport_.take<transport::CommandMsg>()) {
     if (!commanded_ || c.step > *commanded_) commanded_ = c.step;
     unsafe_commanded_ += unsafe_steps_.erase(c.step);
   }
 
-  for (const transport::BeliefMsg& m : transport_.take_beliefs()) {
+  for (const transport::BeliefMsg& m : transport_.take<transport::BeliefMsg>()) {
     if (last_step_ && m.step <= *last_step_) continue;  // another replica's copy, or an old step
     if (commanded_ && m.step <= *commanded_)
       continue;  // decided already (a restarted planner's history)

@@ -40,10 +40,6 @@ const bool kFastDdsLibrarySettings = [] {
   return true;
 }();
 
-constexpr std::array<Topic, 9> kTopics = {Topic::kSensing,  Topic::kObservation, Topic::kBelief,
-                                          Topic::kProposal, Topic::kCommand,     Topic::kActuation,
-                                          Topic::kStatus,   Topic::kClock,       Topic::kHeartbeat};
-
 TransportOptions options(std::uint32_t domain, const std::string& vendor, const std::string& name) {
   TransportOptions o;
   o.domain = domain;
@@ -204,17 +200,17 @@ class Exchange {
   }
 
   void every_topic() {
-    for (Topic t : kTopics) sub_.subscribe(t);
-    check(Topic::kSensing, &sensing, &Transport::take_sensing);
-    check(Topic::kObservation, &observation, &Transport::take_observations);
-    check(Topic::kObservation, &flat_observation, &Transport::take_observations);
-    check(Topic::kBelief, &belief, &Transport::take_beliefs);
-    check(Topic::kProposal, &proposal, &Transport::take_proposals);
-    check(Topic::kCommand, &command, &Transport::take_commands);
-    check(Topic::kActuation, &actuation, &Transport::take_actuations);
-    check(Topic::kStatus, &status, &Transport::take_status);
-    check(Topic::kClock, &clock_sample, &Transport::take_clock);
-    check(Topic::kHeartbeat, &heartbeat, &Transport::take_heartbeats);
+    for (Topic t : kAllTopics) sub_.subscribe(t);
+    check(Topic::kSensing, &sensing, &Transport::take<SensingMsg>);
+    check(Topic::kObservation, &observation, &Transport::take<ObservationMsg>);
+    check(Topic::kObservation, &flat_observation, &Transport::take<ObservationMsg>);
+    check(Topic::kBelief, &belief, &Transport::take<BeliefMsg>);
+    check(Topic::kProposal, &proposal, &Transport::take<ProposalMsg>);
+    check(Topic::kCommand, &command, &Transport::take<CommandMsg>);
+    check(Topic::kActuation, &actuation, &Transport::take<ActuationMsg>);
+    check(Topic::kStatus, &status, &Transport::take<StatusMsg>);
+    check(Topic::kClock, &clock_sample, &Transport::take<ClockMsg>);
+    check(Topic::kHeartbeat, &heartbeat, &Transport::take<HeartbeatMsg>);
   }
 
  private:
@@ -305,14 +301,14 @@ void send_malformed(Transport& pub,
 void malformed_every_topic(const std::string& from, const std::string& to, std::uint32_t domain) {
   auto pub = make_transport(from, options(domain, from, "test-bad-pub"));
   auto sub = make_transport(to, options(domain, to, "test-bad-sub"));
-  for (Topic t : kTopics) sub->subscribe(t);
+  for (Topic t : kAllTopics) sub->subscribe(t);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   send_malformed<SensingMsg>(
-      *pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing,
+      *pub, *sub, Topic::kSensing, &sensing, &Transport::take<SensingMsg>,
       {[](SensingMsg& m) { m.sample_positive.pop_back(); },  // mismatched lengths
        [](SensingMsg& m) { m.agent = 99; }});
   send_malformed<ObservationMsg>(
-      *pub, *sub, Topic::kObservation, &observation, &Transport::take_observations,
+      *pub, *sub, Topic::kObservation, &observation, &Transport::take<ObservationMsg>,
       {[](ObservationMsg& m) { m.sample_positive[0] = 2; },
        [](ObservationMsg& m) {
          m.sample_cells = {6, 5};
@@ -321,7 +317,7 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
        [](ObservationMsg& m) { m.kind = static_cast<ObservationKind>(2); },
        [](ObservationMsg& m) { m.observation = 3; },                  // a grid observation
        [](ObservationMsg& m) { m.kind = ObservationKind::kFlat; }});  // with cells
-  send_malformed<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take_beliefs,
+  send_malformed<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take<BeliefMsg>,
                             {[](BeliefMsg& m) { m.digest ^= 1; },  // wrong digest
                              [nan](BeliefMsg& m) {
                                m.values[3] = nan;
@@ -331,19 +327,20 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                                m.values.pop_back();  // length does not match (robots + 2)·cells
                                m.digest = belief_digest(m.values);
                              }});
-  send_malformed<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal, &Transport::take_proposals,
+  send_malformed<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal,
+                              &Transport::take<ProposalMsg>,
                               {[](ProposalMsg& m) { m.source.assign(5000, 'x'); }});
   send_malformed<CommandMsg>(
-      *pub, *sub, Topic::kCommand, &command, &Transport::take_commands,
+      *pub, *sub, Topic::kCommand, &command, &Transport::take<CommandMsg>,
       {[nan](CommandMsg& m) { m.h = nan; },
        [](CommandMsg& m) { m.margin = std::numeric_limits<double>::infinity(); },
        [](CommandMsg& m) { m.local_actions.assign(17, 0); }});  // more than 16 agents
   send_malformed<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation,
-                               &Transport::take_actuations,
+                               &Transport::take<ActuationMsg>,
                                {[](ActuationMsg& m) { m.agent = 16; }});
-  send_malformed<StatusMsg>(*pub, *sub, Topic::kStatus, &status, &Transport::take_status,
+  send_malformed<StatusMsg>(*pub, *sub, Topic::kStatus, &status, &Transport::take<StatusMsg>,
                             {[](StatusMsg& m) { m.data.assign(5000, 's'); }});
-  send_malformed<ClockMsg>(*pub, *sub, Topic::kClock, &clock_sample, &Transport::take_clock,
+  send_malformed<ClockMsg>(*pub, *sub, Topic::kClock, &clock_sample, &Transport::take<ClockMsg>,
                            {[](ClockMsg& m) { m.event = static_cast<ClockEvent>(3); },
                             [](ClockMsg& m) {
                               m.event = ClockEvent::kEnd;
@@ -354,7 +351,7 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                               m.process.clear();
                             }});
   send_malformed<HeartbeatMsg>(*pub, *sub, Topic::kHeartbeat, &heartbeat,
-                               &Transport::take_heartbeats,
+                               &Transport::take<HeartbeatMsg>,
                                {[](HeartbeatMsg& m) { m.incarnation = 0; },
                                 [](HeartbeatMsg& m) { m.state = static_cast<HeartbeatState>(2); },
                                 [](HeartbeatMsg& m) { m.process.clear(); }});
@@ -406,18 +403,18 @@ void foreign_mission_every_topic(const std::string& from,
   TransportOptions sub_options = options(domain, to, "test-foreign-sub");
   sub_options.mission = kMission;
   auto sub = make_transport(to, sub_options);
-  for (Topic t : kTopics) sub->subscribe(t);
-  send_foreign<SensingMsg>(*pub, *sub, Topic::kSensing, &sensing, &Transport::take_sensing);
+  for (Topic t : kAllTopics) sub->subscribe(t);
+  send_foreign<SensingMsg>(*pub, *sub, Topic::kSensing, &sensing, &Transport::take<SensingMsg>);
   send_foreign<ObservationMsg>(*pub, *sub, Topic::kObservation, &flat_observation,
-                               &Transport::take_observations);
-  send_foreign<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take_beliefs);
-  send_foreign<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal, &Transport::take_proposals);
-  send_foreign<CommandMsg>(*pub, *sub, Topic::kCommand, &command, &Transport::take_commands);
+                               &Transport::take<ObservationMsg>);
+  send_foreign<BeliefMsg>(*pub, *sub, Topic::kBelief, &belief, &Transport::take<BeliefMsg>);
+  send_foreign<ProposalMsg>(*pub, *sub, Topic::kProposal, &proposal, &Transport::take<ProposalMsg>);
+  send_foreign<CommandMsg>(*pub, *sub, Topic::kCommand, &command, &Transport::take<CommandMsg>);
   send_foreign<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation,
-                             &Transport::take_actuations);
+                             &Transport::take<ActuationMsg>);
   // The control plane is delivered whatever its mission: the world refuses another mission's
   // process by its heartbeat, and that process hears the refusal on the clock (MissionGate judges).
-  ASSERT_TRUE(matched_and_drained(*pub, *sub, &clock_sample, &Transport::take_clock));
+  ASSERT_TRUE(matched_and_drained(*pub, *sub, &clock_sample, &Transport::take<ClockMsg>));
   ClockMsg other = clock_sample(2);  // a refusal
   other.mission = kMission ^ 1;
   pub->publish(other);
@@ -425,7 +422,7 @@ void foreign_mission_every_topic(const std::string& from,
   for (const auto deadline = std::chrono::steady_clock::now() + 8s;
        got.empty() && std::chrono::steady_clock::now() < deadline;) {
     sub->wait(100ms);
-    got = sub->take_clock();
+    got = sub->take<transport::ClockMsg>();
   }
   ASSERT_EQ(got.size(), 1U);
   EXPECT_TRUE(fields(got[0]) == fields(other));
@@ -537,8 +534,9 @@ TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
   while ((at_cyclone.empty() || at_fast.empty()) && std::chrono::steady_clock::now() < deadline) {
     ASSERT_EQ(dds_write(writer, &sample), DDS_RETCODE_OK);
     std::this_thread::sleep_for(100ms);
-    for (ProposalMsg& m : cyclone->take_proposals()) at_cyclone.push_back(std::move(m));
-    for (ProposalMsg& m : fast->take_proposals()) at_fast.push_back(std::move(m));
+    for (ProposalMsg& m : cyclone->take<transport::ProposalMsg>())
+      at_cyclone.push_back(std::move(m));
+    for (ProposalMsg& m : fast->take<transport::ProposalMsg>()) at_fast.push_back(std::move(m));
   }
   ASSERT_FALSE(at_cyclone.empty())
       << "the Cyclone transport's proposal reader did not match a ROS-default writer";
@@ -562,7 +560,7 @@ TEST(DdsTransport, AnnouncedTopicAndTypeNamesAreRos2Names) {
   ASSERT_GT(builtin, 0) << dds_strretcode(builtin);
 
   std::map<std::string, std::string> expected;  // topic → type
-  for (Topic t : kTopics) expected[topic_name(t)] = type_name(t);
+  for (Topic t : kAllTopics) expected[topic_name(t)] = type_name(t);
   // topic → participant GUIDs announcing a writer
   std::map<std::string, std::set<std::string>> writers;
   std::vector<std::string> wrong;
@@ -671,9 +669,10 @@ void withdrawn_owner_hands_over(const std::string& writers,
       weak->publish(tagged(step, 1));
       ++step;
       sub->wait(50ms);
-      for (const BeliefMsg& b : sub->take_beliefs())
+      for (const BeliefMsg& b : sub->take<transport::BeliefMsg>())
         ++(b.replica == 0 ? remote.strong : remote.weak);
-      for (const BeliefMsg& b : strong->take_beliefs()) ++(b.replica == 0 ? own.strong : own.weak);
+      for (const BeliefMsg& b : strong->take<transport::BeliefMsg>())
+        ++(b.replica == 0 ? own.strong : own.weak);
     }
     return std::pair{remote, own};
   };
@@ -726,9 +725,9 @@ TEST(DdsTransport, WithdrawnOwnerHandsOverCycloneDdsToFastDds) {
 TEST(DdsQos, BuiltInDefaultsAreTheCycloneProfile) {
   const std::string file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
   const detail::CycloneProfile shipped = detail::read_cyclone_profile(file, false);
-  for (Topic t : kTopics) {
+  for (Topic t : kAllTopics) {
     SCOPED_TRACE(topic_name(t));
-    const detail::TopicQos& f = shipped.topics[detail::index_of(t)];
+    const detail::TopicQos& f = shipped.topics[index_of(t)];
     const detail::TopicQos d = detail::default_qos(t);
     EXPECT_EQ(d.reliable, f.reliable);
     EXPECT_EQ(d.transient_local, f.transient_local);
@@ -783,9 +782,9 @@ TEST(DdsQos, BuiltInDefaultsAreTheFastDdsProfile) {
   fdds::Subscriber* subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   ASSERT_NE(publisher, nullptr);
   ASSERT_NE(subscriber, nullptr);
-  for (Topic t : kTopics) {
+  for (Topic t : kAllTopics) {
     SCOPED_TRACE(topic_name(t));
-    const std::string name = detail::short_name(t);
+    const std::string name = short_name(t);
     fdds::DataWriterQos w;
     ASSERT_EQ(publisher->get_datawriter_qos_from_profile(name + ".writer", w),
               ReturnCode_t::RETCODE_OK);
@@ -836,7 +835,7 @@ TEST(DdsQos, FastDdsRunsWithoutAQosFile) {
   const auto until = std::chrono::steady_clock::now() + 5s;
   while (got.empty() && std::chrono::steady_clock::now() < until) {
     t->wait(50ms);
-    got = t->take_status();
+    got = t->take<transport::StatusMsg>();
   }
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].data, status(7).data);

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "agent_node.hpp"
@@ -95,53 +97,31 @@ class CrashBeforeCommand final : public transport::Transport {
  public:
   CrashBeforeCommand(transport::Transport& inner, std::uint32_t crash_step)
       : inner_(inner), crash_step_(crash_step) {}
-  void publish(const transport::SensingMsg& m) override { inner_.publish(m); }
-  void publish(const transport::ObservationMsg& m) override {
-    if (!crashed_) inner_.publish(m);
-  }
-  void publish(const transport::BeliefMsg& m) override { inner_.publish(m); }
-  void publish(const transport::ProposalMsg& m) override { inner_.publish(m); }
-  void publish(const transport::CommandMsg& m) override {
-    if (m.step == crash_step_) crashed_ = true;
-    if (!crashed_) inner_.publish(m);
-  }
-  void publish(const transport::ActuationMsg& m) override {
-    if (m.step == crash_step_) crashed_ = true;
-    if (!crashed_) inner_.publish(m);
-  }
-  void publish(const transport::StatusMsg& m) override {
-    if (!crashed_) inner_.publish(m);
-  }
-  void publish(const transport::ClockMsg& m) override {
-    if (!crashed_) inner_.publish(m);
-  }
-  void publish(const transport::HeartbeatMsg& m) override {
-    if (!crashed_) inner_.publish(m);
-  }
   void subscribe(transport::Topic t) override { inner_.subscribe(t); }
-  std::vector<transport::SensingMsg> take_sensing() override { return inner_.take_sensing(); }
-  std::vector<transport::ObservationMsg> take_observations() override {
-    return inner_.take_observations();
-  }
-  std::vector<transport::BeliefMsg> take_beliefs() override { return inner_.take_beliefs(); }
-  std::vector<transport::ProposalMsg> take_proposals() override { return inner_.take_proposals(); }
-  std::vector<transport::CommandMsg> take_commands() override { return inner_.take_commands(); }
-  std::vector<transport::ActuationMsg> take_actuations() override {
-    return inner_.take_actuations();
-  }
-  std::vector<transport::StatusMsg> take_status() override { return inner_.take_status(); }
-  std::vector<transport::ClockMsg> take_clock() override { return inner_.take_clock(); }
-  std::vector<transport::HeartbeatMsg> take_heartbeats() override {
-    return inner_.take_heartbeats();
-  }
-  bool wait(std::chrono::milliseconds timeout) override { return inner_.wait(timeout); }
-  transport::ReceiveCounters counters(transport::Topic t) const override {
-    return inner_.counters(t);
-  }
   std::string vendor() const override { return inner_.vendor(); }
   bool crashed() const { return crashed_; }
 
+ protected:
+  void write(transport::MessageRef m) override {
+    std::visit([this](const auto* msg) { forward(*msg); }, m);
+  }
+  transport::Inboxes& inboxes() const override { return inboxes_of(inner_); }
+
  private:
+  template <typename Msg>
+  void forward(const Msg& m) {
+    // The command (arbiter) or actuation (agent) of crash_step is the first sample lost; sensing,
+    // beliefs and proposals are not this process's to lose.
+    if constexpr (std::is_same_v<Msg, transport::CommandMsg> ||
+                  std::is_same_v<Msg, transport::ActuationMsg>) {
+      if (m.step == crash_step_) crashed_ = true;
+    }
+    constexpr bool kAlwaysLeaves = std::is_same_v<Msg, transport::SensingMsg> ||
+                                   std::is_same_v<Msg, transport::BeliefMsg> ||
+                                   std::is_same_v<Msg, transport::ProposalMsg>;
+    if (kAlwaysLeaves || !crashed_) inner_.publish(m);
+  }
+
   transport::Transport& inner_;
   std::uint32_t crash_step_;
   std::atomic<bool> crashed_{false};
@@ -206,9 +186,9 @@ class Cluster {
   /// What the recorder saw so far (call often: it drains the recorder's inbox).
   void record() {
     const std::lock_guard<std::mutex> lock(mutex_);
-    for (auto& c : recorder_->take_clock()) world_clock_.push_back(c);
-    for (auto& c : recorder_->take_commands()) commands_.push_back(c);
-    for (auto& b : recorder_->take_beliefs()) beliefs_.push_back(b);
+    for (auto& c : recorder_->take<transport::ClockMsg>()) world_clock_.push_back(c);
+    for (auto& c : recorder_->take<transport::CommandMsg>()) commands_.push_back(c);
+    for (auto& b : recorder_->take<transport::BeliefMsg>()) beliefs_.push_back(b);
   }
   void replay() {
     record();
@@ -1133,9 +1113,9 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
   std::uint64_t proposals = 0;
   while (!finished) {
     t->wait(20ms);
-    for (const auto& c : t->take_commands())
+    for (const auto& c : t->take<transport::CommandMsg>())
       if (!commanded || c.step > *commanded) commanded = c.step;
-    for (const auto& m : t->take_beliefs()) {
+    for (const auto& m : t->take<transport::BeliefMsg>()) {
       if ((last && m.step <= last->step) || (commanded && m.step <= *commanded)) continue;
       const auto b = belief_of(*mission, m);
       if (!b) continue;
@@ -1206,10 +1186,10 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
   const std::uint32_t stop_at = static_cast<std::uint32_t>(ref.steps) - 250;
   while (!finished) {
     t->wait(10ms);
-    beliefs = beliefs || !t->take_beliefs().empty();
-    for (const auto& c : t->take_clock())
+    beliefs = beliefs || !t->take<transport::BeliefMsg>().empty();
+    for (const auto& c : t->take<transport::ClockMsg>())
       if (c.event == transport::ClockEvent::kStep) open = std::max(open, c.step);
-    for (const auto& s : t->take_status()) {
+    for (const auto& s : t->take<transport::StatusMsg>()) {
       const auto f = parse_status(s.data);
       if (!f) continue;
       if (status_text(*f, "event") == "belief") replicas_heard.insert(status_text(*f, "process"));
@@ -1220,7 +1200,7 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
     if (!matched_at && beliefs && replicas_heard.size() >= 2) matched_at = Clock::now();
     const bool inject = matched_at && Clock::now() - *matched_at > 500ms && open < stop_at;
     // Every 4th step only: the reliable history (1000 samples per writer) must never overflow.
-    for (const auto& m : t->take_observations()) {
+    for (const auto& m : t->take<transport::ObservationMsg>()) {
       // An agent's real observation: for the open step (±1, status and samples travel apart), the
       // first of its (step, agent). The participant hears its own samples too: its junk and its
       // far-ahead copies never pass this, its other copies equal the real ones.

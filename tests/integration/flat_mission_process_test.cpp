@@ -327,20 +327,22 @@ void play_the_agents(const std::string& vendor,
             0x1000 + i});
       beacon = now;
     }
-    for (const transport::ClockMsg& c : t->take_clock()) {
+    for (const transport::ClockMsg& c : t->take<transport::ClockMsg>()) {
       if (c.mission != mission) continue;
       if (c.event == transport::ClockEvent::kStep && (!open || c.step > *open)) open = c.step;
       ended = ended || c.event == transport::ClockEvent::kEnd;
     }
-    for (const transport::SensingMsg& z : t->take_sensing())
+    for (const transport::SensingMsg& z : t->take<transport::SensingMsg>())
       observe(z.step, z.agent, z.observation);
-    for (const transport::BeliefMsg& b : t->take_beliefs())  // b^t formed: z^t arrived
+    for (const transport::BeliefMsg& b :
+         t->take<transport::BeliefMsg>())  // b^t formed: z^t arrived
       unconfirmed.erase(unconfirmed.begin(), unconfirmed.upper_bound({b.step, 0xFFFFFFFFu}));
     if (now - resent >= 1s) {  // AGENT.md: again every second until a belief of its step
       for (const auto& [key, m] : unconfirmed) t->publish(m);
       resent = now;
     }
-    for (const transport::CommandMsg& c : t->take_commands()) commands.emplace(c.step, c);
+    for (const transport::CommandMsg& c : t->take<transport::CommandMsg>())
+      commands.emplace(c.step, c);
     if (!open || ended || (actuated && *actuated >= *open)) continue;
     const auto c = commands.find(*open);
     if (c == commands.end()) continue;

@@ -90,7 +90,7 @@ class Replication : public ::testing::Test {
   }
   std::vector<transport::BeliefMsg> beliefs_of(std::uint32_t replica) {
     std::vector<transport::BeliefMsg> out;
-    for (auto& m : feed_->take_beliefs())
+    for (auto& m : feed_->take<transport::BeliefMsg>())
       if (m.replica == replica) out.push_back(std::move(m));
     return out;
   }
@@ -123,7 +123,7 @@ TEST_F(Replication, RepublishesTheNewestBeliefWhileWaiting) {
   EXPECT_EQ(again[0].values, first[0].values);
   EXPECT_EQ(a_.republished(), 1u);
   // The digest on the status topic is not repeated: one per formed belief.
-  EXPECT_EQ(status_events(feed_->take_status(), "belief").size(), 1u);
+  EXPECT_EQ(status_events(feed_->take<transport::StatusMsg>(), "belief").size(), 1u);
   // A new step resets the period.
   open_step(1);
   poll(10ms);
@@ -150,7 +150,7 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
   EXPECT_EQ(b_->catch_up().snapshot_step, 3u);
   EXPECT_FALSE(b_->caught_up());
   EXPECT_TRUE(beliefs_of(1).empty()) << "a replica catching up publishes nothing";
-  feed_->take_status();
+  feed_->take<transport::StatusMsg>();
   open_step(4);
   poll(5ms);
   ASSERT_TRUE(b_->caught_up());
@@ -161,7 +161,7 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
   ASSERT_TRUE(a_.belief());
   EXPECT_EQ(mine[0].values, a_.belief()->values());
   EXPECT_EQ(mine[0].digest, transport::belief_digest(a_.belief()->values()));
-  const auto statuses = feed_->take_status();
+  const auto statuses = feed_->take<transport::StatusMsg>();
   const auto caught = status_events(statuses, "caught-up");
   ASSERT_EQ(caught.size(), 1u);
   EXPECT_EQ(status_text(caught[0], "process"), "belief-1");
@@ -332,8 +332,8 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   auto poll_both = [&](Clock::duration advance) {
     t_ += advance;
     other.poll(t_);
-    for (const auto& m : relay->take_beliefs()) feed_->publish(m);
-    for (const auto& m : relay->take_status()) feed_->publish(m);
+    for (const auto& m : relay->take<transport::BeliefMsg>()) feed_->publish(m);
+    for (const auto& m : relay->take<transport::StatusMsg>()) feed_->publish(m);
     a_.poll(t_);
   };
   for (std::uint32_t t = 0; t <= 2; ++t) {
@@ -352,12 +352,12 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   poll_both(600ms);
   EXPECT_TRUE(a_.caught_up()) << "not behind before the grace";
   EXPECT_EQ(a_.catch_up().fell_behind, 0u);
-  feed_->take_beliefs();
-  feed_->take_status();
+  feed_->take<transport::BeliefMsg>();
+  feed_->take<transport::StatusMsg>();
   poll_both(500ms);
   EXPECT_FALSE(a_.caught_up()) << "replica 1 announced b^3 1.1 s ago: replica 0 is behind";
   EXPECT_EQ(a_.catch_up().fell_behind, 1u);
-  const auto behind = status_events(feed_->take_status(), "behind");
+  const auto behind = status_events(feed_->take<transport::StatusMsg>(), "behind");
   ASSERT_EQ(behind.size(), 1u);
   EXPECT_EQ(status_text(behind[0], "process"), "belief-0");
   EXPECT_EQ(status_text(behind[0], "step"), "3");
@@ -444,9 +444,9 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   std::vector<StatusFields> seen;
   for (auto until = Clock::now() + 30s; Clock::now() < until;) {
     watch->wait(50ms);
-    for (const auto& s : watch->take_status())
+    for (const auto& s : watch->take<transport::StatusMsg>())
       if (auto f = parse_status(s.data)) seen.push_back(*f);
-    const auto clock = watch->take_clock();
+    const auto clock = watch->take<transport::ClockMsg>();
     const bool opened = std::any_of(clock.begin(), clock.end(), [&](const transport::ClockMsg& c) {
       return c.event == transport::ClockEvent::kStep && c.step >= join;
     });
@@ -456,7 +456,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   BeliefService late(*mission, BeliefOptions{2, 8, 5000ms}, *late_endpoint);
   threads.emplace_back([&] { codes.back() = run_node(late, *late_endpoint, loop, nullptr, stop); });
   for (std::thread& t : threads) t.join();
-  for (const auto& s : watch->take_status())
+  for (const auto& s : watch->take<transport::StatusMsg>())
     if (auto f = parse_status(s.data)) seen.push_back(*f);
 
   for (std::size_t i = 0; i < codes.size(); ++i) EXPECT_EQ(codes[i], 0) << "node " << i;

@@ -94,9 +94,9 @@ class Watcher {
         t_->wait(20ms);
         const auto now = Clock::now();
         const std::lock_guard<std::mutex> lock(mutex_);
-        for (const auto& m : t_->take_beliefs())
+        for (const auto& m : t_->take<transport::BeliefMsg>())
           beliefs_.push_back({now, m.replica, m.step, services::hex_digest(m.digest)});
-        for (const auto& s : t_->take_status())
+        for (const auto& s : t_->take<transport::StatusMsg>())
           if (auto f = services::parse_status(s.data)) status_.push_back(*f);
         if (!killed_at_) {
           // The launcher rewrites pids.txt right after the SIGKILL (and its waitpid).

@@ -268,11 +268,11 @@ TEST_F(BeliefReplica, NeverConsumesHalfAStep) {
   feed_->publish(observation(0, 1, z0_));
   poll();
   EXPECT_EQ(replica_.updates(), 0u);
-  EXPECT_TRUE(feed_->take_beliefs().empty());
+  EXPECT_TRUE(feed_->take<transport::BeliefMsg>().empty());
   feed_->publish(observation(0, 2, z0_));
   poll();
   ASSERT_EQ(replica_.updates(), 1u);
-  const auto beliefs = feed_->take_beliefs();
+  const auto beliefs = feed_->take<transport::BeliefMsg>();
   ASSERT_EQ(beliefs.size(), 1u);
   EXPECT_EQ(beliefs[0].step, 0u);
   EXPECT_EQ(beliefs[0].last_command, -1);
@@ -287,7 +287,7 @@ TEST_F(BeliefReplica, NeverConsumesHalfAStep) {
   feed_->publish(stay_command(0));
   poll();
   EXPECT_EQ(replica_.updates(), 2u);
-  const auto next = feed_->take_beliefs();
+  const auto next = feed_->take<transport::BeliefMsg>();
   ASSERT_EQ(next.size(), 1u);
   EXPECT_EQ(next[0].step, 1u);
   EXPECT_EQ(next[0].last_command, 0);
@@ -322,7 +322,7 @@ TEST_F(BeliefReplica, BadObservationsAreDroppedAndCountedOnce) {
   EXPECT_EQ(replica_.counters().accepted, model_.num_robots());
   EXPECT_EQ(replica_.updates(), 1u);
   EXPECT_EQ(replica_.belief()->values(), before);
-  EXPECT_EQ(feed_->take_beliefs().size(), 1u);
+  EXPECT_EQ(feed_->take<transport::BeliefMsg>().size(), 1u);
 }
 
 TEST(ServicesMemory, LateObservationGetsTheFallbackWithItsReason) {
@@ -382,7 +382,7 @@ TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
   feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(other), 0, -1, 1));
   feed->publish(transport::ProposalMsg{.step = 0, .joint_action = 7, .source = "test"});
   arbiter.poll(Clock::now());
-  const auto commands = feed->take_commands();
+  const auto commands = feed->take<transport::CommandMsg>();
   ASSERT_EQ(commands.size(), 1u);
   EXPECT_TRUE(commands[0].fallback);
   EXPECT_EQ(commands[0].joint_action, sc.mission.fallback.value_or(0));
@@ -393,7 +393,7 @@ TEST(ServicesMemory, ReplicasThatDisagreeGetTheFallback) {
   feed->publish(make_belief_msg(*mission, *sim::GridMissionModel::wrap(b0), 1, 0, 0));
   feed->publish(transport::ProposalMsg{.step = 1, .joint_action = 7, .source = "test"});
   arbiter.poll(Clock::now());
-  const auto next = feed->take_commands();
+  const auto next = feed->take<transport::CommandMsg>();
   ASSERT_EQ(next.size(), 1u);
   EXPECT_TRUE(next[0].fallback);
   const std::vector<std::string> lines = lines_of(log.str());
@@ -418,9 +418,9 @@ TEST(ServicesMemory, NoDecisionBeforeTheDeadlineWithoutAProposal) {
   feed->publish(make_belief_msg(*mission, *mission->prior(), 0, -1, 0));
   arbiter.poll(t0);
   arbiter.poll(t0 + 500ms);
-  EXPECT_TRUE(feed->take_commands().empty());
+  EXPECT_TRUE(feed->take<transport::CommandMsg>().empty());
   arbiter.poll(t0 + 1500ms);
-  const auto commands = feed->take_commands();
+  const auto commands = feed->take<transport::CommandMsg>();
   ASSERT_EQ(commands.size(), 1u);
   EXPECT_TRUE(commands[0].fallback);
   EXPECT_EQ(commands[0].proposed, -1);
@@ -465,7 +465,7 @@ struct EndingWorld {
   }
   std::size_t ends_heard() {
     std::size_t n = 0;
-    for (const transport::ClockMsg& c : peer->take_clock())
+    for (const transport::ClockMsg& c : peer->take<transport::ClockMsg>())
       if (c.event == transport::ClockEvent::kEnd) ++n;
     return n;
   }
@@ -562,24 +562,24 @@ TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
     world->publish(to_sensing(*mission, step, 0, z.robots[0]));
   agent.poll(start);
   std::map<std::uint32_t, int> sent;
-  for (const auto& m : world->take_observations()) ++sent[m.step];
+  for (const auto& m : world->take<transport::ObservationMsg>()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{0, 1}, {1, 1}}));
   agent.poll(start + 50ms);  // within the period: nothing again
-  EXPECT_TRUE(world->take_observations().empty());
+  EXPECT_TRUE(world->take<transport::ObservationMsg>().empty());
   agent.poll(start + 150ms);  // no belief yet: both again
   sent.clear();
-  for (const auto& m : world->take_observations()) ++sent[m.step];
+  for (const auto& m : world->take<transport::ObservationMsg>()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{0, 1}, {1, 1}}));
   // A replica formed b^0: only step 1's goes out again; once b^1 is there, nothing.
   world->publish(make_belief_msg(*mission, *mission->prior(), 0, -1, 1));
   agent.poll(start + 300ms);
   sent.clear();
-  for (const auto& m : world->take_observations()) ++sent[m.step];
+  for (const auto& m : world->take<transport::ObservationMsg>()) ++sent[m.step];
   EXPECT_EQ(sent, (std::map<std::uint32_t, int>{{1, 1}}));
   world->publish(make_belief_msg(*mission, *mission->prior(), 1, 0, 0));
   agent.poll(start + 450ms);
   agent.poll(start + 600ms);
-  EXPECT_TRUE(world->take_observations().empty());
+  EXPECT_TRUE(world->take<transport::ObservationMsg>().empty());
   EXPECT_EQ(agent.observations_resent(), 3u);
 }
 
@@ -628,7 +628,7 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
   for (const auto& local : {other_robot_wrong, too_short}) {
     world->publish(command(local));
     agent.poll(now);
-    EXPECT_TRUE(world->take_actuations().empty());
+    EXPECT_TRUE(world->take<transport::ActuationMsg>().empty());
     std::vector<std::string> errors;
     for (const NodeEvent& e : agent.events().take())
       if (e.level == EventLevel::kError) errors.push_back(e.text);
@@ -640,7 +640,7 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
   }
   world->publish(command(decoded));
   agent.poll(now);
-  const auto actuations = world->take_actuations();
+  const auto actuations = world->take<transport::ActuationMsg>();
   ASSERT_EQ(actuations.size(), 1u);
   EXPECT_EQ(actuations[0].action, decoded[0]);
   EXPECT_EQ(agent.actuations_published(), 1u);
@@ -697,7 +697,7 @@ class FlatReplica : public ::testing::Test {
 TEST_F(FlatReplica, TheFirstBeliefIsThePriorAndAnIndexOutOfRangeIsMalformed) {
   feed_->publish(testing::clock_step(mission_->identity(), 0));
   poll();
-  const auto b0 = feed_->take_beliefs();
+  const auto b0 = feed_->take<transport::BeliefMsg>();
   ASSERT_EQ(b0.size(), 1u);
   EXPECT_EQ(b0[0].step, 0u);
   EXPECT_EQ(b0[0].values, (std::vector<double>{1.0, 0.0}));  // start: red
@@ -718,11 +718,11 @@ TEST_F(FlatReplica, TheFirstBeliefIsThePriorAndAnIndexOutOfRangeIsMalformed) {
 TEST_F(FlatReplica, AnImpossibleObservationStopsTheReplicaNamingTheStepAndTheAgents) {
   feed_->publish(testing::clock_step(mission_->identity(), 0));
   poll();
-  (void)feed_->take_beliefs();
+  (void)feed_->take<transport::BeliefMsg>();
   feed_->publish(command(0, 0));      // look at a red lamp …
   feed_->publish(observation(1, 1));  // … and see blue: impossible
   poll();
-  EXPECT_TRUE(feed_->take_beliefs().empty())
+  EXPECT_TRUE(feed_->take<transport::BeliefMsg>().empty())
       << "no belief is formed from an impossible observation";
   const std::vector<std::string> e = errors();
   ASSERT_EQ(e.size(), 1u);
@@ -734,7 +734,7 @@ TEST_F(FlatReplica, AnImpossibleObservationStopsTheReplicaNamingTheStepAndTheAge
   feed_->publish(command(1, 0));
   feed_->publish(observation(2, 0));
   poll();
-  EXPECT_TRUE(feed_->take_beliefs().empty());
+  EXPECT_TRUE(feed_->take<transport::BeliefMsg>().empty());
   EXPECT_EQ(replica_.updates(), 1u);
 }
 

@@ -314,8 +314,8 @@ std::optional<Eigen::VectorXd> GridModel::update_sample(const Eigen::VectorXd& s
       if (la == 0.0) ++zero_absent;
     }
   }
-  Eigen::VectorXd weight =
-      Eigen::VectorXd::Constant(sample.size(), zero_absent == 0 ? 1.0 : 0.0);  // no reading on c'
+  // no reading on c'
+  Eigen::VectorXd weight = Eigen::VectorXd::Constant(sample.size(), zero_absent == 0 ? 1.0 : 0.0);
   if (!present.empty()) {
     // Group the readings by cell (several robots may read one cell).
     std::vector<std::size_t> order(present.size());

@@ -1,9 +1,9 @@
-// Topic and type names, receipt validation and the belief digest, shared by every transport.
+// Receipt validation and the belief digest, shared by every transport.
 #include <cmath>
 #include <cstring>
 #include <optional>
 
-#include "beliefguard/transport/transport.hpp"
+#include "beliefguard/transport/receipt.hpp"
 
 namespace beliefguard::transport {
 namespace {
@@ -63,7 +63,7 @@ std::string check_readings_of(const M& m) {
 
 namespace {
 
-// The digest of BeliefMsg::digest (transport.hpp). kCheckRange: also whether every value is in
+// The digest of BeliefMsg::digest (receipt.hpp). kCheckRange: also whether every value is in
 // [0, 1] (so finite), in the same pass — a reader's receipt check is one read of the values, not
 // two; nullopt when one is not.
 template <bool kCheckRange>
@@ -105,54 +105,6 @@ std::optional<std::uint64_t> digest_of(const std::vector<double>& values) {
 }
 
 }  // namespace
-
-const char* topic_name(Topic t) {
-  switch (t) {
-    case Topic::kSensing:
-      return "rt/beliefguard/sensing";
-    case Topic::kObservation:
-      return "rt/beliefguard/observation";
-    case Topic::kBelief:
-      return "rt/beliefguard/belief";
-    case Topic::kProposal:
-      return "rt/beliefguard/proposal";
-    case Topic::kCommand:
-      return "rt/beliefguard/command";
-    case Topic::kActuation:
-      return "rt/beliefguard/actuation";
-    case Topic::kStatus:
-      return "rt/beliefguard/status";
-    case Topic::kClock:
-      return "rt/beliefguard/clock";
-    case Topic::kHeartbeat:
-      return "rt/beliefguard/heartbeat";
-  }
-  return "?";
-}
-
-const char* type_name(Topic t) {
-  switch (t) {
-    case Topic::kSensing:
-      return "beliefguard::msg::dds_::Sensing_";
-    case Topic::kObservation:
-      return "beliefguard::msg::dds_::Observation_";
-    case Topic::kBelief:
-      return "beliefguard::msg::dds_::Belief_";
-    case Topic::kProposal:
-      return "beliefguard::msg::dds_::Proposal_";
-    case Topic::kCommand:
-      return "beliefguard::msg::dds_::Command_";
-    case Topic::kActuation:
-      return "beliefguard::msg::dds_::Actuation_";
-    case Topic::kStatus:
-      return "std_msgs::msg::dds_::String_";
-    case Topic::kClock:
-      return "beliefguard::msg::dds_::Clock_";
-    case Topic::kHeartbeat:
-      return "beliefguard::msg::dds_::Heartbeat_";
-  }
-  return "?";
-}
 
 std::string validate(const SensingMsg& m) { return check_readings_of(m); }
 std::string validate(const ObservationMsg& m) { return check_readings_of(m); }

@@ -8,6 +8,8 @@
 #include <array>
 #include <map>
 #include <mutex>
+#include <type_traits>
+#include <variant>
 
 #include "cyclonedds_types/beliefguard/msg/Actuation.h"
 #include "cyclonedds_types/beliefguard/msg/Belief.h"
@@ -18,14 +20,11 @@
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/beliefguard/msg/Sensing.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
-#include "inbox.hpp"
 #include "qos_file.hpp"
 
 namespace beliefguard::transport {
 namespace {
 
-using detail::Inboxes;
-using detail::index_of;
 using detail::TopicQos;
 
 dds_entity_t check(dds_entity_t e, const std::string& what) {
@@ -304,6 +303,63 @@ HeartbeatMsg from_c(const beliefguard_msg_dds__Heartbeat_& c) {
   return m;
 }
 
+// ---- the vendor types of each topic of the table (topics.hpp): the generated C type and its
+// descriptor
+
+template <typename Msg>
+struct CycloneTypes;
+template <>
+struct CycloneTypes<SensingMsg> {
+  using C = beliefguard_msg_dds__Sensing_;
+  static const dds_topic_descriptor_t* descriptor() { return &beliefguard_msg_dds__Sensing__desc; }
+};
+template <>
+struct CycloneTypes<ObservationMsg> {
+  using C = beliefguard_msg_dds__Observation_;
+  static const dds_topic_descriptor_t* descriptor() {
+    return &beliefguard_msg_dds__Observation__desc;
+  }
+};
+template <>
+struct CycloneTypes<BeliefMsg> {
+  using C = beliefguard_msg_dds__Belief_;
+  static const dds_topic_descriptor_t* descriptor() { return &beliefguard_msg_dds__Belief__desc; }
+};
+template <>
+struct CycloneTypes<ProposalMsg> {
+  using C = beliefguard_msg_dds__Proposal_;
+  static const dds_topic_descriptor_t* descriptor() { return &beliefguard_msg_dds__Proposal__desc; }
+};
+template <>
+struct CycloneTypes<CommandMsg> {
+  using C = beliefguard_msg_dds__Command_;
+  static const dds_topic_descriptor_t* descriptor() { return &beliefguard_msg_dds__Command__desc; }
+};
+template <>
+struct CycloneTypes<ActuationMsg> {
+  using C = beliefguard_msg_dds__Actuation_;
+  static const dds_topic_descriptor_t* descriptor() {
+    return &beliefguard_msg_dds__Actuation__desc;
+  }
+};
+template <>
+struct CycloneTypes<StatusMsg> {
+  using C = std_msgs_msg_dds__String_;
+  static const dds_topic_descriptor_t* descriptor() { return &std_msgs_msg_dds__String__desc; }
+};
+template <>
+struct CycloneTypes<ClockMsg> {
+  using C = beliefguard_msg_dds__Clock_;
+  static const dds_topic_descriptor_t* descriptor() { return &beliefguard_msg_dds__Clock__desc; }
+};
+template <>
+struct CycloneTypes<HeartbeatMsg> {
+  using C = beliefguard_msg_dds__Heartbeat_;
+  static const dds_topic_descriptor_t* descriptor() {
+    return &beliefguard_msg_dds__Heartbeat__desc;
+  }
+};
+
 // ---- QoS
 
 dds_duration_t duration_of(std::int64_t ms) {
@@ -341,10 +397,11 @@ Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
 
 // ---- the transport
 
-using Drain = void (*)(dds_entity_t, Topic, Inboxes&);
+using Drain = void (*)(dds_entity_t, Inboxes&);
 
-template <typename C>
-void drain(dds_entity_t reader, Topic topic, Inboxes& inboxes) {
+template <typename Msg>
+void drain(dds_entity_t reader, Inboxes& inboxes) {
+  using C = typename CycloneTypes<Msg>::C;
   constexpr int kBatch = 32;
   for (;;) {
     std::array<void*, kBatch> samples{};  // samples[0] == nullptr: Cyclone lends its own buffers
@@ -354,7 +411,7 @@ void drain(dds_entity_t reader, Topic topic, Inboxes& inboxes) {
     try {
       for (dds_return_t i = 0; i < n; ++i) {
         const auto k = static_cast<std::size_t>(i);
-        if (infos[k].valid_data) inboxes.deliver(topic, from_c(*static_cast<const C*>(samples[k])));
+        if (infos[k].valid_data) inboxes.deliver(from_c(*static_cast<const C*>(samples[k])));
       }
     } catch (...) {
       dds_return_loan(reader, samples.data(), n);
@@ -373,7 +430,7 @@ struct ReaderContext {
 extern "C" void on_data_available(dds_entity_t reader, void* arg) {
   auto* ctx = static_cast<ReaderContext*>(arg);
   try {
-    ctx->drain(reader, ctx->topic, *ctx->inboxes);
+    ctx->drain(reader, *ctx->inboxes);
   } catch (...) {
     // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls
     // back.
@@ -410,7 +467,8 @@ class CycloneDdsTransport final : public Transport {
       throw TransportError(
           "Cyclone DDS: loopback needs a qos_file with a <BeliefguardLoopback> section");
     } else {
-      for (Topic t : detail::kAllTopics) profile.topics[index_of(t)] = detail::default_qos(t);
+      for (const TopicInfo& row : kTopics)
+        profile.topics[index_of(row.topic)] = detail::default_qos(row.topic);
     }
     topics_ = profile.topics;
     profile.config = detail::with_cyclone_peers(std::move(profile.config), options.peers);
@@ -421,21 +479,7 @@ class CycloneDdsTransport final : public Transport {
     participant_ = Entity(check(dds_create_participant(options.domain, pqos.get(), nullptr),
                                 "creating the participant"));
 
-    add(Topic::kSensing, &beliefguard_msg_dds__Sensing__desc,
-        &drain<beliefguard_msg_dds__Sensing_>);
-    add(Topic::kObservation, &beliefguard_msg_dds__Observation__desc,
-        &drain<beliefguard_msg_dds__Observation_>);
-    add(Topic::kBelief, &beliefguard_msg_dds__Belief__desc, &drain<beliefguard_msg_dds__Belief_>);
-    add(Topic::kProposal, &beliefguard_msg_dds__Proposal__desc,
-        &drain<beliefguard_msg_dds__Proposal_>);
-    add(Topic::kCommand, &beliefguard_msg_dds__Command__desc,
-        &drain<beliefguard_msg_dds__Command_>);
-    add(Topic::kActuation, &beliefguard_msg_dds__Actuation__desc,
-        &drain<beliefguard_msg_dds__Actuation_>);
-    add(Topic::kStatus, &std_msgs_msg_dds__String__desc, &drain<std_msgs_msg_dds__String_>);
-    add(Topic::kClock, &beliefguard_msg_dds__Clock__desc, &drain<beliefguard_msg_dds__Clock_>);
-    add(Topic::kHeartbeat, &beliefguard_msg_dds__Heartbeat__desc,
-        &drain<beliefguard_msg_dds__Heartbeat_>);
+    for_each_message([this]<typename Msg>() { add<Msg>(); });
   }
 
   ~CycloneDdsTransport() override {
@@ -447,16 +491,6 @@ class CycloneDdsTransport final : public Transport {
 
   CycloneDdsTransport(const CycloneDdsTransport&) = delete;
   CycloneDdsTransport& operator=(const CycloneDdsTransport&) = delete;
-
-  void publish(const SensingMsg& m) override { write(Topic::kSensing, to_c(m)); }
-  void publish(const ObservationMsg& m) override { write(Topic::kObservation, to_c(m)); }
-  void publish(const BeliefMsg& m) override { write(Topic::kBelief, to_c(m)); }
-  void publish(const ProposalMsg& m) override { write(Topic::kProposal, to_c(m)); }
-  void publish(const CommandMsg& m) override { write(Topic::kCommand, to_c(m)); }
-  void publish(const ActuationMsg& m) override { write(Topic::kActuation, to_c(m)); }
-  void publish(const StatusMsg& m) override { write(Topic::kStatus, to_c(m)); }
-  void publish(const ClockMsg& m) override { write(Topic::kClock, to_c(m)); }
-  void publish(const HeartbeatMsg& m) override { write(Topic::kHeartbeat, to_c(m)); }
 
   void subscribe(Topic t) override {
     const std::lock_guard<std::mutex> lock(subscribe_mutex_);
@@ -477,28 +511,26 @@ class CycloneDdsTransport final : public Transport {
     e.writer = 0;
   }
 
-  std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
-  std::vector<ObservationMsg> take_observations() override {
-    return inboxes_.take<ObservationMsg>();
-  }
-  std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
-  std::vector<ProposalMsg> take_proposals() override { return inboxes_.take<ProposalMsg>(); }
-  std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
-  std::vector<ActuationMsg> take_actuations() override { return inboxes_.take<ActuationMsg>(); }
-  std::vector<StatusMsg> take_status() override { return inboxes_.take<StatusMsg>(); }
-  std::vector<ClockMsg> take_clock() override { return inboxes_.take<ClockMsg>(); }
-  std::vector<HeartbeatMsg> take_heartbeats() override { return inboxes_.take<HeartbeatMsg>(); }
+  std::string vendor() const override { return kCycloneDdsName; }
 
-  bool wait(std::chrono::milliseconds timeout) override { return inboxes_.wait(timeout); }
-  ReceiveCounters counters(Topic t) const override { return inboxes_.counters(t); }
-  std::int32_t alive_writers(Topic t) const override { return inboxes_.alive_writers(t); }
-  std::string vendor() const override { return "cyclonedds"; }
+ protected:
+  void write(MessageRef m) override {
+    std::visit(
+        [this](const auto* msg) {
+          write_sample(topic_of<std::decay_t<decltype(*msg)>>, to_c(*msg));
+        },
+        m);
+  }
+  Inboxes& inboxes() const override { return inboxes_; }
 
  private:
-  void add(Topic t, const dds_topic_descriptor_t* descriptor, Drain drain_fn) {
+  template <typename Msg>
+  void add() {
+    constexpr Topic t = topic_of<Msg>;
+    const dds_topic_descriptor_t* descriptor = CycloneTypes<Msg>::descriptor();
     Endpoint& e = endpoints_[index_of(t)];
     e.descriptor = descriptor;
-    e.context = ReaderContext{t, &inboxes_, drain_fn};
+    e.context = ReaderContext{t, &inboxes_, &drain<Msg>};
     e.topic =
         check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
               std::string("creating the topic ") + topic_name(t));
@@ -513,7 +545,7 @@ class CycloneDdsTransport final : public Transport {
   }
 
   template <typename C>
-  void write(Topic t, const C& sample) {
+  void write_sample(Topic t, const C& sample) {
     if (endpoints_[index_of(t)].writer == 0) create_writer(t);
     const dds_return_t rc = dds_write(endpoints_[index_of(t)].writer, &sample);
     if (rc != DDS_RETCODE_OK)
@@ -522,9 +554,9 @@ class CycloneDdsTransport final : public Transport {
   }
 
   TransportOptions options_;
-  std::array<TopicQos, detail::kTopicCount> topics_{};
-  Inboxes inboxes_;  // declared before the participant: outlives every listener callback
-  std::array<Endpoint, detail::kTopicCount> endpoints_{};
+  std::array<TopicQos, kTopicCount> topics_{};
+  mutable Inboxes inboxes_;  // declared before the participant: outlives every listener callback
+  std::array<Endpoint, kTopicCount> endpoints_{};
   std::unique_ptr<DomainLease> domain_;
   Entity participant_;
   std::mutex subscribe_mutex_;

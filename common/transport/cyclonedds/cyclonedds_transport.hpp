@@ -9,6 +9,9 @@
 
 namespace beliefguard::transport {
 
+/// Its name in the vendor registry (vendors.cpp) and on the command line.
+inline constexpr const char* kCycloneDdsName = "cyclonedds";
+
 /// Throws TransportError when the profile file or a vendor call fails.
 std::unique_ptr<Transport> make_cyclonedds_transport(const TransportOptions& options);
 

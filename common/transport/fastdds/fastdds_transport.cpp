@@ -17,6 +17,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <mutex>
+#include <variant>
 
 #include "fastdds/fastdds_qos.hpp"
 #include "fastdds_types/beliefguard/msg/ActuationPubSubTypes.h"
@@ -28,15 +29,12 @@
 #include "fastdds_types/beliefguard/msg/ProposalPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
 #include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
-#include "inbox.hpp"
 #include "qos_file.hpp"
 
 namespace beliefguard::transport {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
-using detail::Inboxes;
-using detail::index_of;
 using detail::TopicQos;
 using eprosima::fastrtps::types::ReturnCode_t;
 
@@ -210,6 +208,57 @@ HeartbeatMsg from_dds(beliefguard::msg::Heartbeat& d) {
   return m;
 }
 
+// ---- the vendor types of each topic of the table (topics.hpp): the generated type and its
+// type support
+
+template <typename Msg>
+struct FastTypes;
+template <>
+struct FastTypes<SensingMsg> {
+  using Dds = beliefguard::msg::Sensing;
+  using PubSub = beliefguard::msg::SensingPubSubType;
+};
+template <>
+struct FastTypes<ObservationMsg> {
+  using Dds = beliefguard::msg::Observation;
+  using PubSub = beliefguard::msg::ObservationPubSubType;
+};
+template <>
+struct FastTypes<BeliefMsg> {
+  using Dds = beliefguard::msg::Belief;
+  using PubSub = beliefguard::msg::BeliefPubSubType;
+};
+template <>
+struct FastTypes<ProposalMsg> {
+  using Dds = beliefguard::msg::Proposal;
+  using PubSub = beliefguard::msg::ProposalPubSubType;
+};
+template <>
+struct FastTypes<CommandMsg> {
+  using Dds = beliefguard::msg::Command;
+  using PubSub = beliefguard::msg::CommandPubSubType;
+};
+template <>
+struct FastTypes<ActuationMsg> {
+  using Dds = beliefguard::msg::Actuation;
+  using PubSub = beliefguard::msg::ActuationPubSubType;
+};
+template <>
+struct FastTypes<StatusMsg> {
+  using Dds = std_msgs::msg::String;
+  using PubSub = std_msgs::msg::StringPubSubType;
+};
+template <>
+struct FastTypes<ClockMsg> {
+  using Dds = beliefguard::msg::Clock;
+  using PubSub = beliefguard::msg::ClockPubSubType;
+};
+template <>
+struct FastTypes<HeartbeatMsg> {
+  using Dds = beliefguard::msg::Heartbeat;
+  using PubSub = beliefguard::msg::HeartbeatPubSubType;
+};
+
 // ---- QoS
 
 eprosima::fastrtps::Duration_t duration_of(std::int64_t ms) {
@@ -271,13 +320,13 @@ namespace {
 /// Receives for one topic on Fast DDS's listener thread; nothing may escape it.
 class ReaderListener final : public fdds::DataReaderListener {
  public:
-  using Drain = void (*)(fdds::DataReader*, Topic, Inboxes&);
+  using Drain = void (*)(fdds::DataReader*, Inboxes&);
   ReaderListener(Topic topic, Inboxes& inboxes, Drain drain)
       : topic_(topic), inboxes_(inboxes), drain_(drain) {}
 
   void on_data_available(fdds::DataReader* reader) override {
     try {
-      drain_(reader, topic_, inboxes_);
+      drain_(reader, inboxes_);
     } catch (...) {
       // Out of memory while copying a sample: drop it; the step logic sees a missing input and
       // falls back.
@@ -298,12 +347,12 @@ class ReaderListener final : public fdds::DataReaderListener {
   Drain drain_;
 };
 
-template <typename Dds>
-void drain(fdds::DataReader* reader, Topic topic, Inboxes& inboxes) {
-  Dds data;
+template <typename Msg>
+void drain(fdds::DataReader* reader, Inboxes& inboxes) {
+  typename FastTypes<Msg>::Dds data;
   fdds::SampleInfo info;
   while (reader->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) inboxes.deliver(topic, from_dds(data));
+    if (info.valid_data) inboxes.deliver(from_dds(data));
   }
 }
 
@@ -380,16 +429,7 @@ class FastDdsTransport final : public Transport {
     subscriber_ = check_ptr(participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT),
                             "creating the subscriber");
 
-    add<beliefguard::msg::SensingPubSubType, beliefguard::msg::Sensing>(Topic::kSensing);
-    add<beliefguard::msg::ObservationPubSubType, beliefguard::msg::Observation>(
-        Topic::kObservation);
-    add<beliefguard::msg::BeliefPubSubType, beliefguard::msg::Belief>(Topic::kBelief);
-    add<beliefguard::msg::ProposalPubSubType, beliefguard::msg::Proposal>(Topic::kProposal);
-    add<beliefguard::msg::CommandPubSubType, beliefguard::msg::Command>(Topic::kCommand);
-    add<beliefguard::msg::ActuationPubSubType, beliefguard::msg::Actuation>(Topic::kActuation);
-    add<std_msgs::msg::StringPubSubType, std_msgs::msg::String>(Topic::kStatus);
-    add<beliefguard::msg::ClockPubSubType, beliefguard::msg::Clock>(Topic::kClock);
-    add<beliefguard::msg::HeartbeatPubSubType, beliefguard::msg::Heartbeat>(Topic::kHeartbeat);
+    for_each_message([this]<typename Msg>() { add<Msg>(); });
   }
 
   ~FastDdsTransport() override {
@@ -402,35 +442,13 @@ class FastDdsTransport final : public Transport {
   FastDdsTransport(const FastDdsTransport&) = delete;
   FastDdsTransport& operator=(const FastDdsTransport&) = delete;
 
-  void publish(const SensingMsg& m) override {
-    write<beliefguard::msg::Sensing>(Topic::kSensing, m);
-  }
-  void publish(const ObservationMsg& m) override {
-    write<beliefguard::msg::Observation>(Topic::kObservation, m);
-  }
-  void publish(const BeliefMsg& m) override { write<beliefguard::msg::Belief>(Topic::kBelief, m); }
-  void publish(const ProposalMsg& m) override {
-    write<beliefguard::msg::Proposal>(Topic::kProposal, m);
-  }
-  void publish(const CommandMsg& m) override {
-    write<beliefguard::msg::Command>(Topic::kCommand, m);
-  }
-  void publish(const ActuationMsg& m) override {
-    write<beliefguard::msg::Actuation>(Topic::kActuation, m);
-  }
-  void publish(const StatusMsg& m) override { write<std_msgs::msg::String>(Topic::kStatus, m); }
-  void publish(const ClockMsg& m) override { write<beliefguard::msg::Clock>(Topic::kClock, m); }
-  void publish(const HeartbeatMsg& m) override {
-    write<beliefguard::msg::Heartbeat>(Topic::kHeartbeat, m);
-  }
-
   void subscribe(Topic t) override {
     const std::lock_guard<std::mutex> lock(subscribe_mutex_);
     Endpoint& e = endpoints_[index_of(t)];
     if (e.reader != nullptr) return;
     fdds::DataReaderQos qos;
     if (use_profiles_) {
-      const std::string profile = std::string(detail::short_name(t)) + ".reader";
+      const std::string profile = std::string(short_name(t)) + ".reader";
       check(subscriber_->get_datareader_qos_from_profile(profile, qos),
             "reader profile \"" + profile + "\" in " + options_.qos_file);
     } else {
@@ -451,28 +469,20 @@ class FastDdsTransport final : public Transport {
   // that is the hand-over.
   void withdraw(Topic t) override { static_cast<void>(t); }
 
-  std::vector<SensingMsg> take_sensing() override { return inboxes_.take<SensingMsg>(); }
-  std::vector<ObservationMsg> take_observations() override {
-    return inboxes_.take<ObservationMsg>();
-  }
-  std::vector<BeliefMsg> take_beliefs() override { return inboxes_.take<BeliefMsg>(); }
-  std::vector<ProposalMsg> take_proposals() override { return inboxes_.take<ProposalMsg>(); }
-  std::vector<CommandMsg> take_commands() override { return inboxes_.take<CommandMsg>(); }
-  std::vector<ActuationMsg> take_actuations() override { return inboxes_.take<ActuationMsg>(); }
-  std::vector<StatusMsg> take_status() override { return inboxes_.take<StatusMsg>(); }
-  std::vector<ClockMsg> take_clock() override { return inboxes_.take<ClockMsg>(); }
-  std::vector<HeartbeatMsg> take_heartbeats() override { return inboxes_.take<HeartbeatMsg>(); }
+  std::string vendor() const override { return kFastDdsName; }
 
-  bool wait(std::chrono::milliseconds timeout) override { return inboxes_.wait(timeout); }
-  ReceiveCounters counters(Topic t) const override { return inboxes_.counters(t); }
-  std::int32_t alive_writers(Topic t) const override { return inboxes_.alive_writers(t); }
-  std::string vendor() const override { return "fastdds"; }
+ protected:
+  void write(MessageRef m) override {
+    std::visit([this](const auto* msg) { write_sample(*msg); }, m);
+  }
+  Inboxes& inboxes() const override { return inboxes_; }
 
  private:
-  template <typename PubSub, typename Dds>
-  void add(Topic t) {
+  template <typename Msg>
+  void add() {
+    constexpr Topic t = topic_of<Msg>;
     Endpoint& e = endpoints_[index_of(t)];
-    e.type.reset(new PubSub());
+    e.type.reset(new typename FastTypes<Msg>::PubSub());
     // Announcing TypeObject/TypeInformation makes Cyclone 0.10 try type resolution and not match.
     e.type->auto_fill_type_information(false);
     e.type->auto_fill_type_object(false);
@@ -480,11 +490,11 @@ class FastDdsTransport final : public Transport {
     e.topic = check_ptr(
         participant_->create_topic(topic_name(t), e.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
         std::string("creating the topic ") + topic_name(t));
-    e.drain = &drain<Dds>;
+    e.drain = &drain<Msg>;
 
     fdds::DataWriterQos qos;
     if (use_profiles_) {
-      const std::string profile = std::string(detail::short_name(t)) + ".writer";
+      const std::string profile = std::string(short_name(t)) + ".writer";
       check(publisher_->get_datawriter_qos_from_profile(profile, qos),
             "writer profile \"" + profile + "\" in " + options_.qos_file);
     } else {
@@ -502,9 +512,10 @@ class FastDdsTransport final : public Transport {
                          std::string("creating the writer of ") + topic_name(t));
   }
 
-  template <typename Dds, typename Msg>
-  void write(Topic t, const Msg& m) {
-    Dds d;
+  template <typename Msg>
+  void write_sample(const Msg& m) {
+    constexpr Topic t = topic_of<Msg>;
+    typename FastTypes<Msg>::Dds d;
     to_dds(m, d);
     if (endpoints_[index_of(t)].writer == nullptr) create_writer(t);
     if (!endpoints_[index_of(t)].writer->write(&d))
@@ -514,8 +525,8 @@ class FastDdsTransport final : public Transport {
   TransportOptions options_;
   bool use_profiles_ = false;
   // before the participant: destroyed after it, when no callback can run any more
-  Inboxes inboxes_;
-  std::array<Endpoint, detail::kTopicCount> endpoints_;
+  mutable Inboxes inboxes_;
+  std::array<Endpoint, kTopicCount> endpoints_;
   std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant_;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

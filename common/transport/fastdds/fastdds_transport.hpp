@@ -8,6 +8,9 @@
 
 namespace beliefguard::transport {
 
+/// Its name in the vendor registry (vendors.cpp) and on the command line.
+inline constexpr const char* kFastDdsName = "fastdds";
+
 /// Throws TransportError when the profile file or a vendor call fails.
 std::unique_ptr<Transport> make_fastdds_transport(const TransportOptions& options);
 

@@ -39,7 +39,7 @@ TEST(Heartbeat, ReadyUntilStartThenAliveForAWatchedProcess) {
   EXPECT_NE(h.incarnation(), 0U);
   TimePoint t{};
   for (int i = 0; i < 10; ++i, t += 50ms) h.tick(*b.node, t);  // 0 … 450 ms: at 0, 200, 400
-  std::vector<HeartbeatMsg> got = b.peer->take_heartbeats();
+  std::vector<HeartbeatMsg> got = b.peer->take<transport::HeartbeatMsg>();
   ASSERT_EQ(got.size(), 3U);
   for (const HeartbeatMsg& m : got) {
     EXPECT_EQ(m.state, HeartbeatState::kReady);
@@ -49,7 +49,7 @@ TEST(Heartbeat, ReadyUntilStartThenAliveForAWatchedProcess) {
   }
   h.start();
   for (int i = 0; i < 14; ++i, t += 50ms) h.tick(*b.node, t);  // 500 … 1150: 650, 900, 1150
-  got = b.peer->take_heartbeats();
+  got = b.peer->take<transport::HeartbeatMsg>();
   ASSERT_EQ(got.size(), 3U);
   for (const HeartbeatMsg& m : got) EXPECT_EQ(m.state, HeartbeatState::kAlive);
 }
@@ -58,10 +58,10 @@ TEST(Heartbeat, AProcessNobodyWatchesFallsSilentOnceStarted) {
   Bus b;
   Heartbeat h("belief-0", kMine, Heartbeat::Liveness::kUntilStart);
   h.tick(*b.node, TimePoint{});
-  EXPECT_EQ(b.peer->take_heartbeats().size(), 1U);
+  EXPECT_EQ(b.peer->take<transport::HeartbeatMsg>().size(), 1U);
   h.start();
   for (TimePoint t = TimePoint{} + 1s; t < TimePoint{} + 5s; t += 100ms) h.tick(*b.node, t);
-  EXPECT_TRUE(b.peer->take_heartbeats().empty());
+  EXPECT_TRUE(b.peer->take<transport::HeartbeatMsg>().empty());
 }
 
 TEST(ReadClock, StepsOfThisMissionOpenInOrderAndTheEndIsKeptOnce) {

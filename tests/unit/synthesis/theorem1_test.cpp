@@ -32,8 +32,8 @@ struct LoopStats {
   std::size_t worlds_all_feasible = 0;
   std::size_t feasible_steps = 0;
   std::size_t constrained_steps = 0;  // the barrier changed greedy's choice
-  std::size_t bound_violations =
-      0;  // h(b^t) < (1−α0)^t h(b^0) − 1e-9 while every step was feasible
+  // h(b^t) < (1−α0)^t h(b^0) − 1e-9 while every step was feasible
+  std::size_t bound_violations = 0;
   std::size_t unsafe_posteriors = 0;  // h(b^t) < 0 from h(b^0) ≥ 0 while every step was feasible
   double worst_slack = std::numeric_limits<double>::infinity();
 };

@@ -1,8 +1,10 @@
-// The wire contract is written twice, for two toolchains: the .idl files fastddsgen and idlc read,
-// and the .msg files of the ROS 2 interface package. They must name the same fields, in the same
-// order, with the same types; and every message must be in the package's CMakeLists.
+// The wire contract is written three times: the .idl files fastddsgen and idlc read, the .msg files
+// of the ROS 2 interface package, and the C++ messages the services use (messages.hpp). They must
+// name the same fields, in the same order, with the same types; every topic of the table must have
+// its .idl; and every message must be in the package's CMakeLists.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,11 +14,15 @@
 #include <utility>
 #include <vector>
 
+#include "beliefguard/transport/topics.hpp"
+
 namespace beliefguard {
 namespace {
 
 namespace fs = std::filesystem;
 const fs::path kMsgDir = fs::path(BELIEFGUARD_SOURCE_DIR) / "idl" / "beliefguard" / "msg";
+const fs::path kMessagesHpp =
+    fs::path(BELIEFGUARD_SOURCE_DIR) / "common/include/beliefguard/transport/messages.hpp";
 
 using Fields = std::vector<std::pair<std::string, std::string>>;  // (type in .msg spelling, name)
 
@@ -79,6 +85,84 @@ std::string describe(const Fields& f) {
   std::string out;
   for (const auto& [type, name] : f) out += type + " " + name + "; ";
   return out;
+}
+
+// The C++ member types of messages.hpp as a .msg spells them; an enum class by its underlying type.
+std::string msg_type_of_cpp(const std::string& cpp,
+                            const std::map<std::string, std::string>& enums) {
+  static const std::map<std::string, std::string> kPrimitive{
+      {"std::uint8_t", "uint8"}, {"std::uint32_t", "uint32"},
+      {"std::int32_t", "int32"}, {"std::uint64_t", "uint64"},
+      {"std::int64_t", "int64"}, {"double", "float64"},
+      {"bool", "bool"},          {"std::string", "string"}};
+  static const std::regex kVector(R"(std::vector<\s*([\w:]+)\s*>)");
+  std::smatch m;
+  if (std::regex_match(cpp, m, kVector)) return msg_type_of_cpp(m[1].str(), enums) + "[]";
+  if (const auto e = enums.find(cpp); e != enums.end()) return msg_type_of_cpp(e->second, enums);
+  const auto it = kPrimitive.find(cpp);
+  return it == kPrimitive.end() ? "?" + cpp : it->second;
+}
+
+/// Each `struct <Name> { ... };` of messages.hpp: its data members in order.
+std::map<std::string, Fields> cpp_messages(const fs::path& header) {
+  const std::string text = without_comments(slurp(header), "//");
+  std::map<std::string, std::string> enums;
+  static const std::regex kEnum(R"(enum\s+class\s+(\w+)\s*:\s*([\w:]+))");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kEnum);
+       it != std::sregex_iterator(); ++it)
+    enums[(*it)[1]] = (*it)[2];
+  std::map<std::string, Fields> out;
+  static const std::regex kStruct(R"(struct\s+(\w+)\s*\{([^}]*)\};)");
+  static const std::regex kMember(R"(^\s*([\w:<>\s]+?)\s+(\w+)\s*(=[^;]*)?;\s*$)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kStruct);
+       it != std::sregex_iterator(); ++it) {
+    Fields& fields = out[(*it)[1]];
+    std::istringstream in((*it)[2].str());
+    for (std::string line; std::getline(in, line);) {
+      std::smatch m;
+      if (std::regex_match(line, m, kMember))
+        fields.emplace_back(msg_type_of_cpp(m[1].str(), enums), m[2].str());
+    }
+  }
+  return out;
+}
+
+/// "beliefguard::msg::dds_::Belief_" → idl/beliefguard/msg/Belief.idl.
+fs::path idl_file_of(const std::string& type) {
+  static const std::regex kType(R"((\w+)::msg::dds_::(\w+)_)");
+  std::smatch m;
+  if (!std::regex_match(type, m, kType)) return {};
+  return fs::path(BELIEFGUARD_SOURCE_DIR) / "idl" / m[1].str() / "msg" / (m[2].str() + ".idl");
+}
+
+/// The C++ message of a topic: its short name, capitalised, + "Msg" (status → StatusMsg).
+std::string cpp_message_of(const transport::TopicInfo& row) {
+  std::string name = row.short_name;
+  name[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(name[0])));
+  return name + "Msg";
+}
+
+TEST(InterfaceFiles, EveryTopicsCppMessageHasItsIdlFields) {
+  const std::map<std::string, Fields> cpp = cpp_messages(kMessagesHpp);
+  for (const transport::TopicInfo& row : transport::kTopics) {
+    const fs::path idl = idl_file_of(row.type);
+    ASSERT_TRUE(fs::exists(idl)) << row.name << ": no " << idl << " for type " << row.type;
+    const auto it = cpp.find(cpp_message_of(row));
+    ASSERT_NE(it, cpp.end()) << row.name << ": no struct " << cpp_message_of(row)
+                             << " in messages.hpp";
+    EXPECT_EQ(describe(idl_fields(idl)), describe(it->second))
+        << idl.filename() << " and " << it->first << " in messages.hpp";
+  }
+}
+
+TEST(InterfaceFiles, TheCppParserSeesEveryMemberAndItsType) {
+  const std::map<std::string, Fields> cpp = cpp_messages(kMessagesHpp);
+  ASSERT_EQ(cpp.count("BeliefMsg"), 1u);
+  EXPECT_EQ(describe(cpp.at("BeliefMsg")),
+            "uint32 step; uint64 mission; int32 last_command; uint32 replica; uint32 cells; "
+            "uint32 robots; float64[] values; uint64 digest; ");
+  // An enum class travels as its underlying type.
+  EXPECT_EQ(cpp.at("HeartbeatMsg")[2], (std::pair<std::string, std::string>("uint8", "state")));
 }
 
 TEST(InterfaceFiles, EveryIdlStructHasAMsgTwinWithTheSameFields) {

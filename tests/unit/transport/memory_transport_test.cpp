@@ -30,11 +30,11 @@ TEST(MemoryTransport, DeliversToSubscribedEndpointsOnly) {
   b->subscribe(Topic::kBelief);
   c->subscribe(Topic::kCommand);
   a->publish(belief(3));
-  const auto got = b->take_beliefs();
+  const auto got = b->take<transport::BeliefMsg>();
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].step, 3u);
-  EXPECT_TRUE(b->take_beliefs().empty());  // taken once
-  EXPECT_TRUE(c->take_beliefs().empty());
+  EXPECT_TRUE(b->take<transport::BeliefMsg>().empty());  // taken once
+  EXPECT_TRUE(c->take<transport::BeliefMsg>().empty());
   EXPECT_EQ(b->counters(Topic::kBelief).accepted, 1u);
 }
 
@@ -61,8 +61,8 @@ TEST(MemoryTransport, DropsAndCountsMalformedSamples) {
   obs.sample_cells = {2, 3};
   obs.sample_positive = {0, 2};
   a->publish(obs);  // reading not 0/1
-  EXPECT_TRUE(b->take_beliefs().empty());
-  EXPECT_TRUE(b->take_observations().empty());
+  EXPECT_TRUE(b->take<transport::BeliefMsg>().empty());
+  EXPECT_TRUE(b->take<transport::ObservationMsg>().empty());
   EXPECT_EQ(b->counters(Topic::kBelief).malformed, 3u);
   EXPECT_EQ(b->counters(Topic::kObservation).malformed, 2u);
 }
@@ -115,19 +115,19 @@ TEST(MemoryTransport, DropsAndCountsOtherMissionsSamplesAsForeign) {
     EXPECT_EQ(any->counters(t).accepted, 3u);
     EXPECT_EQ(any->counters(t).foreign, 0u);
   }
-  const auto sensing = ours->take_sensing();
+  const auto sensing = ours->take<transport::SensingMsg>();
   ASSERT_EQ(sensing.size(), 1u);
   EXPECT_EQ(sensing[0].mission, 42u);
-  const auto commands = ours->take_commands();
+  const auto commands = ours->take<transport::CommandMsg>();
   ASSERT_EQ(commands.size(), 1u);
   EXPECT_EQ(commands[0].mission, 42u);
-  EXPECT_EQ(ours->take_observations().size(), 1u);
-  EXPECT_EQ(ours->take_beliefs().size(), 1u);
-  EXPECT_EQ(ours->take_proposals().size(), 1u);
-  EXPECT_EQ(ours->take_actuations().size(), 1u);
-  EXPECT_EQ(ours->take_status().size(), 1u);
-  EXPECT_EQ(any->take_sensing().size(), 3u);
-  EXPECT_EQ(any->take_commands().size(), 3u);
+  EXPECT_EQ(ours->take<transport::ObservationMsg>().size(), 1u);
+  EXPECT_EQ(ours->take<transport::BeliefMsg>().size(), 1u);
+  EXPECT_EQ(ours->take<transport::ProposalMsg>().size(), 1u);
+  EXPECT_EQ(ours->take<transport::ActuationMsg>().size(), 1u);
+  EXPECT_EQ(ours->take<transport::StatusMsg>().size(), 1u);
+  EXPECT_EQ(any->take<transport::SensingMsg>().size(), 3u);
+  EXPECT_EQ(any->take<transport::CommandMsg>().size(), 3u);
 }
 
 TEST(MemoryTransport, AMalformedSampleOfAnotherMissionCountsAsMalformed) {
@@ -212,7 +212,7 @@ TEST(MemoryTransport, WaitWakesOnArrivalAndTimesOut) {
   std::thread writer([&] { a->publish(StatusMsg{"agent-uav alive"}); });
   EXPECT_TRUE(b->wait(std::chrono::milliseconds(2000)));
   writer.join();
-  EXPECT_EQ(b->take_status().at(0).data, "agent-uav alive");
+  EXPECT_EQ(b->take<transport::StatusMsg>().at(0).data, "agent-uav alive");
 }
 
 TEST(Transport, RosNamesAndDigest) {

@@ -62,8 +62,8 @@ struct GridParams {
   GridMap map{1, 1, {false}, 0.9};
   std::vector<RobotSpec> robots;   // agent order; every robot has the five moves
   double position_accuracy = 0.8;  // position sensor: true cell, else a uniform neighbour
-  double habitability_prior =
-      0.5;  // belief prior of every free cell except start cells (known habitable)
+  // belief prior of every free cell except start cells (known habitable)
+  double habitability_prior = 0.5;
   double safety_threshold = 0.95;  // h_k(b) = P(carrier k's cell habitable) − threshold
   RewardWeights rewards;
   WorldGeneration world;

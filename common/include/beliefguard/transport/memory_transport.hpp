@@ -2,11 +2,11 @@
 // the same validation as the DDS transports. For running every service in one process in tests.
 #pragma once
 
-#include <condition_variable>
+#include <array>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
+#include <string>
 #include <vector>
 
 #include "beliefguard/transport/transport.hpp"
@@ -30,7 +30,7 @@ class MemoryBus : public std::enable_shared_from_this<MemoryBus> {
   void attach(MemoryTransport* t);
   void detach(MemoryTransport* t);
   template <typename Msg>
-  void deliver(const Msg& m, Topic topic);
+  void deliver(const Msg& m);
 
   std::mutex mutex_;
   std::vector<MemoryTransport*> endpoints_;
@@ -45,55 +45,25 @@ class MemoryTransport final : public Transport {
   MemoryTransport(const MemoryTransport&) = delete;
   MemoryTransport& operator=(const MemoryTransport&) = delete;
 
-  void publish(const SensingMsg& m) override;
-  void publish(const ObservationMsg& m) override;
-  void publish(const BeliefMsg& m) override;
-  void publish(const ProposalMsg& m) override;
-  void publish(const CommandMsg& m) override;
-  void publish(const ActuationMsg& m) override;
-  void publish(const StatusMsg& m) override;
-  void publish(const ClockMsg& m) override;
-  void publish(const HeartbeatMsg& m) override;
   void subscribe(Topic t) override;
-  std::vector<SensingMsg> take_sensing() override;
-  std::vector<ObservationMsg> take_observations() override;
-  std::vector<BeliefMsg> take_beliefs() override;
-  std::vector<ProposalMsg> take_proposals() override;
-  std::vector<CommandMsg> take_commands() override;
-  std::vector<ActuationMsg> take_actuations() override;
-  std::vector<StatusMsg> take_status() override;
-  std::vector<ClockMsg> take_clock() override;
-  std::vector<HeartbeatMsg> take_heartbeats() override;
-  bool wait(std::chrono::milliseconds timeout) override;
-  ReceiveCounters counters(Topic t) const override;
   std::string vendor() const override { return "memory"; }
 
   const std::string& name() const { return name_; }
 
+ protected:
+  void write(MessageRef m) override;
+  Inboxes& inboxes() const override { return inboxes_; }
+
  private:
   friend class MemoryBus;
   template <typename Msg>
-  void receive(const Msg& m, Topic topic);
-  template <typename Msg>
-  std::vector<Msg> take(std::vector<Msg>& inbox);
+  void receive(const Msg& m);
 
   std::shared_ptr<MemoryBus> bus_;
   std::string name_;
-  const std::optional<std::uint64_t> mission_;  // nullopt: any mission
-  mutable std::mutex mutex_;
-  std::condition_variable arrived_;
-  bool pending_ = false;
-  std::set<Topic> subscribed_;
-  ReceiveCounters counters_[9];  // one per Topic
-  std::vector<SensingMsg> sensing_;
-  std::vector<ObservationMsg> observations_;
-  std::vector<BeliefMsg> beliefs_;
-  std::vector<ProposalMsg> proposals_;
-  std::vector<CommandMsg> commands_;
-  std::vector<ActuationMsg> actuations_;
-  std::vector<StatusMsg> status_;
-  std::vector<ClockMsg> clock_;
-  std::vector<HeartbeatMsg> heartbeats_;
+  mutable std::mutex subscribed_mutex_;
+  std::array<bool, kTopicCount> subscribed_{};
+  mutable Inboxes inboxes_;  // liveliness untracked: alive_writers() is −1
 };
 
 }  // namespace beliefguard::transport

@@ -61,8 +61,8 @@ struct BeliefMsg {
   std::uint32_t cells = 0;
   std::uint32_t robots = 0;
   std::vector<double> values;  // grid: (robots + 2)·cells; flat model: one per state
-  std::uint64_t digest =
-      0;  // belief_digest(values) (transport.hpp): replicas must agree bit for bit
+  // belief_digest(values) (receipt.hpp): replicas must agree bit for bit
+  std::uint64_t digest = 0;
 };
 
 /// planner (or an outside ROS 2 planner) → arbiter: the nominal joint action for step t.
@@ -86,8 +86,8 @@ struct CommandMsg {
   double margin = 0.0;
   bool filtered = false;
   bool feasible = true;
-  bool fallback =
-      false;  // the scenario's fallback was commanded (late / missing / inconsistent input)
+  // the scenario's fallback was commanded (late / missing / inconsistent input)
+  bool fallback = false;
   std::string reason;
 };
 

@@ -1,0 +1,93 @@
+// The receiving half every transport shares: per-topic inboxes filled from delivery threads (a
+// vendor's listener, the in-memory bus), receipt validation with counters, liveliness counts, and
+// the wait() the services block in. No vendor headers.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "beliefguard/transport/receipt.hpp"
+#include "beliefguard/transport/topics.hpp"
+
+namespace beliefguard::transport {
+
+class Inboxes {
+ public:
+  /// `mission`: TransportOptions::mission, the samples of any other mission are dropped as foreign.
+  /// `untracked_liveliness`: what alive_writers() says before (or without) any liveliness report.
+  explicit Inboxes(std::optional<std::uint64_t> mission, std::int32_t untracked_liveliness = 0)
+      : mission_(mission) {
+    alive_.fill(untracked_liveliness);
+  }
+
+  /// Called from a delivery thread: validates, filters by mission, counts and queues. Never throws
+  /// past the caller's own catch (allocation is the only thing that can fail here).
+  template <typename Msg>
+  void deliver(Msg&& m) {
+    using Plain = std::decay_t<Msg>;
+    const Receipt verdict = receipt(m, mission_);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!counters_[index_of(topic_of<Plain>)].count(verdict)) return;
+      std::get<std::vector<Plain>>(inboxes_).push_back(std::forward<Msg>(m));
+      pending_ = true;
+    }
+    // After unlocking: a waiter woken while the lock is held blocks again on the mutex, one more
+    // sleep and wake-up on every sample's path.
+    arrived_.notify_all();
+  }
+
+  template <typename Msg>
+  std::vector<Msg> take() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<Msg> out;
+    out.swap(std::get<std::vector<Msg>>(inboxes_));
+    return out;
+  }
+
+  bool wait(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const bool got = arrived_.wait_for(lock, timeout, [this] { return pending_; });
+    pending_ = false;
+    return got;
+  }
+
+  ReceiveCounters counters(Topic t) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return counters_[index_of(t)];
+  }
+
+  void set_alive_writers(Topic t, std::int32_t alive) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      alive_[index_of(t)] = alive;
+      pending_ = true;
+    }
+    // A peer's death is news too: wake a waiting service so it can react within its step deadline.
+    arrived_.notify_all();
+  }
+
+  std::int32_t alive_writers(Topic t) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return alive_[index_of(t)];
+  }
+
+ private:
+  const std::optional<std::uint64_t> mission_;
+  mutable std::mutex mutex_;
+  std::condition_variable arrived_;
+  bool pending_ = false;
+  std::array<ReceiveCounters, kTopicCount> counters_{};
+  std::array<std::int32_t, kTopicCount> alive_{};
+  InboxTuple inboxes_;
+};
+
+}  // namespace beliefguard::transport
