@@ -7,6 +7,7 @@ add_library(beliefguard_math
   src/belief/belief_filter.cpp
   src/barrier/barrier.cpp
   src/synthesis/synthesis.cpp
+  src/synthesis/fallback_policy.cpp
   src/synthesis/flat_oracle.cpp
   src/grid/grid_map.cpp
   src/grid/grid_model.cpp

@@ -50,7 +50,7 @@ beliefguard_test(barrier_test
   LIBS beliefguard_math)
 beliefguard_test(synthesis_test
   SOURCES ${unit}/synthesis/synthesis_test.cpp ${unit}/synthesis/flat_oracle_test.cpp
-          ${unit}/synthesis/theorem1_test.cpp
+          ${unit}/synthesis/theorem1_test.cpp ${unit}/synthesis/fallback_policy_test.cpp
   LIBS beliefguard_io)
 beliefguard_test(safety_spec_test
   SOURCES ${unit}/config/safety_spec_test.cpp

@@ -40,6 +40,7 @@ AgentNode::AgentNode(const sim::MissionModel& model,
       heartbeat_(
           "agent-" + options_.name, model.identity(), services::Heartbeat::Liveness::kWatched),
       gate_("agent-" + options_.name, model.identity()),
+      fallback_alone_(model.fallback_policy().executed_without_arbiter()),
       arbiters_(std::chrono::milliseconds(1000), std::chrono::milliseconds(750)) {
   transport_.subscribe(transport::Topic::kSensing);
   transport_.subscribe(transport::Topic::kCommand);
@@ -70,9 +71,9 @@ void AgentNode::poll(Clock::time_point now) {
     events_.error(
         "two arbiters are alive (incarnations " + list +
         "): their commands cannot be told apart; " +
-        (model_.fallback()
+        (fallback_alone_
              ? "this agent executes its part of the fallback (joint action " +
-                   std::to_string(*model_.fallback()) + ") from now on"
+                   std::to_string(*fallback_alone_) + ") from now on"
              : std::string("the model has no fallback: this agent executes nothing from now on")));
   }
   if (const auto refused = gate_.news()) events_.error(*refused + ": exiting");
@@ -174,10 +175,10 @@ void AgentNode::execute_open_command(Clock::time_point now) {
     if (!pending_.count(open)) return;
     refused_commands_ += pending_.size();
     pending_.clear();
-    if ((last_actuated_ && open <= *last_actuated_) || !model_.fallback()) return;
+    if ((last_actuated_ && open <= *last_actuated_) || !fallback_alone_) return;
     last_actuated_ = open;
     progressed(now);
-    actuate(open, *model_.fallback());
+    actuate(open, *fallback_alone_);
     return;
   }
   const auto it = pending_.find(open);

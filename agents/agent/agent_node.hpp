@@ -83,6 +83,8 @@ class AgentNode final : public services::Node {
   services::MissionGate gate_;
   std::optional<std::uint32_t> resent_step_;  // a step whose sensing arrived a second time
   std::optional<std::uint32_t> waiting_logged_;
+  // what this agent executes once two arbiters are heard
+  std::optional<std::size_t> fallback_alone_;
   services::IncarnationWatch arbiters_;  // the arbiters' heartbeats
   bool arbiter_clash_ = false;           // two live arbiters were heard (latched)
 };

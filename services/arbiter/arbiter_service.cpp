@@ -84,7 +84,7 @@ void ArbiterService::resume_from(const DecisionLogState& state) {
     summary_.fallbacks += c.fallback ? 1 : 0;
     if (d.belief_digest) used_digest_[c.step] = *d.belief_digest;
     // Fail closed stays latched across a restart.
-    if (c.fallback && d.cause && latches(*d.cause) && !latched_)
+    if (c.fallback && d.cause && FallbackPolicy::latches(*d.cause) && !latched_)
       latched_ = Latch{*d.cause, c.reason};
     record_decision(c);
   }
@@ -262,7 +262,8 @@ void ArbiterService::write_header() {
   start.seed = options_.seed;
   start.algorithm = to_string(model_.algorithm());
   start.lookahead = to_string(model_.lookahead());
-  if (model_.fallback()) start.fallback = static_cast<std::uint32_t>(*model_.fallback());
+  if (const auto declared = model_.fallback_policy().declared())
+    start.fallback = static_cast<std::uint32_t>(*declared);
   start.step_timeout_ms = static_cast<std::uint64_t>(options_.step_timeout.count());
   start.robots = model_.agent_names();
   (void)log_.write(start);  // a log that cannot take it refuses the first decision
@@ -578,8 +579,7 @@ void ArbiterService::decide_step(StepInputs& in, const sim::BeliefState& b) {
 void ArbiterService::command_fallback(StepInputs& in,
                                       FallbackCause cause,
                                       const std::string& reason) {
-  const std::size_t fallback =
-      model_.fallback().value_or(0);  // none declared: joint action 0 (the grid: all stay)
+  const std::size_t fallback = model_.fallback_policy().commanded();
   transport::CommandMsg c;
   c.step = step_;
   c.mission = model_.identity();

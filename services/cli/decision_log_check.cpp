@@ -59,7 +59,7 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log,
     const std::uint64_t command = d->command;
     const std::string at = where(decision_log, n) + " (step " + std::to_string(step) + ")";
     const bool checked = d->feasible.has_value();
-    if (!checked && !(d->fallback && !d->reason.empty()))
+    if (!checked && !FallbackPolicy::explains(d->fallback, d->reason))
       a.problems.push_back(at + ": command " + std::to_string(command) +
                            " with neither a check nor a fallback reason");
     else

@@ -396,22 +396,6 @@ std::optional<FallbackCause> fallback_cause_from_string(std::string_view text) {
   return std::nullopt;
 }
 
-bool latches(FallbackCause cause) {
-  switch (cause) {
-    case FallbackCause::kLate:
-    case FallbackCause::kLost:
-      return false;  // both end when the input or the agent is back
-    // One belief that does not fit the model costs its step only, live or resumed alike.
-    case FallbackCause::kBeliefMismatch:
-      return false;
-    case FallbackCause::kInconsistent:
-    case FallbackCause::kAgentClash:
-    case FallbackCause::kArbiterClash:
-      return true;
-  }
-  return true;
-}
-
 DecisionLogError::DecisionLogError(std::string place, std::string detail)
     : std::invalid_argument(place + ": error: " + detail),
       place_(std::move(place)),

@@ -15,23 +15,14 @@
 #include <variant>
 #include <vector>
 
+#include "beliefguard/synthesis/fallback_policy.hpp"
+
 namespace beliefguard::services {
 
-/// Why the arbiter commanded the fallback. The free-text reason beside it says the details.
-enum class FallbackCause {
-  kLate,            // an input of the step did not arrive before the deadline
-  kLost,            // an agent is lost
-  kInconsistent,    // replicas disagree on a belief (or on the one a command used)
-  kBeliefMismatch,  // the belief does not fit the model
-  kAgentClash,      // two live processes claim one agent
-  kArbiterClash,    // two arbiters are alive
-};
-/// "late", "lost", "inconsistent", "belief_mismatch", "agent_clash", "arbiter_clash".
+/// A fallback's cause (FallbackCause, fallback_policy.hpp) in the log: "late", "lost",
+/// "inconsistent", "belief_mismatch", "agent_clash", "arbiter_clash".
 std::string_view to_string(FallbackCause cause);
 std::optional<FallbackCause> fallback_cause_from_string(std::string_view text);
-/// A fallback of this cause fails closed: every later step of the mission gets the fallback, and a
-/// resumed arbiter restores that latch from the log.
-bool latches(FallbackCause cause);
 
 /// {"event":"start",…}: the first line, what the mission is.
 struct LogStart {

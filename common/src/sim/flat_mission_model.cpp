@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "beliefguard/belief/belief_filter.hpp"
+#include "beliefguard/synthesis/fallback_policy.hpp"
 
 namespace beliefguard::sim {
 namespace {
@@ -57,10 +58,7 @@ FlatMissionModel::FlatMissionModel(Mpomdp model,
       settings_(std::move(settings)),
       steps_(steps) {
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
-  if (settings_.fallback && *settings_.fallback >= model_.num_joint_actions())
-    throw std::invalid_argument("fallback joint action " + std::to_string(*settings_.fallback) +
-                                " out of range (" + std::to_string(model_.num_joint_actions()) +
-                                " joint actions)");
+  (void)FallbackPolicy(settings_.fallback, model_.num_joint_actions());  // throws out of range
   if (steps_ == 0) throw std::invalid_argument("a flat mission needs at least 1 step");
   for (std::size_t i = 0; i < model_.num_agents(); ++i)
     names_.push_back(model_.agents[i].name.empty() ? std::to_string(i) : model_.agents[i].name);

@@ -6,6 +6,7 @@
 
 #include "beliefguard/sim/grid_step.hpp"
 #include "beliefguard/sim/grid_truth.hpp"
+#include "beliefguard/synthesis/fallback_policy.hpp"
 
 namespace beliefguard::sim {
 namespace {
@@ -84,10 +85,7 @@ GridMissionModel::GridMissionModel(grid::GridParams params,
       algorithm_(algorithm),
       planner_(model_, settings_.planner) {
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
-  if (settings_.fallback && *settings_.fallback >= model_.joint_actions().size())
-    throw std::invalid_argument("fallback joint action " + std::to_string(*settings_.fallback) +
-                                " out of range (" + std::to_string(model_.joint_actions().size()) +
-                                " joint actions)");
+  (void)FallbackPolicy(settings_.fallback, model_.joint_actions().size());  // throws out of range
   if (algorithm_ == Algorithm::kGreedy && model_.params().carriers().size() > 1)
     throw std::invalid_argument(
         "algorithm greedy needs one carrier (Algorithm 1 judges one barrier); this scenario has " +

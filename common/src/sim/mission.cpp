@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "beliefguard/synthesis/fallback_policy.hpp"
+
 namespace beliefguard::sim {
 namespace {
 
@@ -74,11 +76,7 @@ GridMission::GridMission(const grid::GridModel& model,
       planner_(model, settings.planner),
       truth_(model, seed) {
   (void)LinearClassK(settings.alpha0);  // throws std::invalid_argument outside (0, 1)
-  const std::size_t num_actions = model.joint_actions().size();
-  if (settings.fallback && *settings.fallback >= num_actions)
-    throw std::invalid_argument("run_mission: fallback action " +
-                                std::to_string(*settings.fallback) + " out of range (" +
-                                std::to_string(num_actions) + " joint actions)");
+  (void)FallbackPolicy(settings.fallback, model.joint_actions().size());  // throws out of range
   result_.world = truth_.world();
   result_.trajectory.push_back(truth_.positions());
   // b_0: the first observation, taken where the robots start; `stay` (joint action 0) predicts

@@ -10,21 +10,12 @@
 #include <limits>
 #include <stdexcept>
 
+#include "beliefguard/synthesis/fallback_policy.hpp"
+
 namespace beliefguard {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// x ties with the best value when within kTieTolerance·max(1, |best|) (docs/design.md §1).
-bool ties_with(double x, double best) {
-  return std::abs(x - best) <= kTieTolerance * std::max(1.0, std::abs(best));
-}
-
-// A candidate that cannot be judged (nullopt) or whose margin is NaN (a broken model) ranks
-// below every real margin: the infeasible rule must never prefer it.
-double margin_rank(const std::optional<double>& margin) {
-  return margin.has_value() && !std::isnan(*margin) ? *margin : -kInf;
-}
 
 std::string format(double x) {
   char buffer[32];
@@ -64,6 +55,19 @@ std::string tie_note(std::size_t ties, const char* rule) {
   if (ties == 0) return {};
   return " (tied with " + std::to_string(ties) + " other" + (ties == 1 ? "" : "s") + "; " + rule +
          ")";
+}
+
+// The words for the policy's choice when nothing is admissible; `why` says what was judged.
+std::string infeasible_reason(const InfeasibleChoice& choice, const std::string& why) {
+  switch (choice.rule) {
+    case InfeasibleChoice::Rule::kDeclared:
+      return "infeasible: fallback" + why;
+    case InfeasibleChoice::Rule::kLargestMargin:
+      return "infeasible: largest margin " + format(choice.margin) + why;
+    case InfeasibleChoice::Rule::kNoneJudged:
+      break;
+  }
+  return "infeasible: no candidate could be judged; lowest index" + why;
 }
 
 }  // namespace
@@ -120,9 +124,7 @@ DecisionReport decide(const DecisionOracle& oracle,
   if (nominal && *nominal >= n)
     throw std::invalid_argument("decide: nominal action " + std::to_string(*nominal) +
                                 " out of range (" + std::to_string(n) + " joint actions)");
-  if (options.fallback && *options.fallback >= n)
-    throw std::invalid_argument("decide: fallback action " + std::to_string(*options.fallback) +
-                                " out of range (" + std::to_string(n) + " joint actions)");
+  const FallbackPolicy fallback(options.fallback, n);  // throws std::invalid_argument out of range
   const double sign = oracle.utility_sign();
   assert(sign == 1.0 || sign == -1.0);
 
@@ -225,27 +227,12 @@ DecisionReport decide(const DecisionOracle& oracle,
     assert(!report.feasible);
     const std::string why =
         " (no admissible action among " + std::to_string(n) + nominal_note + ")";
-    if (options.fallback) {
-      report.action = *options.fallback;
-      report.reason = "infeasible: fallback" + why;
-    } else {
-      double best = -kInf;
-      for (const CandidateReport& c : report.candidates)
-        best = std::max(best, margin_rank(c.margin));
-      std::size_t chosen = 0;
-      for (std::size_t a = 0; a < n; ++a) {
-        const double rank = margin_rank(report.candidates[a].margin);
-        // −∞ == −∞ ties too (every candidate unjudgeable): the lowest index then.
-        if (rank == best || (std::isfinite(best) && ties_with(rank, best))) {
-          chosen = a;
-          break;
-        }
-      }
-      report.action = chosen;
-      report.reason = std::isfinite(best)
-                          ? "infeasible: largest margin " + format(best) + why
-                          : "infeasible: no candidate could be judged; lowest index" + why;
-    }
+    std::vector<std::optional<double>> margins;
+    margins.reserve(n);
+    for (const CandidateReport& c : report.candidates) margins.push_back(c.margin);
+    const InfeasibleChoice choice = fallback.when_infeasible(margins);
+    report.action = choice.action;
+    report.reason = infeasible_reason(choice, why);
   }
   report.filtered = nominal.has_value() && report.action != *nominal;
   return report;

@@ -198,12 +198,14 @@ TEST(DecisionLogFormat, TheCauseHasItsTextAndSaysWhetherItLatches) {
         FallbackCause::kBeliefMismatch, FallbackCause::kAgentClash, FallbackCause::kArbiterClash})
     EXPECT_EQ(fallback_cause_from_string(to_string(c)), c);
   EXPECT_FALSE(fallback_cause_from_string("inconsistent: replicas disagree"));
-  EXPECT_FALSE(latches(FallbackCause::kLate));
-  EXPECT_FALSE(latches(FallbackCause::kLost));
-  EXPECT_FALSE(latches(FallbackCause::kBeliefMismatch));  // as the live arbiter: that step only
-  EXPECT_TRUE(latches(FallbackCause::kInconsistent));
-  EXPECT_TRUE(latches(FallbackCause::kAgentClash));
-  EXPECT_TRUE(latches(FallbackCause::kArbiterClash));
+  // The rule itself is the fallback policy's (fallback_policy.hpp).
+  EXPECT_FALSE(FallbackPolicy::latches(FallbackCause::kLate));
+  EXPECT_FALSE(FallbackPolicy::latches(FallbackCause::kLost));
+  // as the live arbiter: that step only
+  EXPECT_FALSE(FallbackPolicy::latches(FallbackCause::kBeliefMismatch));
+  EXPECT_TRUE(FallbackPolicy::latches(FallbackCause::kInconsistent));
+  EXPECT_TRUE(FallbackPolicy::latches(FallbackCause::kAgentClash));
+  EXPECT_TRUE(FallbackPolicy::latches(FallbackCause::kArbiterClash));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "beliefguard/grid/grid_model.hpp"
 #include "beliefguard/sim/outcome.hpp"
+#include "beliefguard/synthesis/fallback_policy.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 
 namespace beliefguard::sim {
@@ -117,6 +118,9 @@ class MissionModel {
   virtual Algorithm algorithm() const = 0;
   virtual Lookahead lookahead() const = 0;
   virtual std::optional<std::size_t> fallback() const = 0;
+  /// The fallback's rules over the declared fallback: what the arbiter commands, what an agent
+  /// executes alone.
+  FallbackPolicy fallback_policy() const { return FallbackPolicy(fallback(), num_joint_actions()); }
   /// Steps after which a mission that reached no outcome ends: the grid's step limit (timeout),
   /// a flat model's --steps N (completed).
   virtual std::size_t step_limit() const = 0;

@@ -3,6 +3,8 @@
 // They see the world only through DecisionOracle, so flat models and the factored grid share them.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -46,7 +48,8 @@ class DecisionOracle {
 struct DecisionOptions {
   Algorithm algorithm = Algorithm::kGreedy;
   double alpha0 = 0.3;
-  /// Returned (with feasible = false) when no action is admissible; otherwise the largest margin.
+  /// The declared fallback; FallbackPolicy::when_infeasible says what is returned (with feasible =
+  /// false) when no action is admissible.
   std::optional<std::size_t> fallback;
 };
 
@@ -88,5 +91,9 @@ DecisionReport decide(const DecisionOracle& oracle,
 
 /// Values within kTieTolerance·max(1, |best|) of each other are ties.
 inline constexpr double kTieTolerance = 1e-12;
+/// x ties with the best value (docs/design.md §1).
+inline bool ties_with(double x, double best) {
+  return std::abs(x - best) <= kTieTolerance * std::max(1.0, std::abs(best));
+}
 
 }  // namespace beliefguard
