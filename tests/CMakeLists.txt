@@ -95,6 +95,11 @@ beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.
 beliefguard_test(decision_log_format_test
   SOURCES ${unit}/services/decision_log_format_test.cpp
   LIBS beliefguard_service_common)
+# The arbiter's parts, each alone (services/arbiter).
+beliefguard_test(arbiter_parts_test
+  SOURCES ${unit}/services/step_inputs_test.cpp ${unit}/services/agent_liveness_test.cpp
+    ${unit}/services/belief_safety_count_test.cpp ${unit}/services/decision_journal_test.cpp
+  LIBS beliefguard_arbiter_service beliefguard_config)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
     ${unit}/services/control_plane_test.cpp

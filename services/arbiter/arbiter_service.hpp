@@ -1,25 +1,27 @@
 // The safety arbiter: for each step, the belief b^t and a proposal in, the mission's algorithm
 // (Algorithm 1, 2 or 3) through its model, the command with its report out, one decision-log line
 // per step. It never guesses: a late, missing or inconsistent input gets the fallback, with the
-// reason.
+// reason. The step loop lives here; the inputs, the agents' liveness, the belief-safety count and
+// the journal are parts of their own.
 #pragma once
 
 #include <cstdint>
-#include <map>
+#include <memory>
 #include <optional>
 #include <ostream>
-#include <set>
 #include <string>
 #include <vector>
 
-#include "beliefguard/sim/belief_safety_audit.hpp"
+#include "agent_liveness.hpp"
+#include "belief_safety_count.hpp"
 #include "beliefguard/sim/mission_model.hpp"
-#include "beliefguard/synthesis/synthesis.hpp"
+#include "beliefguard/synthesis/fallback_policy.hpp"
 #include "beliefguard/transport/transport.hpp"
+#include "decision_journal.hpp"
 #include "decision_log.hpp"
-#include "decision_log_format.hpp"
 #include "node.hpp"
 #include "status.hpp"
+#include "step_inputs.hpp"
 
 namespace beliefguard::services {
 
@@ -34,22 +36,6 @@ struct ArbiterOptions {
   /// Keep every step's commanded and proposed joint action for commanded()/proposed() (tests): that
   /// grows with the steps, so the process leaves it off (the decision log holds them all).
   bool keep_history = false;
-};
-
-/// What the arbiter did over the mission (the end line of the decision log carries it too).
-struct ArbiterSummary {
-  std::string outcome;  // the world's, "" until it ended
-  std::uint32_t steps = 0;
-  std::uint64_t decisions = 0;
-  std::uint64_t interventions = 0;  // commanded != proposed (a fallback without proposal counts)
-  std::uint64_t constraint_violations =
-      0;  // commanded inadmissible although some action was admissible
-  std::uint64_t belief_safety_violations = 0;
-  std::uint64_t fallbacks = 0;
-  std::uint64_t dropped_proposals =
-      0;                            // out of range, a different second one, or for a decided step
-  std::uint64_t agents_lost = 0;    // times an agent was declared lost
-  std::uint64_t agent_clashes = 0;  // times two live processes claimed one agent
 };
 
 class ArbiterService final : public Node {
@@ -77,87 +63,57 @@ class ArbiterService final : public Node {
   const std::vector<std::uint32_t>& commanded() const { return commanded_; }
   const std::vector<std::int32_t>& proposed() const { return proposed_; }
   /// Robots whose agent is lost now.
-  std::vector<std::string> lost_agents() const;
+  std::vector<std::string> lost_agents() const { return liveness_.lost(); }
 
  private:
-  struct StepInputs {
-    std::optional<transport::BeliefMsg> belief;      // the first that arrived
-    std::map<std::uint32_t, std::uint64_t> digests;  // replica → digest (beliefs and status)
-    std::optional<transport::ProposalMsg> proposal;
-    std::vector<std::optional<sim::LocalObservation>> observations;  // paper lookahead only
-    std::optional<Clock::time_point> opened;  // when the world opened the step
-  };
-
+  void resume_from(const DecisionLogState& state);
   void take_inputs(Clock::time_point now);
+  void take_heartbeats(Clock::time_point now);
+  void take_clock(Clock::time_point now);
+  void take_status();
+  void take_proposals();
+  void warn_dropped(const transport::ProposalMsg& p, ProposalFate fate);
+  void take_observations();
   void note_digest(std::uint32_t step, std::uint32_t replica, std::uint64_t digest);
   void on_belief(const transport::BeliefMsg& m);
-  bool try_decide(Clock::time_point now);
-  void decide_step(StepInputs& in, const sim::BeliefState& b);
-  void command_fallback(StepInputs& in, FallbackCause cause, const std::string& reason);
-  void record_decision(const transport::CommandMsg& c);
-  void forget_old_steps();
-  void finish();
-  void write_header();
-  void resume_from(const DecisionLogState& state);
-  /// Writes one line and flushes; throws when the log cannot take it (the command then stays
-  /// unpublished).
-  void write_line(const DecisionLogRecord& line);
-  void note_alive(std::size_t robot, const std::string& incarnation, Clock::time_point now);
   void check_agents(Clock::time_point now);
-  void check_clashes(Clock::time_point now);
-  void mark_back(std::size_t robot, const std::string& evidence, Clock::time_point now);
-  void add_safety_fields(LogDecision& line) const;
+  void report(const std::vector<LivenessNews>& news);
+  void latch(LatchedFallback fallback);
 
-  struct AgentLife {
-    // none before the mission started and it was heard from
-    std::optional<Clock::time_point> last_seen;
-    std::string incarnation;
-    bool lost = false;
-    std::uint32_t lost_at = 0;       // the step awaited when it was declared lost
-    std::vector<std::string> clash;  // the incarnations heard while two or more live ones claim it
-  };
+  bool try_decide(Clock::time_point now);
+  /// "replica A DIGEST, replica B DIGEST" for the first two that differ on the step's belief.
+  std::optional<std::string> disagreeing_digests(const StepInput& in) const;
+  std::string fallback_reason(FallbackCause cause, const StepInput& in) const;
+  void decide_step(StepInput& in, std::unique_ptr<sim::BeliefState> b);
+  void command_fallback(StepInput& in, FallbackCause cause, const std::string& reason);
+  void close_step(const transport::CommandMsg& c, std::optional<std::uint64_t> used_digest);
+  void finish_when_over(Clock::time_point now);
+  void finish();
 
   const sim::MissionModel& model_;
   ArbiterOptions options_;
   transport::Transport& transport_;
-  DecisionLogWriter log_;
+  const FallbackPolicy fallback_;
   bool paper_ = false;
-  std::uint32_t step_ = 0;  // the step to decide
-  std::map<std::uint32_t, StepInputs> inputs_;
-  std::map<std::uint32_t, std::uint64_t> used_digest_;  // decided step → digest of the belief used
-  std::unique_ptr<sim::BeliefState> previous_belief_;   // b^{t−1} (paper lookahead)
+  Heartbeat heartbeat_;  // agents tell one arbiter from two by it
+  MissionGate gate_;
+  DecisionJournal journal_;
+  StepInputs inputs_;
+  AgentLiveness liveness_;
+  BeliefSafetyCount safety_;
+  std::uint32_t step_ = 0;                             // the step to decide
+  std::unique_ptr<sim::BeliefState> previous_belief_;  // b^{t−1} (paper lookahead)
   std::optional<std::uint32_t> previous_step_;
-  struct Latch {
-    FallbackCause cause;
-    std::string reason;
-  };
-  std::optional<Latch> latched_;  // every later step gets the fallback (fail closed)
-  sim::BeliefSafetyAudit audit_;
-  std::map<std::uint32_t, bool> judged_;  // belief steps counted for belief safety
-  ClockState clock_;                      // the world's clock: started, and the end
+  std::optional<std::uint32_t>
+      resume_previous_;                     // resumed (paper): the step whose belief is b^{t−1}
+  std::optional<LatchedFallback> latched_;  // every later step gets the fallback (fail closed)
+  ClockState clock_;                        // the world's clock: started, and the end
   std::optional<Clock::time_point> end_seen_;
   bool finished_ = false;
   ArbiterSummary summary_;
-  std::vector<std::uint32_t> commanded_;  // keep_history only
-  std::vector<std::int32_t> proposed_;    // keep_history only
-  std::map<std::uint32_t, std::uint32_t>
-      recent_proposals_;           // decided step → its proposal (repeats dropped)
-  std::vector<AgentLife> agents_;  // per robot
-  IncarnationWatch incarnations_;  // the agents' heartbeats: a restart, or two processes?
-  Clock::time_point activity_ = Clock::now();  // the last step opened or decided
-  std::int32_t last_alive_ = -2;
-  std::int32_t peak_alive_ = -1;                  // most live belief-topic writers seen at once
+  std::vector<std::uint32_t> commanded_;          // keep_history only
+  std::vector<std::int32_t> proposed_;            // keep_history only
   std::vector<transport::CommandMsg> republish_;  // resumed: the logged commands, sent once
-  // resumed (paper): the step whose belief is b^{t−1}
-  std::optional<std::uint32_t> resume_previous_;
-  bool resumed_ = false;
-  std::set<std::uint32_t> digest_seen_;  // undecided steps some replica reported a belief of
-  std::optional<Clock::time_point>
-      first_started_;                            // when this arbiter first saw the mission running
-  std::optional<std::uint32_t> judged_through_;  // resumed: beliefs up to here were counted already
-  Heartbeat heartbeat_;                          // agents tell one arbiter from two by it
-  MissionGate gate_;
-  bool arbiter_clash_ = false;  // another live arbiter was heard (latched)
 };
 
 }  // namespace beliefguard::services

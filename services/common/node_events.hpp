@@ -21,6 +21,7 @@ class EventQueue {
   void info(std::string text) { events_.push_back({EventLevel::kInfo, std::move(text)}); }
   void warn(std::string text) { events_.push_back({EventLevel::kWarn, std::move(text)}); }
   void error(std::string text) { events_.push_back({EventLevel::kError, std::move(text)}); }
+  void push(NodeEvent event) { events_.push_back(std::move(event)); }
   std::vector<NodeEvent> take() { return std::exchange(events_, {}); }
 
  private:
