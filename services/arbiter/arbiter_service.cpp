@@ -108,10 +108,10 @@ void ArbiterService::poll(Clock::time_point now) {
 void ArbiterService::take_inputs(Clock::time_point now) {
   take_heartbeats(now);
   take_clock(now);
-  take<transport::StatusMsg>();
+  take_status();
   for (const transport::BeliefMsg& m : transport_.take<transport::BeliefMsg>()) on_belief(m);
-  take<transport::ProposalMsg>();
-  if (paper_) take<transport::ObservationMsg>();
+  take_proposals();
+  if (paper_) take_observations();
 }
 
 void ArbiterService::take_heartbeats(Clock::time_point now) {
@@ -139,7 +139,7 @@ void ArbiterService::take_clock(Clock::time_point now) {
   }
 }
 
-void ArbiterService::take<transport::StatusMsg>() {
+void ArbiterService::take_status() {
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
     const auto fields = parse_status(s.data);
     if (!fields || !gate_.admit(*fields) || status_text(*fields, "event") != "belief") continue;
@@ -158,7 +158,7 @@ void ArbiterService::take<transport::StatusMsg>() {
   }
 }
 
-void ArbiterService::take<transport::ProposalMsg>() {
+void ArbiterService::take_proposals() {
   for (const transport::ProposalMsg& p : transport_.take<transport::ProposalMsg>()) {
     const ProposalFate fate = inputs_.add_proposal(p, step_, model_.num_joint_actions());
     if (!is_dropped(fate)) continue;
@@ -180,7 +180,7 @@ void ArbiterService::warn_dropped(const transport::ProposalMsg& p, ProposalFate 
                  ") stands");
 }
 
-void ArbiterService::take<transport::ObservationMsg>() {
+void ArbiterService::take_observations() {
   for (const transport::ObservationMsg& m : transport_.take<transport::ObservationMsg>()) {
     if (m.step < step_) continue;
     std::optional<sim::LocalObservation> z = local_observation(model_, m, nullptr);

@@ -70,10 +70,10 @@ class ArbiterService final : public Node {
   void take_inputs(Clock::time_point now);
   void take_heartbeats(Clock::time_point now);
   void take_clock(Clock::time_point now);
-  void take<transport::StatusMsg>();
-  void take<transport::ProposalMsg>();
+  void take_status();
+  void take_proposals();
   void warn_dropped(const transport::ProposalMsg& p, ProposalFate fate);
-  void take<transport::ObservationMsg>();
+  void take_observations();
   void note_digest(std::uint32_t step, std::uint32_t replica, std::uint64_t digest);
   void on_belief(const transport::BeliefMsg& m);
   void check_agents(Clock::time_point now);
