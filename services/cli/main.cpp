@@ -4,9 +4,12 @@
 #include <arpa/inet.h>
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "commands.hpp"
 #include "decision_log_check.hpp"
@@ -17,6 +20,13 @@
 
 namespace {
 namespace services = beliefguard::services;
+using namespace beliefguard::cli;
+
+// A subcommand and what it runs once its options are parsed (they live as long as the action).
+struct Subcommand {
+  CLI::App* app;
+  std::function<int()> run;
+};
 
 // What `--dds` of run and soak takes, with what "mixed" puts where.
 std::string deployments_help() {
@@ -25,31 +35,33 @@ std::string deployments_help() {
     help += " (mixed: agents on " + mixed->agents + ", the rest on " + mixed->services + ")";
   return help;
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  using namespace beliefguard::cli;
-  CLI::App app{
-      "beliefguard: safe joint actions for multi-robot POMDPs via discrete-time barrier functions"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("beliefguard 0.1.0"));
-
-  CheckModelOptions check;
+Subcommand add_check_model(CLI::App& app) {
+  auto options = std::make_shared<CheckModelOptions>();
+  CheckModelOptions& check = *options;
   CLI::App* check_cmd =
       app.add_subcommand("check-model", "Load a .pomdp or .dpomdp file and summarise it");
   check_cmd->add_option("FILE", check.file, "model file (.pomdp, .POMDP, .dpomdp)")->required();
   check_cmd->add_flag("--json", check.json, "one JSON object instead of text");
+  return {check_cmd, [options] { return run_check_model(*options, std::cout, std::cerr); }};
+}
 
-  FilterOptions filter;
+Subcommand add_filter(CLI::App& app) {
+  auto options = std::make_shared<FilterOptions>();
+  FilterOptions& filter = *options;
   CLI::App* filter_cmd = app.add_subcommand("filter",
                                             "Run the joint-belief filter (eq. 1) over a trace of "
                                             "'ACTION OBSERVATION' lines; JSON lines out");
   filter_cmd->add_option("FILE", filter.file, "model file")->required();
   filter_cmd->add_option("--trace", filter.trace, "trace file (default: standard input)");
+  return {filter_cmd, [options] { return run_filter(*options, std::cin, std::cout, std::cerr); }};
+}
 
-  ShieldOptions shield;
-  std::string format = "json";
-  std::size_t closed_loop = 0;
+Subcommand add_shield(CLI::App& app) {
+  auto options = std::make_shared<ShieldOptions>();
+  ShieldOptions& shield = *options;
+  auto format = std::make_shared<std::string>("json");
+  auto closed_loop = std::make_shared<std::size_t>(0);
   CLI::App* shield_cmd =
       app.add_subcommand("shield",
                          "Decide a safe joint action at every step of a trace ('EXECUTED "
@@ -63,18 +75,26 @@ int main(int argc, char** argv) {
                          "predicted | worst_case | paper (overrides the spec)");
   CLI::Option* trace_opt =
       shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)");
-  shield_cmd->add_option("--format", format, "json (one line per decision) | table (for people)")
+  shield_cmd->add_option("--format", *format, "json (one line per decision) | table (for people)")
       ->check(CLI::IsMember({"json", "table"}));
   CLI::Option* loop_opt = shield_cmd->add_option(
-      "--closed-loop", closed_loop,
+      "--closed-loop", *closed_loop,
       "instead of a trace: simulate N steps, drawing the true state and observations from the "
       "model; "
       "the nominal is the myopic reward-maximising action, executed unchecked in a comparison run");
   loop_opt->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))->excludes(trace_opt);
   shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")
       ->needs(loop_opt);
+  return {shield_cmd, [options, format, closed_loop, loop_opt] {
+            options->format = *format == "table" ? OutputFormat::kTable : OutputFormat::kJson;
+            if (*loop_opt) options->closed_loop_steps = *closed_loop;
+            return run_shield(*options, std::cin, std::cout, std::cerr);
+          }};
+}
 
-  EvaluateOptions evaluate;
+Subcommand add_evaluate(CLI::App& app) {
+  auto options = std::make_shared<EvaluateOptions>();
+  EvaluateOptions& evaluate = *options;
   evaluate.jobs = std::max(1u, std::thread::hardware_concurrency());
   CLI::App* evaluate_cmd = app.add_subcommand(
       "evaluate",
@@ -98,8 +118,12 @@ int main(int argc, char** argv) {
   evaluate_cmd->add_option("--policies", evaluate.policies,
                            "comma-separated subset of nominal,filter,synthesize");
   evaluate_cmd->add_flag("!--no-progress", evaluate.progress, "no progress bar on stderr");
+  return {evaluate_cmd, [options] { return run_evaluate(*options, std::cout, std::cerr); }};
+}
 
-  SimulateOptions simulate;
+Subcommand add_simulate(CLI::App& app) {
+  auto options = std::make_shared<SimulateOptions>();
+  SimulateOptions& simulate = *options;
   CLI::App* simulate_cmd =
       app.add_subcommand("simulate",
                          "One closed-loop mission of the grid case study: true world, sensing, "
@@ -122,8 +146,12 @@ int main(int argc, char** argv) {
       ->add_option("--step-limit", simulate.step_limit,
                    "steps before timeout (overrides the scenario)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  return {simulate_cmd, [options] { return run_simulate(*options, std::cout, std::cerr); }};
+}
 
-  RunOptions run;
+Subcommand add_run(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  RunOptions& run = *options;
   CLI::App* run_cmd = app.add_subcommand(
       "run",
       "The distributed mission: world, agents, belief replicas, planner and arbiter as separate "
@@ -155,7 +183,7 @@ int main(int argc, char** argv) {
                     "a final JSON line with the outcome and every process's exit");
   run_cmd
       ->add_option_function<std::string>(
-          "--world", [&run](const std::string& w) { run.world_external = w == "external"; },
+          "--world", [options](const std::string& w) { options->world_external = w == "external"; },
           "sim (default): the simulated world; external: the robots keep the truth and sense, the "
           "world process keeps the step clock only (a --model mission, idl/beliefguard/AGENT.md)")
       ->check(CLI::IsMember({"sim", "external"}));
@@ -196,8 +224,12 @@ int main(int argc, char** argv) {
             return std::string();
           },
           "A,B,…"));
+  return {run_cmd, [options] { return run_run(*options, std::cout, std::cerr); }};
+}
 
-  CheckLogOptions check_log;
+Subcommand add_check_log(CLI::App& app) {
+  auto options = std::make_shared<CheckLogOptions>();
+  CheckLogOptions& check_log = *options;
   CLI::App* check_log_cmd =
       app.add_subcommand("check-log",
                          "Audit a mission's decision log: every step decided once, every command "
@@ -212,8 +244,12 @@ int main(int argc, char** argv) {
       "the world's executed log (default: executed.txt beside the decision log)");
   check_log_cmd->add_flag("--json", check_log.json,
                           "one JSON object with the figures and every problem");
+  return {check_log_cmd, [options] { return run_check_log(*options, std::cout, std::cerr); }};
+}
 
-  WatchOptions watch;
+Subcommand add_watch(CLI::App& app) {
+  auto options = std::make_shared<WatchOptions>();
+  WatchOptions& watch = *options;
   CLI::App* watch_cmd = app.add_subcommand("watch",
                                            "Follow the belief replicas' digests on the status "
                                            "topic (a read-only DDS participant) and report any "
@@ -229,14 +265,18 @@ int main(int argc, char** argv) {
       ->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
       ->check(CLI::Range(1u, 86400u));
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
+  return {watch_cmd, [options] { return run_watch(*options, std::cout, std::cerr); }};
+}
 
-  RunOptions soak;
+Subcommand add_soak(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  RunOptions& soak = *options;
+  auto minutes = std::make_shared<std::uint32_t>(10);
   soak.soak = true;
-  soak.seed =
-      4;  // with the soak scenario: the filter holds the robots back for the whole step limit
+  // With the soak scenario, seed 4: the filter holds the robots back for the whole step limit.
+  soak.seed = 4;
   soak.random_faults = 12;
   soak.out_dir = "beliefguard-soak";
-  std::uint32_t soak_minutes = 10;
   CLI::App* soak_cmd = app.add_subcommand("soak",
                                           "A long distributed mission (default 10 000 steps or 10 "
                                           "minutes, whichever first) with random kill -9 / "
@@ -248,7 +288,7 @@ int main(int argc, char** argv) {
   soak_cmd->add_option("--fault-seed", soak.fault_seed, "seed of the fault plan (default 1)");
   soak_cmd->add_option("--faults", soak.random_faults, "kill/restart pairs (default 12)")
       ->check(CLI::Range(0u, 1000u));
-  soak_cmd->add_option("--minutes", soak_minutes, "time bound (default 10)")
+  soak_cmd->add_option("--minutes", *minutes, "time bound (default 10)")
       ->check(CLI::Range(1u, 1440u));
   soak_cmd->add_option("--dds", soak.dds, deployments_help())
       ->check(CLI::IsMember(services::deployment_names()));
@@ -266,6 +306,24 @@ int main(int argc, char** argv) {
                        "an extra fault before the random ones (as for run); repeatable");
   soak_cmd->add_flag("--json", soak.json,
                      "a final JSON line (as run's, with memory and fault figures)");
+  return {soak_cmd, [options, minutes] {
+            options->stop_after_s = *minutes * 60;
+            options->timeout_s = options->stop_after_s + 120;
+            return run_run(*options, std::cout, std::cerr);
+          }};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "beliefguard: safe joint actions for multi-robot POMDPs via discrete-time barrier functions"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("beliefguard 0.1.0"));
+  const std::vector<Subcommand> commands = {
+      add_check_model(app), add_filter(app),   add_shield(app),
+      add_evaluate(app),    add_simulate(app), add_run(app),
+      add_check_log(app),   add_watch(app),    add_soak(app)};
 
   try {
     app.parse(argc, argv);
@@ -281,23 +339,8 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*check_cmd) return run_check_model(check, std::cout, std::cerr);
-    if (*filter_cmd) return run_filter(filter, std::cin, std::cout, std::cerr);
-    if (*shield_cmd) {
-      shield.format = format == "table" ? OutputFormat::kTable : OutputFormat::kJson;
-      if (*loop_opt) shield.closed_loop_steps = closed_loop;
-      return run_shield(shield, std::cin, std::cout, std::cerr);
-    }
-    if (*evaluate_cmd) return run_evaluate(evaluate, std::cout, std::cerr);
-    if (*simulate_cmd) return run_simulate(simulate, std::cout, std::cerr);
-    if (*run_cmd) return run_run(run, std::cout, std::cerr);
-    if (*check_log_cmd) return run_check_log(check_log, std::cout, std::cerr);
-    if (*watch_cmd) return run_watch(watch, std::cout, std::cerr);
-    if (*soak_cmd) {
-      soak.stop_after_s = soak_minutes * 60;
-      soak.timeout_s = soak.stop_after_s + 120;
-      return run_run(soak, std::cout, std::cerr);
-    }
+    for (const Subcommand& c : commands)
+      if (*c.app) return c.run();
   } catch (const std::exception& e) {
     std::cerr << "beliefguard: internal error: " << e.what() << '\n';
     return kExitFailure;
