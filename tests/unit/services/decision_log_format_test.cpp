@@ -198,14 +198,7 @@ TEST(DecisionLogFormat, TheCauseHasItsTextAndSaysWhetherItLatches) {
         FallbackCause::kBeliefMismatch, FallbackCause::kAgentClash, FallbackCause::kArbiterClash})
     EXPECT_EQ(fallback_cause_from_string(to_string(c)), c);
   EXPECT_FALSE(fallback_cause_from_string("inconsistent: replicas disagree"));
-  // The rule itself is the fallback policy's (fallback_policy.hpp).
-  EXPECT_FALSE(FallbackPolicy::latches(FallbackCause::kLate));
-  EXPECT_FALSE(FallbackPolicy::latches(FallbackCause::kLost));
-  // as the live arbiter: that step only
-  EXPECT_FALSE(FallbackPolicy::latches(FallbackCause::kBeliefMismatch));
-  EXPECT_TRUE(FallbackPolicy::latches(FallbackCause::kInconsistent));
-  EXPECT_TRUE(FallbackPolicy::latches(FallbackCause::kAgentClash));
-  EXPECT_TRUE(FallbackPolicy::latches(FallbackCause::kArbiterClash));
+  // Which causes latch is the fallback policy's rule: FallbackPolicy.WhichCausesFailClosed.
 }
 
 }  // namespace
