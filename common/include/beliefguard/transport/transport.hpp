@@ -86,8 +86,7 @@ class Transport {
   /// Where this transport delivers what it receives (synchronised inside, so const callers such as
   /// counters() may reach it).
   virtual Inboxes& inboxes() const = 0;
-  /// For wrappers (a transport over another, in tests): the inner one's hooks.
-  static void write_to(Transport& t, MessageRef m) { t.write(m); }
+  /// For a transport over another (a test's fault-injecting wrapper): the inner one's inboxes.
   static Inboxes& inboxes_of(Transport& t) { return t.inboxes(); }
 };
 
