@@ -7,7 +7,9 @@
 #include <cassert>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <stdexcept>
+#include <vector>
 
 namespace beliefguard::grid {
 namespace {
@@ -49,6 +51,223 @@ double habitable_min(double h, double lo, double hi) {
   if (h >= 1.0) return 1.0;  // every feasible reading leaves a certain cell certain
   return h * lo / (h * lo + (1.0 - h) * hi);
 }
+
+/// The odds factors of a sensor's reading that favours "uninhabitable" most: min(acc, 1−acc) and
+/// max(acc, 1−acc). A robot without the sensor reads nothing: 1 and 1.
+struct WorstReading {
+  double lo = 1.0;
+  double hi = 1.0;
+};
+
+WorstReading worst_reading(const std::optional<HabitabilitySensor>& sensor) {
+  if (!sensor) return {};
+  return {std::min(sensor->accuracy, 1.0 - sensor->accuracy),
+          std::max(sensor->accuracy, 1.0 - sensor->accuracy)};
+}
+
+/// The cells carrier k may be in after one position reading, grouped by footprint: the cells
+/// consistent with the reading whose sample and habitability footprints agree, with the carrier's
+/// posterior weights over them (every cell of a class gives the same observation but for the
+/// habitability readings).
+struct CarrierClass {
+  std::vector<Cell> cells;  // at most 9 (the reading and its neighbours)
+  std::vector<double> w;    // normalised
+  Mask own = 0;             // the cells the carrier's own habitability sensor reads
+  bool uncertain = false;   // some cell's habitability is neither 0 nor 1
+  double base = 0.0;        // Σ w·hab: the value when no reading changes it
+};
+
+/// Carrier k's worst case under the `worst_case` lookahead: every joint observation with positive
+/// likelihood is a choice of the carrier's (reading, footprint class), a landing cell in the
+/// predicted support of each other habitability-sensing robot, and the habitability readings,
+/// independent per cell. The other parts of z (other position readings, sample detections) do not
+/// enter h_k and always have some positive-likelihood value. For fixed footprints the minimum
+/// separates per cell: each covering sensor reads the value that lowers the posterior most.
+class WorstCase {
+ public:
+  WorstCase(const GridModel& model, const GridBelief& belief, std::size_t carrier)
+      : model_(model),
+        map_(model.map()),
+        belief_(belief),
+        carrier_(carrier),
+        own_reading_(worst_reading(model.params().robots[carrier].habitability_sensor)) {
+    Eigen::VectorXd predicted;
+    for (std::size_t i = 0; i < model_.num_robots(); ++i) {
+      const auto& sensor = model_.params().robots[i].habitability_sensor;
+      if (i == carrier || !sensor) continue;
+      sensing_.push_back(i);
+      reading_.push_back(worst_reading(sensor));
+      auto& landing = landing_.emplace_back();
+      for (std::size_t m = 0; m < kNumMoves; ++m) {
+        model_.predict_position(i, belief_.position[i], static_cast<Move>(m), predicted);
+        for (Cell c = 0; c < map_.num_cells(); ++c)
+          if (predicted[c] > 0.0) landing[m].push_back(c);
+      }
+    }
+    others_ = 1;
+    for (std::size_t j = 0; j < sensing_.size(); ++j) others_ *= kNumMoves;
+    masks_.resize(sensing_.size() * kNumMoves);
+    chosen_.resize(sensing_.size());
+    pick_.resize(sensing_.size());
+    seen_.assign(map_.num_cells(), 0);
+  }
+
+  /// The other habitability-sensing robots, ascending.
+  const std::vector<std::size_t>& sensing() const { return sensing_; }
+  /// Joint moves of the sensing robots (mixed radix, the first most significant).
+  std::size_t others() const { return others_; }
+
+  /// worst[o] for carrier move `move`: min over positive-likelihood z of Σ_x w(x)·hab_post(x),
+  /// o the sensing robots' moves; infinity where no z is feasible.
+  void minimise(Move move, std::vector<double>& worst) {
+    model_.predict_position(carrier_, belief_.position[carrier_], move, predicted_);
+    std::fill(worst.begin(), worst.end(), std::numeric_limits<double>::infinity());
+    for (const Cell r : possible_readings())
+      for (const CarrierClass& cls : classes(r)) lower(cls, worst);
+  }
+
+ private:
+  /// Position readings with positive predicted likelihood: a support cell or one of its
+  /// neighbours.
+  std::vector<Cell> possible_readings() {
+    std::vector<Cell> readings;
+    auto mark = [&](Cell r) {
+      if (!seen_[r]) {
+        seen_[r] = 1;
+        readings.push_back(r);
+      }
+    };
+    for (Cell x = 0; x < map_.num_cells(); ++x) {
+      if (!(predicted_[x] > 0.0)) continue;
+      mark(x);
+      for (const Cell nb : map_.neighbours(x)) mark(nb);
+    }
+    for (const Cell r : readings) seen_[r] = 0;
+    return readings;
+  }
+
+  std::vector<CarrierClass> classes(Cell r) const {
+    std::vector<Cell> candidates;
+    auto consider = [&](Cell x) {
+      if (predicted_[x] > 0.0 && model_.position_likelihood(r, x) > 0.0) candidates.push_back(x);
+    };
+    consider(r);
+    for (const Cell nb : map_.neighbours(r)) consider(nb);
+    std::vector<CarrierClass> out;
+    std::vector<char> used(candidates.size(), 0);
+    for (std::size_t first = 0; first < candidates.size(); ++first) {
+      if (used[first]) continue;
+      const Cell rep = candidates[first];
+      const auto& sample_fp = model_.sample_footprint(carrier_, rep);
+      const auto& own_fp = model_.habitability_footprint(carrier_, rep);
+      CarrierClass& cls = out.emplace_back();
+      double total = 0.0;
+      for (std::size_t c = first; c < candidates.size(); ++c) {
+        const Cell x = candidates[c];
+        if (used[c] || model_.sample_footprint(carrier_, x) != sample_fp ||
+            model_.habitability_footprint(carrier_, x) != own_fp)
+          continue;
+        used[c] = 1;
+        cls.cells.push_back(x);
+        cls.w.push_back(predicted_[x] * model_.position_likelihood(r, x));
+        total += cls.w.back();
+      }
+      assert(total > 0.0 && cls.cells.size() <= 32);
+      for (std::size_t c = 0; c < cls.cells.size(); ++c) {
+        cls.w[c] /= total;
+        const double hab = belief_.habitable[cls.cells[c]];
+        cls.base += cls.w[c] * hab;
+        cls.uncertain = cls.uncertain || (hab > 0.0 && hab < 1.0);
+        if (std::binary_search(own_fp.begin(), own_fp.end(), cls.cells[c])) cls.own |= Mask{1} << c;
+      }
+    }
+    return out;
+  }
+
+  /// Σ_x w(x)·min hab_post(x) when sensing robot j's footprint covers the class cells chosen_[j].
+  double value(const CarrierClass& cls) const {
+    double v = 0.0;
+    for (std::size_t c = 0; c < cls.cells.size(); ++c) {
+      const Mask bit = Mask{1} << c;
+      double lo = (cls.own & bit) ? own_reading_.lo : 1.0;
+      double hi = (cls.own & bit) ? own_reading_.hi : 1.0;
+      for (std::size_t j = 0; j < sensing_.size(); ++j)
+        if (chosen_[j] & bit) {
+          lo *= reading_[j].lo;
+          hi *= reading_[j].hi;
+        }
+      v += cls.w[c] * habitable_min(belief_.habitable[cls.cells[c]], lo, hi);
+    }
+    return v;
+  }
+
+  /// masks_[j·5 + m]: the inclusion-maximal sets of class cells sensing robot j's footprint covers
+  /// from a landing cell of move m.
+  void coverage(const CarrierClass& cls) {
+    for (std::size_t j = 0; j < sensing_.size(); ++j)
+      for (std::size_t m = 0; m < kNumMoves; ++m) {
+        std::vector<Mask> found;
+        found.reserve(landing_[j][m].size());
+        for (const Cell l : landing_[j][m]) {
+          const std::vector<Cell>& fp = model_.habitability_footprint(sensing_[j], l);
+          Mask mask = 0;
+          for (std::size_t c = 0; c < cls.cells.size(); ++c)
+            if (std::binary_search(fp.begin(), fp.end(), cls.cells[c])) mask |= Mask{1} << c;
+          found.push_back(mask);
+        }
+        masks_[j * kNumMoves + m] = maximal(std::move(found));
+      }
+  }
+
+  /// Lowers worst[o] to this class's minimum over the sensing robots' footprints under moves o.
+  void lower(const CarrierClass& cls, std::vector<double>& worst) {
+    const std::size_t s = sensing_.size();
+    if (!cls.uncertain || s == 0) {
+      // Nothing to lower (or only the carrier's own, fixed, coverage).
+      std::fill(chosen_.begin(), chosen_.end(), Mask{0});
+      const double v = cls.uncertain ? value(cls) : cls.base;
+      for (double& x : worst) x = std::min(x, v);
+      return;
+    }
+    coverage(cls);
+    for (std::size_t o = 0; o < others_; ++o) {
+      std::size_t rest = o;
+      for (std::size_t j = s; j-- > 0;) {
+        pick_[j] = rest % kNumMoves;
+        rest /= kNumMoves;
+      }
+      // Odometer over one maximal mask per sensing robot.
+      std::vector<std::size_t> at(s, 0);
+      double best = std::numeric_limits<double>::infinity();
+      for (;;) {
+        for (std::size_t j = 0; j < s; ++j) chosen_[j] = masks_[j * kNumMoves + pick_[j]][at[j]];
+        best = std::min(best, value(cls));
+        std::size_t j = s;
+        while (j-- > 0) {
+          if (++at[j] < masks_[j * kNumMoves + pick_[j]].size()) break;
+          at[j] = 0;
+        }
+        if (j == static_cast<std::size_t>(-1)) break;
+      }
+      worst[o] = std::min(worst[o], best);
+    }
+  }
+
+  const GridModel& model_;
+  const GridMap& map_;
+  const GridBelief& belief_;
+  const std::size_t carrier_;
+  const WorstReading own_reading_;
+  std::vector<std::size_t> sensing_;
+  std::vector<WorstReading> reading_;                              // per sensing robot
+  std::vector<std::array<std::vector<Cell>, kNumMoves>> landing_;  // per sensing robot, per move
+  std::size_t others_ = 1;
+  Eigen::VectorXd predicted_;  // the carrier's predicted position under the move being minimised
+  std::vector<std::vector<Mask>> masks_;
+  std::vector<Mask> chosen_;
+  std::vector<std::size_t> pick_;
+  std::vector<char> seen_;
+};
 
 }  // namespace
 
@@ -170,194 +389,26 @@ void GridOracle::build_worst_case(std::size_t k) {
   // h_k(update(b, a, z)) = Σ_x w(x)·hab_post(x) − threshold, where w is carrier k's position
   // posterior (a function of its reading r and, if it senses, of its footprint) and hab_post(x)
   // depends only on the readings of x — which exist only where a habitability footprint covers x.
-  // Every joint z with positive likelihood is a choice of: carrier k's (r, footprint); a landing
-  // cell in the predicted support of each other habitability-sensing robot (its footprint is in
-  // z; some position reading is consistent with it); the habitability readings, independent per
-  // cell. The other parts of z (other position readings, sample detections) do not enter h_k and
-  // always have some positive-likelihood value. For fixed footprints the minimum separates per
-  // cell: each covering sensor reads the value that lowers the posterior most.
-  const GridParams& params = model_.params();
-  const GridMap& map = model_.map();
+  // So the key is the carrier's move and the other habitability-sensing robots' moves.
   const std::size_t carrier = carriers_[k];
-  const double threshold = params.safety_threshold;
-
-  std::vector<std::size_t> sensing;  // other robots with a habitability sensor
-  for (std::size_t i = 0; i < model_.num_robots(); ++i)
-    if (i != carrier && params.robots[i].habitability_sensor) sensing.push_back(i);
+  WorstCase worst_case(model_, belief_, carrier);
   std::vector<std::size_t>& key_robots = key_robots_[k];
-  key_robots = sensing;
+  key_robots = worst_case.sensing();
   key_robots.insert(std::lower_bound(key_robots.begin(), key_robots.end(), carrier), carrier);
-  const std::size_t carrier_slot = static_cast<std::size_t>(
+  const auto carrier_slot = static_cast<std::size_t>(
       std::find(key_robots.begin(), key_robots.end(), carrier) - key_robots.begin());
 
-  // Per sensing robot: the odds factors of its worst reading, and its landing cells per move.
-  const std::size_t s = sensing.size();
-  std::vector<double> lo(s);
-  std::vector<double> hi(s);
-  std::vector<std::array<std::vector<Cell>, kNumMoves>> landing(s);
-  Eigen::VectorXd predicted;
-  for (std::size_t j = 0; j < s; ++j) {
-    const double acc = params.robots[sensing[j]].habitability_sensor->accuracy;
-    lo[j] = std::min(acc, 1.0 - acc);
-    hi[j] = std::max(acc, 1.0 - acc);
-    for (std::size_t m = 0; m < kNumMoves; ++m) {
-      model_.predict_position(sensing[j], belief_.position[sensing[j]], static_cast<Move>(m),
-                              predicted);
-      for (Cell c = 0; c < map.num_cells(); ++c)
-        if (predicted[c] > 0.0) landing[j][m].push_back(c);
-    }
-  }
-  double own_lo = 1.0;
-  double own_hi = 1.0;
-  if (const auto& sensor = params.robots[carrier].habitability_sensor) {
-    own_lo = std::min(sensor->accuracy, 1.0 - sensor->accuracy);
-    own_hi = std::max(sensor->accuracy, 1.0 - sensor->accuracy);
-  }
-
-  std::size_t others = 1;  // mixed radix over the sensing robots' moves
-  for (std::size_t j = 0; j < s; ++j) others *= kNumMoves;
-  std::size_t table_size = others * kNumMoves;
-  table_[k].assign(table_size, std::nullopt);
-
-  // Per carrier move, per (reading, footprint) class: minimise over the sensing robots' moves.
-  const std::vector<std::size_t> radices(key_robots.size(), kNumMoves);
-  const JointSpace keys(radices);
+  const std::size_t others = worst_case.others();
+  table_[k].assign(others * kNumMoves, std::nullopt);
+  const JointSpace keys(std::vector<std::size_t>(key_robots.size(), kNumMoves));
   std::vector<std::size_t> parts(key_robots.size());
-  std::vector<char> seen(map.num_cells(), 0);
-  std::vector<Cell> readings;
-  std::vector<Cell> cells;
-  std::vector<double> w;
-  std::vector<std::vector<Mask>> masks(s * kNumMoves);
   std::vector<double> worst(others);
-  std::vector<std::size_t> pick(s);
-
   for (std::size_t mk = 0; mk < kNumMoves; ++mk) {
-    model_.predict_position(carrier, belief_.position[carrier], static_cast<Move>(mk), predicted);
-    // Readings with positive predicted likelihood: a support cell or one of its neighbours.
-    readings.clear();
-    for (Cell x = 0; x < map.num_cells(); ++x) {
-      if (!(predicted[x] > 0.0)) continue;
-      auto mark = [&](Cell r) {
-        if (!seen[r]) {
-          seen[r] = 1;
-          readings.push_back(r);
-        }
-      };
-      mark(x);
-      for (const Cell nb : map.neighbours(x)) mark(nb);
-    }
-    for (const Cell r : readings) seen[r] = 0;
-    std::fill(worst.begin(), worst.end(), std::numeric_limits<double>::infinity());
-
-    for (const Cell r : readings) {
-      // Candidate carrier cells for this reading, then one class per distinct footprint.
-      std::vector<Cell> candidates;
-      auto consider = [&](Cell x) {
-        if (predicted[x] > 0.0 && model_.position_likelihood(r, x) > 0.0) candidates.push_back(x);
-      };
-      consider(r);
-      for (const Cell nb : map.neighbours(r)) consider(nb);
-      std::vector<char> used(candidates.size(), 0);
-      for (std::size_t first = 0; first < candidates.size(); ++first) {
-        if (used[first]) continue;
-        const Cell rep = candidates[first];
-        cells.clear();
-        w.clear();
-        double total = 0.0;
-        for (std::size_t c = first; c < candidates.size(); ++c) {
-          const Cell x = candidates[c];
-          if (used[c] ||
-              model_.sample_footprint(carrier, x) != model_.sample_footprint(carrier, rep) ||
-              model_.habitability_footprint(carrier, x) !=
-                  model_.habitability_footprint(carrier, rep))
-            continue;
-          used[c] = 1;
-          const double p = predicted[x] * model_.position_likelihood(r, x);
-          cells.push_back(x);
-          w.push_back(p);
-          total += p;
-        }
-        assert(total > 0.0 && cells.size() <= 32);
-        double base = 0.0;
-        bool uncertain = false;
-        for (std::size_t c = 0; c < cells.size(); ++c) {
-          w[c] /= total;
-          const double hab = belief_.habitable[cells[c]];
-          base += w[c] * hab;
-          uncertain = uncertain || (hab > 0.0 && hab < 1.0);
-        }
-        // Cells the carrier's own habitability sensor reads (the same for the whole class).
-        Mask own = 0;
-        const std::vector<Cell>& own_fp = model_.habitability_footprint(carrier, rep);
-        for (std::size_t c = 0; c < cells.size(); ++c)
-          if (std::binary_search(own_fp.begin(), own_fp.end(), cells[c])) own |= Mask{1} << c;
-
-        auto value = [&](const std::vector<Mask>& chosen) {
-          double v = 0.0;
-          for (std::size_t c = 0; c < cells.size(); ++c) {
-            const Mask bit = Mask{1} << c;
-            double l = (own & bit) ? own_lo : 1.0;
-            double hgh = (own & bit) ? own_hi : 1.0;
-            for (std::size_t j = 0; j < s; ++j)
-              if (chosen[j] & bit) {
-                l *= lo[j];
-                hgh *= hi[j];
-              }
-            v += w[c] * habitable_min(belief_.habitable[cells[c]], l, hgh);
-          }
-          return v;
-        };
-
-        if (!uncertain || s == 0) {
-          // Nothing to lower (or only the carrier's own, fixed, coverage).
-          const double v = uncertain ? value(std::vector<Mask>(s, 0)) : base;
-          for (double& x : worst) x = std::min(x, v);
-          continue;
-        }
-        for (std::size_t j = 0; j < s; ++j)
-          for (std::size_t m = 0; m < kNumMoves; ++m) {
-            std::vector<Mask> found;
-            found.reserve(landing[j][m].size());
-            for (const Cell l : landing[j][m]) {
-              const std::vector<Cell>& fp = model_.habitability_footprint(sensing[j], l);
-              Mask mask = 0;
-              for (std::size_t c = 0; c < cells.size(); ++c)
-                if (std::binary_search(fp.begin(), fp.end(), cells[c])) mask |= Mask{1} << c;
-              found.push_back(mask);
-            }
-            masks[j * kNumMoves + m] = maximal(std::move(found));
-          }
-        std::vector<Mask> chosen(s);
-        for (std::size_t o = 0; o < others; ++o) {
-          // o: the sensing robots' moves, first most significant.
-          std::size_t rest = o;
-          for (std::size_t j = s; j-- > 0;) {
-            pick[j] = rest % kNumMoves;
-            rest /= kNumMoves;
-          }
-          // Odometer over one maximal mask per sensing robot.
-          std::vector<std::size_t> at(s, 0);
-          double best = std::numeric_limits<double>::infinity();
-          for (;;) {
-            for (std::size_t j = 0; j < s; ++j) chosen[j] = masks[j * kNumMoves + pick[j]][at[j]];
-            best = std::min(best, value(chosen));
-            std::size_t j = s;
-            while (j-- > 0) {
-              if (++at[j] < masks[j * kNumMoves + pick[j]].size()) break;
-              at[j] = 0;
-            }
-            if (j == static_cast<std::size_t>(-1)) break;
-          }
-          worst[o] = std::min(worst[o], best);
-        }
-      }
-    }
-
+    worst_case.minimise(static_cast<Move>(mk), worst);
     for (std::size_t o = 0; o < others; ++o) {
       if (worst[o] == std::numeric_limits<double>::infinity()) continue;  // no feasible z
-      std::size_t rest = o;
-      std::size_t slot = key_robots.size();
-      while (slot-- > 0) {
+      std::size_t rest = o;  // the sensing robots' moves, first most significant
+      for (std::size_t slot = key_robots.size(); slot-- > 0;) {
         if (slot == carrier_slot) {
           parts[slot] = mk;
           continue;
@@ -365,7 +416,7 @@ void GridOracle::build_worst_case(std::size_t k) {
         parts[slot] = rest % kNumMoves;
         rest /= kNumMoves;
       }
-      table_[k][keys.compose(parts)] = worst[o] - threshold;
+      table_[k][keys.compose(parts)] = worst[o] - model_.params().safety_threshold;
     }
   }
 }

@@ -49,6 +49,64 @@ std::vector<Cell> landing_ring(const GridMap& map, Cell c) {
   return out;
 }
 
+// The cell a carrier at the origin of `dist` heads for: the most likely reachable sample cell,
+// nearest among equals.
+std::optional<Cell> sample_target(const GridBelief& b, const std::vector<int>& dist) {
+  std::optional<Cell> target;
+  for (Cell c = 0; c < dist.size(); ++c) {
+    if (dist[c] < 0) continue;
+    if (!target || b.sample[c] > b.sample[*target] ||
+        (b.sample[c] == b.sample[*target] && dist[c] < dist[*target]))
+      target = c;
+  }
+  return target;
+}
+
+// Among the shortest paths from `pos` to `target` (`dist` from pos), the one whose landing cells
+// are least likely uninhabitable: still optimal under perfect motion, and it spares the filter
+// needless vetoes. The path leaves out pos and ends at target.
+std::vector<Cell> least_risk_path(
+    const GridMap& map, const GridBelief& b, Cell pos, Cell target, const std::vector<int>& dist) {
+  // risk[c]: the least summed ring risk of a shortest path from pos to c, in breadth-first order.
+  std::vector<Cell> order;
+  for (Cell c = 0; c < dist.size(); ++c)
+    if (dist[c] >= 0) order.push_back(c);
+  std::stable_sort(order.begin(), order.end(), [&](Cell x, Cell y) { return dist[x] < dist[y]; });
+  std::vector<double> risk(dist.size(), std::numeric_limits<double>::infinity());
+  for (Cell c : order) {
+    if (c == pos) {
+      risk[c] = 0.0;
+      continue;
+    }
+    double ring = 0.0;
+    for (Cell l : landing_ring(map, c)) ring += 1.0 - b.habitable[l];
+    for (Move m : kMoves) {
+      const Cell prev = map.target(c, m);
+      if (prev != c && dist[prev] == dist[c] - 1) risk[c] = std::min(risk[c], risk[prev] + ring);
+    }
+  }
+  std::vector<Cell> path{target};
+  for (Cell cur = target; dist[cur] > 1;) {
+    std::optional<Cell> best;
+    for (Move m : kMoves) {
+      const Cell prev = map.target(cur, m);
+      if (prev != cur && dist[prev] == dist[cur] - 1 && (!best || risk[prev] < risk[*best]))
+        best = prev;
+    }
+    cur = *best;  // a breadth-first distance always has a predecessor
+    path.push_back(cur);
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+// The move from `from` onto the neighbouring cell `to`.
+Move move_onto(const GridMap& map, Cell from, Cell to) {
+  for (Move m : kMoves)
+    if (map.target(from, m) == to) return m;
+  return Move::kStay;
+}
+
 }  // namespace
 
 NominalPlanner::NominalPlanner(const GridModel& model, NominalPlannerOptions options)
@@ -72,11 +130,7 @@ NominalPlanner::NominalPlanner(const GridModel& model, NominalPlannerOptions opt
 }
 
 NominalPlan NominalPlanner::plan(const GridBelief& b) const {
-  const GridMap& map = model_.map();
-  const GridParams& params = model_.params();
   const std::size_t n = model_.num_robots();
-  const std::size_t cells = map.num_cells();
-
   NominalPlan plan;
   plan.believed.resize(n);
   plan.targets.resize(n);
@@ -86,89 +140,66 @@ NominalPlan NominalPlanner::plan(const GridBelief& b) const {
     plan.believed[i] = most_likely(b.position[i]);
     plan.targets[i] = plan.believed[i];
   }
-  const auto any_cell = [](Cell) { return true; };
-  const auto passable = [&](Cell c) { return b.habitable[c] >= options_.passable_probability; };
+  plan_carriers(b, plan, moves);
+  std::vector<bool> taken(model_.map().num_cells(), false);  // one robot per target
+  plan_path_scouts(b, plan, moves, taken);
+  plan_sample_explorers(b, plan, moves, taken);
+  std::vector<std::size_t> parts(n);
+  for (std::size_t i = 0; i < n; ++i) parts[i] = static_cast<std::size_t>(moves[i]);
+  plan.joint_action = model_.joint_actions().compose(parts);
+  return plan;
+}
 
-  // Carriers: shortest path over passable cells to the most likely reachable sample cell (nearest
-  // among equals), once that cell is likely enough to be worth the trip.
-  std::optional<std::size_t> lead_carrier;
-  for (std::size_t k : params.carriers()) {
-    if (!lead_carrier) lead_carrier = k;
+// Carriers: the least risky shortest path over passable cells to the most likely reachable sample
+// cell, once that cell is likely enough to be worth the trip.
+void NominalPlanner::plan_carriers(const GridBelief& b,
+                                   NominalPlan& plan,
+                                   std::vector<Move>& moves) const {
+  const GridMap& map = model_.map();
+  const auto passable = [&](Cell c) { return b.habitable[c] >= options_.passable_probability; };
+  for (std::size_t k : model_.params().carriers()) {
     const Cell pos = plan.believed[k];
     const std::vector<int> dist = map.distances_from(pos, passable);
-    std::optional<Cell> target;
-    for (Cell c = 0; c < cells; ++c) {
-      if (dist[c] < 0) continue;
-      if (!target || b.sample[c] > b.sample[*target] ||
-          (b.sample[c] == b.sample[*target] && dist[c] < dist[*target]))
-        target = c;
-    }
+    const std::optional<Cell> target = sample_target(b, dist);
     if (!target || b.sample[*target] < options_.sample_confidence || *target == pos) continue;
-    // Among the shortest paths, the one whose landing cells are least likely uninhabitable: still
-    // optimal under perfect motion, and it spares the filter needless vetoes. risk[c] is the least
-    // summed ring risk of a shortest path from pos to c, filled in breadth-first order.
-    std::vector<Cell> order;
-    for (Cell c = 0; c < cells; ++c)
-      if (dist[c] >= 0) order.push_back(c);
-    std::stable_sort(order.begin(), order.end(), [&](Cell x, Cell y) { return dist[x] < dist[y]; });
-    std::vector<double> risk(cells, std::numeric_limits<double>::infinity());
-    for (Cell c : order) {
-      if (c == pos) {
-        risk[c] = 0.0;
-        continue;
-      }
-      double ring = 0.0;
-      for (Cell l : landing_ring(map, c)) ring += 1.0 - b.habitable[l];
-      for (Move m : kMoves) {
-        const Cell prev = map.target(c, m);
-        if (prev != c && dist[prev] == dist[c] - 1) risk[c] = std::min(risk[c], risk[prev] + ring);
-      }
-    }
-    std::vector<Cell> path{*target};
-    for (Cell cur = *target; dist[cur] > 1;) {
-      std::optional<Cell> best;
-      for (Move m : kMoves) {
-        const Cell prev = map.target(cur, m);
-        if (prev != cur && dist[prev] == dist[cur] - 1 && (!best || risk[prev] < risk[*best]))
-          best = prev;
-      }
-      cur = *best;  // a breadth-first distance always has a predecessor
-      path.push_back(cur);
-    }
-    std::reverse(path.begin(), path.end());
-    for (Move m : kMoves)
-      if (map.target(pos, m) == path.front()) {
-        moves[k] = m;
-        break;
-      }
+    std::vector<Cell> path = least_risk_path(map, b, pos, *target, dist);
+    moves[k] = move_onto(map, pos, path.front());
     plan.targets[k] = *target;
     plan.carrier_paths[k] = std::move(path);
   }
+}
 
-  // Path scouts: the first cell of unknown habitability where a carrier's next moves can land,
-  // else the unknown cell nearest to the carrier, so the known-safe region grows around it.
-  std::vector<bool> taken(cells, false);
-  const auto unknown = [&](Cell c) {
-    return b.habitable[c] > options_.known_margin && b.habitable[c] < 1.0 - options_.known_margin;
+// Path scouts: the first cell of unknown habitability where a carrier's next moves can land, else
+// the unknown cell nearest to the first carrier, so the known-safe region grows around it.
+void NominalPlanner::plan_path_scouts(const GridBelief& b,
+                                      NominalPlan& plan,
+                                      std::vector<Move>& moves,
+                                      std::vector<bool>& taken) const {
+  const GridMap& map = model_.map();
+  const std::size_t n = model_.num_robots();
+  const auto any_cell = [](Cell) { return true; };
+  const auto open = [&](Cell c) {
+    return !taken[c] && b.habitable[c] > options_.known_margin &&
+           b.habitable[c] < 1.0 - options_.known_margin;
   };
+  const std::vector<std::size_t> carriers = model_.params().carriers();
   std::vector<int> from_carrier;
-  if (lead_carrier) from_carrier = map.distances_from(plan.believed[*lead_carrier], any_cell);
+  if (!carriers.empty()) from_carrier = map.distances_from(plan.believed[carriers[0]], any_cell);
   for (std::size_t i = 0; i < n; ++i) {
-    if (params.robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kScoutPath) continue;
+    if (model_.params().robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kScoutPath)
+      continue;
     std::optional<Cell> target;
     for (std::size_t k = 0; k < n && !target; ++k)
       for (Cell p : plan.carrier_paths[k]) {
-        for (Cell c : landing_ring(map, p))
-          if (unknown(c) && !taken[c]) {
-            target = c;
-            break;
-          }
-        if (target) break;
+        const std::vector<Cell> ring = landing_ring(map, p);
+        if (const auto it = std::find_if(ring.begin(), ring.end(), open); it != ring.end()) {
+          target = *it;
+          break;
+        }
       }
-    if (!target && lead_carrier)
-      for (Cell c = 0; c < cells; ++c)
-        if (from_carrier[c] >= 0 && unknown(c) && !taken[c] &&
-            (!target || from_carrier[c] < from_carrier[*target]))
+    if (!target && !carriers.empty())
+      for (Cell c = 0; c < map.num_cells(); ++c)
+        if (from_carrier[c] >= 0 && open(c) && (!target || from_carrier[c] < from_carrier[*target]))
           target = c;
     if (!target) continue;
     taken[*target] = true;
@@ -178,17 +209,25 @@ NominalPlan NominalPlanner::plan(const GridBelief& b) const {
       continue;  // sensing it
     moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
   }
+}
 
-  // Sample explorers: the footprint whose "sample in here" is most uncertain (binary entropy of
-  // its mass), less a cost per step of distance.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (params.robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kExploreSample)
+// Sample explorers: the footprint whose "sample in here" is most uncertain (binary entropy of its
+// mass), less a cost per step of distance.
+void NominalPlanner::plan_sample_explorers(const GridBelief& b,
+                                           NominalPlan& plan,
+                                           std::vector<Move>& moves,
+                                           std::vector<bool>& taken) const {
+  const GridMap& map = model_.map();
+  const auto any_cell = [](Cell) { return true; };
+  for (std::size_t i = 0; i < model_.num_robots(); ++i) {
+    const RobotSpec& robot = model_.params().robots[i];
+    if (robot.role != RobotRole::kScout || tasks_[i] != ScoutTask::kExploreSample ||
+        !robot.sample_sensor)
       continue;
-    if (!params.robots[i].sample_sensor) continue;
     const std::vector<int> dist = map.distances_from(plan.believed[i], any_cell);
     std::optional<Cell> target;
     double best = -std::numeric_limits<double>::infinity();
-    for (Cell c = 0; c < cells; ++c) {
+    for (Cell c = 0; c < map.num_cells(); ++c) {
       if (dist[c] < 0 || taken[c]) continue;
       double mass = 0.0;
       for (Cell f : model_.sample_footprint(i, c)) mass += b.sample[f];
@@ -203,11 +242,6 @@ NominalPlan NominalPlanner::plan(const GridBelief& b) const {
     plan.targets[i] = *target;
     moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
   }
-
-  std::vector<std::size_t> parts(n);
-  for (std::size_t i = 0; i < n; ++i) parts[i] = static_cast<std::size_t>(moves[i]);
-  plan.joint_action = model_.joint_actions().compose(parts);
-  return plan;
 }
 
 }  // namespace beliefguard::grid

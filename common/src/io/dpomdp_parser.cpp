@@ -399,14 +399,12 @@ class DpomdpParser {
   // `start:` + vector | `uniform` | one state, `start include:` / `start exclude:` + states.
   void parse_start_line() {
     const Line& line = expect_header("start");
-    const std::size_t n = states_.names.size();
-    const auto nq = static_cast<Eigen::Index>(n);
     start_where_ = {line.number, line.tokens[0].column};
     std::size_t first = 1;
-    enum class Kind { kPlain, kInclude, kExclude } kind = Kind::kPlain;
+    std::optional<bool> include;  // `start include:` (true) or `start exclude:` (false)
     if (line.tokens.size() > 1 &&
         (line.tokens[1].text == "include" || line.tokens[1].text == "exclude")) {
-      kind = line.tokens[1].text == "include" ? Kind::kInclude : Kind::kExclude;
+      include = line.tokens[1].text == "include";
       first = 2;
     }
     if (line.tokens.size() <= first) fail_end_of_line(line, "expected ':' after 'start'");
@@ -415,71 +413,73 @@ class DpomdpParser {
               "expected ':', 'include:' or 'exclude:' after 'start', found " +
                   describe(line.tokens[first].text));
     ++first;
-
-    if (kind != Kind::kPlain) {
+    if (include) {
       if (line.tokens.size() <= first) fail_end_of_line(line, "expected a list of states");
-      std::vector<bool> listed(n, false);
-      std::size_t count = 0;
-      for (std::size_t i = first; i < line.tokens.size(); ++i) {
-        const std::size_t q = resolve_state(line, line.tokens[i], "state", false);
-        if (!listed[q]) ++count;
-        listed[q] = true;
-      }
-      const bool include = kind == Kind::kInclude;
-      const std::size_t support = include ? count : n - count;
-      if (support == 0)
-        fail_at(line, line.tokens[0],
-                "'start exclude:' excludes every state: expected at least one left");
-      start_ = Eigen::VectorXd::Zero(nq);
-      for (std::size_t q = 0; q < n; ++q)
-        if (listed[q] == include)
-          start_[static_cast<Eigen::Index>(q)] = 1.0 / static_cast<double>(support);
+      start_over_states(line, first, *include, "state");
       reader_.consume();
-      return;
+    } else if (line.tokens.size() > first) {
+      start_on_header_line(line, first);
+      reader_.consume();
+    } else {
+      start_on_next_lines(line);
     }
+  }
 
-    if (line.tokens.size() > first) {
-      // Forms on the `start:` line itself.
-      const Token& t = line.tokens[first];
-      if (line.tokens.size() == first + 1) {
-        if (t.text == "uniform") {
-          start_ = Eigen::VectorXd::Constant(nq, 1.0 / static_cast<double>(n));
-        } else {
-          start_ = Eigen::VectorXd::Zero(nq);
-          start_[static_cast<Eigen::Index>(resolve_state(line, t, "start state", false))] = 1.0;
-        }
-        reader_.consume();
-        return;
-      }
-      if (io::parse_number(t.text)) {
-        warn(start_where_, "start vector on the 'start:' line; MADP expects it on the next line");
+  // A uniform start over the states listed from token `first` on (include) or over the others
+  // (exclude).
+  void start_over_states(const Line& line, std::size_t first, bool include, const char* role) {
+    const std::size_t n = states_.names.size();
+    std::vector<bool> listed(n, false);
+    std::size_t count = 0;
+    for (std::size_t i = first; i < line.tokens.size(); ++i) {
+      const std::size_t q = resolve_state(line, line.tokens[i], role, false);
+      if (!listed[q]) ++count;
+      listed[q] = true;
+    }
+    const std::size_t support = include ? count : n - count;
+    if (support == 0)
+      fail_at(line, line.tokens[0],
+              "'start exclude:' excludes every state: expected at least one left");
+    start_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+    for (std::size_t q = 0; q < n; ++q)
+      if (listed[q] == include)
+        start_[static_cast<Eigen::Index>(q)] = 1.0 / static_cast<double>(support);
+  }
+
+  // Forms on the `start:` line itself: `uniform`, one state, the vector, or several states.
+  void start_on_header_line(const Line& line, std::size_t first) {
+    const std::size_t n = states_.names.size();
+    const auto nq = static_cast<Eigen::Index>(n);
+    const Token& t = line.tokens[first];
+    if (line.tokens.size() == first + 1) {
+      if (t.text == "uniform") {
+        start_ = Eigen::VectorXd::Constant(nq, 1.0 / static_cast<double>(n));
+      } else {
         start_ = Eigen::VectorXd::Zero(nq);
-        std::size_t filled = 0;
-        read_numbers_into_start(line, first, filled);
-        if (filled != n)
-          fail_end_of_line(line, "expected " + std::to_string(n) +
-                                     " start probabilities (one per state), found " +
-                                     std::to_string(filled) + " and then");
-        reader_.consume();
-        return;
+        start_[static_cast<Eigen::Index>(resolve_state(line, t, "start state", false))] = 1.0;
       }
-      warn(start_where_,
-           "several states after 'start:'; read as 'start include:' (a uniform start over them)");
-      std::vector<bool> listed(n, false);
-      std::size_t count = 0;
-      for (std::size_t i = first; i < line.tokens.size(); ++i) {
-        const std::size_t q = resolve_state(line, line.tokens[i], "start state", false);
-        if (!listed[q]) ++count;
-        listed[q] = true;
-      }
-      start_ = Eigen::VectorXd::Zero(nq);
-      for (std::size_t q = 0; q < n; ++q)
-        if (listed[q]) start_[static_cast<Eigen::Index>(q)] = 1.0 / static_cast<double>(count);
-      reader_.consume();
       return;
     }
+    if (io::parse_number(t.text)) {
+      warn(start_where_, "start vector on the 'start:' line; MADP expects it on the next line");
+      start_ = Eigen::VectorXd::Zero(nq);
+      std::size_t filled = 0;
+      read_numbers_into_start(line, first, filled);
+      if (filled != n)
+        fail_end_of_line(line, "expected " + std::to_string(n) +
+                                   " start probabilities (one per state), found " +
+                                   std::to_string(filled) + " and then");
+      return;
+    }
+    warn(start_where_,
+         "several states after 'start:'; read as 'start include:' (a uniform start over them)");
+    start_over_states(line, first, true, "start state");
+  }
 
-    // `start:` alone: `uniform` or the vector follows on the next line(s).
+  // `start:` alone: `uniform` or the vector follows on the next line(s).
+  void start_on_next_lines(const Line& line) {
+    const std::size_t n = states_.names.size();
+    const auto nq = static_cast<Eigen::Index>(n);
     const int header_line = line.number;
     reader_.consume();
     const Line* next = reader_.peek();

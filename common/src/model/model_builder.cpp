@@ -246,100 +246,81 @@ struct RuleGroup {
   }
 };
 
-}  // namespace
-
-Mpomdp ModelBuilder::build() && {
-  const std::size_t nq = states_.size();
-  const std::size_t na = joint_actions_.size();
-  const std::size_t nz = joint_observations_.size();
-  const std::uint64_t width = std::max(nq, nz);
-
-  Mpomdp m;
-  m.agents = std::move(agents_);
-  m.states = std::move(states_);
-  m.joint_actions = joint_actions_;
-  m.joint_observations = joint_observations_;
-  m.discount = discount_;
-  m.values = values_;
-
-  // Start vector: used as written, but it must be a distribution.
-  const double start_sum = start_.sum();
-  if (std::abs(start_sum - 1.0) > kRowTolerance)
-    throw_input_error(file_, has_start_ ? start_where_ : end_where_,
-                      "start distribution sums to " + format_number(start_sum) + ", not 1");
-  m.start = std::move(start_);
-
-  // The error names the earliest line among the bad rows; a row never written names end_where_.
-  auto check_rows = [&](const Resolved& resolved, const char* kind, const char* row_word,
-                        const std::vector<std::string>& row_names) {
-    const ResolvedRow* worst = nullptr;
-    std::size_t worst_index = 0;
-    for (std::size_t i = 0; i < resolved.rows.size(); ++i) {
-      const ResolvedRow& r = resolved.rows[i];
-      if (r.written && std::abs(r.sum - 1.0) <= kRowTolerance) continue;
-      const int line = r.written ? r.where.line : std::numeric_limits<int>::max();
-      const int best = worst == nullptr ? 0
-                       : worst->written ? worst->where.line
-                                        : std::numeric_limits<int>::max();
-      if (worst == nullptr || line < best) {
-        worst = &r;
-        worst_index = i;
-      }
-    }
-    if (worst == nullptr) return;
-    const std::size_t ja = worst_index / nq;
-    const std::size_t row = worst_index % nq;
-    std::string what = std::string(kind) + " row for action '" + m.joint_action_name(ja) + "', " +
-                       row_word + " '" + row_names[row] + "'";
-    if (!worst->written)
-      throw_input_error(file_, end_where_, what + " is never given (every row must sum to 1)");
-    throw_input_error(file_, worst->where,
-                      what + " sums to " + format_number(worst->sum) + ", not 1 (tolerance " +
-                          format_number(kRowTolerance) + ")");
-  };
-
-  {
-    Resolved t = resolve(transition_entries_, na, nq, width);
-    check_rows(t, "T", "state", m.states);
-    m.transitions.resize(na);
-    for (std::size_t a = 0; a < na; ++a) {
-      m.transitions[a].resize(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(nq));
-      m.transitions[a].setFromTriplets(t.triplets[a].begin(), t.triplets[a].end());
-      m.transitions[a].makeCompressed();
+// Every row of a resolved T or O sums to 1, else an error at the earliest line among the bad rows
+// (a row never written names `end_where`).
+void check_rows(const Resolved& resolved,
+                const Mpomdp& m,
+                const char* kind,
+                const char* row_word,
+                const std::string& file,
+                SourceLocation end_where) {
+  const std::size_t nq = m.states.size();
+  const ResolvedRow* worst = nullptr;
+  std::size_t worst_index = 0;
+  for (std::size_t i = 0; i < resolved.rows.size(); ++i) {
+    const ResolvedRow& r = resolved.rows[i];
+    if (r.written && std::abs(r.sum - 1.0) <= ModelBuilder::kRowTolerance) continue;
+    const int line = r.written ? r.where.line : std::numeric_limits<int>::max();
+    const int best = worst == nullptr ? 0
+                     : worst->written ? worst->where.line
+                                      : std::numeric_limits<int>::max();
+    if (worst == nullptr || line < best) {
+      worst = &r;
+      worst_index = i;
     }
   }
-  {
-    Resolved o = resolve(observation_entries_, na, nq, width);
-    check_rows(o, "O", "successor state", m.states);
-    m.observations.resize(na);
-    for (std::size_t a = 0; a < na; ++a) {
-      m.observations[a].resize(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(nz));
-      m.observations[a].setFromTriplets(o.triplets[a].begin(), o.triplets[a].end());
-      m.observations[a].makeCompressed();
-    }
-  }
+  if (worst == nullptr) return;
+  const std::size_t ja = worst_index / nq;
+  const std::size_t row = worst_index % nq;
+  const std::string what = std::string(kind) + " row for action '" + m.joint_action_name(ja) +
+                           "', " + row_word + " '" + m.states[row] + "'";
+  if (!worst->written)
+    throw_input_error(file, end_where, what + " is never given (every row must sum to 1)");
+  throw_input_error(file, worst->where,
+                    what + " sums to " + format_number(worst->sum) + ", not 1 (tolerance " +
+                        format_number(ModelBuilder::kRowTolerance) + ")");
+}
 
-  // R(q,a) = Σ_q' T(q,a,q') Σ_z O(q',a,z) R(q,a,q',z), where R(q,a,q',z) is the value of the
-  // last rule matching (a,q,q',z). Rules are grouped by how they name the row (a,q): the row
-  // itself, the action only, the state only, or neither; the last match is the newest of the
-  // groups' answers, and each group answers in O(1) once indexed (RuleGroup).
-  m.reward = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(na));
-  if (reward_rules_.empty()) return m;
+// One sparse matrix per joint action from the resolved triplets.
+template <typename Matrix>
+std::vector<Matrix> matrices(const Resolved& resolved, std::size_t rows, std::size_t cols) {
+  std::vector<Matrix> out(resolved.triplets.size());
+  for (std::size_t a = 0; a < out.size(); ++a) {
+    out[a].resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+    out[a].setFromTriplets(resolved.triplets[a].begin(), resolved.triplets[a].end());
+    out[a].makeCompressed();
+  }
+  return out;
+}
+
+// R(q,a) = Σ_q' T(q,a,q') Σ_z O(q',a,z) R(q,a,q',z), where R(q,a,q',z) is the value of the last
+// rule matching (a,q,q',z). Rules are grouped by how they name the row (a,q): the row itself, the
+// action only, the state only, or neither; the last match is the newest of the groups' answers,
+// and each group answers in O(1) once indexed (RuleGroup).
+template <typename Rule>
+Eigen::MatrixXd reward_matrix(const std::vector<Rule>& rules, const Mpomdp& m) {
+  const std::size_t nq = m.states.size();
+  const std::size_t na = m.joint_actions.size();
+  const std::size_t nz = m.joint_observations.size();
+  Eigen::MatrixXd reward =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nq), static_cast<Eigen::Index>(na));
+  if (rules.empty()) return reward;
+  constexpr std::size_t kAny = ModelBuilder::kAny;
   std::unordered_map<std::uint64_t, RuleGroup> by_row;
   std::vector<RuleGroup> by_action(na), by_state(nq);
   RuleGroup global;
-  for (std::uint32_t i = 0; i < reward_rules_.size(); ++i) {
-    const RewardRule& r = reward_rules_[i];
+  for (std::uint32_t i = 0; i < rules.size(); ++i) {
+    const Rule& r = rules[i];
     RuleGroup& g = r.ja != kAny && r.q != kAny ? by_row[static_cast<std::uint64_t>(r.ja) * nq + r.q]
                    : r.ja != kAny              ? by_action[r.ja]
                    : r.q != kAny               ? by_state[r.q]
                                                : global;
     g.rules.push_back(i);
   }
-  for (auto& [key, g] : by_row) g.finalize(reward_rules_, nz);
-  for (RuleGroup& g : by_action) g.finalize(reward_rules_, nz);
-  for (RuleGroup& g : by_state) g.finalize(reward_rules_, nz);
-  global.finalize(reward_rules_, nz);
+  for (auto& [key, g] : by_row) g.finalize(rules, nz);
+  for (RuleGroup& g : by_action) g.finalize(rules, nz);
+  for (RuleGroup& g : by_state) g.finalize(rules, nz);
+  global.finalize(rules, nz);
 
   std::vector<const RuleGroup*> groups;
   for (std::size_t a = 0; a < na; ++a) {
@@ -363,8 +344,8 @@ Mpomdp ModelBuilder::build() && {
         // The newest rule covers every (q', z): R(q,a) = value · Σ_q' T Σ_z O.
         for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t)
           total += t.value() * obs_rows.row(t.col()).sum();
-        m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) =
-            reward_rules_[static_cast<std::size_t>(newest)].value * total;
+        reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) =
+            rules[static_cast<std::size_t>(newest)].value * total;
         continue;
       }
       for (TransitionMatrix::InnerIterator t(trans, static_cast<Eigen::Index>(q)); t; ++t) {
@@ -374,15 +355,47 @@ Mpomdp ModelBuilder::build() && {
              ++o) {
           std::int64_t best = -1;
           for (const RuleGroup* g : groups)
-            best = std::max(
-                best, g->last_match(reward_rules_, q2, static_cast<std::size_t>(o.col()), nz));
-          if (best >= 0) inner += o.value() * reward_rules_[static_cast<std::size_t>(best)].value;
+            best = std::max(best, g->last_match(rules, q2, static_cast<std::size_t>(o.col()), nz));
+          if (best >= 0) inner += o.value() * rules[static_cast<std::size_t>(best)].value;
         }
         total += t.value() * inner;
       }
-      m.reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) = total;
+      reward(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a)) = total;
     }
   }
+  return reward;
+}
+
+}  // namespace
+
+Mpomdp ModelBuilder::build() && {
+  const std::size_t nq = states_.size();
+  const std::size_t na = joint_actions_.size();
+  const std::size_t nz = joint_observations_.size();
+  const std::uint64_t width = std::max(nq, nz);
+
+  Mpomdp m;
+  m.agents = std::move(agents_);
+  m.states = std::move(states_);
+  m.joint_actions = joint_actions_;
+  m.joint_observations = joint_observations_;
+  m.discount = discount_;
+  m.values = values_;
+
+  // Start vector: used as written, but it must be a distribution.
+  const double start_sum = start_.sum();
+  if (std::abs(start_sum - 1.0) > kRowTolerance)
+    throw_input_error(file_, has_start_ ? start_where_ : end_where_,
+                      "start distribution sums to " + format_number(start_sum) + ", not 1");
+  m.start = std::move(start_);
+
+  const Resolved t = resolve(transition_entries_, na, nq, width);
+  check_rows(t, m, "T", "state", file_, end_where_);
+  m.transitions = matrices<TransitionMatrix>(t, nq, nq);
+  const Resolved o = resolve(observation_entries_, na, nq, width);
+  check_rows(o, m, "O", "successor state", file_, end_where_);
+  m.observations = matrices<ObservationMatrix>(o, nq, nz);
+  m.reward = reward_matrix(reward_rules_, m);
   return m;
 }
 

@@ -49,6 +49,18 @@ class NominalPlanner {
   ScoutTask task(std::size_t robot) const { return tasks_[robot]; }
 
  private:
+  // The three roles in turn; a role's robots set their targets and moves, and each scout marks
+  // its target taken.
+  void plan_carriers(const GridBelief& b, NominalPlan& plan, std::vector<Move>& moves) const;
+  void plan_path_scouts(const GridBelief& b,
+                        NominalPlan& plan,
+                        std::vector<Move>& moves,
+                        std::vector<bool>& taken) const;
+  void plan_sample_explorers(const GridBelief& b,
+                             NominalPlan& plan,
+                             std::vector<Move>& moves,
+                             std::vector<bool>& taken) const;
+
   const GridModel& model_;
   NominalPlannerOptions options_;
   std::vector<ScoutTask> tasks_;  // per robot (carriers: unused)
