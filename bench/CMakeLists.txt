@@ -14,7 +14,7 @@ target_compile_definitions(mission_step_bench PRIVATE
   BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(grid_bench grid_bench.cpp)
-target_link_libraries(grid_bench PRIVATE beliefguard_math benchmark::benchmark beliefguard_flags)
+target_link_libraries(grid_bench PRIVATE beliefguard_mission benchmark::benchmark beliefguard_flags)
 
 # Per-step latency of the distributed mission over DDS (issue 4): spawns the real service processes,
 # plays the world and the agents, and measures ddsperf ping/pong in the same run (bench/step_latency.sh).

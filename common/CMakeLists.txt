@@ -1,4 +1,5 @@
-# beliefguard_math: model, belief, barrier, synthesis — standard library and Eigen only.
+# beliefguard_math: the paper's maths — model, belief, barrier, synthesis; standard library and
+# Eigen only.
 add_library(beliefguard_math
   src/model/diagnostic.cpp
   src/model/joint_space.cpp
@@ -9,6 +10,14 @@ add_library(beliefguard_math
   src/synthesis/synthesis.cpp
   src/synthesis/fallback_policy.cpp
   src/synthesis/flat_oracle.cpp
+)
+target_include_directories(beliefguard_math PUBLIC include)
+target_link_libraries(beliefguard_math PUBLIC Eigen3::Eigen Threads::Threads PRIVATE beliefguard_flags)
+
+# beliefguard_mission: the case study (grid/: map, factored belief, GridOracle, nominal planner)
+# and the one mission engine over grid and flat models (sim/: truth, closed loop, replay, audit,
+# pictures, evaluation), on top of the maths.
+add_library(beliefguard_mission
   src/grid/grid_map.cpp
   src/grid/grid_model.cpp
   src/grid/grid_oracle.cpp
@@ -24,8 +33,7 @@ add_library(beliefguard_math
   src/sim/mission_svg.cpp
   src/sim/evaluation.cpp
 )
-target_include_directories(beliefguard_math PUBLIC include)
-target_link_libraries(beliefguard_math PUBLIC Eigen3::Eigen Threads::Threads PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_mission PUBLIC beliefguard_math PRIVATE beliefguard_flags)
 
 # The .pomdp and .dpomdp parsers (standard library only, on top of the model), one library each
 # so either can be built and tested alone; beliefguard_io adds the loader that picks between them.
@@ -50,7 +58,7 @@ add_library(beliefguard_config
   src/config/mission_loader.cpp
 )
 target_include_directories(beliefguard_config PUBLIC include)
-target_link_libraries(beliefguard_config PUBLIC beliefguard_math beliefguard_io PRIVATE yaml-cpp beliefguard_flags)
+target_link_libraries(beliefguard_config PUBLIC beliefguard_mission beliefguard_io PRIVATE yaml-cpp beliefguard_flags)
 
 # beliefguard_transport: the transport interface, receipt validation and the in-memory transport
 # (standard library only). The vendor transports (Fast DDS, Cyclone DDS) live in transport/ beside it.

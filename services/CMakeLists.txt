@@ -1,13 +1,12 @@
 add_executable(beliefguard
   cli/main.cpp
-  cli/json_out.cpp
   cli/trace_reader.cpp
   cli/commands.cpp
   cli/simulate_command.cpp
   cli/evaluate_command.cpp
 )
 target_include_directories(beliefguard PRIVATE cli)
-target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config beliefguard_service_common CLI11::CLI11
+target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config beliefguard_runtime CLI11::CLI11
   beliefguard_flags)
 
 # --- The distributed mission (docs/design.md §3): service libraries (transport-agnostic, testable over the
@@ -15,48 +14,49 @@ target_link_libraries(beliefguard PRIVATE beliefguard_io beliefguard_config beli
 # the launcher finds them next to itself.
 find_package(spdlog REQUIRED)
 
-add_library(beliefguard_service_common STATIC
-  common/mission_codec.cpp
-  common/status.cpp
-  common/node.cpp
-  common/json_text.cpp
-  common/decision_log_format.cpp
-  common/transport_factory.cpp
+add_library(beliefguard_runtime STATIC
+  runtime/mission_codec.cpp
+  runtime/status.cpp
+  runtime/status_line.cpp
+  runtime/node.cpp
+  runtime/json_text.cpp
+  runtime/decision_log_format.cpp
+  runtime/transport_factory.cpp
 )
-target_include_directories(beliefguard_service_common PUBLIC common)
-target_link_libraries(beliefguard_service_common PUBLIC beliefguard_math beliefguard_transport
-  PRIVATE nlohmann_json::nlohmann_json beliefguard_flags)
+target_include_directories(beliefguard_runtime PUBLIC runtime)
+target_link_libraries(beliefguard_runtime PUBLIC beliefguard_mission beliefguard_transport
+  nlohmann_json::nlohmann_json PRIVATE beliefguard_flags)
 # OFF builds the services over the in-memory transport only (their --dds then refuses to start).
 option(BELIEFGUARD_SERVICES_DDS "Link the service processes with beliefguard_dds when it exists" ON)
 if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
-  target_link_libraries(beliefguard_service_common PUBLIC beliefguard_dds)
-  target_compile_definitions(beliefguard_service_common PRIVATE BELIEFGUARD_HAVE_DDS=1)
+  target_link_libraries(beliefguard_runtime PUBLIC beliefguard_dds)
+  target_compile_definitions(beliefguard_runtime PRIVATE BELIEFGUARD_HAVE_DDS=1)
 endif()
 
 # Child processes in one process group (spawn, reap, stop, memory): the launcher, the step-latency
 # bench and the tests' process helpers share it, so it links nothing but the standard library.
-add_library(beliefguard_process_group STATIC common/process_group.cpp common/memory_growth.cpp)
-target_include_directories(beliefguard_process_group PUBLIC common)
+add_library(beliefguard_process_group STATIC runtime/process_group.cpp runtime/memory_growth.cpp)
+target_include_directories(beliefguard_process_group PUBLIC runtime)
 target_link_libraries(beliefguard_process_group PRIVATE beliefguard_flags)
 
 # The executables' shared main() plumbing (flags, spdlog logger, signals).
-add_library(beliefguard_process STATIC common/process_main.cpp)
-target_link_libraries(beliefguard_process PUBLIC beliefguard_service_common beliefguard_config CLI11::CLI11 spdlog::spdlog
+add_library(beliefguard_process STATIC runtime/process_main.cpp)
+target_link_libraries(beliefguard_process PUBLIC beliefguard_runtime beliefguard_config CLI11::CLI11 spdlog::spdlog
   PRIVATE beliefguard_flags)
 
 add_library(beliefguard_belief_service STATIC belief/belief_service.cpp)
 target_include_directories(beliefguard_belief_service PUBLIC belief)
-target_link_libraries(beliefguard_belief_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_belief_service PUBLIC beliefguard_runtime PRIVATE beliefguard_flags)
 
 add_library(beliefguard_planner_service STATIC planner/planner_service.cpp)
 target_include_directories(beliefguard_planner_service PUBLIC planner)
-target_link_libraries(beliefguard_planner_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_planner_service PUBLIC beliefguard_runtime PRIVATE beliefguard_flags)
 
 add_library(beliefguard_arbiter_service STATIC arbiter/arbiter_service.cpp arbiter/decision_log.cpp
   arbiter/step_inputs.cpp arbiter/agent_liveness.cpp arbiter/belief_safety_count.cpp
   arbiter/decision_journal.cpp)
 target_include_directories(beliefguard_arbiter_service PUBLIC arbiter)
-target_link_libraries(beliefguard_arbiter_service PUBLIC beliefguard_service_common PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_arbiter_service PUBLIC beliefguard_runtime PRIVATE beliefguard_flags)
 
 function(beliefguard_service_executable name source lib)
   add_executable(${name} ${source})

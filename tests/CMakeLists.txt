@@ -58,7 +58,7 @@ beliefguard_test(safety_spec_test
 beliefguard_test(grid_test
   SOURCES ${unit}/grid/grid_map_test.cpp ${unit}/grid/grid_model_test.cpp ${unit}/grid/grid_brute_force_test.cpp
           ${unit}/grid/grid_oracle_test.cpp
-  LIBS beliefguard_math)
+  LIBS beliefguard_mission)
 beliefguard_test(sim_test
   SOURCES ${unit}/grid/nominal_planner_test.cpp ${unit}/sim/mission_test.cpp ${unit}/config/scenario_test.cpp
           ${unit}/sim/mission_model_test.cpp
@@ -89,12 +89,12 @@ target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/service
 beliefguard_test(run_report_test
   SOURCES ${unit}/cli/run_report_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/run_report.cpp
           ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp
-  LIBS beliefguard_service_common nlohmann_json::nlohmann_json)
+  LIBS beliefguard_runtime nlohmann_json::nlohmann_json)
 target_include_directories(run_report_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp)
 beliefguard_test(decision_log_format_test
   SOURCES ${unit}/services/decision_log_format_test.cpp
-  LIBS beliefguard_service_common)
+  LIBS beliefguard_runtime)
 # The arbiter's parts, each alone (services/arbiter).
 beliefguard_test(arbiter_parts_test
   SOURCES ${unit}/services/step_inputs_test.cpp ${unit}/services/agent_liveness_test.cpp
@@ -102,7 +102,7 @@ beliefguard_test(arbiter_parts_test
   LIBS beliefguard_arbiter_service beliefguard_config)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp
-    ${unit}/services/control_plane_test.cpp
+    ${unit}/services/control_plane_test.cpp ${unit}/services/status_line_test.cpp
   LIBS beliefguard_process)
 
 # The distributed mission's integration tests (tests/integration/CMakeLists.txt).

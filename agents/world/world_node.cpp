@@ -60,10 +60,10 @@ void WorldNode::poll(Clock::time_point now) {
       events_.info(h.process + " is ready");
   }
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
-    const auto fields = services::parse_status(s.data);
-    if (!fields || !gate_.admit(*fields)) continue;
-    if (services::status_text(*fields, "event") == "done" &&
-        services::status_text(*fields, "process") == "arbiter" && ended_)
+    const auto line = services::read_status(s);
+    if (!line || !gate_.admit(*line)) continue;
+    if (std::holds_alternative<services::ArbiterDone>(line->event) && line->process == "arbiter" &&
+        ended_)
       arbiter_done_ = true;
   }
   if (ended_) {

@@ -141,20 +141,10 @@ void ArbiterService::take_clock(Clock::time_point now) {
 
 void ArbiterService::take_status() {
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
-    const auto fields = parse_status(s.data);
-    if (!fields || !gate_.admit(*fields) || status_text(*fields, "event") != "belief") continue;
-    const auto step = status_uint(*fields, "step");
-    const auto replica = status_uint(*fields, "replica");
-    const std::string hex = status_text(*fields, "digest");
-    if (!step || !replica || hex.size() != 16 || *step > 0xFFFFFFFFu || *replica > 0xFFFFFFFFu)
-      continue;
-    std::uint64_t digest = 0;
-    try {
-      digest = std::stoull(hex, nullptr, 16);
-    } catch (const std::exception&) {
-      continue;
-    }
-    note_digest(static_cast<std::uint32_t>(*step), static_cast<std::uint32_t>(*replica), digest);
+    const auto line = read_status(s);
+    if (!line || !gate_.admit(*line)) continue;
+    if (const auto* d = std::get_if<BeliefDigest>(&line->event))
+      note_digest(d->step, d->replica, d->digest);
   }
 }
 
@@ -405,11 +395,8 @@ void ArbiterService::finish() {
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) +
                " steps, " + std::to_string(summary_.interventions) + " interventions, " +
                std::to_string(summary_.fallbacks) + " fallbacks)");
-  transport_.publish(mission_status(model_.identity(),
-                                    {{"process", "arbiter"},
-                                     {"event", "done"},
-                                     {"decisions", std::to_string(summary_.decisions)},
-                                     {"interventions", std::to_string(summary_.interventions)}}));
+  transport_.publish(write_status(
+      {"arbiter", model_.identity(), ArbiterDone{summary_.decisions, summary_.interventions}}));
 }
 
 }  // namespace beliefguard::services

@@ -31,14 +31,10 @@ BeliefService::BeliefService(const sim::MissionModel& model,
 
 void BeliefService::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
-    const auto fields = parse_status(s.data);
-    if (!fields || !gate_.admit(*fields)) continue;
-    if (status_text(*fields, "event") == "belief") {
-      const auto replica = status_uint(*fields, "replica");
-      const auto step = status_uint(*fields, "step");
-      if (replica && step && *replica <= 0xFFFFFFFFu && *step <= 0xFFFFFFFFu)
-        on_peer_belief(static_cast<std::uint32_t>(*replica), static_cast<std::uint32_t>(*step));
-    }
+    const auto line = read_status(s);
+    if (!line || !gate_.admit(*line)) continue;
+    if (const auto* digest = std::get_if<BeliefDigest>(&line->event))
+      on_peer_belief(digest->replica, digest->step);
   }
   const bool had_end = clock_.end_steps.has_value();
   read_clock(transport_, gate_, clock_);
@@ -224,11 +220,11 @@ void BeliefService::give_up_own_belief(const std::string& why) {
   events_.warn(
       why +
       ": catching up again from a snapshot (belief writer withdrawn, nothing published meanwhile)");
-  transport_.publish(
-      mission_status(model_.identity(), {{"process", name()},
-                                         {"event", "behind"},
-                                         {"replica", std::to_string(options_.replica)},
-                                         {"step", std::to_string(next_step_)}}));
+  announce(ReplicaBehind{options_.replica, next_step_});
+}
+
+void BeliefService::announce(StatusEvent event) {
+  transport_.publish(write_status({name(), model_.identity(), std::move(event)}));
 }
 
 bool BeliefService::missed_input(std::uint32_t t) const {
@@ -309,10 +305,7 @@ bool BeliefService::try_consume(Clock::time_point now) {
     events_.error("the observation of step " + std::to_string(t) + " (agents " + agents +
                   ") is impossible under the model after joint action " + std::to_string(action) +
                   ": this replica stops forming beliefs (fail closed)");
-    transport_.publish(mission_status(model_.identity(), {{"process", name()},
-                                                          {"event", "error"},
-                                                          {"step", std::to_string(t)},
-                                                          {"reason", "impossible-observation"}}));
+    announce(ReplicaFailed{t, ReplicaFailure::kImpossibleObservation});
     return false;
   }
   belief_ = std::move(next);
@@ -328,14 +321,8 @@ bool BeliefService::try_consume(Clock::time_point now) {
                    "'s snapshot b^" + std::to_string(*catch_up_.snapshot_step) +
                    ", first own belief b^" + std::to_string(t) + " (digest " +
                    hex_digest(msg.digest) + ")");
-      transport_.publish(
-          mission_status(model_.identity(), {{"process", name()},
-                                             {"event", "caught-up"},
-                                             {"replica", std::to_string(options_.replica)},
-                                             {"from", std::to_string(*catch_up_.from_replica)},
-                                             {"snapshot", std::to_string(*catch_up_.snapshot_step)},
-                                             {"step", std::to_string(t)},
-                                             {"digest", hex_digest(msg.digest)}}));
+      announce(ReplicaCaughtUp{options_.replica, *catch_up_.from_replica, *catch_up_.snapshot_step,
+                               t, msg.digest});
     }
   }
   transport_.publish(msg);
@@ -343,12 +330,7 @@ bool BeliefService::try_consume(Clock::time_point now) {
   published_at_ = now;
   // The digest also travels on the shared status topic: with exclusive ownership on the belief
   // topic only the owner's samples arrive, yet the arbiter must see every replica's digest.
-  transport_.publish(
-      mission_status(model_.identity(), {{"process", name()},
-                                         {"event", "belief"},
-                                         {"replica", std::to_string(options_.replica)},
-                                         {"step", std::to_string(t)},
-                                         {"digest", hex_digest(msg.digest)}}));
+  announce(BeliefDigest{options_.replica, t, msg.digest});
   ++updates_;
   observations_.erase(observations_.begin(), observations_.upper_bound(t));
   commands_.erase(commands_.begin(), commands_.lower_bound(t));

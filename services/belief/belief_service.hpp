@@ -117,6 +117,8 @@ class BeliefService final : public Node {
   bool check_behind(Clock::time_point now);  // true: it just gave up its own beliefs
   void give_up_own_belief(const std::string& why);
   std::string name() const { return "belief-" + std::to_string(options_.replica); }
+  /// Says `event` on the status topic in this replica's name.
+  void announce(StatusEvent event);
 
   const sim::MissionModel& model_;
   BeliefOptions options_;

@@ -82,11 +82,14 @@ void write_belief_line(std::ostream& out,
                        std::optional<std::size_t> action,
                        std::optional<std::size_t> observation,
                        const Belief& b) {
-  JsonWriter w;
-  w.begin_object().key("step").value(step);
-  if (action) w.key("action").value(*action).key("observation").value(*observation);
-  w.key("belief").array(b).key("rewards").array(expected_rewards(m, b)).end_object();
-  out << w.str() << '\n';
+  ordered_json line{{"step", step}};
+  if (action) {
+    line["action"] = *action;
+    line["observation"] = services::nullable(observation);
+  }
+  line["belief"] = json_array(b);
+  line["rewards"] = json_array(expected_rewards(m, b));
+  out << services::json_line(line) << '\n';
 }
 
 }  // namespace
@@ -98,38 +101,23 @@ int run_check_model(const CheckModelOptions& options, std::ostream& out, std::os
     const Mpomdp& m = loaded.model;
     const std::size_t t_nnz = nonzeros(m.transitions), o_nnz = nonzeros(m.observations);
     if (options.json) {
-      JsonWriter w;
-      w.begin_object().key("file").value(options.file).key("agents").begin_array();
-      for (const AgentSpec& agent : m.agents) {
-        w.begin_object().key("name").value(agent.name).key("actions").begin_array();
-        for (const auto& a : agent.actions) w.value(a);
-        w.end_array().key("observations").begin_array();
-        for (const auto& z : agent.observations) w.value(z);
-        w.end_array().end_object();
-      }
-      w.end_array()
-          .key("states")
-          .value(m.num_states())
-          .key("joint_actions")
-          .value(m.num_joint_actions())
-          .key("joint_observations")
-          .value(m.num_joint_observations())
-          .key("discount")
-          .value(m.discount)
-          .key("values")
-          .value(m.values == ValueSense::kReward ? "reward" : "cost")
-          .key("nonzeros")
-          .begin_object()
-          .key("T")
-          .value(t_nnz)
-          .key("O")
-          .value(o_nnz)
-          .end_object()
-          .key("warnings")
-          .begin_array();
-      for (const Diagnostic& d : loaded.warnings) w.value(d.to_string());
-      w.end_array().end_object();
-      out << w.str() << '\n';
+      ordered_json agents = ordered_json::array();
+      for (const AgentSpec& agent : m.agents)
+        agents.push_back({{"name", agent.name},
+                          {"actions", agent.actions},
+                          {"observations", agent.observations}});
+      ordered_json warnings = ordered_json::array();
+      for (const Diagnostic& d : loaded.warnings) warnings.push_back(d.to_string());
+      out << services::json_line({{"file", options.file},
+                                  {"agents", agents},
+                                  {"states", m.num_states()},
+                                  {"joint_actions", m.num_joint_actions()},
+                                  {"joint_observations", m.num_joint_observations()},
+                                  {"discount", m.discount},
+                                  {"values", m.values == ValueSense::kReward ? "reward" : "cost"},
+                                  {"nonzeros", {{"T", t_nnz}, {"O", o_nnz}}},
+                                  {"warnings", warnings}})
+          << '\n';
     } else {
       out << "model:              " << options.file << '\n';
       out << "agents:             " << m.num_agents() << '\n';
@@ -219,49 +207,29 @@ void write_decision(std::ostream& out,
                     std::optional<std::size_t> true_state,
                     std::optional<std::size_t> observation,
                     std::optional<double> h_posterior) {
-  JsonWriter w;
-  w.begin_object()
-      .key("step")
-      .value(step)
-      .key("h")
-      .value(report.h)
-      .key("algorithm")
-      .value(to_string(report.algorithm))
-      .key("nominal")
-      .value(report.nominal)
-      .key("action")
-      .value(report.action)
-      .key("filtered")
-      .value(report.filtered)
-      .key("feasible")
-      .value(report.feasible);
-  if (true_state)
-    w.key("true_state")
-        .value(*true_state)
-        .key("observation")
-        .value(observation)
-        .key("h_posterior")
-        .value(h_posterior);
-  w.key("reason").value(report.reason).key("candidates").begin_array();
-  for (const CandidateReport& c : report.candidates) {
-    w.begin_object()
-        .key("action")
-        .value(c.action)
-        .key("h_next")
-        .value(c.h_next)
-        .key("margin")
-        .value(c.margin)
-        .key("reward")
-        .value(c.reward)
-        .key("admissible")
-        .value(c.admissible)
-        .key("rejected_by")
-        .begin_array();
-    for (const std::string& name : c.rejected_by) w.value(name);
-    w.end_array().end_object();
+  ordered_json line{{"step", step},
+                    {"h", report.h},
+                    {"algorithm", to_string(report.algorithm)},
+                    {"nominal", services::nullable(report.nominal)},
+                    {"action", report.action},
+                    {"filtered", report.filtered},
+                    {"feasible", report.feasible}};
+  if (true_state) {
+    line["true_state"] = *true_state;
+    line["observation"] = services::nullable(observation);
+    line["h_posterior"] = services::nullable(h_posterior);
   }
-  w.end_array().end_object();
-  out << w.str() << '\n';
+  line["reason"] = report.reason;
+  ordered_json candidates = ordered_json::array();
+  for (const CandidateReport& c : report.candidates)
+    candidates.push_back({{"action", c.action},
+                          {"h_next", services::nullable(c.h_next)},
+                          {"margin", services::nullable(c.margin)},
+                          {"reward", c.reward},
+                          {"admissible", c.admissible},
+                          {"rejected_by", c.rejected_by}});
+  line["candidates"] = std::move(candidates);
+  out << services::json_line(line) << '\n';
 }
 
 std::string table_header(bool with_state) {
@@ -371,69 +339,50 @@ ShieldSetup setup_shield(const ShieldOptions& options, std::ostream& err) {
   return s;
 }
 
-}  // namespace
-
-int run_shield(const ShieldOptions& options,
-               std::istream& in,
-               std::ostream& out,
-               std::ostream& err) {
-  ShieldSetup s;
-  try {
-    s = setup_shield(options, err);
-  } catch (const InputError& e) {
-    err << e.what() << '\n';
-    return kExitBadInput;
-  }
+// `shield --closed-loop N`: the shielded and the bare nominal planner on one seed, side by side.
+int shield_closed_loop(const ShieldSetup& s, const ShieldOptions& options, std::ostream& out) {
   const bool table = options.format == OutputFormat::kTable;
-
-  if (options.closed_loop_steps) {
-    if (table) out << table_header(true) << '\n';
-    const LoopSummary shielded = closed_loop(s, *options.closed_loop_steps, options.seed, true,
-                                             table ? nullptr : &out, table ? &out : nullptr);
-    const LoopSummary bare =
-        closed_loop(s, *options.closed_loop_steps, options.seed, false, nullptr, nullptr);
-    if (table) {
-      out << "\nclosed loop, seed " << options.seed << ", " << shielded.steps
-          << " steps, algorithm " << to_string(s.algorithm) << ", lookahead "
-          << to_string(s.lookahead) << ", alpha " << s.spec.alpha0 << '\n';
-      out << "  shielded:   " << shielded.interventions << " interventions, " << shielded.infeasible
-          << " infeasible steps, min h(b_t) = " << std::setprecision(4) << shielded.min_h
-          << ", steps with h(b_t) < 0: " << shielded.unsafe_beliefs << ", final true state "
-          << s.model.states[shielded.final_state] << '\n';
-      out << "  unshielded: min h(b_t) = " << bare.min_h
-          << ", steps with h(b_t) < 0: " << bare.unsafe_beliefs << ", final true state "
-          << s.model.states[bare.final_state]
-          << "  (the nominal planner's actions executed unchecked, same seed)\n";
-    } else {
-      JsonWriter w;
-      w.begin_object()
-          .key("summary")
-          .begin_object()
-          .key("steps")
-          .value(shielded.steps)
-          .key("interventions")
-          .value(shielded.interventions)
-          .key("infeasible_steps")
-          .value(shielded.infeasible)
-          .key("min_h")
-          .value(shielded.min_h)
-          .key("belief_safety_violations")
-          .value(shielded.unsafe_beliefs)
-          .key("final_state")
-          .value(s.model.states[shielded.final_state])
-          .key("unshielded_min_h")
-          .value(bare.min_h)
-          .key("unshielded_belief_safety_violations")
-          .value(bare.unsafe_beliefs)
-          .key("unshielded_final_state")
-          .value(s.model.states[bare.final_state])
-          .end_object()
-          .end_object();
-      out << w.str() << '\n';
-    }
-    return kExitOk;
+  if (table) out << table_header(true) << '\n';
+  const LoopSummary shielded = closed_loop(s, *options.closed_loop_steps, options.seed, true,
+                                           table ? nullptr : &out, table ? &out : nullptr);
+  const LoopSummary bare =
+      closed_loop(s, *options.closed_loop_steps, options.seed, false, nullptr, nullptr);
+  if (table) {
+    out << "\nclosed loop, seed " << options.seed << ", " << shielded.steps << " steps, algorithm "
+        << to_string(s.algorithm) << ", lookahead " << to_string(s.lookahead) << ", alpha "
+        << s.spec.alpha0 << '\n';
+    out << "  shielded:   " << shielded.interventions << " interventions, " << shielded.infeasible
+        << " infeasible steps, min h(b_t) = " << std::setprecision(4) << shielded.min_h
+        << ", steps with h(b_t) < 0: " << shielded.unsafe_beliefs << ", final true state "
+        << s.model.states[shielded.final_state] << '\n';
+    out << "  unshielded: min h(b_t) = " << bare.min_h
+        << ", steps with h(b_t) < 0: " << bare.unsafe_beliefs << ", final true state "
+        << s.model.states[bare.final_state]
+        << "  (the nominal planner's actions executed unchecked, same seed)\n";
+  } else {
+    out << services::json_line({{"summary",
+                                 {{"steps", shielded.steps},
+                                  {"interventions", shielded.interventions},
+                                  {"infeasible_steps", shielded.infeasible},
+                                  {"min_h", shielded.min_h},
+                                  {"belief_safety_violations", shielded.unsafe_beliefs},
+                                  {"final_state", s.model.states[shielded.final_state]},
+                                  {"unshielded_min_h", bare.min_h},
+                                  {"unshielded_belief_safety_violations", bare.unsafe_beliefs},
+                                  {"unshielded_final_state", s.model.states[bare.final_state]}}}})
+        << '\n';
   }
+  return kExitOk;
+}
 
+// `shield --trace FILE`: one decision per trace line, then the update by what was executed and
+// observed.
+int shield_trace(const ShieldSetup& s,
+                 const ShieldOptions& options,
+                 std::istream& in,
+                 std::ostream& out,
+                 std::ostream& err) {
+  const bool table = options.format == OutputFormat::kTable;
   try {
     TraceSource source;
     open_trace(source, options.trace, in);
@@ -488,6 +437,23 @@ int run_shield(const ShieldOptions& options,
     err << e.what() << '\n';
     return kExitBadInput;
   }
+}
+
+}  // namespace
+
+int run_shield(const ShieldOptions& options,
+               std::istream& in,
+               std::ostream& out,
+               std::ostream& err) {
+  ShieldSetup s;
+  try {
+    s = setup_shield(options, err);
+  } catch (const InputError& e) {
+    err << e.what() << '\n';
+    return kExitBadInput;
+  }
+  return options.closed_loop_steps ? shield_closed_loop(s, options, out)
+                                   : shield_trace(s, options, in, out, err);
 }
 
 }  // namespace beliefguard::cli

@@ -145,15 +145,16 @@ int run_check_log(const CheckLogOptions& o, std::ostream& out, std::ostream& err
     return kExitBadInput;
   }
   if (o.json) {
-    out << "{\"log\":" << services::json_quote(log.string()) << ",\"decisions\":" << a.decisions
-        << ",\"last_step\":" << (a.last_step ? std::to_string(*a.last_step) : std::string("null"))
-        << ",\"fallbacks\":" << a.fallbacks << ",\"relogged\":" << a.relogged
-        << ",\"executed_steps\":" << a.executed_steps << ",\"unchecked_commands\":" << a.unchecked
-        << ",\"outcome\":" << (a.outcome ? services::json_quote(*a.outcome) : std::string("null"))
-        << ",\"problems\":[";
-    for (std::size_t i = 0; i < a.problems.size(); ++i)
-      out << (i ? "," : "") << services::json_quote(a.problems[i]);
-    out << "]}\n";
+    out << services::json_line({{"log", log.string()},
+                                {"decisions", a.decisions},
+                                {"last_step", services::nullable(a.last_step)},
+                                {"fallbacks", a.fallbacks},
+                                {"relogged", a.relogged},
+                                {"executed_steps", a.executed_steps},
+                                {"unchecked_commands", a.unchecked},
+                                {"outcome", services::nullable(a.outcome)},
+                                {"problems", a.problems}})
+        << '\n';
   } else {
     out << log.string() << ": " << a.decisions << " decisions"
         << (a.last_step ? " (steps 0.." + std::to_string(*a.last_step) + ")" : std::string())

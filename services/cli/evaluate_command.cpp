@@ -56,51 +56,23 @@ void print_table(std::ostream& out, const std::vector<sim::PolicySummary>& summa
 }
 
 std::string json_line(const sim::PolicySummary& p) {
-  JsonWriter w;
-  w.begin_object()
-      .key("policy")
-      .value(sim::to_string(p.policy))
-      .key("worlds")
-      .value(p.worlds)
-      .key("success_rate")
-      .value(p.success_rate())
-      .key("failure_rate")
-      .value(p.failure_rate())
-      .key("timeout_rate")
-      .value(p.timeout_rate())
-      .key("constraint_violations")
-      .value(p.constraint_violations)
-      .key("belief_safety_violations")
-      .value(p.belief_safety_violations)
-      .key("infeasible_steps")
-      .value(p.infeasible_steps)
-      .key("mean_steps_to_success")
-      .value(p.mean_steps_to_success)
-      .key("interventions_per_mission")
-      .value(p.interventions_per_mission)
-      .key("min_h")
-      .value(p.min_h)
-      .key("lookahead")
-      .value(to_string(p.lookahead))
-      .key("success_ci")
-      .begin_array()
-      .value(p.success_ci.low)
-      .value(p.success_ci.high)
-      .end_array()
-      .key("failure_ci")
-      .begin_array()
-      .value(p.failure_ci.low)
-      .value(p.failure_ci.high)
-      .end_array()
-      .key("timeout_ci")
-      .begin_array()
-      .value(p.timeout_ci.low)
-      .value(p.timeout_ci.high)
-      .end_array()
-      .key("belief_safety_violations_when_feasible")
-      .value(p.belief_safety_violations_when_feasible)
-      .end_object();
-  return w.str();
+  return services::json_line(
+      {{"policy", sim::to_string(p.policy)},
+       {"worlds", p.worlds},
+       {"success_rate", p.success_rate()},
+       {"failure_rate", p.failure_rate()},
+       {"timeout_rate", p.timeout_rate()},
+       {"constraint_violations", p.constraint_violations},
+       {"belief_safety_violations", p.belief_safety_violations},
+       {"infeasible_steps", p.infeasible_steps},
+       {"mean_steps_to_success", p.mean_steps_to_success},
+       {"interventions_per_mission", p.interventions_per_mission},
+       {"min_h", p.min_h},
+       {"lookahead", to_string(p.lookahead)},
+       {"success_ci", {p.success_ci.low, p.success_ci.high}},
+       {"failure_ci", {p.failure_ci.low, p.failure_ci.high}},
+       {"timeout_ci", {p.timeout_ci.low, p.timeout_ci.high}},
+       {"belief_safety_violations_when_feasible", p.belief_safety_violations_when_feasible}});
 }
 
 }  // namespace

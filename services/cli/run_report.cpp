@@ -1,5 +1,6 @@
 #include "run_report.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -11,35 +12,34 @@
 namespace beliefguard::cli {
 namespace {
 
-std::string optional_text(const std::optional<std::uint64_t>& v, const std::string& none) {
-  return v ? std::to_string(*v) : none;
+using nlohmann::ordered_json;
+
+ordered_json memory_json(const std::optional<services::MemoryGrowth>& g) {
+  if (!g) return nullptr;
+  return {{"from_step", g->from_step},
+          {"to_step", g->to_step},
+          {"rss_kb_filled", g->rss_kb_filled},
+          {"rss_kb_mid", g->rss_kb_mid},
+          {"rss_kb_end", g->rss_kb_end},
+          {"growth_kb_per_1000_steps",
+           std::round(g->kb_per_1000_steps * 100.0) / 100.0},  // kB: 2 places
+          {"samples", g->samples}};
 }
 
-std::string memory_json(const std::optional<services::MemoryGrowth>& g) {
-  if (!g) return "null";
-  char slope[32];
-  std::snprintf(slope, sizeof slope, "%.2f", g->kb_per_1000_steps);
-  return "{\"from_step\":" + std::to_string(g->from_step) +
-         ",\"to_step\":" + std::to_string(g->to_step) +
-         ",\"rss_kb_filled\":" + std::to_string(g->rss_kb_filled) +
-         ",\"rss_kb_mid\":" + std::to_string(g->rss_kb_mid) +
-         ",\"rss_kb_end\":" + std::to_string(g->rss_kb_end) +
-         ",\"growth_kb_per_1000_steps\":" + slope + ",\"samples\":" + std::to_string(g->samples) +
-         "}";
+ordered_json process_json(const ProcessRecord& p) {
+  return {{"name", p.name},
+          {"exit", services::nullable(p.exit)},
+          {"starts", p.starts},
+          {"killed", p.killed},
+          {"peak_rss_kb", p.peak_rss_kb},
+          {"memory", memory_json(p.memory)}};
 }
 
-std::string process_json(const ProcessRecord& p) {
-  return "{\"name\":" + services::json_quote(p.name) +
-         ",\"exit\":" + (p.exit ? std::to_string(*p.exit) : std::string("null")) +
-         ",\"starts\":" + std::to_string(p.starts) + ",\"killed\":" + std::to_string(p.killed) +
-         ",\"peak_rss_kb\":" + std::to_string(p.peak_rss_kb) +
-         ",\"memory\":" + memory_json(p.memory) + "}";
-}
-
-std::string fault_json(const FiredFault& f) {
-  return "{\"spec\":" + services::json_quote(f.spec) +
-         ",\"step\":" + optional_text(f.step, "null") + ",\"ms\":" + std::to_string(f.ms) +
-         ",\"carried_out\":" + (f.note.empty() ? "true" : "false") + "}";
+ordered_json fault_json(const FiredFault& f) {
+  return {{"spec", f.spec},
+          {"step", services::nullable(f.step)},
+          {"ms", f.ms},
+          {"carried_out", f.note.empty()}};
 }
 
 void write_memory_table(const RunReport& r, std::ostream& out) {
@@ -123,21 +123,22 @@ KillCount count_kills(const std::vector<FaultSpec>& plan,
 std::string run_report_json(const RunReport& r) {
   // A time-bounded run that stopped before the end line says so, with the steps the world executed.
   const bool stopped = r.bounded_stop && r.end.outcome == "none";
-  std::ostringstream out;
-  out << "{\"outcome\":" << services::json_quote(stopped ? "stopped" : r.end.outcome)
-      << ",\"steps\":" << (stopped ? r.executed_steps : r.end.steps)
-      << ",\"interventions\":" << r.end.interventions
-      << ",\"constraint_violations\":" << r.end.constraint_violations
-      << ",\"belief_safety_violations\":" << r.end.belief_safety_violations << ",\"processes\":[";
-  for (std::size_t i = 0; i < r.processes.size(); ++i)
-    out << (i ? "," : "") << process_json(r.processes[i]);
-  out << "],\"faults\":[";
-  for (std::size_t i = 0; i < r.faults.size(); ++i)
-    out << (i ? "," : "") << fault_json(r.faults[i]);
-  out << "],\"executed_steps\":" << r.executed_steps
-      << ",\"unchecked_commands\":" << r.unchecked_commands << ",\"kills\":" << r.kills.kills
-      << ",\"kills_survived\":" << r.kills.survived << "}\n";
-  return out.str();
+  ordered_json processes = ordered_json::array();
+  for (const ProcessRecord& p : r.processes) processes.push_back(process_json(p));
+  ordered_json faults = ordered_json::array();
+  for (const FiredFault& f : r.faults) faults.push_back(fault_json(f));
+  return services::json_line({{"outcome", stopped ? std::string("stopped") : r.end.outcome},
+                              {"steps", stopped ? r.executed_steps : r.end.steps},
+                              {"interventions", r.end.interventions},
+                              {"constraint_violations", r.end.constraint_violations},
+                              {"belief_safety_violations", r.end.belief_safety_violations},
+                              {"processes", processes},
+                              {"faults", faults},
+                              {"executed_steps", r.executed_steps},
+                              {"unchecked_commands", r.unchecked_commands},
+                              {"kills", r.kills.kills},
+                              {"kills_survived", r.kills.survived}}) +
+         '\n';
 }
 
 std::string run_report_text(const RunReport& r) {

@@ -29,51 +29,35 @@ std::string joint_name(const grid::GridModel& model, std::size_t joint) {
 
 std::string step_line(const grid::GridModel& model, const sim::StepRecord& s) {
   const grid::GridParams& params = model.params();
-  JsonWriter w;
-  w.begin_object().key("step").value(s.step);
   // Map frame: x the column, y the row from the top (north) as the art is drawn.
-  w.key("positions").begin_object();
+  ordered_json positions = ordered_json::object();
   for (std::size_t i = 0; i < model.num_robots(); ++i)
-    w.key(params.robots[i].name)
-        .begin_array()
-        .value(static_cast<std::size_t>(model.map().x(s.positions[i])))
-        .value(static_cast<std::size_t>(model.map().y(s.positions[i])))
-        .end_array();
-  w.end_object();
-  w.key("proposed").value(joint_name(model, s.proposed));
-  w.key("taken").value(joint_name(model, s.taken));
-  w.key("proposed_index").value(s.proposed);
-  w.key("taken_index").value(s.taken);
-  w.key("h").begin_object();
+    positions[params.robots[i].name] = {model.map().x(s.positions[i]),
+                                        model.map().y(s.positions[i])};
+  ordered_json h = ordered_json::object();
   const std::vector<std::size_t> carriers = params.carriers();
   for (std::size_t k = 0; k < carriers.size() && k < s.h.size(); ++k)
-    w.key(params.robots[carriers[k]].name).value(s.h[k]);
-  w.end_object();
-  w.key("intervened").value(s.intervened);
-  w.key("proposed_admissible").value(s.proposed_admissible);
-  w.key("feasible").value(s.feasible);
-  w.key("constraint_violation").value(s.constraint_violation);
-  w.end_object();
-  return w.str();
+    h[params.robots[carriers[k]].name] = s.h[k];
+  return services::json_line({{"step", s.step},
+                              {"positions", positions},
+                              {"proposed", joint_name(model, s.proposed)},
+                              {"taken", joint_name(model, s.taken)},
+                              {"proposed_index", s.proposed},
+                              {"taken_index", s.taken},
+                              {"h", h},
+                              {"intervened", s.intervened},
+                              {"proposed_admissible", s.proposed_admissible},
+                              {"feasible", s.feasible},
+                              {"constraint_violation", s.constraint_violation}});
 }
 
 std::string final_line(const sim::MissionResult& r) {
-  JsonWriter w;
-  w.begin_object()
-      .key("outcome")
-      .value(sim::to_string(r.outcome))
-      .key("steps")
-      .value(r.steps)
-      .key("interventions")
-      .value(r.interventions)
-      .key("constraint_violations")
-      .value(r.constraint_violations)
-      .key("belief_safety_violations")
-      .value(r.belief_safety_violations)
-      .key("infeasible_steps")
-      .value(r.infeasible_steps)
-      .end_object();
-  return w.str();
+  return services::json_line({{"outcome", sim::to_string(r.outcome)},
+                              {"steps", r.steps},
+                              {"interventions", r.interventions},
+                              {"constraint_violations", r.constraint_violations},
+                              {"belief_safety_violations", r.belief_safety_violations},
+                              {"infeasible_steps", r.infeasible_steps}});
 }
 
 std::string cell_text(const grid::GridMap& map, grid::Cell c) {

@@ -1,4 +1,4 @@
-// The decision log's one writer (to_json, then a dump that prints doubles with 17 significant
+// The decision log's one writer (to_json, printed by json_line: doubles with 17 significant
 // digits) and one reader (nlohmann parse, then typed fields that name the field when they fail).
 #include "decision_log_format.hpp"
 
@@ -11,7 +11,7 @@
 #include <ostream>
 
 #include "json_text.hpp"
-#include "status.hpp"
+#include "status_line.hpp"
 
 namespace beliefguard::services {
 namespace {
@@ -140,44 +140,6 @@ ordered_json to_json(const LogEnd& e) {
           {"dropped_proposals", e.dropped_proposals},
           {"agents_lost", e.agents_lost},
           {"agent_clashes", e.agent_clashes}};
-}
-
-// nlohmann's dump prints the shortest round-trip form of a double and rejects invalid UTF-8; the
-// log keeps %.17g and passes strings through as json_quote always has.
-void dump(const ordered_json& j, std::string& out) {
-  switch (j.type()) {
-    case ordered_json::value_t::object: {
-      out += '{';
-      bool first = true;
-      for (const auto& [key, value] : j.items()) {
-        if (!first) out += ',';
-        first = false;
-        out += json_quote(key);
-        out += ':';
-        dump(value, out);
-      }
-      out += '}';
-      return;
-    }
-    case ordered_json::value_t::array: {
-      out += '[';
-      for (std::size_t i = 0; i < j.size(); ++i) {
-        if (i) out += ',';
-        dump(j[i], out);
-      }
-      out += ']';
-      return;
-    }
-    case ordered_json::value_t::string:
-      out += json_quote(j.get_ref<const std::string&>());
-      return;
-    case ordered_json::value_t::number_float:
-      out += json_number(j.get<double>());
-      return;
-    default:
-      out += j.dump();
-      return;  // null, booleans, integers
-  }
 }
 
 // ---- reading
@@ -402,9 +364,7 @@ DecisionLogError::DecisionLogError(std::string place, std::string detail)
       detail_(std::move(detail)) {}
 
 std::string to_json_line(const DecisionLogRecord& record) {
-  std::string out;
-  dump(std::visit([](const auto& r) { return to_json(r); }, record), out);
-  return out;
+  return json_line(std::visit([](const auto& r) { return to_json(r); }, record));
 }
 
 DecisionLogRecord parse_decision_log_line(const std::string& text, const std::string& place) {

@@ -1,13 +1,16 @@
-// Minimal JSON writing and flat-field reading for the decision log.
+// The one printer of the project's JSON lines.
 #include "json_text.hpp"
 
 #include <cmath>
 #include <cstdio>
 
 namespace beliefguard::services {
+namespace {
 
-std::string json_quote(const std::string& text) {
-  std::string out = "\"";
+using nlohmann::ordered_json;
+
+void append_quoted(const std::string& text, std::string& out) {
+  out += '"';
   for (char c : text) {
     switch (c) {
       case '"':
@@ -36,66 +39,63 @@ std::string json_quote(const std::string& text) {
         }
     }
   }
-  return out + '"';
+  out += '"';
 }
 
-std::string json_number(double x) {
-  if (!std::isfinite(x)) return "null";
+void append_number(double x, std::string& out) {
+  if (!std::isfinite(x)) {
+    out += "null";
+    return;
+  }
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
+  out += buf;
 }
 
-std::optional<std::string> json_field(const std::string& line, const std::string& key) {
-  // Walk the top level only, so a key inside a nested object or a string does not match.
-  const std::string quoted = json_quote(key);
-  int depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-      continue;
-    }
-    if (c == '{' || c == '[') {
-      ++depth;
-      continue;
-    }
-    if (c == '}' || c == ']') {
-      --depth;
-      continue;
-    }
-    if (c != '"') continue;
-    if (depth == 1 && line.compare(i, quoted.size(), quoted) == 0 &&
-        i + quoted.size() < line.size() && line[i + quoted.size()] == ':') {
-      std::size_t j = i + quoted.size() + 1;
-      if (j < line.size() && line[j] == '"') {
-        std::string value;
-        for (++j; j < line.size() && line[j] != '"'; ++j) {
-          if (line[j] == '\\' && j + 1 < line.size()) ++j;
-          value += line[j];
-        }
-        return value;
+// nlohmann's own dump prints the shortest round-trip form of a double and throws on invalid
+// UTF-8 (a model file's state name, say); this keeps %.17g and passes bytes through.
+void append(const ordered_json& j, std::string& out) {
+  switch (j.type()) {
+    case ordered_json::value_t::object: {
+      out += '{';
+      bool first = true;
+      for (const auto& [key, value] : j.items()) {
+        if (!first) out += ',';
+        first = false;
+        append_quoted(key, out);
+        out += ':';
+        append(value, out);
       }
-      const std::size_t start = j;
-      int nested = 0;
-      for (; j < line.size(); ++j) {
-        if (line[j] == '[' || line[j] == '{')
-          ++nested;
-        else if (line[j] == ']' || line[j] == '}') {
-          if (nested == 0) break;
-          --nested;
-        } else if (line[j] == ',' && nested == 0)
-          break;
-      }
-      return line.substr(start, j - start);
+      out += '}';
+      return;
     }
-    in_string = true;
+    case ordered_json::value_t::array: {
+      out += '[';
+      for (std::size_t i = 0; i < j.size(); ++i) {
+        if (i) out += ',';
+        append(j[i], out);
+      }
+      out += ']';
+      return;
+    }
+    case ordered_json::value_t::string:
+      append_quoted(j.get_ref<const std::string&>(), out);
+      return;
+    case ordered_json::value_t::number_float:
+      append_number(j.get<double>(), out);
+      return;
+    default:
+      out += j.dump();
+      return;  // null, booleans, integers
   }
-  return std::nullopt;
+}
+
+}  // namespace
+
+std::string json_line(const ordered_json& value) {
+  std::string out;
+  append(value, out);
+  return out;
 }
 
 }  // namespace beliefguard::services

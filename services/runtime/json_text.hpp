@@ -1,17 +1,22 @@
-// Just enough JSON for the decision log: writing strings and exact doubles, and reading one
-// top-level field of a flat line this project wrote itself (the launcher's summary).
+// JSON lines as this project prints them: values built with nlohmann::ordered_json (keys in the
+// order written) and printed compactly by json_line(), doubles with 17 significant digits so they
+// read back bit for bit. The decision log and every command's --json output use it.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
 namespace beliefguard::services {
 
-std::string json_quote(const std::string& text);
-/// Round-trips exactly (17 significant digits); non-finite values become null.
-std::string json_number(double x);
-/// The raw text of top-level field `key` in a one-line object ("12", "\"success\"", "[…]"),
-/// nullopt when absent. Strings are returned unquoted and unescaped.
-std::optional<std::string> json_field(const std::string& line, const std::string& key);
+/// One compact line of JSON: doubles as %.17g (non-finite ones as null), strings with ", \ and
+/// control characters escaped and every other byte passed through unchanged.
+std::string json_line(const nlohmann::ordered_json& value);
+
+/// `value`, or null when absent.
+template <class T>
+nlohmann::ordered_json nullable(const std::optional<T>& value) {
+  return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json();
+}
 
 }  // namespace beliefguard::services

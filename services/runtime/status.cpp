@@ -1,4 +1,4 @@
-// The status topic's key=value text, the mission gate, the clock reader and the heartbeat.
+// The mission gate, the clock reader and the heartbeat.
 #include "status.hpp"
 
 #include <algorithm>
@@ -9,61 +9,6 @@
 #include <sstream>
 
 namespace beliefguard::services {
-
-std::string format_status(const StatusFields& fields) {
-  std::string out;
-  // The process first: it is what a person scanning `ros2 topic echo` looks for.
-  if (auto it = fields.find("process"); it != fields.end()) out = "process=" + it->second;
-  for (const auto& [key, value] : fields) {
-    if (key == "process") continue;
-    if (!out.empty()) out += ' ';
-    out += key + '=' + value;
-  }
-  return out;
-}
-
-std::optional<StatusFields> parse_status(const std::string& text) {
-  StatusFields fields;
-  std::istringstream in(text);
-  std::string token;
-  while (in >> token) {
-    const std::size_t eq = token.find('=');
-    if (eq == std::string::npos || eq == 0) return std::nullopt;
-    fields[token.substr(0, eq)] = token.substr(eq + 1);
-  }
-  return fields;
-}
-
-std::optional<std::uint64_t> status_uint(const StatusFields& fields, const std::string& key) {
-  const auto it = fields.find(key);
-  if (it == fields.end() || it->second.empty()) return std::nullopt;
-  std::uint64_t value = 0;
-  const char* end = it->second.data() + it->second.size();
-  const auto [ptr, ec] = std::from_chars(it->second.data(), end, value);
-  if (ec != std::errc() || ptr != end) return std::nullopt;
-  return value;
-}
-
-std::string status_text(const StatusFields& fields, const std::string& key) {
-  const auto it = fields.find(key);
-  return it == fields.end() ? std::string() : it->second;
-}
-
-std::string hex_digest(std::uint64_t value) {
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(value));
-  return hex;
-}
-
-transport::StatusMsg mission_status(std::uint64_t mission, StatusFields fields) {
-  fields["mission"] = hex_digest(mission);
-  return transport::StatusMsg{format_status(fields)};
-}
-
-bool MissionGate::admit(const StatusFields& fields) {
-  const std::string stamp = status_text(fields, "mission");
-  return stamp.empty() || stamp == hex_digest(mission_);
-}
 
 bool MissionGate::admit(const transport::ClockMsg& m) {
   if (m.mission == mission_) return true;
@@ -151,11 +96,6 @@ std::vector<std::string> IncarnationWatch::clashing(const std::string& name, Tim
       }
     }
   return {};
-}
-
-std::string status_process(const std::string& text) {
-  const auto fields = parse_status(text);
-  return fields ? status_text(*fields, "process") : std::string();
 }
 
 }  // namespace beliefguard::services

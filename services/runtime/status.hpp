@@ -1,7 +1,5 @@
-// The control plane every node shares: the status topic's text (ROS std_msgs/String,
-// space-separated key=value pairs readable with `ros2 topic echo`, e.g. "process=belief-0
-// event=belief step=3 …"), the typed clock (the world opens steps and ends the mission) and the
-// typed heartbeats.
+// The control plane every node shares: the mission gate over the status lines (status_line.hpp),
+// the typed clock (the world opens steps and ends the mission) and the typed heartbeats.
 #pragma once
 
 #include <chrono>
@@ -11,21 +9,9 @@
 #include <vector>
 
 #include "beliefguard/transport/transport.hpp"
+#include "status_line.hpp"
 
 namespace beliefguard::services {
-
-/// Parsed status text: key → value. Values cannot hold spaces or '='.
-using StatusFields = std::map<std::string, std::string>;
-
-std::string format_status(const StatusFields& fields);
-/// nullopt when a token is not key=value.
-std::optional<StatusFields> parse_status(const std::string& text);
-/// The field as an unsigned integer, nullopt when absent or not a number.
-std::optional<std::uint64_t> status_uint(const StatusFields& fields, const std::string& key);
-std::string status_text(const StatusFields& fields, const std::string& key);
-
-/// A status line of `mission`: the fields with "mission=<hex identity>" added.
-transport::StatusMsg mission_status(std::uint64_t mission, StatusFields fields);
 
 /// Keeps a process to its own mission on the shared status and control topics. Status lines
 /// stamped with another mission's identity are not admitted (a process started with other model or
@@ -37,7 +23,7 @@ class MissionGate {
  public:
   MissionGate(std::string process, std::uint64_t mission)
       : process_(std::move(process)), mission_(mission) {}
-  bool admit(const StatusFields& fields);
+  bool admit(const StatusLine& line) const { return !line.mission || *line.mission == mission_; }
   bool admit(const transport::ClockMsg& m);
   bool admit(const transport::HeartbeatMsg& m) const { return m.mission == mission_; }
   /// Why this process was refused ("" while it is not).
@@ -100,10 +86,6 @@ class Heartbeat {
   std::optional<std::chrono::steady_clock::time_point> last_;
 };
 
-/// A digest, mission identity or incarnation as 16 lower-case hex digits, as logs and status print
-/// it.
-std::string hex_digest(std::uint64_t value);
-
 /// Tells a restarted process from two live processes that claim one name (a robot started twice, or
 /// another mission's agent on this domain). A restarted process's incarnation is first heard after
 /// the old one fell silent; two live ones are heard interleaved. `clashing` names the incarnations
@@ -124,8 +106,5 @@ class IncarnationWatch {
   std::chrono::milliseconds lease_, overlap_;
   std::map<std::string, std::map<std::string, Span>> heard_;  // name → incarnation → when heard
 };
-
-/// The process a status text names ("" when it names none or is not key=value text).
-std::string status_process(const std::string& text);
 
 }  // namespace beliefguard::services

@@ -43,7 +43,7 @@ if(TARGET beliefguard_dds)
   # The launcher as a user drives it: --fault, Ctrl-C; `beliefguard watch`.
   beliefguard_test(launcher_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.cpp
-    LIBS beliefguard_config beliefguard_service_common nlohmann_json::nlohmann_json
+    LIBS beliefguard_config beliefguard_runtime nlohmann_json::nlohmann_json
     ENVIRONMENT "${process_test_env}")
   target_compile_definitions(launcher_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -53,7 +53,7 @@ if(TARGET beliefguard_dds)
   # started late (domains 130–149); a test participant reads the belief and status topics.
   beliefguard_test(replication_process_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replication_process_test.cpp
-    LIBS beliefguard_config beliefguard_dds beliefguard_service_common beliefguard_world_node nlohmann_json::nlohmann_json
+    LIBS beliefguard_config beliefguard_dds beliefguard_runtime beliefguard_world_node nlohmann_json::nlohmann_json
     ENVIRONMENT "${process_test_env}")
   target_compile_definitions(replication_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(replication_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -26,7 +26,7 @@
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
 #include "decision_log.hpp"
-#include "json_text.hpp"
+#include "json_field.hpp"
 #include "mission_codec.hpp"
 #include "mission_fixture.hpp"
 #include "planner_service.hpp"
@@ -48,6 +48,7 @@ namespace beliefguard::services {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::json_field;
 
 const std::filesystem::path kScenarios =
     std::filesystem::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "scenarios";
@@ -1190,9 +1191,9 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
     for (const auto& c : t->take<transport::ClockMsg>())
       if (c.event == transport::ClockEvent::kStep) open = std::max(open, c.step);
     for (const auto& s : t->take<transport::StatusMsg>()) {
-      const auto f = parse_status(s.data);
-      if (!f) continue;
-      if (status_text(*f, "event") == "belief") replicas_heard.insert(status_text(*f, "process"));
+      const auto line = read_status(s);
+      if (line && std::holds_alternative<BeliefDigest>(line->event))
+        replicas_heard.insert(line->process);
     }
     // Every replica must hear every sample, so none is missed for counting: start once both
     // replicas were heard (their participants are discovered) and half a second more for the

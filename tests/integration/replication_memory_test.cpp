@@ -19,7 +19,6 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
-#include "json_text.hpp"
 #include "mission_codec.hpp"
 #include "mission_fixture.hpp"
 #include "planner_service.hpp"
@@ -42,11 +41,14 @@ GridScenario scenario(const std::string& name) {
   return load_scenario((kScenarios / (name + ".yaml")).string());
 }
 
-std::vector<StatusFields> status_events(std::vector<transport::StatusMsg> msgs,
-                                        const std::string& event) {
-  std::vector<StatusFields> out;
+/// The status lines of one kind of event, with the process that said each.
+template <class Event>
+std::vector<std::pair<std::string, Event>> status_events(
+    const std::vector<transport::StatusMsg>& msgs) {
+  std::vector<std::pair<std::string, Event>> out;
   for (const auto& s : msgs)
-    if (auto f = parse_status(s.data); f && status_text(*f, "event") == event) out.push_back(*f);
+    if (const auto line = read_status(s))
+      if (const auto* e = std::get_if<Event>(&line->event)) out.emplace_back(line->process, *e);
   return out;
 }
 
@@ -123,7 +125,7 @@ TEST_F(Replication, RepublishesTheNewestBeliefWhileWaiting) {
   EXPECT_EQ(again[0].values, first[0].values);
   EXPECT_EQ(a_.republished(), 1u);
   // The digest on the status topic is not repeated: one per formed belief.
-  EXPECT_EQ(status_events(feed_->take<transport::StatusMsg>(), "belief").size(), 1u);
+  EXPECT_EQ(status_events<BeliefDigest>(feed_->take<transport::StatusMsg>()).size(), 1u);
   // A new step resets the period.
   open_step(1);
   poll(10ms);
@@ -162,15 +164,15 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
   EXPECT_EQ(mine[0].values, a_.belief()->values());
   EXPECT_EQ(mine[0].digest, transport::belief_digest(a_.belief()->values()));
   const auto statuses = feed_->take<transport::StatusMsg>();
-  const auto caught = status_events(statuses, "caught-up");
+  const auto caught = status_events<ReplicaCaughtUp>(statuses);
   ASSERT_EQ(caught.size(), 1u);
-  EXPECT_EQ(status_text(caught[0], "process"), "belief-1");
-  EXPECT_EQ(status_text(caught[0], "from"), "0");
-  EXPECT_EQ(status_text(caught[0], "snapshot"), "3");
-  EXPECT_EQ(status_text(caught[0], "step"), "4");
-  const auto digests = status_events(statuses, "belief");
+  EXPECT_EQ(caught[0].first, "belief-1");
+  EXPECT_EQ(caught[0].second.from, 0u);
+  EXPECT_EQ(caught[0].second.snapshot, 3u);
+  EXPECT_EQ(caught[0].second.step, 4u);
+  const auto digests = status_events<BeliefDigest>(statuses);
   ASSERT_EQ(digests.size(), 2u);  // both replicas' b^4, equal
-  EXPECT_EQ(status_text(digests[0], "digest"), status_text(digests[1], "digest"));
+  EXPECT_EQ(digests[0].second.digest, digests[1].second.digest);
   // From now on it computes on its own and ignores snapshots.
   open_step(5);
   poll(5ms);
@@ -357,10 +359,10 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   poll_both(500ms);
   EXPECT_FALSE(a_.caught_up()) << "replica 1 announced b^3 1.1 s ago: replica 0 is behind";
   EXPECT_EQ(a_.catch_up().fell_behind, 1u);
-  const auto behind = status_events(feed_->take<transport::StatusMsg>(), "behind");
+  const auto behind = status_events<ReplicaBehind>(feed_->take<transport::StatusMsg>());
   ASSERT_EQ(behind.size(), 1u);
-  EXPECT_EQ(status_text(behind[0], "process"), "belief-0");
-  EXPECT_EQ(status_text(behind[0], "step"), "3");
+  EXPECT_EQ(behind[0].first, "belief-0");
+  EXPECT_EQ(behind[0].second.step, 3u);
   // It adopts replica 1's b^3 (held since it arrived, so the catch-up grace has run) and publishes
   // nothing.
   EXPECT_EQ(a_.next_step(), 4u);
@@ -441,11 +443,10 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
         [&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
   // Join once the world opened step `join` (the memory bus keeps no history: the late replica has
   // only what is published from now on, which is what a DDS late joiner has for observations).
-  std::vector<StatusFields> seen;
+  std::vector<transport::StatusMsg> seen;
   for (auto until = Clock::now() + 30s; Clock::now() < until;) {
     watch->wait(50ms);
-    for (const auto& s : watch->take<transport::StatusMsg>())
-      if (auto f = parse_status(s.data)) seen.push_back(*f);
+    for (auto& s : watch->take<transport::StatusMsg>()) seen.push_back(std::move(s));
     const auto clock = watch->take<transport::ClockMsg>();
     const bool opened = std::any_of(clock.begin(), clock.end(), [&](const transport::ClockMsg& c) {
       return c.event == transport::ClockEvent::kStep && c.step >= join;
@@ -456,8 +457,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   BeliefService late(*mission, BeliefOptions{2, 8, 5000ms}, *late_endpoint);
   threads.emplace_back([&] { codes.back() = run_node(late, *late_endpoint, loop, nullptr, stop); });
   for (std::thread& t : threads) t.join();
-  for (const auto& s : watch->take<transport::StatusMsg>())
-    if (auto f = parse_status(s.data)) seen.push_back(*f);
+  for (auto& s : watch->take<transport::StatusMsg>()) seen.push_back(std::move(s));
 
   for (std::size_t i = 0; i < codes.size(); ++i) EXPECT_EQ(codes[i], 0) << "node " << i;
   EXPECT_EQ(world->outcome(), sim::to_string(ref.outcome));
@@ -471,16 +471,13 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   EXPECT_EQ(late.updates(), ref.steps + 1 - first_own);
   EXPECT_EQ(late.belief()->values(), replicas[0]->belief()->values());
   // Every digest the late replica announced equals the others' for that step.
-  std::map<std::string, std::string> digest0;
-  std::vector<std::pair<std::string, std::string>> digest2;
-  for (const auto& f : seen) {
-    if (status_text(f, "event") != "belief") continue;
+  std::map<std::uint32_t, std::uint64_t> digest0;
+  std::vector<std::pair<std::uint32_t, std::uint64_t>> digest2;
+  for (const auto& [process, d] : status_events<BeliefDigest>(seen)) {
     // Replica 0's, or 1's where 0 skipped the step (a replica that fell behind its window under
     // load catches up again and skips steps).
-    if (status_text(f, "replica") == "0" || status_text(f, "replica") == "1")
-      digest0[status_text(f, "step")] = status_text(f, "digest");
-    if (status_text(f, "replica") == "2")
-      digest2.emplace_back(status_text(f, "step"), status_text(f, "digest"));
+    if (d.replica == 0 || d.replica == 1) digest0[d.step] = d.digest;
+    if (d.replica == 2) digest2.emplace_back(d.step, d.digest);
   }
   ASSERT_EQ(digest2.size(), late.updates());
   for (const auto& [step, d] : digest2) EXPECT_EQ(d, digest0[step]) << "step " << step;

@@ -97,7 +97,7 @@ class Watcher {
         for (const auto& m : t_->take<transport::BeliefMsg>())
           beliefs_.push_back({now, m.replica, m.step, services::hex_digest(m.digest)});
         for (const auto& s : t_->take<transport::StatusMsg>())
-          if (auto f = services::parse_status(s.data)) status_.push_back(*f);
+          if (auto line = services::read_status(s)) status_.push_back(std::move(*line));
         if (!killed_at_) {
           // The launcher rewrites pids.txt right after the SIGKILL (and its waitpid).
           const std::string listed = testing::slurp(pids_);
@@ -117,7 +117,7 @@ class Watcher {
     const std::lock_guard<std::mutex> lock(mutex_);
     return beliefs_;
   }
-  std::vector<services::StatusFields> status() {
+  std::vector<services::StatusLine> status() {
     const std::lock_guard<std::mutex> lock(mutex_);
     return status_;
   }
@@ -128,12 +128,9 @@ class Watcher {
   /// replica → (step → digest) from the status topic's `event=belief`.
   std::map<std::uint32_t, std::map<std::uint32_t, std::string>> digests() {
     std::map<std::uint32_t, std::map<std::uint32_t, std::string>> out;
-    for (const auto& f : status()) {
-      if (services::status_text(f, "event") != "belief") continue;
-      out[static_cast<std::uint32_t>(*services::status_uint(f, "replica"))]
-         [static_cast<std::uint32_t>(*services::status_uint(f, "step"))] =
-             services::status_text(f, "digest");
-    }
+    for (const auto& line : status())
+      if (const auto* d = std::get_if<services::BeliefDigest>(&line.event))
+        out[d->replica][d->step] = services::hex_digest(d->digest);
     return out;
   }
 
@@ -143,7 +140,7 @@ class Watcher {
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
   std::vector<Belief> beliefs_;
-  std::vector<services::StatusFields> status_;
+  std::vector<services::StatusLine> status_;
   std::filesystem::path pids_;
   std::string victim_;
   bool seen_victim_ = false;
@@ -156,10 +153,18 @@ struct FaultRun {
   std::vector<nlohmann::json> decisions;
   std::vector<Watcher::Belief> beliefs;
   std::map<std::uint32_t, std::map<std::uint32_t, std::string>> digests;
-  std::vector<services::StatusFields> status;
+  std::vector<services::StatusLine> status;
   std::optional<Clock::time_point> killed_at;
   std::filesystem::path out;
 };
+
+/// Every replica's announcement that it caught up, in arrival order.
+std::vector<services::ReplicaCaughtUp> caught_up(const FaultRun& r) {
+  std::vector<services::ReplicaCaughtUp> out;
+  for (const auto& line : r.status)
+    if (const auto* c = std::get_if<services::ReplicaCaughtUp>(&line.event)) out.push_back(*c);
+  return out;
+}
 
 FaultRun run_with_faults(const std::string& scenario,
                          const std::string& vendor,
@@ -299,18 +304,15 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain, boo
           (late ? " --fault start:belief-2@step=400" : ""));
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
-  std::map<std::uint32_t, services::StatusFields> caught;
-  for (const auto& f : r.status)
-    if (services::status_text(f, "event") == "caught-up")
-      caught[static_cast<std::uint32_t>(*services::status_uint(f, "replica"))] = f;
+  std::map<std::uint32_t, services::ReplicaCaughtUp> caught;
+  for (const services::ReplicaCaughtUp& c : caught_up(r)) caught[c.replica] = c;
   std::vector<std::uint32_t> joined{0};
   if (late) joined.push_back(2);
   for (std::uint32_t k : joined) {
     ASSERT_TRUE(caught.count(k)) << "replica " << k << " did not say it caught up";
-    const std::uint32_t first =
-        static_cast<std::uint32_t>(*services::status_uint(caught[k], "step"));
-    EXPECT_EQ(services::status_text(caught[k], "digest"), ref.digests.at(first)) << "replica " << k;
-    EXPECT_NE(services::status_text(caught[k], "from"), std::to_string(k));
+    const std::uint32_t first = caught[k].step;
+    EXPECT_EQ(services::hex_digest(caught[k].digest), ref.digests.at(first)) << "replica " << k;
+    EXPECT_NE(caught[k].from, k);
     // Every digest it announced (both incarnations of belief-0) is the fault-free one.
     const std::size_t announced = expect_digests_are_reference(r, k, ref);
     if (k == 2) {
@@ -349,30 +351,26 @@ void late_start(const std::string& vendor, std::uint32_t domain) {
       run_with_faults(scenario, vendor, domain, seed, 3, "--fault start:belief-2@step=50");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
-  std::optional<services::StatusFields> caught;
-  for (const auto& f : r.status)
-    if (services::status_text(f, "event") == "caught-up" &&
-        services::status_text(f, "replica") == "2")
-      caught = f;
+  std::optional<services::ReplicaCaughtUp> caught;
+  for (const services::ReplicaCaughtUp& c : caught_up(r))
+    if (c.replica == 2) caught = c;
   ASSERT_TRUE(caught) << "belief-2 did not say it caught up";
-  const std::uint32_t first = static_cast<std::uint32_t>(*services::status_uint(*caught, "step"));
+  const std::uint32_t first = caught->step;
   EXPECT_GT(first, 50u);
   EXPECT_GE(expect_digests_are_reference(r, 2, ref), ref.mission.steps + 1 - first);
   // Replicas 0 and 1 publish every step unless the late joiner's histories delayed one of their
   // inputs past their window: then they caught up again (and said so) rather than stay stuck.
   for (std::uint32_t k : {0u, 1u}) {
     if (expect_digests_are_reference(r, k, ref) < ref.mission.steps + 1) {
-      bool recaught = false;
-      for (const auto& f : r.status)
-        recaught = recaught || (services::status_text(f, "event") == "caught-up" &&
-                                services::status_text(f, "replica") == std::to_string(k));
+      const auto all = caught_up(r);
+      const bool recaught =
+          std::any_of(all.begin(), all.end(), [&](const auto& c) { return c.replica == k; });
       EXPECT_TRUE(recaught) << "replica " << k << " skipped steps without catching up";
     }
   }
   for (const auto& p : r.last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
-  std::cout << "[ catch-up ] " << vendor << ": belief-2 caught up from replica "
-            << services::status_text(*caught, "from") << "'s b^"
-            << services::status_text(*caught, "snapshot") << ", first own b^" << first << "\n";
+  std::cout << "[ catch-up ] " << vendor << ": belief-2 caught up from replica " << caught->from
+            << "'s b^" << caught->snapshot << ", first own b^" << first << "\n";
 }
 
 // Fast DDS: as for RestartCatchesUpFastDds (failed about 1 run in 3 before).

@@ -18,7 +18,7 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
-#include "json_text.hpp"
+#include "json_field.hpp"
 #include "mission_codec.hpp"
 #include "mission_fixture.hpp"
 #include "planner_service.hpp"
@@ -28,6 +28,7 @@ namespace beliefguard::services {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::json_field;
 
 using testing::stay_command;
 
@@ -484,7 +485,7 @@ TEST(WorldEnd, TheEndIsSentAgainUntilTheArbiterIsDone) {
   }
   ends += w.ends_heard();
   EXPECT_GE(ends, 2u) << "the end status goes out again every resend period";
-  w.peer->publish(transport::StatusMsg{format_status({{"process", "arbiter"}, {"event", "done"}})});
+  w.peer->publish(write_status({"arbiter", std::nullopt, ArbiterDone{}}));
   w.poll();
   EXPECT_TRUE(w.world->done());
   EXPECT_TRUE(w.warnings.empty());
