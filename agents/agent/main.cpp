@@ -2,7 +2,8 @@
 #include "agent_node.hpp"
 #include "process_main.hpp"
 
-int main(int argc, char** argv) {
+// Only the option set-up can throw past run_process, and only on a programming error.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace beliefguard;
   CLI::App app{
       "beliefguard-agent: a robot — publishes its observation, executes its part of the command",

@@ -9,7 +9,8 @@
 #include "process_main.hpp"
 #include "world_node.hpp"
 
-int main(int argc, char** argv) {
+// Only the option set-up can throw past run_process, and only on a programming error.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace beliefguard;
   CLI::App app{"beliefguard-world: the mission's ground truth, sensing and motion",
                "beliefguard-world"};

@@ -9,7 +9,8 @@
 #include "arbiter_service.hpp"
 #include "process_main.hpp"
 
-int main(int argc, char** argv) {
+// Only the option set-up can throw past run_process, and only on a programming error.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace beliefguard;
   CLI::App app{"beliefguard-arbiter: checks every proposal (Algorithm 3, or 1/2) and commands",
                "beliefguard-arbiter"};

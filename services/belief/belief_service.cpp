@@ -224,7 +224,7 @@ void BeliefService::give_up_own_belief(const std::string& why) {
 }
 
 void BeliefService::announce(StatusEvent event) {
-  transport_.publish(write_status({name(), model_.identity(), std::move(event)}));
+  transport_.publish(write_status({name(), model_.identity(), event}));
 }
 
 bool BeliefService::missed_input(std::uint32_t t) const {

@@ -2,7 +2,8 @@
 #include "belief_service.hpp"
 #include "process_main.hpp"
 
-int main(int argc, char** argv) {
+// Only the option set-up can throw past run_process, and only on a programming error.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace beliefguard;
   CLI::App app{"beliefguard-belief: a belief replica — b^t from z^t and a^(t-1), with its digest",
                "beliefguard-belief"};

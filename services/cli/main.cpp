@@ -315,7 +315,8 @@ Subcommand add_soak(CLI::App& app) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Only the option set-up can throw past run_process, and only on a programming error.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{
       "beliefguard: safe joint actions for multi-robot POMDPs via discrete-time barrier functions"};
   app.require_subcommand(1);

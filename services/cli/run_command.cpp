@@ -2,8 +2,7 @@
 // outcome from the arbiter's decision log, replayed for the picture, reported (run_report.hpp).
 #include "run_command.hpp"
 
-#include <signal.h>
-
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -216,6 +215,7 @@ std::optional<std::vector<FaultSpec>> plan_faults(const RunOptions& o,
                                                   std::ostream& err) {
   std::vector<FaultSpec> plan;
   std::vector<std::string> names;
+  names.reserve(processes.size());
   for (const ProcessSpec& p : processes) names.push_back(p.name);
   try {
     plan = fault_plan(o, step_limit, processes);

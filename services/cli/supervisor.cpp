@@ -1,7 +1,5 @@
 #include "supervisor.hpp"
 
-#include <signal.h>
-
 #include <atomic>
 #include <csignal>
 #include <fstream>

@@ -27,9 +27,9 @@ std::unique_ptr<sim::MissionModel> load_grid(const MissionFiles& files) {
   if (files.lookahead) scenario.mission.lookahead = *files.lookahead;
   const std::uint64_t identity = sim::mission_identity({read_file(files.scenario)});
   try {
-    return std::make_unique<sim::GridMissionModel>(
-        std::move(scenario.params), std::move(scenario.mission),
-        files.algorithm.value_or(Algorithm::kFilter), identity);
+    return std::make_unique<sim::GridMissionModel>(std::move(scenario.params), scenario.mission,
+                                                   files.algorithm.value_or(Algorithm::kFilter),
+                                                   identity);
   } catch (const std::invalid_argument& e) {
     throw_input_error(files.scenario, {}, e.what());
   }

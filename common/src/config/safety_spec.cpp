@@ -163,6 +163,7 @@ class SpecReader : public config::YamlReader {
     std::sort(found.begin(), found.end(),
               [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<NamedBarrier> out;
+    out.reserve(found.size());
     for (auto& [agent, named] : found) out.push_back(std::move(named));
     return out;
   }

@@ -209,7 +209,7 @@ struct Segment {
 
 class DpomdpParser {
  public:
-  DpomdpParser(std::string_view text, const std::string& file) : file_(file), reader_(text) {}
+  DpomdpParser(std::string_view text, std::string file) : file_(std::move(file)), reader_(text) {}
 
   LoadedModel parse() {
     parse_agents();

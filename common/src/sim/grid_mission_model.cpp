@@ -81,7 +81,7 @@ GridMissionModel::GridMissionModel(grid::GridParams params,
                                    std::uint64_t identity)
     : MissionModel(identity),
       model_(std::move(params)),
-      settings_(std::move(settings)),
+      settings_(settings),
       algorithm_(algorithm),
       planner_(model_, settings_.planner) {
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)

@@ -259,7 +259,8 @@ class Canvas {
     for (double scale = 1.0; tick * 5.0 < t_max; scale *= 10.0)
       for (double m : {1.0, 2.0, 5.0})
         if (tick * 5.0 < t_max) tick = m * scale;
-    for (double t = 0.0; t <= t_max + 1e-9; t += tick) {
+    for (int i = 0; i * tick <= t_max + 1e-9; ++i) {
+      const double t = i * tick;
       out_ << "<text x=\"" << num(px(t)) << "\" y=\"" << num(y0 + ht + 15)
            << "\" text-anchor=\"middle\" "
            << "font-size=\"11\">" << static_cast<long long>(t) << "</text>\n";

@@ -60,10 +60,10 @@ StepVerdict FallbackPolicy::judge(const StepConditions& step) {
 
 bool FallbackPolicy::latches(FallbackCause cause) {
   switch (cause) {
+    // Late and lost end when the input or the agent is back; one belief that does not fit the
+    // model costs its step only, live or resumed alike.
     case FallbackCause::kLate:
     case FallbackCause::kLost:
-      return false;  // both end when the input or the agent is back
-    // One belief that does not fit the model costs its step only, live or resumed alike.
     case FallbackCause::kBeliefMismatch:
       return false;
     case FallbackCause::kInconsistent:

@@ -83,7 +83,7 @@ std::optional<std::uint64_t> digest_of(const std::vector<double>& values) {
     return w;
   };
   // `!(x >= 0 && x <= 1)` is true for NaN as well; `&=` keeps the loop free of branches.
-  auto check = [&in_range, v](std::size_t k) {
+  auto check = [&](std::size_t k) {
     if constexpr (kCheckRange) in_range &= v[k] >= 0.0 && v[k] <= 1.0;
   };
   std::size_t i = 0;
