@@ -2,8 +2,8 @@
 # clang-tidy with the project's .clang-tidy over the project's own sources (common/, services/,
 # agents/; not the tests, which gtest macros make noisy), warnings as errors.
 #   scripts/tidy.sh [--since REV] [BUILD_DIR]
-# --since REV checks only the sources changed since REV (CI: since .ci/tidy-base, the commit the whole
-# tree was last checked clean at); BUILD_DIR holds compile_commands.json (default build/release).
+# --since REV checks only the sources changed since REV; BUILD_DIR holds compile_commands.json
+# (default build/release).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 since=""
@@ -25,5 +25,8 @@ if [ ${#files[@]} -eq 0 ]; then
   exit 0
 fi
 echo "tidy: ${#files[@]} sources (${scope})"
-printf '%s\n' "${files[@]}" | xargs -P "$(nproc)" -n 1 clang-tidy -p "$build" --quiet
+# clang-tidy counts on stderr the warnings it suppressed in system headers ("N warnings generated."):
+# only the findings are shown.
+printf '%s\n' "${files[@]}" | xargs -P "$(nproc)" -n 1 bash -c \
+  'out=$(clang-tidy -p "$0" --quiet "$1" 2>&1); rc=$?; grep -v -e "warnings generated\.$" -e "^$" <<<"$out" || true; exit $rc' "$build"
 echo "tidy: clean"
