@@ -2,7 +2,8 @@
 #include "planner_service.hpp"
 #include "process_main.hpp"
 
-int main(int argc, char** argv) {
+// Only the option set-up can throw past run_process, and only on a programming error.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace beliefguard;
   CLI::App app{"beliefguard-planner: proposes the nominal joint action for each belief",
                "beliefguard-planner"};

@@ -21,10 +21,10 @@ std::optional<MemoryGrowth> fit_memory_growth(std::vector<RssSample> r,
   // A leak grows RSS in every window of the second half; a one-off step-up (a new high-water mark
   // of the DDS pools when a peer dies or a replica catches up) grows it in one. The median of the
   // windows' slopes reads the first and not the second, up to two step-ups in the half.
-  constexpr int kWindows = 5;
+  constexpr std::uint64_t kWindows = 5;
   std::vector<double> slopes;
   std::size_t judged = 0;
-  for (int w = 0; w < kWindows; ++w) {
+  for (std::uint64_t w = 0; w < kWindows; ++w) {
     const std::uint64_t lo = mid + (to - mid) * w / kWindows,
                         hi = mid + (to - mid) * (w + 1) / kWindows;
     double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;

@@ -1,12 +1,12 @@
 #include "process_group.hpp"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -55,6 +55,7 @@ class SpawnSetup {
 // NULL-terminated char* views of strings that outlive the call.
 std::vector<char*> c_strings(std::vector<std::string>& strings) {
   std::vector<char*> out;
+  out.reserve(strings.size() + 1);
   for (std::string& s : strings) out.push_back(s.data());
   out.push_back(nullptr);
   return out;
@@ -80,7 +81,7 @@ void ProcessGroup::add(std::string name,
   members_.push_back(std::move(m));
 }
 
-std::string ProcessGroup::start(std::string name,
+std::string ProcessGroup::start(const std::string& name,
                                 std::vector<std::string> argv,
                                 std::filesystem::path log,
                                 StartOptions options) {

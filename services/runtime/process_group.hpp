@@ -54,7 +54,7 @@ class ProcessGroup {
   /// a crash and the recovery read as one story. Returns "" or why it could not start.
   std::string start(const std::string& name);
   /// add() then start().
-  std::string start(std::string name,
+  std::string start(const std::string& name,
                     std::vector<std::string> argv,
                     std::filesystem::path log,
                     StartOptions options = {});

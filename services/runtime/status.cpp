@@ -91,6 +91,7 @@ std::vector<std::string> IncarnationWatch::clashing(const std::string& name, Tim
       const TimePoint to = std::min(live[i].second.last, live[j].second.last);
       if (to - from >= overlap_) {
         std::vector<std::string> out;
+        out.reserve(live.size());
         for (const auto& l : live) out.push_back(l.first);
         return out;  // std::map order: sorted
       }
