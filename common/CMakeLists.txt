@@ -65,6 +65,8 @@ target_link_libraries(beliefguard_config PUBLIC beliefguard_mission beliefguard_
 add_library(beliefguard_transport STATIC
   src/transport/transport_common.cpp
   src/transport/memory_transport.cpp
+  src/transport/security.cpp
+  src/transport/status_line.cpp
 )
 target_include_directories(beliefguard_transport PUBLIC include)
 target_link_libraries(beliefguard_transport PUBLIC Threads::Threads PRIVATE beliefguard_flags)

@@ -14,6 +14,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools  # Fast DDS 2.9 transport, its IDL generator
   cyclonedds-dev cyclonedds-tools                          # Cyclone DDS 0.10 transport, idlc, ddsperf
   libspdlog-dev                                            # one logger per service process
+  libssl-dev openssl                                       # beliefguard keys (libcrypto); tests verify with openssl
   iproute2                                                 # ip netns: the multi-host runs (deploy/netns)
   clang-format clang-tidy                                  # the house style, checked in CI
 )

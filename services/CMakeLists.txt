@@ -17,11 +17,11 @@ find_package(spdlog REQUIRED)
 add_library(beliefguard_runtime STATIC
   runtime/mission_codec.cpp
   runtime/status.cpp
-  runtime/status_line.cpp
   runtime/node.cpp
   runtime/json_text.cpp
   runtime/decision_log_format.cpp
   runtime/transport_factory.cpp
+  runtime/keyring.cpp
 )
 target_include_directories(beliefguard_runtime PUBLIC runtime)
 target_link_libraries(beliefguard_runtime PUBLIC beliefguard_mission beliefguard_transport
@@ -75,4 +75,8 @@ target_sources(beliefguard PRIVATE cli/run_command.cpp cli/supervisor.cpp cli/ru
   cli/decision_log_check.cpp cli/watch_command.cpp)
 target_link_libraries(beliefguard PRIVATE nlohmann_json::nlohmann_json beliefguard_process_group)
 target_sources(beliefguard PRIVATE cli/placement.cpp)
+# `beliefguard keys`: the mission's DDS Security material, made with libcrypto.
+find_package(OpenSSL REQUIRED)
+target_sources(beliefguard PRIVATE cli/keys_command.cpp cli/pki.cpp)
+target_link_libraries(beliefguard PRIVATE OpenSSL::Crypto)
 target_compile_definitions(beliefguard PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

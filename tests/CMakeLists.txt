@@ -73,7 +73,7 @@ beliefguard_test(property_test
   LIBS beliefguard_config)
 target_compile_definitions(property_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 beliefguard_test(transport_test
-  SOURCES ${unit}/transport/memory_transport_test.cpp
+  SOURCES ${unit}/transport/memory_transport_test.cpp ${unit}/transport/security_test.cpp
   LIBS beliefguard_transport)
 beliefguard_test(interface_files_test SOURCES ${unit}/transport/interface_files_test.cpp LIBS beliefguard_transport)
 target_compile_definitions(interface_files_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -81,6 +81,7 @@ beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_cli_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_log_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/keys_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
 
 beliefguard_test(fault_plan_test

@@ -38,7 +38,10 @@ AgentNode::AgentNode(const sim::MissionModel& model,
       transport_(transport),
       robot_(find_agent(model, options_.name)),
       heartbeat_(
-          "agent-" + options_.name, model.identity(), services::Heartbeat::Liveness::kWatched),
+          "agent-" + options_.name,
+          model.identity(),
+          services::Heartbeat::Liveness::kWatched,
+          {transport::Topic::kClock, transport::Topic::kSensing, transport::Topic::kCommand}),
       gate_("agent-" + options_.name, model.identity()),
       fallback_alone_(model.fallback_policy().executed_without_arbiter()),
       arbiters_(std::chrono::milliseconds(1000), std::chrono::milliseconds(750)) {
@@ -59,7 +62,7 @@ bool AgentNode::done() const {
 void AgentNode::poll(Clock::time_point now) {
   for (const transport::HeartbeatMsg& h : transport_.take<transport::HeartbeatMsg>())
     if (gate_.admit(h) && h.process == "arbiter")
-      arbiters_.heard("arbiter", services::hex_digest(h.incarnation), now);
+      arbiters_.heard("arbiter", transport::hex_digest(h.incarnation), now);
   for (const transport::BeliefMsg& b : transport_.take<transport::BeliefMsg>())
     unconfirmed_.erase(unconfirmed_.begin(), unconfirmed_.upper_bound(b.step));
   services::read_clock(transport_, gate_, clock_);

@@ -41,7 +41,7 @@ WorldNode::WorldNode(const sim::MissionModel& model,
       options_(std::move(options)),
       transport_(transport),
       truth_(options_.external ? nullptr : model.truth(options_.seed)),
-      mine_(services::hex_digest(model.identity())),
+      mine_(transport::hex_digest(model.identity())),
       gate_("world", model.identity()),
       actions_(model.num_agents()),
       created_(Clock::now()) {
@@ -60,9 +60,9 @@ void WorldNode::poll(Clock::time_point now) {
       events_.info(h.process + " is ready");
   }
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
-    const auto line = services::read_status(s);
+    const auto line = transport::read_status(s);
     if (!line || !gate_.admit(*line)) continue;
-    if (std::holds_alternative<services::ArbiterDone>(line->event) && line->process == "arbiter" &&
+    if (std::holds_alternative<transport::ArbiterDone>(line->event) && line->process == "arbiter" &&
         ended_)
       arbiter_done_ = true;
   }
@@ -162,7 +162,7 @@ void WorldNode::refuse(const std::string& process, std::uint64_t theirs) {
   // them. The refusal goes out on every ready heartbeat (the first may precede the match of its
   // reader).
   if (refused_.insert({process, theirs}).second)
-    events_.error(process + " was started for mission " + services::hex_digest(theirs) +
+    events_.error(process + " was started for mission " + transport::hex_digest(theirs) +
                   ", this mission is " + mine_ + " (other model or spec files): refused");
   transport::ClockMsg m;
   m.mission = model_.identity();

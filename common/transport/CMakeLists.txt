@@ -85,8 +85,21 @@ add_library(beliefguard_dds STATIC
   fastdds/fastdds_transport.cpp
   cyclonedds/cyclonedds_transport.cpp
   qos_file.cpp
+  secure_options.cpp
 )
 target_include_directories(beliefguard_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Cyclone DDS loads its DDS Security plugins by path (Debian: libddsc0debian/ beside libddsc).
+find_file(CYCLONEDDS_SECURITY_AUTH libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+        /usr/local/lib
+  NO_DEFAULT_PATH)
+if(CYCLONEDDS_SECURITY_AUTH)
+  get_filename_component(cyclone_security_dir ${CYCLONEDDS_SECURITY_AUTH} DIRECTORY)
+  target_compile_definitions(beliefguard_dds PRIVATE
+    BELIEFGUARD_CYCLONE_SECURITY_DIR="${cyclone_security_dir}")
+else()
+  message(WARNING "Cyclone DDS security plugins not found: secure Cyclone participants will refuse to start")
+endif()
 target_link_libraries(beliefguard_dds
   PUBLIC beliefguard_transport
   PRIVATE beliefguard_dds_fastdds_types beliefguard_dds_cyclonedds_types beliefguard_flags)

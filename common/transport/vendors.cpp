@@ -9,8 +9,8 @@ namespace beliefguard::transport {
 
 const std::vector<Vendor>& vendors() {
   static const std::vector<Vendor> kRegistered = {
-      {kFastDdsName, &make_fastdds_transport},
-      {kCycloneDdsName, &make_cyclonedds_transport},
+      {kFastDdsName, &make_fastdds_transport, 1},
+      {kCycloneDdsName, &make_cyclonedds_transport, 0},
   };
   return kRegistered;
 }

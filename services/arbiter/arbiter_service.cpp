@@ -38,12 +38,16 @@ ArbiterService::ArbiterService(const sim::MissionModel& model,
       transport_(transport),
       fallback_(model.fallback_policy()),
       paper_(model.lookahead() == Lookahead::kPaper),
-      heartbeat_("arbiter", model.identity(), Heartbeat::Liveness::kWatched),
+      heartbeat_(
+          "arbiter",
+          model.identity(),
+          Heartbeat::Liveness::kWatched,
+          {transport::Topic::kClock, transport::Topic::kBelief, transport::Topic::kProposal}),
       gate_("arbiter", model.identity()),
       journal_(model, decision_log),
       liveness_(model.agent_names(),
                 options_.agent_lease,
-                hex_digest(heartbeat_.incarnation()),
+                transport::hex_digest(heartbeat_.incarnation()),
                 resume != nullptr) {
   transport_.subscribe(transport::Topic::kBelief);
   transport_.subscribe(transport::Topic::kProposal);
@@ -92,7 +96,7 @@ void ArbiterService::poll(Clock::time_point now) {
   if (clock_.started) heartbeat_.start();
   heartbeat_.tick(transport_, now);
   // Itself, whether or not it reads its own samples.
-  liveness_.heard_arbiter(hex_digest(heartbeat_.incarnation()), now);
+  liveness_.heard_arbiter(transport::hex_digest(heartbeat_.incarnation()), now);
   // Resumed: the logged commands again (the new writer's transient-local history is empty; agents
   // and replicas ignore repeats), so a late joiner still gets the open step's command.
   for (const transport::CommandMsg& c : std::exchange(republish_, {})) transport_.publish(c);
@@ -117,7 +121,7 @@ void ArbiterService::take_inputs(Clock::time_point now) {
 void ArbiterService::take_heartbeats(Clock::time_point now) {
   for (const transport::HeartbeatMsg& h : transport_.take<transport::HeartbeatMsg>()) {
     if (!gate_.admit(h)) continue;
-    const std::string incarnation = hex_digest(h.incarnation);
+    const std::string incarnation = transport::hex_digest(h.incarnation);
     if (h.process == "arbiter") {
       liveness_.heard_arbiter(incarnation, now);
     } else if (h.process.rfind("agent-", 0) == 0) {
@@ -141,9 +145,9 @@ void ArbiterService::take_clock(Clock::time_point now) {
 
 void ArbiterService::take_status() {
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
-    const auto line = read_status(s);
+    const auto line = transport::read_status(s);
     if (!line || !gate_.admit(*line)) continue;
-    if (const auto* d = std::get_if<BeliefDigest>(&line->event))
+    if (const auto* d = std::get_if<transport::BeliefDigest>(&line->event))
       note_digest(d->step, d->replica, d->digest);
   }
 }
@@ -187,9 +191,9 @@ void ArbiterService::note_digest(std::uint32_t step, std::uint32_t replica, std:
   const std::optional<std::uint64_t> used = inputs_.used_digest(step);
   if (!used || *used == digest || latched_) return;
   latch({FallbackCause::kInconsistent, "inconsistent: replica " + std::to_string(replica) +
-                                           " reported digest " + hex_digest(digest) + " for step " +
-                                           std::to_string(step) + ", the command used " +
-                                           hex_digest(*used)});
+                                           " reported digest " + transport::hex_digest(digest) +
+                                           " for step " + std::to_string(step) +
+                                           ", the command used " + transport::hex_digest(*used)});
   events_.error(latched_->reason + "; every later step gets the fallback");
 }
 
@@ -274,8 +278,8 @@ std::optional<std::string> ArbiterService::disagreeing_digests(const StepInput& 
   const auto& [first_replica, first] = *in.digests.begin();
   for (const auto& [replica, d] : in.digests)
     if (d != first)
-      return "replica " + std::to_string(first_replica) + " " + hex_digest(first) + ", replica " +
-             std::to_string(replica) + " " + hex_digest(d);
+      return "replica " + std::to_string(first_replica) + " " + transport::hex_digest(first) +
+             ", replica " + std::to_string(replica) + " " + transport::hex_digest(d);
   return std::nullopt;
 }
 
@@ -395,8 +399,9 @@ void ArbiterService::finish() {
   events_.info("mission ended (" + summary_.outcome + ", " + std::to_string(summary_.steps) +
                " steps, " + std::to_string(summary_.interventions) + " interventions, " +
                std::to_string(summary_.fallbacks) + " fallbacks)");
-  transport_.publish(write_status(
-      {"arbiter", model_.identity(), ArbiterDone{summary_.decisions, summary_.interventions}}));
+  transport_.publish(transport::write_status(
+      {"arbiter", model_.identity(),
+       transport::ArbiterDone{summary_.decisions, summary_.interventions}}));
 }
 
 }  // namespace beliefguard::services

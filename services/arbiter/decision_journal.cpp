@@ -41,7 +41,7 @@ LogStart start_line(const sim::MissionModel& model,
                     std::chrono::milliseconds step_timeout) {
   LogStart start;
   start.scenario = scenario;
-  start.mission = hex_digest(model.identity());
+  start.mission = transport::hex_digest(model.identity());
   start.model = sim::to_string(model.kind());
   start.seed = seed;
   start.algorithm = to_string(model.algorithm());

@@ -16,9 +16,11 @@ BeliefService::BeliefService(const sim::MissionModel& model,
       options_(options),
       transport_(transport),
       newest_observation_(model.num_agents()),
-      heartbeat_("belief-" + std::to_string(options.replica),
-                 model.identity(),
-                 Heartbeat::Liveness::kUntilStart),
+      heartbeat_(
+          "belief-" + std::to_string(options.replica),
+          model.identity(),
+          Heartbeat::Liveness::kUntilStart,
+          {transport::Topic::kClock, transport::Topic::kCommand, transport::Topic::kObservation}),
       gate_("belief-" + std::to_string(options.replica), model.identity()) {
   transport_.subscribe(transport::Topic::kObservation);
   transport_.subscribe(transport::Topic::kCommand);
@@ -31,9 +33,9 @@ BeliefService::BeliefService(const sim::MissionModel& model,
 
 void BeliefService::poll(Clock::time_point now) {
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
-    const auto line = read_status(s);
+    const auto line = transport::read_status(s);
     if (!line || !gate_.admit(*line)) continue;
-    if (const auto* digest = std::get_if<BeliefDigest>(&line->event))
+    if (const auto* digest = std::get_if<transport::BeliefDigest>(&line->event))
       on_peer_belief(digest->replica, digest->step);
   }
   const bool had_end = clock_.end_steps.has_value();
@@ -163,8 +165,8 @@ void BeliefService::on_belief(const transport::BeliefMsg& m, Clock::time_point n
   std::string why;
   std::unique_ptr<sim::BeliefState> b = belief_of(model_, m, &why);
   if (b && transport::belief_digest(m.values) != m.digest)
-    why = "digest " + hex_digest(m.digest) + " does not match its values (" +
-          hex_digest(transport::belief_digest(m.values)) + ")";
+    why = "digest " + transport::hex_digest(m.digest) + " does not match its values (" +
+          transport::hex_digest(transport::belief_digest(m.values)) + ")";
   if (!b || !why.empty()) {
     ++catch_up_.snapshots_rejected;
     events_.warn("snapshot b^" + std::to_string(m.step) + " of replica " +
@@ -220,11 +222,11 @@ void BeliefService::give_up_own_belief(const std::string& why) {
   events_.warn(
       why +
       ": catching up again from a snapshot (belief writer withdrawn, nothing published meanwhile)");
-  announce(ReplicaBehind{options_.replica, next_step_});
+  announce(transport::ReplicaBehind{options_.replica, next_step_});
 }
 
-void BeliefService::announce(StatusEvent event) {
-  transport_.publish(write_status({name(), model_.identity(), event}));
+void BeliefService::announce(transport::StatusEvent event) {
+  transport_.publish(transport::write_status({name(), model_.identity(), event}));
 }
 
 bool BeliefService::missed_input(std::uint32_t t) const {
@@ -265,7 +267,7 @@ bool BeliefService::try_adopt(Clock::time_point now) {
   catch_up_.snapshot_step = s;
   events_.info(
       "catching up: adopted replica " + std::to_string(snapshot_->msg.replica) + "'s snapshot b^" +
-      std::to_string(s) + " (digest " + hex_digest(snapshot_->msg.digest) +
+      std::to_string(s) + " (digest " + transport::hex_digest(snapshot_->msg.digest) +
       ", verified); next step " + std::to_string(s + 1) +
       (catch_up_.snapshots_adopted > 1 ? " (retry: the step after the last one was missed)" : ""));
   snapshot_.reset();
@@ -305,7 +307,7 @@ bool BeliefService::try_consume(Clock::time_point now) {
     events_.error("the observation of step " + std::to_string(t) + " (agents " + agents +
                   ") is impossible under the model after joint action " + std::to_string(action) +
                   ": this replica stops forming beliefs (fail closed)");
-    announce(ReplicaFailed{t, ReplicaFailure::kImpossibleObservation});
+    announce(transport::ReplicaFailed{t, transport::ReplicaFailure::kImpossibleObservation});
     return false;
   }
   belief_ = std::move(next);
@@ -320,9 +322,9 @@ bool BeliefService::try_consume(Clock::time_point now) {
       events_.info("caught up: from replica " + std::to_string(*catch_up_.from_replica) +
                    "'s snapshot b^" + std::to_string(*catch_up_.snapshot_step) +
                    ", first own belief b^" + std::to_string(t) + " (digest " +
-                   hex_digest(msg.digest) + ")");
-      announce(ReplicaCaughtUp{options_.replica, *catch_up_.from_replica, *catch_up_.snapshot_step,
-                               t, msg.digest});
+                   transport::hex_digest(msg.digest) + ")");
+      announce(transport::ReplicaCaughtUp{options_.replica, *catch_up_.from_replica,
+                                          *catch_up_.snapshot_step, t, msg.digest});
     }
   }
   transport_.publish(msg);
@@ -330,7 +332,7 @@ bool BeliefService::try_consume(Clock::time_point now) {
   published_at_ = now;
   // The digest also travels on the shared status topic: with exclusive ownership on the belief
   // topic only the owner's samples arrive, yet the arbiter must see every replica's digest.
-  announce(BeliefDigest{options_.replica, t, msg.digest});
+  announce(transport::BeliefDigest{options_.replica, t, msg.digest});
   ++updates_;
   observations_.erase(observations_.begin(), observations_.upper_bound(t));
   commands_.erase(commands_.begin(), commands_.lower_bound(t));

@@ -118,7 +118,7 @@ class BeliefService final : public Node {
   void give_up_own_belief(const std::string& why);
   std::string name() const { return "belief-" + std::to_string(options_.replica); }
   /// Says `event` on the status topic in this replica's name.
-  void announce(StatusEvent event);
+  void announce(transport::StatusEvent event);
 
   const sim::MissionModel& model_;
   BeliefOptions options_;

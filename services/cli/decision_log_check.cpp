@@ -68,9 +68,9 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log,
     // Replicas must agree bit for bit: every digest on the line, and the one the decision used.
     std::map<std::string, std::string> digests;
     for (const auto& [replica, digest] : d->digests)
-      digests[std::to_string(replica)] = services::hex_digest(digest);
+      digests[std::to_string(replica)] = transport::hex_digest(digest);
     if (d->belief_digest && d->belief_replica)
-      digests["used"] = services::hex_digest(*d->belief_digest);
+      digests["used"] = transport::hex_digest(*d->belief_digest);
     std::set<std::string> distinct;
     for (const auto& [replica, digest] : digests) distinct.insert(digest);
     if (distinct.size() > 1) {

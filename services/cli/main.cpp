@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "decision_log_check.hpp"
 #include "evaluate_command.hpp"
+#include "keys_command.hpp"
 #include "run_command.hpp"
 #include "simulate_command.hpp"
 #include "watch_command.hpp"
@@ -149,6 +150,36 @@ Subcommand add_simulate(CLI::App& app) {
   return {simulate_cmd, [options] { return run_simulate(*options, std::cout, std::cerr); }};
 }
 
+void add_secure_option(CLI::App& cmd, RunOptions& o) {
+  cmd.add_option("--secure", o.secure,
+                 "DDS Security: every process with its identity from this keyring folder "
+                 "(`beliefguard keys`)")
+      ->check(CLI::ExistingDirectory);
+}
+
+Subcommand add_keys(CLI::App& app) {
+  auto options = std::make_shared<KeysOptions>();
+  KeysOptions& keys = *options;
+  CLI::App* keys_cmd = app.add_subcommand(
+      "keys",
+      "Make a mission's DDS Security material: a CA, one identity per process (one certificate "
+      "per vendor), the governance document and each identity's permissions, signed");
+  CLI::Option* scenario =
+      keys_cmd->add_option("--scenario", keys.scenario, "grid scenario file (its robots)");
+  CLI::Option* model =
+      keys_cmd->add_option("--model", keys.model, "a .pomdp or .dpomdp model (its agents)");
+  scenario->excludes(model);
+  keys_cmd->add_option("--out", keys.out_dir, "the keyring folder")->required();
+  keys_cmd->add_option("--days", keys.days, "validity from now (default 365)")
+      ->check(CLI::Range(1u, 36500u));
+  keys_cmd
+      ->add_option("--replicas", keys.replicas,
+                   "belief replica identities belief-0 … (default 4; run --replicas at most this)")
+      ->check(CLI::Range(1u, 16u));
+  keys_cmd->add_flag("--force", keys.force, "replace a keyring already in --out");
+  return {keys_cmd, [options] { return run_keys(*options, std::cout, std::cerr); }};
+}
+
 Subcommand add_run(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   RunOptions& run = *options;
@@ -224,6 +255,7 @@ Subcommand add_run(CLI::App& app) {
             return std::string();
           },
           "A,B,…"));
+  add_secure_option(*run_cmd, run);
   return {run_cmd, [options] { return run_run(*options, std::cout, std::cerr); }};
 }
 
@@ -265,6 +297,10 @@ Subcommand add_watch(CLI::App& app) {
       ->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
       ->check(CLI::Range(1u, 86400u));
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
+  watch_cmd
+      ->add_option("--secure", watch.secure,
+                   "listen to a secure mission as its `watch` identity (the keyring folder)")
+      ->check(CLI::ExistingDirectory);
   return {watch_cmd, [options] { return run_watch(*options, std::cout, std::cerr); }};
 }
 
@@ -306,6 +342,7 @@ Subcommand add_soak(CLI::App& app) {
                        "an extra fault before the random ones (as for run); repeatable");
   soak_cmd->add_flag("--json", soak.json,
                      "a final JSON line (as run's, with memory and fault figures)");
+  add_secure_option(*soak_cmd, soak);
   return {soak_cmd, [options, minutes] {
             options->stop_after_s = *minutes * 60;
             options->timeout_s = options->stop_after_s + 120;
@@ -322,9 +359,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("beliefguard 0.1.0"));
   const std::vector<Subcommand> commands = {
-      add_check_model(app), add_filter(app),   add_shield(app),
-      add_evaluate(app),    add_simulate(app), add_run(app),
-      add_check_log(app),   add_watch(app),    add_soak(app)};
+      add_check_model(app), add_filter(app), add_shield(app),    add_evaluate(app),
+      add_simulate(app),    add_run(app),    add_check_log(app), add_watch(app),
+      add_soak(app),        add_keys(app)};
 
   try {
     app.parse(argc, argv);

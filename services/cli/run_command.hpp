@@ -42,6 +42,7 @@ struct RunOptions {
   // unicast discovery.
   std::string placement;  // file of "PROCESS NAMESPACE" lines ("" = every process on loopback)
   std::string peers;      // A,B,… passed to every child as --peers
+  std::string secure;     // a keyring folder: every child gets --secure (its absolute path)
 };
 
 /// Exit codes: 0 every process exited 0 and the mission ended (whatever its outcome), 1 a process

@@ -12,8 +12,9 @@
 #include <set>
 #include <variant>
 
+#include "beliefguard/transport/status_line.hpp"
 #include "commands.hpp"
-#include "status_line.hpp"
+#include "keyring.hpp"
 #include "transport_factory.hpp"
 
 namespace beliefguard::cli {
@@ -32,7 +33,7 @@ struct Divergence {
 class DigestTally {
  public:
   /// The divergence this report reveals, when it is the first at its step.
-  std::optional<Divergence> add(const services::BeliefDigest& d) {
+  std::optional<Divergence> add(const transport::BeliefDigest& d) {
     ++reports_;
     auto& at = digests_[d.step];
     at[d.replica] = d.digest;
@@ -66,8 +67,8 @@ class DigestTally {
 };
 
 void print_divergence(const Divergence& d, bool json, std::ostream& out) {
-  const std::string first = services::hex_digest(d.first_digest);
-  const std::string second = services::hex_digest(d.second_digest);
+  const std::string first = transport::hex_digest(d.first_digest);
+  const std::string second = transport::hex_digest(d.second_digest);
   if (json)
     out << ordered_json{{"event", "divergence"},
                         {"step", d.step},
@@ -126,6 +127,8 @@ std::unique_ptr<transport::Transport> open_watch_transport(const WatchOptions& o
   }
   std::unique_ptr<transport::Transport> transport;
   try {
+    if (!o.secure.empty())
+      t.security = services::secure_participant(o.secure, "watch", o.dds, o.domain);
     transport = services::open_transport(o.dds, t);
   } catch (const std::exception& e) {
     err << "beliefguard watch: " << e.what() << '\n';
@@ -153,8 +156,8 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
       outcome = transport::to_string(c.outcome);
     }
     for (const transport::StatusMsg& s : transport->take<transport::StatusMsg>()) {
-      const auto line = services::read_status(s);
-      const auto* digest = line ? std::get_if<services::BeliefDigest>(&line->event) : nullptr;
+      const auto line = transport::read_status(s);
+      const auto* digest = line ? std::get_if<transport::BeliefDigest>(&line->event) : nullptr;
       if (!digest) continue;
       if (const auto divergence = tally.add(*digest)) print_divergence(*divergence, o.json, out);
     }

@@ -12,7 +12,10 @@ PlannerService::PlannerService(const sim::MissionModel& model,
     : model_(model),
       options_(options),
       transport_(transport),
-      heartbeat_("planner", model.identity(), Heartbeat::Liveness::kUntilStart),
+      heartbeat_("planner",
+                 model.identity(),
+                 Heartbeat::Liveness::kUntilStart,
+                 {transport::Topic::kClock, transport::Topic::kBelief}),
       gate_("planner", model.identity()) {
   transport_.subscribe(transport::Topic::kBelief);
   transport_.subscribe(transport::Topic::kClock);

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "beliefguard/transport/status_line.hpp"
 #include "json_text.hpp"
-#include "status_line.hpp"
 
 namespace beliefguard::services {
 namespace {
@@ -42,7 +42,7 @@ ordered_json nullable(const std::optional<T>& v) {
 }
 
 ordered_json hex_or_null(const std::optional<std::uint64_t>& d) {
-  return d ? ordered_json(hex_digest(*d)) : ordered_json(nullptr);
+  return d ? ordered_json(transport::hex_digest(*d)) : ordered_json(nullptr);
 }
 
 ordered_json to_json(const LogStart& s) {
@@ -80,7 +80,7 @@ ordered_json to_json(const LogDecision& d) {
   j["belief_digest"] = hex_or_null(d.belief_digest);
   ordered_json digests = ordered_json::object();
   for (const auto& [replica, digest] : d.digests)
-    digests[std::to_string(replica)] = hex_digest(digest);
+    digests[std::to_string(replica)] = transport::hex_digest(digest);
   j["digests"] = std::move(digests);
   if (d.belief_safety_violations) {
     j["belief_safety_violations"] = *d.belief_safety_violations;

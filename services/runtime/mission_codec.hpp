@@ -11,7 +11,7 @@
 
 #include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/messages.hpp"
-#include "status.hpp"  // hex_digest
+#include "beliefguard/transport/status_line.hpp"  // hex_digest
 
 namespace beliefguard::services {
 

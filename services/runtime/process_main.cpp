@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "keyring.hpp"
 #include "transport_factory.hpp"
 
 namespace beliefguard::services {
@@ -62,6 +63,11 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
           },
           "IPV4"))
       ->excludes(loopback);
+  app.add_option("--secure", o.secure,
+                 "DDS Security with the keyring in this folder (`beliefguard keys`): this "
+                 "process's identity authenticates, its permissions limit what it publishes and "
+                 "reads, payloads are encrypted")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--idle-timeout-ms", o.idle_timeout_ms,
                  "give up after this long without progress (default 60000)")
       ->check(CLI::Range(1u, 86400000u));
@@ -85,9 +91,10 @@ void log_startup(spdlog::logger& log, const std::string& process, const CommonOp
                                               : "model " + o.model + ", spec " + o.spec + ", " +
                                                     std::to_string(o.steps) + " steps";
   log.info(
-      "{} starting: {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms, discovery {}",
+      "{} starting: {}, seed {}, vendor {}, domain {}, QoS {}, step timeout {} ms, discovery {}, "
+      "{}",
       process, mission, o.seed, o.dds, o.domain, o.qos.empty() ? "(vendor defaults)" : o.qos,
-      o.step_timeout_ms, discovery);
+      o.step_timeout_ms, discovery, o.secure.empty() ? "plain DDS" : "DDS Security " + o.secure);
 }
 
 void log_events(spdlog::logger& log, const NodeEvent& e) {
@@ -152,6 +159,7 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
   t.belief_strength = belief_strength;
   set_loopback(t, o.loopback);
   t.peers = o.peers;
+  if (!o.secure.empty()) t.security = secure_participant(o.secure, process, o.dds, o.domain);
   return open_transport(o.dds, t);
 }
 

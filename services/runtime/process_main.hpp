@@ -34,11 +34,11 @@ struct CommonOptions {
   std::uint32_t idle_timeout_ms = 60000;  // no progress for this long: give up (never hang)
   bool loopback = false;                  // pin the transport to 127.0.0.1
   std::vector<std::string> peers;  // unicast discovery on these hosts, no multicast (--peers A,B,…)
+  std::string secure;              // a keyring folder (keyring.hpp): DDS Security; "" = plain
 };
 
 /// --scenario | --model --spec --steps, --seed, --dds, --domain, --qos, --step-timeout-ms,
-/// --loopback,
-/// --peers, --idle-timeout-ms.
+/// --loopback, --peers, --secure, --idle-timeout-ms.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 /// The mission the flags name (load_mission), with `algorithm` instead of the spec's when given.

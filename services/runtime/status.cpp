@@ -14,9 +14,9 @@ bool MissionGate::admit(const transport::ClockMsg& m) {
   if (m.mission == mission_) return true;
   if (refused_.empty() && m.event == transport::ClockEvent::kRefused && m.process == process_ &&
       m.theirs == mission_)
-    refused_ = "the world of mission " + hex_digest(m.mission) +
-               " refused this process: it was started for mission " + hex_digest(mission_) +
-               " (other model or spec files)";
+    refused_ = "the world of mission " + transport::hex_digest(m.mission) +
+               " refused this process: it was started for mission " +
+               transport::hex_digest(mission_) + " (other model or spec files)";
   return false;
 }
 
@@ -44,11 +44,13 @@ std::vector<std::uint32_t> read_clock(transport::Transport& t,
 Heartbeat::Heartbeat(std::string process,
                      std::uint64_t mission,
                      Liveness liveness,
+                     std::vector<transport::Topic> needs,
                      std::chrono::milliseconds ready_period,
                      std::chrono::milliseconds alive_period)
     : process_(std::move(process)),
       mission_(mission),
       liveness_(liveness),
+      needs_(std::move(needs)),
       ready_period_(ready_period),
       alive_period_(alive_period) {
   std::random_device device;  // only tells incarnations apart; never part of the mission's maths
@@ -60,6 +62,22 @@ Heartbeat::Heartbeat(std::string process,
 void Heartbeat::tick(transport::Transport& t, std::chrono::steady_clock::time_point now) {
   const bool ready = state_ == transport::HeartbeatState::kReady;
   if (!ready && liveness_ == Liveness::kUntilStart) return;
+  // Ready means the world and this process's first inputs can reach it: every needed reader has
+  // matched a writer. Under DDS Security a match waits for the handshake and the key exchange,
+  // which can take seconds after this process's own heartbeats already reach the world.
+  if (ready) {
+    bool matched = true;
+    for (const transport::Topic topic : needs_) matched = matched && t.matched_writers(topic) != 0;
+    if (!matched) {
+      if (!waiting_since_) waiting_since_ = now;
+      if (now - *waiting_since_ >= kRematchAfter) {
+        for (const transport::Topic topic : needs_)
+          if (t.matched_writers(topic) == 0) t.resubscribe(topic);
+        waiting_since_ = now;
+      }
+      return;
+    }
+  }
   const auto period = ready ? ready_period_ : alive_period_;
   if (last_ && now - *last_ < period) return;
   last_ = now;

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "beliefguard/transport/status_line.hpp"
 #include "beliefguard/transport/transport.hpp"
-#include "status_line.hpp"
 
 namespace beliefguard::services {
 
@@ -23,7 +23,9 @@ class MissionGate {
  public:
   MissionGate(std::string process, std::uint64_t mission)
       : process_(std::move(process)), mission_(mission) {}
-  bool admit(const StatusLine& line) const { return !line.mission || *line.mission == mission_; }
+  bool admit(const transport::StatusLine& line) const {
+    return !line.mission || *line.mission == mission_;
+  }
   bool admit(const transport::ClockMsg& m);
   bool admit(const transport::HeartbeatMsg& m) const { return m.mission == mission_; }
   /// Why this process was refused ("" while it is not).
@@ -60,7 +62,8 @@ std::vector<std::uint32_t> read_clock(transport::Transport& t,
 
 /// A process's sign of life on the heartbeat topic: READY every `ready_period` until start() (the
 /// world opened step 0: it knows everybody's readers exist before it publishes step 0, since DDS
-/// discovery is asynchronous); then, for a process whose liveness others watch (`kWatched`: the
+/// discovery is asynchronous), once each topic it `needs` (the clock, and what its first step
+/// reads) has a matched writer; then, for a process whose liveness others watch (`kWatched`: the
 /// agents and the arbiter), ALIVE every `alive_period` for the whole run. The arbiter tells a dead
 /// agent (silent longer than the liveliness lease) from a live one by it, a restarted process by
 /// its new incarnation, and the agents one arbiter from two.
@@ -70,9 +73,14 @@ class Heartbeat {
   Heartbeat(std::string process,
             std::uint64_t mission,
             Liveness liveness,
+            std::vector<transport::Topic> needs = {transport::Topic::kClock},
             std::chrono::milliseconds ready_period = std::chrono::milliseconds(200),
             std::chrono::milliseconds alive_period = std::chrono::milliseconds(250));
+  /// Publishes when due. A needed topic still without a matched writer `kRematchAfter` after the
+  /// first tick has its reader re-created (Transport::resubscribe): a secure match whose key
+  /// exchange was lost at start-up (seen between Fast DDS 2.9 and Cyclone DDS 0.10) is made anew.
   void tick(transport::Transport& t, std::chrono::steady_clock::time_point now);
+  static constexpr std::chrono::milliseconds kRematchAfter{2000};
   void start() { state_ = transport::HeartbeatState::kAlive; }
   std::uint64_t incarnation() const { return incarnation_; }
 
@@ -80,7 +88,9 @@ class Heartbeat {
   std::string process_;
   std::uint64_t mission_;
   Liveness liveness_;
+  std::vector<transport::Topic> needs_;
   std::chrono::milliseconds ready_period_, alive_period_;
+  std::optional<std::chrono::steady_clock::time_point> waiting_since_;  // for a needed match
   transport::HeartbeatState state_ = transport::HeartbeatState::kReady;
   std::uint64_t incarnation_;  // random per process start, never 0
   std::optional<std::chrono::steady_clock::time_point> last_;

@@ -23,11 +23,17 @@ std::vector<transport::Deployment> registered_deployments() {
 }
 }  // namespace
 
+std::vector<transport::Vendor> registered_vendors() {
+#ifdef BELIEFGUARD_HAVE_DDS
+  return transport::vendors();
+#else
+  return {};
+#endif
+}
+
 std::vector<std::string> vendor_names() {
   std::vector<std::string> out;
-#ifdef BELIEFGUARD_HAVE_DDS
-  for (const transport::Vendor& v : transport::vendors()) out.emplace_back(v.name);
-#endif
+  for (const transport::Vendor& v : registered_vendors()) out.emplace_back(v.name);
   return out;
 }
 

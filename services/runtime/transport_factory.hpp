@@ -19,6 +19,8 @@ std::unique_ptr<transport::Transport> open_transport(const std::string& vendor,
 /// Whether this build can open a DDS transport at all.
 bool dds_available();
 
+/// The registered vendors (empty without DDS).
+std::vector<transport::Vendor> registered_vendors();
 /// The registered vendors' names, the first the default (empty without DDS).
 std::vector<std::string> vendor_names();
 /// The vendor a process runs on unless told otherwise ("" without DDS).

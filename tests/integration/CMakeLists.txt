@@ -40,6 +40,14 @@ if(TARGET beliefguard_dds)
   add_dependencies(flat_mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
+  # DDS Security on the transports, per vendor and across (domains 200–211): a keyring from the CLI.
+  beliefguard_test(secure_transport_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/secure_transport_test.cpp
+    LIBS beliefguard_dds beliefguard_runtime
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(secure_transport_test PRIVATE BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
+  add_dependencies(secure_transport_test beliefguard)
+
   # The launcher as a user drives it: --fault, Ctrl-C; `beliefguard watch`.
   beliefguard_test(launcher_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.cpp

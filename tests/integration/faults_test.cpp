@@ -717,7 +717,7 @@ TEST(FaultsInProcess, ResumedLatchComesFromTheLoggedCause) {
   auto resumed_with = [&](FallbackCause cause, const std::string& reason) {
     DecisionLogState s;
     s.scenario = "s";
-    s.mission = hex_digest(mission->identity());
+    s.mission = transport::hex_digest(mission->identity());
     s.seed = 4;
     s.algorithm = to_string(mission->algorithm());
     s.lookahead = to_string(mission->lookahead());
@@ -1191,8 +1191,8 @@ TEST(FaultsRealProcesses, MisbehavingParticipantIsCountedAndChangesNothing) {
     for (const auto& c : t->take<transport::ClockMsg>())
       if (c.event == transport::ClockEvent::kStep) open = std::max(open, c.step);
     for (const auto& s : t->take<transport::StatusMsg>()) {
-      const auto line = read_status(s);
-      if (line && std::holds_alternative<BeliefDigest>(line->event))
+      const auto line = transport::read_status(s);
+      if (line && std::holds_alternative<transport::BeliefDigest>(line->event))
         replicas_heard.insert(line->process);
     }
     // Every replica must hear every sample, so none is missed for counting: start once both

@@ -246,10 +246,10 @@ TEST(Watch, NamesTheStepWhereAReplicaPublishesADifferentDigest) {
   o.loopback = true;
   auto t = transport::make_transport("cyclonedds", o);
   auto digest = [&](int replica, int step, const std::string& d) {
-    t->publish(services::write_status(
+    t->publish(transport::write_status(
         {"belief-" + std::to_string(replica), std::nullopt,
-         services::BeliefDigest{static_cast<std::uint32_t>(replica),
-                                static_cast<std::uint32_t>(step), std::stoull(d, nullptr, 16)}}));
+         transport::BeliefDigest{static_cast<std::uint32_t>(replica),
+                                 static_cast<std::uint32_t>(step), std::stoull(d, nullptr, 16)}}));
   };
   digest(0, 0, "00000000000000aa");
   digest(1, 0, "00000000000000aa");

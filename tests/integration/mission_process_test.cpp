@@ -17,10 +17,25 @@ namespace {
 const std::string kScenario =
     std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 
+// A keyring for the scenario (`beliefguard keys`), made once per test process.
+const std::string& keyring() {
+  static const std::string dir = [] {
+    const std::filesystem::path d = testing::scratch_dir() / "mission-keyring";
+    std::filesystem::remove_all(d);
+    const testing::CliRun r =
+        testing::run_cli("keys --scenario " + kScenario + " --replicas 2 --out " + d.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return d.string();
+  }();
+  return dir;
+}
+
+// `extra`: more arguments for run (--secure DIR).
 void expect_run_is_simulate(const std::string& vendor,
                             std::uint32_t domain,
                             std::uint64_t seed,
-                            std::uint32_t replicas) {
+                            std::uint32_t replicas,
+                            const std::string& extra = "") {
   const GridScenario sc = load_scenario(kScenario);
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
@@ -31,7 +46,7 @@ void expect_run_is_simulate(const std::string& vendor,
       " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) +
       // A generous step deadline: this test compares with simulate, so a
       // slow sanitizer build on a loaded machine must not trigger fallbacks.
-      " --step-timeout-ms 30000 --timeout 90 --json --out " + out.string());
+      " --step-timeout-ms 30000 --timeout 90 --json --out " + out.string() + " " + extra);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto lines = run.lines();
   ASSERT_FALSE(lines.empty());
@@ -74,6 +89,26 @@ void expect_run_is_simulate(const std::string& vendor,
 TEST(MissionProcesses, FastDds) { expect_run_is_simulate("fastdds", 81, 3, 1); }
 TEST(MissionProcesses, CycloneDds) { expect_run_is_simulate("cyclonedds", 82, 3, 1); }
 TEST(MissionProcesses, MixedWithTwoReplicas) { expect_run_is_simulate("mixed", 83, 1, 2); }
+
+// DDS Security: authenticated, access-controlled and encrypted, the same mission.
+TEST(SecureMissionProcesses, FastDds) {
+  expect_run_is_simulate("fastdds", 212, 3, 1, "--secure " + keyring());
+}
+TEST(SecureMissionProcesses, CycloneDds) {
+  expect_run_is_simulate("cyclonedds", 213, 3, 1, "--secure " + keyring());
+}
+// Mixed vendors under DDS Security are refused before anything starts, with the reason
+// (docs/security.md); the transports themselves interoperate (secure_transport_test).
+TEST(SecureMissionProcesses, MixedIsRefusedWithTheReason) {
+  const std::filesystem::path out = testing::scratch_dir() / "run-secure-mixed";
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + kScenario + " --dds mixed --domain 214 --secure " +
+                       keyring() + " --out " + out.string());
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--secure with --dds mixed: secure handshakes between"), std::string::npos)
+      << run.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "world.log")) << "nothing may start";
+}
 
 }  // namespace
 }  // namespace beliefguard

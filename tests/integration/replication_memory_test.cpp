@@ -47,7 +47,7 @@ std::vector<std::pair<std::string, Event>> status_events(
     const std::vector<transport::StatusMsg>& msgs) {
   std::vector<std::pair<std::string, Event>> out;
   for (const auto& s : msgs)
-    if (const auto line = read_status(s))
+    if (const auto line = transport::read_status(s))
       if (const auto* e = std::get_if<Event>(&line->event)) out.emplace_back(line->process, *e);
   return out;
 }
@@ -125,7 +125,7 @@ TEST_F(Replication, RepublishesTheNewestBeliefWhileWaiting) {
   EXPECT_EQ(again[0].values, first[0].values);
   EXPECT_EQ(a_.republished(), 1u);
   // The digest on the status topic is not repeated: one per formed belief.
-  EXPECT_EQ(status_events<BeliefDigest>(feed_->take<transport::StatusMsg>()).size(), 1u);
+  EXPECT_EQ(status_events<transport::BeliefDigest>(feed_->take<transport::StatusMsg>()).size(), 1u);
   // A new step resets the period.
   open_step(1);
   poll(10ms);
@@ -164,13 +164,13 @@ TEST_F(Replication, ALateReplicaCatchesUpFromTheNewestSnapshotAndAgreesBitForBit
   EXPECT_EQ(mine[0].values, a_.belief()->values());
   EXPECT_EQ(mine[0].digest, transport::belief_digest(a_.belief()->values()));
   const auto statuses = feed_->take<transport::StatusMsg>();
-  const auto caught = status_events<ReplicaCaughtUp>(statuses);
+  const auto caught = status_events<transport::ReplicaCaughtUp>(statuses);
   ASSERT_EQ(caught.size(), 1u);
   EXPECT_EQ(caught[0].first, "belief-1");
   EXPECT_EQ(caught[0].second.from, 0u);
   EXPECT_EQ(caught[0].second.snapshot, 3u);
   EXPECT_EQ(caught[0].second.step, 4u);
-  const auto digests = status_events<BeliefDigest>(statuses);
+  const auto digests = status_events<transport::BeliefDigest>(statuses);
   ASSERT_EQ(digests.size(), 2u);  // both replicas' b^4, equal
   EXPECT_EQ(digests[0].second.digest, digests[1].second.digest);
   // From now on it computes on its own and ignores snapshots.
@@ -359,7 +359,7 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   poll_both(500ms);
   EXPECT_FALSE(a_.caught_up()) << "replica 1 announced b^3 1.1 s ago: replica 0 is behind";
   EXPECT_EQ(a_.catch_up().fell_behind, 1u);
-  const auto behind = status_events<ReplicaBehind>(feed_->take<transport::StatusMsg>());
+  const auto behind = status_events<transport::ReplicaBehind>(feed_->take<transport::StatusMsg>());
   ASSERT_EQ(behind.size(), 1u);
   EXPECT_EQ(behind[0].first, "belief-0");
   EXPECT_EQ(behind[0].second.step, 3u);
@@ -473,7 +473,7 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   // Every digest the late replica announced equals the others' for that step.
   std::map<std::uint32_t, std::uint64_t> digest0;
   std::vector<std::pair<std::uint32_t, std::uint64_t>> digest2;
-  for (const auto& [process, d] : status_events<BeliefDigest>(seen)) {
+  for (const auto& [process, d] : status_events<transport::BeliefDigest>(seen)) {
     // Replica 0's, or 1's where 0 skipped the step (a replica that fell behind its window under
     // load catches up again and skips steps).
     if (d.replica == 0 || d.replica == 1) digest0[d.step] = d.digest;

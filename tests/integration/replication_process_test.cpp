@@ -56,12 +56,12 @@ std::vector<std::string> reference_digests(const grid::GridModel& model,
   sim::GridTruth truth(model, seed);
   std::optional<grid::GridBelief> b = model.update(model.initial_belief(), 0, truth.sense());
   std::vector<std::string> out;
-  out.push_back(services::hex_digest(transport::belief_digest(testing::values_of(*b))));
+  out.push_back(transport::hex_digest(transport::belief_digest(testing::values_of(*b))));
   for (const sim::StepRecord& rec : ref.steps_taken) {
     truth.move(rec.taken);
     b = model.update(*b, rec.taken, truth.sense());
     if (!b) break;
-    out.push_back(services::hex_digest(transport::belief_digest(testing::values_of(*b))));
+    out.push_back(transport::hex_digest(transport::belief_digest(testing::values_of(*b))));
   }
   return out;
 }
@@ -95,9 +95,9 @@ class Watcher {
         const auto now = Clock::now();
         const std::lock_guard<std::mutex> lock(mutex_);
         for (const auto& m : t_->take<transport::BeliefMsg>())
-          beliefs_.push_back({now, m.replica, m.step, services::hex_digest(m.digest)});
+          beliefs_.push_back({now, m.replica, m.step, transport::hex_digest(m.digest)});
         for (const auto& s : t_->take<transport::StatusMsg>())
-          if (auto line = services::read_status(s)) status_.push_back(std::move(*line));
+          if (auto line = transport::read_status(s)) status_.push_back(std::move(*line));
         if (!killed_at_) {
           // The launcher rewrites pids.txt right after the SIGKILL (and its waitpid).
           const std::string listed = testing::slurp(pids_);
@@ -117,7 +117,7 @@ class Watcher {
     const std::lock_guard<std::mutex> lock(mutex_);
     return beliefs_;
   }
-  std::vector<services::StatusLine> status() {
+  std::vector<transport::StatusLine> status() {
     const std::lock_guard<std::mutex> lock(mutex_);
     return status_;
   }
@@ -129,8 +129,8 @@ class Watcher {
   std::map<std::uint32_t, std::map<std::uint32_t, std::string>> digests() {
     std::map<std::uint32_t, std::map<std::uint32_t, std::string>> out;
     for (const auto& line : status())
-      if (const auto* d = std::get_if<services::BeliefDigest>(&line.event))
-        out[d->replica][d->step] = services::hex_digest(d->digest);
+      if (const auto* d = std::get_if<transport::BeliefDigest>(&line.event))
+        out[d->replica][d->step] = transport::hex_digest(d->digest);
     return out;
   }
 
@@ -140,7 +140,7 @@ class Watcher {
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
   std::vector<Belief> beliefs_;
-  std::vector<services::StatusLine> status_;
+  std::vector<transport::StatusLine> status_;
   std::filesystem::path pids_;
   std::string victim_;
   bool seen_victim_ = false;
@@ -153,16 +153,16 @@ struct FaultRun {
   std::vector<nlohmann::json> decisions;
   std::vector<Watcher::Belief> beliefs;
   std::map<std::uint32_t, std::map<std::uint32_t, std::string>> digests;
-  std::vector<services::StatusLine> status;
+  std::vector<transport::StatusLine> status;
   std::optional<Clock::time_point> killed_at;
   std::filesystem::path out;
 };
 
 /// Every replica's announcement that it caught up, in arrival order.
-std::vector<services::ReplicaCaughtUp> caught_up(const FaultRun& r) {
-  std::vector<services::ReplicaCaughtUp> out;
+std::vector<transport::ReplicaCaughtUp> caught_up(const FaultRun& r) {
+  std::vector<transport::ReplicaCaughtUp> out;
   for (const auto& line : r.status)
-    if (const auto* c = std::get_if<services::ReplicaCaughtUp>(&line.event)) out.push_back(*c);
+    if (const auto* c = std::get_if<transport::ReplicaCaughtUp>(&line.event)) out.push_back(*c);
   return out;
 }
 
@@ -304,14 +304,14 @@ void restart_and_late_start(const std::string& vendor, std::uint32_t domain, boo
           (late ? " --fault start:belief-2@step=400" : ""));
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
-  std::map<std::uint32_t, services::ReplicaCaughtUp> caught;
-  for (const services::ReplicaCaughtUp& c : caught_up(r)) caught[c.replica] = c;
+  std::map<std::uint32_t, transport::ReplicaCaughtUp> caught;
+  for (const transport::ReplicaCaughtUp& c : caught_up(r)) caught[c.replica] = c;
   std::vector<std::uint32_t> joined{0};
   if (late) joined.push_back(2);
   for (std::uint32_t k : joined) {
     ASSERT_TRUE(caught.count(k)) << "replica " << k << " did not say it caught up";
     const std::uint32_t first = caught[k].step;
-    EXPECT_EQ(services::hex_digest(caught[k].digest), ref.digests.at(first)) << "replica " << k;
+    EXPECT_EQ(transport::hex_digest(caught[k].digest), ref.digests.at(first)) << "replica " << k;
     EXPECT_NE(caught[k].from, k);
     // Every digest it announced (both incarnations of belief-0) is the fault-free one.
     const std::size_t announced = expect_digests_are_reference(r, k, ref);
@@ -351,8 +351,8 @@ void late_start(const std::string& vendor, std::uint32_t domain) {
       run_with_faults(scenario, vendor, domain, seed, 3, "--fault start:belief-2@step=50");
   SCOPED_TRACE(r.cli.err);
   expect_mission_unchanged(r, ref);
-  std::optional<services::ReplicaCaughtUp> caught;
-  for (const services::ReplicaCaughtUp& c : caught_up(r))
+  std::optional<transport::ReplicaCaughtUp> caught;
+  for (const transport::ReplicaCaughtUp& c : caught_up(r))
     if (c.replica == 2) caught = c;
   ASSERT_TRUE(caught) << "belief-2 did not say it caught up";
   const std::uint32_t first = caught->step;

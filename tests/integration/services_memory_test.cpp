@@ -485,7 +485,7 @@ TEST(WorldEnd, TheEndIsSentAgainUntilTheArbiterIsDone) {
   }
   ends += w.ends_heard();
   EXPECT_GE(ends, 2u) << "the end status goes out again every resend period";
-  w.peer->publish(write_status({"arbiter", std::nullopt, ArbiterDone{}}));
+  w.peer->publish(transport::write_status({"arbiter", std::nullopt, transport::ArbiterDone{}}));
   w.poll();
   EXPECT_TRUE(w.world->done());
   EXPECT_TRUE(w.warnings.empty());

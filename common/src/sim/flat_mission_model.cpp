@@ -60,8 +60,14 @@ FlatMissionModel::FlatMissionModel(Mpomdp model,
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
   (void)FallbackPolicy(settings_.fallback, model_.num_joint_actions());  // throws out of range
   if (steps_ == 0) throw std::invalid_argument("a flat mission needs at least 1 step");
-  for (std::size_t i = 0; i < model_.num_agents(); ++i)
-    names_.push_back(model_.agents[i].name.empty() ? std::to_string(i) : model_.agents[i].name);
+  names_ = flat_agent_names(model_);
+}
+
+std::vector<std::string> flat_agent_names(const Mpomdp& model) {
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < model.num_agents(); ++i)
+    names.push_back(model.agents[i].name.empty() ? std::to_string(i) : model.agents[i].name);
+  return names;
 }
 
 const Belief& FlatMissionModel::flat_belief(const BeliefState& b) {

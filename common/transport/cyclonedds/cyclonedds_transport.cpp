@@ -21,6 +21,7 @@
 #include "cyclonedds_types/beliefguard/msg/Sensing.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
 #include "qos_file.hpp"
+#include "secure_options.hpp"
 
 namespace beliefguard::transport {
 namespace {
@@ -397,10 +398,37 @@ Qos make_qos(const TopicQos& q, bool writer, std::uint32_t strength) {
 
 // ---- the transport
 
-using Drain = void (*)(dds_entity_t, Inboxes&);
+struct ReaderContext;
+using Drain = void (*)(dds_entity_t, ReaderContext&);
+
+struct ReaderContext {
+  Topic topic;
+  Inboxes* inboxes;
+  Drain drain;
+  // A secure participant's readers: each matched writer's participant key, by publication handle
+  // (dds_get_matched_publication_data once per writer, not per sample). Only the reader's own
+  // listener thread touches it.
+  bool attribute = false;
+  std::map<dds_instance_handle_t, ParticipantKey> writers;
+};
+
+// The key of the participant whose writer `handle` matched `reader`; nullptr when Cyclone no longer
+// knows the writer (its sample is then refused).
+const ParticipantKey* writer_key(dds_entity_t reader,
+                                 dds_instance_handle_t handle,
+                                 ReaderContext& ctx) {
+  if (const auto it = ctx.writers.find(handle); it != ctx.writers.end()) return &it->second;
+  dds_builtintopic_endpoint_t* w = dds_get_matched_publication_data(reader, handle);
+  if (w == nullptr) return nullptr;
+  ParticipantKey key{};
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = w->participant_key.v[i];
+  dds_builtintopic_free_endpoint(w);
+  return &ctx.writers.emplace(handle, key).first->second;
+}
 
 template <typename Msg>
-void drain(dds_entity_t reader, Inboxes& inboxes) {
+void drain(dds_entity_t reader, ReaderContext& ctx) {
+  Inboxes& inboxes = *ctx.inboxes;
   using C = typename CycloneTypes<Msg>::C;
   constexpr int kBatch = 32;
   for (;;) {
@@ -411,7 +439,10 @@ void drain(dds_entity_t reader, Inboxes& inboxes) {
     try {
       for (dds_return_t i = 0; i < n; ++i) {
         const auto k = static_cast<std::size_t>(i);
-        if (infos[k].valid_data) inboxes.deliver(from_c(*static_cast<const C*>(samples[k])));
+        if (!infos[k].valid_data) continue;
+        const ParticipantKey* writer =
+            ctx.attribute ? writer_key(reader, infos[k].publication_handle, ctx) : nullptr;
+        inboxes.deliver(from_c(*static_cast<const C*>(samples[k])), writer);
       }
     } catch (...) {
       dds_return_loan(reader, samples.data(), n);
@@ -421,16 +452,10 @@ void drain(dds_entity_t reader, Inboxes& inboxes) {
   }
 }
 
-struct ReaderContext {
-  Topic topic;
-  Inboxes* inboxes;
-  Drain drain;
-};
-
 extern "C" void on_data_available(dds_entity_t reader, void* arg) {
   auto* ctx = static_cast<ReaderContext*>(arg);
   try {
-    ctx->drain(reader, *ctx->inboxes);
+    ctx->drain(reader, *ctx);
   } catch (...) {
     // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls
     // back.
@@ -447,6 +472,16 @@ extern "C" void on_liveliness_changed(dds_entity_t /*reader*/,
   }
 }
 
+extern "C" void on_subscription_matched(dds_entity_t /*reader*/,
+                                        const dds_subscription_matched_status_t status,
+                                        void* arg) {
+  auto* ctx = static_cast<ReaderContext*>(arg);
+  try {
+    ctx->inboxes->set_matched_writers(ctx->topic, static_cast<std::int32_t>(status.current_count));
+  } catch (...) {
+  }
+}
+
 struct Endpoint {
   const dds_topic_descriptor_t* descriptor = nullptr;
   dds_entity_t topic = 0;
@@ -455,10 +490,47 @@ struct Endpoint {
   ReaderContext context{};
 };
 
+// The builtin DDS Security plugins on the mission's files (Cyclone takes file:///abs too).
+void use_security(const SecureParticipant& s, dds_qos_t* qos) {
+#ifdef BELIEFGUARD_CYCLONE_SECURITY_DIR
+  const std::string lib = BELIEFGUARD_CYCLONE_SECURITY_DIR "/";
+#else
+  throw TransportError(
+      "Cyclone DDS: this build found no DDS Security plugins (libdds_security_auth.so): cannot "
+      "open a secure participant");
+#endif
+  const auto set = [&](const char* name, const std::string& value) {
+    dds_qset_prop(qos, name, value.c_str());
+  };
+  const auto file = [](const std::string& path) { return "file://" + path; };
+  set("dds.sec.auth.library.path", lib + "libdds_security_auth.so");
+  set("dds.sec.auth.library.init", "init_authentication");
+  set("dds.sec.auth.library.finalize", "finalize_authentication");
+  set("dds.sec.crypto.library.path", lib + "libdds_security_crypto.so");
+  set("dds.sec.crypto.library.init", "init_crypto");
+  set("dds.sec.crypto.library.finalize", "finalize_crypto");
+  set("dds.sec.access.library.path", lib + "libdds_security_ac.so");
+  set("dds.sec.access.library.init", "init_access_control");
+  set("dds.sec.access.library.finalize", "finalize_access_control");
+  set("dds.sec.auth.identity_ca", file(s.identity_ca));
+  set("dds.sec.auth.identity_certificate", file(s.identity_certificate));
+  set("dds.sec.auth.private_key", file(s.private_key));
+  set("dds.sec.access.permissions_ca", file(s.identity_ca));
+  set("dds.sec.access.governance", file(s.governance));
+  set("dds.sec.access.permissions", file(s.permissions));
+}
+
+// A secure participant's writers publish in the identity's partition, its readers read any.
+Qos partition_qos(const char* partition) {
+  Qos q(dds_create_qos());
+  dds_qset_partition1(q.get(), partition);
+  return q;
+}
+
 class CycloneDdsTransport final : public Transport {
  public:
   explicit CycloneDdsTransport(const TransportOptions& options)
-      : options_(options), inboxes_(options.mission) {
+      : options_(options), inboxes_(options.mission, 0, detail::secure_writers(options)) {
     detail::check_peers(options.peers, options.loopback);
     detail::CycloneProfile profile;
     if (!options.qos_file.empty()) {
@@ -476,15 +548,30 @@ class CycloneDdsTransport final : public Transport {
 
     Qos pqos(dds_create_qos());
     dds_qset_entity_name(pqos.get(), options.participant_name.c_str());
+    if (options.security) use_security(*options.security, pqos.get());
     participant_ = Entity(check(dds_create_participant(options.domain, pqos.get(), nullptr),
-                                "creating the participant"));
+                                options.security ? "creating the secure participant (" +
+                                                       detail::security_files(options) + ")"
+                                                 : std::string("creating the participant")));
+    if (options.security) {
+      publisher_ = Entity(check(
+          dds_create_publisher(participant_.get(),
+                               partition_qos(options.security->partition().c_str()).get(), nullptr),
+          "creating the publisher"));
+      subscriber_ =
+          Entity(check(dds_create_subscriber(participant_.get(),
+                                             partition_qos(detail::kAnyPartition).get(), nullptr),
+                       "creating the subscriber"));
+    }
 
     for_each_message([this]<typename Msg>() { add<Msg>(); });
   }
 
   ~CycloneDdsTransport() override {
-    // Deleting the participant deletes its readers, waiting for running listeners, before the
-    // inboxes go.
+    // Deleting the participant (or a secure one's subscriber) deletes its readers, waiting for
+    // running listeners, before the inboxes go.
+    subscriber_ = Entity();
+    publisher_ = Entity();
     participant_ = Entity();
     domain_.reset();
   }
@@ -494,14 +581,30 @@ class CycloneDdsTransport final : public Transport {
 
   void subscribe(Topic t) override {
     const std::lock_guard<std::mutex> lock(subscribe_mutex_);
+    detail::check_may_read(options_, t);
     Endpoint& e = endpoints_[index_of(t)];
     if (e.reader != 0) return;
     std::unique_ptr<dds_listener_t, ListenerDeleter> listener(dds_create_listener(&e.context));
     dds_lset_data_available(listener.get(), &on_data_available);
     dds_lset_liveliness_changed(listener.get(), &on_liveliness_changed);
+    dds_lset_subscription_matched(listener.get(), &on_subscription_matched);
     const Qos qos = make_qos(topics_[index_of(t)], false, 0);
-    e.reader = check(dds_create_reader(participant_.get(), e.topic, qos.get(), listener.get()),
+    e.reader = check(dds_create_reader(reader_parent(), e.topic, qos.get(), listener.get()),
                      std::string("creating the reader of ") + topic_name(t));
+  }
+
+  void resubscribe(Topic t) override {
+    {
+      const std::lock_guard<std::mutex> lock(subscribe_mutex_);
+      Endpoint& e = endpoints_[index_of(t)];
+      if (e.reader == 0) return;
+      // dds_delete waits for a running listener of the reader.
+      check(dds_delete(e.reader), std::string("deleting the reader of ") + topic_name(t));
+      e.reader = 0;
+      e.context.writers.clear();
+      inboxes_.set_matched_writers(t, 0);
+    }
+    subscribe(t);
   }
 
   void withdraw(Topic t) override {
@@ -527,26 +630,39 @@ class CycloneDdsTransport final : public Transport {
   template <typename Msg>
   void add() {
     constexpr Topic t = topic_of<Msg>;
+    // A secure participant's permissions name only its role's topics: it creates no others (Cyclone
+    // refuses a topic no rule names).
+    if (!detail::may_use(options_, t)) return;
     const dds_topic_descriptor_t* descriptor = CycloneTypes<Msg>::descriptor();
     Endpoint& e = endpoints_[index_of(t)];
     e.descriptor = descriptor;
-    e.context = ReaderContext{t, &inboxes_, &drain<Msg>};
+    e.context = ReaderContext{t, &inboxes_, &drain<Msg>, options_.security.has_value(), {}};
     e.topic =
         check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
               std::string("creating the topic ") + topic_name(t));
-    create_writer(t);
+    if (detail::may_publish(options_, t)) create_writer(t);
+  }
+
+  dds_entity_t writer_parent() const {
+    return publisher_.get() != 0 ? publisher_.get() : participant_.get();
+  }
+  dds_entity_t reader_parent() const {
+    return subscriber_.get() != 0 ? subscriber_.get() : participant_.get();
   }
 
   void create_writer(Topic t) {
     Endpoint& e = endpoints_[index_of(t)];
     const Qos qos = make_qos(topics_[index_of(t)], true, options_.belief_strength);
-    e.writer = check(dds_create_writer(participant_.get(), e.topic, qos.get(), nullptr),
+    e.writer = check(dds_create_writer(writer_parent(), e.topic, qos.get(), nullptr),
                      std::string("creating the writer of ") + topic_name(t));
   }
 
   template <typename C>
   void write_sample(Topic t, const C& sample) {
-    if (endpoints_[index_of(t)].writer == 0) create_writer(t);
+    if (endpoints_[index_of(t)].writer == 0) {
+      detail::check_may_publish(options_, t);
+      create_writer(t);
+    }
     const dds_return_t rc = dds_write(endpoints_[index_of(t)].writer, &sample);
     if (rc != DDS_RETCODE_OK)
       throw TransportError(std::string("Cyclone DDS: writing to ") + topic_name(t) +
@@ -559,6 +675,7 @@ class CycloneDdsTransport final : public Transport {
   std::array<Endpoint, kTopicCount> endpoints_{};
   std::unique_ptr<DomainLease> domain_;
   Entity participant_;
+  Entity publisher_, subscriber_;  // a secure participant's, with their partitions
   std::mutex subscribe_mutex_;
 };
 

@@ -30,6 +30,7 @@
 #include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
 #include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
 #include "qos_file.hpp"
+#include "secure_options.hpp"
 
 namespace beliefguard::transport {
 namespace {
@@ -341,18 +342,30 @@ class ReaderListener final : public fdds::DataReaderListener {
     }
   }
 
+  void on_subscription_matched(fdds::DataReader* /*reader*/,
+                               const fdds::SubscriptionMatchedStatus& status) override {
+    try {
+      inboxes_.set_matched_writers(topic_, status.current_count);
+    } catch (...) {
+    }
+  }
+
  private:
   Topic topic_;
   Inboxes& inboxes_;
   Drain drain_;
 };
 
+// A sample's publication handle is its writer's GUID: the participant's prefix first.
 template <typename Msg>
 void drain(fdds::DataReader* reader, Inboxes& inboxes) {
   typename FastTypes<Msg>::Dds data;
   fdds::SampleInfo info;
   while (reader->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) inboxes.deliver(from_dds(data));
+    if (!info.valid_data) continue;
+    ParticipantKey writer{};
+    for (std::size_t i = 0; i < writer.size(); ++i) writer[i] = info.publication_handle.value[i];
+    inboxes.deliver(from_dds(data), &writer);
   }
 }
 
@@ -395,10 +408,26 @@ void use_unicast_peers(const std::vector<std::string>& peers, fdds::DomainPartic
   builtin.metatrafficUnicastLocatorList.push_back(any);
 }
 
+// The builtin DDS Security plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) on the mission's
+// files; Fast DDS reads only file:// followed by an absolute path.
+void use_security(const SecureParticipant& s, fdds::DomainParticipantQos& pqos) {
+  auto& p = pqos.properties().properties();
+  const auto file = [](const std::string& path) { return "file://" + path; };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(s.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(s.identity_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(s.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(s.identity_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(s.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(s.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastDdsTransport final : public Transport {
  public:
   explicit FastDdsTransport(const TransportOptions& options)
-      : options_(options), inboxes_(options.mission) {
+      : options_(options), inboxes_(options.mission, 0, detail::secure_writers(options)) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos = fdds::PARTICIPANT_QOS_DEFAULT;
     use_profiles_ = !options.qos_file.empty();
@@ -421,13 +450,21 @@ class FastDdsTransport final : public Transport {
     detail::check_peers(options.peers, options.loopback);
     if (!options.peers.empty()) use_unicast_peers(options.peers, pqos);
     pqos.name(options.participant_name);
+    fdds::PublisherQos publisher_qos = fdds::PUBLISHER_QOS_DEFAULT;
+    fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+    if (options.security) {
+      use_security(*options.security, pqos);
+      publisher_qos.partition().push_back(options.security->partition().c_str());
+      subscriber_qos.partition().push_back(detail::kAnyPartition);
+    }
     participant_.reset(
         check_ptr(factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), pqos),
-                  "creating the participant"));
-    publisher_ = check_ptr(participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT),
-                           "creating the publisher");
-    subscriber_ = check_ptr(participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT),
-                            "creating the subscriber");
+                  options.security
+                      ? "creating the secure participant (" + detail::security_files(options) + ")"
+                      : std::string("creating the participant")));
+    publisher_ = check_ptr(participant_->create_publisher(publisher_qos), "creating the publisher");
+    subscriber_ =
+        check_ptr(participant_->create_subscriber(subscriber_qos), "creating the subscriber");
 
     for_each_message([this]<typename Msg>() { add<Msg>(); });
   }
@@ -444,6 +481,7 @@ class FastDdsTransport final : public Transport {
 
   void subscribe(Topic t) override {
     const std::lock_guard<std::mutex> lock(subscribe_mutex_);
+    detail::check_may_read(options_, t);
     Endpoint& e = endpoints_[index_of(t)];
     if (e.reader != nullptr) return;
     fdds::DataReaderQos qos;
@@ -461,6 +499,20 @@ class FastDdsTransport final : public Transport {
     e.reader = check_ptr(
         subscriber_->create_datareader(e.topic, qos, e.listener.get(), fdds::StatusMask::all()),
         std::string("creating the reader of ") + topic_name(t));
+  }
+
+  void resubscribe(Topic t) override {
+    {
+      const std::lock_guard<std::mutex> lock(subscribe_mutex_);
+      Endpoint& e = endpoints_[index_of(t)];
+      if (e.reader == nullptr) return;
+      e.reader->set_listener(nullptr);
+      check(subscriber_->delete_datareader(e.reader),
+            std::string("deleting the reader of ") + topic_name(t));
+      e.reader = nullptr;
+      inboxes_.set_matched_writers(t, 0);
+    }
+    subscribe(t);
   }
 
   // Not deleted: Fast DDS readers move ownership on the owner's missed deadline (500 ms in the
@@ -481,6 +533,8 @@ class FastDdsTransport final : public Transport {
   template <typename Msg>
   void add() {
     constexpr Topic t = topic_of<Msg>;
+    // A secure participant's permissions name only its role's topics: it creates no others.
+    if (!detail::may_use(options_, t)) return;
     Endpoint& e = endpoints_[index_of(t)];
     e.type.reset(new typename FastTypes<Msg>::PubSub());
     // Announcing TypeObject/TypeInformation makes Cyclone 0.10 try type resolution and not match.
@@ -503,7 +557,7 @@ class FastDdsTransport final : public Transport {
     qos.representation().m_value = {fdds::XCDR_DATA_REPRESENTATION};
     if (t == Topic::kBelief) qos.ownership_strength().value = options_.belief_strength;
     e.writer_qos = qos;
-    create_writer(t);
+    if (detail::may_publish(options_, t)) create_writer(t);
   }
 
   void create_writer(Topic t) {
@@ -517,7 +571,10 @@ class FastDdsTransport final : public Transport {
     constexpr Topic t = topic_of<Msg>;
     typename FastTypes<Msg>::Dds d;
     to_dds(m, d);
-    if (endpoints_[index_of(t)].writer == nullptr) create_writer(t);
+    if (endpoints_[index_of(t)].writer == nullptr) {
+      detail::check_may_publish(options_, t);
+      create_writer(t);
+    }
     if (!endpoints_[index_of(t)].writer->write(&d))
       throw TransportError(std::string("Fast DDS: writing to ") + topic_name(t) + " failed");
   }

@@ -47,7 +47,7 @@ TEST(DecisionJournal, TheStartLineSaysWhatTheMissionIs) {
   Fixture f;
   const LogStart start = start_line(*f.model, f.fallback, "s.yaml", 7, 5000ms);
   EXPECT_EQ(start.scenario, "s.yaml");
-  EXPECT_EQ(start.mission, hex_digest(f.model->identity()));
+  EXPECT_EQ(start.mission, transport::hex_digest(f.model->identity()));
   EXPECT_EQ(start.model, "grid");
   EXPECT_EQ(start.seed, 7u);
   EXPECT_EQ(start.algorithm, "filter");
@@ -120,7 +120,7 @@ TEST(DecisionJournal, NothingIsCommandedWithoutItsLine) {
 DecisionLogState logged(const Fixture& f, std::size_t steps) {
   DecisionLogState s;
   s.scenario = "s.yaml";
-  s.mission = hex_digest(f.model->identity());
+  s.mission = transport::hex_digest(f.model->identity());
   s.seed = 7;
   s.algorithm = "filter";
   s.lookahead = to_string(f.model->lookahead());

@@ -1,6 +1,6 @@
 // The status topic's typed lines: every event written and read back, the text a person reads with
 // `ros2 topic echo`, and malformed lines refused with the token or field that is wrong.
-#include "status_line.hpp"
+#include "beliefguard/transport/status_line.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,34 +11,36 @@ namespace {
 
 constexpr std::uint64_t kMission = 0x00c0ffee12345678ULL;
 
-std::optional<StatusLine> read(const std::string& text, std::string* why = nullptr) {
-  return read_status(transport::StatusMsg{text}, why);
+std::optional<transport::StatusLine> read(const std::string& text, std::string* why = nullptr) {
+  return transport::read_status(transport::StatusMsg{text}, why);
 }
 
 TEST(StatusLine, EveryEventReadsBackAsWritten) {
-  const std::vector<StatusLine> lines{
-      {"belief-0", kMission, BeliefDigest{0, 3, 0xfedcba9876543210ULL}},
-      {"belief-1", kMission, ReplicaBehind{1, 17}},
-      {"belief-2", std::nullopt, ReplicaCaughtUp{2, 0, 40, 41, 1}},
-      {"belief-0", kMission, ReplicaFailed{9, ReplicaFailure::kImpossibleObservation}},
-      {"arbiter", kMission, ArbiterDone{1500, 12}},
+  const std::vector<transport::StatusLine> lines{
+      {"belief-0", kMission, transport::BeliefDigest{0, 3, 0xfedcba9876543210ULL}},
+      {"belief-1", kMission, transport::ReplicaBehind{1, 17}},
+      {"belief-2", std::nullopt, transport::ReplicaCaughtUp{2, 0, 40, 41, 1}},
+      {"belief-0", kMission,
+       transport::ReplicaFailed{9, transport::ReplicaFailure::kImpossibleObservation}},
+      {"arbiter", kMission, transport::ArbiterDone{1500, 12}},
   };
-  for (const StatusLine& line : lines) {
-    const transport::StatusMsg text = write_status(line);
+  for (const transport::StatusLine& line : lines) {
+    const transport::StatusMsg text = transport::write_status(line);
     std::string why;
-    const auto back = read_status(text, &why);
+    const auto back = transport::read_status(text, &why);
     ASSERT_TRUE(back) << text.data << ": " << why;
     EXPECT_EQ(*back, line) << text.data;
   }
 }
 
 TEST(StatusLine, TheTextIsKeyValuePairsWithTheProcessFirst) {
-  EXPECT_EQ(write_status({"belief-0", kMission, BeliefDigest{0, 3, 0xab}}).data,
-            "process=belief-0 digest=00000000000000ab event=belief mission=00c0ffee12345678 "
-            "replica=0 step=3");
-  EXPECT_EQ(write_status({"arbiter", std::nullopt, ArbiterDone{2, 1}}).data,
+  EXPECT_EQ(
+      transport::write_status({"belief-0", kMission, transport::BeliefDigest{0, 3, 0xab}}).data,
+      "process=belief-0 digest=00000000000000ab event=belief mission=00c0ffee12345678 "
+      "replica=0 step=3");
+  EXPECT_EQ(transport::write_status({"arbiter", std::nullopt, transport::ArbiterDone{2, 1}}).data,
             "process=arbiter decisions=2 event=done interventions=1");
-  EXPECT_EQ(write_status({"belief-1", kMission, ReplicaFailed{4}}).data,
+  EXPECT_EQ(transport::write_status({"belief-1", kMission, transport::ReplicaFailed{4}}).data,
             "process=belief-1 event=error mission=00c0ffee12345678 reason=impossible-observation "
             "step=4");
 }
@@ -75,9 +77,11 @@ TEST(StatusLine, MalformedLinesNameWhatIsWrong) {
 
 TEST(MissionGate, AdmitsLinesOfItsMissionAndUnstampedOnes) {
   MissionGate gate("arbiter", kMission);
-  EXPECT_TRUE(gate.admit(StatusLine{"belief-0", kMission, ReplicaBehind{}}));
-  EXPECT_TRUE(gate.admit(StatusLine{"watch-tool", std::nullopt, ReplicaBehind{}}));
-  EXPECT_FALSE(gate.admit(StatusLine{"belief-0", kMission + 1, ReplicaBehind{}}));
+  EXPECT_TRUE(gate.admit(transport::StatusLine{"belief-0", kMission, transport::ReplicaBehind{}}));
+  EXPECT_TRUE(
+      gate.admit(transport::StatusLine{"watch-tool", std::nullopt, transport::ReplicaBehind{}}));
+  EXPECT_FALSE(
+      gate.admit(transport::StatusLine{"belief-0", kMission + 1, transport::ReplicaBehind{}}));
 }
 
 }  // namespace

@@ -9,6 +9,10 @@
 
 namespace beliefguard::sim {
 
+/// The agents' names as a flat mission calls them: the model file's, or the index where it names
+/// none.
+std::vector<std::string> flat_agent_names(const Mpomdp& model);
+
 class FlatMissionModel final : public MissionModel {
  public:
   /// `settings.constraints` are the spec's barriers for `settings.algorithm` (constraints_for);

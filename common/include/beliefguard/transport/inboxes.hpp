@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <tuple>
@@ -23,17 +24,23 @@ class Inboxes {
  public:
   /// `mission`: TransportOptions::mission, the samples of any other mission are dropped as foreign.
   /// `untracked_liveliness`: what alive_writers() says before (or without) any liveliness report.
-  explicit Inboxes(std::optional<std::uint64_t> mission, std::int32_t untracked_liveliness = 0)
-      : mission_(mission) {
+  /// `writers`: in a secure mission, every identity by its participant key; a sample is then
+  /// delivered only when its authenticated writer may say it (receipt()).
+  explicit Inboxes(std::optional<std::uint64_t> mission,
+                   std::int32_t untracked_liveliness = 0,
+                   std::optional<std::map<ParticipantKey, Identity>> writers = std::nullopt)
+      : mission_(mission), writers_(std::move(writers)) {
     alive_.fill(untracked_liveliness);
+    matched_.fill(untracked_liveliness);
   }
 
-  /// Called from a delivery thread: validates, filters by mission, counts and queues. Never throws
-  /// past the caller's own catch (allocation is the only thing that can fail here).
+  /// Called from a delivery thread: validates, filters by mission, judges the writer (`writer`: its
+  /// participant key when the vendor knows it), counts and queues. Never throws past the caller's
+  /// own catch (allocation is the only thing that can fail here).
   template <typename Msg>
-  void deliver(Msg&& m) {
+  void deliver(Msg&& m, const ParticipantKey* writer = nullptr) {
     using Plain = std::decay_t<Msg>;
-    const Receipt verdict = receipt(m, mission_);
+    const Receipt verdict = receipt(m, mission_, writers_ ? &*writers_ : nullptr, writer);
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       if (!counters_[index_of(topic_of<Plain>)].count(verdict)) return;
@@ -80,13 +87,29 @@ class Inboxes {
     return alive_[index_of(t)];
   }
 
+  void set_matched_writers(Topic t, std::int32_t matched) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      matched_[index_of(t)] = matched;
+      pending_ = true;
+    }
+    arrived_.notify_all();
+  }
+
+  std::int32_t matched_writers(Topic t) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return matched_[index_of(t)];
+  }
+
  private:
   const std::optional<std::uint64_t> mission_;
+  const std::optional<std::map<ParticipantKey, Identity>> writers_;
   mutable std::mutex mutex_;
   std::condition_variable arrived_;
   bool pending_ = false;
   std::array<ReceiveCounters, kTopicCount> counters_{};
   std::array<std::int32_t, kTopicCount> alive_{};
+  std::array<std::int32_t, kTopicCount> matched_{};
   InboxTuple inboxes_;
 };
 

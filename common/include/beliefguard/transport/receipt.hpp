@@ -4,24 +4,31 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "beliefguard/transport/messages.hpp"
+#include "beliefguard/transport/security.hpp"
 #include "beliefguard/transport/topics.hpp"
 
 namespace beliefguard::transport {
 
 /// What receipt makes of a sample (receipt() below): every implementation decides the same way.
-enum class Receipt { kAccepted, kMalformed, kForeign };
+/// kRefused: under DDS Security, the authenticated writer may not say what the sample says (a
+/// command not from the arbiter, an observation in another agent's name) or is no identity of the
+/// mission.
+enum class Receipt { kAccepted, kMalformed, kForeign, kRefused };
 
 /// Samples received per topic: accepted, or dropped because they failed validation (sizes,
-/// finiteness, indices) or belong to another mission (TransportOptions::mission).
+/// finiteness, indices), belong to another mission (TransportOptions::mission) or were refused by
+/// the sender rules of a secure mission (security.hpp).
 struct ReceiveCounters {
   std::uint64_t accepted = 0;
   std::uint64_t malformed = 0;
   std::uint64_t foreign = 0;
+  std::uint64_t refused = 0;
 
   /// Counts one verdict; true when the sample is to be delivered.
   bool count(Receipt r) {
@@ -34,6 +41,9 @@ struct ReceiveCounters {
         return false;
       case Receipt::kForeign:
         ++foreign;
+        return false;
+      case Receipt::kRefused:
+        ++refused;
         return false;
     }
     return false;
@@ -51,12 +61,22 @@ std::string validate(const StatusMsg& m);
 std::string validate(const ClockMsg& m);
 std::string validate(const HeartbeatMsg& m);
 
-/// validate(m), then the mission filter on the topics the table filters by mission.
+/// validate(m), then the mission filter on the topics the table filters by mission, then (in a
+/// secure mission, `writers` non-null) the sender rules for the authenticated writer `writer`
+/// (nullptr: the vendor could not name it).
 template <typename Msg>
-Receipt receipt(const Msg& m, const std::optional<std::uint64_t>& mission) {
+Receipt receipt(const Msg& m,
+                const std::optional<std::uint64_t>& mission,
+                const std::map<ParticipantKey, Identity>* writers = nullptr,
+                const ParticipantKey* writer = nullptr) {
   if (!validate(m).empty()) return Receipt::kMalformed;
   if constexpr (info(topic_of<Msg>).mission_filtered) {
     if (mission.has_value() && m.mission != *mission) return Receipt::kForeign;
+  }
+  if (writers != nullptr) {
+    if (writer == nullptr) return Receipt::kRefused;
+    const auto who = writers->find(*writer);
+    if (who == writers->end() || !may_write(who->second, m)) return Receipt::kRefused;
   }
   return Receipt::kAccepted;
 }

@@ -16,6 +16,7 @@
 #include "beliefguard/transport/inboxes.hpp"
 #include "beliefguard/transport/messages.hpp"
 #include "beliefguard/transport/receipt.hpp"
+#include "beliefguard/transport/security.hpp"
 #include "beliefguard/transport/topics.hpp"
 
 namespace beliefguard::transport {
@@ -43,6 +44,11 @@ struct TransportOptions {
   // of a topic kTopics filters by mission, of another mission, is dropped and counted as foreign.
   // nullopt: samples of any mission are accepted.
   std::optional<std::uint64_t> mission;
+  // DDS Security (security.hpp): authentication, access control and encryption with this identity's
+  // files; only the role's topics are created, every writer publishes in the identity's partition,
+  // and a received sample is delivered only when its authenticated writer may say it. nullopt: a
+  // plain participant.
+  std::optional<SecureParticipant> security;
 };
 
 class Transport {
@@ -62,6 +68,10 @@ class Transport {
   /// does not hold the topic by its lease. Cyclone DDS deletes the writer (readers move at once);
   /// Fast DDS keeps it (readers move on its missed deadline once it is silent); no-op in memory.
   virtual void withdraw(Topic t) { static_cast<void>(t); }
+  /// Re-creates this process's reader of subscribed topic `t` (what it already received stays in
+  /// its inbox): a new reader is matched anew, with a new key exchange under DDS Security. No-op in
+  /// memory.
+  virtual void resubscribe(Topic t) { static_cast<void>(t); }
 
   /// Taking: every valid sample of Msg's topic received since the last call, in arrival order
   /// (never blocks).
@@ -77,6 +87,10 @@ class Transport {
   /// Matched writers of subscribed topic `t` whose liveliness holds; a drop means a peer died (its
   /// lease ran out) or left. −1 when the transport does not track liveliness (in-memory).
   std::int32_t alive_writers(Topic t) const { return inboxes().alive_writers(t); }
+  /// Writers of subscribed topic `t` matched with this process's reader, whatever their liveliness
+  /// QoS (a secure match waits for the handshake and the key exchange). −1 when the transport does
+  /// not track matches (in-memory).
+  std::int32_t matched_writers(Topic t) const { return inboxes().matched_writers(t); }
   /// The registered vendor name (vendors.hpp), or "memory".
   virtual std::string vendor() const = 0;
 

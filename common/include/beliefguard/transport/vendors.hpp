@@ -12,10 +12,15 @@
 
 namespace beliefguard::transport {
 
-/// One vendor: the name `--dds` takes (and deploy/qos/<name>.xml is named by), and its factory.
+/// One vendor: the name `--dds` takes (and deploy/qos/<name>.xml is named by), its factory, and
+/// its handshake rank. Under DDS Security the participant with the lower GUID starts the
+/// handshake, and a Fast DDS 2.9 start is not understood by Cyclone DDS 0.10 (it proposes a DH key
+/// agreement Cyclone cannot parse; docs/security.md): a lower-ranked vendor's certificates get
+/// subjects whose GUIDs sort below every higher-ranked vendor's (services/runtime/keyring.hpp).
 struct Vendor {
   const char* name;
   std::unique_ptr<Transport> (*make)(const TransportOptions& options);
+  unsigned handshake_rank;
 };
 
 /// Every registered vendor, in registration order; the first is the default.

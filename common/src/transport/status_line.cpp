@@ -1,5 +1,5 @@
 // One writer and one reader of the status topic's key=value lines.
-#include "status_line.hpp"
+#include "beliefguard/transport/status_line.hpp"
 
 #include <charconv>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace beliefguard::services {
+namespace beliefguard::transport {
 
 namespace {
 
@@ -139,7 +139,7 @@ std::string hex_digest(std::uint64_t value) {
   return hex;
 }
 
-transport::StatusMsg write_status(const StatusLine& line) {
+StatusMsg write_status(const StatusLine& line) {
   Fields fields;
   std::visit(
       [&](const auto& event) {
@@ -151,10 +151,10 @@ transport::StatusMsg write_status(const StatusLine& line) {
   // The process first: it is what a person scanning `ros2 topic echo` looks for.
   std::string out = "process=" + line.process;
   for (const auto& [key, value] : fields) out += ' ' + key + '=' + value;
-  return transport::StatusMsg{out};
+  return StatusMsg{out};
 }
 
-std::optional<StatusLine> read_status(const transport::StatusMsg& message, std::string* why) {
+std::optional<StatusLine> read_status(const StatusMsg& message, std::string* why) {
   try {
     Fields fields;
     std::istringstream in(message.data);
@@ -181,4 +181,4 @@ std::optional<StatusLine> read_status(const transport::StatusMsg& message, std::
   }
 }
 
-}  // namespace beliefguard::services
+}  // namespace beliefguard::transport

@@ -11,7 +11,7 @@
 
 #include "beliefguard/transport/messages.hpp"
 
-namespace beliefguard::services {
+namespace beliefguard::transport {
 
 /// event=belief: a replica formed b^step; its digest travels here as well as on the belief topic,
 /// since exclusive ownership lets only the owner's belief samples through and the arbiter must see
@@ -70,15 +70,14 @@ struct StatusLine {
 };
 
 /// The line as status-topic text.
-transport::StatusMsg write_status(const StatusLine& line);
+StatusMsg write_status(const StatusLine& line);
 
 /// The line the text holds; nullopt when it is not one this code writes, with `why` (when given)
 /// naming the token or field and its value.
-std::optional<StatusLine> read_status(const transport::StatusMsg& message,
-                                      std::string* why = nullptr);
+std::optional<StatusLine> read_status(const StatusMsg& message, std::string* why = nullptr);
 
 /// A digest, mission identity or incarnation as 16 lower-case hex digits, as logs and status print
 /// it.
 std::string hex_digest(std::uint64_t value);
 
-}  // namespace beliefguard::services
+}  // namespace beliefguard::transport
