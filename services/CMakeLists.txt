@@ -39,10 +39,16 @@ add_library(beliefguard_process_group STATIC runtime/process_group.cpp runtime/m
 target_include_directories(beliefguard_process_group PUBLIC runtime)
 target_link_libraries(beliefguard_process_group PRIVATE beliefguard_flags)
 
+# The option checks every command line shares (whole numbers, files, destinations): the CLI and every
+# service main.
+add_library(beliefguard_option_checks STATIC runtime/option_checks.cpp)
+target_include_directories(beliefguard_option_checks PUBLIC runtime)
+target_link_libraries(beliefguard_option_checks PUBLIC CLI11::CLI11 PRIVATE beliefguard_flags)
+
 # The executables' shared main() plumbing (flags, spdlog logger, signals).
 add_library(beliefguard_process STATIC runtime/process_main.cpp)
-target_link_libraries(beliefguard_process PUBLIC beliefguard_runtime beliefguard_config CLI11::CLI11 spdlog::spdlog
-  PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_process PUBLIC beliefguard_runtime beliefguard_config beliefguard_option_checks
+  CLI11::CLI11 spdlog::spdlog PRIVATE beliefguard_flags)
 
 add_library(beliefguard_belief_service STATIC belief/belief_service.cpp)
 target_include_directories(beliefguard_belief_service PUBLIC belief)
@@ -73,6 +79,7 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/agents ${PROJECT_BINARY_DIR}/agents)
 # `beliefguard run` (the launcher) lives in the CLI; it replays the decision log with the mission engine.
 target_sources(beliefguard PRIVATE cli/run_command.cpp cli/supervisor.cpp cli/run_report.cpp cli/fault_plan.cpp
   cli/decision_log_check.cpp cli/watch_command.cpp)
-target_link_libraries(beliefguard PRIVATE nlohmann_json::nlohmann_json beliefguard_process_group)
+target_link_libraries(beliefguard PRIVATE nlohmann_json::nlohmann_json beliefguard_process_group
+  beliefguard_option_checks)
 target_sources(beliefguard PRIVATE cli/placement.cpp)
 target_compile_definitions(beliefguard PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -81,7 +81,13 @@ beliefguard_test(cli_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_conformance_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_cli_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_log_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_arguments_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
+# It also runs every service executable with bad arguments (each must refuse them, exit 2).
+if(TARGET beliefguard-world)
+  add_dependencies(cli_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+endif()
 
 beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
@@ -92,6 +98,8 @@ beliefguard_test(run_report_test
   LIBS beliefguard_runtime nlohmann_json::nlohmann_json)
 target_include_directories(run_report_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(process_group_test SOURCES ${unit}/services/process_group_test.cpp)
+# The options every command line shares (services/runtime/option_checks).
+beliefguard_test(option_checks_test SOURCES ${unit}/services/option_checks_test.cpp LIBS beliefguard_option_checks)
 beliefguard_test(decision_log_format_test
   SOURCES ${unit}/services/decision_log_format_test.cpp
   LIBS beliefguard_runtime)

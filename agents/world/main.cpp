@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "option_checks.hpp"
 #include "process_main.hpp"
 #include "world_node.hpp"
 
@@ -18,16 +19,18 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   services::add_common_options(app, common);
   std::uint32_t replicas = 1;
   std::uint32_t start_timeout_ms = 30000;
-  app.add_option("--replicas", replicas, "belief replicas to wait for before step 0 (default 1)")
-      ->check(CLI::Range(1u, 16u));
-  app.add_option("--start-timeout-ms", start_timeout_ms,
-                 "how long to wait for every process (default 30000)");
+  services::add_number_option(app, "--replicas", replicas,
+                              "belief replicas to wait for before step 0 (default 1)", 1u, 16u);
+  services::add_number_option(app, "--start-timeout-ms", start_timeout_ms,
+                              "how long to wait for every process (default 30000)", 1u, 86400000u);
   std::string executed_log;
   app.add_option(
-      "--executed-log", executed_log,
-      "write the joint action executed at each step here as it is executed (\"STEP JOINT_ACTION\" "
-      "lines, "
-      "flushed each: the file is complete up to the last executed step even after kill -9)");
+         "--executed-log", executed_log,
+         "write the joint action executed at each step here as it is executed (\"STEP "
+         "JOINT_ACTION\" "
+         "lines, "
+         "flushed each: the file is complete up to the last executed step even after kill -9)")
+      ->check(services::writable_file());
   bool external = false;
   app.add_flag("--external", external,
                "the robots keep the truth and sense themselves: keep the step clock only (a "

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "arbiter_service.hpp"
+#include "option_checks.hpp"
 #include "process_main.hpp"
 
 // Only the option set-up can throw past run_process, and only on a programming error.
@@ -25,12 +26,13 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--decision-log", decision_log,
                  "append-only JSON lines, one per step, each written before its command; a log "
                  "that already has "
-                 "lines is resumed from (default: none)");
+                 "lines is resumed from (default: none)")
+      ->check(services::writable_file());
   std::uint32_t agent_lease_ms = 1000;
-  app.add_option("--agent-lease-ms", agent_lease_ms,
-                 "an agent silent this long (and a lapsed liveliness lease) is lost: fallback "
-                 "(default 1000)")
-      ->check(CLI::Range(100u, 600000u));
+  services::add_number_option(app, "--agent-lease-ms", agent_lease_ms,
+                              "an agent silent this long (and a lapsed liveliness lease) is lost: "
+                              "fallback (default 1000)",
+                              100u, 600000u);
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("arbiter");
     services::log_startup(*log, "arbiter", common);

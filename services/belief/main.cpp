@@ -1,5 +1,6 @@
 // beliefguard-belief: one belief replica (--replica K).
 #include "belief_service.hpp"
+#include "option_checks.hpp"
 #include "process_main.hpp"
 
 // Only the option set-up can throw past run_process, and only on a programming error.
@@ -10,15 +11,15 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   services::CommonOptions common;
   services::add_common_options(app, common);
   services::BeliefOptions options;
-  app.add_option("--replica", options.replica, "replica id (default 0; replica 0 owns the topic)")
-      ->check(CLI::Range(0u, 15u));
+  services::add_number_option(app, "--replica", options.replica,
+                              "replica id (default 0; replica 0 owns the topic)", 0u, 15u);
   std::uint32_t republish_ms = 200;
-  app.add_option(
-         "--republish-ms", republish_ms,
-         "re-publish the newest belief this often while waiting for the next step (default 200; 0 "
-         "= never): "
-         "a standby that takes over must deliver the current step, and the belief deadline is met")
-      ->check(CLI::Range(0u, 60000u));
+  services::add_number_option(
+      app, "--republish-ms", republish_ms,
+      "re-publish the newest belief this often while waiting for the next step (default 200; 0 = "
+      "never): a standby that takes over must deliver the current step, and the belief deadline "
+      "is met",
+      0u, 60000u);
   return services::run_process(app, argc, argv, [&] {
     const std::string process = "belief-" + std::to_string(options.replica);
     auto log = services::make_logger(process);

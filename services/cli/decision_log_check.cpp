@@ -30,6 +30,10 @@ std::string where(const std::string& file, std::uint64_t line) {
   return file + ":" + std::to_string(line);
 }
 
+std::string not_a_log(const std::string& file, std::uint64_t line, const std::string& why) {
+  return where(file, line) + ": not a decision log: " + why;
+}
+
 }  // namespace
 
 DecisionLogAudit audit_decision_log(const std::string& decision_log,
@@ -49,9 +53,12 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log,
     try {
       record = services::parse_decision_log_line(text, where(decision_log, n));
     } catch (const services::DecisionLogError& e) {
+      if (a.lines == 1) throw NotADecisionLog(not_a_log(decision_log, n, e.detail()));
       a.problems.push_back(e.place() + ": " + e.detail());
       continue;
     }
+    if (a.lines == 1 && !std::holds_alternative<services::LogStart>(record))
+      throw NotADecisionLog(not_a_log(decision_log, n, "the first line is not the start line"));
     if (const auto* end = std::get_if<services::LogEnd>(&record)) a.outcome = end->outcome;
     const auto* d = std::get_if<services::LogDecision>(&record);
     if (!d) continue;  // start, end and the other event lines carry no command
@@ -102,6 +109,11 @@ DecisionLogAudit audit_decision_log(const std::string& decision_log,
     ++a.decisions;
     a.fallbacks += d->fallback ? 1 : 0;
   }
+
+  if (a.lines == 0)
+    throw NotADecisionLog(decision_log +
+                          ": no line at all: not a decision log (the arbiter writes its start line "
+                          "before anything else)");
 
   if (!executed_log.empty()) {
     std::ifstream ex(executed_log);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,9 +26,16 @@ struct DecisionLogAudit {
   std::vector<std::string> problems;
 };
 
+/// The file is not a decision log at all: it is empty, or its first line is not the start line the
+/// arbiter writes before anything else (check-log's exit code 2, unreadable input).
+class NotADecisionLog : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Audits `decision_log` (JSON lines as the arbiter writes them); `executed_log` ("" = none) has
 /// "STEP JOINT_ACTION" lines as `beliefguard-world --executed-log` writes them. Throws
-/// std::runtime_error when a file cannot be read.
+/// NotADecisionLog for a file that is not one, std::runtime_error when a file cannot be read.
 DecisionLogAudit audit_decision_log(const std::string& decision_log,
                                     const std::string& executed_log);
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/model/diagnostic.hpp"
@@ -89,6 +91,13 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
   eval.worlds = options.worlds;
   eval.seed = options.seed;
   eval.jobs = options.jobs;
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  if (eval.jobs > kJobsPerCore * cores) {
+    eval.jobs = kJobsPerCore * cores;
+    err << "evaluate: --jobs " << options.jobs << " capped at " << eval.jobs << " (" << kJobsPerCore
+        << " per core, " << cores << (cores == 1 ? " core" : " cores")
+        << "): more threads only add memory, the results do not depend on it\n";
+  }
   eval.settings = scenario.mission;
   if (options.lookahead) {
     const std::optional<Lookahead> l = lookahead_from_string(*options.lookahead);

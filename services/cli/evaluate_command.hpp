@@ -9,6 +9,11 @@
 
 namespace beliefguard::cli {
 
+/// --jobs is capped at this many worker threads per core: the missions are CPU-bound, so more only
+/// add memory (a stack and a mission each) and switching, never speed (results do not depend on
+/// it).
+inline constexpr std::size_t kJobsPerCore = 4;
+
 struct EvaluateOptions {
   std::string scenario;
   std::size_t worlds = 100;

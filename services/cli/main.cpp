@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "decision_log_check.hpp"
 #include "evaluate_command.hpp"
+#include "option_checks.hpp"
 #include "run_command.hpp"
 #include "simulate_command.hpp"
 #include "watch_command.hpp"
@@ -21,6 +22,10 @@
 namespace {
 namespace services = beliefguard::services;
 using namespace beliefguard::cli;
+using services::add_number_option;
+using services::readable_file;
+using services::writable_dir;
+using services::writable_file;
 
 // A subcommand and what it runs once its options are parsed (they live as long as the action).
 struct Subcommand {
@@ -41,7 +46,9 @@ Subcommand add_check_model(CLI::App& app) {
   CheckModelOptions& check = *options;
   CLI::App* check_cmd =
       app.add_subcommand("check-model", "Load a .pomdp or .dpomdp file and summarise it");
-  check_cmd->add_option("FILE", check.file, "model file (.pomdp, .POMDP, .dpomdp)")->required();
+  check_cmd->add_option("FILE", check.file, "model file (.pomdp, .POMDP, .dpomdp)")
+      ->required()
+      ->check(readable_file());
   check_cmd->add_flag("--json", check.json, "one JSON object instead of text");
   return {check_cmd, [options] { return run_check_model(*options, std::cout, std::cerr); }};
 }
@@ -52,8 +59,9 @@ Subcommand add_filter(CLI::App& app) {
   CLI::App* filter_cmd = app.add_subcommand("filter",
                                             "Run the joint-belief filter (eq. 1) over a trace of "
                                             "'ACTION OBSERVATION' lines; JSON lines out");
-  filter_cmd->add_option("FILE", filter.file, "model file")->required();
-  filter_cmd->add_option("--trace", filter.trace, "trace file (default: standard input)");
+  filter_cmd->add_option("FILE", filter.file, "model file")->required()->check(readable_file());
+  filter_cmd->add_option("--trace", filter.trace, "trace file (default: standard input)")
+      ->check(readable_file());
   return {filter_cmd, [options] { return run_filter(*options, std::cin, std::cout, std::cerr); }};
 }
 
@@ -67,23 +75,27 @@ Subcommand add_shield(CLI::App& app) {
                          "Decide a safe joint action at every step of a trace ('EXECUTED "
                          "OBSERVATION [NOMINAL]' lines) "
                          "or of a simulated closed loop, with Algorithm 1, 2 or 3");
-  shield_cmd->add_option("FILE", shield.file, "model file")->required();
-  shield_cmd->add_option("--spec", shield.spec, "safety spec (YAML)")->required();
+  shield_cmd->add_option("FILE", shield.file, "model file")->required()->check(readable_file());
+  shield_cmd->add_option("--spec", shield.spec, "safety spec (YAML)")
+      ->required()
+      ->check(readable_file());
   shield_cmd->add_option("--algorithm", shield.algorithm,
                          "greedy | per-agent | filter (overrides the spec)");
   shield_cmd->add_option("--lookahead", shield.lookahead,
                          "predicted | worst_case | paper (overrides the spec)");
   CLI::Option* trace_opt =
-      shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)");
+      shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)")
+          ->check(readable_file());
   shield_cmd->add_option("--format", *format, "json (one line per decision) | table (for people)")
       ->check(CLI::IsMember({"json", "table"}));
-  CLI::Option* loop_opt = shield_cmd->add_option(
-      "--closed-loop", *closed_loop,
+  CLI::Option* loop_opt = add_number_option(
+      *shield_cmd, "--closed-loop", *closed_loop,
       "instead of a trace: simulate N steps, drawing the true state and observations from the "
       "model; "
-      "the nominal is the myopic reward-maximising action, executed unchecked in a comparison run");
-  loop_opt->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))->excludes(trace_opt);
-  shield_cmd->add_option("--seed", shield.seed, "seed of the closed loop (default 1)")
+      "the nominal is the myopic reward-maximising action, executed unchecked in a comparison run",
+      std::size_t{1}, std::size_t{1000000});
+  loop_opt->excludes(trace_opt);
+  add_number_option(*shield_cmd, "--seed", shield.seed, "seed of the closed loop (default 1)")
       ->needs(loop_opt);
   return {shield_cmd, [options, format, closed_loop, loop_opt] {
             options->format = *format == "table" ? OutputFormat::kTable : OutputFormat::kJson;
@@ -104,15 +116,20 @@ Subcommand add_evaluate(CLI::App& app) {
   evaluate_cmd
       ->add_option("--scenario", evaluate.scenario,
                    "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
-      ->required();
-  evaluate_cmd->add_option("--worlds", evaluate.worlds, "worlds per policy (default 100)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}));
-  evaluate_cmd->add_option("--seed", evaluate.seed, "evaluation seed (default 1)");
-  evaluate_cmd->add_option("--jobs", evaluate.jobs, "worker threads (default: the number of cores)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
+      ->required()
+      ->check(readable_file());
+  add_number_option(*evaluate_cmd, "--worlds", evaluate.worlds, "worlds per policy (default 100)",
+                    std::size_t{1}, std::size_t{10000000});
+  add_number_option(*evaluate_cmd, "--seed", evaluate.seed, "evaluation seed (default 1)");
+  add_number_option(*evaluate_cmd, "--jobs", evaluate.jobs,
+                    "worker threads (default: the number of cores; at most " +
+                        std::to_string(kJobsPerCore) + " per core)",
+                    std::size_t{1}, std::size_t{1024});
   evaluate_cmd->add_flag("--json", evaluate.json, "one JSON line per policy instead of the table");
-  evaluate_cmd->add_option("--out", evaluate.out_dir,
-                           "write evaluation.md and h_distribution.svg into this folder");
+  evaluate_cmd
+      ->add_option("--out", evaluate.out_dir,
+                   "write evaluation.md and h_distribution.svg into this folder")
+      ->check(writable_dir());
   evaluate_cmd->add_option("--lookahead", evaluate.lookahead,
                            "predicted | worst_case | paper (overrides the scenario)");
   evaluate_cmd->add_option("--policies", evaluate.policies,
@@ -131,21 +148,23 @@ Subcommand add_simulate(CLI::App& app) {
   simulate_cmd
       ->add_option("--scenario", simulate.scenario,
                    "scenario file (YAML), e.g. deploy/scenarios/subt-12x12.yaml")
-      ->required();
-  simulate_cmd->add_option("--seed", simulate.seed, "world and noise seed (default 1)");
+      ->required()
+      ->check(readable_file());
+  add_number_option(*simulate_cmd, "--seed", simulate.seed, "world and noise seed (default 1)");
   simulate_cmd
       ->add_option("--policy", simulate.policy, "nominal | filter | synthesize (default filter)")
       ->check(CLI::IsMember({"nominal", "filter", "synthesize"}));
-  simulate_cmd->add_option("--svg", simulate.svg,
-                           "write the mission picture (map, trajectory, interventions, h) here");
+  simulate_cmd
+      ->add_option("--svg", simulate.svg,
+                   "write the mission picture (map, trajectory, interventions, h) here")
+      ->check(writable_file());
   simulate_cmd->add_flag("--json", simulate.json,
                          "one JSON line per step and a final summary line");
   simulate_cmd->add_option("--lookahead", simulate.lookahead,
                            "predicted | worst_case | paper (overrides the scenario)");
-  simulate_cmd
-      ->add_option("--step-limit", simulate.step_limit,
-                   "steps before timeout (overrides the scenario)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  add_number_option(*simulate_cmd, "--step-limit", simulate.step_limit,
+                    "steps before timeout (overrides the scenario)", std::size_t{1},
+                    std::size_t{1000000});
   return {simulate_cmd, [options] { return run_simulate(*options, std::cout, std::cerr); }};
 }
 
@@ -157,28 +176,33 @@ Subcommand add_run(CLI::App& app) {
       "The distributed mission: world, agents, belief replicas, planner and arbiter as separate "
       "processes over "
       "DDS on loopback; the outcome, logs, decision log and mission picture in --out");
-  CLI::Option* run_scenario = run_cmd->add_option(
-      "--scenario", run.scenario, "grid scenario file (default deploy/scenarios/subt-12x12.yaml)");
-  CLI::Option* run_model = run_cmd->add_option(
-      "--model", run.model, "a .pomdp or .dpomdp model (with --spec and --steps)");
+  CLI::Option* run_scenario =
+      run_cmd
+          ->add_option("--scenario", run.scenario,
+                       "grid scenario file (default deploy/scenarios/subt-12x12.yaml)")
+          ->check(readable_file());
+  CLI::Option* run_model =
+      run_cmd
+          ->add_option("--model", run.model, "a .pomdp or .dpomdp model (with --spec and --steps)")
+          ->check(readable_file());
   run_scenario->excludes(run_model);
-  run_cmd->add_option("--spec", run.spec, "the model's safety spec (YAML)")->needs(run_model);
-  run_cmd
-      ->add_option("--steps", run.steps,
-                   "the mission's length (a flat model has no terminal states)")
+  run_cmd->add_option("--spec", run.spec, "the model's safety spec (YAML)")
       ->needs(run_model)
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
-  run_cmd->add_option("--seed", run.seed, "world and noise seed (default 1)");
+      ->check(readable_file());
+  add_number_option(*run_cmd, "--steps", run.steps,
+                    "the mission's length (a flat model has no terminal states)", std::size_t{1},
+                    std::size_t{100000000})
+      ->needs(run_model);
+  add_number_option(*run_cmd, "--seed", run.seed, "world and noise seed (default 1)");
   run_cmd->add_option("--dds", run.dds, deployments_help())
       ->check(CLI::IsMember(services::deployment_names()));
+  add_number_option(*run_cmd, "--replicas", run.replicas,
+                    "belief replicas (default 2: one owner, one hot standby)", 1u, 16u);
+  add_number_option(*run_cmd, "--domain", run.domain, "DDS domain id (default 0)", 0u, 232u);
   run_cmd
-      ->add_option("--replicas", run.replicas,
-                   "belief replicas (default 2: one owner, one hot standby)")
-      ->check(CLI::Range(1u, 16u));
-  run_cmd->add_option("--domain", run.domain, "DDS domain id (default 0)")
-      ->check(CLI::Range(0u, 232u));
-  run_cmd->add_option("--out", run.out_dir,
-                      "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)");
+      ->add_option("--out", run.out_dir,
+                   "folder for logs, decisions.jsonl, mission.svg (default beliefguard-run)")
+      ->check(writable_dir());
   run_cmd->add_flag("--json", run.json,
                     "a final JSON line with the outcome and every process's exit");
   run_cmd
@@ -194,22 +218,23 @@ Subcommand add_run(CLI::App& app) {
       ->add_option("--algorithm", run.algorithm,
                    "filter | greedy | per-agent (default: the spec's; a scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
+  add_number_option(*run_cmd, "--step-timeout-ms", run.step_timeout_ms,
+                    "deadline of a step's inputs (default 5000)", 1u, 3600000u);
+  add_number_option(*run_cmd, "--timeout", run.timeout_s,
+                    "seconds before everything is stopped (default 600)", 1u, 86400u);
   run_cmd
-      ->add_option("--step-timeout-ms", run.step_timeout_ms,
-                   "deadline of a step's inputs (default 5000)")
-      ->check(CLI::Range(1u, 3600000u));
-  run_cmd
-      ->add_option("--timeout", run.timeout_s, "seconds before everything is stopped (default 600)")
-      ->check(CLI::Range(1u, 86400u));
-  run_cmd->add_option("--qos-dir", run.qos_dir,
-                      "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)");
+      ->add_option("--qos-dir", run.qos_dir,
+                   "folder of fastdds.xml and cyclonedds.xml (default deploy/qos)")
+      ->check(CLI::ExistingDirectory);
   run_cmd->add_option("--fault", run.faults,
                       "inject a fault, in order: kill|restart|start:PROCESS@step=N|@after=MS (e.g. "
                       "kill:belief-0@step=20); "
                       "repeatable");
-  run_cmd->add_option("--placement", run.placement,
-                      "file of PROCESS NAMESPACE lines: each process in its host's network "
-                      "namespace (deploy/netns)");
+  run_cmd
+      ->add_option("--placement", run.placement,
+                   "file of PROCESS NAMESPACE lines: each process in its host's network "
+                   "namespace (deploy/netns)")
+      ->check(readable_file());
   run_cmd
       ->add_option("--peers", run.peers,
                    "unicast discovery on these hosts' IPv4 addresses, A,B,… (no multicast)")
@@ -239,9 +264,10 @@ Subcommand add_check_log(CLI::App& app) {
   check_log_cmd
       ->add_option("PATH", check_log.path, "decisions.jsonl, or a `beliefguard run --out` folder")
       ->required();
-  check_log_cmd->add_option(
-      "--executed", check_log.executed,
-      "the world's executed log (default: executed.txt beside the decision log)");
+  check_log_cmd
+      ->add_option("--executed", check_log.executed,
+                   "the world's executed log (default: executed.txt beside the decision log)")
+      ->check(readable_file());
   check_log_cmd->add_flag("--json", check_log.json,
                           "one JSON object with the figures and every problem");
   return {check_log_cmd, [options] { return run_check_log(*options, std::cout, std::cerr); }};
@@ -256,14 +282,13 @@ Subcommand add_watch(CLI::App& app) {
                                            "step where replicas diverge");
   watch_cmd->add_option("--dds", watch.dds, services::one_of(services::vendor_names()))
       ->check(CLI::IsMember(services::vendor_names()));
-  watch_cmd->add_option("--domain", watch.domain, "DDS domain id (default 0)")
-      ->check(CLI::Range(0u, 232u));
-  watch_cmd->add_option("--qos", watch.qos, "QoS file (default deploy/qos/<vendor>.xml)");
+  add_number_option(*watch_cmd, "--domain", watch.domain, "DDS domain id (default 0)", 0u, 232u);
+  watch_cmd->add_option("--qos", watch.qos, "QoS file (default deploy/qos/<vendor>.xml)")
+      ->check(readable_file());
   watch_cmd->add_flag("--loopback", watch.loopback,
                       "pin discovery and data to 127.0.0.1 (as `beliefguard run` does)");
-  watch_cmd
-      ->add_option("--seconds", watch.seconds, "watch this long (default: until the mission ends)")
-      ->check(CLI::Range(1u, 86400u));
+  add_number_option(*watch_cmd, "--seconds", watch.seconds,
+                    "watch this long (default: until the mission ends)", 1u, 86400u);
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
   return {watch_cmd, [options] { return run_watch(*options, std::cout, std::cerr); }};
 }
@@ -282,26 +307,26 @@ Subcommand add_soak(CLI::App& app) {
                                           "minutes, whichever first) with random kill -9 / "
                                           "restart faults drawn from a seed; reports steps, faults "
                                           "survived, commands without a check, memory");
-  soak_cmd->add_option("--scenario", soak.scenario,
-                       "scenario file (default deploy/scenarios/soak-12x12.yaml)");
-  soak_cmd->add_option("--seed", soak.seed, "world and noise seed (default 4)");
-  soak_cmd->add_option("--fault-seed", soak.fault_seed, "seed of the fault plan (default 1)");
-  soak_cmd->add_option("--faults", soak.random_faults, "kill/restart pairs (default 12)")
-      ->check(CLI::Range(0u, 1000u));
-  soak_cmd->add_option("--minutes", *minutes, "time bound (default 10)")
-      ->check(CLI::Range(1u, 1440u));
+  soak_cmd
+      ->add_option("--scenario", soak.scenario,
+                   "scenario file (default deploy/scenarios/soak-12x12.yaml)")
+      ->check(readable_file());
+  add_number_option(*soak_cmd, "--seed", soak.seed, "world and noise seed (default 4)");
+  add_number_option(*soak_cmd, "--fault-seed", soak.fault_seed,
+                    "seed of the fault plan (default 1)");
+  add_number_option(*soak_cmd, "--faults", soak.random_faults, "kill/restart pairs (default 12)",
+                    0u, 1000u);
+  add_number_option(*soak_cmd, "--minutes", *minutes, "time bound (default 10)", 1u, 1440u);
   soak_cmd->add_option("--dds", soak.dds, deployments_help())
       ->check(CLI::IsMember(services::deployment_names()));
-  soak_cmd->add_option("--replicas", soak.replicas, "belief replicas (default 2)")
-      ->check(CLI::Range(1u, 16u));
-  soak_cmd->add_option("--domain", soak.domain, "DDS domain id (default 0)")
-      ->check(CLI::Range(0u, 232u));
-  soak_cmd->add_option("--out", soak.out_dir,
-                       "folder for logs and decisions.jsonl (default beliefguard-soak)");
+  add_number_option(*soak_cmd, "--replicas", soak.replicas, "belief replicas (default 2)", 1u, 16u);
+  add_number_option(*soak_cmd, "--domain", soak.domain, "DDS domain id (default 0)", 0u, 232u);
   soak_cmd
-      ->add_option("--step-timeout-ms", soak.step_timeout_ms,
-                   "deadline of a step's inputs (default 5000)")
-      ->check(CLI::Range(1u, 3600000u));
+      ->add_option("--out", soak.out_dir,
+                   "folder for logs and decisions.jsonl (default beliefguard-soak)")
+      ->check(writable_dir());
+  add_number_option(*soak_cmd, "--step-timeout-ms", soak.step_timeout_ms,
+                    "deadline of a step's inputs (default 5000)", 1u, 3600000u);
   soak_cmd->add_option("--fault", soak.faults,
                        "an extra fault before the random ones (as for run); repeatable");
   soak_cmd->add_flag("--json", soak.json,

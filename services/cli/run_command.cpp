@@ -19,6 +19,7 @@
 #include "commands.hpp"
 #include "decision_log_check.hpp"
 #include "fault_plan.hpp"
+#include "option_checks.hpp"
 #include "placement.hpp"
 #include "run_report.hpp"
 #include "supervisor.hpp"
@@ -105,6 +106,11 @@ std::optional<RunPaths> prepare_out_dir(const RunOptions& o, std::ostream& err) 
   fs::create_directories(p.out_dir, ec);
   if (ec) {
     err << "beliefguard run: --out " << o.out_dir << ": " << ec.message() << '\n';
+    return std::nullopt;
+  }
+  // Every process writes its log here: a folder that takes no file is refused before any starts.
+  if (const std::string why = services::why_not_writable_dir(p.out_dir.string()); !why.empty()) {
+    err << "beliefguard run: --out " << why << '\n';
     return std::nullopt;
   }
   p.qos_dir = o.qos_dir.empty() ? default_source_path("deploy/qos") : fs::absolute(o.qos_dir);

@@ -1,4 +1,5 @@
 // beliefguard-planner: the nominal planner process (or silent, for an outside planner).
+#include "option_checks.hpp"
 #include "planner_service.hpp"
 #include "process_main.hpp"
 
@@ -13,10 +14,10 @@ int main(int argc, char** argv) {
   app.add_option("--source", source,
                  "nominal (propose) | external (an outside planner publishes the proposals)")
       ->check(CLI::IsMember({"nominal", "external"}));
-  app.add_option("--unsafe-every", options.unsafe_every,
-                 "fault injection: every N-th step propose an inadmissible joint action on purpose "
-                 "(default 0: never)")
-      ->check(CLI::Range(0u, 1000000u));
+  services::add_number_option(app, "--unsafe-every", options.unsafe_every,
+                              "fault injection: every N-th step propose an inadmissible joint "
+                              "action on purpose (default 0: never)",
+                              0u, 1000000u);
   return services::run_process(app, argc, argv, [&] {
     auto log = services::make_logger("planner");
     services::log_startup(*log, "planner", common);

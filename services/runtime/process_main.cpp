@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "option_checks.hpp"
 #include "transport_factory.hpp"
 
 namespace beliefguard::services {
@@ -32,21 +33,25 @@ void set_loopback(Options& t, bool on) {
 }  // namespace
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
-  CLI::Option* scenario = app.add_option("--scenario", o.scenario, "grid scenario file (YAML)");
+  CLI::Option* scenario =
+      app.add_option("--scenario", o.scenario, "grid scenario file (YAML)")->check(readable_file());
   CLI::Option* model =
-      app.add_option("--model", o.model, "a .pomdp or .dpomdp model (with --spec and --steps)");
+      app.add_option("--model", o.model, "a .pomdp or .dpomdp model (with --spec and --steps)")
+          ->check(readable_file());
   scenario->excludes(model);
-  app.add_option("--spec", o.spec, "the model's safety spec (YAML)")->needs(model);
-  app.add_option("--steps", o.steps, "a flat model's mission length")
+  app.add_option("--spec", o.spec, "the model's safety spec (YAML)")
       ->needs(model)
-      ->check(CLI::Range(1u, 100000000u));
-  app.add_option("--seed", o.seed, "world and noise seed (default 1)");
+      ->check(readable_file());
+  add_number_option(app, "--steps", o.steps, "a flat model's mission length", std::size_t{1},
+                    std::size_t{100000000})
+      ->needs(model);
+  add_number_option(app, "--seed", o.seed, "world and noise seed (default 1)");
   app.add_option("--dds", o.dds, one_of(vendor_names()))->check(CLI::IsMember(vendor_names()));
-  app.add_option("--domain", o.domain, "DDS domain id (default 0)")->check(CLI::Range(0u, 232u));
-  app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)");
-  app.add_option("--step-timeout-ms", o.step_timeout_ms,
-                 "deadline of a step's inputs (default 5000)")
-      ->check(CLI::Range(1u, 3600000u));
+  add_number_option(app, "--domain", o.domain, "DDS domain id (default 0)", 0u, 232u);
+  app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)")
+      ->check(readable_file());
+  add_number_option(app, "--step-timeout-ms", o.step_timeout_ms,
+                    "deadline of a step's inputs (default 5000)", 1u, 3600000u);
   CLI::Option* loopback =
       app.add_flag("--loopback", o.loopback,
                    "pin discovery and data to 127.0.0.1 (one host; the launcher sets it)");
@@ -62,9 +67,8 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
           },
           "IPV4"))
       ->excludes(loopback);
-  app.add_option("--idle-timeout-ms", o.idle_timeout_ms,
-                 "give up after this long without progress (default 60000)")
-      ->check(CLI::Range(1u, 86400000u));
+  add_number_option(app, "--idle-timeout-ms", o.idle_timeout_ms,
+                    "give up after this long without progress (default 60000)", 1u, 86400000u);
 }
 
 std::shared_ptr<spdlog::logger> make_logger(const std::string& process) {

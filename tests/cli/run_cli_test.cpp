@@ -79,7 +79,7 @@ TEST(RunModelCli, AFlatModelNeedsItsLengthAndASpecAndNotAScenarioToo) {
   r = testing::run_cli("run --model " + kTiger + " --steps 3 --domain 99");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--spec"), std::string::npos) << r.err;
-  r = testing::run_cli("run --model " + kTiger + " --scenario x.yaml --steps 3");
+  r = testing::run_cli("run --model " + kTiger + " --scenario " + kTiger + " --steps 3");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--scenario excludes --model"), std::string::npos) << r.err;
   r = testing::run_cli("run --model /nonexistent/model.dpomdp --spec x.yaml --steps 3");
