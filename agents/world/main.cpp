@@ -1,5 +1,8 @@
 // beliefguard-world: the ground-truth simulator process (stands in for the robots' physics), or
 // with --external the step clock alone, beside the team's own robots.
+#include <signal.h>
+
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <stdexcept>
@@ -9,6 +12,12 @@
 #include "option_checks.hpp"
 #include "process_main.hpp"
 #include "world_node.hpp"
+
+namespace {
+// SIGUSR1s received: the launcher releases one hold of --hold-after with each, in order.
+std::atomic<std::uint32_t> g_releases{0};
+extern "C" void on_release(int) { g_releases.fetch_add(1); }
+}  // namespace
 
 // Only the option set-up can throw past run_process, and only on a programming error.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
@@ -35,6 +44,11 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_flag("--external", external,
                "the robots keep the truth and sense themselves: keep the step clock only (a "
                "--model mission; it ends at --steps)");
+  std::vector<std::uint32_t> hold_after;
+  services::add_number_option(app, "--hold-after", hold_after,
+                              "hold the mission after this step until a SIGUSR1 comes (one per "
+                              "hold, in order): the launcher's --fault …@step=N lands at step N; "
+                              "repeatable");
   std::vector<std::string> skip_ready;
   app.add_option("--skip-ready", skip_ready,
                  "a process not to wait for (started later, e.g. belief-2); repeatable");
@@ -65,6 +79,20 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       options.expect.insert("belief-" + std::to_string(k));
     options.expect.insert("planner");
     options.expect.insert("arbiter");
+    if (!hold_after.empty()) {
+      std::sort(hold_after.begin(), hold_after.end());
+      hold_after.erase(std::unique(hold_after.begin(), hold_after.end()), hold_after.end());
+      struct sigaction sa {};
+      sa.sa_handler = on_release;
+      sa.sa_flags = SA_RESTART;
+      sigemptyset(&sa.sa_mask);
+      sigaction(SIGUSR1, &sa, nullptr);
+      // Step `step` opens once every hold before it was released.
+      options.may_open = [holds = hold_after](std::uint32_t step) {
+        const auto due = std::upper_bound(holds.begin(), holds.end(), step - 1) - holds.begin();
+        return g_releases.load() >= static_cast<std::uint32_t>(due);
+      };
+    }
     for (const std::string& name : skip_ready) {
       if (!options.expect.erase(name))
         throw std::invalid_argument("--skip-ready " + name +

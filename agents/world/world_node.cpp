@@ -98,6 +98,12 @@ void WorldNode::poll(Clock::time_point now) {
       return;
     }
   }
+  if (held_) {
+    if (!options_.may_open(step_)) return;  // nothing of step_ goes out before it opens
+    held_ = false;
+    progressed(now);
+    open_step();
+  }
   if (started_ && now - last_progress() > options_.idle_timeout) {
     events_.error("no complete actuation for step " + std::to_string(step_) + " within " +
                   std::to_string(options_.idle_timeout.count()) + " ms: aborting the mission");
@@ -209,6 +215,15 @@ void WorldNode::apply(std::size_t joint_action, Clock::time_point now) {
     publish_step();
     return;
   }
+  if (options_.may_open && !options_.may_open(step_)) {
+    held_ = true;
+    events_.info("holding before step " + std::to_string(step_) + " for the launcher");
+    return;
+  }
+  open_step();
+}
+
+void WorldNode::open_step() {
   publish_step_status();
   publish_step();
 }

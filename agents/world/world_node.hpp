@@ -46,6 +46,11 @@ struct WorldOptions {
   /// end (behind under load, or the sample unacknowledged when a writer went away) still finishes.
   /// 0: the world is done at the end (in one process nothing is lost).
   std::chrono::milliseconds end_handshake{0};
+  /// Asked before each step t ≥ 1 is opened (after step t − 1 was executed): false holds the
+  /// mission there, asked again at each poll, until it answers true. The launcher holds the world
+  /// after the step a `--fault …@step=N` names, so the fault lands at that step, not at whichever
+  /// step the mission (~1 ms a step) reached by the time the launcher looked. Unset: never held.
+  std::function<bool(std::uint32_t step)> may_open;
 };
 
 struct ActuationCounters {
@@ -76,6 +81,7 @@ class WorldNode final : public services::Node {
   void publish_step_status();
   void refuse(const std::string& process, std::uint64_t theirs);
   void apply(std::size_t joint_action, services::Clock::time_point now);
+  void open_step();  // step_: its clock and its sensing
   void end(const std::string& outcome);
   void publish_end();
 
@@ -88,6 +94,7 @@ class WorldNode final : public services::Node {
   std::set<std::pair<std::string, std::uint64_t>> refused_;  // (process, its mission): logged once
   std::set<std::string> ready_;
   bool started_ = false;
+  bool held_ = false;  // step_ is due to open, may_open said not yet
   bool ended_ = false;
   services::Clock::time_point ended_at_{};
   bool arbiter_done_ = false;  // the arbiter announced the end of its work

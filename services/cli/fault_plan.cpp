@@ -113,6 +113,15 @@ std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
 FaultSchedule::FaultSchedule(std::vector<FaultSpec> plan, Clock::time_point launched)
     : plan_(std::move(plan)), last_fired_(launched) {}
 
+std::vector<std::uint64_t> step_holds(const std::vector<FaultSpec>& plan) {
+  std::vector<std::uint64_t> holds;
+  for (const FaultSpec& f : plan)
+    if (f.trigger == FaultSpec::Trigger::kStep) holds.push_back(f.value);
+  std::sort(holds.begin(), holds.end());
+  holds.erase(std::unique(holds.begin(), holds.end()), holds.end());
+  return holds;
+}
+
 bool is_belief_replica(const std::string& process) { return process.rfind("belief-", 0) == 0; }
 
 std::string FaultSchedule::held_for(const std::vector<std::string>& catching_up) const {

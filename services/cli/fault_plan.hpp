@@ -47,6 +47,10 @@ std::vector<FaultSpec> random_fault_plan(std::uint64_t seed,
                                          std::uint64_t first_step,
                                          std::uint64_t last_step);
 
+/// The steps a step-triggered fault of `plan` names, sorted, each once: the world holds the
+/// mission after each (beliefguard-world --hold-after) until the launcher has fired what is due.
+std::vector<std::uint64_t> step_holds(const std::vector<FaultSpec>& plan);
+
 /// True for the belief replicas ("belief-K").
 bool is_belief_replica(const std::string& process);
 

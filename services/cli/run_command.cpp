@@ -119,6 +119,7 @@ std::optional<RunPaths> prepare_out_dir(const RunOptions& o, std::ostream& err) 
   fs::remove(p.decision_log, ec);  // the arbiter appends: one mission per log
   p.executed_log = p.out_dir / "executed.txt";
   fs::remove(p.executed_log, ec);
+  fs::remove(p.out_dir / "mission.svg", ec);  // the summary names it only when this run drew it
   return p;
 }
 
@@ -234,6 +235,16 @@ std::optional<std::vector<FaultSpec>> plan_faults(const RunOptions& o,
     return std::nullopt;
   }
   for (const FaultSpec& f : plan) {
+    if (f.trigger != FaultSpec::Trigger::kStep || f.value < step_limit) continue;
+    err << "beliefguard run: --fault " << f.text << ": the mission decides steps 0.."
+        << step_limit - 1 << " at most (its step limit is " << step_limit << "): step " << f.value
+        << " never comes\n";
+    return std::nullopt;
+  }
+  // The world holds the mission after each step a fault names, until the launcher fired it.
+  for (const std::uint64_t step : step_holds(plan))
+    processes[0].argv.insert(processes[0].argv.end(), {"--hold-after", std::to_string(step)});
+  for (const FaultSpec& f : plan) {
     if (f.action != FaultSpec::Action::kStart) continue;
     for (ProcessSpec& p : processes) {
       if (p.name != f.process) continue;
@@ -317,10 +328,17 @@ bool run_failed(const RunOptions& o,
     failed = failed || (!p.killed_last && !stopped_by_bound && (!p.exit || *p.exit != 0));
   }
   for (const FiredFault& f : run.fired) failed = failed || !f.note.empty();
-  for (std::size_t i = run.fired.size(); i < plan.size(); ++i) {
-    if (o.soak) break;  // a soak's plan outlasting the run is expected; the report says how many
+  // A fault whose trigger the mission's own end came before is not carried out, and says so; it
+  // fails nothing (a soak's plan outlasting the run is expected too).
+  for (std::size_t i = run.fired.size(); i < plan.size() && !o.soak; ++i) {
+    if (end.outcome != "none") {
+      err << "beliefguard run: fault " << plan[i].text << " not fired: the mission ended ("
+          << end.outcome << " after " << end.steps << " steps) before its trigger\n";
+      continue;
+    }
     failed = true;
-    err << "beliefguard run: fault " << plan[i].text << " never fired (the mission ended first)\n";
+    err << "beliefguard run: fault " << plan[i].text
+        << " never fired: the mission stopped without an outcome before its trigger\n";
   }
   return failed;
 }
@@ -335,6 +353,11 @@ void explain_stop(const RunOptions& o,
     err << "beliefguard run: time bound of " << o.stop_after_s
         << " s reached: every process stopped\n";
   if (run.interrupted) err << "beliefguard run: interrupted: every process stopped\n";
+  if (run.world_killed)
+    err << "beliefguard run: the world was killed by a fault"
+        << (run.decided_at_stop ? " after step " + std::to_string(*run.decided_at_stop)
+                                : std::string(" before any step was decided"))
+        << ": nothing more can be decided, every process stopped\n";
   for (const ProcessRecord& p : run.processes)
     if (p.exit && *p.exit != 0 && !p.killed_last)
       err << "beliefguard run: " << p.name << " exited with " << *p.exit
@@ -355,7 +378,7 @@ RunReport make_report(const RunOptions& o,
   r.seed = o.seed;
   r.replicas = o.replicas;
   r.soak = o.soak;
-  r.picture = m.scenario.has_value();
+  r.picture = fs::exists(paths.out_dir / "mission.svg");
   r.out_dir = paths.out_dir.string();
   r.memory_judged_after_steps = kHistoryFilledSteps;
   r.end = end;
@@ -363,6 +386,8 @@ RunReport make_report(const RunOptions& o,
   r.kills = count_kills(plan, run.fired, run.decided_at_stop, end.outcome);
   r.processes = std::move(run.processes);
   r.faults = std::move(run.fired);
+  for (std::size_t i = r.faults.size(); i < plan.size(); ++i) r.not_fired.push_back(plan[i].text);
+  r.steps_decided = run.decided_at_stop ? *run.decided_at_stop + 1 : 0;
   r.executed_steps = audit.executed_steps;
   r.unchecked_commands = audit.unchecked;
   return r;
@@ -395,8 +420,9 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       plan_faults(o, mission->mission->step_limit(), processes, err);
   if (!plan || !place_processes(o, processes, err)) return kExitBadInput;
 
-  SupervisedRun run =
-      supervise(supervisor_options(o, *mission->mission, *paths), processes, *plan, err);
+  SupervisorOptions supervision = supervisor_options(o, *mission->mission, *paths);
+  supervision.holds = step_holds(*plan);
+  SupervisedRun run = supervise(supervision, processes, *plan, err);
 
   const DecisionLogRead log = read_decision_log(paths->decision_log);
   for (const std::string& e : log.errors) err << "beliefguard run: " << e << '\n';

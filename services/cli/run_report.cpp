@@ -37,9 +37,22 @@ ordered_json process_json(const ProcessRecord& p) {
 
 ordered_json fault_json(const FiredFault& f) {
   return {{"spec", f.spec},
+          {"fired", true},
           {"step", services::nullable(f.step)},
           {"ms", f.ms},
           {"carried_out", f.note.empty()}};
+}
+
+ordered_json not_fired_json(const std::string& spec) {
+  return {
+      {"spec", spec}, {"fired", false}, {"step", nullptr}, {"ms", nullptr}, {"carried_out", false}};
+}
+
+// The steps to report: the end line's; without one, what the log holds (a soak stopped by its time
+// bound: what the world executed).
+std::uint64_t steps_of(const RunReport& r) {
+  if (r.end.outcome != "none") return r.end.steps;
+  return r.bounded_stop ? r.executed_steps : r.steps_decided;
 }
 
 void write_memory_table(const RunReport& r, std::ostream& out) {
@@ -60,6 +73,14 @@ void write_memory_table(const RunReport& r, std::ostream& out) {
     out << g.from_step << "–" << g.to_step << " | " << g.rss_kb_filled << " | " << g.rss_kb_mid
         << " | " << g.rss_kb_end << " | " << slope << '\n';
   }
+}
+
+// "success after 27 steps"; without an end line, what the steps are.
+std::string outcome_text(const RunReport& r) {
+  const std::string steps = std::to_string(steps_of(r));
+  if (r.end.outcome != "none") return r.end.outcome + " after " + steps + " steps";
+  if (r.bounded_stop) return "stopped by the time bound after " + steps + " steps executed";
+  return "no outcome (no end line in the decision log) after " + steps + " steps decided";
 }
 
 }  // namespace
@@ -127,8 +148,9 @@ std::string run_report_json(const RunReport& r) {
   for (const ProcessRecord& p : r.processes) processes.push_back(process_json(p));
   ordered_json faults = ordered_json::array();
   for (const FiredFault& f : r.faults) faults.push_back(fault_json(f));
+  for (const std::string& spec : r.not_fired) faults.push_back(not_fired_json(spec));
   return services::json_line({{"outcome", stopped ? std::string("stopped") : r.end.outcome},
-                              {"steps", stopped ? r.executed_steps : r.end.steps},
+                              {"steps", steps_of(r)},
                               {"interventions", r.end.interventions},
                               {"constraint_violations", r.end.constraint_violations},
                               {"belief_safety_violations", r.end.belief_safety_violations},
@@ -145,9 +167,9 @@ std::string run_report_text(const RunReport& r) {
   std::ostringstream out;
   out << r.mission_name << " over " << r.dds << " (domain " << r.domain << ", seed " << r.seed
       << ", " << r.replicas << (r.replicas == 1 ? " replica" : " replicas")
-      << "): " << r.end.outcome << " after " << r.end.steps << " steps, " << r.end.interventions
-      << " interventions, " << r.end.constraint_violations << " constraint violations, "
-      << r.end.belief_safety_violations << " belief-safety violations\n";
+      << "): " << outcome_text(r) << ", " << r.end.interventions << " interventions, "
+      << r.end.constraint_violations << " constraint violations, " << r.end.belief_safety_violations
+      << " belief-safety violations\n";
   for (const ProcessRecord& p : r.processes) {
     out << "  " << p.name << ": exit " << (p.exit ? std::to_string(*p.exit) : std::string("?"));
     if (p.starts > 1 || p.killed > 0 || p.deferred)
@@ -163,6 +185,8 @@ std::string run_report_text(const RunReport& r) {
     out << "  fault " << f.spec << ": "
         << (f.note.empty() ? "carried out" : "not carried out: " + f.note) << " at " << f.ms
         << " ms" << (f.step ? ", after step " + std::to_string(*f.step) : std::string()) << '\n';
+  for (const std::string& spec : r.not_fired)
+    out << "  fault " << spec << ": not fired (the run ended before its trigger)\n";
   out << "logs, decisions.jsonl" << (r.picture ? " and mission.svg" : "") << " in " << r.out_dir
       << '\n';
   return out.str();

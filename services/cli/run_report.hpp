@@ -80,6 +80,8 @@ struct RunReport {
   bool bounded_stop = false;  // the time bound stopped every process (a soak)
   std::vector<ProcessRecord> processes;
   std::vector<FiredFault> faults;
+  std::vector<std::string> not_fired;  // the plan's faults after them: their trigger never came
+  std::uint64_t steps_decided = 0;     // steps the decision log holds (the steps without an end)
   std::uint64_t executed_steps = 0;
   std::uint64_t unchecked_commands = 0;
   KillCount kills;

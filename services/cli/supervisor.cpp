@@ -133,6 +133,7 @@ class Supervisor {
       std::this_thread::sleep_for(kPollEvery);
       group_.reap();
     }
+    r.world_killed = world_killed_for_good();
     r.decided_at_stop = tail_.poll();
     group_.stop();
     r.fired = std::move(fired_);
@@ -184,7 +185,34 @@ class Supervisor {
     const bool mission_over =
         group_.member(world()).exit.has_value() || (decided && *decided + 1 >= options_.step_limit);
     if (!(options_.soak && mission_over)) inject_due_faults(decided, catching_up, err);
-    return !world_gone_too_long();
+    release_holds(decided, catching_up);
+    // Without its world nothing more is decided: the others are stopped now, not after timeouts.
+    return !world_killed_for_good() && !world_gone_too_long();
+  }
+
+  // The world holds after each step in options_.holds: it goes on once no step fault due by then
+  // is left to fire — or when the next one waits for a replica to catch up, which needs steps.
+  void release_holds(std::optional<std::uint64_t> decided,
+                     const std::vector<std::string>& catching_up) {
+    while (released_ < options_.holds.size()) {
+      const std::uint64_t hold = options_.holds[released_];
+      if (!decided || *decided < hold) return;
+      bool pending = false;
+      for (std::size_t i = schedule_.fired_count(); i < plan_.size(); ++i)
+        pending =
+            pending || (plan_[i].trigger == FaultSpec::Trigger::kStep && plan_[i].value <= hold);
+      if (pending && schedule_.held_for(catching_up).empty()) return;
+      if (!group_.signal(world(), SIGUSR1)) return;  // gone: nothing left to hold
+      ++released_;
+    }
+  }
+
+  bool world_killed_for_good() const {
+    if (!state_[0].killed_last || !group_.member(world()).exit) return false;
+    for (std::size_t i = schedule_.fired_count(); i < plan_.size(); ++i)
+      if (plan_[i].process == world() && plan_[i].action == FaultSpec::Action::kRestart)
+        return false;
+    return true;
   }
 
   // Replicas restarted (or started late) by a fault are catching up until their log says so.
@@ -266,6 +294,7 @@ class Supervisor {
   Clock::time_point launched_, last_sample_;
   std::vector<FiredFault> fired_;
   std::optional<std::size_t> held_fault_;  // the fault whose hold was reported
+  std::size_t released_ = 0;               // options_.holds released so far
   std::optional<Clock::time_point> world_exited_;
 };
 

@@ -35,6 +35,9 @@ struct SupervisorOptions {
   std::chrono::milliseconds step_timeout{5000};
   bool soak = false;   // no fault is injected once the mission is over
   bool hosts = false;  // --placement: the others discover each other before the world starts
+  /// The steps after which the world holds the mission (its --hold-after, sorted, unique): each
+  /// is released with a SIGUSR1 once every step fault due by then has fired.
+  std::vector<std::uint64_t> holds;
 };
 
 struct SupervisedRun {
@@ -42,6 +45,7 @@ struct SupervisedRun {
   bool timed_out = false;
   bool bounded_stop = false;
   bool interrupted = false;       // SIGINT or SIGTERM to the launcher
+  bool world_killed = false;      // a fault killed the world for good: the rest were stopped
   std::vector<FiredFault> fired;  // fired[i] is plan[i] as carried out
   std::optional<std::uint64_t> decided_at_stop;
   std::vector<ProcessRecord> processes;  // in the order given

@@ -78,7 +78,7 @@ TEST(BadArguments, EveryServiceExecutableRefusesThemToo) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
       {"beliefguard-world",
        {"--seed", "--domain", "--step-timeout-ms", "--idle-timeout-ms", "--replicas",
-        "--start-timeout-ms"}},
+        "--start-timeout-ms", "--hold-after"}},
       {"beliefguard-agent --agent uav", {"--seed", "--domain"}},
       {"beliefguard-belief", {"--seed", "--replica", "--republish-ms"}},
       {"beliefguard-planner", {"--seed", "--unsafe-every"}},

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -68,7 +69,9 @@ TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
   ASSERT_EQ(last["faults"].size(), 1u);
   EXPECT_EQ(last["faults"][0]["spec"], "kill:belief-1@step=5");
   EXPECT_EQ(last["faults"][0]["carried_out"], true);
-  EXPECT_GE(last["faults"][0]["step"].get<int>(), 5);
+  // At step 5: the world holds the mission after it until the launcher has killed the replica (a
+  // step takes ~1 ms, the launcher looks every 50 ms: it used to land after steps 20–24).
+  EXPECT_EQ(last["faults"][0]["step"], 5);
   for (const auto& p : last["processes"]) {
     if (p["name"] == "belief-1") {
       EXPECT_EQ(p["killed"], 1);
@@ -84,6 +87,8 @@ TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
     EXPECT_EQ(d[t]["step"], t);
     EXPECT_EQ(d[t]["command"], ref.steps_taken[t].taken) << "step " << t;
     EXPECT_EQ(d[t]["fallback"], false) << "step " << t;
+    // Dead from step 6 on: no later step has its belief.
+    if (t >= 6) EXPECT_FALSE(d[t]["digests"].contains("1")) << "step " << t << ": " << d[t];
   }
 }
 
@@ -93,12 +98,27 @@ TEST(Launcher, TheExecutedLogSurvivesAKillOfTheWorld) {
   // step. The soak scenario: long enough that the kill lands mid-mission (subt-12x12's 27 steps
   // take less than the launcher's 50 ms poll).
   const fs::path out = testing::scratch_dir() / "kill-world";
+  const auto t0 = std::chrono::steady_clock::now();
   const testing::CliRun run =
       testing::run_cli("run --scenario " + std::string(BELIEFGUARD_SOURCE_DIR) +
                        "/deploy/scenarios/soak-12x12.yaml --seed 4 --dds fastdds --domain 188"
-                       " --fault kill:world@step=1000 --step-timeout-ms 1000 --timeout 120 --out " +
+                       " --fault kill:world@step=1000 --step-timeout-ms 1000 --timeout 120 --json"
+                       " --out " +
                        out.string());
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0)
+          .count();
   EXPECT_EQ(run.exit_code, 1) << "a mission without its world has no outcome: " << run.err;
+  // The run ends promptly once its world is gone (it waited 2 step timeouts + 5 s), and says how
+  // many steps were decided (it said "none after 0 steps").
+  const nlohmann::json summary = run.lines().back();
+  EXPECT_EQ(summary["outcome"], "none");
+  EXPECT_EQ(summary["steps"], 1001) << summary;
+  EXPECT_NE(run.err.find("the world was killed by a fault after step 1000"), std::string::npos)
+      << run.err;
+  const std::int64_t fired_ms = summary["faults"][0]["ms"].get<std::int64_t>();
+  std::cout << "kill of the world to the launcher's exit: " << ms - fired_ms << " ms\n";
+  EXPECT_LT(ms - fired_ms, 5000) << "the run did not end promptly after its world was killed";
   const std::vector<nlohmann::json> d = decisions(out / "decisions.jsonl");
   std::ifstream in(out / "executed.txt");
   ASSERT_TRUE(in) << "no executed.txt: " << run.err;
@@ -108,20 +128,40 @@ TEST(Launcher, TheExecutedLogSurvivesAKillOfTheWorld) {
     ASSERT_LT(step, d.size()) << "executed a step that was never decided";
     EXPECT_EQ(d[step]["command"], action) << "step " << step;
   }
-  EXPECT_GE(executed, 1000u) << "steps 0-999 were executed before step 1000 was decided";
+  EXPECT_EQ(executed, 1001u) << "the world is killed after step 1000, before step 1001 opens";
 }
 
-TEST(Launcher, AFaultThatNeverFiresFailsTheRun) {
+TEST(Launcher, AFaultAfterTheMissionsEndIsReportedNotFiredAndFailsNothing) {
   const fs::path out = testing::scratch_dir() / "never-fires";
   const testing::CliRun run =
       testing::run_cli("run --scenario " + kScenario +
                        " --seed 3 --dds cyclonedds --domain 181 --replicas 2"
-                       " --fault kill:belief-1@step=100000 --timeout 120 --json --out " +
+                       " --fault kill:belief-1@step=150 --timeout 120 --json --out " +
                        out.string());
-  EXPECT_EQ(run.exit_code, 1) << run.err;
-  EXPECT_NE(run.err.find("fault kill:belief-1@step=100000 never fired"), std::string::npos)
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("fault kill:belief-1@step=150 not fired: the mission ended (success "
+                         "after "),
+            std::string::npos)
       << run.err;
-  EXPECT_EQ(run.lines().back()["outcome"], "success");
+  const nlohmann::json last = run.lines().back();
+  EXPECT_EQ(last["outcome"], "success");
+  ASSERT_EQ(last["faults"].size(), 1u) << last;
+  EXPECT_EQ(last["faults"][0]["spec"], "kill:belief-1@step=150");
+  EXPECT_EQ(last["faults"][0]["fired"], false);
+  EXPECT_EQ(last["faults"][0]["carried_out"], false);
+}
+
+TEST(Launcher, AFaultBeyondTheStepLimitStartsNothing) {
+  const fs::path out = testing::scratch_dir() / "beyond-limit";
+  const testing::CliRun run =
+      testing::run_cli("run --scenario " + kScenario +
+                       " --domain 182 --fault kill:belief-1@step=200 --out " + out.string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--fault kill:belief-1@step=200: the mission decides steps 0..199 at "
+                         "most (its step limit is 200): step 200 never comes"),
+            std::string::npos)
+      << run.err;
+  EXPECT_FALSE(fs::exists(out / "pids.txt"));
 }
 
 TEST(Launcher, ABadFaultSpecStartsNothing) {

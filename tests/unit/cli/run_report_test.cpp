@@ -73,8 +73,8 @@ TEST(RunReport, JsonOfFaultsAndAProcessStillUnaccountedFor) {
   EXPECT_EQ(j["processes"][1]["killed"], 1);
   EXPECT_EQ(j["processes"][2]["exit"], 137);
   ASSERT_EQ(j["faults"].size(), 3u);
-  EXPECT_EQ(j["faults"][0], nlohmann::json::parse(R"({"spec":"kill:belief-0@step=5","step":5,
-            "ms":812,"carried_out":true})"));
+  EXPECT_EQ(j["faults"][0], nlohmann::json::parse(R"({"spec":"kill:belief-0@step=5","fired":true,
+            "step":5,"ms":812,"carried_out":true})"));
   EXPECT_TRUE(j["faults"][1]["step"].is_null());
   EXPECT_EQ(j["faults"][2]["carried_out"], false);
   EXPECT_EQ(j["kills"], 1);
@@ -107,6 +107,30 @@ TEST(RunReport, ATimeBoundStopBeforeTheEndLineReadsAsStoppedWithTheExecutedSteps
   r.end.outcome = "success";
   r.end.steps = 5000;
   EXPECT_EQ(nlohmann::json::parse(run_report_json(r))["steps"], 5000);  // the end line's
+}
+
+TEST(RunReport, AFaultWhoseTriggerNeverCameIsListedAsNotFired) {
+  RunReport r = clean_run();
+  r.not_fired = {"kill:belief-1@step=150"};
+  const nlohmann::json j = nlohmann::json::parse(run_report_json(r));
+  ASSERT_EQ(j["faults"].size(), 1u);
+  EXPECT_EQ(j["faults"][0], nlohmann::json::parse(R"({"spec":"kill:belief-1@step=150",
+            "fired":false,"step":null,"ms":null,"carried_out":false})"));
+  EXPECT_NE(run_report_text(r).find(
+                "  fault kill:belief-1@step=150: not fired (the run ended before its trigger)\n"),
+            std::string::npos)
+      << run_report_text(r);
+}
+
+TEST(RunReport, WithoutAnEndLineTheStepsAreTheStepsDecided) {
+  RunReport r = clean_run();
+  r.end = MissionEnd{};
+  r.steps_decided = 1001;
+  EXPECT_EQ(nlohmann::json::parse(run_report_json(r))["steps"], 1001);
+  EXPECT_EQ(run_report_text(r).substr(0, run_report_text(r).find('\n')),
+            "subt-12x12 over fastdds (domain 7, seed 3, 2 replicas): no outcome (no end line in "
+            "the decision log) after 1001 steps decided, 0 interventions, 0 constraint violations, "
+            "0 belief-safety violations");
 }
 
 TEST(RunReport, ASoakReportsMemory) {
