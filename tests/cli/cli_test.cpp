@@ -69,7 +69,7 @@ TEST(CheckModel, InvalidFileExitsTwoWithLocatedError) {
 TEST(CheckModel, MissingFileExitsTwo) {
   const CliRun r = run_cli("check-model /nonexistent/model.pomdp");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/model.pomdp: error: cannot open file"), std::string::npos)
+  EXPECT_NE(r.err.find("FILE: /nonexistent/model.pomdp does not exist"), std::string::npos)
       << r.err;
 }
 
@@ -137,8 +137,8 @@ TEST(Filter, BadTraceLinesExitTwoNamingTheLine) {
   const CliRun missing =
       run_cli("filter " + fixture("tiger.pomdp") + " --trace /nonexistent.trace");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.err.find("/nonexistent.trace: error: cannot open trace file"),
-            std::string::npos);
+  EXPECT_NE(missing.err.find("--trace: /nonexistent.trace does not exist"), std::string::npos)
+      << missing.err;
 }
 
 // ------------------------------------------------------------------------------------------ shield

@@ -114,7 +114,7 @@ TEST(SimulateCli, SummaryAndPicture) {
 TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
   CliRun r = simulate("--scenario /nonexistent/s.yaml");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/s.yaml: error: cannot open scenario"), std::string::npos)
+  EXPECT_NE(r.err.find("--scenario: /nonexistent/s.yaml does not exist"), std::string::npos)
       << r.err;
   EXPECT_EQ(r.out, "");
 
@@ -150,7 +150,9 @@ TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
   r = simulate("--scenario " + scenario("subt-12x12.yaml") +
                " --svg /nonexistent/dir/x.svg --step-limit 2");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/dir/x.svg: error: cannot write the SVG"), std::string::npos)
+  EXPECT_NE(r.err.find("--svg: /nonexistent/dir/x.svg cannot be created: /nonexistent/dir is not "
+                       "an existing folder"),
+            std::string::npos)
       << r.err;
 }
 

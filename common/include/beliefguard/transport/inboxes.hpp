@@ -72,29 +72,16 @@ class Inboxes {
     return counters_[index_of(t)];
   }
 
-  void set_alive_writers(Topic t, std::int32_t alive) {
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      alive_[index_of(t)] = alive;
-      pending_ = true;
-    }
-    // A peer's death is news too: wake a waiting service so it can react within its step deadline.
-    arrived_.notify_all();
-  }
+  // A peer's death (or a new match) is news too: wake a waiting service so it can react within
+  // its step deadline.
+  void set_alive_writers(Topic t, std::int32_t alive) { set_count(alive_, t, alive); }
 
   std::int32_t alive_writers(Topic t) const {
     const std::lock_guard<std::mutex> lock(mutex_);
     return alive_[index_of(t)];
   }
 
-  void set_matched_writers(Topic t, std::int32_t matched) {
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      matched_[index_of(t)] = matched;
-      pending_ = true;
-    }
-    arrived_.notify_all();
-  }
+  void set_matched_writers(Topic t, std::int32_t matched) { set_count(matched_, t, matched); }
 
   std::int32_t matched_writers(Topic t) const {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -102,6 +89,15 @@ class Inboxes {
   }
 
  private:
+  void set_count(std::array<std::int32_t, kTopicCount>& counts, Topic t, std::int32_t n) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      counts[index_of(t)] = n;
+      pending_ = true;
+    }
+    arrived_.notify_all();
+  }
+
   const std::optional<std::uint64_t> mission_;
   const std::optional<std::map<ParticipantKey, Identity>> writers_;
   mutable std::mutex mutex_;
