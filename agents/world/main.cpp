@@ -1,9 +1,8 @@
 // beliefguard-world: the ground-truth simulator process (stands in for the robots' physics), or
 // with --external the step clock alone, beside the team's own robots.
-#include <signal.h>
-
 #include <algorithm>
 #include <atomic>
+#include <csignal>
 #include <fstream>
 #include <stdexcept>
 #include <string>
