@@ -68,8 +68,11 @@ TEST(KeysCli, EveryIdentityHasACertificatePerVendorSignedByTheMissionCa) {
       // Cyclone DDS participants must start every mixed handshake: their keys sort lower.
       const std::string key = cert["participant_key"];
       const int first = std::stoi(key.substr(0, 2), nullptr, 16);
-      if (vendor == "cyclonedds") EXPECT_LT(first, 0xc0) << name;
-      if (vendor == "fastdds") EXPECT_GE(first, 0xc0) << name;
+      if (vendor == "cyclonedds") {
+        EXPECT_LT(first, 0xc0) << name;
+      } else {
+        EXPECT_GE(first, 0xc0) << name;
+      }
     }
     // The permissions are signed by the CA, and the signed text is the XML beside it.
     const fs::path p7s = dir / name / "permissions.p7s";
