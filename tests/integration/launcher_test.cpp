@@ -88,7 +88,9 @@ TEST(Launcher, KillingTheStandbyReplicaLeavesTheMissionUnchanged) {
     EXPECT_EQ(d[t]["command"], ref.steps_taken[t].taken) << "step " << t;
     EXPECT_EQ(d[t]["fallback"], false) << "step " << t;
     // Dead from step 6 on: no later step has its belief.
-    if (t >= 6) EXPECT_FALSE(d[t]["digests"].contains("1")) << "step " << t << ": " << d[t];
+    if (t >= 6) {
+      EXPECT_FALSE(d[t]["digests"].contains("1")) << "step " << t << ": " << d[t];
+    }
   }
 }
 

@@ -192,8 +192,8 @@ INSTANTIATE_TEST_SUITE_P(Vendors,
                          ::testing::Values(std::tuple{"fastdds", "fastdds"},
                                            std::tuple{"fastdds", "cyclonedds"},
                                            std::tuple{"cyclonedds", "fastdds"}),
-                         [](const auto& info) {
-                           return std::get<0>(info.param) + "_to_" + std::get<1>(info.param);
+                         [](const auto& test) {
+                           return std::get<0>(test.param) + "_to_" + std::get<1>(test.param);
                          });
 
 }  // namespace
