@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace beliefguard::services {
@@ -26,37 +27,31 @@ std::optional<std::uint64_t> parse_whole_number(std::string_view text,
 /// plain number in range.
 CLI::Validator whole_number(std::uint64_t min, std::uint64_t max);
 
-/// The one way to declare a numeric option: an unsigned `value` in [min, max] (default: the
-/// type's whole range), parsed by whole_number.
-template <std::unsigned_integral T>
-CLI::Option* add_number_option(CLI::App& app,
-                               const std::string& name,
-                               T& value,
-                               const std::string& help,
-                               T min = 0,
-                               T max = std::numeric_limits<T>::max()) {
-  return app.add_option(name, value, help)->transform(whole_number(min, max));
-}
-/// … and for an option that may be absent.
-template <std::unsigned_integral T>
-CLI::Option* add_number_option(CLI::App& app,
-                               const std::string& name,
-                               std::optional<T>& value,
-                               const std::string& help,
-                               T min = 0,
-                               T max = std::numeric_limits<T>::max()) {
-  return app.add_option(name, value, help)->transform(whole_number(min, max));
-}
+/// The whole number an option's value holds: itself, or the element of an optional (an option
+/// that may be absent) or of a vector (a repeatable one).
+template <class V>
+struct NumberOf {
+  using type = V;
+};
+template <class T>
+struct NumberOf<std::optional<T>> {
+  using type = T;
+};
+template <class T>
+struct NumberOf<std::vector<T>> {
+  using type = T;
+};
 
-/// … and for a repeatable one.
-template <std::unsigned_integral T>
+/// The one way to declare a numeric option: an unsigned value (or an optional or repeatable one)
+/// in [min, max] (default: the type's whole range), parsed by whole_number.
+template <class V, std::unsigned_integral T = typename NumberOf<V>::type>
 CLI::Option* add_number_option(CLI::App& app,
                                const std::string& name,
-                               std::vector<T>& values,
+                               V& value,
                                const std::string& help,
-                               T min = 0,
-                               T max = std::numeric_limits<T>::max()) {
-  return app.add_option(name, values, help)->transform(whole_number(min, max));
+                               std::type_identity_t<T> min = 0,
+                               std::type_identity_t<T> max = std::numeric_limits<T>::max()) {
+  return app.add_option(name, value, help)->transform(whole_number(min, max));
 }
 
 /// "" if `path` names a file that can be read, else why not ("is a directory, not a file", "no
