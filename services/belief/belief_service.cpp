@@ -50,9 +50,19 @@ void BeliefService::poll(Clock::time_point now) {
   for (const transport::CommandMsg& c : transport_.take<transport::CommandMsg>()) on_command(c);
   for (const transport::BeliefMsg& m : transport_.take<transport::BeliefMsg>()) on_belief(m, now);
   while (!failed_ && (try_consume(now) || try_adopt(now))) progressed(now);
-  if (failed_ || stalled_) return;
+  if (failed_ || stalled_ || ended_on_snapshot_) return;
   if (check_behind(now))
     while (!failed_ && try_adopt(now)) progressed(now);
+  if (clock_.end_steps && next_step_ > *clock_.end_steps && !own_belief_ && updates_ > 0 &&
+      catch_up_.from_replica) {
+    // It served the mission and ends on the verified final belief: behind, not broken.
+    events_.warn("the mission ended at step " + std::to_string(*clock_.end_steps) +
+                 " while this replica was catching up: it ends on replica " +
+                 std::to_string(*catch_up_.from_replica) + "'s verified b^" +
+                 std::to_string(next_step_ - 1));
+    ended_on_snapshot_ = true;
+    return;
+  }
   if (clock_.end_steps && next_step_ > *clock_.end_steps && !own_belief_) {
     stalled_ = true;
     events_.error("the mission ended at step " + std::to_string(*clock_.end_steps) +

@@ -135,9 +135,10 @@ class BeliefService final : public Node {
   // the newest b^t another replica announced (status)
   std::optional<std::uint32_t> newest_peer_step_;
   std::optional<Clock::time_point>
-      behind_since_;               // since when a peer has announced step behind_step_ …
-  std::uint32_t behind_step_ = 0;  // … which this replica is still assembling
-  bool stalled_ = false;           // the mission ended with this replica's belief incomplete
+      behind_since_;                // since when a peer has announced step behind_step_ …
+  std::uint32_t behind_step_ = 0;   // … which this replica is still assembling
+  bool stalled_ = false;            // the mission ended with this replica's belief incomplete
+  bool ended_on_snapshot_ = false;  // … or while it caught up, on another's verified final belief
   // an observation impossible under the model: the replica stops (fail closed)
   bool failed_ = false;
   bool own_belief_ = false;           // formed its newest belief itself (not catching up)

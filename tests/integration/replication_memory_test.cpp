@@ -4,8 +4,10 @@
 // bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -317,40 +319,55 @@ TEST_F(Replication, ItCannotCatchUpOnceTheMissionEnded) {
 // where a silent owner keeps the readers for as long as it lives. Replica 1 runs on a bus of its
 // own, so inputs reach one and not the other; its beliefs and status are relayed to replica 0's
 // bus.
-TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
-  auto other_bus = transport::MemoryBus::create();
-  auto other_feed = other_bus->endpoint("feed");
-  auto relay = other_bus->endpoint("relay");
-  relay->subscribe(transport::Topic::kBelief);
-  relay->subscribe(transport::Topic::kStatus);
-  auto other_endpoint = other_bus->endpoint("belief-1");
-  BeliefService other(*mission_, BeliefOptions{1, 8, 5000ms}, *other_endpoint);
-  auto step_for_other = [&](std::uint32_t t) {
-    if (t > 0) other_feed->publish(stay_command(t - 1));
-    other_feed->publish(clock_step(mission_->identity(), t));
-    for (std::uint32_t i = 0; i < model_.num_robots(); ++i)
-      other_feed->publish(to_observation(to_sensing(*mission_, t, i, z_[t].robots[i])));
-  };
-  auto poll_both = [&](Clock::duration advance) {
-    t_ += advance;
-    other.poll(t_);
-    for (const auto& m : relay->take<transport::BeliefMsg>()) feed_->publish(m);
-    for (const auto& m : relay->take<transport::StatusMsg>()) feed_->publish(m);
-    a_.poll(t_);
-  };
-  for (std::uint32_t t = 0; t <= 2; ++t) {
-    open_step(t);
-    step_for_other(t);
-    poll_both(5ms);
+class ReplicaBehind : public Replication {
+ protected:
+  ReplicaBehind()
+      : other_bus_(transport::MemoryBus::create()),
+        other_feed_(other_bus_->endpoint("feed")),
+        relay_(other_bus_->endpoint("relay")),
+        other_endpoint_(other_bus_->endpoint("belief-1")),
+        other_(*mission_, BeliefOptions{1, 8, 5000ms}, *other_endpoint_) {
+    relay_->subscribe(transport::Topic::kBelief);
+    relay_->subscribe(transport::Topic::kStatus);
   }
-  ASSERT_TRUE(a_.caught_up());
-  ASSERT_EQ(a_.next_step(), 3u);
-  // Step 3: replica 0 gets a^2 and every z^3 but the last agent's; replica 1 gets everything.
-  open_step(3, false);
-  for (std::uint32_t i = 0; i + 1 < model_.num_robots(); ++i) observe(3, i);
-  step_for_other(3);
-  poll_both(5ms);
-  ASSERT_EQ(other.next_step(), 4u);
+  void step_for_other(std::uint32_t t) {
+    if (t > 0) other_feed_->publish(stay_command(t - 1));
+    other_feed_->publish(clock_step(mission_->identity(), t));
+    for (std::uint32_t i = 0; i < model_.num_robots(); ++i)
+      other_feed_->publish(to_observation(to_sensing(*mission_, t, i, z_[t].robots[i])));
+  }
+  void poll_both(Clock::duration advance) {
+    t_ += advance;
+    other_.poll(t_);
+    for (const auto& m : relay_->take<transport::BeliefMsg>()) feed_->publish(m);
+    for (const auto& m : relay_->take<transport::StatusMsg>()) feed_->publish(m);
+    a_.poll(t_);
+  }
+  // Steps 0–2 reach both; of step 3, replica 0 gets a^2 and every z^3 but the last agent's.
+  void lose_an_input_of_step_3() {
+    for (std::uint32_t t = 0; t <= 2; ++t) {
+      open_step(t);
+      step_for_other(t);
+      poll_both(5ms);
+    }
+    ASSERT_TRUE(a_.caught_up());
+    ASSERT_EQ(a_.next_step(), 3u);
+    open_step(3, false);
+    for (std::uint32_t i = 0; i + 1 < model_.num_robots(); ++i) observe(3, i);
+    step_for_other(3);
+    poll_both(5ms);
+    ASSERT_EQ(other_.next_step(), 4u);
+  }
+
+  std::shared_ptr<transport::MemoryBus> other_bus_;
+  std::unique_ptr<transport::MemoryTransport> other_feed_;
+  std::unique_ptr<transport::MemoryTransport> relay_;
+  std::unique_ptr<transport::MemoryTransport> other_endpoint_;
+  BeliefService other_;
+};
+
+TEST_F(ReplicaBehind, GivesUpItsBeliefsAndCatchesUp) {
+  lose_an_input_of_step_3();
   poll_both(600ms);
   EXPECT_TRUE(a_.caught_up()) << "not behind before the grace";
   EXPECT_EQ(a_.catch_up().fell_behind, 0u);
@@ -379,11 +396,29 @@ TEST_F(Replication, AReplicaBehindTheOthersGivesUpItsBeliefsAndCatchesUp) {
   poll_both(5ms);
   ASSERT_TRUE(a_.caught_up());
   EXPECT_EQ(a_.catch_up().first_own_step, 4u);
-  ASSERT_TRUE(other.belief());
-  EXPECT_EQ(a_.belief()->values(), other.belief()->values());
+  ASSERT_TRUE(other_.belief());
+  EXPECT_EQ(a_.belief()->values(), other_.belief()->values());
   const auto mine = beliefs_of(0);
   ASSERT_FALSE(mine.empty());
   EXPECT_EQ(mine.back().step, 4u);
+}
+
+// The mission ends while it catches up: it served the mission and holds the verified final belief,
+// so it ends without an error (a replica that never formed a belief still does, above).
+TEST_F(ReplicaBehind, EndingOnTheVerifiedFinalBeliefIsNoFailure) {
+  lose_an_input_of_step_3();
+  feed_->publish(clock_end(mission_->identity(), 3, transport::ClockOutcome::kTimeout));
+  poll_both(1100ms);
+  poll_both(5ms);
+  EXPECT_FALSE(a_.caught_up());
+  EXPECT_EQ(a_.catch_up().snapshot_step, 3u);
+  ASSERT_TRUE(a_.done());
+  EXPECT_EQ(a_.exit_code(), 0);
+  ASSERT_TRUE(a_.belief());
+  EXPECT_EQ(a_.belief()->values(), other_.belief()->values());
+  std::string said;
+  for (const NodeEvent& e : a_.events().take()) said += e.text + "\n";
+  EXPECT_NE(said.find("ends on replica 1's verified b^3"), std::string::npos) << said;
 }
 
 // The whole mission with two replicas at launch and a third that joins once step `join` opened.
@@ -405,6 +440,19 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   for (const char* p : {"belief-0", "belief-1", "planner", "arbiter"})
     world_options.expect.insert(p);
   world_options.idle_timeout = 20s;
+  // The world opens step t only once every replica that publishes has published b^{t-1}: a replica
+  // that falls behind under load and catches up (tested in ReplicaBehind) would make the counts and
+  // digests below depend on the machine's load.
+  auto pacer = bus->endpoint("pacer");
+  pacer->subscribe(transport::Topic::kBelief);
+  std::map<std::uint32_t, std::uint32_t> published;  // replica → newest step (the world's thread)
+  world_options.may_open = [&](std::uint32_t step) {
+    for (const transport::BeliefMsg& b : pacer->take<transport::BeliefMsg>())
+      published[b.replica] = std::max(published[b.replica], b.step);
+    return std::all_of(published.begin(), published.end(),
+                       [&](const auto& r) { return r.second + 1 >= step; }) &&
+           published.count(0) && published.count(1);
+  };
   endpoints.push_back(bus->endpoint("world"));
   auto* world = new agents::WorldNode(*mission, world_options, *endpoints.back());
   nodes.emplace_back(world);
@@ -435,12 +483,19 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
 
   std::atomic<bool> stop{false};
   std::vector<int> codes(nodes.size() + 1, -1);
+  std::vector<std::string> said(nodes.size() + 1);  // each node's events, shown when it fails
+  auto sink_for = [&](std::size_t i) {
+    return [&said, i](const NodeEvent& e) { said[i] += e.text + "\n"; };
+  };
   std::vector<std::thread> threads;
   RunLoopOptions loop;
   loop.idle_timeout = 30s;
+  RunLoopOptions world_loop = loop;
+  world_loop.poll_period = 1ms;  // a held world looks again this soon (beliefs do not wake it)
   for (std::size_t i = 0; i < nodes.size(); ++i)
-    threads.emplace_back(
-        [&, i] { codes[i] = run_node(*nodes[i], *endpoints[i], loop, nullptr, stop); });
+    threads.emplace_back([&, i] {
+      codes[i] = run_node(*nodes[i], *endpoints[i], i == 0 ? world_loop : loop, sink_for(i), stop);
+    });
   // Join once the world opened step `join` (the memory bus keeps no history: the late replica has
   // only what is published from now on, which is what a DDS late joiner has for observations).
   std::vector<transport::StatusMsg> seen;
@@ -455,11 +510,14 @@ TEST(ReplicationMission, AReplicaJoiningMidMissionAgreesWithTheOthersAndChangesN
   }
   auto late_endpoint = bus->endpoint("belief-2");
   BeliefService late(*mission, BeliefOptions{2, 8, 5000ms}, *late_endpoint);
-  threads.emplace_back([&] { codes.back() = run_node(late, *late_endpoint, loop, nullptr, stop); });
+  threads.emplace_back([&] {
+    codes.back() = run_node(late, *late_endpoint, loop, sink_for(codes.size() - 1), stop);
+  });
   for (std::thread& t : threads) t.join();
   for (auto& s : watch->take<transport::StatusMsg>()) seen.push_back(std::move(s));
 
-  for (std::size_t i = 0; i < codes.size(); ++i) EXPECT_EQ(codes[i], 0) << "node " << i;
+  for (std::size_t i = 0; i < codes.size(); ++i)
+    EXPECT_EQ(codes[i], 0) << "node " << i << " said:\n" << said[i];
   EXPECT_EQ(world->outcome(), sim::to_string(ref.outcome));
   ASSERT_EQ(arbiter->commanded().size(), ref.steps_taken.size());
   for (std::size_t t = 0; t < ref.steps_taken.size(); ++t)
