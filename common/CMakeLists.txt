@@ -37,7 +37,7 @@ target_link_libraries(beliefguard_mission PUBLIC beliefguard_math PRIVATE belief
 
 # The .pomdp and .dpomdp parsers (standard library only, on top of the model), one library each
 # so either can be built and tested alone; beliefguard_io adds the loader that picks between them.
-add_library(beliefguard_io_common STATIC src/io/number.cpp)
+add_library(beliefguard_io_common STATIC src/io/number.cpp src/io/text_file.cpp)
 target_include_directories(beliefguard_io_common PUBLIC include src/io)
 target_link_libraries(beliefguard_io_common PUBLIC beliefguard_math PRIVATE beliefguard_flags)
 

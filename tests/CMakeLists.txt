@@ -42,6 +42,10 @@ beliefguard_test(pomdp_parser_test
 beliefguard_test(dpomdp_parser_test
   SOURCES ${unit}/io/dpomdp_parser_test.cpp ${unit}/io/dpomdp_conformance_test.cpp
   LIBS beliefguard_dpomdp)
+# The model readers' resource bounds and message quoting (issue 11 item 5, fuzz/README.md).
+beliefguard_test(input_bounds_test
+  SOURCES ${unit}/io/input_bounds_test.cpp
+  LIBS beliefguard_io)
 beliefguard_test(belief_filter_test
   SOURCES ${unit}/belief/belief_filter_test.cpp ${unit}/belief/reference_trace_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)

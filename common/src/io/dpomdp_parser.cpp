@@ -61,25 +61,8 @@ int clamp_int(std::size_t v) {
   return v > static_cast<std::size_t>(INT_MAX) ? INT_MAX : static_cast<int>(v);
 }
 
-// A token as it appears in a message: quoted, non-printable bytes escaped, long tokens cut.
-std::string describe(std::string_view token) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string out = "'";
-  for (std::size_t i = 0; i < token.size() && i < kMaxShown; ++i) {
-    const auto c = static_cast<unsigned char>(token[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      static constexpr char kHex[] = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 0xf];
-    }
-  }
-  if (token.size() > kMaxShown) out += "...";
-  out += "'";
-  return out;
-}
+// A token as it appears in a message: quoted, cut, bytes that are not UTF-8 escaped.
+std::string describe(std::string_view token) { return quote(token); }
 
 // Splits the text into lines of tokens on demand. `:` is always a token of its own and `#` starts
 // a comment, so `R: 0 1: 1` and trailing comments need no special cases. Lines without tokens
@@ -209,7 +192,8 @@ struct Segment {
 
 class DpomdpParser {
  public:
-  DpomdpParser(std::string_view text, std::string file) : file_(std::move(file)), reader_(text) {}
+  DpomdpParser(std::string_view text, std::string file, const ModelLimits& limits)
+      : file_(std::move(file)), limits_(limits), reader_(text) {}
 
   LoadedModel parse() {
     parse_agents();
@@ -582,7 +566,7 @@ class DpomdpParser {
                               std::to_string(na) + " joint actions and " + std::to_string(nz) +
                               " joint observations (|Q|·|A| and |Z|·|A| " + "must stay below " +
                               std::to_string(kMaxPairs) + ")");
-    builder_.emplace(file_, agents_, states_.names, states_where_);
+    builder_.emplace(file_, agents_, states_.names, states_where_, limits_);
   }
 
   // ---- T / O / R entries ----------------------------------------------------------------------
@@ -996,6 +980,7 @@ class DpomdpParser {
   static int head_column(const Line& line) { return line.tokens[0].column; }
 
   std::string file_;
+  ModelLimits limits_;
   LineReader reader_;
   std::vector<Diagnostic> warnings_;
 
@@ -1022,8 +1007,10 @@ class DpomdpParser {
 
 }  // namespace
 
-LoadedModel parse_dpomdp(std::string_view text, const std::string& file) {
-  DpomdpParser parser(text, file);
+LoadedModel parse_dpomdp(std::string_view text,
+                         const std::string& file,
+                         const ModelLimits& limits) {
+  DpomdpParser parser(text, file, limits);
   return parser.parse();
 }
 

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
-#include <sstream>
+#include <charconv>
+#include <cstdlib>
+#include <string_view>
+
+#include "beliefguard/io/text_file.hpp"
 
 namespace beliefguard {
 namespace {
@@ -38,15 +41,34 @@ bool looks_like_dpomdp(std::string_view text) {
 
 }  // namespace
 
+ModelLimits model_limits_from_environment() {
+  ModelLimits limits;
+  const char* mb = std::getenv("BELIEFGUARD_MAX_MODEL_MB");
+  if (mb == nullptr || *mb == '\0') return limits;
+  const std::string_view text(mb);
+  std::size_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || value == 0 ||
+      value > (std::size_t{1} << 24))
+    throw_input_error("BELIEFGUARD_MAX_MODEL_MB", {},
+                      "expected a whole number of MB in 1..16777216, found " + quote(text));
+  limits.max_bytes = value << 20;
+  return limits;
+}
+
+LoadedModel load_model(const std::string& path, const ModelLimits& limits) {
+  // The text is held beside the model it becomes: it counts against the same limit.
+  const std::string text = io::read_text_file(path, limits.max_bytes, "file",
+                                              "the model memory limit of " + limits.describe());
+  ModelLimits rest = limits;
+  rest.max_bytes -= text.size();
+  if (ends_with_ci(path, ".dpomdp") || looks_like_dpomdp(text))
+    return parse_dpomdp(text, path, rest);
+  return parse_pomdp(text, path, rest);
+}
+
 LoadedModel load_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw_input_error(path, {}, "cannot open file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw_input_error(path, {}, "cannot read file");
-  const std::string text = std::move(buffer).str();
-  if (ends_with_ci(path, ".dpomdp") || looks_like_dpomdp(text)) return parse_dpomdp(text, path);
-  return parse_pomdp(text, path);
+  return load_model(path, model_limits_from_environment());
 }
 
 }  // namespace beliefguard

@@ -52,9 +52,7 @@ std::string describe(const Token& t) {
     case TokenKind::kWord:
       break;
   }
-  constexpr std::size_t kShown = 40;
-  if (t.text.size() <= kShown) return "'" + std::string(t.text) + "'";
-  return "'" + std::string(t.text.substr(0, kShown)) + "...'";
+  return quote(t.text);
 }
 
 /// Words that start a preamble item or an entry, plus the grammar's other keywords: none can name
@@ -157,8 +155,8 @@ struct NameSet {
 
 class PomdpParser {
  public:
-  PomdpParser(std::string_view text, const std::string& file)
-      : text_(text), file_(file), lex_(text, file) {}
+  PomdpParser(std::string_view text, const std::string& file, const ModelLimits& limits)
+      : text_(text), file_(file), limits_(limits), lex_(text, file) {}
 
   LoadedModel parse() {
     while (true) {
@@ -294,9 +292,16 @@ class PomdpParser {
                           " or a list of names, found " + describe(t));
       if (*n == 0) fail(t.where, std::string("expected at least one ") + set.what + ", found 0");
       if (*n > count_limit())
-        fail(t.where, std::string("too many ") + set.plural + ": " + std::string(t.text) +
+        fail(t.where, std::string("too many ") + set.plural + ": " + excerpt(t.text) +
                           " (at most " + std::to_string(count_limit()) + " in a file of " +
                           std::to_string(text_.size()) + " bytes)");
+      // Each state also costs its rows in the builder: refuse before generating the names.
+      const std::size_t per_name =
+          ModelBuilder::kBytesPerName +
+          (&set == &states_ ? ModelBuilder::kBytesPerStateAction + 2 * sizeof(double) : 0);
+      if (*n > limits_.max_bytes / per_name)
+        fail(t.where, std::string("model too large: ") + std::to_string(*n) + " " + set.plural +
+                          " need more than the model memory limit of " + limits_.describe());
       set.names.reserve(*n);
       for (std::size_t i = 0; i < *n; ++i) set.names.push_back(std::to_string(i));
       return;
@@ -444,7 +449,7 @@ class PomdpParser {
     std::vector<AgentSpec> agents;
     // docs/design.md §1: agents a file does not name are called by their index.
     agents.push_back(AgentSpec{"0", actions_.names, observations_.names});
-    builder_.emplace(file_, std::move(agents), states_.names, at.where);
+    builder_.emplace(file_, std::move(agents), states_.names, at.where, limits_);
     builder_->set_discount(discount_);
     builder_->set_values(values_);
     if (has_start_) builder_->set_start(start_, start_where_);
@@ -466,7 +471,7 @@ class PomdpParser {
           fail(t.where,
                std::string("expected ") + set.a_what + " index, name or '*', found " + describe(t));
         if (*i >= set.names.size())
-          fail(t.where, std::string(set.what) + " index " + std::string(t.text) +
+          fail(t.where, std::string(set.what) + " index " + excerpt(t.text) +
                             " out of range (there are " + std::to_string(set.names.size()) + " " +
                             set.plural + ")");
         return *i;
@@ -555,7 +560,7 @@ class PomdpParser {
     bool first = true;
     for (const Ref& r : refs) {
       out += first ? " " : " : ";
-      out += r.index == kAny ? std::string("*") : r.set->names[r.index];
+      out += r.index == kAny ? std::string("*") : excerpt(r.set->names[r.index]);
       first = false;
     }
     return out + "' entry (" + shape + ")";
@@ -704,6 +709,7 @@ class PomdpParser {
 
   std::string_view text_;
   const std::string& file_;
+  ModelLimits limits_;
   Lexer lex_;
   std::vector<Diagnostic> warnings_;
 
@@ -728,8 +734,8 @@ class PomdpParser {
 
 }  // namespace
 
-LoadedModel parse_pomdp(std::string_view text, const std::string& file) {
-  return PomdpParser(text, file).parse();
+LoadedModel parse_pomdp(std::string_view text, const std::string& file, const ModelLimits& limits) {
+  return PomdpParser(text, file, limits).parse();
 }
 
 }  // namespace beliefguard

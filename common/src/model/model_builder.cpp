@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <unordered_map>
 
@@ -29,24 +30,47 @@ struct ResolvedRow {
   SourceLocation where;
   bool written = false;
 };
+static_assert(sizeof(ResolvedRow) <= 24, "kBytesPerStateAction counts two rows of 24 bytes");
+
+// The reward reduction's index: one group per state and per joint action (RuleGroup below).
+constexpr std::size_t kBytesPerRuleGroup = 256;
+
+// What a list of names holds: the strings and, past the small-string buffer, their characters.
+long double name_bytes(const std::vector<std::string>& names) {
+  long double total = 0;
+  for (const std::string& name : names)
+    total += ModelBuilder::kBytesPerName + (name.size() > 15 ? 2.0L * (name.size() + 1) : 0.0L);
+  return total;
+}
+
+std::string megabytes(long double bytes) {
+  return std::to_string(static_cast<unsigned long long>((bytes + (1 << 20) - 1) / (1 << 20))) +
+         " MB";
+}
 
 }  // namespace
+
+std::string ModelLimits::describe() const {
+  return megabytes(static_cast<long double>(max_bytes)) + " (BELIEFGUARD_MAX_MODEL_MB)";
+}
 
 ModelBuilder::ModelBuilder(std::string file,
                            std::vector<AgentSpec> agents,
                            std::vector<std::string> states,
-                           SourceLocation where)
+                           SourceLocation where,
+                           ModelLimits limits)
     : file_(std::move(file)),
       agents_(std::move(agents)),
       states_(std::move(states)),
       joint_actions_(radices_of(agents_, true)),
-      joint_observations_(radices_of(agents_, false)) {
+      joint_observations_(radices_of(agents_, false)),
+      limits_(limits) {
   if (states_.empty()) throw_input_error(file_, where, "the model has no states");
   for (const AgentSpec& agent : agents_) {
     if (agent.actions.empty())
-      throw_input_error(file_, where, "agent '" + agent.name + "' has no actions");
+      throw_input_error(file_, where, "agent " + quote(agent.name) + " has no actions");
     if (agent.observations.empty())
-      throw_input_error(file_, where, "agent '" + agent.name + "' has no observations");
+      throw_input_error(file_, where, "agent " + quote(agent.name) + " has no observations");
   }
   // Keys are (ja·|Q| + row)·max(|Q|,|Z|) + col in 64 bits; refuse sizes that would overflow.
   const long double span =
@@ -57,6 +81,22 @@ ModelBuilder::ModelBuilder(std::string file,
                       "model too large: " + std::to_string(joint_actions_.size()) +
                           " joint actions, " + std::to_string(states_.size()) + " states, " +
                           std::to_string(joint_observations_.size()) + " joint observations");
+  // What the model holds whatever its entries say: names, the start vector, and per (state, joint
+  // action) the T and O rows' bookkeeping and R(q,a); O's column index per joint observation.
+  const auto nq = static_cast<long double>(states_.size());
+  const auto na = static_cast<long double>(joint_actions_.size());
+  const auto nz = static_cast<long double>(joint_observations_.size());
+  long double base = name_bytes(states_) + nq * 2 * sizeof(double) +
+                     nq * na * kBytesPerStateAction + nz * na * sizeof(double);
+  for (const AgentSpec& agent : agents_)
+    base += name_bytes(agent.actions) + name_bytes(agent.observations);
+  if (base > static_cast<long double>(limits_.max_bytes))
+    throw_input_error(file_, where,
+                      "model too large: " + std::to_string(states_.size()) + " states x " +
+                          std::to_string(joint_actions_.size()) + " joint actions need about " +
+                          megabytes(base) + ", more than the model memory limit of " +
+                          limits_.describe());
+  bytes_ = static_cast<std::size_t>(base);
   start_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(states_.size()),
                                      1.0 / static_cast<double>(states_.size()));
 }
@@ -70,6 +110,22 @@ void ModelBuilder::set_start(Eigen::VectorXd start, SourceLocation where) {
   start_ = std::move(start);
   start_where_ = where;
   has_start_ = true;
+}
+
+void ModelBuilder::charge(std::size_t bytes, SourceLocation where, const char* what) {
+  if (bytes > limits_.max_bytes - std::min(bytes_, limits_.max_bytes))
+    throw_input_error(file_, where,
+                      std::string("model too large: ") + what +
+                          " need more than the model memory limit of " + limits_.describe());
+  bytes_ += bytes;
+}
+
+void ModelBuilder::reserve_entries(std::vector<Entry>& into, std::size_t count) {
+  const std::size_t needed = into.size() + count;
+  if (needed <= into.capacity()) return;
+  // Doubling, but never past what the limit still allows: capacity stays inside the budget.
+  const std::size_t affordable = needed + (limits_.max_bytes - bytes_) / kBytesPerEntry;
+  into.reserve(std::min(std::max(needed, 2 * into.capacity()), affordable));
 }
 
 void ModelBuilder::check_index(std::size_t index,
@@ -102,6 +158,8 @@ void ModelBuilder::expand(std::vector<Entry>& into,
     throw_input_error(file_, where,
                       "model too large: more than " + std::to_string(kMaxEntries) +
                           " transition/observation entries after expanding wildcards");
+  charge(count * kBytesPerEntry, where, "the entries written up to here (wildcards expanded)");
+  reserve_entries(into, count);
   const std::uint32_t seq = ++seq_;
   const std::size_t a0 = ja == kAny ? 0 : ja, a1 = ja == kAny ? na : ja + 1;
   const std::size_t r0 = row == kAny ? 0 : row, r1 = row == kAny ? rows : row + 1;
@@ -144,6 +202,15 @@ void ModelBuilder::set_reward(std::size_t ja,
   check_index(jz, joint_observations_.size(), "joint observation", where);
   if (!std::isfinite(value))
     throw_input_error(file_, where, "reward " + format_number(value) + " is not finite");
+  if (reward_rules_.empty()) {
+    const long double groups =
+        static_cast<long double>(states_.size() + joint_actions_.size()) * kBytesPerRuleGroup;
+    charge(groups > static_cast<long double>(limits_.max_bytes)
+               ? std::numeric_limits<std::size_t>::max()
+               : static_cast<std::size_t>(groups),
+           where, "the reward reduction's index over the states and joint actions");
+  }
+  charge(kBytesPerRewardRule, where, "the reward rules up to here");
   reward_rules_.push_back(RewardRule{ja, q, q2, jz, value, ++seq_});
 }
 
@@ -272,8 +339,8 @@ void check_rows(const Resolved& resolved,
   if (worst == nullptr) return;
   const std::size_t ja = worst_index / nq;
   const std::size_t row = worst_index % nq;
-  const std::string what = std::string(kind) + " row for action '" + m.joint_action_name(ja) +
-                           "', " + row_word + " '" + m.states[row] + "'";
+  const std::string what = std::string(kind) + " row for action " + quote(m.joint_action_name(ja)) +
+                           ", " + row_word + " " + quote(m.states[row]);
   if (!worst->written)
     throw_input_error(file, end_where, what + " is never given (every row must sum to 1)");
   throw_input_error(file, worst->where,
@@ -389,12 +456,16 @@ Mpomdp ModelBuilder::build() && {
                       "start distribution sums to " + format_number(start_sum) + ", not 1");
   m.start = std::move(start_);
 
-  const Resolved t = resolve(transition_entries_, na, nq, width);
-  check_rows(t, m, "T", "state", file_, end_where_);
-  m.transitions = matrices<TransitionMatrix>(t, nq, nq);
-  const Resolved o = resolve(observation_entries_, na, nq, width);
-  check_rows(o, m, "O", "successor state", file_, end_where_);
-  m.observations = matrices<ObservationMatrix>(o, nq, nz);
+  {  // one family at a time: its bookkeeping is gone before the next one's is made
+    const Resolved t = resolve(transition_entries_, na, nq, width);
+    check_rows(t, m, "T", "state", file_, end_where_);
+    m.transitions = matrices<TransitionMatrix>(t, nq, nq);
+  }
+  {
+    const Resolved o = resolve(observation_entries_, na, nq, width);
+    check_rows(o, m, "O", "successor state", file_, end_where_);
+    m.observations = matrices<ObservationMatrix>(o, nq, nz);
+  }
   m.reward = reward_matrix(reward_rules_, m);
   return m;
 }

@@ -2,6 +2,8 @@
 
 #include <charconv>
 
+#include "beliefguard/model/diagnostic.hpp"
+
 namespace beliefguard {
 namespace {
 
@@ -50,17 +52,17 @@ std::optional<std::size_t> find_joint(const JointSpace& space,
     // name.
     if (auto joint = parse_unsigned(text)) {
       if (*joint < space.size()) return joint;
-      return fail(std::string("joint ") + what + " index " + std::string(text) +
+      return fail(std::string("joint ") + what + " index " + excerpt(text) +
                   " out of range (there are " + std::to_string(space.size()) + ")");
     }
     if (space.num_agents() == 1) {
       for (std::size_t i = 0; i < names_of(0).size(); ++i)
         if (names_of(0)[i] == text) return i;
-      return fail(std::string("unknown ") + what + " '" + std::string(text) + "'");
+      return fail(std::string("unknown ") + what + " '" + excerpt(text) + "'");
     }
     return fail(std::string("expected a joint ") + what + " index or one " + what +
                 " per agent joined by ',' (" + std::to_string(space.num_agents()) +
-                " agents), found '" + std::string(text) + "'");
+                " agents), found '" + excerpt(text) + "'");
   }
   std::vector<std::size_t> parts;
   std::size_t pos = 0;
@@ -70,20 +72,19 @@ std::optional<std::size_t> find_joint(const JointSpace& space,
         text.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
     const std::size_t agent = parts.size();
     if (agent >= space.num_agents())
-      return fail(std::string("'") + std::string(text) + "' names more " + what +
+      return fail(std::string("'") + excerpt(text) + "' names more " + what +
                   "s than there are agents (" + std::to_string(space.num_agents()) + ")");
     const std::optional<std::size_t> index = find_name(names_of(agent), part);
     if (!index)
-      return fail(std::string("unknown ") + what + " '" + std::string(part) + "' for agent " +
+      return fail(std::string("unknown ") + what + " '" + excerpt(part) + "' for agent " +
                   std::to_string(agent));
     parts.push_back(*index);
     if (comma == std::string_view::npos) break;
     pos = comma + 1;
   }
   if (parts.size() != space.num_agents())
-    return fail(std::string("'") + std::string(text) + "' names " + std::to_string(parts.size()) +
-                " " + what + "s, expected one per agent (" + std::to_string(space.num_agents()) +
-                ")");
+    return fail(std::string("'") + excerpt(text) + "' names " + std::to_string(parts.size()) + " " +
+                what + "s, expected one per agent (" + std::to_string(space.num_agents()) + ")");
   return space.compose(parts);
 }
 
