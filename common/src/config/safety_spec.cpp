@@ -39,20 +39,20 @@ class SpecReader : public config::YamlReader {
       if (e.key == "alpha") {
         const double alpha = number(e.value, "alpha");
         if (!(alpha > 0.0 && alpha < 1.0))
-          fail(e.value, "alpha: must be in (0, 1) (α(r) = alpha·r), found " + e.value.Scalar());
+          fail(e.value, "alpha: must be in (0, 1) (α(r) = alpha·r), found " + shown(e.value));
         spec.alpha0 = alpha;
         has_alpha = true;
       } else if (e.key == "lookahead") {
         const std::optional<Lookahead> l = lookahead_from_string(scalar(e.value, "lookahead"));
         if (!l)
-          fail(e.value, "lookahead: expected predicted, worst_case or paper, found '" +
-                            e.value.Scalar() + "'");
+          fail(e.value, "lookahead: expected predicted, worst_case or paper, found " +
+                            quote(e.value.Scalar()));
         spec.lookahead = *l;
       } else if (e.key == "algorithm") {
         const std::optional<Algorithm> a = algorithm_from_string(scalar(e.value, "algorithm"));
         if (!a)
           fail(e.value,
-               "algorithm: expected greedy, per-agent or filter, found '" + e.value.Scalar() + "'");
+               "algorithm: expected greedy, per-agent or filter, found " + quote(e.value.Scalar()));
         spec.algorithm = *a;
       } else if (e.key == "barrier") {
         spec.barrier = expression(e.value, "barrier", 0);
@@ -66,8 +66,8 @@ class SpecReader : public config::YamlReader {
         spec.fallback = *ja;
       } else {
         fail(e.key_node,
-             "unknown key '" + e.key +
-                 "' (expected alpha, lookahead, algorithm, barrier, barriers or fallback)");
+             "unknown key " + quote(e.key) +
+                 " (expected alpha, lookahead, algorithm, barrier, barriers or fallback)");
       }
     }
     if (!has_alpha) fail(root, "missing required key 'alpha' (α(r) = alpha·r, 0 < alpha < 1)");
@@ -87,8 +87,8 @@ class SpecReader : public config::YamlReader {
       fail(node,
            key + ": empty barrier expression (expected one of at_least, at_most, all, any, not)");
     if (ops.size() > 1)
-      fail(ops[1].key_node, key + ": barrier node has two operators ('" + ops[0].key + "' and '" +
-                                ops[1].key + "'); combine them under all: or any:");
+      fail(ops[1].key_node, key + ": barrier node has two operators (" + quote(ops[0].key) +
+                                " and " + quote(ops[1].key) + "); combine them under all: or any:");
     const Entry& op = ops.front();
     if (op.key == "at_least" || op.key == "at_most") return atom(op);
     if (op.key == "not") return Barrier::negate(expression(op.value, "not", depth + 1));
@@ -97,11 +97,12 @@ class SpecReader : public config::YamlReader {
         fail(op.value, op.key + ": expected a list of barrier expressions");
       if (op.value.size() == 0) fail(op.value, op.key + ": needs at least one barrier expression");
       std::vector<Barrier> parts;
-      for (const YAML::Node& part : op.value) parts.push_back(expression(part, op.key, depth + 1));
+      for (const YAML::Node& part : items(op.value))
+        parts.push_back(expression(part, op.key, depth + 1));
       return op.key == "all" ? Barrier::all(std::move(parts)) : Barrier::any(std::move(parts));
     }
-    fail(op.key_node, key + ": unknown barrier operator '" + op.key +
-                          "' (expected at_least, at_most, all, any or not)");
+    fail(op.key_node, key + ": unknown barrier operator " + quote(op.key) +
+                          " (expected at_least, at_most, all, any or not)");
   }
 
   Barrier atom(const Entry& op) const {
@@ -113,10 +114,10 @@ class SpecReader : public config::YamlReader {
       } else if (e.key == "p") {
         const double value = number(e.value, "p");
         if (!(value >= 0.0 && value <= 1.0))
-          fail(e.value, "p: must be in [0, 1], found " + e.value.Scalar());
+          fail(e.value, "p: must be in [0, 1], found " + shown(e.value));
         p = value;
       } else {
-        fail(e.key_node, op.key + ": unknown key '" + e.key + "' (expected states and p)");
+        fail(e.key_node, op.key + ": unknown key " + quote(e.key) + " (expected states and p)");
       }
     }
     if (!states) fail(op.key_node, op.key + ": missing 'states'");
@@ -129,16 +130,17 @@ class SpecReader : public config::YamlReader {
     if (!node.IsSequence()) fail(node, "states: expected a list of state names or indices");
     if (node.size() == 0) fail(node, "states: needs at least one state");
     std::vector<std::size_t> out;
-    for (const YAML::Node& item : node) {
+    for (const YAML::Node& item : items(node)) {
       const std::string text = scalar(item, "states");
       const std::optional<std::size_t> q = model_.find_state(text);
       if (!q) {
         const bool numeric = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
           return c >= '0' && c <= '9';
         });
-        fail(item, numeric ? "states: state index " + text + " out of range (the model has " +
-                                 std::to_string(model_.num_states()) + " states)"
-                           : "states: unknown state '" + text + "'");
+        fail(item, numeric
+                       ? "states: state index " + excerpt(text) + " out of range (the model has " +
+                             std::to_string(model_.num_states()) + " states)"
+                       : "states: unknown state " + quote(text));
       }
       out.push_back(*q);
     }
@@ -153,12 +155,14 @@ class SpecReader : public config::YamlReader {
     for (const Entry& e : items) {
       const std::optional<std::size_t> agent = find_agent(e.key);
       if (!agent)
-        fail(e.key_node, "barriers: unknown agent '" + e.key + "' (" + agent_list() + ")");
+        fail(e.key_node, "barriers: unknown agent " + quote(e.key) + " (" + agent_list() + ")");
       for (const auto& [seen, named] : found)
-        if (seen == *agent) fail(e.key_node, "barriers: agent '" + e.key + "' has two barriers");
+        if (seen == *agent)
+          fail(e.key_node, "barriers: agent " + quote(e.key) + " has two barriers");
       const std::string& name = model_.agents[*agent].name;
-      found.emplace_back(*agent, NamedBarrier{name.empty() ? std::to_string(*agent) : name,
-                                              expression(e.value, "barriers: " + e.key, 0)});
+      found.emplace_back(*agent,
+                         NamedBarrier{name.empty() ? std::to_string(*agent) : name,
+                                      expression(e.value, "barriers: " + excerpt(e.key), 0)});
     }
     std::sort(found.begin(), found.end(),
               [](const auto& x, const auto& y) { return x.first < y.first; });
@@ -197,25 +201,12 @@ class SpecReader : public config::YamlReader {
 SafetySpec parse_safety_spec(const std::string& text,
                              const std::string& file,
                              const Mpomdp& model) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw_input_error(file, {e.mark.line + 1, e.mark.column + 1}, "malformed YAML: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw_input_error(file, {}, std::string("malformed YAML: ") + e.what());
-  }
+  const YAML::Node root = config::load_one_document(text, file, "safety spec");
   return SpecReader(file, model).read(root);
 }
 
 SafetySpec load_safety_spec(const std::string& path, const Mpomdp& model) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw_input_error(path, {}, std::string("cannot open safety spec: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw_input_error(path, {}, "cannot read safety spec");
-  return parse_safety_spec(text.str(), path, model);
+  return parse_safety_spec(config::read_yaml_file(path, "safety spec"), path, model);
 }
 
 std::vector<NamedBarrier> constraints_for(const SafetySpec& spec,

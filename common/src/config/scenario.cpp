@@ -26,6 +26,8 @@ constexpr std::size_t kMaxRobots = 6;
 constexpr int kMaxSide = 512;
 constexpr double kMaxRadius = 16.0;
 constexpr long long kMaxStepLimit = 1000000;
+// A robot's name becomes its process's name on the status and heartbeat topics.
+constexpr std::size_t kMaxRobotName = 64;
 
 using config::YamlEntry;
 using Entry = YamlEntry;
@@ -49,6 +51,7 @@ class ScenarioReader : public config::YamlReader {
            "position_sensor, priors, world, rewards, safety, mission, planner)");
     GridScenario scenario;
     std::optional<Entry> size_entry, map_entry, robots_entry;
+    bool has_safety = false, has_mission = false;
     double move_success = 0.9;
     for (const Entry& e : entries(root, "scenario")) {
       if (e.key == "name") {
@@ -94,8 +97,10 @@ class ScenarioReader : public config::YamlReader {
         read_rewards(e.value, scenario.params.rewards);
       } else if (e.key == "safety") {
         read_safety(e.value, scenario);
+        has_safety = true;
       } else if (e.key == "mission") {
         read_mission(e.value, scenario);
+        has_mission = true;
       } else if (e.key == "planner") {
         read_planner(e.value, scenario.mission.planner);
       } else {
@@ -107,6 +112,15 @@ class ScenarioReader : public config::YamlReader {
     if (!size_entry) fail(root, "missing required key 'size' ([width, height] of the map)");
     if (!map_entry) fail(root, "missing required key 'map' (the map as ASCII art)");
     if (!robots_entry) fail(root, "missing required key 'robots'");
+    // A mission that silently ran on built-in defaults would not be the one its author meant.
+    if (!has_safety)
+      fail(root,
+           "missing required key 'safety' (threshold, alpha, lookahead): a scenario states its "
+           "safety threshold");
+    if (!has_mission)
+      fail(root,
+           "missing required key 'mission' (step_limit, fallback): a scenario states its step "
+           "limit");
 
     const auto [width, height] = read_size(size_entry->value);
     std::vector<RobotDraft> robots = read_robots(robots_entry->value);
@@ -145,7 +159,7 @@ class ScenarioReader : public config::YamlReader {
   [[noreturn]] void unknown(const Entry& e,
                             const std::string& where,
                             const std::string& expected) const {
-    fail(e.key_node, where + ": unknown key '" + e.key + "' (expected " + expected + ")");
+    fail(e.key_node, where + ": unknown key " + quote(e.key) + " (expected " + expected + ")");
   }
 
   // Decimal integers only: yaml-cpp would also take 0x1F and 017, which nobody means in a map size.
@@ -155,7 +169,7 @@ class ScenarioReader : public config::YamlReader {
                         std::all_of(text.begin() + (text[0] == '-' ? 1 : 0), text.end(),
                                     [](char c) { return c >= '0' && c <= '9'; }) &&
                         text != "-";
-    if (!digits) fail(node, key + ": expected a whole number, found '" + text + "'");
+    if (!digits) fail(node, key + ": expected a whole number, found " + quote(text));
     return std::stoll(text);
   }
 
@@ -167,14 +181,14 @@ class ScenarioReader : public config::YamlReader {
     if (!ok) {
       const char* range = open == Open::kNone ? "[0, 1]" : open == Open::kLow ? "(0, 1]" : "(0, 1)";
       fail(node,
-           key + ": must be a probability in " + std::string(range) + ", found " + node.Scalar());
+           key + ": must be a probability in " + std::string(range) + ", found " + shown(node));
     }
     return p;
   }
 
   double weight(const YAML::Node& node, const std::string& key) const {
     const double w = number(node, key);
-    if (w < 0.0) fail(node, key + ": must be ≥ 0 (it is a weight), found " + node.Scalar());
+    if (w < 0.0) fail(node, key + ": must be ≥ 0 (it is a weight), found " + shown(node));
     return w;
   }
 
@@ -185,7 +199,7 @@ class ScenarioReader : public config::YamlReader {
       const long long v = integer(node[i], i == 0 ? "size: width" : "size: height");
       if (v < 1 || v > kMaxSide)
         fail(node[i], std::string(i == 0 ? "size: width" : "size: height") + " must be in 1.." +
-                          std::to_string(kMaxSide) + ", found " + node[i].Scalar());
+                          std::to_string(kMaxSide) + ", found " + shown(node[i]));
       side[i] = static_cast<int>(v);
     }
     return {side[0], side[1]};
@@ -223,7 +237,7 @@ class ScenarioReader : public config::YamlReader {
       } else if (e.key == "known_margin") {
         o.known_margin = number(e.value, key);
         if (!(o.known_margin >= 0.0 && o.known_margin < 0.5))
-          fail(e.value, key + ": must be in [0, 0.5), found " + e.value.Scalar());
+          fail(e.value, key + ": must be in [0, 0.5), found " + shown(e.value));
       } else {
         unknown(e, "planner",
                 "passable_probability, sample_confidence, distance_cost or known_margin");
@@ -239,14 +253,14 @@ class ScenarioReader : public config::YamlReader {
         const double alpha = number(e.value, "safety.alpha");
         if (!(alpha > 0.0 && alpha < 1.0))
           fail(e.value,
-               "safety.alpha: must be in (0, 1) (α(r) = alpha·r), found " + e.value.Scalar());
+               "safety.alpha: must be in (0, 1) (α(r) = alpha·r), found " + shown(e.value));
         s.mission.alpha0 = alpha;
       } else if (e.key == "lookahead") {
         const std::optional<Lookahead> l =
             lookahead_from_string(scalar(e.value, "safety.lookahead"));
         if (!l)
-          fail(e.value, "safety.lookahead: expected predicted, worst_case or paper, found '" +
-                            e.value.Scalar() + "'");
+          fail(e.value, "safety.lookahead: expected predicted, worst_case or paper, found " +
+                            quote(e.value.Scalar()));
         s.mission.lookahead = *l;
       } else {
         unknown(e, "safety", "threshold, alpha or lookahead");
@@ -260,7 +274,7 @@ class ScenarioReader : public config::YamlReader {
         const long long n = integer(e.value, "mission.step_limit");
         if (n < 1 || n > kMaxStepLimit)
           fail(e.value, "mission.step_limit: must be in 1.." + std::to_string(kMaxStepLimit) +
-                            ", found " + e.value.Scalar());
+                            ", found " + shown(e.value));
         s.mission.step_limit = static_cast<std::size_t>(n);
       } else if (e.key == "fallback") {
         (void)scalar(e.value, "mission.fallback");
@@ -286,14 +300,14 @@ class ScenarioReader : public config::YamlReader {
     if (parts.size() != robots.size())
       fail(*fallback_, "mission.fallback: expected one move per robot (" +
                            std::to_string(robots.size()) + ", comma-separated, e.g. " +
-                           example_fallback(robots.size()) + "), found '" + text + "'");
+                           example_fallback(robots.size()) + "), found " + quote(text));
     std::size_t joint = 0;
     for (std::size_t i = 0; i < parts.size(); ++i) {
       std::optional<std::size_t> move;
       for (std::size_t m = 0; m < grid::kNumMoves; ++m)
         if (parts[i] == grid::to_string(static_cast<grid::Move>(m))) move = m;
       if (!move)
-        fail(*fallback_, "mission.fallback: unknown move '" + parts[i] + "' for robot '" +
+        fail(*fallback_, "mission.fallback: unknown move " + quote(parts[i]) + " for robot '" +
                              robots[i].name + "' (expected stay, north, south, east or west)");
       joint = joint * grid::kNumMoves + *move;  // first robot most significant
     }
@@ -322,13 +336,13 @@ class ScenarioReader : public config::YamlReader {
         if (e.key == "name") {
           r.spec.name = scalar(e.value, "robots.name");
           const bool ok =
-              !r.spec.name.empty() &&
+              !r.spec.name.empty() && r.spec.name.size() <= kMaxRobotName &&
               std::all_of(r.spec.name.begin(), r.spec.name.end(), [](char c) {
                 return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
               });
           if (!ok)
-            fail(e.value,
-                 "robots.name: expected letters, digits, '_' or '-', found '" + r.spec.name + "'");
+            fail(e.value, "robots.name: expected letters, digits, '_' or '-' (at most " +
+                              std::to_string(kMaxRobotName) + "), found " + quote(r.spec.name));
           for (const RobotDraft& seen : out)
             if (seen.spec.name == r.spec.name)
               fail(e.value, "robots.name: duplicate robot name '" + r.spec.name + "'");
@@ -340,14 +354,14 @@ class ScenarioReader : public config::YamlReader {
           else if (role == "carrier")
             r.spec.role = grid::RobotRole::kCarrier;
           else
-            fail(e.value, "robots.role: expected scout or carrier, found '" + role + "'");
+            fail(e.value, "robots.role: expected scout or carrier, found " + quote(role));
           has_role = true;
         } else if (e.key == "start") {
           const std::string s = scalar(e.value, "robots.start");
           if (s.size() != 1 || !std::isalpha(static_cast<unsigned char>(s[0])))
             fail(e.value,
-                 "robots.start: expected one letter (the robot's symbol in the map), found '" + s +
-                     "'");
+                 "robots.start: expected one letter (the robot's symbol in the map), found " +
+                     quote(s));
           for (const RobotDraft& seen : out)
             if (seen.symbol == s[0])
               fail(e.value, "robots.start: symbol '" + s + "' is already robot '" + seen.spec.name +
@@ -388,7 +402,7 @@ class ScenarioReader : public config::YamlReader {
             false_alarm = true;
             if (hit && !(s.false_alarm < s.hit))
               fail(f.value, "sensors.sample.false_alarm: must be below hit (" + format(s.hit) +
-                                ") or the sensor tells nothing, found " + f.value.Scalar());
+                                ") or the sensor tells nothing, found " + shown(f.value));
           } else {
             unknown(f, "sensors.sample", "radius, hit or false_alarm");
           }
@@ -416,7 +430,7 @@ class ScenarioReader : public config::YamlReader {
               fail(f.value,
                    "sensors.habitability.accuracy: must be in (0.5, 1] (at 0.5 the reading "
                    "tells nothing), found " +
-                       f.value.Scalar());
+                       shown(f.value));
             accuracy = true;
           } else {
             unknown(f, "sensors.habitability", "radius or accuracy");
@@ -435,8 +449,7 @@ class ScenarioReader : public config::YamlReader {
   double read_radius(const YAML::Node& node, const std::string& key) const {
     const double r = number(node, key);
     if (r < 0.0 || r > kMaxRadius)
-      fail(node,
-           key + ": must be in [0, " + format(kMaxRadius) + "] cells, found " + node.Scalar());
+      fail(node, key + ": must be in [0, " + format(kMaxRadius) + "] cells, found " + shown(node));
     return r;
   }
 
@@ -455,7 +468,7 @@ class ScenarioReader : public config::YamlReader {
     std::vector<SourceLocation> origin;
     if (node.IsSequence()) {
       if (node.size() == 0) fail(node, "map: needs at least one row");
-      for (const YAML::Node& row : node) {
+      for (const YAML::Node& row : items(node)) {
         rows.push_back(scalar(row, "map"));
         const YAML::Mark m = row.Mark();
         // A quoted row starts one column after its quote.
@@ -577,14 +590,7 @@ class ScenarioReader : public config::YamlReader {
 }  // namespace
 
 GridScenario parse_scenario(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw_input_error(file, {e.mark.line + 1, e.mark.column + 1}, "malformed YAML: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw_input_error(file, {}, std::string("malformed YAML: ") + e.what());
-  }
+  const YAML::Node root = config::load_one_document(text, file, "scenario");
   GridScenario scenario = ScenarioReader(text, file).read(root);
   // The model re-validates on construction; anything it still refuses is a scenario error too.
   try {
@@ -596,13 +602,7 @@ GridScenario parse_scenario(const std::string& text, const std::string& file) {
 }
 
 GridScenario load_scenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw_input_error(path, {}, std::string("cannot open scenario: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw_input_error(path, {}, "cannot read scenario");
-  return parse_scenario(text.str(), path);
+  return parse_scenario(config::read_yaml_file(path, "scenario"), path);
 }
 
 }  // namespace beliefguard

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "beliefguard/model/model_builder.hpp"
@@ -298,6 +301,87 @@ TEST(SafetySpecErrors, DeepNestingIsRefused) {
     EXPECT_NE(std::string(e.what()).find("nested deeper than 64 levels"), std::string::npos)
         << e.what();
   }
+}
+
+// ---- resource bounds and quoting (issue 11 item 5; the fuzz_safety_spec target)
+
+std::string read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string spec_error(const std::string& text, double seconds = 20.0) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    (void)parse_safety_spec(text, "spec.yaml", model());
+  } catch (const InputError& e) {
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+    EXPECT_LT(took.count(), seconds) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an error for:\n" << text.substr(0, 400);
+  return {};
+}
+
+// Aliases share one node, so the depth limit did not bound the work: the node budget does, an
+// alias counted at each use.
+TEST(SafetySpecBounds, AnAliasBombIsRefusedByTheNodeBudget) {
+  const std::string e =
+      spec_error(read_bytes(testing::project_data_dir() / "spec" / "alias_bomb.yaml"));
+  EXPECT_EQ(e.rfind("spec.yaml:", 0), 0u) << e;
+  EXPECT_NE(e.find("error: more than 200000 YAML nodes read (an alias counts at every use)"),
+            std::string::npos)
+      << e;
+}
+
+TEST(SafetySpecBounds, ASecondDocumentIsAnError) {
+  EXPECT_EQ(spec_error("alpha: 0.3\n---\nalpha: 0.5\n"),
+            "spec.yaml:2:1: error: a second YAML document: a safety spec file holds one (remove "
+            "the '---')");
+  // A document end marker alone is not a second document.
+  EXPECT_DOUBLE_EQ(parse_safety_spec("alpha: 0.25\n...\n", "spec.yaml", model()).alpha0, 0.25);
+}
+
+TEST(SafetySpecBounds, DevZeroIsRefusedAtItsFirstByte) {
+  try {
+    (void)load_safety_spec("/dev/zero", model());
+    ADD_FAILURE() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(
+        std::string(e.what()).rfind("/dev/zero:1:1: error: NUL byte: a safety spec is text", 0), 0u)
+        << e.what();
+  }
+}
+
+TEST(SafetySpecBounds, HugeAndBinaryTokensAreCutAndEscaped) {
+  // (yaml-cpp itself refuses a key of more than 1024 characters: "illegal map value".)
+  const std::string e = spec_error("alpha: 0.3\nalgorithm: " + std::string(5 << 20, 'k') + "\n");
+  EXPECT_EQ(e,
+            "spec.yaml:2:12: error: algorithm: expected greedy, per-agent or filter, found "
+            "'kkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkk...'");
+  const std::string binary = spec_error("alpha: 0.3\nlookahead: a\x01\xff\n");
+  EXPECT_EQ(
+      binary.rfind(
+          "spec.yaml:2:12: error: lookahead: expected predicted, worst_case or paper, found 'a", 0),
+      0u)
+      << binary;
+  EXPECT_EQ(binary.find('\xff'), std::string::npos) << binary;
+}
+
+// Found by fuzz_safety_spec: yaml-cpp's own message quoted a byte that is not UTF-8.
+TEST(SafetySpecBounds, YamlCppMessagesAreEscaped) {
+  const std::string e = spec_error(
+      read_bytes(testing::project_data_dir() / "fuzz" / "spec-yaml-message-not-utf8.yaml"));
+  EXPECT_NE(e.find("malformed YAML: unknown escape character: \\x80"), std::string::npos) << e;
+}
+
+// Found by fuzz_safety_spec: on this input yaml-cpp's LoadAll returns the same document forever.
+TEST(SafetySpecBounds, InputThatYamlCppCannotGetPastIsMalformed) {
+  const std::string e = spec_error(
+      read_bytes(testing::project_data_dir() / "fuzz" / "spec-yaml-loadall-endless.yaml"), 2.0);
+  EXPECT_NE(e.find("error: malformed YAML"), std::string::npos) << e;
 }
 
 }  // namespace

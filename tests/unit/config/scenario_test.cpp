@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "beliefguard/model/diagnostic.hpp"
@@ -267,6 +269,70 @@ TEST(Scenario, MapErrorsPointAtTheCharacter) {
   expect_error(with("size: [5, 4]", "size: [5]"), At{2, "["}, "size: expected [width, height]");
   expect_error(with("size: [5, 4]", "size: [0, 4]"), At{2, "0"}, "size: width must be in 1..512");
   expect_error(with("map: |", "map: {a: 1}"), At{3, "{"}, "map: expected the map as ASCII art");
+}
+
+// ---- resource bounds and quoting (issue 11 item 5; the fuzz_scenario target)
+
+std::string fuzz_input(const std::string& name) {
+  std::ifstream in(std::filesystem::path(BELIEFGUARD_TEST_DATA_DIR) / "fuzz" / name,
+                   std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A scenario without safety: or mission: ran on built-in defaults without a word.
+TEST(ScenarioBounds, SafetyAndMissionAreRequired) {
+  const std::string no_safety =
+      with("safety:\n  threshold: 0.95\n  alpha: 0.3\n  lookahead: worst_case\n", "");
+  expect_error(no_safety, "s.yaml:1:1", "missing required key 'safety'");
+  const std::string no_mission =
+      with("mission:\n  step_limit: 50\n  fallback: stay,stay,stay\n", "");
+  expect_error(no_mission, "s.yaml:1:1", "missing required key 'mission'");
+}
+
+TEST(ScenarioBounds, ASecondDocumentIsAnError) {
+  expect_error(kValid + "---\nname: other\n", "s.yaml:31:1",
+               "a second YAML document: a scenario file holds one");
+}
+
+TEST(ScenarioBounds, DevZeroIsRefusedAtItsFirstByte) {
+  try {
+    (void)load_scenario("/dev/zero");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/dev/zero:1:1: error: NUL byte: a scenario is text", 0),
+              0u)
+        << e.what();
+  }
+}
+
+TEST(ScenarioBounds, HugeTokensAreCut) {
+  const std::string text = with("lookahead: worst_case", "lookahead: " + std::string(5 << 20, 'z'));
+  try {
+    (void)parse_scenario(text, "s.yaml");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.yaml:27:14: error: safety.lookahead: expected predicted, worst_case or paper, "
+              "found 'zzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzz...'");
+  }
+  // A robot's name becomes a process name on the wire: it is bounded too.
+  expect_error(with("name: uav", "name: " + std::string(65, 'u')), At{9, "uuu"},
+               "robots.name: expected letters, digits, '_' or '-' (at most 64)");
+}
+
+// Found by fuzz_scenario: yaml-cpp's message quoted a byte that is not UTF-8; and an input on
+// which yaml-cpp's LoadAll returns the same document forever.
+TEST(ScenarioBounds, FuzzFindings) {
+  expect_error(fuzz_input("scenario-yaml-message-not-utf8.yaml"), "s.yaml:7:18",
+               "malformed YAML: unknown escape character: \\x80");
+  try {
+    (void)parse_scenario(fuzz_input("scenario-yaml-loadall-endless.yaml"), "s.yaml");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("error: malformed YAML"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
