@@ -11,6 +11,9 @@ option(BELIEFGUARD_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(BELIEFGUARD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BELIEFGUARD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BELIEFGUARD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The libFuzzer targets (fuzz/): clang only, every target instrumented for coverage, ASan and
+# UBSan. A fuzz tree builds the readers' libraries and the fuzzers and nothing else (no DDS).
+option(BELIEFGUARD_FUZZ "Build the libFuzzer targets only (clang; see fuzz/README.md)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
@@ -21,7 +24,15 @@ add_library(beliefguard_flags INTERFACE)
 target_compile_options(beliefguard_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wnon-virtual-dtor
   $<$<BOOL:${BELIEFGUARD_WERROR}>:-Werror>)
-if(BELIEFGUARD_SANITIZE)
+if(BELIEFGUARD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BELIEFGUARD_FUZZ needs clang++ (libFuzzer); use the 'fuzz' preset")
+  endif()
+  target_compile_options(beliefguard_flags INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  target_link_options(beliefguard_flags INTERFACE -fsanitize=address,undefined)
+elseif(BELIEFGUARD_SANITIZE)
   target_compile_options(beliefguard_flags INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(beliefguard_flags INTERFACE -fsanitize=address,undefined)
@@ -29,12 +40,16 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 # JSON: the CLI's check-log reads decision logs; the tests read the CLI's output.
 find_package(nlohmann_json 3 REQUIRED)
 add_subdirectory(common)
+if(BELIEFGUARD_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+find_package(CLI11 REQUIRED)
 add_subdirectory(services)
 
 if(BELIEFGUARD_BUILD_TESTS)

@@ -70,4 +70,6 @@ add_library(beliefguard_transport STATIC
 )
 target_include_directories(beliefguard_transport PUBLIC include)
 target_link_libraries(beliefguard_transport PUBLIC Threads::Threads PRIVATE beliefguard_flags)
-add_subdirectory(transport)
+if(NOT BELIEFGUARD_FUZZ)  # the fuzzers test receipt(), not the vendors
+  add_subdirectory(transport)
+endif()

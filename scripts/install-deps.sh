@@ -17,6 +17,7 @@ packages=(
   libssl-dev openssl                                       # beliefguard keys (libcrypto); tests verify with openssl
   iproute2                                                 # ip netns: the multi-host runs (deploy/netns)
   clang-format clang-tidy                                  # the house style, checked in CI
+  clang libclang-rt-14-dev                                 # libFuzzer and its runtime (scripts/fuzz.sh)
 )
 
 sudo_cmd=()
