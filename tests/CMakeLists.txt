@@ -97,6 +97,10 @@ endif()
 beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
+beliefguard_test(trace_reader_test
+  SOURCES ${unit}/cli/trace_reader_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/trace_reader.cpp
+  LIBS beliefguard_math)
+target_include_directories(trace_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(run_report_test
   SOURCES ${unit}/cli/run_report_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/run_report.cpp
           ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp

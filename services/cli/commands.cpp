@@ -187,6 +187,10 @@ int run_filter(const FilterOptions& options,
     out.flush();
     err << f.message << '\n';
     return f.exit_code;
+  } catch (const InputError& e) {  // the trace reader's: a line too long, not text, unreadable
+    out.flush();
+    err << e.what() << '\n';
+    return kExitBadInput;
   }
 }
 

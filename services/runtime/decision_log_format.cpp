@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "beliefguard/model/diagnostic.hpp"
 #include "beliefguard/transport/status_line.hpp"
 #include "json_text.hpp"
 
@@ -144,6 +145,11 @@ ordered_json to_json(const LogEnd& e) {
 
 // ---- reading
 
+// A JSON value as an error shows it: its text, cut to a few dozen characters.
+std::string shown(const json& v) {
+  return excerpt(v.dump(-1, ' ', false, json::error_handler_t::replace), 60);
+}
+
 // The fields of one parsed line, each read with its type or a DecisionLogError that names it.
 class Fields {
  public:
@@ -156,7 +162,7 @@ class Fields {
   [[noreturn]] void wrong(const std::string& key,
                           const json& v,
                           const std::string& expected) const {
-    fail("\"" + key + "\" is " + v.dump() + ", expected " + expected);
+    fail("\"" + key + "\" is " + shown(v) + ", expected " + expected);
   }
   // nullptr when absent or null.
   const json* get(const std::string& key) const {
@@ -259,8 +265,8 @@ class Fields {
       std::uint32_t r = 0;
       const auto [ptr, ec] = std::from_chars(replica.data(), replica.data() + replica.size(), r);
       if (replica.empty() || ec != std::errc() || ptr != replica.data() + replica.size())
-        fail("\"" + key + "\" has the key \"" + replica + "\", expected a replica number");
-      out[r] = as_hex(key + "." + replica, digest);
+        fail("\"" + key + "\" has the key \"" + excerpt(replica) + "\", expected a replica number");
+      out[r] = as_hex(key + "." + excerpt(replica), digest);
     }
     return out;
   }
@@ -372,13 +378,13 @@ DecisionLogRecord parse_decision_log_line(const std::string& text, const std::st
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {
-    throw DecisionLogError(place, std::string("not a JSON line (") + e.what() + ")");
+    throw DecisionLogError(place, "not a JSON line (" + excerpt(e.what(), 160) + ")");
   }
   if (!j.is_object()) throw DecisionLogError(place, "not a JSON object");
   const auto event = j.find("event");
   if (event == j.end()) return parse_decision(Fields(j, place, "a decision line"));
   if (!event->is_string())
-    throw DecisionLogError(place, "\"event\" is " + event->dump() + ", expected a string");
+    throw DecisionLogError(place, "\"event\" is " + shown(*event) + ", expected a string");
   const std::string kind = event->get<std::string>();
   const Fields f(j, place, "the " + kind + " line");
   if (kind == "start") return parse_start(f);
@@ -418,10 +424,34 @@ DecisionLogRecord parse_decision_log_line(const std::string& text, const std::st
     e.agent_clashes = f.uint_or_zero("agent_clashes");
     return e;
   }
-  throw DecisionLogError(place, "\"event\" is \"" + kind +
+  throw DecisionLogError(place, "\"event\" is \"" + excerpt(kind) +
                                     "\", expected start, resume, agent_lost, agent_back, "
                                     "agent_clash, arbiter_clash or end");
 }
+
+namespace {
+
+// One line of at most kMaxLogLineBytes into `line`; false at the end. The stream is checked: a log
+// that cannot be read, or /dev/zero, is an error at its line rather than a silent end or a hang.
+bool read_log_line(std::istream& in, std::string& line, const std::string& where, std::size_t n) {
+  line.clear();
+  bool any = false;
+  char c = 0;
+  while (in.get(c)) {
+    any = true;
+    if (c == '\n') break;
+    if (c == '\0')
+      throw DecisionLogError(where + ":" + std::to_string(n), "NUL byte: a decision log is text");
+    if (line.size() == kMaxLogLineBytes)
+      throw DecisionLogError(where + ":" + std::to_string(n),
+                             "line longer than " + std::to_string(kMaxLogLineBytes) + " bytes");
+    line.push_back(c);
+  }
+  if (in.bad()) throw DecisionLogError(where + ":" + std::to_string(n), "cannot read the log");
+  return any;
+}
+
+}  // namespace
 
 bool DecisionLogWriter::write(const DecisionLogRecord& record) {
   if (!out_) return true;
@@ -434,7 +464,7 @@ void for_each_decision_log_line(std::istream& in,
                                 const std::string& where,
                                 const std::function<void(const DecisionLogEntry&)>& take) {
   std::size_t n = 0;
-  for (std::string line; std::getline(in, line);) {
+  for (std::string line; read_log_line(in, line, where, n + 1);) {
     ++n;
     if (line.empty()) continue;
     take({n, parse_decision_log_line(line, where + ":" + std::to_string(n))});

@@ -174,8 +174,12 @@ struct DecisionLogEntry {
   DecisionLogRecord record;
 };
 
+/// The longest line a reader takes: the arbiter's are a few hundred bytes (one h per constraint).
+inline constexpr std::size_t kMaxLogLineBytes = std::size_t{1} << 20;
+
 /// Hands each line to `take` as it is parsed (a long log is never held whole); throws
-/// DecisionLogError at the first line that does not parse.
+/// DecisionLogError at the first line that does not parse, is longer than kMaxLogLineBytes, holds
+/// a NUL byte, or cannot be read.
 void for_each_decision_log_line(std::istream& in,
                                 const std::string& where,
                                 const std::function<void(const DecisionLogEntry&)>& take);

@@ -141,6 +141,22 @@ TEST(Filter, BadTraceLinesExitTwoNamingTheLine) {
       << missing.err;
 }
 
+// Issue 11: `filter --trace /dev/zero` exited 0, and /dev/zero as a model or spec ran out of
+// memory. Each is refused at its first byte, exit 2.
+TEST(Filter, DevZeroIsNeitherATraceNorAModelNorASpec) {
+  const CliRun trace = run_cli("filter " + fixture("tiger.pomdp") + " --trace /dev/zero");
+  EXPECT_EQ(trace.exit_code, 2) << trace.err;
+  EXPECT_NE(trace.err.find("/dev/zero:1:1: error: control character 0x00: a trace is text"),
+            std::string::npos)
+      << trace.err;
+  const CliRun model = run_cli("check-model /dev/zero");
+  EXPECT_EQ(model.exit_code, 2) << model.err;
+  EXPECT_NE(model.err.find("/dev/zero:1:1: error: NUL byte"), std::string::npos) << model.err;
+  const CliRun spec = run_cli("shield " + fixture("tiger.pomdp") + " --spec /dev/zero");
+  EXPECT_EQ(spec.exit_code, 2) << spec.err;
+  EXPECT_NE(spec.err.find("/dev/zero:1:1: error: NUL byte"), std::string::npos) << spec.err;
+}
+
 // ------------------------------------------------------------------------------------------ shield
 TEST(Shield, GreedyOnTigerReportsEveryCandidate) {
   const CliRun r =

@@ -12,6 +12,27 @@ namespace beliefguard::transport {
 
 namespace {
 
+// Text of a line as a reason quotes it: cut after `max` bytes, every byte outside printable ASCII
+// as \xNN. (beliefguard::excerpt() does this for the file readers, keeping valid UTF-8; the
+// transport layer links the standard library only, and status lines are ASCII.)
+std::string excerpt(const std::string& text, std::size_t max = 40) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (i == max) return out + "...";
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    }
+  }
+  return out;
+}
+std::string quote(const std::string& text) { return "'" + excerpt(text) + "'"; }
+
 using Fields = std::map<std::string, std::string>;
 
 constexpr const char* kImpossibleObservation = "impossible-observation";
@@ -77,13 +98,13 @@ class FieldReader {
     const char* end = text.data() + text.size();
     const auto [ptr, ec] = std::from_chars(text.data(), end, value, base);
     if (text.empty() || ec != std::errc() || ptr != end || value > std::numeric_limits<Int>::max())
-      fail("field '" + key + "' is not " + (base == 16 ? "a hex digest" : "a number") + ": '" +
-           text + "'");
+      fail("field '" + key + "' is not " + (base == 16 ? "a hex digest" : "a number") + ": " +
+           quote(text));
     return static_cast<Int>(value);
   }
   std::uint64_t digest(const std::string& key) {
     if (auto it = fields_.find(key); it != fields_.end() && it->second.size() != 16)
-      fail("field '" + key + "' is not 16 hex digits: '" + it->second + "'");
+      fail("field '" + key + "' is not 16 hex digits: " + quote(it->second));
     return number<std::uint64_t>(key, 16);
   }
   std::string take(const std::string& key) {
@@ -114,13 +135,13 @@ StatusEvent read_event(const std::string& name, FieldReader& r) {
   if (name == "error") {
     const std::uint32_t step = r.number<std::uint32_t>("step");
     const std::string reason = r.take("reason");
-    if (reason != kImpossibleObservation) FieldReader::fail("unknown reason '" + reason + "'");
+    if (reason != kImpossibleObservation) FieldReader::fail("unknown reason " + quote(reason));
     return ReplicaFailed{step, ReplicaFailure::kImpossibleObservation};
   }
   if (name == "done")
     return ArbiterDone{r.number<std::uint64_t>("decisions"),
                        r.number<std::uint64_t>("interventions")};
-  FieldReader::fail("unknown event '" + name + "'");
+  FieldReader::fail("unknown event " + quote(name));
 }
 
 }  // namespace
@@ -162,9 +183,9 @@ std::optional<StatusLine> read_status(const StatusMsg& message, std::string* why
     while (in >> token) {
       const std::size_t eq = token.find('=');
       if (eq == std::string::npos || eq == 0)
-        FieldReader::fail("token '" + token + "' is not key=value");
+        FieldReader::fail("token " + quote(token) + " is not key=value");
       if (!fields.emplace(token.substr(0, eq), token.substr(eq + 1)).second)
-        FieldReader::fail("field '" + token.substr(0, eq) + "' appears twice");
+        FieldReader::fail("field " + quote(token.substr(0, eq)) + " appears twice");
     }
     FieldReader r(std::move(fields));
     StatusLine line;
@@ -173,10 +194,10 @@ std::optional<StatusLine> read_status(const StatusMsg& message, std::string* why
     if (r.has("mission")) line.mission = r.digest("mission");
     line.event = read_event(r.take("event"), r);
     if (!r.rest().empty())
-      FieldReader::fail("field '" + r.rest().begin()->first + "' is not one of this event's");
+      FieldReader::fail("field " + quote(r.rest().begin()->first) + " is not one of this event's");
     return line;
   } catch (const std::invalid_argument& e) {
-    if (why) *why = "status line \"" + message.data + "\": " + e.what();
+    if (why) *why = "status line \"" + excerpt(message.data, 80) + "\": " + e.what();
     return std::nullopt;
   }
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -199,6 +200,39 @@ TEST(DecisionLogFormat, TheCauseHasItsTextAndSaysWhetherItLatches) {
     EXPECT_EQ(fallback_cause_from_string(to_string(c)), c);
   EXPECT_FALSE(fallback_cause_from_string("inconsistent: replicas disagree"));
   // Which causes latch is the fallback policy's rule: FallbackPolicy.WhichCausesFailClosed.
+}
+
+// ---- bounds and quoting (issue 11 item 5; the fuzz_decision_log target)
+
+std::string log_error(std::istream& in) {
+  try {
+    (void)read_decision_log(in, "decisions.jsonl");
+  } catch (const DecisionLogError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a DecisionLogError";
+  return {};
+}
+
+TEST(DecisionLogBounds, DevZeroIsRefusedAtItsFirstByte) {
+  std::ifstream zero("/dev/zero", std::ios::binary);
+  EXPECT_EQ(log_error(zero), "decisions.jsonl:1: error: NUL byte: a decision log is text");
+}
+
+TEST(DecisionLogBounds, ALineLongerThanTheBoundIsRefused) {
+  std::istringstream in(R"({"step":1,"command":0})"
+                        "\n" +
+                        std::string(kMaxLogLineBytes + 1, ' '));
+  EXPECT_EQ(log_error(in), "decisions.jsonl:2: error: line longer than 1048576 bytes");
+}
+
+TEST(DecisionLogBounds, HugeValuesAreCutInMessages) {
+  const std::string big(5 << 20, 'v');
+  EXPECT_EQ(error_of(R"({"step":")" + big + R"(","command":1})"),
+            "decisions.jsonl:4: error: \"step\" is \"" + std::string(59, 'v') +
+                "..., expected an unsigned integer in a decision line");
+  EXPECT_LT(error_of(R"({"event":")" + big + R"("})").size(), 300u);
+  EXPECT_LT(error_of("[" + big).size(), 300u);
 }
 
 }  // namespace

@@ -84,5 +84,18 @@ TEST(MissionGate, AdmitsLinesOfItsMissionAndUnstampedOnes) {
       gate.admit(transport::StatusLine{"belief-0", kMission + 1, transport::ReplicaBehind{}}));
 }
 
+// A status sample is at most 4096 bytes on the wire, but the reader does not rely on receipt: a
+// long line or token is cut in the reason, and bytes that are not UTF-8 are escaped.
+TEST(StatusLine, LongAndBinaryTokensAreCutInTheReason) {
+  std::string why;
+  EXPECT_FALSE(read("process=x event=" + std::string(100000, 'e'), &why));
+  EXPECT_LT(why.size(), 300u) << why;
+  EXPECT_NE(why.find("unknown event 'eeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeeee...'"),
+            std::string::npos)
+      << why;
+  EXPECT_FALSE(read("process=x event=\xff\xfe", &why));
+  EXPECT_NE(why.find("unknown event '\\xff\\xfe'"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace beliefguard::services
