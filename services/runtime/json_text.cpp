@@ -47,6 +47,12 @@ void append_number(double x, std::string& out) {
     out += "null";
     return;
   }
+  // %.17g writes -0.0 as "-0", which every JSON reader takes for the integer 0: the sign would be
+  // lost on the way back (found by fuzz_decision_log).
+  if (x == 0.0 && std::signbit(x)) {
+    out += "-0.0";
+    return;
+  }
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", x);
   out += buf;

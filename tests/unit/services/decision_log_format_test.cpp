@@ -214,6 +214,21 @@ std::string log_error(std::istream& in) {
   return {};
 }
 
+// Found by fuzz_decision_log: -0.0 was written "-0", which reads back as the integer 0.
+TEST(DecisionLogFormat, NegativeZeroKeepsItsSign) {
+  std::ifstream in(std::string(BELIEFGUARD_TEST_DATA_DIR) + "/fuzz/log-negative-zero.jsonl");
+  const std::vector<DecisionLogEntry> read = read_decision_log(in, "log-negative-zero.jsonl");
+  ASSERT_EQ(read.size(), 1u);
+  const auto& d = std::get<LogDecision>(read[0].record);
+  ASSERT_EQ(d.h.size(), 2u);
+  EXPECT_TRUE(d.h[0] == 0.0 && std::signbit(d.h[0]));  // an underflow to -0
+  EXPECT_TRUE(d.h[1] == 0.0 && std::signbit(d.h[1]));
+  const std::string line = to_json_line(d);
+  EXPECT_NE(line.find(R"("h":[-0.0,-0.0])"), std::string::npos) << line;
+  const auto back = std::get<LogDecision>(parse_decision_log_line(line, "x:1"));
+  EXPECT_TRUE(std::signbit(back.h[0]) && std::signbit(back.h[1])) << line;
+}
+
 TEST(DecisionLogBounds, DevZeroIsRefusedAtItsFirstByte) {
   std::ifstream zero("/dev/zero", std::ios::binary);
   EXPECT_EQ(log_error(zero), "decisions.jsonl:1: error: NUL byte: a decision log is text");
