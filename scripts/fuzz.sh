@@ -30,7 +30,9 @@ max_len() {
 }
 
 failed=()
-printf '%-18s %12s %10s %8s  %s\n' target executions exec/s corpus result
+# corpus: libFuzzer's own count after the run (inputs that each add coverage), then the files in
+# build/fuzz/corpus/TARGET (which keeps every input it ever added, reduced ones too).
+printf '%-18s %12s %8s %14s  %s\n' target executions exec/s corpus result
 for t in "${targets[@]}"; do
   corpus="$build/corpus/$t"
   mkdir -p "$corpus"
@@ -41,17 +43,19 @@ for t in "${targets[@]}"; do
     -artifact_prefix="$build/findings/$t-" "$corpus" "$build/seeds/$t" >"$log" 2>&1 || status=$?
   execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)"
   rate="$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)"
-  size="$(find "$corpus" -type f | wc -l)"
+  units="$(grep -o 'corp: [0-9]*/[0-9]*[a-zA-Z]*' "$log" | tail -1 | sed 's/corp: //' || true)"
+  size="${units:-?} ($(find "$corpus" -type f | wc -l) files)"
   result=ok
   if [ "$status" -ne 0 ]; then
     result="FAILED (exit $status): $(grep -m1 -E '^==[0-9]+==|^fuzz: |ERROR: libFuzzer' "$log" || true)"
     failed+=("$t")
   fi
-  printf '%-18s %12s %10s %8s  %s\n' "$t" "${execs:-?}" "${rate:-?}" "$size" "$result"
+  printf '%-18s %12s %8s %14s  %s\n' "$t" "${execs:-?}" "${rate:-?}" "$size" "$result"
 done
 if [ ${#failed[@]} -ne 0 ]; then
   for t in "${failed[@]}"; do
-    echo "== $t: $build/logs/$t.log (inputs: $build/findings/$t-*)"
+    echo "== $t: $build/logs/$t.log"
+    grep -m1 -E 'Test unit written to|artifact_prefix' "$build/logs/$t.log" || true
     grep -E -A12 '^==[0-9]+==ERROR|^fuzz: broken|deadly signal|ERROR: libFuzzer' "$build/logs/$t.log" | head -40
   done
   echo "fuzz: ${#failed[@]} target(s) failed: ${failed[*]}"
