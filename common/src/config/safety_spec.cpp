@@ -5,11 +5,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cerrno>
+#include <charconv>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
+#include <string_view>
+#include <unordered_map>
 
 #include "beliefguard/model/diagnostic.hpp"
 #include "yaml_reader.hpp"
@@ -132,7 +131,7 @@ class SpecReader : public config::YamlReader {
     std::vector<std::size_t> out;
     for (const YAML::Node& item : items(node)) {
       const std::string text = scalar(item, "states");
-      const std::optional<std::size_t> q = model_.find_state(text);
+      const std::optional<std::size_t> q = find_state(text);
       if (!q) {
         const bool numeric = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
           return c >= '0' && c <= '9';
@@ -193,7 +192,28 @@ class SpecReader : public config::YamlReader {
     return out;
   }
 
+  // Mpomdp::find_state, through a hash index of the names built at the first use: a linear scan
+  // per listed state made a long list against a large model quadratic (190 000 states listed of
+  // 300 000: 58 s).
+  std::optional<std::size_t> find_state(const std::string& text) const {
+    if (state_index_.empty()) {
+      state_index_.reserve(model_.states.size());
+      for (std::size_t q = 0; q < model_.states.size(); ++q)
+        state_index_.emplace(model_.states[q], q);  // the first of equal names, as find_state
+    }
+    if (const auto it = state_index_.find(text); it != state_index_.end()) return it->second;
+    // No name matched: a state index.
+    std::size_t q = 0;
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(text.data(), end, q);
+    const bool digits = !text.empty() && std::all_of(text.begin(), text.end(),
+                                                     [](char c) { return c >= '0' && c <= '9'; });
+    if (!digits || ec != std::errc() || ptr != end || q >= model_.num_states()) return std::nullopt;
+    return q;
+  }
+
   const Mpomdp& model_;
+  mutable std::unordered_map<std::string_view, std::size_t> state_index_;
 };
 
 }  // namespace

@@ -384,5 +384,28 @@ TEST(SafetySpecBounds, InputThatYamlCppCannotGetPastIsMalformed) {
   EXPECT_NE(e.find("error: malformed YAML"), std::string::npos) << e;
 }
 
+// A list of states is looked up through an index: a scan of the model's names per listed state
+// made 190 000 states of a 300 000-state model take 58 s (release); now 1.1 s.
+TEST(SafetySpecBounds, ALongStateListAgainstALargeModelIsLinear) {
+  constexpr std::size_t kStates = 300'000;
+  std::vector<std::string> names(kStates);
+  for (std::size_t q = 0; q < kStates; ++q) names[q] = "q" + std::to_string(q);
+  ModelBuilder b("large", {AgentSpec{"a", {"stay"}, {"o"}}}, names);
+  for (std::size_t q = 0; q < kStates; ++q) b.set_transition(0, q, q, 1.0, {});
+  b.set_observation(0, ModelBuilder::kAny, ModelBuilder::kAny, 1.0, {});
+  const Mpomdp large = std::move(b).build();
+  std::string text = "alpha: 0.3\nbarrier: {at_most: {p: 0.5, states: [";
+  for (std::size_t q = kStates - 190'000; q < kStates; ++q) text += names[q] + ", ";
+  text += "7]}}\n";  // and one by index
+  const auto start = std::chrono::steady_clock::now();
+  const SafetySpec spec = parse_safety_spec(text, "spec.yaml", large);
+  const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+  EXPECT_LT(took.count(), 15.0);
+  ASSERT_TRUE(spec.barrier.has_value());
+  Eigen::VectorXd b0 = Eigen::VectorXd::Zero(kStates);
+  b0[7] = 1.0;  // mass on the indexed state only: h = 0.5 − 1
+  EXPECT_DOUBLE_EQ(spec.barrier->evaluate(b0), -0.5);
+}
+
 }  // namespace
 }  // namespace beliefguard
