@@ -42,6 +42,10 @@ beliefguard_test(pomdp_parser_test
 beliefguard_test(dpomdp_parser_test
   SOURCES ${unit}/io/dpomdp_parser_test.cpp ${unit}/io/dpomdp_conformance_test.cpp
   LIBS beliefguard_dpomdp)
+# The model readers' resource bounds and message quoting (issue 11 item 5, fuzz/README.md).
+beliefguard_test(input_bounds_test
+  SOURCES ${unit}/io/input_bounds_test.cpp
+  LIBS beliefguard_io)
 beliefguard_test(belief_filter_test
   SOURCES ${unit}/belief/belief_filter_test.cpp ${unit}/belief/reference_trace_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
@@ -93,6 +97,10 @@ endif()
 beliefguard_test(fault_plan_test
   SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
+beliefguard_test(trace_reader_test
+  SOURCES ${unit}/cli/trace_reader_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/trace_reader.cpp
+  LIBS beliefguard_math)
+target_include_directories(trace_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(run_report_test
   SOURCES ${unit}/cli/run_report_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/run_report.cpp
           ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp
