@@ -94,7 +94,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     case 5:
       judge(ActuationMsg{in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint64_t>(),
-                         in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint32_t>()},
+                         in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint32_t>(),
+                         in.ConsumeIntegral<std::uint64_t>()},
             mission);
       break;
     case 6:
@@ -108,6 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       m.outcome = static_cast<ClockOutcome>(in.ConsumeIntegral<std::uint8_t>());
       m.process = in.ConsumeRandomLengthString(8192);
       m.theirs = in.ConsumeIntegral<std::uint64_t>();
+      m.agent_incarnations = some<std::uint64_t>(in);
       judge(m, mission);
       break;
     }

@@ -89,7 +89,6 @@ void AgentNode::poll(Clock::time_point now) {
       // The world re-sends the open step's sensing until the step completes; the observation goes
       // out again with it, so a process that restarted and lost the volatile sample gets it (the
       // replicas count the repeat as a duplicate and consume it once).
-      if (m.step == *last_sensed_) resent_step_ = m.step;
       if (m.step == *last_sensed_ && last_observation_ && last_observation_->step == m.step)
         transport_.publish(*last_observation_);
       continue;
@@ -141,36 +140,26 @@ void AgentNode::poll(Clock::time_point now) {
 }
 
 void AgentNode::execute_open_command(Clock::time_point now) {
-  // Only the open step's command is executed. The world sends sensing of its open step only, so
-  // the step last sensed is the open one unless the clock already opened a later one;
-  // commands of earlier steps (a restarted agent gets them from the transient-local history) are
-  // dropped unexecuted.
-  // A flat model observes only after acting: step 0 has no sensing, the clock opens
-  // it.
-  std::optional<std::uint32_t> sensed = last_sensed_;
-  if (!sensed && !model_.observes_at_start() && clock_.open_step == 0u) sensed = 0;
-  if (!sensed) return;
-  const std::uint32_t open = clock_.open_step ? std::max(*clock_.open_step, *sensed) : *sensed;
+  // Only the step the world opened to this incarnation is executed. No sample from before this
+  // process started can name its incarnation, and the world takes that step's actuation from it
+  // alone, so the step is still open: commands of closed steps (a restarted agent gets them from
+  // the transient-local history) are dropped unexecuted, by construction rather than by timing.
+  if (clock_.open_step && robot_ < clock_.agent_incarnations.size() &&
+      clock_.agent_incarnations[robot_] == heartbeat_.incarnation() &&
+      (!opened_to_me_ || *clock_.open_step > *opened_to_me_)) {
+    if (!opened_to_me_ && *clock_.open_step > 0)
+      events_.info("joined mid-mission: the world opened step " +
+                   std::to_string(*clock_.open_step) + " to this incarnation");
+    opened_to_me_ = clock_.open_step;
+  }
+  if (!opened_to_me_) return;
+  const std::uint32_t open = *opened_to_me_;
   for (auto it = pending_.begin(); it != pending_.end() && it->first < open;) {
     ++stale_commands_;
     events_.info("command for step " + std::to_string(it->first) +
                  " arrived after the world closed that step (open: " + std::to_string(open) +
                  "): not executed");
     it = pending_.erase(it);
-  }
-  if (open != *sensed) return;  // the open step's sensing has not arrived yet
-  if (!last_actuated_ && open > 0 && resent_step_ != open) {
-    // Joined mid-mission (a restart: an agent that was there from the start executes step 0 first).
-    // The earlier steps' sensing can arrive as a burst of history (a Cyclone writer serves its
-    // volatile history to a new Fast DDS reader), each sample looking like the open step until a
-    // later one arrives. Only the open step's sensing is sent again (every resend period, while the
-    // world waits for this robot): that second copy proves the step is open.
-    if (waiting_logged_ != open)
-      events_.info(
-          "joined mid-mission: step " + std::to_string(open) +
-          " is executed once the world sends its sensing again (proof it is the open step)");
-    waiting_logged_ = open;
-    return;
   }
   if (arbiter_clash_) {
     // Any of the commands may be the other arbiter's: none is executed, the fallback's move is —
@@ -201,6 +190,7 @@ void AgentNode::actuate(std::uint32_t step, std::size_t joint_action) {
   a.mission = model_.identity();
   a.agent = static_cast<std::uint32_t>(robot_);
   a.action = static_cast<std::uint32_t>(model_.local_action(joint_action, robot_));
+  a.incarnation = heartbeat_.incarnation();
   transport_.publish(a);
   ++actuations_published_;
 }

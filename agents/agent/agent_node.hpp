@@ -38,6 +38,8 @@ class AgentNode final : public services::Node {
   int exit_code() const override { return gate_.refused().empty() ? 0 : 2; }
 
   std::size_t robot() const { return robot_; }
+  /// This process's heartbeat incarnation: it executes only steps the world opened to it.
+  std::uint64_t incarnation() const { return heartbeat_.incarnation(); }
   std::uint64_t observations_published() const { return observations_published_; }
   std::uint64_t actuations_published() const { return actuations_published_; }
   /// Commands of steps the world had already closed when they arrived (a restarted agent gets the
@@ -81,8 +83,8 @@ class AgentNode final : public services::Node {
   services::Clock::time_point unconfirmed_sent_{};
   services::Heartbeat heartbeat_;
   services::MissionGate gate_;
-  std::optional<std::uint32_t> resent_step_;  // a step whose sensing arrived a second time
-  std::optional<std::uint32_t> waiting_logged_;
+  // the newest step the world's clock opened to this incarnation: the only one it may execute
+  std::optional<std::uint32_t> opened_to_me_;
   // what this agent executes once two arbiters are heard
   std::optional<std::size_t> fallback_alone_;
   services::IncarnationWatch arbiters_;  // the arbiters' heartbeats

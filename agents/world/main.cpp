@@ -122,10 +122,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     const agents::ActuationCounters& c = node.counters();
     log->info(
         "exit {}: outcome {}, {} steps; actuations {} accepted, {} duplicate, {} out of order, {} "
-        "malformed; "
-        "sensing re-sent {} times",
+        "malformed, {} from a replaced incarnation; sensing re-sent {} times",
         code, node.outcome().empty() ? "none" : node.outcome(), node.steps(), c.accepted,
-        c.duplicate, c.out_of_order, c.malformed, node.resends());
+        c.duplicate, c.out_of_order, c.malformed, c.superseded, node.resends());
     services::arm_teardown_watchdog(code);  // the transport is deleted on return
     return code;
   });

@@ -43,6 +43,8 @@ WorldNode::WorldNode(const sim::MissionModel& model,
       truth_(options_.external ? nullptr : model.truth(options_.seed)),
       mine_(transport::hex_digest(model.identity())),
       gate_("world", model.identity()),
+      incarnations_(model.num_agents(), 0),
+      replaced_(model.num_agents()),
       actions_(model.num_agents()),
       created_(Clock::now()) {
   transport_.subscribe(transport::Topic::kActuation);
@@ -58,6 +60,7 @@ void WorldNode::poll(Clock::time_point now) {
     }
     if (options_.expect.count(h.process) && ready_.insert(h.process).second)
       events_.info(h.process + " is ready");
+    heard_agent(h);
   }
   for (const transport::StatusMsg& s : transport_.take<transport::StatusMsg>()) {
     const auto line = transport::read_status(s);
@@ -128,6 +131,14 @@ void WorldNode::poll(Clock::time_point now) {
                    std::to_string(m.action) + ": no such agent or action, dropped");
       continue;
     }
+    if (m.incarnation != incarnations_[m.agent]) {
+      ++counters_.superseded;
+      events_.warn("actuation of agent " + std::to_string(m.agent) + " for step " +
+                   std::to_string(m.step) + " from incarnation " +
+                   transport::hex_digest(m.incarnation) + ", the step is open to " +
+                   transport::hex_digest(incarnations_[m.agent]) + ": dropped");
+      continue;
+    }
     if (actions_[m.agent]) {
       ++counters_.duplicate;
       events_.warn("second actuation of agent " + std::to_string(m.agent) + " for step " +
@@ -179,11 +190,28 @@ void WorldNode::refuse(const std::string& process, std::uint64_t theirs) {
   transport_.publish(m);
 }
 
+void WorldNode::heard_agent(const transport::HeartbeatMsg& h) {
+  constexpr std::string_view kPrefix = "agent-";
+  if (h.process.rfind(kPrefix, 0) != 0) return;
+  const auto agent = model_.agent_index(h.process.substr(kPrefix.size()));
+  if (!agent || h.incarnation == incarnations_[*agent] || replaced_[*agent].count(h.incarnation))
+    return;
+  if (incarnations_[*agent] != 0) replaced_[*agent].insert(incarnations_[*agent]);
+  incarnations_[*agent] = h.incarnation;
+  if (!started_ || ended_ || held_) return;  // the next step opens to it
+  // A restarted agent: the open step is opened again, to it alone of its name. Its old process's
+  // actuation, if still under way, is dropped; nothing from before its start names it.
+  events_.info(h.process + " is a new incarnation (" + transport::hex_digest(h.incarnation) +
+               "): step " + std::to_string(step_) + " is opened to it");
+  publish_step_status();
+}
+
 void WorldNode::publish_step_status() {
   transport::ClockMsg m;
   m.mission = model_.identity();
   m.event = transport::ClockEvent::kStep;
   m.step = step_;
+  m.agent_incarnations = incarnations_;
   transport_.publish(m);
 }
 

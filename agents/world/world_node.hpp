@@ -58,6 +58,8 @@ struct ActuationCounters {
   std::uint64_t duplicate = 0;     // a second actuation of a robot for the open step
   std::uint64_t out_of_order = 0;  // for a step other than the open one
   std::uint64_t malformed = 0;     // agent index or local action out of range
+  // from an agent incarnation the step was not opened to (a restarted robot's old process)
+  std::uint64_t superseded = 0;
 };
 
 class WorldNode final : public services::Node {
@@ -80,6 +82,7 @@ class WorldNode final : public services::Node {
   void publish_step();  // the open step's sensing (or, with none, its status) again
   void publish_step_status();
   void refuse(const std::string& process, std::uint64_t theirs);
+  void heard_agent(const transport::HeartbeatMsg& h);
   void apply(std::size_t joint_action, services::Clock::time_point now);
   void open_step();  // step_: its clock and its sensing
   void end(const std::string& outcome);
@@ -93,6 +96,10 @@ class WorldNode final : public services::Node {
   services::MissionGate gate_;                               // the status lines of this mission
   std::set<std::pair<std::string, std::uint64_t>> refused_;  // (process, its mission): logged once
   std::set<std::string> ready_;
+  // Per agent: the incarnation steps are opened to (0: none heard), and those it replaced, which
+  // are never taken again (a dead process's last heartbeat can arrive after its successor's).
+  std::vector<std::uint64_t> incarnations_;
+  std::vector<std::set<std::uint64_t>> replaced_;
   bool started_ = false;
   bool held_ = false;  // step_ is due to open, may_open said not yet
   bool ended_ = false;

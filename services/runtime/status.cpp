@@ -28,7 +28,10 @@ std::vector<std::uint32_t> read_clock(transport::Transport& t,
     if (!gate.admit(m)) continue;
     if (m.event == transport::ClockEvent::kStep) {
       state.started = true;
-      if (!state.open_step || m.step > *state.open_step) state.open_step = m.step;
+      if (!state.open_step || m.step >= *state.open_step) {
+        state.open_step = m.step;
+        state.agent_incarnations = m.agent_incarnations;  // opened again to a restarted agent
+      }
       opened.push_back(m.step);
     } else if (m.event == transport::ClockEvent::kEnd) {
       state.started = true;

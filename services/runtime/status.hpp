@@ -50,7 +50,8 @@ class MissionGate {
 struct ClockState {
   bool started = false;                    // the world has opened step 0 (or ended the mission)
   std::optional<std::uint32_t> open_step;  // the newest step opened
-  std::optional<std::uint32_t> end_steps;  // the mission is over after this many steps
+  std::vector<std::uint64_t> agent_incarnations;  // … and whom it was opened to, last said
+  std::optional<std::uint32_t> end_steps;         // the mission is over after this many steps
   transport::ClockOutcome outcome = transport::ClockOutcome::kCompleted;  // once end_steps is set
 };
 

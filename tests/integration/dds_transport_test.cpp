@@ -118,7 +118,11 @@ CommandMsg command(std::uint32_t seq) {
           .reason = "late observation"};
 }
 ActuationMsg actuation(std::uint32_t seq) {
-  return {.step = seq, .mission = kMission, .agent = 2, .action = 7};
+  return {.step = seq,
+          .mission = kMission,
+          .agent = 2,
+          .action = 7,
+          .incarnation = 0xFEED000000000000ULL + seq};
 }
 StatusMsg status(std::uint32_t seq) {
   return {"{\"process\":\"test\",\"seq\":" + std::to_string(seq) + "}"};
@@ -130,7 +134,8 @@ ClockMsg clock_sample(std::uint32_t seq) {
           .step = seq,
           .outcome = static_cast<ClockOutcome>(seq % 5),
           .process = "agent-ugv é",
-          .theirs = kMission ^ seq};
+          .theirs = kMission ^ seq,
+          .agent_incarnations = {0xF00D0000ULL + seq, 0, ~0ULL}};
 }
 HeartbeatMsg heartbeat(std::uint32_t seq) {
   return {.mission = kMission,
@@ -156,10 +161,12 @@ auto fields(const CommandMsg& m) {
   return std::tie(m.step, m.mission, m.joint_action, m.local_actions, m.proposed, m.h, m.margin,
                   m.filtered, m.feasible, m.fallback, m.reason);
 }
-auto fields(const ActuationMsg& m) { return std::tie(m.step, m.mission, m.agent, m.action); }
+auto fields(const ActuationMsg& m) {
+  return std::tie(m.step, m.mission, m.agent, m.action, m.incarnation);
+}
 auto fields(const StatusMsg& m) { return std::tie(m.data); }
 auto fields(const ClockMsg& m) {
-  return std::tie(m.mission, m.event, m.step, m.outcome, m.process, m.theirs);
+  return std::tie(m.mission, m.event, m.step, m.outcome, m.process, m.theirs, m.agent_incarnations);
 }
 auto fields(const HeartbeatMsg& m) {
   return std::tie(m.mission, m.process, m.state, m.incarnation);
@@ -349,7 +356,8 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                             [](ClockMsg& m) {
                               m.event = ClockEvent::kRefused;
                               m.process.clear();
-                            }});
+                            },
+                            [](ClockMsg& m) { m.agent_incarnations.assign(17, 1); }});
   send_malformed<HeartbeatMsg>(*pub, *sub, Topic::kHeartbeat, &heartbeat,
                                &Transport::take<HeartbeatMsg>,
                                {[](HeartbeatMsg& m) { m.incarnation = 0; },

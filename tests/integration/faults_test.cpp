@@ -944,34 +944,58 @@ TEST(FaultsRealProcesses, AgentKilledIsNoticedWithinTheLeaseAndTheMissionResumes
   EXPECT_GT(r.decisions.size(), kKillStep + 2);
 }
 
-// Mixed vendors: a Cyclone writer serves its volatile history to a new Fast DDS reader, so the
-// restarted agent gets the earlier steps' sensing as a burst, each sample looking like the open
-// step until a later one arrives. It must execute none of their commands: the world sees no
-// actuation for a closed step (it saw hundreds before the agent waited for the open step's sensing
-// to come again). Past step 1000, where the world's status history no longer reaches back to step
-// 0: before that a restarted agent can still take step 0 from the burst for the open step
-// (docs/limits.md).
-TEST(FaultsRealProcesses, AgentRestartedOverMixedVendorsExecutesNoCommandOfAClosedStep) {
-  const std::string file = long_scenario(1800);
+// A restarted agent gets the closed steps' clock samples and commands from the transient-local
+// history (over mixed vendors the earlier steps' sensing too, as a burst: a Cyclone writer serves
+// its volatile history to a new Fast DDS reader). None names its new incarnation, so it executes
+// none of them: the world sees no actuation of a closed step, early in the mission (the history
+// reaches back to step 0) and later, on every vendor setup.
+class AgentRestartedAtStep
+    : public ::testing::TestWithParam<std::tuple<std::string, std::uint32_t>> {};
+
+TEST_P(AgentRestartedAtStep, ExecutesNoCommandOfAClosedStep) {
+  const auto& [vendor, step] = GetParam();
+  const std::string file = long_scenario(600);
   ASSERT_FALSE(file.empty());
   const sim::MissionResult ref = reference(kLongSeed, load_scenario(file));
-  const RealRun r =
-      run_real("agent-mixed",
-               "--dds mixed --domain 157 --seed " + std::to_string(kLongSeed) +
-                   " --fault kill:agent-uav@step=1300 --fault restart:agent-uav@after=1500",
-               std::nullopt, file);
+  // Domains 216–224, one per case.
+  const std::uint32_t domain = 216 +
+                               (vendor == "fastdds"      ? 0
+                                : vendor == "cyclonedds" ? 3
+                                                         : 6) +
+                               (step == 5    ? 0
+                                : step == 50 ? 1
+                                             : 2);
+  const RealRun r = run_real("agent-at-" + vendor + "-" + std::to_string(step),
+                             "--dds " + vendor + " --domain " + std::to_string(domain) +
+                                 " --seed " + std::to_string(kLongSeed) +
+                                 " --fault kill:agent-uav@step=" + std::to_string(step) +
+                                 " --fault restart:agent-uav@after=800",
+                             std::nullopt, file);
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.err;
   EXPECT_EQ(r.summary.value("outcome", "none"), sim::to_string(ref.outcome));
   const std::string world_log = r.text("world");
   EXPECT_EQ(number_before(world_log, "out of order"), 0u) << world_log;
   const std::string agent_log = r.text("agent-uav");
-  EXPECT_GT(number_before(agent_log, "stale commands not executed").value_or(0), 0u) << agent_log;
+  EXPECT_GT(number_before(agent_log, "stale commands not executed").value_or(0), 0u)
+      << "the history replayed no command of a closed step: the test shows nothing\n"
+      << agent_log;
+  EXPECT_NE(agent_log.find("joined mid-mission: the world opened step"), std::string::npos)
+      << agent_log;
   const auto uav = processes_named(r, "agent-uav");
   ASSERT_EQ(uav.size(), 1u) << r.summary.dump();
   EXPECT_EQ(uav[0]["starts"], 2);
   EXPECT_EQ(uav[0]["exit"], 0);
   EXPECT_EQ(r.summary["unchecked_commands"], 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryVendorSetup,
+                         AgentRestartedAtStep,
+                         ::testing::Combine(::testing::Values("fastdds", "cyclonedds", "mixed"),
+                                            ::testing::Values(5u, 50u, 500u)),
+                         [](const ::testing::TestParamInfo<AgentRestartedAtStep::ParamType>& info) {
+                           return std::get<0>(info.param) + "_step" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
 
 TEST(FaultsRealProcesses, ArbiterKilledAndRestartedResumesFromTheLogAndTheMissionIsSimulates) {
   constexpr std::uint32_t kKillStep = 30;

@@ -307,6 +307,14 @@ void play_the_agents(const std::string& vendor,
   std::map<std::pair<std::uint32_t, std::uint32_t>, transport::ObservationMsg> unconfirmed;
   std::optional<std::uint32_t> actuated;
   Clock::time_point beacon{}, resent = Clock::now();
+  auto incarnation = [](std::size_t agent) { return std::uint64_t{0x1000} + agent; };
+  // AGENT.md: a step is yours once the clock opens it to your incarnation.
+  auto opened_to_us = [&](const transport::ClockMsg& c) {
+    if (c.agent_incarnations.size() != names.size()) return false;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (c.agent_incarnations[i] != incarnation(i)) return false;
+    return true;
+  };
   auto observe = [&](std::uint32_t step, std::uint32_t agent, std::uint32_t z) {
     transport::ObservationMsg m;
     m.step = step;
@@ -324,12 +332,13 @@ void play_the_agents(const std::string& vendor,
         t->publish(transport::HeartbeatMsg{
             mission, "agent-" + names[i],
             open ? transport::HeartbeatState::kAlive : transport::HeartbeatState::kReady,
-            0x1000 + i});
+            incarnation(i)});
       beacon = now;
     }
     for (const transport::ClockMsg& c : t->take<transport::ClockMsg>()) {
       if (c.mission != mission) continue;
-      if (c.event == transport::ClockEvent::kStep && (!open || c.step > *open)) open = c.step;
+      if (c.event == transport::ClockEvent::kStep && opened_to_us(c) && (!open || c.step > *open))
+        open = c.step;
       ended = ended || c.event == transport::ClockEvent::kEnd;
     }
     for (const transport::SensingMsg& z : t->take<transport::SensingMsg>())
@@ -352,6 +361,7 @@ void play_the_agents(const std::string& vendor,
       a.mission = mission;
       a.agent = i;
       a.action = c->second.local_actions.at(i);
+      a.incarnation = incarnation(i);
       t->publish(a);
     }
     actuated = *open;

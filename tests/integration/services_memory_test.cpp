@@ -533,6 +533,63 @@ TEST(WorldActuations, AnActionThatIsNotAMoveIsDroppedAsMalformed) {
   EXPECT_EQ(world.steps(), 1u) << "the valid actuations complete the step";
 }
 
+// A restarted robot's old process may still have an actuation under way: the world opens the step
+// again to the new incarnation and takes the step's actuation from it alone; a late heartbeat of
+// the old process changes nothing.
+TEST(WorldActuations, TheOpenStepIsOpenedAgainToARestartedAgentAndTakenFromItAlone) {
+  const GridScenario sc = scenario("subt-12x12");
+  const auto mission = testing::grid_mission(sc);
+  const std::uint32_t robots = static_cast<std::uint32_t>(mission->grid().num_robots());
+  auto bus = transport::MemoryBus::create();
+  auto world_end = bus->endpoint("world");
+  auto peer = bus->endpoint("peer");
+  peer->subscribe(transport::Topic::kClock);
+  auto heartbeat = [&](std::uint32_t robot, std::uint64_t incarnation) {
+    peer->publish(transport::HeartbeatMsg{mission->identity(),
+                                          "agent-" + sc.params.robots[robot].name,
+                                          transport::HeartbeatState::kAlive, incarnation});
+  };
+  auto actuation = [&](std::uint32_t step, std::uint32_t robot, std::uint64_t incarnation) {
+    peer->publish(transport::ActuationMsg{.step = step,
+                                          .agent = robot,
+                                          .action = static_cast<std::uint32_t>(grid::Move::kStay),
+                                          .incarnation = incarnation});
+  };
+  auto opened = [&] {
+    std::vector<std::pair<std::uint32_t, std::vector<std::uint64_t>>> out;
+    for (const auto& c : peer->take<transport::ClockMsg>())
+      if (c.event == transport::ClockEvent::kStep) out.emplace_back(c.step, c.agent_incarnations);
+    return out;
+  };
+  std::vector<std::uint64_t> incarnations;
+  for (std::uint32_t r = 0; r < robots; ++r) {
+    incarnations.push_back(0x10 + r);
+    heartbeat(r, incarnations.back());
+  }
+  agents::WorldNode world(*mission, agents::WorldOptions{}, *world_end);
+  world.poll(Clock::now());
+  using Opened = std::vector<std::pair<std::uint32_t, std::vector<std::uint64_t>>>;
+  EXPECT_EQ(opened(), (Opened{{0, incarnations}}));
+  // Robot 0 restarts: step 0 is opened again, to the new process.
+  heartbeat(0, 0x20);
+  world.poll(Clock::now());
+  incarnations[0] = 0x20;
+  EXPECT_EQ(opened(), (Opened{{0, incarnations}}));
+  actuation(0, 0, 0x10);  // the old process's, still under way
+  world.poll(Clock::now());
+  EXPECT_EQ(world.counters().superseded, 1u);
+  EXPECT_EQ(world.counters().accepted, 0u);
+  heartbeat(0, 0x10);  // its last heartbeat, late
+  world.poll(Clock::now());
+  EXPECT_TRUE(opened().empty()) << "a replaced incarnation is never taken again";
+  for (std::uint32_t r = 0; r < robots; ++r) actuation(0, r, incarnations[r]);
+  world.poll(Clock::now());
+  EXPECT_EQ(world.counters().accepted, robots);
+  EXPECT_EQ(world.counters().out_of_order, 0u);
+  EXPECT_EQ(world.steps(), 1u);
+  EXPECT_EQ(opened(), (Opened{{1, incarnations}}));
+}
+
 }  // namespace
 }  // namespace beliefguard::services
 
@@ -611,6 +668,10 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
   const std::vector<std::uint32_t> decoded = local_actions(*mission, joint);
   ASSERT_EQ(decoded[0], static_cast<std::uint32_t>(grid::Move::kNorth));
   world->publish(to_sensing(*mission, 0, 0, grid::RobotObservation{}));
+  transport::ClockMsg open = testing::clock_step(mission->identity(), 0);
+  open.agent_incarnations.assign(model.num_robots(), 0);
+  open.agent_incarnations[agent.robot()] = agent.incarnation();
+  world->publish(open);
   const auto now = Clock::now();
   agent.poll(now);
 
@@ -645,6 +706,56 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
   ASSERT_EQ(actuations.size(), 1u);
   EXPECT_EQ(actuations[0].action, decoded[0]);
   EXPECT_EQ(agent.actuations_published(), 1u);
+}
+
+// A restarted agent gets the closed steps' clock, sensing and commands from the history, the open
+// step's sensing more than once among them (the world re-sent it while waiting): none of it names
+// this incarnation, so it executes nothing until the world opens the step to it, then that step
+// only, and a later step once that one is opened to it too.
+TEST(AgentCommands, NoCommandOfAClosedStepIsExecutedWhateverTheHistoryReplays) {
+  const GridScenario sc = scenario("subt-12x12");
+  const auto mission = testing::grid_mission(sc);
+  const grid::GridModel& model = mission->grid();
+  auto bus = transport::MemoryBus::create();
+  auto agent_end = bus->endpoint("agent-uav");
+  auto world = bus->endpoint("world");
+  world->subscribe(transport::Topic::kActuation);
+  agents::AgentOptions o;
+  o.name = "uav";
+  agents::AgentNode agent(*mission, o, *agent_end);
+  auto clock = [&](std::uint32_t t, std::uint64_t uav) {
+    transport::ClockMsg c = testing::clock_step(mission->identity(), t);
+    c.agent_incarnations.assign(model.num_robots(), 7);
+    c.agent_incarnations[agent.robot()] = uav;
+    return c;
+  };
+  const std::uint64_t old = agent.incarnation() ^ 1;
+  constexpr std::uint32_t kOpen = 5;
+  for (std::uint32_t t = 0; t <= kOpen; ++t) {
+    world->publish(clock(t, old));
+    world->publish(to_sensing(*mission, t, 0, grid::RobotObservation{}));
+    world->publish(testing::stay_command(t));
+  }
+  world->publish(to_sensing(*mission, kOpen, 0, grid::RobotObservation{}));
+  const auto now = Clock::now();
+  agent.poll(now);
+  agent.poll(now + 2s);
+  EXPECT_TRUE(world->take<transport::ActuationMsg>().empty());
+  world->publish(clock(kOpen, agent.incarnation()));
+  agent.poll(now + 2s);
+  auto actuations = world->take<transport::ActuationMsg>();
+  ASSERT_EQ(actuations.size(), 1u);
+  EXPECT_EQ(actuations[0].step, kOpen);
+  EXPECT_EQ(actuations[0].incarnation, agent.incarnation());
+  EXPECT_EQ(agent.stale_commands(), kOpen);
+  world->publish(testing::stay_command(kOpen + 1));
+  agent.poll(now + 2s);
+  EXPECT_TRUE(world->take<transport::ActuationMsg>().empty()) << "step 6 is not open yet";
+  world->publish(clock(kOpen + 1, agent.incarnation()));
+  agent.poll(now + 2s);
+  actuations = world->take<transport::ActuationMsg>();
+  ASSERT_EQ(actuations.size(), 1u);
+  EXPECT_EQ(actuations[0].step, kOpen + 1);
 }
 
 }  // namespace

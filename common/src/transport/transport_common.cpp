@@ -187,6 +187,9 @@ std::string validate(const ClockMsg& m) {
       return "event " + std::to_string(static_cast<unsigned>(m.event)) + " is not 0..2";
   }
   if (m.process.size() > kMaxText) return "process name too long";
+  if (m.agent_incarnations.size() > kMaxRobots)
+    return std::to_string(m.agent_incarnations.size()) + " agent incarnations, at most " +
+           std::to_string(kMaxRobots);
   return {};
 }
 

@@ -248,6 +248,7 @@ beliefguard_msg_dds__Actuation_ to_c(const ActuationMsg& m) {
   c.mission = m.mission;
   c.agent = m.agent;
   c.action = m.action;
+  c.incarnation = m.incarnation;
   return c;
 }
 ActuationMsg from_c(const beliefguard_msg_dds__Actuation_& c) {
@@ -256,6 +257,7 @@ ActuationMsg from_c(const beliefguard_msg_dds__Actuation_& c) {
   m.mission = c.mission;
   m.agent = c.agent;
   m.action = c.action;
+  m.incarnation = c.incarnation;
   return m;
 }
 
@@ -274,6 +276,7 @@ beliefguard_msg_dds__Clock_ to_c(const ClockMsg& m) {
   c.outcome = static_cast<std::uint8_t>(m.outcome);
   c.process = borrow(m.process);
   c.theirs = m.theirs;
+  c.agent_incarnations = borrow<dds_sequence_uint64>(m.agent_incarnations);
   return c;
 }
 ClockMsg from_c(const beliefguard_msg_dds__Clock_& c) {
@@ -284,6 +287,7 @@ ClockMsg from_c(const beliefguard_msg_dds__Clock_& c) {
   m.outcome = static_cast<ClockOutcome>(c.outcome);
   m.process = copy_out(c.process);
   m.theirs = c.theirs;
+  m.agent_incarnations = copy_out<std::uint64_t>(c.agent_incarnations);
   return m;
 }
 

@@ -162,6 +162,7 @@ void to_dds(const ActuationMsg& m, beliefguard::msg::Actuation& d) {
   d.mission(m.mission);
   d.agent(m.agent);
   d.action(m.action);
+  d.incarnation(m.incarnation);
 }
 ActuationMsg from_dds(beliefguard::msg::Actuation& d) {
   ActuationMsg m;
@@ -169,6 +170,7 @@ ActuationMsg from_dds(beliefguard::msg::Actuation& d) {
   m.mission = d.mission();
   m.agent = d.agent();
   m.action = d.action();
+  m.incarnation = d.incarnation();
   return m;
 }
 
@@ -182,6 +184,7 @@ void to_dds(const ClockMsg& m, beliefguard::msg::Clock& d) {
   d.outcome(static_cast<std::uint8_t>(m.outcome));
   d.process(m.process);
   d.theirs(m.theirs);
+  d.agent_incarnations(m.agent_incarnations);
 }
 ClockMsg from_dds(beliefguard::msg::Clock& d) {
   ClockMsg m;
@@ -191,6 +194,7 @@ ClockMsg from_dds(beliefguard::msg::Clock& d) {
   m.outcome = static_cast<ClockOutcome>(d.outcome());
   m.process = std::move(d.process());
   m.theirs = d.theirs();
+  m.agent_incarnations = std::move(d.agent_incarnations());
   return m;
 }
 

@@ -5,3 +5,4 @@ uint32 step             # STEP: the step opened; END: the number of steps
 uint8 outcome           # END: 0 completed, 1 success, 2 failure, 3 timeout, 4 aborted
 string process          # REFUSED: the process refused (it was started with other model or spec files)
 uint64 theirs           # REFUSED: that process's mission identity
+uint64[] agent_incarnations  # STEP: per agent (agent order), the incarnation the step is open to (0: none heard)

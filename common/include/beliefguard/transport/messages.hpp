@@ -97,6 +97,9 @@ struct ActuationMsg {
   std::uint64_t mission = 0;  // mission identity (above): another's is dropped
   std::uint32_t agent = 0;
   std::uint32_t action = 0;  // its local action index (grid: grid::Move 0..4, stay/N/S/E/W)
+  // the agent process's heartbeat incarnation: the world takes the actuation of the one its clock
+  // opened the step to (ClockMsg::agent_incarnations)
+  std::uint64_t incarnation = 0;
 };
 
 /// What a clock sample says (a uint8 on the wire).
@@ -127,6 +130,10 @@ struct ClockMsg {
   ClockOutcome outcome = ClockOutcome::kCompleted;  // kEnd only
   std::string process;                              // kRefused only
   std::uint64_t theirs = 0;                         // kRefused only: that process's mission
+  // kStep: per agent (agent order), the incarnation whose actuation of `step` the world takes, 0
+  // while none was heard. An agent executes a step only once a kStep names its own incarnation:
+  // no sample from before its start can, so no command of a closed step is ever executed.
+  std::vector<std::uint64_t> agent_incarnations;
 };
 
 /// What a heartbeat says of its sender (a uint8 on the wire).
