@@ -18,6 +18,7 @@ packages=(
   iproute2                                                 # ip netns: the multi-host runs (deploy/netns)
   clang-format clang-tidy                                  # the house style, checked in CI
   clang libclang-rt-14-dev                                 # libFuzzer and its runtime (scripts/fuzz.sh)
+  tshark                                                   # the capture test: no payload in clear under --secure
 )
 
 sudo_cmd=()

@@ -23,7 +23,7 @@ if(TARGET beliefguard_dds)
   endif()
   beliefguard_test(mission_process_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_test.cpp
-    LIBS beliefguard_config nlohmann_json::nlohmann_json
+    LIBS beliefguard_dds beliefguard_config nlohmann_json::nlohmann_json
     ENVIRONMENT "${process_test_env}")
   target_compile_definitions(mission_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(mission_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

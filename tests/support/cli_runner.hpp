@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -62,9 +63,12 @@ inline std::filesystem::path write_scratch(const std::string& name, const std::s
   return p;
 }
 
-/// Runs the CLI with `args` (already shell-quoted) and `stdin_text` on standard input.
+/// Runs the CLI with `args` (already shell-quoted) and `stdin_text` on standard input. Several
+/// threads may run it at once (each call has its own files).
 inline CliRun run_cli(const std::string& args, const std::string& stdin_text = "") {
-  const std::filesystem::path dir = scratch_dir();
+  static std::atomic<unsigned> calls{0};
+  const std::filesystem::path dir = scratch_dir() / ("call-" + std::to_string(calls++));
+  std::filesystem::create_directories(dir);
   const std::filesystem::path in = dir / "stdin", out = dir / "stdout", err = dir / "stderr";
   std::ofstream(in) << stdin_text;
   const std::string command = std::string("'") + BELIEFGUARD_CLI_PATH + "' " + args + " < '" +
@@ -74,6 +78,7 @@ inline CliRun run_cli(const std::string& args, const std::string& stdin_text = "
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
+  std::filesystem::remove_all(dir);
   return r;
 }
 
