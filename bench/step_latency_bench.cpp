@@ -39,6 +39,7 @@
 #include "beliefguard/config/mission_loader.hpp"
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
+#include "keyring.hpp"
 #include "mission_codec.hpp"
 #include "planner_service.hpp"
 #include "process_group.hpp"
@@ -60,7 +61,7 @@ using Clock = std::chrono::steady_clock;
 struct Settings {
   std::uint32_t steps = 1000;
   std::vector<std::string> vendors = services::deployment_names();
-  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3
+  // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3; --secure on + 4 + k
   std::uint32_t domain_base = 100;
   std::chrono::microseconds gap{
       1000};  // between a step's command and the next step (the world's own work)
@@ -79,6 +80,9 @@ struct Settings {
                                      // caller set its own
   std::string scenario = std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
   std::uint64_t seed = 7;
+  // --secure=DIR (a `beliefguard keys` keyring of the scenario): each vendor's pipeline is measured
+  // again under DDS Security right after its plain run, on domain_base + 4 + k
+  std::string secure;
 };
 Settings g_settings;
 bool g_failed = false;  // any benchmark failed: the program exits 1 (the smoke ctest relies on it)
@@ -109,7 +113,7 @@ bool parse_settings(int& argc, char** argv) {
           if (!services::find_deployment(v)) throw std::invalid_argument(v);
       } else if (key == "--domain-base") {
         g_settings.domain_base = static_cast<std::uint32_t>(std::stoul(value));
-        if (g_settings.domain_base > 222) throw std::invalid_argument(value);
+        if (g_settings.domain_base > 224) throw std::invalid_argument(value);  // keyrings: ≤ 230
       } else if (key == "--gap-us") {
         g_settings.gap = std::chrono::microseconds(std::stoul(value));
       } else if (key == "--ddsperf-seconds") {
@@ -133,6 +137,9 @@ bool parse_settings(int& argc, char** argv) {
         g_settings.scenario = value;
       } else if (key == "--seed") {
         g_settings.seed = std::stoull(value);
+      } else if (key == "--secure") {
+        g_settings.secure = value;
+        if (!fs::is_directory(value)) throw std::invalid_argument(value);
       } else {
         rest.push_back(argv[i]);
         continue;
@@ -468,12 +475,18 @@ class AgentEndpoint {
   std::thread thread_;
 };
 
+/// The name a pipeline's results go by: the deployment, "+secure" under DDS Security.
+std::string case_name(const std::string& vendor, bool secure) {
+  return vendor + (secure ? "+secure" : "");
+}
+
 class Pipeline {
  public:
-  Pipeline(const std::string& vendor, std::uint32_t domain)
+  Pipeline(const std::string& vendor, std::uint32_t domain, bool secure)
       : vendor_(vendor),
         domain_(domain),
-        dir_(scratch_root() / vendor),
+        secure_(secure),
+        dir_(scratch_root() / case_name(vendor, secure)),
         truth_(*model().mission, g_settings.seed) {}
 
   /// Starts the services and waits until they are up and matched; "" or why not.
@@ -485,20 +498,22 @@ class Pipeline {
     const fs::path qos_dir = fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos";
     const fs::path bin = g_settings.services_dir;
     auto common = [&](const std::string& exe) {
-      return std::vector<std::string>{(bin / exe).string(),
-                                      "--scenario",
-                                      g_settings.scenario,
-                                      "--seed",
-                                      std::to_string(g_settings.seed),
-                                      "--dds",
-                                      services_vendor,
-                                      "--domain",
-                                      std::to_string(domain_),
-                                      "--step-timeout-ms",
-                                      std::to_string(g_settings.step_timeout_ms),
-                                      "--loopback",
-                                      "--qos",
-                                      (qos_dir / (services_vendor + ".xml")).string()};
+      std::vector<std::string> argv{(bin / exe).string(),
+                                    "--scenario",
+                                    g_settings.scenario,
+                                    "--seed",
+                                    std::to_string(g_settings.seed),
+                                    "--dds",
+                                    services_vendor,
+                                    "--domain",
+                                    std::to_string(domain_),
+                                    "--step-timeout-ms",
+                                    std::to_string(g_settings.step_timeout_ms),
+                                    "--loopback",
+                                    "--qos",
+                                    (qos_dir / (services_vendor + ".xml")).string()};
+      if (secure_) argv.insert(argv.end(), {"--secure", g_settings.secure});
+      return argv;
     };
     auto belief = common("beliefguard-belief");
     belief.insert(belief.end(), {"--replica", "0"});
@@ -521,6 +536,7 @@ class Pipeline {
       o.participant_name = name;
       o.qos_file = (qos_dir / (v + ".xml")).string();
       o.loopback = true;
+      if (secure_) o.security = services::secure_participant(g_settings.secure, name, v, domain_);
       return services::open_transport(v, o);
     };
     world_ = open(services_vendor, "world");
@@ -656,6 +672,7 @@ class Pipeline {
 
   std::string vendor_;
   std::uint32_t domain_;
+  bool secure_;
   fs::path dir_;
   Truth truth_;
   // Declared before the transports: they are closed before the children are stopped.
@@ -682,17 +699,26 @@ std::map<std::string, StepResult>& step_results() {
   return results;
 }
 
-void bm_step_latency(benchmark::State& state, const std::string& vendor, std::uint32_t domain) {
-  StepResult& result = step_results()[vendor];
+void bm_step_latency(benchmark::State& state,
+                     const std::string& vendor,
+                     std::uint32_t domain,
+                     bool secure) {
+  StepResult& result = step_results()[case_name(vendor, secure)];
   auto fail = [&](const std::string& why) {
     g_failed = true;
     result.error = why;
     state.SkipWithError(why.c_str());
   };
   if (!services::dds_available()) return fail("this build has no DDS transport");
-  Pipeline p(vendor, domain);
+  Pipeline p(vendor, domain, secure);
   // An error set before the loop keeps Google Benchmark from entering it.
-  if (const std::string why = p.start(); !why.empty()) return fail(why);
+  std::string started;
+  try {
+    started = p.start();
+  } catch (const std::exception& e) {  // e.g. a keyring without this vendor's identities
+    started = e.what();
+  }
+  if (!started.empty()) return fail(started);
   std::string why;
   if (!p.step(0, why, true)) return fail(why + " (" + p.finish(1) + ")");
   std::vector<double> us;
@@ -735,6 +761,11 @@ void bm_step_latency(benchmark::State& state, const std::string& vendor, std::ui
   if (const auto it = rtt_results().find("transport-" + vendor);
       it != rtt_results().end() && it->second.ok)
     state.counters["p50_over_transport_rtt"] = result.latency.p50 / it->second.rtt.p50;
+  if (const auto plain = step_results().find(vendor);
+      secure && plain != step_results().end() && plain->second.ok) {
+    state.counters["p50_over_plain"] = result.latency.p50 / plain->second.latency.p50;
+    state.counters["p99_over_plain"] = result.latency.p99 / plain->second.latency.p99;
+  }
   fs::remove_all(p.dir());
 }
 
@@ -955,15 +986,18 @@ std::string table(const std::string& load_before) {
        "to ddsperf at 1 kHz "
        "| ratio to transport RTT |\n"
     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const std::string& vendor : services::deployment_names()) {
-    const auto it = step_results().find(vendor);
+  std::vector<std::pair<std::string, std::string>> cases;  // (row, the vendor it runs on)
+  for (const std::string& vendor : services::deployment_names())
+    for (bool secure : {false, true}) cases.emplace_back(case_name(vendor, secure), vendor);
+  for (const auto& [name, vendor] : cases) {
+    const auto it = step_results().find(name);
     if (it == step_results().end()) continue;
     const StepResult& r = it->second;
     if (!r.ok) {
-      o << "| " << vendor << " | failed: " << r.error << " |||||||||\n";
+      o << "| " << name << " | failed: " << r.error << " |||||||||\n";
       continue;
     }
-    o << "| " << vendor << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | "
+    o << "| " << name << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | "
       << fixed(r.latency.p99) << " | " << fixed(r.latency.mean) << " | " << fixed(r.latency.max)
       << " | " << (hot ? fixed(hot->rtt.p50) : "–") << " | " << ratio(r.latency.p50, hot) << " | "
       << ratio(r.latency.p50, paced) << " | " << ratio(r.latency.p50, find("transport-" + vendor))
@@ -1069,11 +1103,16 @@ int main(int argc, char** argv) {
     if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) ==
         g_settings.vendors.end())
       continue;
-    benchmark::RegisterBenchmark(("step_latency/" + order[k]).c_str(), bm_step_latency, order[k],
-                                 g_settings.domain_base + static_cast<std::uint32_t>(k))
-        ->Iterations(g_settings.steps)
-        ->UseManualTime()
-        ->Unit(benchmark::kMicrosecond);
+    for (bool secure : {false, true}) {
+      // Mixed vendors are refused under DDS Security (docs/security.md).
+      if (secure && (g_settings.secure.empty() || order[k] == "mixed")) continue;
+      benchmark::RegisterBenchmark(
+          ("step_latency/" + case_name(order[k], secure)).c_str(), bm_step_latency, order[k],
+          g_settings.domain_base + static_cast<std::uint32_t>(k) + (secure ? 4 : 0), secure)
+          ->Iterations(g_settings.steps)
+          ->UseManualTime()
+          ->Unit(benchmark::kMicrosecond);
+    }
   }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -134,6 +134,17 @@ TEST_P(SecureTransport, AnAgentMayObserveOnlyInItsOwnName) {
               std::string::npos)
         << e.what();
   }
+  // … nor a belief writer (beliefs are the replicas').
+  try {
+    BeliefMsg b;
+    b.mission = kMission;
+    uav->publish(b);
+    ADD_FAILURE() << "an agent identity published a belief";
+  } catch (const TransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("may not publish rt/beliefguard/belief"),
+              std::string::npos)
+        << e.what();
+  }
   // Observations claiming the segway (robot 2) are refused on receipt; its own get through.
   std::vector<ObservationMsg> got;
   ASSERT_TRUE(publish_until(
