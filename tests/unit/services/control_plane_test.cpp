@@ -30,7 +30,7 @@ struct Bus {
 };
 
 ClockMsg clock(std::uint64_t mission, ClockEvent event, std::uint32_t step) {
-  return ClockMsg{mission, event, step, ClockOutcome::kCompleted, "", 0};
+  return ClockMsg{mission, event, step, ClockOutcome::kCompleted, "", 0, {}};
 }
 
 TEST(Heartbeat, ReadyUntilStartThenAliveForAWatchedProcess) {
@@ -91,7 +91,8 @@ TEST(ReadClock, ARefusalOfThisProcessLatchesTheGateWithBothIdentities) {
   Bus b;
   MissionGate gate("agent-uav", kTheirs);  // started with other files than the world's
   ClockState state;
-  ClockMsg refusal{kMine, ClockEvent::kRefused, 0, ClockOutcome::kCompleted, "agent-ugv", kTheirs};
+  ClockMsg refusal{kMine, ClockEvent::kRefused, 0, ClockOutcome::kCompleted, "agent-ugv", kTheirs,
+                   {}};
   b.peer->publish(refusal);  // another process
   refusal.process = "agent-uav";
   refusal.theirs = kTheirs ^ 1;  // this name, another mission
