@@ -161,6 +161,12 @@ void AgentNode::execute_open_command(Clock::time_point now) {
                  "): not executed");
     it = pending_.erase(it);
   }
+  // z^open goes out before the step can close: the replicas cannot form b^open without it (a
+  // restarted agent may find the open step's command already decided, a fallback while it was
+  // down, before the world's sensing of that step reached it). A flat model senses nothing at 0.
+  const bool observed =
+      (last_sensed_ && *last_sensed_ >= open) || (open == 0 && !model_.observes_at_start());
+  if (!observed) return;
   if (arbiter_clash_) {
     // Any of the commands may be the other arbiter's: none is executed, the fallback's move is —
     // still one step per decided step, so the replicas (which need each step's command) keep pace.

@@ -992,9 +992,9 @@ INSTANTIATE_TEST_SUITE_P(EveryVendorSetup,
                          AgentRestartedAtStep,
                          ::testing::Combine(::testing::Values("fastdds", "cyclonedds", "mixed"),
                                             ::testing::Values(5u, 50u, 500u)),
-                         [](const ::testing::TestParamInfo<AgentRestartedAtStep::ParamType>& info) {
-                           return std::get<0>(info.param) + "_step" +
-                                  std::to_string(std::get<1>(info.param));
+                         [](const ::testing::TestParamInfo<AgentRestartedAtStep::ParamType>& test) {
+                           return std::get<0>(test.param) + "_step" +
+                                  std::to_string(std::get<1>(test.param));
                          });
 
 TEST(FaultsRealProcesses, ArbiterKilledAndRestartedResumesFromTheLogAndTheMissionIsSimulates) {

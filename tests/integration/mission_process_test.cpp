@@ -200,10 +200,11 @@ std::size_t play_the_outsider(const std::string& vendor,
     b.values[0] = kForgedMark;
     b.digest = transport::belief_digest(b.values);
     t->publish(b);
-    t->publish(transport::ClockMsg{.mission = *mission,
-                                   .event = transport::ClockEvent::kEnd,
-                                   .step = 0,
-                                   .outcome = transport::ClockOutcome::kSuccess});
+    transport::ClockMsg end;
+    end.mission = *mission;
+    end.event = transport::ClockEvent::kEnd;
+    end.outcome = transport::ClockOutcome::kSuccess;
+    t->publish(end);
     t->publish(transport::write_status({"arbiter", *mission, kForgedDone}));
     t->publish(transport::HeartbeatMsg{*mission, "arbiter", transport::HeartbeatState::kAlive,
                                        kForgedIncarnation + step});

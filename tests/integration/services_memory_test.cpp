@@ -561,13 +561,13 @@ TEST(WorldActuations, TheOpenStepIsOpenedAgainToARestartedAgentAndTakenFromItAlo
       if (c.event == transport::ClockEvent::kStep) out.emplace_back(c.step, c.agent_incarnations);
     return out;
   };
+  agents::WorldNode world(*mission, agents::WorldOptions{}, *world_end);
   std::vector<std::uint64_t> incarnations;
   for (std::uint32_t r = 0; r < robots; ++r) {
     incarnations.push_back(0x10 + r);
     heartbeat(r, incarnations.back());
   }
-  agents::WorldNode world(*mission, agents::WorldOptions{}, *world_end);
-  world.poll(Clock::now());
+  world.poll(Clock::now());  // nobody to wait for: step 0 opens, to the incarnations heard
   using Opened = std::vector<std::pair<std::uint32_t, std::vector<std::uint64_t>>>;
   EXPECT_EQ(opened(), (Opened{{0, incarnations}}));
   // Robot 0 restarts: step 0 is opened again, to the new process.
@@ -711,7 +711,7 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
 // A restarted agent gets the closed steps' clock, sensing and commands from the history, the open
 // step's sensing more than once among them (the world re-sent it while waiting): none of it names
 // this incarnation, so it executes nothing until the world opens the step to it, then that step
-// only, and a later step once that one is opened to it too.
+// only, and a later step once that one is opened to it too and its observation went out.
 TEST(AgentCommands, NoCommandOfAClosedStepIsExecutedWhateverTheHistoryReplays) {
   const GridScenario sc = scenario("subt-12x12");
   const auto mission = testing::grid_mission(sc);
@@ -752,6 +752,10 @@ TEST(AgentCommands, NoCommandOfAClosedStepIsExecutedWhateverTheHistoryReplays) {
   agent.poll(now + 2s);
   EXPECT_TRUE(world->take<transport::ActuationMsg>().empty()) << "step 6 is not open yet";
   world->publish(clock(kOpen + 1, agent.incarnation()));
+  agent.poll(now + 2s);
+  EXPECT_TRUE(world->take<transport::ActuationMsg>().empty())
+      << "step 6 is executed only once its observation went out";
+  world->publish(to_sensing(*mission, kOpen + 1, 0, grid::RobotObservation{}));
   agent.poll(now + 2s);
   actuations = world->take<transport::ActuationMsg>();
   ASSERT_EQ(actuations.size(), 1u);
