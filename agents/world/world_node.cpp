@@ -196,6 +196,9 @@ void WorldNode::heard_agent(const transport::HeartbeatMsg& h) {
   const auto agent = model_.agent_index(h.process.substr(kPrefix.size()));
   if (!agent || h.incarnation == incarnations_[*agent] || replaced_[*agent].count(h.incarnation))
     return;
+  // Mid-mission only an ALIVE heartbeat, the one that brings a lost agent back at the arbiter: the
+  // arbiter, reading the same sample first, then knows it is back before its next step opens.
+  if (started_ && h.state != transport::HeartbeatState::kAlive) return;
   if (incarnations_[*agent] != 0) replaced_[*agent].insert(incarnations_[*agent]);
   incarnations_[*agent] = h.incarnation;
   if (!started_ || ended_ || held_) return;  // the next step opens to it

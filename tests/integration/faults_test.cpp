@@ -469,9 +469,9 @@ TEST(FaultsInProcess, AgentKilledBeforeExecutingItsCommandIsLoggedAndTheRestarte
   const sim::MissionResult ref =
       sim::run_mission(c.model(), sc.mission, sim::Policy::kFilter, setup.seed);
   EXPECT_EQ(svc.world->outcome(), sim::to_string(ref.outcome));
-  ASSERT_EQ((*svc.executed).size(), ref.steps_taken.size());
-  for (std::size_t t = 0; t < ref.steps_taken.size(); ++t)
-    EXPECT_EQ((*svc.executed)[t], ref.steps_taken[t].taken) << "step " << t;
+  EXPECT_EQ((*svc.executed).size(), ref.steps_taken.size()) << log.str();
+  for (std::size_t t = 0; t < std::min(ref.steps_taken.size(), svc.executed->size()); ++t)
+    ASSERT_EQ((*svc.executed)[t], ref.steps_taken[t].taken) << "step " << t << "\n" << log.str();
   EXPECT_EQ(arbiter->summary().fallbacks, 0u);
   EXPECT_EQ(restarted->stale_commands(), kDeath);  // steps 0..2 replayed, not executed; 3 executed
   std::size_t lost = 0, back = 0;

@@ -544,10 +544,10 @@ TEST(WorldActuations, TheOpenStepIsOpenedAgainToARestartedAgentAndTakenFromItAlo
   auto world_end = bus->endpoint("world");
   auto peer = bus->endpoint("peer");
   peer->subscribe(transport::Topic::kClock);
-  auto heartbeat = [&](std::uint32_t robot, std::uint64_t incarnation) {
-    peer->publish(transport::HeartbeatMsg{mission->identity(),
-                                          "agent-" + sc.params.robots[robot].name,
-                                          transport::HeartbeatState::kAlive, incarnation});
+  auto heartbeat = [&](std::uint32_t robot, std::uint64_t incarnation,
+                       transport::HeartbeatState state = transport::HeartbeatState::kAlive) {
+    peer->publish(transport::HeartbeatMsg{
+        mission->identity(), "agent-" + sc.params.robots[robot].name, state, incarnation});
   };
   auto actuation = [&](std::uint32_t step, std::uint32_t robot, std::uint64_t incarnation) {
     peer->publish(transport::ActuationMsg{.step = step,
@@ -570,7 +570,11 @@ TEST(WorldActuations, TheOpenStepIsOpenedAgainToARestartedAgentAndTakenFromItAlo
   world.poll(Clock::now());  // nobody to wait for: step 0 opens, to the incarnations heard
   using Opened = std::vector<std::pair<std::uint32_t, std::vector<std::uint64_t>>>;
   EXPECT_EQ(opened(), (Opened{{0, incarnations}}));
-  // Robot 0 restarts: step 0 is opened again, to the new process.
+  // Robot 0 restarts: step 0 is opened again, to the new process, once it says it is alive (the
+  // arbiter takes that heartbeat to bring a lost agent back).
+  heartbeat(0, 0x20, transport::HeartbeatState::kReady);
+  world.poll(Clock::now());
+  EXPECT_TRUE(opened().empty());
   heartbeat(0, 0x20);
   world.poll(Clock::now());
   incarnations[0] = 0x20;
