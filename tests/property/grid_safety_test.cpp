@@ -49,9 +49,7 @@ TEST(GridSafety, WorstCaseKeepsEveryRealisedBeliefSafeWhenFeasible) {
   for (const PolicySummary& p : summaries) {
     EXPECT_EQ(p.constraint_violations, 0u) << to_string(p.policy);
     EXPECT_EQ(p.belief_safety_violations_when_feasible, 0u) << to_string(p.policy);
-    std::size_t feasible_missions = 0;
-    for (const MissionSummary& m : p.missions) feasible_missions += m.infeasible_steps == 0 ? 1 : 0;
-    EXPECT_GT(feasible_missions, 0u)
+    EXPECT_GT(p.feasible_missions, 0u)
         << "no mission was feasible throughout: the property was not exercised";
   }
 }

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "beliefguard/sim/seed_streams.hpp"
 
@@ -38,6 +39,13 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[lo] + frac * (sorted[hi] - sorted[lo]);
 }
 
+// The histogram bin of h: [kLow, kHigh] in kBins equal bins, values outside in the end bins.
+std::size_t bin_of(double h) {
+  using A = PolicyAccumulator;
+  const double x = (h - A::kLow) / (A::kHigh - A::kLow) * static_cast<double>(A::kBins);
+  return static_cast<std::size_t>(std::clamp(x, 0.0, static_cast<double>(A::kBins - 1)));
+}
+
 MissionSummary summarise(const MissionResult& r, std::uint64_t seed) {
   MissionSummary s;
   s.seed = seed;
@@ -50,66 +58,6 @@ MissionSummary summarise(const MissionResult& r, std::uint64_t seed) {
   s.min_h = r.min_h;
   s.h_trace = r.h_trace;
   return s;
-}
-
-PolicySummary aggregate(Policy policy, Lookahead lookahead, std::vector<MissionSummary> missions) {
-  PolicySummary p;
-  p.policy = policy;
-  p.lookahead = lookahead;
-  p.worlds = missions.size();
-  p.min_h = std::numeric_limits<double>::infinity();
-  double steps_to_success = 0.0, interventions = 0.0;
-  std::size_t longest = 0;
-  for (const MissionSummary& m : missions) {
-    switch (m.outcome) {
-      case Outcome::kSuccess:
-        ++p.successes;
-        steps_to_success += static_cast<double>(m.steps);
-        break;
-      case Outcome::kFailure:
-        ++p.failures;
-        break;
-      case Outcome::kTimeout:
-      case Outcome::kCompleted:  // a grid mission ends by its step limit as timeout; kept for
-                                 // -Wswitch
-        ++p.timeouts;
-        break;
-    }
-    interventions += static_cast<double>(m.interventions);
-    p.constraint_violations += m.constraint_violations;
-    p.belief_safety_violations += m.belief_safety_violations;
-    p.infeasible_steps += m.infeasible_steps;
-    if (m.infeasible_steps == 0)
-      p.belief_safety_violations_when_feasible += m.belief_safety_violations;
-    p.min_h = std::min(p.min_h, m.min_h);
-    longest = std::max(longest, m.h_trace.size());
-  }
-  p.success_ci = wilson_interval(p.successes, p.worlds);
-  p.failure_ci = wilson_interval(p.failures, p.worlds);
-  p.timeout_ci = wilson_interval(p.timeouts, p.worlds);
-  p.mean_steps_to_success =
-      p.successes ? steps_to_success / static_cast<double>(p.successes) : kNaN;
-  p.interventions_per_mission = p.worlds ? interventions / static_cast<double>(p.worlds) : 0.0;
-  std::vector<double> column;
-  for (std::size_t t = 0; t < longest; ++t) {
-    column.clear();
-    for (const MissionSummary& m : missions)
-      if (t < m.h_trace.size() && std::isfinite(m.h_trace[t])) column.push_back(m.h_trace[t]);
-    p.running.push_back(column.size());
-    const auto unsafe =
-        std::count_if(column.begin(), column.end(), [](double h) { return h < 0.0; });
-    p.unsafe_share.push_back(
-        column.empty() ? 0.0 : static_cast<double>(unsafe) / static_cast<double>(column.size()));
-    if (column.empty()) {
-      p.h_quantiles.push_back({kNaN, kNaN, kNaN, kNaN, kNaN});
-      continue;
-    }
-    std::sort(column.begin(), column.end());
-    p.h_quantiles.push_back({column.front(), quantile(column, 0.1), quantile(column, 0.5),
-                             quantile(column, 0.9), column.back()});
-  }
-  p.missions = std::move(missions);
-  return p;
 }
 
 }  // namespace
@@ -125,6 +73,107 @@ Interval wilson_interval(std::size_t k, std::size_t n, double z) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
+void PolicyAccumulator::add(const MissionSummary& m) {
+  ++worlds_;
+  switch (m.outcome) {
+    case Outcome::kSuccess:
+      ++successes_;
+      steps_to_success_ += static_cast<double>(m.steps);
+      break;
+    case Outcome::kFailure:
+      ++failures_;
+      break;
+    case Outcome::kTimeout:
+    case Outcome::kCompleted:  // a grid mission ends by its step limit as timeout; kept for
+                               // -Wswitch
+      ++timeouts_;
+      break;
+  }
+  interventions_ += static_cast<double>(m.interventions);
+  constraint_violations_ += m.constraint_violations;
+  belief_safety_violations_ += m.belief_safety_violations;
+  infeasible_steps_ += m.infeasible_steps;
+  if (m.infeasible_steps == 0) {
+    belief_safety_violations_when_feasible_ += m.belief_safety_violations;
+    ++feasible_missions_;
+  }
+  min_h_ = std::min(min_h_, m.min_h);
+  if (steps_.size() < m.h_trace.size()) steps_.resize(m.h_trace.size());
+  for (std::size_t t = 0; t < m.h_trace.size(); ++t) {
+    const double h = m.h_trace[t];
+    if (!std::isfinite(h)) continue;
+    Step& s = steps_[t];
+    s.min = s.running == 0 ? h : std::min(s.min, h);
+    s.max = s.running == 0 ? h : std::max(s.max, h);
+    ++s.running;
+    s.unsafe += h < 0.0 ? 1 : 0;
+    if (s.counts.empty()) {
+      s.values.push_back(h);
+      if (s.values.size() <= kExactValues) continue;
+      s.counts.assign(kBins, 0);
+      for (double v : std::exchange(s.values, {})) ++s.counts[bin_of(v)];
+      continue;
+    }
+    ++s.counts[bin_of(h)];
+  }
+}
+
+std::array<double, 5> PolicyAccumulator::quantiles(const Step& s) const {
+  if (s.counts.empty()) {
+    std::vector<double> sorted = s.values;
+    std::sort(sorted.begin(), sorted.end());
+    return {s.min, quantile(sorted, 0.1), quantile(sorted, 0.5), quantile(sorted, 0.9), s.max};
+  }
+  // The value of rank q·(n − 1), as quantile() interpolates, with the values of a bin spread
+  // evenly over it.
+  auto at = [&](double q) {
+    const double rank = q * static_cast<double>(s.running - 1);
+    double below = 0.0;
+    for (std::size_t b = 0; b < kBins; ++b) {
+      const auto n = static_cast<double>(s.counts[b]);
+      if (n > 0.0 && rank < below + n) {
+        const double width = (kHigh - kLow) / static_cast<double>(kBins);
+        const double v = kLow + width * (static_cast<double>(b) + (rank - below + 0.5) / n);
+        return std::clamp(v, s.min, s.max);
+      }
+      below += n;
+    }
+    return s.max;
+  };
+  return {s.min, at(0.1), at(0.5), at(0.9), s.max};
+}
+
+PolicySummary PolicyAccumulator::summary(Policy policy, Lookahead lookahead) const {
+  PolicySummary p;
+  p.policy = policy;
+  p.lookahead = lookahead;
+  p.worlds = worlds_;
+  p.successes = successes_;
+  p.failures = failures_;
+  p.timeouts = timeouts_;
+  p.success_ci = wilson_interval(p.successes, p.worlds);
+  p.failure_ci = wilson_interval(p.failures, p.worlds);
+  p.timeout_ci = wilson_interval(p.timeouts, p.worlds);
+  p.mean_steps_to_success =
+      p.successes ? steps_to_success_ / static_cast<double>(p.successes) : kNaN;
+  p.interventions_per_mission = p.worlds ? interventions_ / static_cast<double>(p.worlds) : 0.0;
+  p.min_h = min_h_;
+  p.constraint_violations = constraint_violations_;
+  p.belief_safety_violations = belief_safety_violations_;
+  p.infeasible_steps = infeasible_steps_;
+  p.belief_safety_violations_when_feasible = belief_safety_violations_when_feasible_;
+  p.feasible_missions = feasible_missions_;
+  for (const Step& s : steps_) {
+    p.running.push_back(s.running);
+    p.unsafe_share.push_back(
+        s.running == 0 ? 0.0 : static_cast<double>(s.unsafe) / static_cast<double>(s.running));
+    p.h_quantiles.push_back(s.running == 0 ? std::array<double, 5>{kNaN, kNaN, kNaN, kNaN, kNaN}
+                                           : quantiles(s));
+    p.quantiles_exact = p.quantiles_exact && s.counts.empty();
+  }
+  return p;
+}
+
 std::uint64_t world_seed(std::uint64_t seed, std::size_t i) {
   return derive_seed(seed, static_cast<std::uint64_t>(i));
 }
@@ -133,46 +182,50 @@ std::vector<PolicySummary> evaluate(const grid::GridModel& model,
                                     const EvaluationOptions& options) {
   if (options.worlds == 0) throw std::invalid_argument("evaluate: worlds must be at least 1");
   if (options.jobs == 0) throw std::invalid_argument("evaluate: jobs must be at least 1");
-  const std::size_t per_policy = options.worlds;
-  const std::size_t total = per_policy * options.policies.size();
-  // Every (policy, world) mission writes its own slot: the result cannot depend on scheduling.
-  std::vector<MissionSummary> slots(total);
-  std::atomic<std::size_t> next{0};
+  const std::size_t policies = options.policies.size();
+  const std::size_t total = options.worlds * policies;
+  const std::size_t threads = std::min(options.jobs, total);
+  // Worlds per chunk: enough to keep every thread busy, few enough that a chunk's traces are small.
+  const std::size_t chunk = std::min(options.worlds, std::max<std::size_t>(256, 32 * threads));
+  std::vector<PolicyAccumulator> accumulators(policies);
   std::size_t done = 0;
   std::mutex progress_mutex;
-  std::exception_ptr failure;
-  auto worker = [&] {
-    for (std::size_t task = next++; task < total; task = next++) {
-      const std::size_t policy_index = task / per_policy, world = task % per_policy;
-      const std::uint64_t seed = world_seed(options.seed, world);
-      try {
-        slots[task] = summarise(
-            run_mission(model, options.settings, options.policies[policy_index], seed), seed);
-      } catch (...) {
+  for (std::size_t first = 0; first < options.worlds; first += chunk) {
+    const std::size_t worlds = std::min(chunk, options.worlds - first);
+    const std::size_t tasks = worlds * policies;
+    // Every (policy, world) mission of the chunk writes its own slot: the fold below is in world
+    // order, so the result cannot depend on scheduling.
+    std::vector<MissionSummary> slots(tasks);
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr failure;
+    auto worker = [&] {
+      for (std::size_t task = next++; task < tasks; task = next++) {
+        const std::size_t policy_index = task / worlds, world = first + task % worlds;
+        const std::uint64_t seed = world_seed(options.seed, world);
+        try {
+          slots[task] = summarise(
+              run_mission(model, options.settings, options.policies[policy_index], seed), seed);
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          if (!failure) failure = std::current_exception();
+          next = tasks;  // stop handing out work
+          return;
+        }
         const std::lock_guard<std::mutex> lock(progress_mutex);
-        if (!failure) failure = std::current_exception();
-        next = total;  // stop handing out work
-        return;
+        ++done;
+        if (options.progress) options.progress(done, total);
       }
-      const std::lock_guard<std::mutex> lock(progress_mutex);
-      ++done;
-      if (options.progress) options.progress(done, total);
-    }
-  };
-  const std::size_t threads = std::min(options.jobs, total);
-  std::vector<std::thread> pool;
-  for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
-
-  std::vector<PolicySummary> out;
-  for (std::size_t p = 0; p < options.policies.size(); ++p) {
-    std::vector<MissionSummary> missions(
-        std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>(p * per_policy)),
-        std::make_move_iterator(slots.begin() + static_cast<std::ptrdiff_t>((p + 1) * per_policy)));
-    out.push_back(aggregate(options.policies[p], options.settings.lookahead, std::move(missions)));
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t i = 1; i < std::min(threads, tasks); ++i) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+    if (failure) std::rethrow_exception(failure);
+    for (std::size_t task = 0; task < tasks; ++task) accumulators[task / worlds].add(slots[task]);
   }
+  std::vector<PolicySummary> out;
+  for (std::size_t p = 0; p < policies; ++p)
+    out.push_back(accumulators[p].summary(options.policies[p], options.settings.lookahead));
   return out;
 }
 
@@ -196,6 +249,12 @@ std::string evaluation_markdown(const std::vector<PolicySummary>& summaries,
        << p.belief_safety_violations << " | " << p.belief_safety_violations_when_feasible << " | "
        << p.infeasible_steps << " |\n";
   }
+  if (std::any_of(summaries.begin(), summaries.end(),
+                  [](const PolicySummary& p) { return !p.quantiles_exact; }))
+    md << "\nThe h(b_t) quantiles of steps with more than " << PolicyAccumulator::kExactValues
+       << " running missions come from a histogram of " << PolicyAccumulator::kBins
+       << " bins over [" << PolicyAccumulator::kLow << ", " << PolicyAccumulator::kHigh
+       << "] (the minimum and maximum are exact).\n";
   return md.str();
 }
 

@@ -4,8 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
 #include <set>
+#include <vector>
 
 namespace beliefguard::sim {
 namespace {
@@ -78,15 +82,11 @@ TEST(Evaluation, SameResultWhateverTheNumberOfThreads) {
     EXPECT_EQ(one[p].successes, three[p].successes);
     EXPECT_EQ(one[p].failures, three[p].failures);
     EXPECT_EQ(one[p].constraint_violations, three[p].constraint_violations);
-    ASSERT_EQ(one[p].missions.size(), 12u);
-    for (std::size_t w = 0; w < 12; ++w) {
-      EXPECT_EQ(one[p].missions[w].seed, three[p].missions[w].seed);
-      EXPECT_EQ(one[p].missions[w].steps, three[p].missions[w].steps);
-      EXPECT_EQ(one[p].missions[w].h_trace, three[p].missions[w].h_trace);  // bit-identical
-    }
+    EXPECT_EQ(one[p].interventions_per_mission, three[p].interventions_per_mission);
+    EXPECT_EQ(one[p].mean_steps_to_success, three[p].mean_steps_to_success);
+    EXPECT_EQ(one[p].running, three[p].running);
+    EXPECT_EQ(one[p].h_quantiles, three[p].h_quantiles);  // bit-identical
   }
-  // The same worlds for every policy.
-  for (std::size_t w = 0; w < 12; ++w) EXPECT_EQ(one[0].missions[w].seed, one[2].missions[w].seed);
   const std::size_t total = one[1].successes + one[1].failures + one[1].timeouts;
   EXPECT_EQ(total, 12u);
 }
@@ -124,6 +124,52 @@ TEST(Evaluation, RejectsEmptyRuns) {
   options.worlds = 1;
   options.jobs = 0;
   EXPECT_THROW((void)evaluate(model, options), std::invalid_argument);
+}
+
+// The accumulator against a naive aggregate of every value kept: exact quantiles up to kExactValues
+// values a step, then a histogram within its stated error, and the counters always exact.
+TEST(PolicyAccumulator, QuantilesAreExactUpToTheLimitThenWithinABinOfTheTruth) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> h(-0.6, 0.4);
+  auto naive = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    const double pos = q * static_cast<double>(v.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  PolicyAccumulator acc;
+  std::vector<double> first, second;  // every h of step 0 and of step 1
+  std::size_t unsafe = 0;
+  const std::size_t n = PolicyAccumulator::kExactValues + 5000;
+  for (std::size_t i = 0; i < n; ++i) {
+    MissionSummary m;
+    m.outcome = i % 3 == 0 ? Outcome::kSuccess : Outcome::kTimeout;
+    m.steps = 2;
+    m.min_h = -1.0;
+    // Step 1 only in the first kExactValues missions: it stays exact while step 0 does not.
+    m.h_trace = {h(rng)};
+    if (i < PolicyAccumulator::kExactValues) m.h_trace.push_back(h(rng));
+    first.push_back(m.h_trace[0]);
+    if (m.h_trace.size() > 1) second.push_back(m.h_trace[1]);
+    unsafe += m.h_trace[0] < 0.0 ? 1 : 0;
+    acc.add(m);
+  }
+  const PolicySummary p = acc.summary(Policy::kFilter, Lookahead::kPredicted);
+  EXPECT_EQ(p.worlds, n);
+  EXPECT_EQ(p.successes, (n + 2) / 3);
+  ASSERT_EQ(p.running, (std::vector<std::size_t>{n, PolicyAccumulator::kExactValues}));
+  EXPECT_EQ(p.unsafe_share[0], static_cast<double>(unsafe) / static_cast<double>(n));
+  EXPECT_FALSE(p.quantiles_exact);
+  const double bin = (PolicyAccumulator::kHigh - PolicyAccumulator::kLow) /
+                     static_cast<double>(PolicyAccumulator::kBins);
+  EXPECT_EQ(p.h_quantiles[0][0], *std::min_element(first.begin(), first.end()));
+  EXPECT_EQ(p.h_quantiles[0][4], *std::max_element(first.begin(), first.end()));
+  const std::array<double, 3> qs{0.1, 0.5, 0.9};
+  for (std::size_t k = 0; k < qs.size(); ++k) {
+    EXPECT_NEAR(p.h_quantiles[0][k + 1], naive(first, qs[k]), bin) << "q " << qs[k];
+    EXPECT_EQ(p.h_quantiles[1][k + 1], naive(second, qs[k])) << "q " << qs[k] << " (exact)";
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -53,11 +54,14 @@ struct PolicySummary {
   std::size_t infeasible_steps = 0;
   /// Belief-safety violations in missions where every step was feasible (Theorem 1's premise).
   std::size_t belief_safety_violations_when_feasible = 0;
+  std::size_t feasible_missions = 0;  // missions with no infeasible step
+  /// False once some step had more than PolicyAccumulator::kExactValues values: its 10/50/90%
+  /// quantiles then come from a histogram (min and max stay exact).
+  bool quantiles_exact = true;
   /// Per step t: min, 10%, 50%, 90% and max of h(b_t) over the missions still running at t.
   std::vector<std::array<double, 5>> h_quantiles;
-  std::vector<std::size_t> running;      // missions still running at each t
-  std::vector<double> unsafe_share;      // share of the running missions with h(b_t) < 0, per t
-  std::vector<MissionSummary> missions;  // in world order
+  std::vector<std::size_t> running;  // missions still running at each t
+  std::vector<double> unsafe_share;  // share of the running missions with h(b_t) < 0, per t
 
   double success_rate() const {
     return worlds ? static_cast<double>(successes) / static_cast<double>(worlds) : 0.0;
@@ -68,6 +72,37 @@ struct PolicySummary {
   double timeout_rate() const {
     return worlds ? static_cast<double>(timeouts) / static_cast<double>(worlds) : 0.0;
   }
+};
+
+/// One policy's missions folded in world order into what PolicySummary reports, in memory that does
+/// not grow with the number of missions: per step, up to kExactValues values of h(b_t) are kept
+/// (exact quantiles, as a sort of all of them gives); past that the step's values go into a
+/// histogram of kBins bins over [kLow, kHigh] (a grid h = δ − P(unsafe) lies within), quantiles
+/// interpolated within a bin (error ≤ (kHigh − kLow) / kBins).
+class PolicyAccumulator {
+ public:
+  static constexpr std::size_t kExactValues = 20000;
+  static constexpr std::size_t kBins = 16384;
+  static constexpr double kLow = -1.0, kHigh = 1.0;
+
+  void add(const MissionSummary& m);
+  PolicySummary summary(Policy policy, Lookahead lookahead) const;
+
+ private:
+  struct Step {
+    std::size_t running = 0, unsafe = 0;
+    double min = 0.0, max = 0.0;
+    std::vector<double> values;         // while running ≤ kExactValues
+    std::vector<std::uint32_t> counts;  // kBins, once past it
+  };
+  std::array<double, 5> quantiles(const Step& s) const;
+
+  std::size_t worlds_ = 0, successes_ = 0, failures_ = 0, timeouts_ = 0;
+  double steps_to_success_ = 0.0, interventions_ = 0.0;
+  double min_h_ = std::numeric_limits<double>::infinity();
+  std::size_t constraint_violations_ = 0, belief_safety_violations_ = 0, infeasible_steps_ = 0;
+  std::size_t belief_safety_violations_when_feasible_ = 0, feasible_missions_ = 0;
+  std::vector<Step> steps_;
 };
 
 struct EvaluationOptions {
@@ -81,8 +116,10 @@ struct EvaluationOptions {
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
-/// Runs every (policy, world) mission and summarises per policy, in `options.policies` order.
-/// Throws std::invalid_argument for worlds == 0 or jobs == 0.
+/// Runs every (policy, world) mission and summarises per policy, in `options.policies` order. The
+/// worlds run in chunks, each folded into its policy's PolicyAccumulator in world order: memory is
+/// bounded whatever `worlds`, and the result does not depend on `jobs`. Throws
+/// std::invalid_argument for worlds == 0 or jobs == 0.
 std::vector<PolicySummary> evaluate(const grid::GridModel& model, const EvaluationOptions& options);
 
 /// The table as Markdown (one row per policy).
