@@ -237,10 +237,12 @@ void expect_an_outsider_changes_nothing(const std::string& vendor, std::uint32_t
   std::atomic<bool> finished{false};
   std::size_t heard = 0;
   std::thread outsider([&] { heard = play_the_outsider(vendor, domain, out, finished); });
-  const std::string watch = "watch --json --loopback --dds " + vendor + " --domain " +
-                            std::to_string(domain) + " --seconds 12";
+  const std::string watch =
+      "watch --json --loopback --dds " + vendor + " --domain " + std::to_string(domain);
   testing::CliRun plain_watch, secure_watch;
-  std::thread plain([&] { plain_watch = testing::run_cli(watch); });
+  // The plain one hears no end: it listens for 20 s, the mission's start and its steps (longer
+  // under a sanitizer); the secure one until the mission's end.
+  std::thread plain([&] { plain_watch = testing::run_cli(watch + " --seconds 20"); });
   std::thread secure([&] { secure_watch = testing::run_cli(watch + " --secure " + keyring()); });
   expect_run_is_simulate(vendor, domain, 3, 1, "--secure " + keyring());
   finished = true;
