@@ -62,6 +62,7 @@ struct Settings {
   std::uint32_t steps = 1000;
   std::vector<std::string> vendors = services::deployment_names();
   // vendor k runs on domain_base + k (k < 3); ddsperf on domain_base + 3; --secure on + 4 + k
+  // (the secure transport round trips on + 7 + k)
   std::uint32_t domain_base = 100;
   std::chrono::microseconds gap{
       1000};  // between a step's command and the next step (the world's own work)
@@ -113,7 +114,7 @@ bool parse_settings(int& argc, char** argv) {
           if (!services::find_deployment(v)) throw std::invalid_argument(v);
       } else if (key == "--domain-base") {
         g_settings.domain_base = static_cast<std::uint32_t>(std::stoul(value));
-        if (g_settings.domain_base > 224) throw std::invalid_argument(value);  // keyrings: ≤ 230
+        if (g_settings.domain_base > 222) throw std::invalid_argument(value);  // keyrings: ≤ 230
       } else if (key == "--gap-us") {
         g_settings.gap = std::chrono::microseconds(std::stoul(value));
       } else if (key == "--ddsperf-seconds") {
@@ -758,7 +759,7 @@ void bm_step_latency(benchmark::State& state,
       if (r.ok) state.counters["p50_over_rtt_" + mode] = result.latency.p50 / r.rtt.p50;
     }
   }
-  if (const auto it = rtt_results().find("transport-" + vendor);
+  if (const auto it = rtt_results().find("transport-" + case_name(vendor, secure));
       it != rtt_results().end() && it->second.ok)
     state.counters["p50_over_transport_rtt"] = result.latency.p50 / it->second.rtt.p50;
   if (const auto plain = step_results().find(vendor);
@@ -772,23 +773,32 @@ void bm_step_latency(benchmark::State& state,
 // ---- one round trip over the project's transport: a service's receive path (listener → inbox →
 // wait()) -------
 
+/// `secure`: as the keyring's identity `name` (--secure).
 transport::TransportOptions transport_options(const std::string& vendor,
                                               std::uint32_t domain,
-                                              const std::string& name) {
+                                              const std::string& name,
+                                              bool secure = false) {
   transport::TransportOptions o;
   o.domain = domain;
   o.participant_name = name;
   o.qos_file = (fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos" / (vendor + ".xml")).string();
   o.loopback = true;
+  if (secure) o.security = services::secure_participant(g_settings.secure, name, vendor, domain);
   return o;
 }
+
+// Under --secure the round trip is the planner's proposal and the arbiter's command, as their
+// permissions allow; "ping" and "pong" otherwise.
+const char* ping_identity(bool secure) { return secure ? "planner" : "ping"; }
+const char* pong_identity(bool secure) { return secure ? "arbiter" : "pong"; }
 
 /// The far end: answers each proposal with a command of the same step from its poll loop, as a
 /// service does (wait, take, publish); a proposal from "end" stops it.
 int run_pong() {
   auto t = services::open_transport(
       g_settings.pong_vendor,
-      transport_options(g_settings.pong_vendor, g_settings.pong_domain, "pong"));
+      transport_options(g_settings.pong_vendor, g_settings.pong_domain,
+                        pong_identity(!g_settings.secure.empty()), !g_settings.secure.empty()));
   t->subscribe(transport::Topic::kProposal);
   const auto deadline = Clock::now() + 300s;
   while (Clock::now() < deadline) {
@@ -807,13 +817,16 @@ int run_pong() {
   return 1;
 }
 
-void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::uint32_t domain) {
+void bm_transport_rtt(benchmark::State& state,
+                      const std::string& vendor,
+                      std::uint32_t domain,
+                      bool secure) {
   auto fail = [&](const std::string& why) {
     g_failed = true;
     state.SkipWithError(why.c_str());
   };
   if (!services::dds_available()) return fail("this build has no DDS transport");
-  const fs::path dir = scratch_root() / ("transport-rtt-" + vendor);
+  const fs::path dir = scratch_root() / ("transport-rtt-" + case_name(vendor, secure));
   fs::create_directories(dir);
   // As the pipeline's deployment: this end on the agents' vendor, the far end on the services'.
   const std::string near = services::find_deployment(vendor)->agents;
@@ -822,13 +835,20 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return fail("cannot start the pong process: " + ec.message());
+  std::vector<std::string> pong{self.string(), "--pong=" + far,
+                                "--pong-domain=" + std::to_string(domain)};
+  if (secure) pong.push_back("--secure=" + g_settings.secure);
   if (const std::string why =
-          start_child(children, "pong",
-                      {self.string(), "--pong=" + far, "--pong-domain=" + std::to_string(domain)},
-                      dir / "pong.log", service_environment());
+          start_child(children, "pong", pong, dir / "pong.log", service_environment());
       !why.empty())
     return fail("cannot start the pong process: " + why);
-  auto t = services::open_transport(near, transport_options(near, domain, "ping"));
+  std::unique_ptr<transport::Transport> t;
+  try {
+    t = services::open_transport(near,
+                                 transport_options(near, domain, ping_identity(secure), secure));
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
   t->subscribe(transport::Topic::kCommand);
   // One round trip (with a resend each 100 ms until the first answer: discovery is asynchronous).
   auto round_trip = [&](std::uint32_t step,
@@ -866,8 +886,9 @@ void bm_transport_rtt(benchmark::State& state, const std::string& vendor, std::u
   t->publish(transport::ProposalMsg{.step = 0, .joint_action = 0, .source = "end"});
   if (!children.wait_all(10s) || !failures(children).empty()) fail("pong: " + failures(children));
   const Stats s = stats_of(us);
-  rtt_results()["transport-" + vendor].rtt = s;
-  rtt_results()["transport-" + vendor].ok = !us.empty();
+  RttResult& result = rtt_results()["transport-" + case_name(vendor, secure)];
+  result.rtt = s;
+  result.ok = !us.empty();
   state.counters["p50_us"] = s.p50;
   state.counters["p99_us"] = s.p99;
   state.counters["mean_us"] = s.mean;
@@ -1000,7 +1021,7 @@ std::string table(const std::string& load_before) {
     o << "| " << name << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | "
       << fixed(r.latency.p99) << " | " << fixed(r.latency.mean) << " | " << fixed(r.latency.max)
       << " | " << (hot ? fixed(hot->rtt.p50) : "–") << " | " << ratio(r.latency.p50, hot) << " | "
-      << ratio(r.latency.p50, paced) << " | " << ratio(r.latency.p50, find("transport-" + vendor))
+      << ratio(r.latency.p50, paced) << " | " << ratio(r.latency.p50, find("transport-" + name))
       << " |\n";
   }
   o << "\n| baseline, same run | p50 µs | p99 µs | mean µs | max µs | samples "
@@ -1012,9 +1033,9 @@ std::string table(const std::string& load_before) {
   if (hot) row("ddsperf ping/pong RTT, back to back (listener)", hot->rtt, hot->roundtrips);
   if (paced) row("ddsperf ping/pong RTT, 1 kHz (listener)", paced->rtt, paced->roundtrips);
   if (handed) row("ddsperf ping/pong RTT, 1 kHz (waitset)", handed->rtt, handed->roundtrips);
-  for (const std::string& vendor : services::deployment_names())
-    if (const RttResult* r = find("transport-" + vendor))
-      row("transport RTT, " + vendor + ", 1 kHz", r->rtt, r->rtt.n);
+  for (const auto& [name, vendor] : cases)
+    if (const RttResult* r = find("transport-" + name))
+      row("transport RTT, " + name + ", 1 kHz", r->rtt, r->rtt.n);
   if (const auto it = step_results().find("in-process");
       it != step_results().end() && it->second.ok)
     row("one step in-process (no DDS)", it->second.latency, it->second.latency.n);
@@ -1093,19 +1114,26 @@ int main(int argc, char** argv) {
     if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) ==
         g_settings.vendors.end())
       continue;
-    benchmark::RegisterBenchmark(("transport_rtt/" + order[k]).c_str(), bm_transport_rtt, order[k],
-                                 g_settings.domain_base + static_cast<std::uint32_t>(k))
-        ->Iterations(g_settings.steps)
-        ->UseManualTime()
-        ->Unit(benchmark::kMicrosecond);
+    for (bool secure : {false, true}) {
+      if (secure && (g_settings.secure.empty() || order[k] == "mixed")) continue;
+      benchmark::RegisterBenchmark(
+          ("transport_rtt/" + case_name(order[k], secure)).c_str(), bm_transport_rtt, order[k],
+          g_settings.domain_base + static_cast<std::uint32_t>(k) + (secure ? 7 : 0), secure)
+          ->Iterations(g_settings.steps)
+          ->UseManualTime()
+          ->Unit(benchmark::kMicrosecond);
+    }
   }
   for (std::size_t k = 0; k < order.size(); ++k) {
     if (std::find(g_settings.vendors.begin(), g_settings.vendors.end(), order[k]) ==
         g_settings.vendors.end())
       continue;
     for (bool secure : {false, true}) {
-      // Mixed vendors are refused under DDS Security (docs/security.md).
-      if (secure && (g_settings.secure.empty() || order[k] == "mixed")) continue;
+      // Under DDS Security only Fast DDS: this program plays the world and every agent, one
+      // participant each, and Cyclone DDS judges every secure participant of a process by the
+      // first one's permissions; mixed vendors are refused (docs/security.md). The secure
+      // transport round trip above covers Cyclone DDS.
+      if (secure && (g_settings.secure.empty() || order[k] != "fastdds")) continue;
       benchmark::RegisterBenchmark(
           ("step_latency/" + case_name(order[k], secure)).c_str(), bm_step_latency, order[k],
           g_settings.domain_base + static_cast<std::uint32_t>(k) + (secure ? 4 : 0), secure)
