@@ -600,21 +600,38 @@ TEST(WorldActuations, TheOpenStepIsOpenedAgainToARestartedAgentAndTakenFromItAlo
 namespace beliefguard::services {
 namespace {
 
+// The uav of subt-12x12 as an agent node on a memory bus of its own, and the world's end of the
+// bus, which hears `heard`.
+struct LoneAgent {
+  explicit LoneAgent(transport::Topic heard, std::chrono::milliseconds observation_resend = 1000ms)
+      : sc(scenario("subt-12x12")),
+        mission(testing::grid_mission(sc)),
+        model(mission->grid()),
+        bus(transport::MemoryBus::create()),
+        agent_end(bus->endpoint("agent-uav")),
+        world(bus->endpoint("world")) {
+    world->subscribe(heard);
+    agents::AgentOptions o;
+    o.name = "uav";
+    o.observation_resend = observation_resend;
+    agent = std::make_unique<agents::AgentNode>(*mission, o, *agent_end);
+  }
+  GridScenario sc;
+  std::unique_ptr<sim::GridMissionModel> mission;
+  const grid::GridModel& model;
+  std::shared_ptr<transport::MemoryBus> bus;
+  std::unique_ptr<transport::MemoryTransport> agent_end;
+  std::unique_ptr<transport::MemoryTransport> world;
+  std::unique_ptr<agents::AgentNode> agent;
+};
+
 // An agent sends an observation again until some replica announces the belief of its step: a step
 // can close without its belief (a fallback needs none), and the first copy may have gone out before
 // the replicas matched a restarted agent's writer.
 TEST(AgentObservations, AreSentAgainUntilAReplicaFormedTheirStep) {
-  const GridScenario sc = scenario("subt-12x12");
-  const auto mission = testing::grid_mission(sc);
-  const grid::GridModel& model = mission->grid();
-  auto bus = transport::MemoryBus::create();
-  auto agent_end = bus->endpoint("agent-uav");
-  auto world = bus->endpoint("world");
-  world->subscribe(transport::Topic::kObservation);
-  agents::AgentOptions o;
-  o.name = "uav";
-  o.observation_resend = 100ms;
-  agents::AgentNode agent(*mission, o, *agent_end);
+  LoneAgent a(transport::Topic::kObservation, 100ms);
+  const auto& [sc, mission, model, bus, agent_end, world, agent_ptr] = a;
+  agents::AgentNode& agent = *agent_ptr;
   const auto start = Clock::now();
   std::vector<grid::Cell> starts;
   for (const grid::RobotSpec& r : sc.params.robots) starts.push_back(r.start);
@@ -655,17 +672,10 @@ namespace {
 // action (in any robot's entry, or in length) is not executed, and the agent says which step and
 // both.
 TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
-  const GridScenario sc = scenario("subt-12x12");
-  const auto mission = testing::grid_mission(sc);
-  const grid::GridModel& model = mission->grid();
+  LoneAgent a(transport::Topic::kActuation);
+  const auto& [sc, mission, model, bus, agent_end, world, agent_ptr] = a;
+  agents::AgentNode& agent = *agent_ptr;
   ASSERT_GE(model.num_robots(), 2u);
-  auto bus = transport::MemoryBus::create();
-  auto agent_end = bus->endpoint("agent-uav");
-  auto world = bus->endpoint("world");
-  world->subscribe(transport::Topic::kActuation);
-  agents::AgentOptions o;
-  o.name = "uav";
-  agents::AgentNode agent(*mission, o, *agent_end);
   std::vector<std::size_t> moves;
   for (std::size_t r = 0; r < model.num_robots(); ++r) moves.push_back((r + 1) % grid::kNumMoves);
   const std::size_t joint = mission->joint_action(moves);
@@ -717,16 +727,9 @@ TEST(AgentCommands, LocalActionsThatDisagreeWithTheJointActionAreNotExecuted) {
 // this incarnation, so it executes nothing until the world opens the step to it, then that step
 // only, and a later step once that one is opened to it too and its observation went out.
 TEST(AgentCommands, NoCommandOfAClosedStepIsExecutedWhateverTheHistoryReplays) {
-  const GridScenario sc = scenario("subt-12x12");
-  const auto mission = testing::grid_mission(sc);
-  const grid::GridModel& model = mission->grid();
-  auto bus = transport::MemoryBus::create();
-  auto agent_end = bus->endpoint("agent-uav");
-  auto world = bus->endpoint("world");
-  world->subscribe(transport::Topic::kActuation);
-  agents::AgentOptions o;
-  o.name = "uav";
-  agents::AgentNode agent(*mission, o, *agent_end);
+  LoneAgent a(transport::Topic::kActuation);
+  const auto& [sc, mission, model, bus, agent_end, world, agent_ptr] = a;
+  agents::AgentNode& agent = *agent_ptr;
   auto clock = [&](std::uint32_t t, std::uint64_t uav) {
     transport::ClockMsg c = testing::clock_step(mission->identity(), t);
     c.agent_incarnations.assign(model.num_robots(), 7);

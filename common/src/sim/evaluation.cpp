@@ -74,30 +74,31 @@ Interval wilson_interval(std::size_t k, std::size_t n, double z) {
 }
 
 void PolicyAccumulator::add(const MissionSummary& m) {
-  ++worlds_;
+  PolicySummary& p = totals_;
+  ++p.worlds;
   switch (m.outcome) {
     case Outcome::kSuccess:
-      ++successes_;
+      ++p.successes;
       steps_to_success_ += static_cast<double>(m.steps);
       break;
     case Outcome::kFailure:
-      ++failures_;
+      ++p.failures;
       break;
     case Outcome::kTimeout:
     case Outcome::kCompleted:  // a grid mission ends by its step limit as timeout; kept for
                                // -Wswitch
-      ++timeouts_;
+      ++p.timeouts;
       break;
   }
   interventions_ += static_cast<double>(m.interventions);
-  constraint_violations_ += m.constraint_violations;
-  belief_safety_violations_ += m.belief_safety_violations;
-  infeasible_steps_ += m.infeasible_steps;
+  p.constraint_violations += m.constraint_violations;
+  p.belief_safety_violations += m.belief_safety_violations;
+  p.infeasible_steps += m.infeasible_steps;
   if (m.infeasible_steps == 0) {
-    belief_safety_violations_when_feasible_ += m.belief_safety_violations;
-    ++feasible_missions_;
+    p.belief_safety_violations_when_feasible += m.belief_safety_violations;
+    ++p.feasible_missions;
   }
-  min_h_ = std::min(min_h_, m.min_h);
+  p.min_h = std::min(p.min_h, m.min_h);
   if (steps_.size() < m.h_trace.size()) steps_.resize(m.h_trace.size());
   for (std::size_t t = 0; t < m.h_trace.size(); ++t) {
     const double h = m.h_trace[t];
@@ -144,25 +145,15 @@ std::array<double, 5> PolicyAccumulator::quantiles(const Step& s) const {
 }
 
 PolicySummary PolicyAccumulator::summary(Policy policy, Lookahead lookahead) const {
-  PolicySummary p;
+  PolicySummary p = totals_;
   p.policy = policy;
   p.lookahead = lookahead;
-  p.worlds = worlds_;
-  p.successes = successes_;
-  p.failures = failures_;
-  p.timeouts = timeouts_;
   p.success_ci = wilson_interval(p.successes, p.worlds);
   p.failure_ci = wilson_interval(p.failures, p.worlds);
   p.timeout_ci = wilson_interval(p.timeouts, p.worlds);
   p.mean_steps_to_success =
       p.successes ? steps_to_success_ / static_cast<double>(p.successes) : kNaN;
   p.interventions_per_mission = p.worlds ? interventions_ / static_cast<double>(p.worlds) : 0.0;
-  p.min_h = min_h_;
-  p.constraint_violations = constraint_violations_;
-  p.belief_safety_violations = belief_safety_violations_;
-  p.infeasible_steps = infeasible_steps_;
-  p.belief_safety_violations_when_feasible = belief_safety_violations_when_feasible_;
-  p.feasible_missions = feasible_missions_;
   for (const Step& s : steps_) {
     p.running.push_back(s.running);
     p.unsafe_share.push_back(

@@ -97,12 +97,14 @@ class PolicyAccumulator {
   };
   std::array<double, 5> quantiles(const Step& s) const;
 
-  std::size_t worlds_ = 0, successes_ = 0, failures_ = 0, timeouts_ = 0;
+  PolicySummary totals_ = with_no_mission();  // the counters; summary() derives the rest
   double steps_to_success_ = 0.0, interventions_ = 0.0;
-  double min_h_ = std::numeric_limits<double>::infinity();
-  std::size_t constraint_violations_ = 0, belief_safety_violations_ = 0, infeasible_steps_ = 0;
-  std::size_t belief_safety_violations_when_feasible_ = 0, feasible_missions_ = 0;
   std::vector<Step> steps_;
+  static PolicySummary with_no_mission() {
+    PolicySummary p;
+    p.min_h = std::numeric_limits<double>::infinity();
+    return p;
+  }
 };
 
 struct EvaluationOptions {
