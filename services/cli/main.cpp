@@ -322,7 +322,8 @@ Subcommand add_watch(CLI::App& app) {
   watch_cmd->add_flag("--loopback", watch.loopback,
                       "pin discovery and data to 127.0.0.1 (as `beliefguard run` does)");
   add_number_option(*watch_cmd, "--seconds", watch.seconds,
-                    "watch this long (default: until the mission ends)", 1u, 86400u);
+                    "watch at most this long (it stops 2 s after the mission's end either way)", 1u,
+                    86400u);
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
   watch_cmd
       ->add_option("--secure", watch.secure,

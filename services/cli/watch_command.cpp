@@ -15,6 +15,7 @@
 #include "beliefguard/transport/status_line.hpp"
 #include "commands.hpp"
 #include "keyring.hpp"
+#include "status.hpp"
 #include "transport_factory.hpp"
 
 namespace beliefguard::cli {
@@ -148,11 +149,19 @@ int run_watch(const WatchOptions& o, std::ostream& out, std::ostream& err) {
   std::optional<Clock::time_point> ended;
   std::string outcome;
   const auto limit = Clock::now() + std::chrono::seconds(o.seconds > 0 ? o.seconds : o.max_seconds);
+  // A reader still without a writer after this long is created again: under security a match
+  // whose key exchange was lost at start-up is made anew (as the services' heartbeats do).
+  auto rematch_at = Clock::now() + services::Heartbeat::kRematchAfter;
   while (Clock::now() < limit && !(ended && Clock::now() - *ended > std::chrono::seconds(2))) {
     (void)transport->wait(std::chrono::milliseconds(100));
+    if (Clock::now() >= rematch_at) {
+      for (const transport::Topic topic : {transport::Topic::kClock, transport::Topic::kStatus})
+        if (transport->matched_writers(topic) == 0) transport->resubscribe(topic);
+      rematch_at = Clock::now() + services::Heartbeat::kRematchAfter;
+    }
     for (const transport::ClockMsg& c : transport->take<transport::ClockMsg>()) {
       if (c.event != transport::ClockEvent::kEnd || ended) continue;
-      if (o.seconds == 0) ended = Clock::now();
+      ended = Clock::now();
       outcome = transport::to_string(c.outcome);
     }
     for (const transport::StatusMsg& s : transport->take<transport::StatusMsg>()) {

@@ -241,9 +241,10 @@ void expect_an_outsider_changes_nothing(const std::string& vendor, std::uint32_t
       "watch --json --loopback --dds " + vendor + " --domain " + std::to_string(domain);
   testing::CliRun plain_watch, secure_watch;
   // The plain one hears no end: it listens for 20 s, the mission's start and its steps (longer
-  // under a sanitizer); the secure one until the mission's end.
+  // under a sanitizer); the secure one until the mission's end, 120 s at most.
   std::thread plain([&] { plain_watch = testing::run_cli(watch + " --seconds 20"); });
-  std::thread secure([&] { secure_watch = testing::run_cli(watch + " --secure " + keyring()); });
+  std::thread secure(
+      [&] { secure_watch = testing::run_cli(watch + " --seconds 120 --secure " + keyring()); });
   expect_run_is_simulate(vendor, domain, 3, 1, "--secure " + keyring());
   finished = true;
   outsider.join();
