@@ -280,16 +280,9 @@ void play_the_agents(const std::string& vendor,
   using namespace std::chrono_literals;
   using Clock = std::chrono::steady_clock;
   // The mission identity, from the decision log's first line (AGENT.md: "Who you are").
-  std::string mission_hex;
-  while (mission_hex.empty() && !finished) {
-    std::this_thread::sleep_for(20ms);
-    std::ifstream in(out / "decisions.jsonl");
-    std::string line;
-    if (std::getline(in, line) && !line.empty())
-      mission_hex = nlohmann::json::parse(line)["mission"];
-  }
-  if (finished) return ADD_FAILURE() << "no decision log appeared";
-  const std::uint64_t mission = std::stoull(mission_hex, nullptr, 16);
+  const std::optional<std::uint64_t> identity = testing::mission_identity_from(out, finished);
+  if (!identity) return ADD_FAILURE() << "no decision log appeared";
+  const std::uint64_t mission = *identity;
   transport::TransportOptions o;
   o.domain = domain;
   o.participant_name = "robots";

@@ -131,21 +131,6 @@ TEST(SecureMissionProcesses, MixedIsRefusedWithTheReason) {
   EXPECT_FALSE(std::filesystem::exists(out / "world.log")) << "nothing may start";
 }
 
-// The mission identity, as an outsider knows it (from a plain run of the same files): the decision
-// log's first line, written before step 0.
-std::optional<std::uint64_t> mission_identity_from(const std::filesystem::path& out,
-                                                   const std::atomic<bool>& finished) {
-  using namespace std::chrono_literals;
-  while (!finished) {
-    std::this_thread::sleep_for(20ms);
-    std::ifstream in(out / "decisions.jsonl");
-    std::string line;
-    if (std::getline(in, line) && !line.empty())
-      return std::stoull(nlohmann::json::parse(line)["mission"].get<std::string>(), nullptr, 16);
-  }
-  return std::nullopt;
-}
-
 constexpr double kForgedMark = 0.123456;  // the first value of every forged belief
 
 // A participant without the mission's certificates, on the mission's domain for the whole run.
@@ -158,7 +143,8 @@ std::size_t play_the_outsider(const std::string& vendor,
                               const std::filesystem::path& out,
                               const std::atomic<bool>& finished) {
   using namespace std::chrono_literals;
-  const std::optional<std::uint64_t> mission = mission_identity_from(out, finished);
+  // As an outsider knows it from a plain run of the same files.
+  const std::optional<std::uint64_t> mission = testing::mission_identity_from(out, finished);
   if (!mission) {
     ADD_FAILURE() << "no decision log appeared";
     return 0;

@@ -7,12 +7,15 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 // Processes a test starts beside the CLI go through the launcher's own process group.
@@ -80,6 +83,20 @@ inline CliRun run_cli(const std::string& args, const std::string& stdin_text = "
   r.err = slurp(err);
   std::filesystem::remove_all(dir);
   return r;
+}
+
+/// The mission identity of the run writing to `out`: its decision log's first line, written before
+/// step 0 (AGENT.md, "Who you are"). Waits for it; nullopt once `finished` is set without one.
+inline std::optional<std::uint64_t> mission_identity_from(const std::filesystem::path& out,
+                                                          const std::atomic<bool>& finished) {
+  while (!finished) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::ifstream in(out / "decisions.jsonl");
+    std::string line;
+    if (std::getline(in, line) && !line.empty())
+      return std::stoull(nlohmann::json::parse(line)["mission"].get<std::string>(), nullptr, 16);
+  }
+  return std::nullopt;
 }
 
 /// A path inside the checkout, unquoted (for argv).
