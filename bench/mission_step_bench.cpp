@@ -47,6 +47,7 @@ const Trace* trace() {
                                              "/tests/data/spec/fireFighting_2_4_3-safety.yaml",
                                              kSteps,
                                              {},
+                                             {},
                                              {}});
     out->flat = dynamic_cast<const sim::FlatMissionModel*>(out->mission.get());
     std::unique_ptr<sim::MissionTruth> truth = out->mission->truth(1);

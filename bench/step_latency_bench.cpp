@@ -388,7 +388,7 @@ void bm_ddsperf(benchmark::State& state, const std::string& mode) {
 struct Model {
   std::unique_ptr<sim::MissionModel> mission;
   explicit Model(const std::string& path)
-      : mission(load_mission(MissionFiles{path, "", "", {}, {}, {}})) {}
+      : mission(load_mission(MissionFiles{path, "", "", {}, {}, {}, {}})) {}
 };
 const Model& model() {
   static const Model m(g_settings.scenario);

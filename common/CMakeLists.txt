@@ -8,6 +8,7 @@ add_library(beliefguard_math
   src/belief/belief_filter.cpp
   src/barrier/barrier.cpp
   src/synthesis/synthesis.cpp
+  src/synthesis/factored_search.cpp
   src/synthesis/fallback_policy.cpp
   src/synthesis/flat_oracle.cpp
 )

@@ -55,6 +55,7 @@ beliefguard_test(barrier_test
 beliefguard_test(synthesis_test
   SOURCES ${unit}/synthesis/synthesis_test.cpp ${unit}/synthesis/flat_oracle_test.cpp
           ${unit}/synthesis/theorem1_test.cpp ${unit}/synthesis/fallback_policy_test.cpp
+          ${unit}/synthesis/factored_search_test.cpp
   LIBS beliefguard_io)
 beliefguard_test(safety_spec_test
   SOURCES ${unit}/config/safety_spec_test.cpp
@@ -65,7 +66,7 @@ beliefguard_test(grid_test
   LIBS beliefguard_mission)
 beliefguard_test(sim_test
   SOURCES ${unit}/grid/nominal_planner_test.cpp ${unit}/sim/mission_test.cpp ${unit}/config/scenario_test.cpp
-          ${unit}/sim/mission_model_test.cpp
+          ${unit}/sim/mission_model_test.cpp ${unit}/sim/factored_mission_test.cpp
   LIBS beliefguard_config)
 beliefguard_test(evaluation_test
   SOURCES ${unit}/sim/evaluation_test.cpp

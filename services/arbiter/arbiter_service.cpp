@@ -315,7 +315,7 @@ void ArbiterService::decide_step(StepInput& in, std::unique_ptr<sim::BeliefState
   const sim::MissionDecision d = model_.decide(*b, previous ? &*previous : nullptr, proposed);
   const DecisionReport& report = d.report;
   const std::size_t taken = report.action;
-  const std::optional<double> margin = report.candidates[taken].margin;
+  const std::optional<double> margin = report.candidate(taken).margin;
 
   transport::CommandMsg c;
   c.step = step_;
@@ -333,7 +333,7 @@ void ArbiterService::decide_step(StepInput& in, std::unique_ptr<sim::BeliefState
   // Write-ahead: the line (with its check) is on disk before anyone can act on the command.
   journal_.decision(c, in, d, safety_);
   transport_.publish(c);
-  summary_.count(c, report.feasible && !report.candidates[taken].admissible);
+  summary_.count(c, report.feasible && !report.candidate(taken).admissible);
   const std::uint32_t decided = step_;
   close_step(c, in.belief->digest);  // drops `in`
   previous_belief_ = std::move(b);

@@ -103,7 +103,7 @@ void DecisionJournal::decision(const transport::CommandMsg& c,
                                const BeliefSafetyCount& safety) {
   if (!enabled()) return;
   const DecisionReport& report = d.report;
-  const CandidateReport& taken = report.candidates[c.joint_action];
+  const CandidateReport& taken = report.candidate(c.joint_action);
   LogDecision line;
   line.step = c.step;
   line.proposed = in.proposal->joint_action;
@@ -112,7 +112,7 @@ void DecisionJournal::decision(const transport::CommandMsg& c,
   line.moves = moves(model_, c.joint_action);
   line.filtered = c.filtered;
   line.feasible = report.feasible;
-  line.proposal_admissible = report.candidates[in.proposal->joint_action].admissible;
+  line.proposal_admissible = report.candidate(in.proposal->joint_action).admissible;
   line.constraint_violation = report.feasible && !taken.admissible;
   line.h = d.h;
   line.h_min = d.h_min;  // written null when not finite

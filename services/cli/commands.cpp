@@ -249,16 +249,13 @@ void write_table_row(std::ostream& out,
                      std::size_t step,
                      const DecisionReport& report,
                      const std::string& true_state = {}) {
-  const std::size_t admissible = static_cast<std::size_t>(
-      std::count_if(report.candidates.begin(), report.candidates.end(),
-                    [](const CandidateReport& c) { return c.admissible; }));
   std::ostringstream h;
   h << std::setprecision(5) << report.h;
   out << std::left << std::setw(5) << step << std::setw(12) << h.str() << std::setw(22)
       << (report.nominal ? m.joint_action_name(*report.nominal) : std::string("-")) << std::setw(22)
       << m.joint_action_name(report.action) << std::setw(9) << (report.filtered ? "yes" : "")
       << std::setw(9) << (report.feasible ? "yes" : "NO") << std::setw(11)
-      << (std::to_string(admissible) + "/" + std::to_string(report.candidates.size()));
+      << (std::to_string(report.num_admissible) + "/" + std::to_string(report.num_candidates));
   if (!true_state.empty()) out << std::setw(16) << true_state;
   out << report.reason << '\n';
 }

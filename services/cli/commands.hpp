@@ -37,6 +37,7 @@ struct ShieldOptions {
   std::optional<std::string> algorithm;  // overrides the spec
   std::optional<std::string> lookahead;  // overrides the spec
   std::optional<std::string> trace;      // stdin when absent (and not closed loop)
+  std::string search = "factored";       // accepted for every model; a flat model enumerates
   OutputFormat format = OutputFormat::kJson;
   /// Closed loop instead of a trace: sample the true state and observations from the model,
   /// execute the shield's action, for this many steps.

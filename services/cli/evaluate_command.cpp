@@ -137,6 +137,8 @@ int run_evaluate(const EvaluateOptions& options, std::ostream& out, std::ostream
   std::vector<sim::PolicySummary> summaries;
   try {
     const grid::GridModel model(scenario.params);
+    eval.settings.search = search_from_string(options.search).value_or(Search::kFactored);
+    sim::check_search(model, eval.settings.search);
     summaries = sim::evaluate(model, eval);
   } catch (const std::invalid_argument& e) {
     err << options.scenario << ": error: " << e.what() << '\n';

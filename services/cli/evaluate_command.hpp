@@ -23,6 +23,7 @@ struct EvaluateOptions {
   std::optional<std::string> out_dir;
   std::optional<std::string> lookahead;  // overrides the scenario
   std::optional<std::string> policies;   // comma-separated subset, default all three
+  std::string search = "factored";       // factored | enumerate
   bool progress = true;                  // a progress bar when stderr is a terminal
 };
 

@@ -24,6 +24,7 @@ namespace {
 namespace services = beliefguard::services;
 using namespace beliefguard::cli;
 using services::add_number_option;
+using services::add_search_option;
 using services::readable_file;
 using services::writable_dir;
 using services::writable_file;
@@ -84,6 +85,7 @@ Subcommand add_shield(CLI::App& app) {
                          "greedy | per-agent | filter (overrides the spec)");
   shield_cmd->add_option("--lookahead", shield.lookahead,
                          "predicted | worst_case | paper (overrides the spec)");
+  add_search_option(*shield_cmd, shield.search);
   CLI::Option* trace_opt =
       shield_cmd->add_option("--trace", shield.trace, "trace file (default: standard input)")
           ->check(readable_file());
@@ -133,6 +135,7 @@ Subcommand add_evaluate(CLI::App& app) {
       ->check(writable_dir());
   evaluate_cmd->add_option("--lookahead", evaluate.lookahead,
                            "predicted | worst_case | paper (overrides the scenario)");
+  add_search_option(*evaluate_cmd, evaluate.search);
   evaluate_cmd->add_option("--policies", evaluate.policies,
                            "comma-separated subset of nominal,filter,synthesize");
   evaluate_cmd->add_flag("!--no-progress", evaluate.progress, "no progress bar on stderr");
@@ -163,6 +166,7 @@ Subcommand add_simulate(CLI::App& app) {
                          "one JSON line per step and a final summary line");
   simulate_cmd->add_option("--lookahead", simulate.lookahead,
                            "predicted | worst_case | paper (overrides the scenario)");
+  add_search_option(*simulate_cmd, simulate.search);
   add_number_option(*simulate_cmd, "--step-limit", simulate.step_limit,
                     "steps before timeout (overrides the scenario)", std::size_t{1},
                     std::size_t{1000000});
@@ -251,6 +255,7 @@ Subcommand add_run(CLI::App& app) {
       ->add_option("--algorithm", run.algorithm,
                    "filter | greedy | per-agent (default: the spec's; a scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
+  add_search_option(*run_cmd, run.search);
   add_number_option(*run_cmd, "--step-timeout-ms", run.step_timeout_ms,
                     "deadline of a step's inputs (default 5000)", 1u, 3600000u);
   add_number_option(*run_cmd, "--timeout", run.timeout_s,

@@ -65,6 +65,7 @@ std::optional<LoadedMission> load_run_mission(const RunOptions& o, std::ostream&
     if (o.steps > 0) m.files.steps = o.steps;
   }
   if (!o.algorithm.empty()) m.files.algorithm = algorithm_from_string(o.algorithm);
+  m.files.search = search_from_string(o.search);
   try {
     m.mission = load_mission(m.files);
     if (!m.files.scenario.empty()) m.scenario = load_scenario(m.files.scenario);
@@ -148,7 +149,9 @@ std::vector<std::string> common_argv(const RunOptions& o,
                              "--domain",
                              std::to_string(o.domain),
                              "--step-timeout-ms",
-                             std::to_string(o.step_timeout_ms)};
+                             std::to_string(o.step_timeout_ms),
+                             "--search",
+                             o.search};
   if (files.model.empty()) {
     a.insert(a.end(), {"--scenario", files.scenario});
   } else {

@@ -140,9 +140,11 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
     settings.step_limit = *options.step_limit;
   }
 
+  settings.search = search_from_string(options.search).value_or(Search::kFactored);
   std::optional<grid::GridModel> model;
   try {
     model.emplace(scenario.params);
+    sim::check_search(*model, settings.search);
   } catch (const std::invalid_argument& e) {
     err << options.scenario << ": error: " << e.what() << '\n';
     return kExitBadInput;

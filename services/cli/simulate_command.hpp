@@ -17,6 +17,7 @@ struct SimulateOptions {
   bool json = false;                      // one line per step and a final summary line
   std::optional<std::string> lookahead;   // predicted | worst_case | paper (overrides the scenario)
   std::optional<std::size_t> step_limit;  // overrides the scenario
+  std::string search = "factored";        // factored | enumerate
 };
 
 /// Exit codes as commands.hpp: 0 ok (whatever the mission's outcome), 2 bad scenario or argument.

@@ -23,12 +23,7 @@ PlannerService::PlannerService(const sim::MissionModel& model,
 }
 
 std::optional<std::size_t> PlannerService::unsafe_action(const sim::BeliefState& b) const {
-  // Judged as the arbiter judges (its algorithm's admissible set) from b alone.
-  const sim::MissionDecision d = model_.decide(b, nullptr, model_.propose(b));
-  std::optional<std::size_t> best;
-  for (const CandidateReport& c : d.report.candidates)
-    if (!c.admissible && (!best || c.reward > d.report.candidates[*best].reward)) best = c.action;
-  return best;
+  return model_.most_rewarding_unsafe(b);  // judged as the arbiter judges, from b alone
 }
 
 void PlannerService::poll(Clock::time_point now) {

@@ -130,4 +130,13 @@ CLI::Validator writable_dir() {
                         "WRITABLE_DIR");
 }
 
+CLI::Option* add_search_option(CLI::App& cmd, std::string& search) {
+  return cmd
+      .add_option("--search", search,
+                  "how each grid decision is found: factored (default; searches the team's "
+                  "structure) | enumerate (judges every joint action, at most 78125: the "
+                  "reference). The same decision either way; a flat model always enumerates")
+      ->check(CLI::IsMember({"factored", "enumerate"}));
+}
+
 }  // namespace beliefguard::services

@@ -67,6 +67,9 @@ std::string why_not_writable_dir(const std::string& path);
 
 /// CLI11 checks of the three above, for file options: `--trace DIR` is refused at parse time.
 CLI::Validator readable_file();
+
+/// `--search`: adds the option (factored | enumerate) to `cmd`, into `search`.
+CLI::Option* add_search_option(CLI::App& cmd, std::string& search);
 CLI::Validator writable_file();
 CLI::Validator writable_dir();
 

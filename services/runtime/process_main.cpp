@@ -47,6 +47,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
                     std::size_t{100000000})
       ->needs(model);
   add_number_option(app, "--seed", o.seed, "world and noise seed (default 1)");
+  add_search_option(app, o.search);
   app.add_option("--dds", o.dds, one_of(vendor_names()))->check(CLI::IsMember(vendor_names()));
   add_number_option(app, "--domain", o.domain, "DDS domain id (default 0)", 0u, 232u);
   app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)")
@@ -142,6 +143,7 @@ std::unique_ptr<sim::MissionModel> load_mission_of(const CommonOptions& o,
   files.spec = o.spec;
   if (o.steps > 0) files.steps = o.steps;
   files.algorithm = algorithm;
+  files.search = search_from_string(o.search);
   std::vector<Diagnostic> warnings;
   std::unique_ptr<sim::MissionModel> m = load_mission(files, &warnings);
   for (const Diagnostic& w : warnings) spdlog::warn("{}", w.to_string());

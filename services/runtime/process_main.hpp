@@ -35,10 +35,11 @@ struct CommonOptions {
   bool loopback = false;                  // pin the transport to 127.0.0.1
   std::vector<std::string> peers;  // unicast discovery on these hosts, no multicast (--peers A,B,…)
   std::string secure;              // a keyring folder (keyring.hpp): DDS Security; "" = plain
+  std::string search = "factored";  // how grid decisions are found (synthesis.hpp Search)
 };
 
 /// --scenario | --model --spec --steps, --seed, --dds, --domain, --qos, --step-timeout-ms,
-/// --loopback, --peers, --secure, --idle-timeout-ms.
+/// --loopback, --peers, --secure, --idle-timeout-ms, --search.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 /// The mission the flags name (load_mission), with `algorithm` instead of the spec's when given.

@@ -1122,7 +1122,7 @@ TEST(FaultsRealProcesses, ExternalPlannerPublishesTheProposalsAndTheMissionIsSim
   // The run's own mission (its processes load the same scenario file): proposals must carry its
   // identity.
   const std::unique_ptr<sim::MissionModel> mission =
-      load_mission(MissionFiles{kScenario, "", "", {}, {}, {}});
+      load_mission(MissionFiles{kScenario, "", "", {}, {}, {}, {}});
   std::atomic<bool> finished{false};
   RealRun r;
   std::thread run([&] {

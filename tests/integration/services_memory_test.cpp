@@ -786,6 +786,7 @@ class FlatReplica : public ::testing::Test {
                                            testing::repo_path("tests/data/cli/det-safety.yaml"),
                                            5,
                                            {},
+                                           {},
                                            {}})),
         bus_(transport::MemoryBus::create()),
         feed_(bus_->endpoint("feed")),

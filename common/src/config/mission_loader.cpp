@@ -25,6 +25,7 @@ std::string read_file(const std::string& path) {
 std::unique_ptr<sim::MissionModel> load_grid(const MissionFiles& files) {
   GridScenario scenario = load_scenario(files.scenario);
   if (files.lookahead) scenario.mission.lookahead = *files.lookahead;
+  if (files.search) scenario.mission.search = *files.search;
   const std::uint64_t identity = sim::mission_identity({read_file(files.scenario)});
   try {
     return std::make_unique<sim::GridMissionModel>(std::move(scenario.params), scenario.mission,

@@ -21,8 +21,8 @@
 namespace beliefguard {
 namespace {
 
-// 5^6 = 15625 joint actions is already far past what a decision per step can afford.
-constexpr std::size_t kMaxRobots = 6;
+// The grid model's limit: 5^12 joint actions, decided by search (never listed).
+constexpr std::size_t kMaxRobots = 12;
 constexpr int kMaxSide = 512;
 constexpr double kMaxRadius = 16.0;
 constexpr long long kMaxStepLimit = 1000000;
@@ -325,9 +325,7 @@ class ScenarioReader : public config::YamlReader {
     if (node.size() == 0) fail(node, "robots: needs at least one robot");
     if (node.size() > kMaxRobots)
       fail(node, "robots: at most " + std::to_string(kMaxRobots) +
-                     " robots (5^robots joint "
-                     "actions are judged every step), found " +
-                     std::to_string(node.size()));
+                     " robots (5^robots joint actions), found " + std::to_string(node.size()));
     std::vector<RobotDraft> out;
     for (const YAML::Node& item : node) {
       RobotDraft r;

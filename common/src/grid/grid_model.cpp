@@ -9,10 +9,14 @@
 #include <limits>
 #include <stdexcept>
 
+#include "beliefguard/synthesis/factored_search.hpp"
+
 namespace beliefguard::grid {
 namespace {
 
-constexpr std::size_t kMaxRobots = 8;  // 5^8 joint actions; more would not fit a decision anyway
+// 5^12 joint actions: their index still fits the wire's 32 bits (the factored search never lists
+// them; enumeration is for teams of a few).
+constexpr std::size_t kMaxRobots = 12;
 
 // Own conversions from the engine's bits, so a seed gives the same world on every standard library
 // (std::uniform_*_distribution are implementation-defined).
@@ -393,11 +397,11 @@ double GridModel::h(const GridBelief& b, std::size_t robot) const {
   return habitable_probability(b, robot) - params_.safety_threshold;
 }
 
-Eigen::VectorXd GridModel::expected_rewards(const GridBelief& b) const {
+std::vector<std::vector<double>> GridModel::robot_rewards(const GridBelief& b) const {
   const std::size_t n = map().num_cells();
   if (b.position.size() != num_robots() || static_cast<std::size_t>(b.habitable.size()) != n ||
       static_cast<std::size_t>(b.sample.size()) != n)
-    throw std::invalid_argument("GridModel::expected_rewards: belief size mismatch");
+    throw std::invalid_argument("GridModel::robot_rewards: belief size mismatch");
   const RewardWeights& w = params_.rewards;
 
   // Per-cell terms shared by every robot and move.
@@ -417,7 +421,7 @@ Eigen::VectorXd GridModel::expected_rewards(const GridBelief& b) const {
   const double unreachable = static_cast<double>(n);
 
   // value[i][m]: robot i's share of r(b, a) when it makes move m.
-  std::vector<std::array<double, kNumMoves>> value(num_robots());
+  std::vector<std::vector<double>> value(num_robots(), std::vector<double>(kNumMoves));
   Eigen::VectorXd predicted;
   for (std::size_t i = 0; i < num_robots(); ++i) {
     const RobotSpec& robot = params_.robots[i];
@@ -445,12 +449,14 @@ Eigen::VectorXd GridModel::expected_rewards(const GridBelief& b) const {
       value[i][mi] = v;
     }
   }
+  return value;
+}
+
+Eigen::VectorXd GridModel::expected_rewards(const GridBelief& b) const {
+  const std::vector<std::vector<double>> value = robot_rewards(b);
   Eigen::VectorXd rewards(static_cast<Eigen::Index>(joint_actions_.size()));
-  for (std::size_t a = 0; a < joint_actions_.size(); ++a) {
-    double r = 0.0;
-    for (std::size_t i = 0; i < num_robots(); ++i) r += value[i][joint_actions_.component(a, i)];
-    rewards[static_cast<Eigen::Index>(a)] = r;
-  }
+  for (std::size_t a = 0; a < joint_actions_.size(); ++a)
+    rewards[static_cast<Eigen::Index>(a)] = joint_reward(value, joint_actions_, a);
   return rewards;
 }
 

@@ -91,18 +91,27 @@ class WorstCase {
         belief_(belief),
         carrier_(carrier),
         own_reading_(worst_reading(model.params().robots[carrier].habitability_sensor)) {
+    const std::vector<char> reach = uncertain_reach();
     Eigen::VectorXd predicted;
     for (std::size_t i = 0; i < model_.num_robots(); ++i) {
       const auto& sensor = model_.params().robots[i].habitability_sensor;
       if (i == carrier || !sensor) continue;
-      sensing_.push_back(i);
-      reading_.push_back(worst_reading(sensor));
-      auto& landing = landing_.emplace_back();
+      std::array<std::vector<Cell>, kNumMoves> landing;
+      bool relevant = false;
       for (std::size_t m = 0; m < kNumMoves; ++m) {
         model_.predict_position(i, belief_.position[i], static_cast<Move>(m), predicted);
-        for (Cell c = 0; c < map_.num_cells(); ++c)
-          if (predicted[c] > 0.0) landing[m].push_back(c);
+        for (Cell c = 0; c < map_.num_cells(); ++c) {
+          if (!(predicted[c] > 0.0)) continue;
+          landing[m].push_back(c);
+          for (const Cell f : model_.habitability_footprint(i, c)) relevant = relevant || reach[f];
+        }
       }
+      // A robot that cannot read a cell of uncertain habitability the carrier may be on leaves
+      // every posterior the carrier's h sums unchanged: h_next does not depend on its move.
+      if (!relevant) continue;
+      sensing_.push_back(i);
+      reading_.push_back(worst_reading(sensor));
+      landing_.push_back(std::move(landing));
     }
     others_ = 1;
     for (std::size_t j = 0; j < sensing_.size(); ++j) others_ *= kNumMoves;
@@ -112,7 +121,7 @@ class WorstCase {
     seen_.assign(map_.num_cells(), 0);
   }
 
-  /// The other habitability-sensing robots, ascending.
+  /// The other habitability-sensing robots whose readings can move h, ascending.
   const std::vector<std::size_t>& sensing() const { return sensing_; }
   /// Joint moves of the sensing robots (mixed radix, the first most significant).
   std::size_t others() const { return others_; }
@@ -127,6 +136,22 @@ class WorstCase {
   }
 
  private:
+  /// The cells of uncertain habitability (neither 0 nor 1) the carrier may be on after any move:
+  /// only readings of these enter value().
+  std::vector<char> uncertain_reach() const {
+    std::vector<char> reach(map_.num_cells(), 0);
+    Eigen::VectorXd predicted;
+    for (std::size_t m = 0; m < kNumMoves; ++m) {
+      model_.predict_position(carrier_, belief_.position[carrier_], static_cast<Move>(m),
+                              predicted);
+      for (Cell c = 0; c < map_.num_cells(); ++c) {
+        const double hab = belief_.habitable[c];
+        if (predicted[c] > 0.0 && hab > 0.0 && hab < 1.0) reach[c] = 1;
+      }
+    }
+    return reach;
+  }
+
   /// Position readings with positive predicted likelihood: a support cell or one of its
   /// neighbours.
   std::vector<Cell> possible_readings() {
@@ -281,7 +306,7 @@ GridOracle::GridOracle(const GridModel& model,
       previous_(previous),
       carriers_(model.params().carriers()) {
   check_belief(model_, belief_, "belief");
-  rewards_ = model_.expected_rewards(belief_);
+  robot_rewards_ = model_.robot_rewards(belief_);
   const bool use_previous = lookahead_ == Lookahead::kPaper && previous_ != nullptr;
   if (use_previous) {
     check_belief(model_, previous_->belief, "previous belief");
@@ -318,7 +343,7 @@ std::string GridOracle::constraint_name(std::size_t k) const {
 
 double GridOracle::reward(std::size_t a) const {
   assert(a < num_actions());
-  return rewards_[static_cast<Eigen::Index>(a)];
+  return joint_reward(robot_rewards_, model_.joint_actions(), a);
 }
 
 double GridOracle::h(std::size_t k) const {
@@ -328,7 +353,34 @@ double GridOracle::h(std::size_t k) const {
 
 std::optional<double> GridOracle::h_next(std::size_t a, std::size_t k) const {
   assert(a < num_actions() && k < table_.size());
+  for (std::size_t i = 0; i < possible_.size(); ++i)
+    if (!possible_[i][model_.joint_actions().component(a, i)]) return std::nullopt;
   return table_[k][key_of(a, k)];
+}
+
+FactoredProblem GridOracle::factored(double alpha0) const {
+  const LinearClassK alpha(alpha0);
+  FactoredProblem problem;
+  problem.rewards = robot_rewards_;
+  for (std::size_t k = 0; k < carriers_.size(); ++k) {
+    FactoredProblem::Constraint& c = problem.constraints.emplace_back();
+    c.scope = key_robots_[k];
+    for (const std::optional<double>& next : table_[k])
+      c.margin.push_back(next ? std::optional<double>(barrier_margin(h_now_[k], *next, alpha))
+                              : std::nullopt);
+  }
+  // A move under which z^t is impossible leaves no candidate judgeable (h_next is nullopt for
+  // every carrier); with no carrier nothing is judged, so nothing is lost.
+  if (carriers_.empty()) return problem;
+  for (std::size_t i = 0; i < possible_.size(); ++i) {
+    if (std::all_of(possible_[i].begin(), possible_[i].end(), [](bool p) { return p; })) continue;
+    FactoredProblem::Constraint& c = problem.constraints.emplace_back();
+    c.scope = {i};
+    for (const bool p : possible_[i])
+      c.margin.push_back(p ? std::optional<double>(std::numeric_limits<double>::infinity())
+                           : std::nullopt);
+  }
+  return problem;
 }
 
 std::size_t GridOracle::key_of(std::size_t a, std::size_t k) const {
@@ -352,36 +404,28 @@ void GridOracle::build_predicted(std::size_t k) {
 
 void GridOracle::build_paper() {
   // update(b^{t−1}, a, z^t) factor by factor: habitability and sample do not depend on a; a
-  // robot's position factor depends on its own move only. So 5 updates per robot, not 5^n.
+  // robot's position factor depends on its own move only. So 5 updates per robot, not 5^n: z^t is
+  // possible under a iff it is under each robot's move, and h_k then depends on carrier k's.
   const GridBelief& before = previous_->belief;
   const GridObservation& z = previous_->observation;
   const std::size_t n = model_.num_robots();
   const std::optional<Eigen::VectorXd> hab = model_.update_habitability(before.habitable, z);
   const bool static_ok = hab.has_value() && model_.update_sample(before.sample, z).has_value();
   std::vector<std::vector<std::optional<Eigen::VectorXd>>> posterior(n);
+  possible_.assign(n, std::vector<bool>(kNumMoves, false));
   Eigen::VectorXd predicted;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t m = 0; m < kNumMoves; ++m) {
       model_.predict_position(i, before.position[i], static_cast<Move>(m), predicted);
       posterior[i].push_back(model_.update_position(i, predicted, z.robots[i]));
+      possible_[i][m] = static_ok && posterior[i].back().has_value();
     }
-  std::vector<std::size_t> all(n);
-  for (std::size_t i = 0; i < n; ++i) all[i] = i;
-  const JointSpace& joint = model_.joint_actions();
   for (std::size_t k = 0; k < carriers_.size(); ++k) {
-    key_robots_[k] = all;  // key = joint action
-    table_[k].assign(joint.size(), std::nullopt);
-    if (!static_ok) continue;
-    std::vector<std::optional<double>> own(kNumMoves);
+    key_robots_[k] = {carriers_[k]};
+    table_[k].assign(kNumMoves, std::nullopt);
     for (std::size_t m = 0; m < kNumMoves; ++m)
-      if (const auto& p = posterior[carriers_[k]][m])
-        own[m] = p->dot(*hab) - model_.params().safety_threshold;
-    for (std::size_t a = 0; a < joint.size(); ++a) {
-      bool possible = true;
-      for (std::size_t i = 0; i < n && possible; ++i)
-        possible = posterior[i][joint.component(a, i)].has_value();
-      if (possible) table_[k][a] = own[joint.component(a, carriers_[k])];
-    }
+      if (const auto& p = posterior[carriers_[k]][m]; p && static_ok)
+        table_[k][m] = p->dot(*hab) - model_.params().safety_threshold;
   }
 }
 

@@ -142,6 +142,11 @@ MissionDecision FlatMissionModel::decide(const BeliefState& b,
   return d;
 }
 
+std::optional<std::size_t> FlatMissionModel::most_rewarding_unsafe(const BeliefState& b) const {
+  // A flat model lists its joint actions: its decision judges every one.
+  return most_rewarding_inadmissible(decide(b, nullptr, propose(b)).report);
+}
+
 std::unique_ptr<MissionTruth> FlatMissionModel::truth(std::uint64_t seed) const {
   return std::make_unique<FlatMissionTruth>(*this, seed);
 }

@@ -86,6 +86,7 @@ GridMissionModel::GridMissionModel(grid::GridParams params,
       planner_(model_, settings_.planner) {
   (void)LinearClassK(settings_.alpha0);  // throws std::invalid_argument outside (0, 1)
   (void)FallbackPolicy(settings_.fallback, model_.joint_actions().size());  // throws out of range
+  check_search(model_, settings_.search);
   if (algorithm_ == Algorithm::kGreedy && model_.params().carriers().size() > 1)
     throw std::invalid_argument(
         "algorithm greedy needs one carrier (Algorithm 1 judges one barrier); this scenario has " +
@@ -180,10 +181,14 @@ MissionDecision GridMissionModel::decide(const BeliefState& b,
   if (previous)
     before = grid::PreviousGridStep{grid_belief(previous->belief),
                                     grid_observation(previous->observation)};
-  GridStepDecision d = decide_grid_step(
-      model_, {settings_.alpha0, settings_.lookahead, settings_.fallback}, algorithm_,
-      grid_belief(b), before ? &*before : nullptr, proposed.value_or(0));
+  GridStepDecision d =
+      decide_grid_step(model_, decision_settings(settings_), algorithm_, grid_belief(b),
+                       before ? &*before : nullptr, proposed.value_or(0));
   return {std::move(d.report), std::move(d.h), d.h_min};
+}
+
+std::optional<std::size_t> GridMissionModel::most_rewarding_unsafe(const BeliefState& b) const {
+  return sim::most_rewarding_unsafe(model_, decision_settings(settings_), grid_belief(b));
 }
 
 std::unique_ptr<MissionTruth> GridMissionModel::truth(std::uint64_t seed) const {

@@ -66,6 +66,10 @@ std::optional<Outcome> outcome_from_string(std::string_view text) {
   return std::nullopt;
 }
 
+GridDecisionSettings decision_settings(const MissionSettings& settings) {
+  return {settings.alpha0, settings.lookahead, settings.fallback, settings.search};
+}
+
 GridMission::GridMission(const grid::GridModel& model,
                          const MissionSettings& settings,
                          Policy policy,
@@ -77,6 +81,7 @@ GridMission::GridMission(const grid::GridModel& model,
       truth_(model, seed) {
   (void)LinearClassK(settings.alpha0);  // throws std::invalid_argument outside (0, 1)
   (void)FallbackPolicy(settings.fallback, model.joint_actions().size());  // throws out of range
+  check_search(model, settings.search);
   result_.world = truth_.world();
   result_.trajectory.push_back(truth_.positions());
   // b_0: the first observation, taken where the robots start; `stay` (joint action 0) predicts
@@ -103,24 +108,24 @@ StepRecord GridMission::decide(std::optional<std::size_t> proposal) {
   if (record.proposed >= model_.joint_actions().size())
     throw std::invalid_argument("step " + std::to_string(record.step) + ": proposal " +
                                 std::to_string(record.proposed) + " is not a joint action");
-  const GridDecisionSettings decision{settings_.alpha0, settings_.lookahead, settings_.fallback};
+  const GridDecisionSettings decision = decision_settings(settings_);
   // For the nominal this is only the judge: the same admissibility every policy faces.
   const Algorithm algorithm = algorithm_for(policy_, model_.params().carriers().size());
   GridStepDecision d = decide_grid_step(model_, decision, algorithm, belief_,
                                         previous_ ? &*previous_ : nullptr, record.proposed);
   record.taken = policy_ == Policy::kNominal ? record.proposed : d.report.action;
   record.feasible = d.report.feasible;
-  record.proposed_admissible = d.report.candidates[record.proposed].admissible;
-  report_ = std::move(d.report);
+  record.proposed_admissible = d.report.candidate(record.proposed).admissible;
+  decision_ = std::move(d);
   return record;
 }
 
 void GridMission::execute(StepRecord record, std::size_t taken) {
-  if (!report_) throw std::logic_error("GridMission::execute without decide");
+  if (!decision_) throw std::logic_error("GridMission::execute without decide");
   record.taken = taken;
   record.intervened = record.taken != record.proposed;
-  record.constraint_violation = report_->feasible && !report_->candidates[record.taken].admissible;
-  report_.reset();
+  record.constraint_violation = decision_->report.feasible && !decision_->admissible(record.taken);
+  decision_.reset();
   result_.interventions += record.intervened ? 1 : 0;
   result_.infeasible_steps += record.feasible ? 0 : 1;
   result_.constraint_violations += record.constraint_violation ? 1 : 0;

@@ -35,16 +35,22 @@ InfeasibleChoice FallbackPolicy::when_infeasible(
   double best = -kInf;
   for (const std::optional<double>& m : margins) best = std::max(best, margin_rank(m));
   std::size_t chosen = 0;
-  for (std::size_t a = 0; a < margins.size(); ++a) {
-    const double rank = margin_rank(margins[a]);
-    // −∞ == −∞ ties too (every candidate unjudgeable): the lowest index then.
-    if (rank == best || (std::isfinite(best) && ties_with(rank, best))) {
+  for (std::size_t a = 0; a < margins.size(); ++a)
+    if (ties_largest(margin_rank(margins[a]), best)) {
       chosen = a;
       break;
     }
-  }
-  if (!std::isfinite(best)) return {chosen, InfeasibleChoice::Rule::kNoneJudged, best};
-  return {chosen, InfeasibleChoice::Rule::kLargestMargin, best};
+  return largest_margin(chosen, best);
+}
+
+InfeasibleChoice FallbackPolicy::largest_margin(std::size_t first, double best) {
+  if (!std::isfinite(best)) return {first, InfeasibleChoice::Rule::kNoneJudged, best};
+  return {first, InfeasibleChoice::Rule::kLargestMargin, best};
+}
+
+bool FallbackPolicy::ties_largest(double rank, double best) {
+  // −∞ == −∞ ties too (every candidate unjudgeable): the lowest index then.
+  return rank == best || (std::isfinite(best) && ties_with(rank, best));
 }
 
 StepVerdict FallbackPolicy::judge(const StepConditions& step) {

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "beliefguard/synthesis/fallback_policy.hpp"
+#include "decision_rules.hpp"
 
 namespace beliefguard {
 namespace {
@@ -96,6 +97,22 @@ const char* to_string(Lookahead lookahead) {
   return "?";
 }
 
+const char* to_string(Search search) {
+  switch (search) {
+    case Search::kFactored:
+      return "factored";
+    case Search::kEnumerate:
+      return "enumerate";
+  }
+  return "?";
+}
+
+std::optional<Search> search_from_string(std::string_view text) {
+  for (const Search s : {Search::kFactored, Search::kEnumerate})
+    if (text == to_string(s)) return s;
+  return std::nullopt;
+}
+
 std::optional<Algorithm> algorithm_from_string(std::string_view text) {
   for (const Algorithm a : {Algorithm::kGreedy, Algorithm::kPerAgent, Algorithm::kFilter})
     if (text == to_string(a)) return a;
@@ -128,8 +145,101 @@ void check_decision_inputs(const DecisionOracle& oracle,
                                 " out of range (" + std::to_string(n) + " joint actions)");
 }
 
-// Candidate a against every constraint: h_next, margin (eq. 5) and admissibility per constraint,
-// and their minimum over constraints.
+// The min over constraints, where a value some constraint cannot give is unknown, not a number,
+// and a NaN one stays NaN (std::min would drop it when it comes second).
+void lower(std::optional<double>& current, const std::optional<double>& value) {
+  if (!current) return;
+  if (!value) {
+    current.reset();
+    return;
+  }
+  if (std::isnan(*current)) return;
+  current = std::isnan(*value) ? *value : std::min(*current, *value);
+}
+
+std::string reason_of(const detail::SearchOutcome& outcome,
+                      const DecisionOracle& oracle,
+                      const DecisionReport& report) {
+  using Rule = detail::SearchOutcome::Rule;
+  const double sign = oracle.utility_sign();
+  switch (outcome.rule) {
+    case Rule::kNominalAdmissible:
+      return "nominal admissible";
+    case Rule::kBestAdmissible: {
+      const std::size_t num_constraints = oracle.num_constraints();
+      std::string reason = std::string(to_string(report.algorithm)) + ": " +
+                           (sign > 0 ? "highest reward" : "lowest cost") + " among " +
+                           std::to_string(outcome.admissible) + " admissible";
+      if (report.algorithm == Algorithm::kPerAgent)
+        reason += " under " + std::to_string(num_constraints) + " constraint" +
+                  (num_constraints == 1 ? "" : "s");
+      return reason + tie_note(outcome.utility_ties, "lowest index");
+    }
+    case Rule::kClosestToNominal:
+      return "nominal rejected (" + describe_margin(report.candidate(*report.nominal).margin) +
+             "); closest admissible reward among " + std::to_string(outcome.admissible) +
+             " admissible" +
+             tie_note(outcome.closest - 1, outcome.utility_ties == 0
+                                               ? (sign > 0 ? "higher reward" : "lower cost")
+                                               : "lowest index");
+    case Rule::kInfeasible:
+      break;
+  }
+  std::string nominal_note;
+  if (report.algorithm == Algorithm::kFilter)
+    nominal_note = "; nominal " + describe_margin(report.candidate(*report.nominal).margin);
+  return infeasible_reason(
+      outcome.infeasible,
+      " (no admissible action among " + std::to_string(report.num_candidates) + nominal_note + ")");
+}
+
+// Algorithm 3 with the nominal rejected and some action admissible: the admissible action whose
+// reward is closest to the nominal's, then the best utility among the closest, then the lowest
+// index.
+void choose_closest_to_nominal(const std::vector<std::size_t>& admissible,
+                               const std::vector<double>& utility,
+                               const DecisionReport& report,
+                               detail::SearchOutcome& outcome) {
+  // argmin (r − r_n)² is argmin |r − r_n|; comparing distances keeps the tie tolerance in the
+  // rewards' own scale (squares would shrink it for small differences).
+  const double r_n = report.candidates[*report.nominal].reward;
+  double best_distance = kInf;
+  for (const std::size_t a : admissible)
+    best_distance = std::min(best_distance, std::abs(report.candidates[a].reward - r_n));
+  const double scale = std::max({1.0, std::abs(r_n), best_distance});
+  std::vector<std::size_t> closest;
+  for (const std::size_t a : admissible)
+    if (std::abs(report.candidates[a].reward - r_n) - best_distance <= kTieTolerance * scale)
+      closest.push_back(a);
+  outcome.rule = detail::SearchOutcome::Rule::kClosestToNominal;
+  outcome.closest = closest.size();
+  outcome.action = best_utility(closest, utility, &outcome.utility_ties);
+}
+
+}  // namespace
+
+namespace detail {
+
+DecisionReport begin_report(const DecisionOracle& oracle,
+                            const DecisionOptions& options,
+                            std::optional<std::size_t> nominal) {
+  check_decision_inputs(oracle, options, nominal);
+  (void)FallbackPolicy(options.fallback, oracle.num_actions());  // throws out of range
+  assert(oracle.utility_sign() == 1.0 || oracle.utility_sign() == -1.0);
+  const std::size_t num_constraints = oracle.num_constraints();
+  DecisionReport report;
+  report.algorithm = options.algorithm;
+  report.nominal = nominal;
+  report.num_candidates = oracle.num_actions();
+  report.h = kInf;
+  report.h_by_constraint.resize(num_constraints);
+  for (std::size_t k = 0; k < num_constraints; ++k) {
+    report.h_by_constraint[k] = oracle.h(k);
+    report.h = std::min(report.h, report.h_by_constraint[k]);
+  }
+  return report;
+}
+
 CandidateReport judge_candidate(const DecisionOracle& oracle,
                                 const DecisionReport& report,
                                 const LinearClassK& alpha,
@@ -149,15 +259,8 @@ CandidateReport judge_candidate(const DecisionOracle& oracle,
     if (h_next) margin = barrier_margin(report.h_by_constraint[k], *h_next, alpha);
     c.h_next_by_constraint[k] = h_next;
     c.margin_by_constraint[k] = margin;
-    // The min over constraints of a value some constraint cannot give is unknown, not a number.
-    if (!h_next)
-      c.h_next.reset();
-    else if (c.h_next)
-      c.h_next = std::min(*c.h_next, *h_next);
-    if (!margin)
-      c.margin.reset();
-    else if (c.margin)
-      c.margin = std::min(*c.margin, *margin);
+    lower(c.h_next, h_next);
+    lower(c.margin, margin);
     // `margin >= 0` is false for NaN, so a broken value is never admissible.
     const bool ok = margin.has_value() && *margin >= 0.0;
     if (!ok) {
@@ -169,115 +272,82 @@ CandidateReport judge_candidate(const DecisionOracle& oracle,
   return c;
 }
 
-// Algorithm 3 with the nominal rejected and some action admissible: the admissible action whose
-// reward is closest to the nominal's. False when nothing is admissible.
-bool choose_closest_to_nominal(const std::vector<std::size_t>& admissible,
-                               const std::vector<double>& utility,
-                               double sign,
-                               DecisionReport& report) {
-  const CandidateReport& nominal_candidate = report.candidates[*report.nominal];
-  if (admissible.empty()) return false;
-  // argmin (r − r_n)² is argmin |r − r_n|; comparing distances keeps the tie tolerance in the
-  // rewards' own scale (squares would shrink it for small differences).
-  const double r_n = nominal_candidate.reward;
-  double best_distance = kInf;
-  for (const std::size_t a : admissible)
-    best_distance = std::min(best_distance, std::abs(report.candidates[a].reward - r_n));
-  const double scale = std::max({1.0, std::abs(r_n), best_distance});
-  std::vector<std::size_t> closest;
-  for (const std::size_t a : admissible)
-    if (std::abs(report.candidates[a].reward - r_n) - best_distance <= kTieTolerance * scale)
-      closest.push_back(a);
-  std::size_t ties = 0;
-  report.action = best_utility(closest, utility, &ties);
-  report.reason =
-      "nominal rejected (" + describe_margin(nominal_candidate.margin) +
-      "); closest admissible reward among " + std::to_string(admissible.size()) + " admissible" +
-      tie_note(closest.size() - 1,
-               ties == 0 ? (sign > 0 ? "higher reward" : "lower cost") : "lowest index");
-  return true;
+void finish_report(const DecisionOracle& oracle,
+                   const LinearClassK& alpha,
+                   const SearchOutcome& outcome,
+                   DecisionReport& report) {
+  if (report.candidates.empty()) {
+    std::vector<std::size_t> judged{outcome.action};
+    if (report.nominal && *report.nominal != outcome.action) judged.push_back(*report.nominal);
+    std::sort(judged.begin(), judged.end());
+    for (const std::size_t a : judged)
+      report.candidates.push_back(judge_candidate(oracle, report, alpha, a));
+  }
+  report.action = outcome.action;
+  report.num_admissible = outcome.admissible;
+  report.feasible = outcome.admissible > 0;
+  report.reason = reason_of(outcome, oracle, report);
+  report.filtered = report.nominal.has_value() && report.action != *report.nominal;
 }
 
-// Algorithms 1 and 2 with some action admissible: the best utility among the admissible.
-void choose_best_admissible(const std::vector<std::size_t>& admissible,
-                            const std::vector<double>& utility,
-                            double sign,
-                            std::size_t num_constraints,
-                            DecisionReport& report) {
-  std::size_t ties = 0;
-  report.action = best_utility(admissible, utility, &ties);
-  report.reason = std::string(to_string(report.algorithm)) + ": " +
-                  (sign > 0 ? "highest reward" : "lowest cost") + " among " +
-                  std::to_string(admissible.size()) + " admissible";
-  if (report.algorithm == Algorithm::kPerAgent)
-    report.reason += " under " + std::to_string(num_constraints) + " constraint" +
-                     (num_constraints == 1 ? "" : "s");
-  report.reason += tie_note(ties, "lowest index");
-}
+}  // namespace detail
 
-// Nothing admissible: the fallback policy's choice, with what was judged.
-void choose_when_infeasible(const FallbackPolicy& fallback,
-                            const std::string& nominal_note,
-                            DecisionReport& report) {
-  const std::string why = " (no admissible action among " +
-                          std::to_string(report.candidates.size()) + nominal_note + ")";
-  std::vector<std::optional<double>> margins;
-  margins.reserve(report.candidates.size());
-  for (const CandidateReport& c : report.candidates) margins.push_back(c.margin);
-  const InfeasibleChoice choice = fallback.when_infeasible(margins);
-  report.action = choice.action;
-  report.reason = infeasible_reason(choice, why);
+const CandidateReport& DecisionReport::candidate(std::size_t a) const {
+  const auto it = std::lower_bound(
+      candidates.begin(), candidates.end(), a,
+      [](const CandidateReport& c, std::size_t wanted) { return c.action < wanted; });
+  if (it == candidates.end() || it->action != a)
+    throw std::logic_error("decision report: candidate " + std::to_string(a) +
+                           " was not judged one by one");
+  return *it;
 }
-
-}  // namespace
 
 DecisionReport decide(const DecisionOracle& oracle,
                       const DecisionOptions& options,
                       std::optional<std::size_t> nominal) {
   const LinearClassK alpha(options.alpha0);  // throws std::invalid_argument outside (0, 1)
-  check_decision_inputs(oracle, options, nominal);
+  DecisionReport report = detail::begin_report(oracle, options, nominal);
   const std::size_t n = oracle.num_actions();
-  const std::size_t num_constraints = oracle.num_constraints();
-  const FallbackPolicy fallback(options.fallback, n);  // throws std::invalid_argument out of range
+  const FallbackPolicy fallback(options.fallback, n);
   const double sign = oracle.utility_sign();
-  assert(sign == 1.0 || sign == -1.0);
-
-  DecisionReport report;
-  report.algorithm = options.algorithm;
-  report.nominal = nominal;
-  report.h = kInf;
-  report.h_by_constraint.resize(num_constraints);
-  for (std::size_t k = 0; k < num_constraints; ++k) {
-    report.h_by_constraint[k] = oracle.h(k);
-    report.h = std::min(report.h, report.h_by_constraint[k]);
-  }
 
   std::vector<double> utility(n);
   std::vector<std::size_t> admissible;
   report.candidates.reserve(n);
   for (std::size_t a = 0; a < n; ++a) {
-    report.candidates.push_back(judge_candidate(oracle, report, alpha, a));
+    report.candidates.push_back(detail::judge_candidate(oracle, report, alpha, a));
     utility[a] = sign * report.candidates[a].reward;
     if (report.candidates[a].admissible) admissible.push_back(a);
   }
-  report.feasible = !admissible.empty();
 
-  std::string nominal_note;
+  using Rule = detail::SearchOutcome::Rule;
+  detail::SearchOutcome outcome;
+  outcome.admissible = admissible.size();
   if (options.algorithm == Algorithm::kFilter && report.candidates[*nominal].admissible) {
-    report.action = *nominal;
-    report.reason = "nominal admissible";
-  } else if (options.algorithm == Algorithm::kFilter) {
-    if (!choose_closest_to_nominal(admissible, utility, sign, report)) {
-      nominal_note = "; nominal " + describe_margin(report.candidates[*nominal].margin);
-      choose_when_infeasible(fallback, nominal_note, report);
-    }
-  } else if (report.feasible) {
-    choose_best_admissible(admissible, utility, sign, num_constraints, report);
+    outcome.rule = Rule::kNominalAdmissible;
+    outcome.action = *nominal;
+  } else if (!admissible.empty() && options.algorithm == Algorithm::kFilter) {
+    choose_closest_to_nominal(admissible, utility, report, outcome);
+  } else if (!admissible.empty()) {
+    outcome.rule = Rule::kBestAdmissible;
+    outcome.action = best_utility(admissible, utility, &outcome.utility_ties);
   } else {
-    choose_when_infeasible(fallback, nominal_note, report);
+    std::vector<std::optional<double>> margins;
+    margins.reserve(n);
+    for (const CandidateReport& c : report.candidates) margins.push_back(c.margin);
+    outcome.rule = Rule::kInfeasible;
+    outcome.infeasible = fallback.when_infeasible(margins);
+    outcome.action = outcome.infeasible.action;
   }
-  report.filtered = nominal.has_value() && report.action != *nominal;
+  detail::finish_report(oracle, alpha, outcome, report);
   return report;
+}
+
+std::optional<std::size_t> most_rewarding_inadmissible(const DecisionReport& report) {
+  std::optional<std::size_t> best;
+  for (const CandidateReport& c : report.candidates)
+    if (!c.admissible && (!best || c.reward > report.candidates[*best].reward)) best = c.action;
+  return best;
 }
 
 }  // namespace beliefguard

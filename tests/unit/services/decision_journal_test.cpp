@@ -68,6 +68,7 @@ TEST(DecisionJournal, DecisionAndFallbackLinesCarryTheStep) {
   sim::MissionDecision d;
   d.report.feasible = true;
   d.report.candidates.resize(f.model->num_joint_actions());
+  for (std::size_t a = 0; a < d.report.candidates.size(); ++a) d.report.candidates[a].action = a;
   d.report.candidates[3].admissible = false;  // the proposal
   d.report.candidates[0].admissible = false;  // taken although not admissible: a violation
   d.report.candidates[0].margin = -0.25;

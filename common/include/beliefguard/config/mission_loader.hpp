@@ -21,6 +21,7 @@ struct MissionFiles {
   std::optional<std::size_t> steps;    // flat: the mission's length (required there)
   std::optional<Algorithm> algorithm;  // instead of the spec's (grid default: filter)
   std::optional<Lookahead> lookahead;  // instead of the spec's or scenario's
+  std::optional<Search> search;        // grid: how decisions are found (a flat model enumerates)
 };
 
 /// The largest flat model a replica holds: its joint belief travels as one sample of this many

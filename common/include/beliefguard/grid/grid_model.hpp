@@ -154,7 +154,10 @@ class GridModel {
   double habitable_probability(const GridBelief& b, std::size_t robot) const;
   double h(const GridBelief& b, std::size_t robot) const;
 
-  /// r(b, a) for every joint action (|A| = 5^robots), computed per robot and summed.
+  /// [robot][move]: the robot's share of r(b, a); r(b, a) is their joint_reward()
+  /// (factored_search.hpp), summed in robot order.
+  std::vector<std::vector<double>> robot_rewards(const GridBelief& b) const;
+  /// r(b, a) for every joint action (|A| = 5^robots): joint_reward() of robot_rewards().
   Eigen::VectorXd expected_rewards(const GridBelief& b) const;
 
   /// Ground truth: one step of true motion and the observation it produces.

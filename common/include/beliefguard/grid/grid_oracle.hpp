@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "beliefguard/grid/grid_model.hpp"
+#include "beliefguard/synthesis/factored_search.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 
 namespace beliefguard::grid {
@@ -42,6 +43,13 @@ class GridOracle final : public DecisionOracle {
   /// paper: h_k(update(b^{t−1}, a, z^t)), nullopt when z^t is impossible under a.
   std::optional<double> h_next(std::size_t a, std::size_t k) const override;
 
+  /// The structure decide_factored searches: each robot's share of the reward, each carrier's
+  /// margin over the robots its h_next depends on, and (paper) the moves under which z^t is
+  /// impossible, as constraints that cannot be judged.
+  FactoredProblem factored(double alpha0) const;
+  /// The robots h_next(·, k) depends on, ascending.
+  const std::vector<std::size_t>& scope(std::size_t k) const { return key_robots_[k]; }
+
  private:
   void build_predicted(std::size_t k);
   void build_worst_case(std::size_t k);
@@ -53,13 +61,16 @@ class GridOracle final : public DecisionOracle {
   const GridBelief& belief_;
   const PreviousGridStep* previous_;
   std::vector<std::size_t> carriers_;
-  Eigen::VectorXd rewards_;
+  std::vector<std::vector<double>> robot_rewards_;  // [robot][move]
   std::vector<double> h_now_;
   // Per constraint: the robots whose moves h_next depends on (robot order), and h_next indexed
-  // by their moves (mixed radix, first most significant): 5 entries for predicted, 5^(1+scouts
-  // with a habitability sensor) for worst_case, 5^robots for paper.
+  // by their moves (mixed radix, first most significant): 5 entries for predicted and paper,
+  // 5^(1 + the other habitability-sensing robots that can read a cell the carrier may land on)
+  // for worst_case.
   std::vector<std::vector<std::size_t>> key_robots_;
   std::vector<std::vector<std::optional<double>>> table_;
+  // paper: [robot][move] whether z^t is possible under the move (empty: every move is).
+  std::vector<std::vector<bool>> possible_;
 };
 
 }  // namespace beliefguard::grid

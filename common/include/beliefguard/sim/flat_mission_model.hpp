@@ -62,6 +62,7 @@ class FlatMissionModel final : public MissionModel {
   std::size_t step_limit() const override { return steps_; }
   Outcome outcome_at_limit() const override { return Outcome::kCompleted; }
   std::unique_ptr<MissionTruth> truth(std::uint64_t seed) const override;
+  std::optional<std::size_t> most_rewarding_unsafe(const BeliefState& b) const override;
 
  private:
   Mpomdp model_;

@@ -36,7 +36,11 @@ struct MissionSettings {
   std::size_t step_limit = 200;
   std::optional<std::size_t> fallback;  // joint action commanded when infeasible
   grid::NominalPlannerOptions planner;  // the proposal every policy starts from
+  Search search = Search::kFactored;    // how each decision is found (the same either way)
 };
+
+/// The settings every grid decision of the mission is taken with.
+GridDecisionSettings decision_settings(const MissionSettings& settings);
 
 struct StepRecord {
   std::size_t step = 0;
@@ -115,7 +119,7 @@ class GridMission {
   std::optional<grid::PreviousGridStep> previous_;
   BeliefSafetyAudit audit_;
   std::vector<double> h_;
-  std::optional<DecisionReport> report_;  // of the decided, not yet executed step
+  std::optional<GridStepDecision> decision_;  // of the decided, not yet executed step
   std::optional<Outcome> outcome_;
   MissionResult result_;
 };

@@ -129,6 +129,10 @@ class MissionModel {
   /// The truth of the mission of `seed` (the same seed lives the same mission everywhere).
   virtual std::unique_ptr<MissionTruth> truth(std::uint64_t seed) const = 0;
 
+  /// The inadmissible joint action of highest reward at b, judged as decide() judges from b alone
+  /// (what a planner that proposes unsafe actions proposes); nullopt when all are admissible.
+  virtual std::optional<std::size_t> most_rewarding_unsafe(const BeliefState& b) const = 0;
+
  protected:
   explicit MissionModel(std::uint64_t identity) : identity_(identity) {}
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
@@ -31,7 +32,9 @@ class AllConstraintsOracle final : public DecisionOracle {
     for (std::size_t k = 0; k < inner_.num_constraints(); ++k) {
       const std::optional<double> next = inner_.h_next(a, k);
       if (!next) return std::nullopt;
-      worst = std::min(worst, barrier_margin(inner_.h(k), *next, alpha_));
+      const double margin = barrier_margin(inner_.h(k), *next, alpha_);
+      // A NaN margin (a broken model) makes the whole NaN: never admissible.
+      worst = std::isnan(margin) || std::isnan(worst) ? margin + worst : std::min(worst, margin);
     }
     return worst;
   }

@@ -63,6 +63,11 @@ class FallbackPolicy {
   /// margin, ties and an all-unjudgeable set to the lowest index. `margins[a]` is candidate a's
   /// (nullopt: it cannot be judged; it and a NaN rank below every real margin).
   InfeasibleChoice when_infeasible(const std::vector<std::optional<double>>& margins) const;
+  /// The same rule from a search: `best` the largest rank of a margin (−∞: none judged) and
+  /// `first` the lowest index whose rank ties with it.
+  static InfeasibleChoice largest_margin(std::size_t first, double best);
+  /// Whether a candidate of this rank ties with the largest, `best`.
+  static bool ties_largest(double rank, double best);
 
   /// What the arbiter commands for a step it does not decide on its inputs: the declared fallback,
   /// else joint action 0 (the grid: every robot stays).

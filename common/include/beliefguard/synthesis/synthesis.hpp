@@ -18,11 +18,17 @@ namespace beliefguard {
 enum class Algorithm { kGreedy, kPerAgent, kFilter };
 /// What b⁺ is for a candidate action (docs/design.md §1).
 enum class Lookahead { kPredicted, kWorstCase, kPaper };
+/// How the decision finds its action: by a search over the model's structure (factored_search.hpp)
+/// or by judging every joint action (the reference). Both choose the same action with the same
+/// report; a flat model has no structure to search, so both enumerate.
+enum class Search { kFactored, kEnumerate };
 
 const char* to_string(Algorithm algorithm);  // "greedy" | "per-agent" | "filter"
 const char* to_string(Lookahead lookahead);  // "predicted" | "worst_case" | "paper"
+const char* to_string(Search search);        // "factored" | "enumerate"
 std::optional<Algorithm> algorithm_from_string(std::string_view text);
 std::optional<Lookahead> lookahead_from_string(std::string_view text);
+std::optional<Search> search_from_string(std::string_view text);
 
 /// Everything a decision needs about the current belief, computed by the model's side.
 /// Constraint k is one barrier h_k (one for greedy/filter; one per constrained agent for
@@ -70,10 +76,17 @@ struct DecisionReport {
   std::vector<double> h_by_constraint;
   std::optional<std::size_t> nominal;
   std::size_t action = 0;
-  bool filtered = false;                    // nominal present and action != nominal
-  bool feasible = false;                    // some candidate admissible
-  std::string reason;                       // why this action, in words
-  std::vector<CandidateReport> candidates;  // one per joint action, index order
+  bool filtered = false;           // nominal present and action != nominal
+  bool feasible = false;           // some candidate admissible
+  std::string reason;              // why this action, in words
+  std::size_t num_candidates = 0;  // joint actions judged or searched
+  std::size_t num_admissible = 0;
+  /// The candidates judged one by one, in index order: every joint action under enumeration; the
+  /// nominal and the chosen action under a factored search.
+  std::vector<CandidateReport> candidates;
+
+  /// Candidate a's report; throws std::logic_error when a was not judged one by one.
+  const CandidateReport& candidate(std::size_t a) const;
 };
 
 /// Runs the chosen algorithm. Throws std::invalid_argument for bad options (α0 outside (0,1),
@@ -81,13 +94,18 @@ struct DecisionReport {
 /// greedy/filter given more than one constraint: those must be composed into one h first,
 /// since eq. (10)/(11) judge the composed h, not each part).
 ///
-/// Every candidate is evaluated (the report is complete). A constraint's margin is
-/// h_k(b⁺) − h_k(b) + α0·h_k(b); a nullopt h_next (candidate cannot be judged) is not admissible
-/// and counts as −∞. With zero constraints every action is admissible, h = h_next = margin = +∞.
+/// Every candidate is evaluated (the report is complete: the reference decide_factored equals). A
+/// constraint's margin is h_k(b⁺) − h_k(b) + α0·h_k(b); a nullopt h_next (candidate cannot be
+/// judged) is not admissible and counts as −∞, and so does a NaN margin. With zero constraints
+/// every action is admissible, h = h_next = margin = +∞.
 /// Rewards are compared as utilities (utility_sign()·reward), so cost models are minimised.
 DecisionReport decide(const DecisionOracle& oracle,
                       const DecisionOptions& options,
                       std::optional<std::size_t> nominal);
+
+/// The inadmissible candidate of highest reward in a complete report (decide()'s; the lowest index
+/// among equals), nullopt when every candidate is admissible.
+std::optional<std::size_t> most_rewarding_inadmissible(const DecisionReport& report);
 
 /// Values within kTieTolerance·max(1, |best|) of each other are ties.
 inline constexpr double kTieTolerance = 1e-12;

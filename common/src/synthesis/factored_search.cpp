@@ -1,0 +1,510 @@
+// decide() without enumeration: depth-first over the agents in index order (agent 0 most
+// significant, so the first leaf found is the lowest joint index), pruned by two exact facts.
+// Rounded addition is monotone in each argument, so every completion of a prefix has a reward
+// between the prefix completed with each later agent's least and largest share: a subtree
+// outside the rewards sought is skipped whole, one inside is counted without being visited. And
+// a constraint is judged as soon as its last agent has moved, so an inadmissible prefix is
+// skipped whole. Agents no constraint depends on have their moves of equal reward merged.
+#include "beliefguard/synthesis/factored_search.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "beliefguard/synthesis/fallback_policy.hpp"
+#include "decision_rules.hpp"
+
+namespace beliefguard {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Where a utility lies against a convex set of utilities: −1 below, 0 inside, +1 above.
+using Band = std::function<int(double)>;
+
+/// The convex set of utilities that tie with `best` (docs/design.md §1).
+Band tie_band(double best) {
+  return [best](double x) { return ties_with(x, best) ? 0 : (x < best ? -1 : 1); };
+}
+
+/// Inside both (two convex sets that meet).
+Band both(Band outer, Band inner) {
+  return [outer = std::move(outer), inner = std::move(inner)](double x) {
+    const int side = outer(x);
+    return side != 0 ? side : inner(x);
+  };
+}
+
+bool admits(const std::optional<double>& margin) { return margin.has_value() && *margin >= 0.0; }
+
+// The infeasible rule's rank of a margin (FallbackPolicy): nullopt and NaN below every number.
+double rank_of(const std::optional<double>& margin) {
+  return margin.has_value() && !std::isnan(*margin) ? *margin : -kInf;
+}
+
+void check_problem(const FactoredProblem& problem, const DecisionOracle& judge) {
+  std::size_t joint = 1;
+  for (const std::vector<double>& r : problem.rewards) {
+    if (r.empty()) throw std::invalid_argument("decide_factored: an agent without moves");
+    joint *= r.size();
+  }
+  if (problem.rewards.empty() || joint != judge.num_actions())
+    throw std::invalid_argument("decide_factored: the agents' moves make " + std::to_string(joint) +
+                                " joint actions, the oracle has " +
+                                std::to_string(judge.num_actions()));
+  if (problem.constraints.size() < judge.num_constraints())
+    throw std::invalid_argument("decide_factored: fewer constraints than the oracle's");
+  for (const FactoredProblem::Constraint& c : problem.constraints) {
+    std::size_t keys = 1;
+    for (std::size_t j = 0; j < c.scope.size(); ++j) {
+      if (c.scope[j] >= problem.rewards.size() || (j > 0 && c.scope[j] <= c.scope[j - 1]))
+        throw std::invalid_argument("decide_factored: a scope not ascending over the agents");
+      keys *= problem.rewards[c.scope[j]].size();
+    }
+    if (c.margin.size() != keys)
+      throw std::invalid_argument("decide_factored: a constraint has " +
+                                  std::to_string(c.margin.size()) + " margins for " +
+                                  std::to_string(keys) + " joint moves of its scope");
+  }
+}
+
+class StructuredSearch {
+ public:
+  /// Utilities are sign·reward, summed as joint_reward sums (negation is exact, so the sum of
+  /// the negated shares is the negated sum).
+  StructuredSearch(const FactoredProblem& problem, double sign);
+
+  std::size_t count_admissible() { return root_admits() ? completions(0) : 0; }
+  bool admissible(std::size_t joint_action);
+  double utility(std::size_t joint_action);
+  /// Admissible candidates whose utility lies in `band`.
+  std::size_t count(const Band& band);
+  std::optional<double> max_utility(const Band& band);
+  std::optional<std::size_t> first(const Band& band);
+  /// min |utility − target| over the admissible candidates.
+  std::optional<double> min_distance(double target);
+  /// The infeasible rule over every candidate: the largest rank of a margin, and the first
+  /// candidate that ties with it.
+  double largest_rank();
+  std::size_t first_with_rank(double best);
+  /// max utility over the inadmissible candidates, and the first one that has it exactly.
+  std::optional<double> max_inadmissible_utility() const;
+  std::optional<std::size_t> first_inadmissible_with(double utility);
+
+ private:
+  struct MoveClass {
+    std::size_t move = 0;   // the lowest of the class
+    std::size_t count = 1;  // moves of this agent with the same share and no constraint on them
+  };
+
+  std::size_t key(const FactoredProblem::Constraint& c) const;
+  bool passes(std::size_t agent) const;  // the constraints whose last agent it is
+  bool root_admits() const;
+  bool all_admit() const;
+  void assign(std::size_t agent, std::size_t move);
+  std::pair<double, double> bounds(std::size_t depth) const;
+  std::size_t index() const;
+  std::size_t completions(std::size_t depth);
+  std::size_t constrained_completions(std::size_t slot);
+  std::size_t count_from(std::size_t depth, const Band& band);
+  void max_from(std::size_t depth, const Band& band, std::optional<double>& best);
+  bool first_from(std::size_t depth, const Band& band, bool inadmissible);
+  void closest_from(std::size_t depth, double target, std::optional<double>& best);
+  double rank_bound(std::size_t slot) const;
+  void rank_from(std::size_t slot, double& best);
+  bool first_rank_from(std::size_t slot, double best);
+  double rank_so_far(std::size_t slot) const;
+
+  const FactoredProblem& problem_;
+  std::size_t n_ = 0;
+  std::vector<std::vector<double>> utility_;  // [agent][move]
+  std::vector<double> least_, largest_;       // per agent
+  std::vector<std::vector<MoveClass>> classes_;
+  std::vector<std::vector<std::size_t>> checks_;  // [agent]: constraints whose last agent it is
+  std::vector<std::size_t> root_checks_;          // constraints on no agent
+  std::vector<std::size_t> constrained_;          // agents some constraint depends on, ascending
+  std::vector<std::size_t> free_product_;         // [depth]: joint moves of free agents ≥ depth
+  std::vector<std::size_t> first_constrained_;    // [depth]: slot in constrained_ of the first ≥
+  std::vector<double> best_rank_;                 // per constraint: its largest rank
+  JointSpace joint_;
+  std::vector<std::size_t> moves_;
+  std::vector<double> prefix_;  // prefix_[d]: the utility sum over agents < d
+};
+
+StructuredSearch::StructuredSearch(const FactoredProblem& problem, double sign)
+    : problem_(problem), n_(problem.rewards.size()) {
+  std::vector<std::size_t> radices;
+  std::vector<bool> constrained(n_, false);
+  checks_.resize(n_);
+  for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
+    const std::vector<std::size_t>& scope = problem.constraints[k].scope;
+    for (const std::size_t i : scope) constrained[i] = true;
+    if (scope.empty())
+      root_checks_.push_back(k);
+    else
+      checks_[scope.back()].push_back(k);
+    double best = -kInf;
+    for (const std::optional<double>& m : problem.constraints[k].margin)
+      best = std::max(best, rank_of(m));
+    best_rank_.push_back(best);
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::vector<double>& r = problem.rewards[i];
+    radices.push_back(r.size());
+    std::vector<double>& u = utility_.emplace_back();
+    for (const double v : r) u.push_back(sign * v);
+    least_.push_back(*std::min_element(u.begin(), u.end()));
+    largest_.push_back(*std::max_element(u.begin(), u.end()));
+    std::vector<MoveClass>& classes = classes_.emplace_back();
+    for (std::size_t m = 0; m < u.size(); ++m) {
+      auto same = std::find_if(classes.begin(), classes.end(),
+                               [&](const MoveClass& c) { return u[c.move] == u[m]; });
+      if (constrained[i] || same == classes.end())
+        classes.push_back({m, 1});
+      else
+        ++same->count;
+    }
+    if (constrained[i]) constrained_.push_back(i);
+  }
+  free_product_.assign(n_ + 1, 1);
+  first_constrained_.assign(n_ + 1, constrained_.size());
+  for (std::size_t d = n_; d-- > 0;) {
+    free_product_[d] = free_product_[d + 1] * (constrained[d] ? 1 : radices[d]);
+    first_constrained_[d] =
+        constrained[d]
+            ? static_cast<std::size_t>(std::find(constrained_.begin(), constrained_.end(), d) -
+                                       constrained_.begin())
+            : first_constrained_[d + 1];
+  }
+  joint_ = JointSpace(radices);
+  moves_.assign(n_, 0);
+  prefix_.assign(n_ + 1, 0.0);
+}
+
+std::size_t StructuredSearch::key(const FactoredProblem::Constraint& c) const {
+  std::size_t key = 0;
+  for (const std::size_t i : c.scope) key = key * utility_[i].size() + moves_[i];
+  return key;
+}
+
+bool StructuredSearch::passes(std::size_t agent) const {
+  for (const std::size_t k : checks_[agent]) {
+    const FactoredProblem::Constraint& c = problem_.constraints[k];
+    if (!admits(c.margin[key(c)])) return false;
+  }
+  return true;
+}
+
+bool StructuredSearch::root_admits() const {
+  for (const std::size_t k : root_checks_)
+    if (!admits(problem_.constraints[k].margin[0])) return false;
+  return true;
+}
+
+bool StructuredSearch::all_admit() const {
+  if (!root_admits()) return false;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (!passes(i)) return false;
+  return true;
+}
+
+void StructuredSearch::assign(std::size_t agent, std::size_t move) {
+  moves_[agent] = move;
+  prefix_[agent + 1] = prefix_[agent] + utility_[agent][move];
+}
+
+std::pair<double, double> StructuredSearch::bounds(std::size_t depth) const {
+  double lo = prefix_[depth];
+  double hi = prefix_[depth];
+  for (std::size_t i = depth; i < n_; ++i) {
+    lo += least_[i];
+    hi += largest_[i];
+  }
+  return {lo, hi};
+}
+
+std::size_t StructuredSearch::index() const { return joint_.compose(moves_); }
+
+bool StructuredSearch::admissible(std::size_t joint_action) {
+  moves_ = joint_.decompose(joint_action);
+  return all_admit();
+}
+
+double StructuredSearch::utility(std::size_t joint_action) {
+  const std::vector<std::size_t> moves = joint_.decompose(joint_action);
+  for (std::size_t i = 0; i < n_; ++i) assign(i, moves[i]);
+  return prefix_[n_];
+}
+
+// Admissible completions of the agents < depth as assigned: the constrained agents' joint moves
+// that pass, times every joint move of the free ones.
+std::size_t StructuredSearch::completions(std::size_t depth) {
+  return free_product_[depth] * constrained_completions(first_constrained_[depth]);
+}
+
+std::size_t StructuredSearch::constrained_completions(std::size_t slot) {
+  if (slot == constrained_.size()) return 1;
+  const std::size_t agent = constrained_[slot];
+  std::size_t total = 0;
+  for (std::size_t m = 0; m < utility_[agent].size(); ++m) {
+    moves_[agent] = m;
+    if (passes(agent)) total += constrained_completions(slot + 1);
+  }
+  return total;
+}
+
+std::size_t StructuredSearch::count(const Band& band) {
+  if (!root_admits()) return 0;
+  return count_from(0, band);
+}
+
+std::size_t StructuredSearch::count_from(std::size_t depth, const Band& band) {
+  const auto [lo, hi] = bounds(depth);
+  const int lo_side = band(lo);
+  const int hi_side = band(hi);
+  if (hi_side < 0 || lo_side > 0) return 0;
+  if (lo_side == 0 && hi_side == 0) return completions(depth);  // convex: all of it inside
+  std::size_t total = 0;
+  for (const MoveClass& c : classes_[depth]) {
+    assign(depth, c.move);
+    if (passes(depth)) total += c.count * count_from(depth + 1, band);
+  }
+  return total;
+}
+
+std::optional<double> StructuredSearch::max_utility(const Band& band) {
+  std::optional<double> best;
+  if (root_admits()) max_from(0, band, best);
+  return best;
+}
+
+void StructuredSearch::max_from(std::size_t depth, const Band& band, std::optional<double>& best) {
+  const auto [lo, hi] = bounds(depth);
+  if (band(hi) < 0 || band(lo) > 0 || (best && hi <= *best)) return;
+  if (depth == n_) {
+    best = prefix_[n_];
+    return;
+  }
+  // The largest shares first, so a good bound comes early.
+  std::vector<MoveClass> order = classes_[depth];
+  const std::vector<double>& u = utility_[depth];
+  std::stable_sort(order.begin(), order.end(),
+                   [&](const MoveClass& x, const MoveClass& y) { return u[x.move] > u[y.move]; });
+  for (const MoveClass& c : order) {
+    assign(depth, c.move);
+    if (passes(depth)) max_from(depth + 1, band, best);
+  }
+}
+
+std::optional<std::size_t> StructuredSearch::first(const Band& band) {
+  if (!root_admits() || !first_from(0, band, false)) return std::nullopt;
+  return index();
+}
+
+bool StructuredSearch::first_from(std::size_t depth, const Band& band, bool inadmissible) {
+  const auto [lo, hi] = bounds(depth);
+  if (band(hi) < 0 || band(lo) > 0) return false;
+  if (depth == n_) return !inadmissible || !all_admit();
+  for (const MoveClass& c : classes_[depth]) {
+    assign(depth, c.move);
+    if ((inadmissible || passes(depth)) && first_from(depth + 1, band, inadmissible)) return true;
+  }
+  return false;
+}
+
+std::optional<double> StructuredSearch::min_distance(double target) {
+  std::optional<double> best;
+  if (root_admits()) closest_from(0, target, best);
+  return best;
+}
+
+void StructuredSearch::closest_from(std::size_t depth, double target, std::optional<double>& best) {
+  const auto [lo, hi] = bounds(depth);
+  // |x − target| over [lo, hi]: 0 inside, else from the nearer end (rounding is monotone).
+  const double bound = lo <= target && target <= hi ? 0.0
+                       : hi < target                ? std::abs(hi - target)
+                                                    : std::abs(lo - target);
+  if (best && bound >= *best) return;
+  if (depth == n_) {
+    best = std::abs(prefix_[n_] - target);
+    return;
+  }
+  for (const MoveClass& c : classes_[depth]) {
+    assign(depth, c.move);
+    if (passes(depth)) closest_from(depth + 1, target, best);
+  }
+}
+
+// The rank of the constraints decided by the constrained agents before `slot`, as assigned.
+double StructuredSearch::rank_so_far(std::size_t slot) const {
+  double rank = kInf;
+  for (const std::size_t k : root_checks_)
+    rank = std::min(rank, rank_of(problem_.constraints[k].margin[0]));
+  for (std::size_t s = 0; s < slot; ++s)
+    for (const std::size_t k : checks_[constrained_[s]]) {
+      const FactoredProblem::Constraint& c = problem_.constraints[k];
+      rank = std::min(rank, rank_of(c.margin[key(c)]));
+    }
+  return rank;
+}
+
+// No candidate below `slot` ranks above this: the decided constraints' rank and the largest
+// rank of each constraint still open.
+double StructuredSearch::rank_bound(std::size_t slot) const {
+  double bound = rank_so_far(slot);
+  for (std::size_t s = slot; s < constrained_.size(); ++s)
+    for (const std::size_t k : checks_[constrained_[s]]) bound = std::min(bound, best_rank_[k]);
+  return bound;
+}
+
+double StructuredSearch::largest_rank() {
+  // Only the constrained agents' moves enter a margin; the free agents stay at move 0.
+  std::fill(moves_.begin(), moves_.end(), 0);
+  double best = -kInf;
+  rank_from(0, best);
+  return best;
+}
+
+void StructuredSearch::rank_from(std::size_t slot, double& best) {
+  if (rank_bound(slot) <= best) return;
+  if (slot == constrained_.size()) {
+    best = rank_so_far(slot);
+    return;
+  }
+  const std::size_t agent = constrained_[slot];
+  for (std::size_t m = 0; m < utility_[agent].size(); ++m) {
+    moves_[agent] = m;
+    rank_from(slot + 1, best);
+  }
+}
+
+std::size_t StructuredSearch::first_with_rank(double best) {
+  std::fill(moves_.begin(), moves_.end(), 0);
+  const bool found = first_rank_from(0, best);
+  assert(found);
+  (void)found;
+  return index();
+}
+
+bool StructuredSearch::first_rank_from(std::size_t slot, double best) {
+  const double bound = rank_bound(slot);
+  if (bound < best && !FallbackPolicy::ties_largest(bound, best)) return false;
+  if (slot == constrained_.size()) return FallbackPolicy::ties_largest(rank_so_far(slot), best);
+  const std::size_t agent = constrained_[slot];
+  for (std::size_t m = 0; m < utility_[agent].size(); ++m) {
+    moves_[agent] = m;
+    if (first_rank_from(slot + 1, best)) return true;
+  }
+  moves_[agent] = 0;
+  return false;
+}
+
+std::optional<double> StructuredSearch::max_inadmissible_utility() const {
+  // Inadmissible = some constraint fails; among the candidates where constraint k fails on its
+  // scope's moves, the largest utility has every other agent on its largest share.
+  std::optional<double> best;
+  for (const FactoredProblem::Constraint& c : problem_.constraints) {
+    const JointSpace scope_moves([&] {
+      std::vector<std::size_t> r;
+      for (const std::size_t i : c.scope) r.push_back(utility_[i].size());
+      return r;
+    }());
+    for (std::size_t key = 0; key < c.margin.size(); ++key) {
+      if (admits(c.margin[key])) continue;
+      const std::vector<std::size_t> parts = scope_moves.decompose(key);
+      double u = 0.0;
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < n_; ++i)
+        u += j < c.scope.size() && c.scope[j] == i ? utility_[i][parts[j++]] : largest_[i];
+      if (!best || u > *best) best = u;
+    }
+  }
+  return best;
+}
+
+std::optional<std::size_t> StructuredSearch::first_inadmissible_with(double utility) {
+  const Band exactly = [utility](double x) { return x < utility ? -1 : (x > utility ? 1 : 0); };
+  if (!first_from(0, exactly, true)) return std::nullopt;
+  return index();
+}
+
+}  // namespace
+
+double joint_reward(const std::vector<std::vector<double>>& rewards,
+                    const JointSpace& joint,
+                    std::size_t joint_action) {
+  assert(joint.num_agents() == rewards.size());
+  double r = 0.0;
+  for (std::size_t i = 0; i < rewards.size(); ++i)
+    r += rewards[i][joint.component(joint_action, i)];
+  return r;
+}
+
+DecisionReport decide_factored(const DecisionOracle& judge,
+                               const FactoredProblem& problem,
+                               const DecisionOptions& options,
+                               std::optional<std::size_t> nominal) {
+  const LinearClassK alpha(options.alpha0);  // throws std::invalid_argument outside (0, 1)
+  DecisionReport report = detail::begin_report(judge, options, nominal);
+  check_problem(problem, judge);
+  const FallbackPolicy fallback(options.fallback, judge.num_actions());
+  StructuredSearch search(problem, judge.utility_sign());
+  const Band everything = [](double) { return 0; };
+
+  using Rule = detail::SearchOutcome::Rule;
+  detail::SearchOutcome outcome;
+  outcome.admissible = search.count_admissible();
+  if (options.algorithm == Algorithm::kFilter && search.admissible(*nominal)) {
+    outcome.rule = Rule::kNominalAdmissible;
+    outcome.action = *nominal;
+  } else if (outcome.admissible > 0 && options.algorithm == Algorithm::kFilter) {
+    // As decide(): the closest reward to the nominal's, then the best utility, then the index.
+    const double target = search.utility(*nominal);
+    const double distance = *search.min_distance(target);
+    const double scale = std::max({1.0, std::abs(target), distance});
+    const Band closest = [=](double x) {
+      if (std::abs(x - target) - distance <= kTieTolerance * scale) return 0;
+      return x < target ? -1 : 1;
+    };
+    const Band tied = both(closest, tie_band(*search.max_utility(closest)));
+    outcome.rule = Rule::kClosestToNominal;
+    outcome.closest = search.count(closest);
+    outcome.utility_ties = search.count(tied) - 1;
+    outcome.action = *search.first(tied);
+  } else if (outcome.admissible > 0) {
+    const Band tied = tie_band(*search.max_utility(everything));
+    outcome.rule = Rule::kBestAdmissible;
+    outcome.utility_ties = search.count(tied) - 1;
+    outcome.action = *search.first(tied);
+  } else if (fallback.declared()) {
+    outcome.rule = Rule::kInfeasible;
+    outcome.infeasible = fallback.when_infeasible({});
+    outcome.action = outcome.infeasible.action;
+  } else {
+    const double best = search.largest_rank();
+    outcome.rule = Rule::kInfeasible;
+    outcome.infeasible = FallbackPolicy::largest_margin(search.first_with_rank(best), best);
+    outcome.action = outcome.infeasible.action;
+  }
+  detail::finish_report(judge, alpha, outcome, report);
+  return report;
+}
+
+bool is_admissible(const FactoredProblem& problem, std::size_t joint_action) {
+  StructuredSearch search(problem, 1.0);
+  return search.admissible(joint_action);
+}
+
+std::optional<std::size_t> most_rewarding_inadmissible(const FactoredProblem& problem) {
+  StructuredSearch search(problem, 1.0);
+  const std::optional<double> best = search.max_inadmissible_utility();
+  if (!best) return std::nullopt;
+  return search.first_inadmissible_with(*best);
+}
+
+}  // namespace beliefguard
