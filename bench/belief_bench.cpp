@@ -1,6 +1,7 @@
 // Belief update and one safety decision on real models (Hallway2, TagAvoid, Mars,
 // fireFighting_2_4_3), in ns per call and per non-zero touched, with ratios against one sparse
-// matrix–vector product (Tᵀ_a b, Eigen) and a dense update measured in the same run.
+// matrix–vector product (Tᵀ_a b, Eigen), a bare sparse update (the floor) and a dense update
+// measured in the same run.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <string>
 
 #include "beliefguard/barrier/barrier.hpp"
 #include "beliefguard/belief/belief_filter.hpp"
@@ -94,6 +96,42 @@ void bm_spmv(benchmark::State& state, const Workload* w) {
   }
 }
 
+// Baseline 3: the bare sparse floor. Like the project's update it skips states without mass: the
+// CSR rows of T_a of the states with b(q) > 0 scattered into Tᵀ_a b, times O's column for z,
+// normalised. Plain loops over Eigen's raw CSR/CSC arrays: a reference, not the product.
+void bm_sparse_floor(benchmark::State& state, const Workload* w) {
+  Eigen::VectorXd pred, out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    const TransitionMatrix& t = w->model.transitions[a];
+    const ObservationMatrix& o = w->model.observations[a];
+    const double* b = w->beliefs[i].data();
+    const auto n = w->beliefs[i].size();
+    const auto* t_begin = t.outerIndexPtr();
+    const auto* t_col = t.innerIndexPtr();
+    const double* t_val = t.valuePtr();
+    pred.setZero(n);
+    double* p = pred.data();
+    for (Eigen::Index q = 0; q < n; ++q) {
+      if (!(b[q] > 0.0)) continue;
+      for (auto k = t_begin[q]; k < t_begin[q + 1]; ++k) p[t_col[k]] += b[q] * t_val[k];
+    }
+    out.setZero(n);
+    double* r = out.data();
+    const auto* o_row = o.innerIndexPtr();
+    const double* o_val = o.valuePtr();
+    double sum = 0.0;
+    for (auto k = o.outerIndexPtr()[z]; k < o.outerIndexPtr()[z + 1]; ++k) {
+      r[o_row[k]] = o_val[k] * p[o_row[k]];
+      sum += r[o_row[k]];
+    }
+    out /= sum;
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+}
+
 // Baseline 2: the same update with dense T and O (what a naive implementation does).
 void bm_dense_update(benchmark::State& state, const Workload* w) {
   const std::size_t na = w->model.num_joint_actions();
@@ -145,22 +183,33 @@ void bm_load(benchmark::State& state, std::string path) {
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) ns_[r.benchmark_name()] = r.GetAdjustedRealTime();
+    // With --benchmark_repetitions the median of the repetitions stands for the benchmark.
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Iteration || r.aggregate_name == "median")
+        ns_[r.run_name.str()] = r.GetAdjustedRealTime();
+    }
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
     std::cout << "\nratios in this run (time / baseline):\n";
-    std::cout << std::left << std::setw(22) << "model" << std::setw(16) << "update ns"
-              << std::setw(20) << "update / SpMV" << std::setw(20) << "dense / update"
-              << std::setw(20) << "decision ns"
+    std::cout << std::left << std::setw(22) << "model" << std::setw(12) << "update ns"
+              << std::setw(16) << "update / SpMV" << std::setw(16) << "update / floor"
+              << std::setw(16) << "dense / update" << std::setw(14) << "decision ns"
               << "decision / update\n";
     for (const Workload& w : workloads()) {
       const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name],
-                   de = ns_["dense_update/" + w.name], dc = ns_["decision_predicted/" + w.name];
-      if (up == 0.0 || sp == 0.0 || de == 0.0 || dc == 0.0) continue;  // filtered out of this run
-      std::cout << std::left << std::setw(22) << w.name << std::setw(16) << up << std::setw(20)
-                << up / sp << std::setw(20) << de / up << std::setw(20) << dc << dc / up << '\n';
+                   fl = ns_["sparse_floor/" + w.name], de = ns_["dense_update/" + w.name],
+                   dc = ns_["decision_predicted/" + w.name];
+      if (up == 0.0) continue;  // filtered out of this run
+      // A baseline filtered out of this run prints as "-".
+      auto ratio = [](double num, double den) {
+        return num == 0.0 || den == 0.0 ? std::string("-") : std::to_string(num / den);
+      };
+      std::cout << std::left << std::setw(22) << w.name << std::setw(12) << up << std::setw(16)
+                << ratio(up, sp) << std::setw(16) << ratio(up, fl) << std::setw(16) << ratio(de, up)
+                << std::setw(14) << (dc == 0.0 ? std::string("-") : std::to_string(dc))
+                << ratio(dc, up) << '\n';
     }
   }
 
@@ -193,6 +242,7 @@ int main(int argc, char** argv) {
   for (const Workload& w : workloads()) {
     benchmark::RegisterBenchmark(("update/" + w.name).c_str(), bm_update, &w);
     benchmark::RegisterBenchmark(("spmv/" + w.name).c_str(), bm_spmv, &w);
+    benchmark::RegisterBenchmark(("sparse_floor/" + w.name).c_str(), bm_sparse_floor, &w);
     benchmark::RegisterBenchmark(("dense_update/" + w.name).c_str(), bm_dense_update, &w);
     benchmark::RegisterBenchmark(("decision_predicted/" + w.name).c_str(), bm_decision, &w,
                                  Lookahead::kPredicted);
