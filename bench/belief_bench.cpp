@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "beliefguard/barrier/barrier.hpp"
@@ -68,7 +69,24 @@ std::vector<Workload>& workloads() {
   return all;
 }
 
+// The project's update (what update() and try_update() run), into a reused vector.
 void bm_update(benchmark::State& state, const Workload* w) {
+  Belief out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    benchmark::DoNotOptimize(update_into(w->model, w->beliefs[i], a, z, out));
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+  state.counters["nnz_touched"] = w->mean_touched;
+  state.counters["per_nnz"] =
+      benchmark::Counter(w->mean_touched * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+// The same in two calls, keeping the predicted belief (the decision oracle's lookaheads).
+void bm_predict_correct(benchmark::State& state, const Workload* w) {
   Belief pred, out;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -78,10 +96,6 @@ void bm_update(benchmark::State& state, const Workload* w) {
     benchmark::DoNotOptimize(out.data());
     i = (i + 1) % w->steps.size();
   }
-  state.counters["nnz_touched"] = w->mean_touched;
-  state.counters["per_nnz"] =
-      benchmark::Counter(w->mean_touched * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // Baseline 1: one sparse matrix–vector product Tᵀ_a b with Eigen, the floor of any exact update.
@@ -192,24 +206,29 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::cout << "\nratios in this run (time / baseline):\n";
-    std::cout << std::left << std::setw(22) << "model" << std::setw(12) << "update ns"
-              << std::setw(16) << "update / SpMV" << std::setw(16) << "update / floor"
-              << std::setw(16) << "dense / update" << std::setw(14) << "decision ns"
-              << "decision / update\n";
+    // A benchmark filtered out of this run prints as "-".
+    auto cell = [](double num, double den, int precision) {
+      if (num == 0.0 || den == 0.0) return std::string("-");
+      std::ostringstream out;
+      out << std::fixed << std::setprecision(precision) << num / den;
+      return out.str();
+    };
+    std::cout << "\nratios in this run (time / baseline):\n"
+              << std::left << std::setw(20) << "model";
+    for (const char* h : {"update ns", "update/floor", "2-call/floor", "update/SpMV",
+                          "dense/update", "decision ns", "decision/update"})
+      std::cout << std::setw(16) << h;
+    std::cout << '\n';
     for (const Workload& w : workloads()) {
-      const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name],
-                   fl = ns_["sparse_floor/" + w.name], de = ns_["dense_update/" + w.name],
-                   dc = ns_["decision_predicted/" + w.name];
-      if (up == 0.0) continue;  // filtered out of this run
-      // A baseline filtered out of this run prints as "-".
-      auto ratio = [](double num, double den) {
-        return num == 0.0 || den == 0.0 ? std::string("-") : std::to_string(num / den);
-      };
-      std::cout << std::left << std::setw(22) << w.name << std::setw(12) << up << std::setw(16)
-                << ratio(up, sp) << std::setw(16) << ratio(up, fl) << std::setw(16) << ratio(de, up)
-                << std::setw(14) << (dc == 0.0 ? std::string("-") : std::to_string(dc))
-                << ratio(dc, up) << '\n';
+      const double up = ns_["update/" + w.name], pc = ns_["predict_correct/" + w.name],
+                   fl = ns_["sparse_floor/" + w.name], sp = ns_["spmv/" + w.name],
+                   de = ns_["dense_update/" + w.name], dc = ns_["decision_predicted/" + w.name];
+      std::cout << std::setw(20) << w.name;
+      for (const std::string& c :
+           {cell(up, 1.0, 0), cell(up, fl, 2), cell(pc, fl, 2), cell(up, sp, 2), cell(de, up, 1),
+            cell(dc, 1.0, 0), cell(dc, up, 1)})
+        std::cout << std::setw(16) << c;
+      std::cout << '\n';
     }
   }
 
@@ -241,6 +260,7 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond);
   for (const Workload& w : workloads()) {
     benchmark::RegisterBenchmark(("update/" + w.name).c_str(), bm_update, &w);
+    benchmark::RegisterBenchmark(("predict_correct/" + w.name).c_str(), bm_predict_correct, &w);
     benchmark::RegisterBenchmark(("spmv/" + w.name).c_str(), bm_spmv, &w);
     benchmark::RegisterBenchmark(("sparse_floor/" + w.name).c_str(), bm_sparse_floor, &w);
     benchmark::RegisterBenchmark(("dense_update/" + w.name).c_str(), bm_dense_update, &w);

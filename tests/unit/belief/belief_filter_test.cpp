@@ -4,6 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
+#include <optional>
+#include <string>
+
 #include "beliefguard/io/model_loader.hpp"
 #include "beliefguard/model/model_builder.hpp"
 #include "random_model.hpp"
@@ -31,6 +36,60 @@ Eigen::VectorXd naive_update(const Mpomdp& m,
     norm += out[q2];
   }
   return out / norm;
+}
+
+// Eq. (1) as the filter computed it before its fast paths (scatter every row with mass in state
+// order, walk O's whole column, divide every entry): the fast paths must give these bits.
+std::optional<Eigen::VectorXd> plain_sparse_update(const Mpomdp& m,
+                                                   const Eigen::VectorXd& b,
+                                                   std::size_t a,
+                                                   std::size_t z) {
+  const TransitionMatrix& t = m.transitions[a];
+  Eigen::VectorXd pred = Eigen::VectorXd::Zero(t.cols());
+  for (Eigen::Index q = 0; q < t.outerSize(); ++q) {
+    if (b[q] == 0.0) continue;
+    for (TransitionMatrix::InnerIterator it(t, q); it; ++it) pred[it.col()] += b[q] * it.value();
+  }
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(pred.size());
+  double likelihood = 0.0;
+  for (ObservationMatrix::InnerIterator it(m.observations[a], static_cast<Eigen::Index>(z)); it;
+       ++it) {
+    out[it.row()] = it.value() * pred[it.row()];
+    likelihood += out[it.row()];
+  }
+  if (!(likelihood > kMinObservationLikelihood)) return std::nullopt;
+  return out / likelihood;
+}
+
+// Every entry the same to the bit (so +0.0 and -0.0 differ, and NaN equals itself).
+::testing::AssertionResult same_bits(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  if (x.size() != y.size())
+    return ::testing::AssertionFailure() << "sizes " << x.size() << " and " << y.size();
+  for (Eigen::Index q = 0; q < x.size(); ++q)
+    if (std::bit_cast<std::uint64_t>(x[q]) != std::bit_cast<std::uint64_t>(y[q]))
+      return ::testing::AssertionFailure() << "state " << q << ": " << x[q] << " vs " << y[q];
+  return ::testing::AssertionSuccess();
+}
+
+// update_into, correct_into after predict_into, update and try_update against the plain loops on
+// one step, bit for bit, likelihood included.
+void expect_same_bits_as_plain(
+    const Mpomdp& m, const Belief& b, std::size_t a, std::size_t z, const std::string& where) {
+  SCOPED_TRACE(where);
+  const std::optional<Eigen::VectorXd> expected = plain_sparse_update(m, b, a, z);
+  Belief out = Belief::Constant(3, 7.0);  // a stale vector of another size must not matter
+  const std::optional<double> likelihood = update_into(m, b, a, z, out);
+  Belief pred, corrected;
+  predict_into(m, b, a, pred);
+  const std::optional<double> likelihood2 = correct_into(m, pred, a, z, corrected);
+  ASSERT_EQ(expected.has_value(), likelihood.has_value());
+  ASSERT_EQ(expected.has_value(), likelihood2.has_value());
+  EXPECT_EQ(expected.has_value(), try_update(m, b, a, z).has_value());
+  if (!expected) return;
+  EXPECT_TRUE(same_bits(out, *expected));
+  EXPECT_TRUE(same_bits(corrected, *expected));
+  EXPECT_TRUE(same_bits(update(m, b, a, z), *expected));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(*likelihood), std::bit_cast<std::uint64_t>(*likelihood2));
 }
 
 Mpomdp tiger() {
@@ -166,6 +225,52 @@ TEST(BeliefFilter, SparseUpdateMatchesNaiveLoopsOnRandomModels) {
       ASSERT_LE((fast - slow).cwiseAbs().maxCoeff(), 1e-13) << "seed " << seed << " step " << step;
       ASSERT_NEAR(fast.sum(), 1.0, 1e-12);
       b = fast;
+    }
+  }
+}
+
+// Shapes that reach every path: beliefs concentrated on a few of up to 45 states (blocks of
+// eight without mass, a ragged tail), O columns from one state to every state (full columns are
+// indexed directly), observations that are impossible.
+TEST(BeliefFilter, FastPathsGiveThePlainLoopsBitsOnRandomModels) {
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    testing::RandomModelShape shape;
+    shape.states = 3 + seed % 43;
+    shape.successors_per_row = 1 + seed % 3;
+    shape.actions_per_agent = {2, 1 + seed % 2};
+    shape.observations_per_agent = {2, 2};
+    shape.observations_per_row = 1 + seed % 4;  // 4: every column is full
+    const Mpomdp m = testing::random_model(seed, shape);
+    std::mt19937_64 rng(seed * 104729);
+    Belief b = Belief::Zero(static_cast<Eigen::Index>(m.num_states()));
+    b[static_cast<Eigen::Index>(rng() % m.num_states())] = 1.0;  // a point mass
+    for (int step = 0; step < 40; ++step) {
+      const std::size_t a = rng() % m.num_joint_actions();
+      for (std::size_t z = 0; z < m.num_joint_observations(); ++z)
+        expect_same_bits_as_plain(m, b, a, z,
+                                  "seed " + std::to_string(seed) + " step " + std::to_string(step) +
+                                      " z " + std::to_string(z));
+      const Eigen::VectorXd pz = observation_likelihoods(m, predict(m, b, a), a);
+      std::discrete_distribution<std::size_t> draw(pz.data(), pz.data() + pz.size());
+      b = update(m, b, a, draw(rng));
+    }
+  }
+}
+
+TEST(BeliefFilter, FastPathsGiveThePlainLoopsBitsOnTheBenchmarkModels) {
+  BELIEFGUARD_REQUIRE_SHARED_DATA(data);
+  for (const char* file : {"pomdp/sarsop/Hallway2.pomdp", "pomdp/sarsop/TagAvoid.pomdp",
+                           "dpomdp/madp/Mars.dpomdp", "dpomdp/madp/fireFighting_2_4_3.dpomdp"}) {
+    const Mpomdp m = load_model((data / file).string()).model;
+    std::mt19937_64 rng(42);
+    Belief b = m.start;
+    for (int step = 0; step < 64; ++step) {
+      const std::size_t a = rng() % m.num_joint_actions();
+      const Eigen::VectorXd pz = observation_likelihoods(m, predict(m, b, a), a);
+      std::discrete_distribution<std::size_t> draw(pz.data(), pz.data() + pz.size());
+      const std::size_t z = draw(rng);
+      expect_same_bits_as_plain(m, b, a, z, std::string(file) + " step " + std::to_string(step));
+      b = update(m, b, a, z);
     }
   }
 }

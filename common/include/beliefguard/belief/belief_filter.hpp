@@ -60,6 +60,11 @@ std::optional<Belief> try_update(const Mpomdp& model,
 /// (leaving `out` unspecified) for an impossible observation.
 std::optional<double> correct_into(
     const Mpomdp& model, const Belief& predicted, std::size_t ja, std::size_t jz, Belief& out);
+/// update() into a caller-owned vector (resized as needed; not `b` itself), for hot loops:
+/// returns P(z|b,a), or nullopt (leaving `out` unspecified) for an impossible observation. The
+/// same to the bit as predict_into then correct_into, without the intermediate vector.
+std::optional<double> update_into(
+    const Mpomdp& model, const Belief& b, std::size_t ja, std::size_t jz, Belief& out);
 
 /// r(b, a) = Σ_q b(q) R(q, a) for every joint action, in the file's own values (|A|).
 Eigen::VectorXd expected_rewards(const Mpomdp& model, const Belief& b);
