@@ -89,7 +89,12 @@ class LineReader {
   /// Where "end of input" is reported: just past the last character.
   SourceLocation end_location() const {
     const std::size_t last_newline = text_.rfind('\n');
-    std::size_t lines = 1 + static_cast<std::size_t>(std::count(text_.begin(), text_.end(), '\n'));
+    // Once every line has been read the count is known (a final '\n' opens one more, empty,
+    // line); counting a 6 MB text again took 5% of its load.
+    const bool read_all = pos_ >= text_.size() && !text_.empty();
+    std::size_t lines =
+        read_all ? static_cast<std::size_t>(line_number_) + (text_.back() == '\n' ? 1 : 0)
+                 : 1 + static_cast<std::size_t>(std::count(text_.begin(), text_.end(), '\n'));
     const std::size_t column =
         last_newline == std::string_view::npos ? text_.size() + 1 : text_.size() - last_newline;
     return {clamp_int(lines), clamp_int(column)};
@@ -613,12 +618,13 @@ class DpomdpParser {
     if (t.text == "*") return kAny;
     const NameTable& table = actions ? actions_[agent] : observations_[agent];
     const char* what = actions ? "action" : "observation";
-    const std::string whose = std::string(what) + " of agent '" + agents_[agent].name + "'";
+    // Only a message needs it: this runs for every part of every entry (15% of a 6 MB load).
+    auto whose = [&] { return std::string(what) + " of agent '" + agents_[agent].name + "'"; };
     if (is_digit(t.text.front())) {
       const std::optional<std::size_t> i = io::parse_index(t.text);
       if (!i)
         fail_at(line, t,
-                "expected an " + whose + " (a name, an index or '*'), found " + describe(t.text));
+                "expected an " + whose() + " (a name, an index or '*'), found " + describe(t.text));
       if (*i >= table.names.size())
         fail_at(line, t,
                 std::string(what) + " index " + describe(t.text) + " out of range for agent '" +
@@ -629,7 +635,7 @@ class DpomdpParser {
     const auto it = table.index.find(t.text);
     if (it == table.index.end())
       fail_at(line, t,
-              "expected an " + whose + " (a name, an index or '*'), found unknown name " +
+              "expected an " + whose() + " (a name, an index or '*'), found unknown name " +
                   describe(t.text));
     return it->second;
   }

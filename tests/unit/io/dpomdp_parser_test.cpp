@@ -394,6 +394,8 @@ std::vector<ErrorCase> error_cases() {
        "t.dpomdp:17:11:", "expected ':' after the state"},
       {"matrix truncated", ok + "T: * :\n", "t.dpomdp:18:1:", "found end of input"},
       {"row truncated", ok + "T: * : s0 :\n", "t.dpomdp:18:1:", "found end of input"},
+      {"row truncated without a final newline",
+       ok + "T: * : s0 :", "t.dpomdp:17:12:", "found end of input"},
       {"row too short", ok + "T: * : s0 :\n0.5\n",
        "t.dpomdp:18:4:", "expected 2 numbers in this row"},
       {"row too long", ok + "T: * : s0 :\n0.5 0.5 0\n", "t.dpomdp:18:9:", "found more"},
