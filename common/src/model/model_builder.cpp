@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <unordered_map>
 
@@ -223,13 +224,42 @@ struct Resolved {
   std::vector<ResolvedRow> rows;                              // [ja·|Q| + row]
 };
 
+// Orders entries by key, equal keys in write order: what std::stable_sort gives, in linear time.
+// Files write an entry per line, mostly row after row (T) or one row per joint action of a
+// wildcard (O), so a counting sort by row (ja·|Q| + row) leaves each row's few entries in order
+// or nearly; a merge sort of 330 000 entries was a third of fireFighting_2_4_3's build.
+template <typename EntryT>
+void sort_by_key(std::vector<EntryT>& entries, std::size_t rows, std::uint64_t width) {
+  const auto by_key = [](const EntryT& x, const EntryT& y) { return x.key < y.key; };
+  if (std::is_sorted(entries.begin(), entries.end(), by_key)) return;
+  std::vector<std::size_t> next(rows + 1, 0);  // first slot of each row in `sorted`
+  for (const EntryT& e : entries) ++next[e.key / width + 1];
+  std::partial_sum(next.begin(), next.end(), next.begin());
+  std::vector<EntryT> sorted(entries.size());
+  for (const EntryT& e : entries) sorted[next[e.key / width]++] = e;
+  // next[r] is now the end of row r; sort inside each row, keeping the write order of equal keys.
+  constexpr std::size_t kInsertionLimit = 32;  // beyond, a quadratic sort could be made to crawl
+  std::size_t begin = 0;
+  for (std::size_t r = 0; r < rows; ++r) {
+    const auto first = sorted.begin() + static_cast<std::ptrdiff_t>(begin);
+    const auto last = sorted.begin() + static_cast<std::ptrdiff_t>(next[r]);
+    begin = next[r];
+    if (last - first > static_cast<std::ptrdiff_t>(kInsertionLimit)) {
+      std::stable_sort(first, last, by_key);
+      continue;
+    }
+    for (auto i = first + 1; i < last; ++i)
+      for (auto j = i; j != first && by_key(*j, *(j - 1)); --j) std::iter_swap(j, j - 1);
+  }
+  entries.swap(sorted);
+}
+
 template <typename EntryT>
 Resolved resolve(std::vector<EntryT>& entries,
                  std::size_t na,
                  std::size_t nq,
                  std::uint64_t width) {
-  std::stable_sort(entries.begin(), entries.end(),
-                   [](const EntryT& x, const EntryT& y) { return x.key < y.key; });
+  sort_by_key(entries, na * nq, width);
   Resolved out;
   out.triplets.resize(na);
   out.rows.resize(na * nq);
@@ -303,12 +333,17 @@ struct RuleGroup {
       }
       return -1;
     }
+    // An empty index is skipped: hashing the key costs as much as a hit (this runs for every
+    // (q, a, q', z) a group covers).
     std::int64_t best = cover_all;
-    if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end())
-      best = std::max<std::int64_t>(best, it->second);
-    if (auto it = by_q2.find(q2); it != by_q2.end())
-      best = std::max<std::int64_t>(best, it->second);
-    if (auto it = by_z.find(z); it != by_z.end()) best = std::max<std::int64_t>(best, it->second);
+    if (!exact.empty())
+      if (auto it = exact.find(static_cast<std::uint64_t>(q2) * nz + z); it != exact.end())
+        best = std::max<std::int64_t>(best, it->second);
+    if (!by_q2.empty())
+      if (auto it = by_q2.find(q2); it != by_q2.end())
+        best = std::max<std::int64_t>(best, it->second);
+    if (!by_z.empty())
+      if (auto it = by_z.find(z); it != by_z.end()) best = std::max<std::int64_t>(best, it->second);
     return best;
   }
 };
