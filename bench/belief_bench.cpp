@@ -1,6 +1,7 @@
 // Belief update and one safety decision on real models (Hallway2, TagAvoid, Mars,
 // fireFighting_2_4_3), in ns per call and per non-zero touched, with ratios against one sparse
-// matrix–vector product (Tᵀ_a b, Eigen) and a dense update measured in the same run.
+// matrix–vector product (Tᵀ_a b, Eigen), a bare sparse update (the floor) and a dense update
+// measured in the same run.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -9,6 +10,8 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include "beliefguard/barrier/barrier.hpp"
 #include "beliefguard/belief/belief_filter.hpp"
@@ -66,13 +69,13 @@ std::vector<Workload>& workloads() {
   return all;
 }
 
+// The project's update (what update() and try_update() run), into a reused vector.
 void bm_update(benchmark::State& state, const Workload* w) {
-  Belief pred, out;
+  Belief out;
   std::size_t i = 0;
   for (auto _ : state) {
     const auto [a, z] = w->steps[i];
-    predict_into(w->model, w->beliefs[i], a, pred);
-    benchmark::DoNotOptimize(correct_into(w->model, pred, a, z, out));
+    benchmark::DoNotOptimize(update_into(w->model, w->beliefs[i], a, z, out));
     benchmark::DoNotOptimize(out.data());
     i = (i + 1) % w->steps.size();
   }
@@ -82,6 +85,19 @@ void bm_update(benchmark::State& state, const Workload* w) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// The same in two calls, keeping the predicted belief (the decision oracle's lookaheads).
+void bm_predict_correct(benchmark::State& state, const Workload* w) {
+  Belief pred, out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    predict_into(w->model, w->beliefs[i], a, pred);
+    benchmark::DoNotOptimize(correct_into(w->model, pred, a, z, out));
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+}
+
 // Baseline 1: one sparse matrix–vector product Tᵀ_a b with Eigen, the floor of any exact update.
 void bm_spmv(benchmark::State& state, const Workload* w) {
   Eigen::VectorXd out;
@@ -89,6 +105,42 @@ void bm_spmv(benchmark::State& state, const Workload* w) {
   for (auto _ : state) {
     const auto [a, z] = w->steps[i];
     out.noalias() = w->model.transitions[a].transpose() * w->beliefs[i];
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % w->steps.size();
+  }
+}
+
+// Baseline 3: the bare sparse floor. Like the project's update it skips states without mass: the
+// CSR rows of T_a of the states with b(q) > 0 scattered into Tᵀ_a b, times O's column for z,
+// normalised. Plain loops over Eigen's raw CSR/CSC arrays: a reference, not the product.
+void bm_sparse_floor(benchmark::State& state, const Workload* w) {
+  Eigen::VectorXd pred, out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto [a, z] = w->steps[i];
+    const TransitionMatrix& t = w->model.transitions[a];
+    const ObservationMatrix& o = w->model.observations[a];
+    const double* b = w->beliefs[i].data();
+    const auto n = w->beliefs[i].size();
+    const auto* t_begin = t.outerIndexPtr();
+    const auto* t_col = t.innerIndexPtr();
+    const double* t_val = t.valuePtr();
+    pred.setZero(n);
+    double* p = pred.data();
+    for (Eigen::Index q = 0; q < n; ++q) {
+      if (!(b[q] > 0.0)) continue;
+      for (auto k = t_begin[q]; k < t_begin[q + 1]; ++k) p[t_col[k]] += b[q] * t_val[k];
+    }
+    out.setZero(n);
+    double* r = out.data();
+    const auto* o_row = o.innerIndexPtr();
+    const double* o_val = o.valuePtr();
+    double sum = 0.0;
+    for (auto k = o.outerIndexPtr()[z]; k < o.outerIndexPtr()[z + 1]; ++k) {
+      r[o_row[k]] = o_val[k] * p[o_row[k]];
+      sum += r[o_row[k]];
+    }
+    out /= sum;
     benchmark::DoNotOptimize(out.data());
     i = (i + 1) % w->steps.size();
   }
@@ -145,22 +197,38 @@ void bm_load(benchmark::State& state, std::string path) {
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) ns_[r.benchmark_name()] = r.GetAdjustedRealTime();
+    // With --benchmark_repetitions the median of the repetitions stands for the benchmark.
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Iteration || r.aggregate_name == "median")
+        ns_[r.run_name.str()] = r.GetAdjustedRealTime();
+    }
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::cout << "\nratios in this run (time / baseline):\n";
-    std::cout << std::left << std::setw(22) << "model" << std::setw(16) << "update ns"
-              << std::setw(20) << "update / SpMV" << std::setw(20) << "dense / update"
-              << std::setw(20) << "decision ns"
-              << "decision / update\n";
+    // A benchmark filtered out of this run prints as "-".
+    auto cell = [](double num, double den, int precision) {
+      if (num == 0.0 || den == 0.0) return std::string("-");
+      std::ostringstream out;
+      out << std::fixed << std::setprecision(precision) << num / den;
+      return out.str();
+    };
+    std::cout << "\nratios in this run (time / baseline):\n"
+              << std::left << std::setw(20) << "model";
+    for (const char* h : {"update ns", "update/floor", "2-call/floor", "update/SpMV",
+                          "dense/update", "decision ns", "decision/update"})
+      std::cout << std::setw(16) << h;
+    std::cout << '\n';
     for (const Workload& w : workloads()) {
-      const double up = ns_["update/" + w.name], sp = ns_["spmv/" + w.name],
+      const double up = ns_["update/" + w.name], pc = ns_["predict_correct/" + w.name],
+                   fl = ns_["sparse_floor/" + w.name], sp = ns_["spmv/" + w.name],
                    de = ns_["dense_update/" + w.name], dc = ns_["decision_predicted/" + w.name];
-      if (up == 0.0 || sp == 0.0 || de == 0.0 || dc == 0.0) continue;  // filtered out of this run
-      std::cout << std::left << std::setw(22) << w.name << std::setw(16) << up << std::setw(20)
-                << up / sp << std::setw(20) << de / up << std::setw(20) << dc << dc / up << '\n';
+      std::cout << std::setw(20) << w.name;
+      for (const std::string& c :
+           {cell(up, 1.0, 0), cell(up, fl, 2), cell(pc, fl, 2), cell(up, sp, 2), cell(de, up, 1),
+            cell(dc, 1.0, 0), cell(dc, up, 1)})
+        std::cout << std::setw(16) << c;
+      std::cout << '\n';
     }
   }
 
@@ -192,7 +260,9 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond);
   for (const Workload& w : workloads()) {
     benchmark::RegisterBenchmark(("update/" + w.name).c_str(), bm_update, &w);
+    benchmark::RegisterBenchmark(("predict_correct/" + w.name).c_str(), bm_predict_correct, &w);
     benchmark::RegisterBenchmark(("spmv/" + w.name).c_str(), bm_spmv, &w);
+    benchmark::RegisterBenchmark(("sparse_floor/" + w.name).c_str(), bm_sparse_floor, &w);
     benchmark::RegisterBenchmark(("dense_update/" + w.name).c_str(), bm_dense_update, &w);
     benchmark::RegisterBenchmark(("decision_predicted/" + w.name).c_str(), bm_decision, &w,
                                  Lookahead::kPredicted);
