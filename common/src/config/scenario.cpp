@@ -262,8 +262,14 @@ class ScenarioReader : public config::YamlReader {
           fail(e.value, "safety.lookahead: expected predicted, worst_case or paper, found " +
                             quote(e.value.Scalar()));
         s.mission.lookahead = *l;
+      } else if (e.key == "worst_case_joint_robots") {
+        const long long n = integer(e.value, "safety.worst_case_joint_robots");
+        if (n < 1 || n > static_cast<long long>(kMaxRobots))
+          fail(e.value, "safety.worst_case_joint_robots: expected 1 to " +
+                            std::to_string(kMaxRobots) + ", found " + shown(e.value));
+        s.mission.worst_case_joint_robots = static_cast<std::size_t>(n);
       } else {
-        unknown(e, "safety", "threshold, alpha or lookahead");
+        unknown(e, "safety", "threshold, alpha, lookahead or worst_case_joint_robots");
       }
     }
   }

@@ -109,19 +109,53 @@ class WorstCase {
       // A robot that cannot read a cell of uncertain habitability the carrier may be on leaves
       // every posterior the carrier's h sums unchanged: h_next does not depend on its move.
       if (!relevant) continue;
-      sensing_.push_back(i);
-      reading_.push_back(worst_reading(sensor));
+      relevant_.push_back(i);
       landing_.push_back(std::move(landing));
     }
-    others_ = 1;
-    for (std::size_t j = 0; j < sensing_.size(); ++j) others_ *= kNumMoves;
-    masks_.resize(sensing_.size() * kNumMoves);
-    chosen_.resize(sensing_.size());
-    pick_.resize(sensing_.size());
+    keep(relevant_);
     seen_.assign(map_.num_cells(), 0);
   }
 
   /// The other habitability-sensing robots whose readings can move h, ascending.
+  const std::vector<std::size_t>& relevant() const { return relevant_; }
+
+  /// Judges h exactly in the moves of `exact` (ascending, some of relevant()); every other relevant
+  /// robot is taken at every landing cell of every move it has, whatever its move: a minimum over
+  /// more observations, so never above the exact h (sound).
+  void keep(const std::vector<std::size_t>& exact) {
+    sensing_ = exact;
+    reading_.clear();
+    member_landing_.clear();
+    exact_members_.clear();
+    // Every relevant robot is a member, in robot order, so the products of value() multiply in
+    // one order whatever is exact: the bound's values are the exact ones' where they coincide.
+    for (std::size_t at = 0; at < relevant_.size(); ++at) {
+      const std::size_t i = relevant_[at];
+      const bool judged_exactly = std::binary_search(exact.begin(), exact.end(), i);
+      if (judged_exactly) exact_members_.push_back(at);
+      reading_.push_back(worst_reading(model_.params().robots[i].habitability_sensor));
+      std::array<std::vector<Cell>, kNumMoves> landing = landing_[at];
+      if (!judged_exactly) {
+        std::vector<Cell> any;  // every move's landing cells
+        for (const std::vector<Cell>& l : landing) any.insert(any.end(), l.begin(), l.end());
+        std::sort(any.begin(), any.end());
+        any.erase(std::unique(any.begin(), any.end()), any.end());
+        landing.fill(any);
+      }
+      member_landing_.push_back(std::move(landing));
+    }
+    others_ = 1;
+    for (std::size_t j = 0; j < sensing_.size(); ++j) others_ *= kNumMoves;
+    masks_.assign(relevant_.size() * kNumMoves, {});
+    chosen_.assign(relevant_.size(), 0);
+    pick_.assign(relevant_.size(), 0);
+  }
+
+  bool is_exact(std::size_t j) const {
+    return std::binary_search(exact_members_.begin(), exact_members_.end(), j);
+  }
+
+  /// The robots h is judged exactly in, ascending.
   const std::vector<std::size_t>& sensing() const { return sensing_; }
   /// Joint moves of the sensing robots (mixed radix, the first most significant).
   std::size_t others() const { return others_; }
@@ -216,7 +250,7 @@ class WorstCase {
       const Mask bit = Mask{1} << c;
       double lo = (cls.own & bit) ? own_reading_.lo : 1.0;
       double hi = (cls.own & bit) ? own_reading_.hi : 1.0;
-      for (std::size_t j = 0; j < sensing_.size(); ++j)
+      for (std::size_t j = 0; j < relevant_.size(); ++j)
         if (chosen_[j] & bit) {
           lo *= reading_[j].lo;
           hi *= reading_[j].hi;
@@ -226,15 +260,15 @@ class WorstCase {
     return v;
   }
 
-  /// masks_[j·5 + m]: the inclusion-maximal sets of class cells sensing robot j's footprint covers
-  /// from a landing cell of move m.
+  /// masks_[j·5 + m]: the inclusion-maximal sets of class cells member j's footprint covers
+  /// from a landing cell of move m (a member taken at every landing cell: move 0 stands for all).
   void coverage(const CarrierClass& cls) {
-    for (std::size_t j = 0; j < sensing_.size(); ++j)
-      for (std::size_t m = 0; m < kNumMoves; ++m) {
+    for (std::size_t j = 0; j < relevant_.size(); ++j)
+      for (std::size_t m = 0; m < (is_exact(j) ? kNumMoves : 1); ++m) {
         std::vector<Mask> found;
-        found.reserve(landing_[j][m].size());
-        for (const Cell l : landing_[j][m]) {
-          const std::vector<Cell>& fp = model_.habitability_footprint(sensing_[j], l);
+        found.reserve(member_landing_[j][m].size());
+        for (const Cell l : member_landing_[j][m]) {
+          const std::vector<Cell>& fp = model_.habitability_footprint(relevant_[j], l);
           Mask mask = 0;
           for (std::size_t c = 0; c < cls.cells.size(); ++c)
             if (std::binary_search(fp.begin(), fp.end(), cls.cells[c])) mask |= Mask{1} << c;
@@ -246,7 +280,7 @@ class WorstCase {
 
   /// Lowers worst[o] to this class's minimum over the sensing robots' footprints under moves o.
   void lower(const CarrierClass& cls, std::vector<double>& worst) {
-    const std::size_t s = sensing_.size();
+    const std::size_t s = relevant_.size();
     if (!cls.uncertain || s == 0) {
       // Nothing to lower (or only the carrier's own, fixed, coverage).
       std::fill(chosen_.begin(), chosen_.end(), Mask{0});
@@ -256,9 +290,9 @@ class WorstCase {
     }
     coverage(cls);
     for (std::size_t o = 0; o < others_; ++o) {
-      std::size_t rest = o;
-      for (std::size_t j = s; j-- > 0;) {
-        pick_[j] = rest % kNumMoves;
+      std::size_t rest = o;  // the exact members' moves; the others stand at move 0
+      for (std::size_t e = exact_members_.size(); e-- > 0;) {
+        pick_[exact_members_[e]] = rest % kNumMoves;
         rest /= kNumMoves;
       }
       // Odometer over one maximal mask per sensing robot.
@@ -283,9 +317,13 @@ class WorstCase {
   const GridBelief& belief_;
   const std::size_t carrier_;
   const WorstReading own_reading_;
-  std::vector<std::size_t> sensing_;
-  std::vector<WorstReading> reading_;                              // per sensing robot
-  std::vector<std::array<std::vector<Cell>, kNumMoves>> landing_;  // per sensing robot, per move
+  std::vector<std::size_t> relevant_;
+  std::vector<std::array<std::vector<Cell>, kNumMoves>> landing_;  // per relevant robot, per move
+  std::vector<std::size_t> sensing_;                               // judged exactly in their moves
+  std::vector<std::size_t> exact_members_;                         // their indices in relevant_
+  std::vector<WorstReading> reading_;                              // per relevant robot
+  // per relevant robot, per move (one taken at every landing cell: each move's are all of them)
+  std::vector<std::array<std::vector<Cell>, kNumMoves>> member_landing_;
   std::size_t others_ = 1;
   Eigen::VectorXd predicted_;  // the carrier's predicted position under the move being minimised
   std::vector<std::vector<Mask>> masks_;
@@ -294,12 +332,115 @@ class WorstCase {
   std::vector<char> seen_;
 };
 
+/// Carrier `carrier`'s h_next under `worst_case`, keyed by its scope (the robots of h_next).
+struct WorstCaseTable {
+  std::vector<std::size_t> key_robots;
+  std::vector<std::optional<double>> h_next;
+};
+
+WorstCaseTable worst_case_table(WorstCase& worst_case, std::size_t carrier, double threshold) {
+  // h_k(update(b, a, z)) = Σ_x w(x)·hab_post(x) − threshold, where w is carrier k's position
+  // posterior (a function of its reading r and, if it senses, of its footprint) and hab_post(x)
+  // depends only on the readings of x — which exist only where a habitability footprint covers x.
+  // So the key is the carrier's move and the other habitability-sensing robots' moves.
+  WorstCaseTable out;
+  std::vector<std::size_t>& key_robots = out.key_robots;
+  key_robots = worst_case.sensing();
+  key_robots.insert(std::lower_bound(key_robots.begin(), key_robots.end(), carrier), carrier);
+  const auto carrier_slot = static_cast<std::size_t>(
+      std::find(key_robots.begin(), key_robots.end(), carrier) - key_robots.begin());
+
+  const std::size_t others = worst_case.others();
+  out.h_next.assign(others * kNumMoves, std::nullopt);
+  const JointSpace keys(std::vector<std::size_t>(key_robots.size(), kNumMoves));
+  std::vector<std::size_t> parts(key_robots.size());
+  std::vector<double> worst(others);
+  for (std::size_t mk = 0; mk < kNumMoves; ++mk) {
+    worst_case.minimise(static_cast<Move>(mk), worst);
+    for (std::size_t o = 0; o < others; ++o) {
+      if (worst[o] == std::numeric_limits<double>::infinity()) continue;  // no feasible z
+      std::size_t rest = o;  // the sensing robots' moves, first most significant
+      for (std::size_t slot = key_robots.size(); slot-- > 0;) {
+        if (slot == carrier_slot) {
+          parts[slot] = mk;
+          continue;
+        }
+        parts[slot] = rest % kNumMoves;
+        rest /= kNumMoves;
+      }
+      out.h_next[keys.compose(parts)] = worst[o] - threshold;
+    }
+  }
+  return out;
+}
+
+Cell believed_cell(const Eigen::VectorXd& p) {
+  Eigen::Index best = 0;
+  p.maxCoeff(&best);  // first maximum: the lowest index
+  return static_cast<Cell>(best);
+}
+
+/// Per carrier, the relevant robots its worst case is exact in: all of them while the carriers and
+/// every relevant robot number at most `joint_robots`. Beyond that the constraints would span the
+/// whole team (seven scouts near three carriers: 5^10 joint moves to judge and count), so each
+/// relevant robot is kept by its nearest carrier only (believed cells, Chebyshev distance, the
+/// lower carrier on ties), at most max(1, (joint_robots − carriers) / carriers) per carrier,
+/// nearest first; the others are judged at every landing cell (WorstCase::keep: sound).
+std::vector<std::vector<std::size_t>> exact_robots(const GridModel& model,
+                                                   const GridBelief& b,
+                                                   const std::vector<std::size_t>& carriers,
+                                                   const std::vector<WorstCase>& cases,
+                                                   std::size_t joint_robots) {
+  std::vector<std::vector<std::size_t>> exact;
+  std::vector<std::size_t> involved = carriers;
+  for (const WorstCase& c : cases) {
+    exact.push_back(c.relevant());
+    involved.insert(involved.end(), c.relevant().begin(), c.relevant().end());
+  }
+  std::sort(involved.begin(), involved.end());
+  involved.erase(std::unique(involved.begin(), involved.end()), involved.end());
+  if (involved.size() <= joint_robots) return exact;
+
+  const GridMap& map = model.map();
+  const auto distance = [&](std::size_t i, std::size_t j) {
+    const Cell x = believed_cell(b.position[i]), y = believed_cell(b.position[j]);
+    return std::max(std::abs(map.x(x) - map.x(y)), std::abs(map.y(x) - map.y(y)));
+  };
+  const std::size_t per =
+      std::max<std::size_t>(1, (joint_robots - std::min(joint_robots, carriers.size())) /
+                                   std::max<std::size_t>(1, carriers.size()));
+  for (std::size_t k = 0; k < carriers.size(); ++k) {
+    std::vector<std::size_t> mine;
+    for (const std::size_t i : cases[k].relevant()) {
+      std::size_t nearest = k;
+      for (std::size_t other = 0; other < carriers.size(); ++other) {
+        const auto& rel = cases[other].relevant();
+        if (std::binary_search(rel.begin(), rel.end(), i) &&
+            distance(i, carriers[other]) < distance(i, carriers[nearest]))
+          nearest = other;
+        else if (other < nearest && std::binary_search(rel.begin(), rel.end(), i) &&
+                 distance(i, carriers[other]) == distance(i, carriers[nearest]))
+          nearest = other;
+      }
+      if (nearest == k) mine.push_back(i);
+    }
+    std::stable_sort(mine.begin(), mine.end(), [&](std::size_t x, std::size_t y) {
+      return distance(x, carriers[k]) < distance(y, carriers[k]);
+    });
+    if (mine.size() > per) mine.resize(per);
+    std::sort(mine.begin(), mine.end());
+    exact[k] = std::move(mine);
+  }
+  return exact;
+}
+
 }  // namespace
 
 GridOracle::GridOracle(const GridModel& model,
                        Lookahead lookahead,
                        const GridBelief& belief,
-                       const PreviousGridStep* previous)
+                       const PreviousGridStep* previous,
+                       std::size_t worst_case_joint_robots)
     : model_(model),
       lookahead_(lookahead),
       belief_(belief),
@@ -324,12 +465,12 @@ GridOracle::GridOracle(const GridModel& model,
     build_paper();
     return;
   }
-  for (std::size_t k = 0; k < carriers_.size(); ++k) {
-    if (lookahead_ == Lookahead::kWorstCase)
-      build_worst_case(k);
-    else
-      build_predicted(k);  // also `paper` before the first observation (docs/design.md §1)
+  if (lookahead_ == Lookahead::kWorstCase) {
+    build_worst_case(worst_case_joint_robots);
+    return;
   }
+  for (std::size_t k = 0; k < carriers_.size(); ++k)
+    build_predicted(k);  // also `paper` before the first observation (docs/design.md §1)
 }
 
 std::size_t GridOracle::num_actions() const { return model_.joint_actions().size(); }
@@ -429,39 +570,16 @@ void GridOracle::build_paper() {
   }
 }
 
-void GridOracle::build_worst_case(std::size_t k) {
-  // h_k(update(b, a, z)) = Σ_x w(x)·hab_post(x) − threshold, where w is carrier k's position
-  // posterior (a function of its reading r and, if it senses, of its footprint) and hab_post(x)
-  // depends only on the readings of x — which exist only where a habitability footprint covers x.
-  // So the key is the carrier's move and the other habitability-sensing robots' moves.
-  const std::size_t carrier = carriers_[k];
-  WorstCase worst_case(model_, belief_, carrier);
-  std::vector<std::size_t>& key_robots = key_robots_[k];
-  key_robots = worst_case.sensing();
-  key_robots.insert(std::lower_bound(key_robots.begin(), key_robots.end(), carrier), carrier);
-  const auto carrier_slot = static_cast<std::size_t>(
-      std::find(key_robots.begin(), key_robots.end(), carrier) - key_robots.begin());
-
-  const std::size_t others = worst_case.others();
-  table_[k].assign(others * kNumMoves, std::nullopt);
-  const JointSpace keys(std::vector<std::size_t>(key_robots.size(), kNumMoves));
-  std::vector<std::size_t> parts(key_robots.size());
-  std::vector<double> worst(others);
-  for (std::size_t mk = 0; mk < kNumMoves; ++mk) {
-    worst_case.minimise(static_cast<Move>(mk), worst);
-    for (std::size_t o = 0; o < others; ++o) {
-      if (worst[o] == std::numeric_limits<double>::infinity()) continue;  // no feasible z
-      std::size_t rest = o;  // the sensing robots' moves, first most significant
-      for (std::size_t slot = key_robots.size(); slot-- > 0;) {
-        if (slot == carrier_slot) {
-          parts[slot] = mk;
-          continue;
-        }
-        parts[slot] = rest % kNumMoves;
-        rest /= kNumMoves;
-      }
-      table_[k][keys.compose(parts)] = worst[o] - model_.params().safety_threshold;
-    }
+void GridOracle::build_worst_case(std::size_t joint_robots) {
+  std::vector<WorstCase> cases;
+  for (const std::size_t carrier : carriers_) cases.emplace_back(model_, belief_, carrier);
+  const std::vector<std::vector<std::size_t>> exact =
+      exact_robots(model_, belief_, carriers_, cases, joint_robots);
+  for (std::size_t k = 0; k < carriers_.size(); ++k) {
+    cases[k].keep(exact[k]);
+    WorstCaseTable t = worst_case_table(cases[k], carriers_[k], model_.params().safety_threshold);
+    key_robots_[k] = std::move(t.key_robots);
+    table_[k] = std::move(t.h_next);
   }
 }
 

@@ -34,7 +34,8 @@ GridStepDecision decide_grid_step(const grid::GridModel& model,
                                   const grid::PreviousGridStep* previous,
                                   std::size_t proposed) {
   check_search(model, settings.search);
-  const grid::GridOracle oracle(model, settings.lookahead, b, previous);
+  const grid::GridOracle oracle(model, settings.lookahead, b, previous,
+                                settings.worst_case_joint_robots);
   DecisionOptions options;
   options.alpha0 = settings.alpha0;
   options.fallback = settings.fallback;
@@ -60,7 +61,8 @@ std::optional<std::size_t> most_rewarding_unsafe(const grid::GridModel& model,
                                                  const GridDecisionSettings& settings,
                                                  const grid::GridBelief& b) {
   check_search(model, settings.search);
-  const grid::GridOracle oracle(model, settings.lookahead, b, nullptr);
+  const grid::GridOracle oracle(model, settings.lookahead, b, nullptr,
+                                settings.worst_case_joint_robots);
   if (settings.search == Search::kFactored)
     return most_rewarding_inadmissible(oracle.factored(settings.alpha0));
   // Every carrier's constraint: the admissible set of Algorithms 2 and 3, and of 1 (one carrier).

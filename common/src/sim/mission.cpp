@@ -67,7 +67,8 @@ std::optional<Outcome> outcome_from_string(std::string_view text) {
 }
 
 GridDecisionSettings decision_settings(const MissionSettings& settings) {
-  return {settings.alpha0, settings.lookahead, settings.fallback, settings.search};
+  return {settings.alpha0, settings.lookahead, settings.fallback, settings.search,
+          settings.worst_case_joint_robots};
 }
 
 GridMission::GridMission(const grid::GridModel& model,

@@ -110,15 +110,15 @@ class StructuredSearch {
   std::pair<double, double> bounds(std::size_t depth) const;
   std::size_t index() const;
   std::size_t completions(std::size_t depth);
-  std::size_t constrained_completions(std::size_t slot);
+  std::size_t component_completions(const std::vector<std::size_t>& agents, std::size_t slot);
   std::size_t count_from(std::size_t depth, const Band& band);
   void max_from(std::size_t depth, const Band& band, std::optional<double>& best);
   bool first_from(std::size_t depth, const Band& band, bool inadmissible);
   void closest_from(std::size_t depth, double target, std::optional<double>& best);
-  double rank_bound(std::size_t slot) const;
-  void rank_from(std::size_t slot, double& best);
-  bool first_rank_from(std::size_t slot, double best);
-  double rank_so_far(std::size_t slot) const;
+  double rank_so_far(const std::vector<std::size_t>& agents, std::size_t slot) const;
+  double rank_bound(const std::vector<std::size_t>& agents, std::size_t slot) const;
+  void rank_from(const std::vector<std::size_t>& agents, std::size_t slot, double& best);
+  bool first_rank_from(const std::vector<std::size_t>& agents, std::size_t slot, double best);
 
   const FactoredProblem& problem_;
   std::size_t n_ = 0;
@@ -127,10 +127,11 @@ class StructuredSearch {
   std::vector<std::vector<MoveClass>> classes_;
   std::vector<std::vector<std::size_t>> checks_;  // [agent]: constraints whose last agent it is
   std::vector<std::size_t> root_checks_;          // constraints on no agent
-  std::vector<std::size_t> constrained_;          // agents some constraint depends on, ascending
-  std::vector<std::size_t> free_product_;         // [depth]: joint moves of free agents ≥ depth
-  std::vector<std::size_t> first_constrained_;    // [depth]: slot in constrained_ of the first ≥
-  std::vector<double> best_rank_;                 // per constraint: its largest rank
+  // The constrained agents, grouped so that no constraint spans two groups (ascending each):
+  // the groups' admissible joint moves are independent, so their counts multiply.
+  std::vector<std::vector<std::size_t>> components_;
+  std::vector<std::size_t> free_product_;  // [depth]: joint moves of free agents ≥ depth
+  std::vector<double> best_rank_;          // per constraint: its largest rank
   JointSpace joint_;
   std::vector<std::size_t> moves_;
   std::vector<double> prefix_;  // prefix_[d]: the utility sum over agents < d
@@ -169,18 +170,29 @@ StructuredSearch::StructuredSearch(const FactoredProblem& problem, double sign)
       else
         ++same->count;
     }
-    if (constrained[i]) constrained_.push_back(i);
+  }
+  // Union-find over the agents, joined by every scope.
+  std::vector<std::size_t> root(n_);
+  for (std::size_t i = 0; i < n_; ++i) root[i] = i;
+  const auto find = [&](std::size_t i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  for (const FactoredProblem::Constraint& c : problem.constraints)
+    for (const std::size_t i : c.scope) root[find(i)] = find(c.scope.front());
+  std::vector<std::size_t> group(n_, n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!constrained[i]) continue;
+    std::size_t& g = group[find(i)];
+    if (g == n_) {
+      g = components_.size();
+      components_.emplace_back();
+    }
+    components_[g].push_back(i);
   }
   free_product_.assign(n_ + 1, 1);
-  first_constrained_.assign(n_ + 1, constrained_.size());
-  for (std::size_t d = n_; d-- > 0;) {
+  for (std::size_t d = n_; d-- > 0;)
     free_product_[d] = free_product_[d + 1] * (constrained[d] ? 1 : radices[d]);
-    first_constrained_[d] =
-        constrained[d]
-            ? static_cast<std::size_t>(std::find(constrained_.begin(), constrained_.end(), d) -
-                                       constrained_.begin())
-            : first_constrained_[d + 1];
-  }
   joint_ = JointSpace(radices);
   moves_.assign(n_, 0);
   prefix_.assign(n_ + 1, 0.0);
@@ -241,19 +253,27 @@ double StructuredSearch::utility(std::size_t joint_action) {
   return prefix_[n_];
 }
 
-// Admissible completions of the agents < depth as assigned: the constrained agents' joint moves
-// that pass, times every joint move of the free ones.
+// Admissible completions of the agents < depth as assigned: per group, its joint moves that pass,
+// times every joint move of the free agents.
 std::size_t StructuredSearch::completions(std::size_t depth) {
-  return free_product_[depth] * constrained_completions(first_constrained_[depth]);
+  std::size_t total = free_product_[depth];
+  for (const std::vector<std::size_t>& agents : components_) {
+    if (total == 0) break;
+    const auto slot = static_cast<std::size_t>(
+        std::lower_bound(agents.begin(), agents.end(), depth) - agents.begin());
+    total *= component_completions(agents, slot);
+  }
+  return total;
 }
 
-std::size_t StructuredSearch::constrained_completions(std::size_t slot) {
-  if (slot == constrained_.size()) return 1;
-  const std::size_t agent = constrained_[slot];
+std::size_t StructuredSearch::component_completions(const std::vector<std::size_t>& agents,
+                                                    std::size_t slot) {
+  if (slot == agents.size()) return 1;
+  const std::size_t agent = agents[slot];
   std::size_t total = 0;
   for (std::size_t m = 0; m < utility_[agent].size(); ++m) {
     moves_[agent] = m;
-    if (passes(agent)) total += constrained_completions(slot + 1);
+    if (passes(agent)) total += component_completions(agents, slot + 1);
   }
   return total;
 }
@@ -340,65 +360,82 @@ void StructuredSearch::closest_from(std::size_t depth, double target, std::optio
   }
 }
 
-// The rank of the constraints decided by the constrained agents before `slot`, as assigned.
-double StructuredSearch::rank_so_far(std::size_t slot) const {
+// The rank of the group's constraints decided by its agents before `slot`, as assigned.
+double StructuredSearch::rank_so_far(const std::vector<std::size_t>& agents,
+                                     std::size_t slot) const {
   double rank = kInf;
-  for (const std::size_t k : root_checks_)
-    rank = std::min(rank, rank_of(problem_.constraints[k].margin[0]));
   for (std::size_t s = 0; s < slot; ++s)
-    for (const std::size_t k : checks_[constrained_[s]]) {
+    for (const std::size_t k : checks_[agents[s]]) {
       const FactoredProblem::Constraint& c = problem_.constraints[k];
       rank = std::min(rank, rank_of(c.margin[key(c)]));
     }
   return rank;
 }
 
-// No candidate below `slot` ranks above this: the decided constraints' rank and the largest
-// rank of each constraint still open.
-double StructuredSearch::rank_bound(std::size_t slot) const {
-  double bound = rank_so_far(slot);
-  for (std::size_t s = slot; s < constrained_.size(); ++s)
-    for (const std::size_t k : checks_[constrained_[s]]) bound = std::min(bound, best_rank_[k]);
+// No joint move of the group's agents from `slot` on ranks above this: the decided constraints'
+// rank and the largest rank of each one still open.
+double StructuredSearch::rank_bound(const std::vector<std::size_t>& agents,
+                                    std::size_t slot) const {
+  double bound = rank_so_far(agents, slot);
+  for (std::size_t s = slot; s < agents.size(); ++s)
+    for (const std::size_t k : checks_[agents[s]]) bound = std::min(bound, best_rank_[k]);
   return bound;
 }
 
+// A candidate's rank is the least over the constraints on no agent and over the groups, whose
+// moves are independent: the largest rank is the least of the groups' largest ranks.
 double StructuredSearch::largest_rank() {
-  // Only the constrained agents' moves enter a margin; the free agents stay at move 0.
-  std::fill(moves_.begin(), moves_.end(), 0);
-  double best = -kInf;
-  rank_from(0, best);
+  double best = kInf;
+  for (const std::size_t k : root_checks_)
+    best = std::min(best, rank_of(problem_.constraints[k].margin[0]));
+  for (const std::vector<std::size_t>& agents : components_) {
+    double group_best = -kInf;
+    rank_from(agents, 0, group_best);
+    best = std::min(best, group_best);
+  }
   return best;
 }
 
-void StructuredSearch::rank_from(std::size_t slot, double& best) {
-  if (rank_bound(slot) <= best) return;
-  if (slot == constrained_.size()) {
-    best = rank_so_far(slot);
+void StructuredSearch::rank_from(const std::vector<std::size_t>& agents,
+                                 std::size_t slot,
+                                 double& best) {
+  if (rank_bound(agents, slot) <= best) return;
+  if (slot == agents.size()) {
+    best = rank_so_far(agents, slot);
     return;
   }
-  const std::size_t agent = constrained_[slot];
+  const std::size_t agent = agents[slot];
   for (std::size_t m = 0; m < utility_[agent].size(); ++m) {
     moves_[agent] = m;
-    rank_from(slot + 1, best);
+    rank_from(agents, slot + 1, best);
   }
 }
 
+// The candidates that tie with the largest rank are those whose every group ranks at least at the
+// tie threshold (the rule is monotone), a product of one set per group; its lowest index takes
+// each group's lowest and move 0 for the free agents.
 std::size_t StructuredSearch::first_with_rank(double best) {
   std::fill(moves_.begin(), moves_.end(), 0);
-  const bool found = first_rank_from(0, best);
-  assert(found);
-  (void)found;
+  for (const std::vector<std::size_t>& agents : components_) {
+    const bool found = first_rank_from(agents, 0, best);
+    assert(found);
+    (void)found;
+  }
   return index();
 }
 
-bool StructuredSearch::first_rank_from(std::size_t slot, double best) {
-  const double bound = rank_bound(slot);
-  if (bound < best && !FallbackPolicy::ties_largest(bound, best)) return false;
-  if (slot == constrained_.size()) return FallbackPolicy::ties_largest(rank_so_far(slot), best);
-  const std::size_t agent = constrained_[slot];
+bool StructuredSearch::first_rank_from(const std::vector<std::size_t>& agents,
+                                       std::size_t slot,
+                                       double best) {
+  const auto qualifies = [best](double rank) {
+    return rank >= best || FallbackPolicy::ties_largest(rank, best);
+  };
+  if (!qualifies(rank_bound(agents, slot))) return false;
+  if (slot == agents.size()) return qualifies(rank_so_far(agents, slot));
+  const std::size_t agent = agents[slot];
   for (std::size_t m = 0; m < utility_[agent].size(); ++m) {
     moves_[agent] = m;
-    if (first_rank_from(slot + 1, best)) return true;
+    if (first_rank_from(agents, slot + 1, best)) return true;
   }
   moves_[agent] = 0;
   return false;

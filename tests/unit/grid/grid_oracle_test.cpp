@@ -157,6 +157,48 @@ TEST(GridOracle, AlgorithmsRunOnTheGrid) {
   }
 }
 
+// Five scouts with habitability sensors around two carriers on the 10×7 map: seven robots.
+GridParams crowd() {
+  GridParams p = team(2);
+  p.robots.push_back(
+      {"flipper2", RobotRole::kScout, 15, std::nullopt, HabitabilitySensor{1.0, 0.9}});
+  p.robots.push_back(
+      {"flipper3", RobotRole::kScout, 30, std::nullopt, HabitabilitySensor{1.0, 0.8}});
+  p.robots.push_back({"uav2", RobotRole::kScout, 32, std::nullopt, HabitabilitySensor{2.0, 0.7}});
+  return p;
+}
+
+TEST(GridOracle, WorstCaseBeyondTheJointLimitIsALowerBound) {
+  // Beyond the limit h_next is a minimum over more observations: never above the exact one, so
+  // nothing the exact lookahead rejects is admitted; within it, the exact values themselves.
+  const GridModel model(crowd());
+  std::size_t below = 0, judged = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Trace t = walk(model, seed, 4);
+    const GridOracle exact(model, Lookahead::kWorstCase, t.now, nullptr, model.num_robots());
+    for (const std::size_t joint : {2u, 3u, 4u}) {
+      const GridOracle bound(model, Lookahead::kWorstCase, t.now, nullptr, joint);
+      for (std::size_t k = 0; k < exact.num_constraints(); ++k) {
+        EXPECT_LE(bound.scope(k).size(), std::max<std::size_t>(2, joint / 2 + 1));
+        for (std::size_t a = 0; a < model.joint_actions().size(); a += 7) {
+          const std::optional<double> e = exact.h_next(a, k), b = bound.h_next(a, k);
+          if (!e) continue;
+          ASSERT_TRUE(b.has_value()) << "seed " << seed << " action " << a;
+          EXPECT_LE(*b, *e) << "seed " << seed << " action " << a << " carrier " << k;
+          below += *b < *e ? 1 : 0;
+          ++judged;
+        }
+      }
+    }
+    const GridOracle same(model, Lookahead::kWorstCase, t.now, nullptr, model.num_robots() + 1);
+    for (std::size_t k = 0; k < exact.num_constraints(); ++k)
+      for (std::size_t a = 0; a < model.joint_actions().size(); a += 11)
+        EXPECT_EQ(same.h_next(a, k), exact.h_next(a, k));
+  }
+  EXPECT_GT(below, 0u) << "the bound was never below the exact value: the test shows nothing";
+  EXPECT_GT(judged, 1000u);
+}
+
 TEST(GridOracle, RejectsABeliefThatDoesNotFit) {
   const GridModel model(team(1));
   GridBelief b = model.initial_belief();

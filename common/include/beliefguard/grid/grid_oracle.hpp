@@ -17,6 +17,10 @@ struct PreviousGridStep {
   GridObservation observation;
 };
 
+/// The most robots (carriers and the robots their worst case depends on) `worst_case` judges
+/// jointly and exactly; beyond, a sound lower bound (GridOracle's constructor).
+inline constexpr std::size_t kWorstCaseJointRobots = 6;
+
 /// Every h_next value is computed in the constructor (decide() asks for all of them), so the
 /// oracle is immutable afterwards and safe to share between threads.
 class GridOracle final : public DecisionOracle {
@@ -25,10 +29,18 @@ class GridOracle final : public DecisionOracle {
   /// barrier). `model`, `belief`, `previous` must outlive the oracle; previous == nullptr before
   /// the first observation. Throws std::invalid_argument when a belief or the previous observation
   /// does not fit the model.
+  ///
+  /// `worst_case`: exact while the carriers and the other habitability-sensing robots that can read
+  /// a cell a carrier may land on number at most `worst_case_joint_robots`. Beyond, each such robot
+  /// counts exactly for its nearest carrier only (at most max(1, (joint − carriers) / carriers) per
+  /// carrier) and is taken at every landing cell of every move for the others: a minimum over more
+  /// observations, so h_next never exceeds the exact one and nothing the exact lookahead rejects is
+  /// admitted.
   GridOracle(const GridModel& model,
              Lookahead lookahead,
              const GridBelief& belief,
-             const PreviousGridStep* previous);
+             const PreviousGridStep* previous,
+             std::size_t worst_case_joint_robots = kWorstCaseJointRobots);
 
   std::size_t num_actions() const override;
   std::size_t num_constraints() const override;
@@ -52,7 +64,7 @@ class GridOracle final : public DecisionOracle {
 
  private:
   void build_predicted(std::size_t k);
-  void build_worst_case(std::size_t k);
+  void build_worst_case(std::size_t joint_robots);
   void build_paper();
   std::size_t key_of(std::size_t a, std::size_t k) const;
 

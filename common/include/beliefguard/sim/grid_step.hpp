@@ -18,6 +18,7 @@ struct GridDecisionSettings {
   Lookahead lookahead = Lookahead::kPredicted;
   std::optional<std::size_t> fallback;  // joint action commanded when no action is admissible
   Search search = Search::kFactored;
+  std::size_t worst_case_joint_robots = grid::kWorstCaseJointRobots;  // GridOracle's
 };
 
 /// The most joint actions `--search enumerate` judges one by one (7 robots).

@@ -37,6 +37,8 @@ struct MissionSettings {
   std::optional<std::size_t> fallback;  // joint action commanded when infeasible
   grid::NominalPlannerOptions planner;  // the proposal every policy starts from
   Search search = Search::kFactored;    // how each decision is found (the same either way)
+  // worst_case: exact up to this many robots judged jointly, a sound bound beyond (GridOracle)
+  std::size_t worst_case_joint_robots = grid::kWorstCaseJointRobots;
 };
 
 /// The settings every grid decision of the mission is taken with.
