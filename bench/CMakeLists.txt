@@ -34,3 +34,9 @@ if(TARGET beliefguard_dds AND BELIEFGUARD_SERVICES_DDS)
     set_tests_properties(step_latency_smoke PROPERTIES TIMEOUT 600 LABELS "bench")
   endif()
 endif()
+
+# Teams of six and ten (issue 13): decisions by the factored search against enumeration, the belief
+# update per cell·robot, and the whole in-process step of the 12×12 case study.
+add_executable(team_bench team_bench.cpp)
+target_link_libraries(team_bench PRIVATE beliefguard_config benchmark::benchmark beliefguard_flags)
+target_compile_definitions(team_bench PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -156,4 +156,34 @@ TEST(SimulateCli, BadInputExitsTwoWithALocatedMessage) {
       << r.err;
 }
 
+TEST(SimulateCli, FactoredSearchAndEnumerationPrintTheSameMission) {
+  // Issue 13's equality, as tools see it: byte for byte the same --json, every lookahead.
+  struct Case {
+    const char* scenario;
+    const char* limit;
+  };
+  for (const Case c : {Case{"subt-12x12.yaml", ""}, Case{"subt-two-segways.yaml", ""},
+                       Case{"subt-team-6.yaml", " --step-limit 40"}})
+    for (const char* lookahead : {"predicted", "worst_case", "paper"})
+      for (const char* policy : {"filter", "synthesize"}) {
+        SCOPED_TRACE(std::string(c.scenario) + " " + lookahead + " " + policy);
+        const std::string args = "--scenario " + scenario(c.scenario) + c.limit +
+                                 " --seed 2 --json --lookahead " + lookahead + " --policy " +
+                                 policy;
+        const CliRun factored = simulate(args + " --search factored");
+        const CliRun enumerated = simulate(args + " --search enumerate");
+        ASSERT_EQ(factored.exit_code, 0) << factored.err;
+        ASSERT_EQ(enumerated.exit_code, 0) << enumerated.err;
+        EXPECT_GT(factored.text_lines().size(), 5u);
+        EXPECT_EQ(factored.out, enumerated.out);
+      }
+}
+
+TEST(SimulateCli, EnumerationOfATeamOfTenIsRefused) {
+  const CliRun r = simulate("--scenario " + scenario("subt-team-10.yaml") + " --search enumerate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("9765625"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("use search factored"), std::string::npos) << r.err;
+}
+
 }  // namespace

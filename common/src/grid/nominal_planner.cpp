@@ -170,7 +170,9 @@ void NominalPlanner::plan_carriers(const GridBelief& b,
 }
 
 // Path scouts: the first cell of unknown habitability where a carrier's next moves can land, else
-// the unknown cell nearest to the first carrier, so the known-safe region grows around it.
+// the unknown cell nearest to the carrier, so the known-safe region grows around it. Path scout j
+// serves carrier j mod #carriers first, and avoids what the path scouts before it will read, so a
+// team's scouts spread over the ground ahead of every carrier.
 void NominalPlanner::plan_path_scouts(const GridBelief& b,
                                       NominalPlan& plan,
                                       std::vector<Move>& moves,
@@ -178,47 +180,52 @@ void NominalPlanner::plan_path_scouts(const GridBelief& b,
   const GridMap& map = model_.map();
   const std::size_t n = model_.num_robots();
   const auto any_cell = [](Cell) { return true; };
+  std::vector<bool> covered(map.num_cells(), false);  // read by an earlier path scout's target
   const auto open = [&](Cell c) {
-    return !taken[c] && b.habitable[c] > options_.known_margin &&
+    return !taken[c] && !covered[c] && b.habitable[c] > options_.known_margin &&
            b.habitable[c] < 1.0 - options_.known_margin;
   };
   const std::vector<std::size_t> carriers = model_.params().carriers();
-  std::vector<int> from_carrier;
-  if (!carriers.empty()) from_carrier = map.distances_from(plan.believed[carriers[0]], any_cell);
+  std::size_t served = 0;  // path scouts planned so far
   for (std::size_t i = 0; i < n; ++i) {
     if (model_.params().robots[i].role != RobotRole::kScout || tasks_[i] != ScoutTask::kScoutPath)
       continue;
     std::optional<Cell> target;
-    for (std::size_t k = 0; k < n && !target; ++k)
-      for (Cell p : plan.carrier_paths[k]) {
+    for (std::size_t t = 0; t < carriers.size() && !target; ++t)
+      for (Cell p : plan.carrier_paths[carriers[(served + t) % carriers.size()]]) {
         const std::vector<Cell> ring = landing_ring(map, p);
         if (const auto it = std::find_if(ring.begin(), ring.end(), open); it != ring.end()) {
           target = *it;
           break;
         }
       }
-    if (!target && !carriers.empty())
+    if (!target && !carriers.empty()) {
+      const std::vector<int> from_carrier =
+          map.distances_from(plan.believed[carriers[served % carriers.size()]], any_cell);
       for (Cell c = 0; c < map.num_cells(); ++c)
         if (from_carrier[c] >= 0 && open(c) && (!target || from_carrier[c] < from_carrier[*target]))
           target = c;
+    }
+    ++served;
     if (!target) continue;
     taken[*target] = true;
+    for (const Cell c : model_.habitability_footprint(i, *target)) covered[c] = true;
     plan.targets[i] = *target;
-    const std::vector<Cell>& covered = model_.habitability_footprint(i, plan.believed[i]);
-    if (std::find(covered.begin(), covered.end(), *target) != covered.end())
-      continue;  // sensing it
+    const std::vector<Cell>& sensed = model_.habitability_footprint(i, plan.believed[i]);
+    if (std::find(sensed.begin(), sensed.end(), *target) != sensed.end()) continue;  // sensing it
     moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
   }
 }
 
 // Sample explorers: the footprint whose "sample in here" is most uncertain (binary entropy of its
-// mass), less a cost per step of distance.
+// mass, leaving out what the explorers before it will read), less a cost per step of distance.
 void NominalPlanner::plan_sample_explorers(const GridBelief& b,
                                            NominalPlan& plan,
                                            std::vector<Move>& moves,
                                            std::vector<bool>& taken) const {
   const GridMap& map = model_.map();
   const auto any_cell = [](Cell) { return true; };
+  std::vector<bool> covered(map.num_cells(), false);  // read at an earlier explorer's target
   for (std::size_t i = 0; i < model_.num_robots(); ++i) {
     const RobotSpec& robot = model_.params().robots[i];
     if (robot.role != RobotRole::kScout || tasks_[i] != ScoutTask::kExploreSample ||
@@ -230,7 +237,8 @@ void NominalPlanner::plan_sample_explorers(const GridBelief& b,
     for (Cell c = 0; c < map.num_cells(); ++c) {
       if (dist[c] < 0 || taken[c]) continue;
       double mass = 0.0;
-      for (Cell f : model_.sample_footprint(i, c)) mass += b.sample[f];
+      for (Cell f : model_.sample_footprint(i, c))
+        if (!covered[f]) mass += b.sample[f];
       const double score = binary_entropy(std::min(mass, 1.0)) - options_.distance_cost * dist[c];
       if (!target || score > best || (score == best && dist[c] < dist[*target])) {
         target = c;
@@ -239,6 +247,7 @@ void NominalPlanner::plan_sample_explorers(const GridBelief& b,
     }
     if (!target) continue;
     taken[*target] = true;
+    for (const Cell f : model_.sample_footprint(i, *target)) covered[f] = true;
     plan.targets[i] = *target;
     moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
   }
