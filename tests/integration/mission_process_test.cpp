@@ -43,22 +43,24 @@ std::filesystem::path out_of(const std::string& vendor, std::uint32_t domain) {
   return testing::scratch_dir() / ("run-" + vendor + "-" + std::to_string(domain));
 }
 
-// `extra`: more arguments for run (--secure DIR). The run's folder is out_of(vendor, domain).
+// `extra`: more arguments for run (--secure DIR, --fault …). The run's folder is
+// out_of(vendor, domain).
 void expect_run_is_simulate(const std::string& vendor,
                             std::uint32_t domain,
                             std::uint64_t seed,
                             std::uint32_t replicas,
-                            const std::string& extra = "") {
-  const GridScenario sc = load_scenario(kScenario);
+                            const std::string& extra = "",
+                            const std::string& scenario = kScenario) {
+  const GridScenario sc = load_scenario(scenario);
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
   const std::filesystem::path out = out_of(vendor, domain);
   const testing::CliRun run = testing::run_cli(
-      "run --scenario " + kScenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
+      "run --scenario " + scenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
       " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) +
       // A generous step deadline: this test compares with simulate, so a
       // slow sanitizer build on a loaded machine must not trigger fallbacks.
-      " --step-timeout-ms 30000 --timeout 90 --json --out " + out.string() + " " + extra);
+      " --step-timeout-ms 30000 --timeout 400 --json --out " + out.string() + " " + extra);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto lines = run.lines();
   ASSERT_FALSE(lines.empty());
@@ -70,7 +72,17 @@ void expect_run_is_simulate(const std::string& vendor,
   EXPECT_EQ(last["belief_safety_violations"], ref.belief_safety_violations);
   EXPECT_EQ(last["processes"].size(),
             3 + model.num_robots() + replicas);  // world, planner, arbiter
-  for (const auto& p : last["processes"]) EXPECT_EQ(p["exit"], 0) << p["name"];
+  // Every process ends 0 but those a fault killed (SIGKILL: 137).
+  std::vector<std::string> killed;
+  if (last.contains("faults"))
+    for (const auto& f : last["faults"]) {
+      const std::string spec = f["spec"];
+      if (spec.rfind("kill:", 0) == 0) killed.push_back(spec.substr(5, spec.find('@') - 5));
+    }
+  for (const auto& p : last["processes"]) {
+    const bool was_killed = std::find(killed.begin(), killed.end(), p["name"]) != killed.end();
+    EXPECT_EQ(p["exit"], was_killed ? 137 : 0) << p["name"];
+  }
   // The decision log is run_mission's, step for step.
   std::vector<nlohmann::json> decisions;
   std::ifstream in(out / "decisions.jsonl");
@@ -96,7 +108,7 @@ void expect_run_is_simulate(const std::string& vendor,
   // The picture is the mission, drawn once: byte for byte what simulate draws for the seed.
   const std::filesystem::path simulated = out / "simulate.svg";
   const testing::CliRun sim_run =
-      testing::run_cli("simulate --scenario " + kScenario + " --seed " + std::to_string(seed) +
+      testing::run_cli("simulate --scenario " + scenario + " --seed " + std::to_string(seed) +
                        " --policy filter --svg " + simulated.string());
   ASSERT_EQ(sim_run.exit_code, 0) << sim_run.err;
   const std::string picture = testing::slurp(out / "mission.svg");
@@ -108,6 +120,21 @@ void expect_run_is_simulate(const std::string& vendor,
 }
 
 TEST(MissionProcesses, FastDds) { expect_run_is_simulate("fastdds", 81, 3, 1); }
+
+// A team of ten (issue 13): ten agent processes, 9 765 625 joint actions decided by the factored
+// search, 1000 steps; the replica that owns the belief is killed at step 300 and the mission does
+// not change.
+const std::string kTeamOfTen =
+    std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-team-10.yaml";
+TEST(TeamOfTen, FastDds) {
+  expect_run_is_simulate("fastdds", 190, 1, 2, "--fault kill:belief-0@step=300", kTeamOfTen);
+}
+TEST(TeamOfTen, CycloneDds) {
+  expect_run_is_simulate("cyclonedds", 191, 1, 2, "--fault kill:belief-0@step=300", kTeamOfTen);
+}
+TEST(TeamOfTen, Mixed) {
+  expect_run_is_simulate("mixed", 192, 1, 2, "--fault kill:belief-0@step=300", kTeamOfTen);
+}
 TEST(MissionProcesses, CycloneDds) { expect_run_is_simulate("cyclonedds", 82, 3, 1); }
 TEST(MissionProcesses, MixedWithTwoReplicas) { expect_run_is_simulate("mixed", 83, 1, 2); }
 

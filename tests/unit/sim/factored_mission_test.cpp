@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iostream>
 #include <random>
 #include <string>
 
@@ -197,6 +198,55 @@ TEST(FactoredMission, EnumerationRefusesTeamsTooLargeToList) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("390625"), std::string::npos) << e.what();
   }
+}
+
+TEST(FactoredMission, WorstCaseBoundOnATeamOfFiveIsSoundAndItsExtraInterventionsCounted) {
+  // subt-team-6 without its second Flipper: five robots, so enumeration is the reference, and a
+  // joint limit of 3 forces the bound (each Segway keeps one scout exact). Along the exact
+  // filter's missions: whatever the bound admits, enumeration admits; the extra interventions are
+  // the steps where enumeration admits the nominal and the bound does not
+  // (docs/evaluation/teams.md).
+  GridScenario s = load_scenario((kScenarios / "subt-team-6.yaml").string());
+  s.params.robots.erase(s.params.robots.begin() + 3);  // flipper_2
+  s.mission.fallback.reset();
+  const grid::GridModel model(s.params);
+  ASSERT_EQ(model.num_robots(), 5u);
+  GridDecisionSettings exact = decision_settings(s.mission);
+  exact.lookahead = Lookahead::kWorstCase;
+  exact.search = Search::kEnumerate;
+  GridDecisionSettings bound = exact;
+  bound.search = Search::kFactored;
+  bound.worst_case_joint_robots = 3;
+  const grid::NominalPlanner planner(model, s.mission.planner);
+  std::size_t steps = 0, interventions = 0, extra = 0, differ = 0;
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    GridTruth truth(model, seed);
+    grid::GridBelief b = *model.update(model.initial_belief(), 0, truth.sense());
+    for (std::size_t t = 0; t < 150 && !truth.outcome(); ++t, ++steps) {
+      const std::size_t proposed = planner.propose(b);
+      const GridStepDecision e =
+          decide_grid_step(model, exact, Algorithm::kFilter, b, nullptr, proposed);
+      const GridStepDecision g =
+          decide_grid_step(model, bound, Algorithm::kFilter, b, nullptr, proposed);
+      ASSERT_TRUE(!g.report.feasible || e.admissible(g.report.action))
+          << "seed " << seed << " step " << t << ": the bound admitted what enumeration rejects";
+      ASSERT_FALSE(g.admissible(proposed) && !e.admissible(proposed));
+      interventions += e.report.filtered ? 1 : 0;
+      extra += !e.report.filtered && g.report.filtered ? 1 : 0;
+      differ += e.report.action != g.report.action ? 1 : 0;
+      truth.move(e.report.action);
+      grid::GridObservation z = truth.sense();
+      std::optional<grid::GridBelief> next = model.update(b, e.report.action, z);
+      if (!next) break;
+      b = std::move(*next);
+    }
+  }
+  std::cout << "team of five, worst_case, " << steps << " steps: enumeration intervened "
+            << interventions << " times; the bound (joint 3) intervened " << extra
+            << " more times and chose another action " << differ << " times\n";
+  RecordProperty("steps", static_cast<int>(steps));
+  RecordProperty("extra_interventions", static_cast<int>(extra));
+  EXPECT_GT(steps, 300u);
 }
 
 }  // namespace
