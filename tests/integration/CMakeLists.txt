@@ -31,6 +31,15 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
+  # A team of ten over every vendor, through a replica kill (domains 190–192; label `teams`: left
+  # out of the sanitizer run).
+  beliefguard_test(team_process_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/team_process_test.cpp
+    LIBS beliefguard_dds beliefguard_config nlohmann_json::nlohmann_json)
+  target_compile_definitions(team_process_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(team_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+
   # Your model over DDS: run --model equals shield --closed-loop, per vendor (domains 90–95, 100–132).
   beliefguard_test(flat_mission_process_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/flat_mission_process_test.cpp
