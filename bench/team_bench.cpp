@@ -136,13 +136,15 @@ class TeamReporter : public benchmark::ConsoleReporter {
         const std::string k = std::string("decision/") + team + "/" + l;
         std::cout << "  " << std::setw(34) << std::left << k << ms(k + "/factored") << '\n';
       }
-    for (const char* l : {"predicted", "worst_case"}) {
-      const std::string k = std::string("decision/subt-team-6/") + l;
-      const double f = ns_[k + "/factored"], e = ns_[k + "/enumerate"];
-      if (f > 0 && e > 0)
-        std::cout << "  team-6 " << l << ": enumeration / factored = " << std::setprecision(1)
-                  << e / f << std::setprecision(3) << '\n';
-    }
+    for (const char* team : {"subt-12x12", "subt-team-6"})
+      for (const char* l : {"predicted", "worst_case"}) {
+        const std::string k = std::string("decision/") + team + "/" + l;
+        const double f = ns_[k + "/factored"], e = ns_[k + "/enumerate"];
+        if (f > 0 && e > 0)
+          std::cout << "  " << team << " " << l << ": " << ms(k + "/factored")
+                    << " ms factored, enumeration / factored = " << std::setprecision(2) << e / f
+                    << std::setprecision(3) << '\n';
+      }
     std::cout << "\nbelief update, ns per cell·robot (linear: equal across teams):\n";
     for (const auto& [k, n] : cell_robots_)
       std::cout << "  " << std::setw(34) << std::left << k << ns_[k] / n << '\n';
@@ -158,12 +160,12 @@ class TeamReporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (const char* team : {"subt-team-6", "subt-team-10"})
+  for (const char* team : {"subt-12x12", "subt-team-6", "subt-team-10"})
     for (const Lookahead l : {Lookahead::kPredicted, Lookahead::kWorstCase}) {
       const std::string k = std::string("decision/") + team + "/" + to_string(l);
       benchmark::RegisterBenchmark((k + "/factored").c_str(), bm_decision, team, l,
                                    Search::kFactored);
-      if (std::string(team) == "subt-team-6")
+      if (std::string(team) != "subt-team-10")
         benchmark::RegisterBenchmark((k + "/enumerate").c_str(), bm_decision, team, l,
                                      Search::kEnumerate);
     }
