@@ -1003,10 +1003,16 @@ std::string table(const std::string& load_before) {
   auto ratio = [](double p50, const RttResult* r) {
     return r ? fixed(p50 / r->rtt.p50, 1) + "×" : std::string("–");
   };
+  // The floor of a step over DDS (issue 13): its compute in one process plus the pipeline's four
+  // one-way hops, i.e. two paced ddsperf round trips, both measured in this run.
+  std::optional<double> floor;
+  if (const auto it = step_results().find("in-process");
+      paced && it != step_results().end() && it->second.ok)
+    floor = it->second.latency.p50 + 2.0 * paced->rtt.p50;
   o << "| vendor | steps | p50 µs | p99 µs | mean µs | max µs | ddsperf RTT p50 µs | ratio | ratio "
        "to ddsperf at 1 kHz "
-       "| ratio to transport RTT |\n"
-    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+       "| ratio to transport RTT | p50 / floor | p99 / p50 |\n"
+    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::vector<std::pair<std::string, std::string>> cases;  // (row, the vendor it runs on)
   for (const std::string& vendor : services::deployment_names())
     for (bool secure : {false, true}) cases.emplace_back(case_name(vendor, secure), vendor);
@@ -1015,13 +1021,15 @@ std::string table(const std::string& load_before) {
     if (it == step_results().end()) continue;
     const StepResult& r = it->second;
     if (!r.ok) {
-      o << "| " << name << " | failed: " << r.error << " |||||||||\n";
+      o << "| " << name << " | failed: " << r.error << " |||||||||||\n";
       continue;
     }
     o << "| " << name << " | " << r.latency.n << " | " << fixed(r.latency.p50) << " | "
       << fixed(r.latency.p99) << " | " << fixed(r.latency.mean) << " | " << fixed(r.latency.max)
       << " | " << (hot ? fixed(hot->rtt.p50) : "–") << " | " << ratio(r.latency.p50, hot) << " | "
       << ratio(r.latency.p50, paced) << " | " << ratio(r.latency.p50, find("transport-" + name))
+      << " | " << (floor ? fixed(r.latency.p50 / *floor, 2) + "×" : std::string("–")) << " | "
+      << (r.latency.p50 > 0 ? fixed(r.latency.p99 / r.latency.p50, 2) + "×" : std::string("–"))
       << " |\n";
   }
   o << "\n| baseline, same run | p50 µs | p99 µs | mean µs | max µs | samples "
@@ -1051,6 +1059,11 @@ std::string table(const std::string& load_before) {
   o << "- in-process = the same belief, planner and arbiter nodes polled in one thread over the "
        "in-memory transport: "
     << "the compute floor of a step, no DDS and no thread wake-ups.\n";
+  if (floor)
+    o << "- floor = in-process p50 + 2 × ddsperf RTT p50 at 1 kHz = " << fixed(*floor)
+      << " µs: the step's compute and its four one-way hops (observation → replica → planner → "
+         "arbiter → agents). Targets: p50 ≤ 1.5× the floor on Cyclone DDS and mixed, ≤ 2× on Fast "
+         "DDS; p99 ≤ 5× p50.\n";
   o << "- transport RTT = one round trip over this project's transport (proposal out, command "
        "back) between this process and "
     << "a second one answering from a service's poll loop, one a ms, same profiles as the "

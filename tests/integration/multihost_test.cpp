@@ -15,6 +15,7 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "cli_runner.hpp"
+#include "run_is_simulate.hpp"
 
 namespace beliefguard {
 namespace {
@@ -115,18 +116,7 @@ class MultiHost : public ::testing::Test {
         agent_log.find(multicast ? "discovery multicast" : "discovery unicast peers 10.77.0.10"),
         std::string::npos)
         << agent_log.substr(0, 2000);
-    std::vector<nlohmann::json> decisions;
-    std::ifstream in(out / "decisions.jsonl");
-    for (std::string line; std::getline(in, line);) {
-      const nlohmann::json j = nlohmann::json::parse(line);
-      if (j.contains("command")) decisions.push_back(j);
-    }
-    ASSERT_EQ(decisions.size(), ref.steps_taken.size());
-    for (std::size_t t = 0; t < decisions.size(); ++t) {
-      EXPECT_EQ(decisions[t]["command"], ref.steps_taken[t].taken) << "step " << t;
-      EXPECT_EQ(decisions[t]["proposed"], ref.steps_taken[t].proposed) << "step " << t;
-      EXPECT_EQ(decisions[t]["fallback"], false) << "step " << t;
-    }
+    testing::expect_decision_log_is(out, ref);
   }
 
   std::string prefix_;

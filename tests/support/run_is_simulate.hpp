@@ -21,6 +21,23 @@ namespace beliefguard::testing {
 inline const std::string kScenario =
     std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 
+/// The run's decision log (in `out`) is run_mission's, step for step, without a fallback.
+inline void expect_decision_log_is(const std::filesystem::path& out,
+                                   const sim::MissionResult& ref) {
+  std::vector<nlohmann::json> decisions;
+  std::ifstream in(out / "decisions.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j.contains("command")) decisions.push_back(j);
+  }
+  ASSERT_EQ(decisions.size(), ref.steps_taken.size());
+  for (std::size_t t = 0; t < decisions.size(); ++t) {
+    EXPECT_EQ(decisions[t]["command"], ref.steps_taken[t].taken) << "step " << t;
+    EXPECT_EQ(decisions[t]["proposed"], ref.steps_taken[t].proposed) << "step " << t;
+    EXPECT_EQ(decisions[t]["fallback"], false) << "step " << t;
+  }
+}
+
 inline std::filesystem::path out_of(const std::string& vendor, std::uint32_t domain) {
   return scratch_dir() / ("run-" + vendor + "-" + std::to_string(domain));
 }
@@ -65,19 +82,7 @@ inline void expect_run_is_simulate(const std::string& vendor,
     const bool was_killed = std::find(killed.begin(), killed.end(), p["name"]) != killed.end();
     EXPECT_EQ(p["exit"], was_killed ? 137 : 0) << p["name"];
   }
-  // The decision log is run_mission's, step for step.
-  std::vector<nlohmann::json> decisions;
-  std::ifstream in(out / "decisions.jsonl");
-  for (std::string line; std::getline(in, line);) {
-    const nlohmann::json j = nlohmann::json::parse(line);
-    if (j.contains("command")) decisions.push_back(j);
-  }
-  ASSERT_EQ(decisions.size(), ref.steps_taken.size());
-  for (std::size_t t = 0; t < decisions.size(); ++t) {
-    EXPECT_EQ(decisions[t]["command"], ref.steps_taken[t].taken) << "step " << t;
-    EXPECT_EQ(decisions[t]["proposed"], ref.steps_taken[t].proposed) << "step " << t;
-    EXPECT_EQ(decisions[t]["fallback"], false) << "step " << t;
-  }
+  expect_decision_log_is(out, ref);
   // What the world executed (its --executed-log: "STEP JOINT_ACTION" lines) is what it decided.
   std::ifstream executed(out / "executed.txt");
   std::size_t t = 0;

@@ -503,24 +503,13 @@ FactoredProblem GridOracle::factored(double alpha0) const {
   const LinearClassK alpha(alpha0);
   FactoredProblem problem;
   problem.rewards = robot_rewards_;
-  for (std::size_t k = 0; k < carriers_.size(); ++k) {
-    FactoredProblem::Constraint& c = problem.constraints.emplace_back();
-    c.scope = key_robots_[k];
-    for (const std::optional<double>& next : table_[k])
-      c.margin.push_back(next ? std::optional<double>(barrier_margin(h_now_[k], *next, alpha))
-                              : std::nullopt);
-  }
+  for (std::size_t k = 0; k < carriers_.size(); ++k)
+    problem.constraints.push_back(margin_constraint(key_robots_[k], h_now_[k], table_[k], alpha));
   // A move under which z^t is impossible leaves no candidate judgeable (h_next is nullopt for
   // every carrier); with no carrier nothing is judged, so nothing is lost.
   if (carriers_.empty()) return problem;
-  for (std::size_t i = 0; i < possible_.size(); ++i) {
-    if (std::all_of(possible_[i].begin(), possible_[i].end(), [](bool p) { return p; })) continue;
-    FactoredProblem::Constraint& c = problem.constraints.emplace_back();
-    c.scope = {i};
-    for (const bool p : possible_[i])
-      c.margin.push_back(p ? std::optional<double>(std::numeric_limits<double>::infinity())
-                           : std::nullopt);
-  }
+  for (std::size_t i = 0; i < possible_.size(); ++i)
+    if (auto c = judgeability_constraint(i, possible_[i])) problem.constraints.push_back(*c);
   return problem;
 }
 

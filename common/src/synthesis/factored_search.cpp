@@ -472,6 +472,29 @@ std::optional<std::size_t> StructuredSearch::first_inadmissible_with(double util
 
 }  // namespace
 
+FactoredProblem::Constraint margin_constraint(std::vector<std::size_t> scope,
+                                              double h,
+                                              const std::vector<std::optional<double>>& h_next,
+                                              const LinearClassK& alpha) {
+  FactoredProblem::Constraint c;
+  c.scope = std::move(scope);
+  c.margin.reserve(h_next.size());
+  for (const std::optional<double>& next : h_next)
+    c.margin.push_back(next ? std::optional<double>(barrier_margin(h, *next, alpha))
+                            : std::nullopt);
+  return c;
+}
+
+std::optional<FactoredProblem::Constraint> judgeability_constraint(
+    std::size_t agent, const std::vector<bool>& judgeable) {
+  if (std::all_of(judgeable.begin(), judgeable.end(), [](bool j) { return j; }))
+    return std::nullopt;
+  FactoredProblem::Constraint c;
+  c.scope = {agent};
+  for (const bool j : judgeable) c.margin.push_back(j ? std::optional<double>(kInf) : std::nullopt);
+  return c;
+}
+
 double joint_reward(const std::vector<std::vector<double>>& rewards,
                     const JointSpace& joint,
                     std::size_t joint_action) {

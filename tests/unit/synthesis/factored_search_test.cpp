@@ -65,21 +65,11 @@ class TableOracle final : public DecisionOracle {
     const LinearClassK alpha(alpha0);
     FactoredProblem p;
     p.rewards = rewards_;
-    for (const Constraint& c : constraints_) {
-      FactoredProblem::Constraint& f = p.constraints.emplace_back();
-      f.scope = c.scope;
-      for (const std::optional<double>& next : c.h_next)
-        f.margin.push_back(next ? std::optional<double>(barrier_margin(c.h, *next, alpha))
-                                : std::nullopt);
-    }
+    for (const Constraint& c : constraints_)
+      p.constraints.push_back(margin_constraint(c.scope, c.h, c.h_next, alpha));
     if (constraints_.empty()) return p;
-    for (std::size_t i = 0; i < judgeable_.size(); ++i) {
-      FactoredProblem::Constraint& f = p.constraints.emplace_back();
-      f.scope = {i};
-      for (const bool ok : judgeable_[i])
-        f.margin.push_back(ok ? std::optional<double>(std::numeric_limits<double>::infinity())
-                              : std::nullopt);
-    }
+    for (std::size_t i = 0; i < judgeable_.size(); ++i)
+      if (auto c = judgeability_constraint(i, judgeable_[i])) p.constraints.push_back(*c);
     return p;
   }
 

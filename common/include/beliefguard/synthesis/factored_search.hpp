@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "beliefguard/barrier/barrier.hpp"
 #include "beliefguard/model/joint_space.hpp"
 #include "beliefguard/synthesis/synthesis.hpp"
 
@@ -32,6 +33,16 @@ struct FactoredProblem {
   /// followed by others whose margins are +∞ or nullopt (moves that make a candidate unjudgeable).
   std::vector<Constraint> constraints;
 };
+
+/// A constraint of h and its h_next by the scope's moves: margin h_next − h + α(h) (nullopt stays).
+FactoredProblem::Constraint margin_constraint(std::vector<std::size_t> scope,
+                                              double h,
+                                              const std::vector<std::optional<double>>& h_next,
+                                              const LinearClassK& alpha);
+/// The constraint that leaves a candidate unjudgeable when `agent` makes a move m with
+/// judgeable[m] false (margin nullopt there, +∞ elsewhere); nullopt when every move is judgeable.
+std::optional<FactoredProblem::Constraint> judgeability_constraint(
+    std::size_t agent, const std::vector<bool>& judgeable);
 
 /// r(b, a) = ((0 + r_0(a_0)) + r_1(a_1)) + …, summed in agent order: the one sum every search and
 /// oracle uses, so their rewards agree bit for bit.
