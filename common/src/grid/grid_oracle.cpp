@@ -415,12 +415,9 @@ std::vector<std::vector<std::size_t>> exact_robots(const GridModel& model,
       std::size_t nearest = k;
       for (std::size_t other = 0; other < carriers.size(); ++other) {
         const auto& rel = cases[other].relevant();
-        if (std::binary_search(rel.begin(), rel.end(), i) &&
-            distance(i, carriers[other]) < distance(i, carriers[nearest]))
-          nearest = other;
-        else if (other < nearest && std::binary_search(rel.begin(), rel.end(), i) &&
-                 distance(i, carriers[other]) == distance(i, carriers[nearest]))
-          nearest = other;
+        if (!std::binary_search(rel.begin(), rel.end(), i)) continue;
+        const int d = distance(i, carriers[other]), best = distance(i, carriers[nearest]);
+        if (d < best || (d == best && other < nearest)) nearest = other;
       }
       if (nearest == k) mine.push_back(i);
     }
