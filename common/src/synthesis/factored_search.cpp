@@ -24,20 +24,33 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Where a utility lies against a convex set of utilities: −1 below, 0 inside, +1 above.
-using Band = std::function<int(double)>;
+/// A convex set of utilities: `side` says exactly where a utility lies (−1 below, 0 inside, +1
+/// above); [lo, hi] holds every utility inside, with room for rounding (it only prunes).
+struct Band {
+  std::function<int(double)> side;
+  double lo = -kInf;
+  double hi = kInf;
+  int operator()(double x) const { return side(x); }
+};
+
+/// Room for the rounding of a comparison near `x`.
+double slack(double x) { return 8.0 * std::max(1.0, std::abs(x)) * 0x1.0p-52; }
 
 /// The convex set of utilities that tie with `best` (docs/design.md §1).
 Band tie_band(double best) {
-  return [best](double x) { return ties_with(x, best) ? 0 : (x < best ? -1 : 1); };
+  const double room = kTieTolerance * std::max(1.0, std::abs(best)) * 1.001 + slack(best);
+  return {[best](double x) { return ties_with(x, best) ? 0 : (x < best ? -1 : 1); }, best - room,
+          best + room};
 }
 
 /// Inside both (two convex sets that meet).
 Band both(Band outer, Band inner) {
-  return [outer = std::move(outer), inner = std::move(inner)](double x) {
-    const int side = outer(x);
-    return side != 0 ? side : inner(x);
-  };
+  const double lo = std::max(outer.lo, inner.lo), hi = std::min(outer.hi, inner.hi);
+  return {[outer = std::move(outer), inner = std::move(inner)](double x) {
+            const int side = outer(x);
+            return side != 0 ? side : inner(x);
+          },
+          lo, hi};
 }
 
 bool admits(const std::optional<double>& margin) { return margin.has_value() && *margin >= 0.0; }
@@ -108,6 +121,10 @@ class StructuredSearch {
   bool all_admit() const;
   void assign(std::size_t agent, std::size_t move);
   std::pair<double, double> bounds(std::size_t depth) const;
+  double rounding_room(std::size_t depth) const;
+  void build_suffix_sums();
+  bool reachable(std::size_t depth, double lo, double hi);
+  double distance_bound(std::size_t depth, double target);
   std::size_t index() const;
   std::size_t completions(std::size_t depth);
   std::size_t component_completions(const std::vector<std::size_t>& agents, std::size_t slot);
@@ -132,6 +149,13 @@ class StructuredSearch {
   std::vector<std::vector<std::size_t>> components_;
   std::vector<std::size_t> free_product_;  // [depth]: joint moves of free agents ≥ depth
   std::vector<double> best_rank_;          // per constraint: its largest rank
+  // Every sum of the last agents' shares (agents from_ … n−1, at most five), sorted: with the
+  // least and largest shares of the agents between, the utilities a prefix can still reach, up to
+  // rounding. A band in the middle of the rewards (the filter's closest) is pruned by it.
+  std::size_t from_ = 0;
+  std::vector<std::vector<double>> suffix_;  // [d − from_]: over agents d … n−1; built when needed
+  std::vector<double> mid_lo_, mid_hi_;  // [d]: Σ least / largest over agents d … from_ − 1
+  std::vector<double> magnitude_;        // [d]: Σ over agents ≥ d of the largest |share|
   JointSpace joint_;
   std::vector<std::size_t> moves_;
   std::vector<double> prefix_;  // prefix_[d]: the utility sum over agents < d
@@ -196,6 +220,64 @@ StructuredSearch::StructuredSearch(const FactoredProblem& problem, double sign)
   joint_ = JointSpace(radices);
   moves_.assign(n_, 0);
   prefix_.assign(n_ + 1, 0.0);
+}
+
+void StructuredSearch::build_suffix_sums() {
+  from_ = n_ - std::min<std::size_t>(n_, 5);
+  suffix_.assign(n_ - from_ + 1, {});
+  suffix_.back() = {0.0};
+  for (std::size_t d = n_; d-- > from_;) {
+    std::vector<double>& sums = suffix_[d - from_];
+    for (const double u : utility_[d])
+      for (const double rest : suffix_[d + 1 - from_]) sums.push_back(u + rest);
+    std::sort(sums.begin(), sums.end());
+    sums.erase(std::unique(sums.begin(), sums.end()), sums.end());
+  }
+  mid_lo_.assign(n_ + 1, 0.0);
+  mid_hi_.assign(n_ + 1, 0.0);
+  magnitude_.assign(n_ + 1, 0.0);
+  for (std::size_t d = n_; d-- > 0;) {
+    magnitude_[d] = magnitude_[d + 1] + std::max(std::abs(least_[d]), std::abs(largest_[d]));
+    if (d < from_) {
+      mid_lo_[d] = mid_lo_[d + 1] + least_[d];
+      mid_hi_[d] = mid_hi_[d + 1] + largest_[d];
+    }
+  }
+}
+
+// More than the rounding of every sum a completion of the prefix makes, in any order: each of
+// the at most n + 5 additions is off by half an ulp of a magnitude at most this.
+double StructuredSearch::rounding_room(std::size_t depth) const {
+  const double m = std::abs(prefix_[depth]) + magnitude_[depth];
+  return 4.0 * static_cast<double>(n_ + 6) * std::max(m, 1e-300) * 0x1.0p-52;
+}
+
+// Whether some completion of the prefix may have a utility in [lo, hi]: some suffix sum s with
+// prefix + mid + s within them, mid the agents between in [Σ least, Σ largest].
+bool StructuredSearch::reachable(std::size_t depth, double lo, double hi) {
+  if (!std::isfinite(lo) && !std::isfinite(hi)) return true;
+  if (suffix_.empty()) build_suffix_sums();
+  const double p = prefix_[depth], room = rounding_room(depth);
+  const std::vector<double>& sums = suffix_[std::max(depth, from_) - from_];
+  const double a = depth < from_ ? mid_lo_[depth] : 0.0;
+  const double b = depth < from_ ? mid_hi_[depth] : 0.0;
+  const auto it = std::lower_bound(sums.begin(), sums.end(), lo - p - b - room);
+  return it != sums.end() && *it <= hi - p - a + room;
+}
+
+// No completion of the prefix has a utility nearer `target` than this.
+double StructuredSearch::distance_bound(std::size_t depth, double target) {
+  if (suffix_.empty()) build_suffix_sums();
+  const double p = prefix_[depth], room = rounding_room(depth);
+  const std::vector<double>& sums = suffix_[std::max(depth, from_) - from_];
+  const double a = depth < from_ ? mid_lo_[depth] : 0.0;
+  const double b = depth < from_ ? mid_hi_[depth] : 0.0;
+  // Completions reach [p + a + s, p + b + s] for each suffix sum s: the nearest such interval.
+  const auto it = std::lower_bound(sums.begin(), sums.end(), target - p - b);
+  double nearest = kInf;
+  if (it != sums.end()) nearest = std::max(0.0, p + a + *it - target);
+  if (it != sums.begin()) nearest = std::min(nearest, target - (p + b + *std::prev(it)));
+  return std::max(0.0, nearest - room);
 }
 
 std::size_t StructuredSearch::key(const FactoredProblem::Constraint& c) const {
@@ -289,6 +371,7 @@ std::size_t StructuredSearch::count_from(std::size_t depth, const Band& band) {
   const int hi_side = band(hi);
   if (hi_side < 0 || lo_side > 0) return 0;
   if (lo_side == 0 && hi_side == 0) return completions(depth);  // convex: all of it inside
+  if (!reachable(depth, band.lo, band.hi)) return 0;
   std::size_t total = 0;
   for (const MoveClass& c : classes_[depth]) {
     assign(depth, c.move);
@@ -306,6 +389,7 @@ std::optional<double> StructuredSearch::max_utility(const Band& band) {
 void StructuredSearch::max_from(std::size_t depth, const Band& band, std::optional<double>& best) {
   const auto [lo, hi] = bounds(depth);
   if (band(hi) < 0 || band(lo) > 0 || (best && hi <= *best)) return;
+  if (!reachable(depth, best ? std::max(band.lo, *best) : band.lo, band.hi)) return;
   if (depth == n_) {
     best = prefix_[n_];
     return;
@@ -330,6 +414,7 @@ bool StructuredSearch::first_from(std::size_t depth, const Band& band, bool inad
   const auto [lo, hi] = bounds(depth);
   if (band(hi) < 0 || band(lo) > 0) return false;
   if (depth == n_) return !inadmissible || !all_admit();
+  if (!reachable(depth, band.lo, band.hi)) return false;
   for (const MoveClass& c : classes_[depth]) {
     assign(depth, c.move);
     if ((inadmissible || passes(depth)) && first_from(depth + 1, band, inadmissible)) return true;
@@ -354,6 +439,7 @@ void StructuredSearch::closest_from(std::size_t depth, double target, std::optio
     best = std::abs(prefix_[n_] - target);
     return;
   }
+  if (best && distance_bound(depth, target) > *best) return;
   for (const MoveClass& c : classes_[depth]) {
     assign(depth, c.move);
     if (passes(depth)) closest_from(depth + 1, target, best);
@@ -465,7 +551,8 @@ std::optional<double> StructuredSearch::max_inadmissible_utility() const {
 }
 
 std::optional<std::size_t> StructuredSearch::first_inadmissible_with(double utility) {
-  const Band exactly = [utility](double x) { return x < utility ? -1 : (x > utility ? 1 : 0); };
+  const Band exactly{[utility](double x) { return x < utility ? -1 : (x > utility ? 1 : 0); },
+                     utility - slack(utility), utility + slack(utility)};
   if (!first_from(0, exactly, true)) return std::nullopt;
   return index();
 }
@@ -514,7 +601,7 @@ DecisionReport decide_factored(const DecisionOracle& judge,
   check_problem(problem, judge);
   const FallbackPolicy fallback(options.fallback, judge.num_actions());
   StructuredSearch search(problem, judge.utility_sign());
-  const Band everything = [](double) { return 0; };
+  const Band everything{[](double) { return 0; }};
 
   using Rule = detail::SearchOutcome::Rule;
   detail::SearchOutcome outcome;
@@ -527,10 +614,12 @@ DecisionReport decide_factored(const DecisionOracle& judge,
     const double target = search.utility(*nominal);
     const double distance = *search.min_distance(target);
     const double scale = std::max({1.0, std::abs(target), distance});
-    const Band closest = [=](double x) {
-      if (std::abs(x - target) - distance <= kTieTolerance * scale) return 0;
-      return x < target ? -1 : 1;
-    };
+    const double room = distance + kTieTolerance * scale * 1.001 + slack(scale);
+    const Band closest{[=](double x) {
+                         if (std::abs(x - target) - distance <= kTieTolerance * scale) return 0;
+                         return x < target ? -1 : 1;
+                       },
+                       target - room, target + room};
     const Band tied = both(closest, tie_band(*search.max_utility(closest)));
     outcome.rule = Rule::kClosestToNominal;
     outcome.closest = search.count(closest);
