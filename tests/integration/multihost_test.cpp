@@ -94,11 +94,7 @@ class MultiHost : public ::testing::Test {
     const auto lines = run.lines();
     ASSERT_FALSE(lines.empty()) << err;
     const nlohmann::json& last = lines.back();
-    EXPECT_EQ(last["outcome"], sim::to_string(ref.outcome));
-    EXPECT_EQ(last["steps"], ref.steps);
-    EXPECT_EQ(last["interventions"], ref.interventions);
-    EXPECT_EQ(last["constraint_violations"], ref.constraint_violations);
-    EXPECT_EQ(last["belief_safety_violations"], ref.belief_safety_violations);
+    testing::expect_report_is(last, ref);
     if (hosts) {
       EXPECT_EQ(last["event"],
                 "end");  // the arbiter's end line; host.sh's exit codes are run.sh's status

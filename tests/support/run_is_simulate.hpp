@@ -21,6 +21,15 @@ namespace beliefguard::testing {
 inline const std::string kScenario =
     std::string(BELIEFGUARD_SOURCE_DIR) + "/deploy/scenarios/subt-12x12.yaml";
 
+/// The run's report line (`run --json`'s last) has run_mission's outcome and counters.
+inline void expect_report_is(const nlohmann::json& last, const sim::MissionResult& ref) {
+  EXPECT_EQ(last["outcome"], sim::to_string(ref.outcome));
+  EXPECT_EQ(last["steps"], ref.steps);
+  EXPECT_EQ(last["interventions"], ref.interventions);
+  EXPECT_EQ(last["constraint_violations"], ref.constraint_violations);
+  EXPECT_EQ(last["belief_safety_violations"], ref.belief_safety_violations);
+}
+
 /// The run's decision log (in `out`) is run_mission's, step for step, without a fallback.
 inline void expect_decision_log_is(const std::filesystem::path& out,
                                    const sim::MissionResult& ref) {
@@ -64,11 +73,7 @@ inline void expect_run_is_simulate(const std::string& vendor,
   const auto lines = run.lines();
   ASSERT_FALSE(lines.empty());
   const nlohmann::json& last = lines.back();
-  EXPECT_EQ(last["outcome"], sim::to_string(ref.outcome));
-  EXPECT_EQ(last["steps"], ref.steps);
-  EXPECT_EQ(last["interventions"], ref.interventions);
-  EXPECT_EQ(last["constraint_violations"], ref.constraint_violations);
-  EXPECT_EQ(last["belief_safety_violations"], ref.belief_safety_violations);
+  expect_report_is(last, ref);
   EXPECT_EQ(last["processes"].size(),
             3 + model.num_robots() + replicas);  // world, planner, arbiter
   // Every process ends 0 but those a fault killed (SIGKILL: 137).
