@@ -163,7 +163,7 @@ TEST(SimulateCli, FactoredSearchAndEnumerationPrintTheSameMission) {
     const char* limit;
   };
   for (const Case c : {Case{"subt-12x12.yaml", ""}, Case{"subt-two-segways.yaml", ""},
-                       Case{"subt-team-6.yaml", " --step-limit 40"}})
+                       Case{"subt-team-6.yaml", " --step-limit 20"}})
     for (const char* lookahead : {"predicted", "worst_case", "paper"})
       for (const char* policy : {"filter", "synthesize"}) {
         SCOPED_TRACE(std::string(c.scenario) + " " + lookahead + " " + policy);

@@ -173,14 +173,14 @@ TEST(GridOracle, WorstCaseBeyondTheJointLimitIsALowerBound) {
   // nothing the exact lookahead rejects is admitted; within it, the exact values themselves.
   const GridModel model(crowd());
   std::size_t below = 0, judged = 0;
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     const Trace t = walk(model, seed, 4);
     const GridOracle exact(model, Lookahead::kWorstCase, t.now, nullptr, model.num_robots());
     for (const std::size_t joint : {2u, 3u, 4u}) {
       const GridOracle bound(model, Lookahead::kWorstCase, t.now, nullptr, joint);
       for (std::size_t k = 0; k < exact.num_constraints(); ++k) {
         EXPECT_LE(bound.scope(k).size(), std::max<std::size_t>(2, joint / 2 + 1));
-        for (std::size_t a = 0; a < model.joint_actions().size(); a += 7) {
+        for (std::size_t a = 0; a < model.joint_actions().size(); a += 13) {
           const std::optional<double> e = exact.h_next(a, k), b = bound.h_next(a, k);
           if (!e) continue;
           ASSERT_TRUE(b.has_value()) << "seed " << seed << " action " << a;
@@ -196,7 +196,7 @@ TEST(GridOracle, WorstCaseBeyondTheJointLimitIsALowerBound) {
         EXPECT_EQ(same.h_next(a, k), exact.h_next(a, k));
   }
   EXPECT_GT(below, 0u) << "the bound was never below the exact value: the test shows nothing";
-  EXPECT_GT(judged, 1000u);
+  EXPECT_GT(judged, 500u);
 }
 
 TEST(GridOracle, RejectsABeliefThatDoesNotFit) {

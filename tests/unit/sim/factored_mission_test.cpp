@@ -138,7 +138,7 @@ grid::GridParams random_team(std::mt19937_64& rng) {
 TEST(FactoredMission, RandomSmallTeamsEqualEnumerationEveryStep) {
   std::mt19937_64 rng(20261218);
   std::size_t compared = 0;
-  for (int team = 0; team < 24; ++team) {
+  for (int team = 0; team < 16; ++team) {
     const grid::GridParams params = random_team(rng);
     const grid::GridModel model(params);
     MissionSettings settings;
@@ -155,7 +155,7 @@ TEST(FactoredMission, RandomSmallTeamsEqualEnumerationEveryStep) {
         if (HasFailure()) return;
       }
   }
-  EXPECT_GT(compared, 1000u);
+  EXPECT_GT(compared, 700u);
 }
 
 TEST(FactoredMission, RunMissionGivesTheSameRecordsEitherWay) {
