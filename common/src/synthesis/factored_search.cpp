@@ -645,8 +645,15 @@ DecisionReport decide_factored(const DecisionOracle& judge,
 }
 
 bool is_admissible(const FactoredProblem& problem, std::size_t joint_action) {
-  StructuredSearch search(problem, 1.0);
-  return search.admissible(joint_action);
+  std::vector<std::size_t> radices;
+  for (const std::vector<double>& r : problem.rewards) radices.push_back(r.size());
+  const std::vector<std::size_t> moves = JointSpace(radices).decompose(joint_action);
+  for (const FactoredProblem::Constraint& c : problem.constraints) {
+    std::size_t key = 0;
+    for (const std::size_t i : c.scope) key = key * radices[i] + moves[i];
+    if (!admits(c.margin[key])) return false;
+  }
+  return true;
 }
 
 std::optional<std::size_t> most_rewarding_inadmissible(const FactoredProblem& problem) {
