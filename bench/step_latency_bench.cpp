@@ -41,6 +41,7 @@
 #include "beliefguard/transport/memory_transport.hpp"
 #include "keyring.hpp"
 #include "mission_codec.hpp"
+#include "node.hpp"
 #include "planner_service.hpp"
 #include "process_group.hpp"
 #include "status.hpp"
@@ -69,6 +70,9 @@ struct Settings {
   double ddsperf_seconds = 5.0;
   bool ddsperf = true;
   bool breakdown = false;
+  // --answer-in=callback|loop: where the services (and this process's agents) take a sample: on
+  // the vendor's delivery thread (the default), or on a thread of their own woken by it (before)
+  std::string answer_in = "callback";
   // --pong=VENDOR: this process is the far end of transport_rtt (internal)
   std::string pong_vendor;
   std::uint32_t pong_domain = 0;  // this process also reads b^t and the proposals and stamps their
@@ -122,6 +126,8 @@ bool parse_settings(int& argc, char** argv) {
         if (!(g_settings.ddsperf_seconds >= 1.0)) throw std::invalid_argument(value);
       } else if (key == "--breakdown") {
         g_settings.breakdown = true;
+      } else if (key == "--answer-in" && (value == "callback" || value == "loop")) {
+        g_settings.answer_in = value;
       } else if (key == "--pong") {
         g_settings.pong_vendor = value;
       } else if (key == "--pong-domain") {
@@ -294,9 +300,9 @@ std::string join(const std::vector<std::string>& v) {
 
 /// ping and pong as two processes on a private domain, pinned to 127.0.0.1 (no multicast needed).
 /// `rate` "" = the next ping as soon as the pong is back (hot threads); "1kHz" = a ping per ms, as
-/// the steps. `trigger` "" = ddsperf's default, answering from the listener; "waitset": from a
-/// thread woken by the listener's data, the hand-off every service makes (listener → inbox → the
-/// poll loop's wait()).
+/// the steps. `trigger` "" = ddsperf's default, answering from the listener, as the services do
+/// (run_node's arrival hook); "waitset": from a thread woken by the listener's data, the hand-off
+/// a service made before.
 RttResult run_ddsperf(const std::string& rate, const std::string& trigger) {
   const std::string domain = std::to_string(g_settings.domain_base + 3);
   const std::string uri =
@@ -427,8 +433,9 @@ transport::ClockMsg world_clock(transport::ClockEvent event, std::uint32_t value
   return c;
 }
 
-/// One agent: its own participant (as its own process would have) and a thread blocked in the
-/// transport's wait(), stamping each command when the agent takes it, as AgentNode's loop does.
+/// One agent: its own participant (as its own process would have), stamping each command on the
+/// delivery thread that brings it, where AgentNode answers too (run_node's arrival hook); with
+/// --answer-in=loop, on a thread of its own blocked in wait().
 class AgentEndpoint {
  public:
   struct Received {
@@ -441,11 +448,19 @@ class AgentEndpoint {
   AgentEndpoint(std::unique_ptr<transport::Transport> t, std::mutex& m, std::condition_variable& cv)
       : t_(std::move(t)), m_(m), cv_(cv) {
     t_->subscribe(transport::Topic::kCommand);
-    thread_ = std::thread([this] { loop(); });
+    if (g_settings.answer_in == "loop" || !t_->set_arrival_hook([this] { receive(); }))
+      thread_ = std::thread([this] {
+        while (!stop_) {
+          (void)t_->wait(20ms);
+          receive();
+        }
+      });
   }
   ~AgentEndpoint() {
     stop_ = true;
-    thread_.join();
+    if (thread_.joinable()) thread_.join();
+    (void)t_->set_arrival_hook({});
+    t_.reset();  // waits for a hook still running
   }
   AgentEndpoint(const AgentEndpoint&) = delete;
   AgentEndpoint& operator=(const AgentEndpoint&) = delete;
@@ -455,25 +470,25 @@ class AgentEndpoint {
   const std::optional<Received>& last() const { return last_; }
 
  private:
-  void loop() {
-    while (!stop_) {
-      (void)t_->wait(20ms);
-      std::vector<transport::CommandMsg> cmds = t_->take<transport::CommandMsg>();
-      if (cmds.empty()) continue;
-      const Clock::time_point now = Clock::now();
+  void receive() {
+    std::vector<transport::CommandMsg> cmds = t_->take<transport::CommandMsg>();
+    if (cmds.empty()) return;
+    const Clock::time_point now = Clock::now();
+    {
       const std::lock_guard<std::mutex> lock(m_);
       for (const transport::CommandMsg& c : cmds)
         if (!last_ || c.step > last_->step)
           last_ = Received{c.step, c.joint_action, c.fallback, now};
-      cv_.notify_all();
     }
+    cv_.notify_all();
   }
+
   std::unique_ptr<transport::Transport> t_;
   std::mutex& m_;
   std::condition_variable& cv_;
   std::optional<Received> last_;
   std::atomic<bool> stop_{false};
-  std::thread thread_;
+  std::thread thread_;  // --answer-in=loop: the agent's own thread takes the commands
 };
 
 /// The name a pipeline's results go by: the deployment, "+secure" under DDS Security.
@@ -512,7 +527,9 @@ class Pipeline {
                                     std::to_string(g_settings.step_timeout_ms),
                                     "--loopback",
                                     "--qos",
-                                    (qos_dir / (services_vendor + ".xml")).string()};
+                                    (qos_dir / (services_vendor + ".xml")).string(),
+                                    "--answer-in",
+                                    g_settings.answer_in};
       if (secure_) argv.insert(argv.end(), {"--secure", g_settings.secure});
       return argv;
     };
@@ -567,13 +584,13 @@ class Pipeline {
     // settle, as the world does; step 0 (untimed) then re-sends its observations until its command
     // comes back.
     std::this_thread::sleep_for(500ms);
-    if (g_settings.breakdown) observer_ = std::thread([this] { observe(); });
+    if (g_settings.breakdown) (void)world_->set_arrival_hook([this] { observe(); });
     return "";
   }
 
   ~Pipeline() {
-    stop_observer_ = true;
-    if (observer_.joinable()) observer_.join();
+    if (world_) (void)world_->set_arrival_hook({});
+    world_.reset();  // waits for a hook still running
   }
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
@@ -658,17 +675,15 @@ class Pipeline {
   const std::vector<double>& to_command() const { return to_command_; }
 
  private:
+  /// --breakdown, on the world's delivery thread: when b^t and the proposal arrive here.
   void observe() {
-    while (!stop_observer_) {
-      (void)world_->wait(20ms);
-      const auto beliefs = world_->take<transport::BeliefMsg>();
-      const auto proposals = world_->take<transport::ProposalMsg>();
-      (void)world_->take<transport::HeartbeatMsg>();
-      const Clock::time_point now = Clock::now();
-      const std::lock_guard<std::mutex> lock(mutex_);
-      for (const auto& b : beliefs) belief_at_.emplace(b.step, now);
-      for (const auto& p : proposals) proposal_at_.emplace(p.step, now);
-    }
+    const auto beliefs = world_->take<transport::BeliefMsg>();
+    const auto proposals = world_->take<transport::ProposalMsg>();
+    (void)world_->take<transport::HeartbeatMsg>();
+    const Clock::time_point now = Clock::now();
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& b : beliefs) belief_at_.emplace(b.step, now);
+    for (const auto& p : proposals) proposal_at_.emplace(p.step, now);
   }
 
   std::string vendor_;
@@ -685,8 +700,6 @@ class Pipeline {
   std::uint64_t fallbacks_ = 0;
   std::map<std::uint32_t, Clock::time_point> belief_at_, proposal_at_;  // under mutex_
   std::vector<double> to_belief_, to_proposal_, to_command_;
-  std::atomic<bool> stop_observer_{false};
-  std::thread observer_;
 };
 
 struct StepResult {
@@ -771,7 +784,7 @@ void bm_step_latency(benchmark::State& state,
 }
 
 // ---- one round trip over the project's transport: a service's receive path (listener → inbox →
-// wait()) -------
+// run_node's poll on the delivery thread) -------
 
 /// `secure`: as the keyring's identity `name` (--secure).
 transport::TransportOptions transport_options(const std::string& vendor,
@@ -792,29 +805,43 @@ transport::TransportOptions transport_options(const std::string& vendor,
 const char* ping_identity(bool secure) { return secure ? "planner" : "ping"; }
 const char* pong_identity(bool secure) { return secure ? "arbiter" : "pong"; }
 
-/// The far end: answers each proposal with a command of the same step from its poll loop, as a
-/// service does (wait, take, publish); a proposal from "end" stops it.
+/// The far end: answers each proposal with a command of the same step, in run_node as a service
+/// does; a proposal from "end" finishes it.
+class PongNode final : public services::Node {
+ public:
+  explicit PongNode(transport::Transport& t) : t_(t) { t_.subscribe(transport::Topic::kProposal); }
+  void poll(services::Clock::time_point now) override {
+    for (const transport::ProposalMsg& p : t_.take<transport::ProposalMsg>()) {
+      if (p.source == "end") {
+        done_ = true;
+        continue;
+      }
+      transport::CommandMsg c;
+      c.step = p.step;
+      c.joint_action = p.joint_action;
+      t_.publish(c);
+      progressed(now);
+    }
+  }
+  bool done() const override { return done_; }
+
+ private:
+  transport::Transport& t_;
+  bool done_ = false;
+};
+
 int run_pong() {
   auto t = services::open_transport(
       g_settings.pong_vendor,
       transport_options(g_settings.pong_vendor, g_settings.pong_domain,
                         pong_identity(!g_settings.secure.empty()), !g_settings.secure.empty()));
-  t->subscribe(transport::Topic::kProposal);
-  const auto deadline = Clock::now() + 300s;
-  while (Clock::now() < deadline) {
-    (void)t->wait(20ms);
-    for (const transport::ProposalMsg& p : t->take<transport::ProposalMsg>()) {
-      if (p.source == "end") {
-        std::this_thread::sleep_for(200ms);
-        return 0;
-      }
-      transport::CommandMsg c;
-      c.step = p.step;
-      c.joint_action = p.joint_action;
-      t->publish(c);
-    }
-  }
-  return 1;
+  PongNode node(*t);
+  services::RunLoopOptions loop;
+  loop.idle_timeout = 300s;
+  loop.linger = 200ms;
+  loop.answer_in_callback = g_settings.answer_in == "callback";
+  const std::atomic<bool> stop{false};
+  return services::run_node(node, *t, loop, {}, stop);
 }
 
 void bm_transport_rtt(benchmark::State& state,
@@ -836,34 +863,42 @@ void bm_transport_rtt(benchmark::State& state,
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return fail("cannot start the pong process: " + ec.message());
   std::vector<std::string> pong{self.string(), "--pong=" + far,
-                                "--pong-domain=" + std::to_string(domain)};
+                                "--pong-domain=" + std::to_string(domain),
+                                "--answer-in=" + g_settings.answer_in};
   if (secure) pong.push_back("--secure=" + g_settings.secure);
   if (const std::string why =
           start_child(children, "pong", pong, dir / "pong.log", service_environment());
       !why.empty())
     return fail("cannot start the pong process: " + why);
-  std::unique_ptr<transport::Transport> t;
+  // This end receives as an agent does: the command is stamped on the delivery thread.
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::unique_ptr<AgentEndpoint> ping;
   try {
-    t = services::open_transport(near,
-                                 transport_options(near, domain, ping_identity(secure), secure));
+    ping = std::make_unique<AgentEndpoint>(
+        services::open_transport(near,
+                                 transport_options(near, domain, ping_identity(secure), secure)),
+        mutex, arrived);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
-  t->subscribe(transport::Topic::kCommand);
+  transport::Transport& t = ping->transport();
   // One round trip (with a resend each 100 ms until the first answer: discovery is asynchronous).
   auto round_trip = [&](std::uint32_t step,
                         std::chrono::milliseconds resend) -> std::optional<double> {
     const auto deadline = Clock::now() + 20s;
     Clock::time_point sent = Clock::now();
-    t->publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
+    t.publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
     auto last = sent;
+    std::unique_lock<std::mutex> lock(mutex);
     while (Clock::now() < deadline) {
-      (void)t->wait(10ms);
-      for (const transport::CommandMsg& c : t->take<transport::CommandMsg>())
-        if (c.step == step) return us_between(sent, Clock::now());
+      if (arrived.wait_for(lock, 10ms, [&] { return ping->last() && ping->last()->step >= step; }))
+        return us_between(sent, ping->last()->at);
       if (Clock::now() - last > resend) {
+        lock.unlock();
         last = sent = Clock::now();
-        t->publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
+        t.publish(transport::ProposalMsg{.step = step, .joint_action = 0, .source = "ping"});
+        lock.lock();
       }
     }
     return std::nullopt;
@@ -883,7 +918,7 @@ void bm_transport_rtt(benchmark::State& state,
     us.push_back(*rt);
     std::this_thread::sleep_for(g_settings.gap);
   }
-  t->publish(transport::ProposalMsg{.step = 0, .joint_action = 0, .source = "end"});
+  t.publish(transport::ProposalMsg{.step = 0, .joint_action = 0, .source = "end"});
   if (!children.wait_all(10s) || !failures(children).empty()) fail("pong: " + failures(children));
   const Stats s = stats_of(us);
   RttResult& result = rtt_results()["transport-" + case_name(vendor, secure)];
@@ -1055,7 +1090,9 @@ std::string table(const std::string& load_before) {
     << g_settings.seed << ", "
     << "Algorithm 3 (filter), one belief replica, " << g_settings.gap.count()
     << " µs between a command and the next step; mixed = agents on Fast DDS, world and services on "
-       "Cyclone DDS.\n";
+       "Cyclone DDS; every process answers in its "
+    << (g_settings.answer_in == "callback" ? "vendor's delivery thread" : "own loop thread")
+    << " (--answer-in=" << g_settings.answer_in << ").\n";
   o << "- in-process = the same belief, planner and arbiter nodes polled in one thread over the "
        "in-memory transport: "
     << "the compute floor of a step, no DDS and no thread wake-ups.\n";
@@ -1066,7 +1103,7 @@ std::string table(const std::string& load_before) {
          "DDS; p99 ≤ 5× p50.\n";
   o << "- transport RTT = one round trip over this project's transport (proposal out, command "
        "back) between this process and "
-    << "a second one answering from a service's poll loop, one a ms, same profiles as the "
+    << "a second one answering from run_node as a service does, one a ms, same profiles as the "
        "services: what two of the "
     << "pipeline's hops cost without the services' work.\n";
   for (const RttResult* r : {hot, paced, handed}) {

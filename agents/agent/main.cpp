@@ -23,9 +23,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
     auto transport = services::open_for(process, common, model->identity());
     agents::AgentNode node(*model, options, *transport);
-    services::RunLoopOptions loop;
-    loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
-    loop.linger = services::kExitLinger;
+    const services::RunLoopOptions loop = services::loop_options(common);
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

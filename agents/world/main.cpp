@@ -112,9 +112,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     }
     auto transport = services::open_for("world", common, model->identity());
     agents::WorldNode node(*model, options, *transport);
-    services::RunLoopOptions loop;
-    loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms) + options.start_timeout;
-    loop.linger = services::kExitLinger;
+    services::RunLoopOptions loop = services::loop_options(common);
+    loop.idle_timeout += options.start_timeout;
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

@@ -86,9 +86,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       resume.reset();
       malloc_trim(0);
     }
-    services::RunLoopOptions loop;
-    loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
-    loop.linger = services::kExitLinger;
+    const services::RunLoopOptions loop = services::loop_options(common);
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

@@ -23,6 +23,7 @@
 namespace {
 namespace services = beliefguard::services;
 using namespace beliefguard::cli;
+using services::add_answer_in_option;
 using services::add_number_option;
 using services::add_search_option;
 using services::readable_file;
@@ -256,6 +257,7 @@ Subcommand add_run(CLI::App& app) {
                    "filter | greedy | per-agent (default: the spec's; a scenario: filter)")
       ->check(CLI::IsMember({"filter", "greedy", "per-agent"}));
   add_search_option(*run_cmd, run.search);
+  add_answer_in_option(*run_cmd, run.answer_in);
   add_number_option(*run_cmd, "--step-timeout-ms", run.step_timeout_ms,
                     "deadline of a step's inputs (default 5000)", 1u, 3600000u);
   add_number_option(*run_cmd, "--timeout", run.timeout_s,

@@ -151,7 +151,9 @@ std::vector<std::string> common_argv(const RunOptions& o,
                              "--step-timeout-ms",
                              std::to_string(o.step_timeout_ms),
                              "--search",
-                             o.search};
+                             o.search,
+                             "--answer-in",
+                             o.answer_in};
   if (files.model.empty()) {
     a.insert(a.end(), {"--scenario", files.scenario});
   } else {

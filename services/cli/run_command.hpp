@@ -28,7 +28,8 @@ struct RunOptions {
   std::string out_dir = "beliefguard-run";
   bool json = false;
   std::string algorithm;  // filter | greedy | per-agent; "": the spec's (a scenario: filter)
-  std::string search = "factored";  // every process's --search
+  std::string search = "factored";     // every process's --search
+  std::string answer_in = "callback";  // every process's --answer-in
   std::uint32_t step_timeout_ms = 5000;
   std::uint32_t timeout_s = 600;    // the whole mission, start-up included
   std::string qos_dir;              // default: deploy/qos of the source tree

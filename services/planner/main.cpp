@@ -30,9 +30,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
                 options.unsafe_every);
     auto transport = services::open_for("planner", common, model->identity());
     services::PlannerService node(*model, options, *transport);
-    services::RunLoopOptions loop;
-    loop.idle_timeout = std::chrono::milliseconds(common.idle_timeout_ms);
-    loop.linger = services::kExitLinger;
+    const services::RunLoopOptions loop = services::loop_options(common);
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

@@ -2,18 +2,13 @@
 #include "node.hpp"
 
 #include <array>
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <thread>
 
 namespace beliefguard::services {
-namespace {
-void drain(Node& node, const std::function<void(const NodeEvent&)>& sink) {
-  for (const NodeEvent& e : node.events().take())
-    if (sink) sink(e);
-}
-}  // namespace
-
 namespace {
 
 // Samples a secure transport refused (their authenticated writer may not say them: a forgery, or a
@@ -38,6 +33,41 @@ class RefusalReport {
   std::array<std::uint64_t, transport::kTopicCount> seen_{};
 };
 
+// Lets one thread at a time into the node: the loop's own thread (on its period, or woken) or a
+// vendor's delivery thread (the arrival hook), whichever has news. A thread that finds the node
+// busy leaves a request behind, and the thread inside polls once more before it leaves, so no
+// news waits for the next period. Atomics, not a mutex: a node's own publish can deliver to its
+// own reader on the same thread, which then must not block on itself.
+class PollGate {
+ public:
+  template <typename Poll>
+  void run(Poll&& poll) {
+    requested_.store(true);
+    for (;;) {
+      bool idle = false;
+      if (!busy_.compare_exchange_strong(idle, true)) return;
+      while (requested_.exchange(false) && !closed_.load()) poll();
+      busy_.store(false);
+      if (closed_.load() || !requested_.load()) return;
+    }
+  }
+
+  /// Waits for the thread inside to leave and lets no one in again.
+  void close() {
+    bool idle = false;
+    while (!busy_.compare_exchange_weak(idle, true)) {
+      idle = false;
+      std::this_thread::yield();
+    }
+    closed_.store(true);
+  }
+
+ private:
+  std::atomic<bool> busy_{false};
+  std::atomic<bool> requested_{false};
+  std::atomic<bool> closed_{false};
+};
+
 }  // namespace
 
 int run_node(Node& node,
@@ -46,25 +76,54 @@ int run_node(Node& node,
              const std::function<void(const NodeEvent&)>& sink,
              const std::atomic<bool>& stop) {
   RefusalReport refusals;
-  node.poll(Clock::now());
-  drain(node, sink);
-  while (!node.done()) {
+  PollGate gate;
+  enum class Ending { kNone, kDone, kIdle, kFailed };
+  std::atomic<Ending> ending{Ending::kNone};
+  std::exception_ptr failure;  // written inside the gate, read after close()
+  auto poll = [&] {
+    if (ending.load() != Ending::kNone) return;
+    try {
+      transport.run_deferred();
+      const Clock::time_point now = Clock::now();
+      node.poll(now);
+      for (const NodeEvent& e : node.events().take())
+        if (sink) sink(e);
+      refusals.check(transport, sink);
+      if (node.done())
+        ending = Ending::kDone;
+      else if (now - node.last_progress() > options.idle_timeout)
+        ending = Ending::kIdle;
+    } catch (...) {
+      failure = std::current_exception();
+      ending = Ending::kFailed;
+    }
+    // Answered on a delivery thread: the loop's thread must see the end now, not a period later.
+    if (ending.load() != Ending::kNone) transport.wake();
+  };
+  const bool in_callback =
+      options.answer_in_callback && transport.set_arrival_hook([&] { gate.run(poll); });
+  gate.run(poll);
+  bool stopped = false;
+  while (ending.load() == Ending::kNone) {
     if (stop.load()) {
-      if (sink) sink({EventLevel::kWarn, "stopped by a signal before the mission ended"});
-      return 130;
+      stopped = true;
+      break;
     }
     (void)transport.wait(options.poll_period);
-    const Clock::time_point now = Clock::now();
-    node.poll(now);
-    drain(node, sink);
-    refusals.check(transport, sink);
-    if (!node.done() && now - node.last_progress() > options.idle_timeout) {
-      if (sink)
-        sink(
-            {EventLevel::kError,
-             "no progress for " + std::to_string(options.idle_timeout.count()) + " ms: giving up"});
-      return 1;
-    }
+    gate.run(poll);
+  }
+  gate.close();
+  if (in_callback) (void)transport.set_arrival_hook({});
+  if (failure) std::rethrow_exception(failure);
+  if (stopped) {
+    if (sink) sink({EventLevel::kWarn, "stopped by a signal before the mission ended"});
+    return 130;
+  }
+  if (ending.load() == Ending::kIdle) {
+    if (sink)
+      sink({EventLevel::kError,
+            "no progress for " + std::to_string(options.idle_timeout.count()) + " ms: giving up"});
+    return 1;
   }
   std::this_thread::sleep_for(options.linger);
   refusals.check(transport, sink);

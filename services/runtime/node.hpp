@@ -37,10 +37,16 @@ struct RunLoopOptions {
   std::chrono::milliseconds poll_period{20};
   std::chrono::milliseconds idle_timeout{60000};
   std::chrono::milliseconds linger{0};  // after done(), before returning
+  // Poll on the vendor's delivery thread as soon as a batch of samples arrives (when the transport
+  // can: Transport::set_arrival_hook), so a step's answer leaves without waking this thread. Off:
+  // only this thread polls, woken by wait().
+  bool answer_in_callback = true;
 };
 
-/// Polls `node` until it is done, `stop` is set, or it is idle too long. Returns the exit code:
-/// the node's when done, 1 when idle too long, 130 when stopped.
+/// Polls `node` until it is done, `stop` is set, or it is idle too long: one poll at a time, on
+/// this thread or (answer_in_callback) on the delivery thread that brought a sample. Returns the
+/// exit code: the node's when done, 1 when idle too long, 130 when stopped; rethrows what a poll
+/// threw.
 int run_node(Node& node,
              transport::Transport& transport,
              const RunLoopOptions& options,

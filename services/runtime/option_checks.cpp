@@ -139,4 +139,14 @@ CLI::Option* add_search_option(CLI::App& cmd, std::string& search) {
       ->check(CLI::IsMember({"factored", "enumerate"}));
 }
 
+CLI::Option* add_answer_in_option(CLI::App& cmd, std::string& answer_in) {
+  return cmd
+      .add_option("--answer-in", answer_in,
+                  "where a service answers what it receives: callback (default; on the DDS "
+                  "vendor's delivery thread, one thread wake-up less on every hop) | loop (on the "
+                  "process's own thread, woken by the vendor's: the vendor's thread never runs a "
+                  "step's compute)")
+      ->check(CLI::IsMember({"callback", "loop"}));
+}
+
 }  // namespace beliefguard::services

@@ -70,6 +70,8 @@ CLI::Validator readable_file();
 
 /// `--search`: adds the option (factored | enumerate) to `cmd`, into `search`.
 CLI::Option* add_search_option(CLI::App& cmd, std::string& search);
+/// `--answer-in`: adds the option (callback | loop) to `cmd`, into `answer_in`.
+CLI::Option* add_answer_in_option(CLI::App& cmd, std::string& answer_in);
 CLI::Validator writable_file();
 CLI::Validator writable_dir();
 

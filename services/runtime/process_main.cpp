@@ -48,6 +48,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->needs(model);
   add_number_option(app, "--seed", o.seed, "world and noise seed (default 1)");
   add_search_option(app, o.search);
+  add_answer_in_option(app, o.answer_in);
   app.add_option("--dds", o.dds, one_of(vendor_names()))->check(CLI::IsMember(vendor_names()));
   add_number_option(app, "--domain", o.domain, "DDS domain id (default 0)", 0u, 232u);
   app.add_option("--qos", o.qos, "QoS profile file (Fast DDS XML or Cyclone DDS config)")
@@ -84,6 +85,14 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& process) {
   log->flush_on(spdlog::level::info);
   spdlog::set_default_logger(log);
   return log;
+}
+
+RunLoopOptions loop_options(const CommonOptions& options) {
+  RunLoopOptions loop;
+  loop.idle_timeout = std::chrono::milliseconds(options.idle_timeout_ms);
+  loop.linger = kExitLinger;
+  loop.answer_in_callback = options.answer_in == "callback";
+  return loop;
 }
 
 void log_startup(spdlog::logger& log, const std::string& process, const CommonOptions& o) {

@@ -16,6 +16,7 @@
 #include "beliefguard/model/diagnostic.hpp"
 #include "beliefguard/sim/mission_model.hpp"
 #include "beliefguard/transport/transport.hpp"
+#include "node.hpp"
 #include "node_events.hpp"
 #include "transport_factory.hpp"
 
@@ -35,11 +36,12 @@ struct CommonOptions {
   bool loopback = false;                  // pin the transport to 127.0.0.1
   std::vector<std::string> peers;  // unicast discovery on these hosts, no multicast (--peers A,B,…)
   std::string secure;              // a keyring folder (keyring.hpp): DDS Security; "" = plain
-  std::string search = "factored";  // how grid decisions are found (synthesis.hpp Search)
+  std::string search = "factored";     // how grid decisions are found (synthesis.hpp Search)
+  std::string answer_in = "callback";  // RunLoopOptions::answer_in_callback, or "loop"
 };
 
 /// --scenario | --model --spec --steps, --seed, --dds, --domain, --qos, --step-timeout-ms,
-/// --loopback, --peers, --secure, --idle-timeout-ms, --search.
+/// --loopback, --peers, --secure, --idle-timeout-ms, --search, --answer-in.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 /// The mission the flags name (load_mission), with `algorithm` instead of the spec's when given.
@@ -66,6 +68,9 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
 /// Linger after the last publish so reliable samples still in flight reach their readers before
 /// the writers are deleted.
 inline constexpr std::chrono::milliseconds kExitLinger{500};
+
+/// A service's run_node settings from its flags: the idle timeout, where it answers, kExitLinger.
+RunLoopOptions loop_options(const CommonOptions& options);
 
 /// Deleting the DDS participant at exit can hang: Fast DDS 2.9 was seen, once in a CI soak, to hang
 /// a replica for 15 s after its last log line (then killed by the launcher). After the work is done

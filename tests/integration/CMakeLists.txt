@@ -31,6 +31,13 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
+  # run_node answering on each vendor's delivery thread, in this process (domains 160–174).
+  beliefguard_test(answer_in_callback_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/answer_in_callback_test.cpp
+    LIBS beliefguard_dds beliefguard_runtime
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(answer_in_callback_test PRIVATE BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
+
   # A team of ten over every vendor, through a replica kill (domains 190–192; label `teams`: left
   # out of the sanitizer run).
   beliefguard_test(team_process_test

@@ -45,6 +45,11 @@ TEST(MissionProcesses, FastDds) { expect_run_is_simulate("fastdds", 81, 3, 1); }
 
 TEST(MissionProcesses, CycloneDds) { expect_run_is_simulate("cyclonedds", 82, 3, 1); }
 TEST(MissionProcesses, MixedWithTwoReplicas) { expect_run_is_simulate("mixed", 83, 1, 2); }
+// Every process answering on its own thread instead of the vendor's (--answer-in loop): the same
+// mission.
+TEST(MissionProcesses, AnsweringInTheLoopLivesTheSameMission) {
+  expect_run_is_simulate("mixed", 84, 1, 2, "--answer-in loop");
+}
 
 // DDS Security: authenticated, access-controlled and encrypted, the same mission.
 TEST(SecureMissionProcesses, FastDds) {

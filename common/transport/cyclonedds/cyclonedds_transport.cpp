@@ -6,6 +6,7 @@
 #include <dds/dds.h>
 
 #include <array>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <type_traits>
@@ -20,6 +21,7 @@
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/beliefguard/msg/Sensing.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
+#include "deferred_calls.hpp"
 #include "qos_file.hpp"
 #include "secure_options.hpp"
 
@@ -458,12 +460,16 @@ void drain(dds_entity_t reader, ReaderContext& ctx) {
 
 extern "C" void on_data_available(dds_entity_t reader, void* arg) {
   auto* ctx = static_cast<ReaderContext*>(arg);
+  // Cyclone runs one listener of a reader at a time and delivers a local writer's samples on the
+  // writing thread: a publish on this topic from the hook below would wait for this very listener.
+  const detail::DeferredCalls::Listening listening(ctx->topic);
   try {
     ctx->drain(reader, *ctx);
   } catch (...) {
     // Out of memory while copying a sample: drop it; the step logic sees a missing input and falls
     // back.
   }
+  ctx->inboxes->delivered();
 }
 
 extern "C" void on_liveliness_changed(dds_entity_t /*reader*/,
@@ -598,6 +604,7 @@ class CycloneDdsTransport final : public Transport {
   }
 
   void resubscribe(Topic t) override {
+    if (deferred_.defer_resubscribe(t, inboxes_)) return;
     {
       const std::lock_guard<std::mutex> lock(subscribe_mutex_);
       Endpoint& e = endpoints_[index_of(t)];
@@ -612,6 +619,9 @@ class CycloneDdsTransport final : public Transport {
   }
 
   void withdraw(Topic t) override {
+    // A writer's deletion waits for its unacknowledged samples, whose acknowledgements this very
+    // thread may be the one to receive.
+    if (deferred_.defer_withdraw(t, inboxes_)) return;
     Endpoint& e = endpoints_[index_of(t)];
     if (e.writer == 0) return;
     check(dds_delete(e.writer), std::string("deleting the writer of ") + topic_name(t));
@@ -619,12 +629,27 @@ class CycloneDdsTransport final : public Transport {
   }
 
   std::string vendor() const override { return kCycloneDdsName; }
+  bool set_arrival_hook(std::function<void()> hook) override {
+    inboxes_.set_arrival_hook(std::move(hook));
+    return true;
+  }
+
+  void run_deferred() override {
+    detail::DeferredCalls::Due due = deferred_.take();
+    for (const OwnedMessage& m : due.writes)
+      std::visit([this](const auto& msg) { write(MessageRef(&msg)); }, m);
+    for (const Topic t : kAllTopics) {
+      if (due.withdraw[index_of(t)]) withdraw(t);
+      if (due.resubscribe[index_of(t)]) resubscribe(t);
+    }
+  }
 
  protected:
   void write(MessageRef m) override {
     std::visit(
-        [this](const auto* msg) {
-          write_sample(topic_of<std::decay_t<decltype(*msg)>>, to_c(*msg));
+        [this, m](const auto* msg) {
+          constexpr Topic t = topic_of<std::decay_t<decltype(*msg)>>;
+          if (!deferred_.defer_write(t, m, inboxes_)) write_sample(t, to_c(*msg));
         },
         m);
   }
@@ -681,6 +706,7 @@ class CycloneDdsTransport final : public Transport {
   Entity participant_;
   Entity publisher_, subscriber_;  // a secure participant's, with their partitions
   std::mutex subscribe_mutex_;
+  detail::DeferredCalls deferred_;
 };
 
 }  // namespace

@@ -16,9 +16,11 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <functional>
 #include <mutex>
 #include <variant>
 
+#include "deferred_calls.hpp"
 #include "fastdds/fastdds_qos.hpp"
 #include "fastdds_types/beliefguard/msg/ActuationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/BeliefPubSubTypes.h"
@@ -336,6 +338,7 @@ class ReaderListener final : public fdds::DataReaderListener {
       // Out of memory while copying a sample: drop it; the step logic sees a missing input and
       // falls back.
     }
+    inboxes_.delivered();
   }
 
   void on_liveliness_changed(fdds::DataReader* /*reader*/,
@@ -506,6 +509,9 @@ class FastDdsTransport final : public Transport {
   }
 
   void resubscribe(Topic t) override {
+    // Deleting a reader waits for the receive thread's message processing, which may be this
+    // thread's.
+    if (deferred_.defer_resubscribe(t, inboxes_)) return;
     {
       const std::lock_guard<std::mutex> lock(subscribe_mutex_);
       Endpoint& e = endpoints_[index_of(t)];
@@ -526,6 +532,16 @@ class FastDdsTransport final : public Transport {
   void withdraw(Topic t) override { static_cast<void>(t); }
 
   std::string vendor() const override { return kFastDdsName; }
+  bool set_arrival_hook(std::function<void()> hook) override {
+    inboxes_.set_arrival_hook(std::move(hook));
+    return true;
+  }
+
+  void run_deferred() override {
+    const detail::DeferredCalls::Due due = deferred_.take();
+    for (const Topic t : kAllTopics)
+      if (due.resubscribe[index_of(t)]) resubscribe(t);
+  }
 
  protected:
   void write(MessageRef m) override {
@@ -588,6 +604,7 @@ class FastDdsTransport final : public Transport {
   // before the participant: destroyed after it, when no callback can run any more
   mutable Inboxes inboxes_;
   std::array<Endpoint, kTopicCount> endpoints_;
+  detail::DeferredCalls deferred_;
   std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant_;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -1,13 +1,16 @@
 // The receiving half every transport shares: per-topic inboxes filled from delivery threads (a
 // vendor's listener, the in-memory bus), receipt validation with counters, liveliness counts, and
-// the wait() the services block in. No vendor headers.
+// how a receiver learns of a sample: the wait() a loop blocks in, or an arrival hook the delivery
+// thread itself runs. No vendor headers.
 #pragma once
 
 #include <array>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <tuple>
@@ -36,7 +39,8 @@ class Inboxes {
 
   /// Called from a delivery thread: validates, filters by mission, judges the writer (`writer`: its
   /// participant key when the vendor knows it), counts and queues. Never throws past the caller's
-  /// own catch (allocation is the only thing that can fail here).
+  /// own catch (allocation is the only thing that can fail here). Without an arrival hook it wakes
+  /// wait(); with one, the delivery thread calls delivered() after its batch.
   template <typename Msg>
   void deliver(Msg&& m, const ParticipantKey* writer = nullptr) {
     using Plain = std::decay_t<Msg>;
@@ -45,10 +49,52 @@ class Inboxes {
       const std::lock_guard<std::mutex> lock(mutex_);
       if (!counters_[index_of(topic_of<Plain>)].count(verdict)) return;
       std::get<std::vector<Plain>>(inboxes_).push_back(std::forward<Msg>(m));
+      if (hook_) return;
       pending_ = true;
     }
     // After unlocking: a waiter woken while the lock is held blocks again on the mutex, one more
     // sleep and wake-up on every sample's path.
+    arrived_.notify_all();
+  }
+
+  /// The end of a delivery thread's batch of deliver()s: runs the arrival hook, if any, on this
+  /// thread (outside every lock of this class).
+  void delivered() {
+    std::shared_ptr<const std::function<void()>> hook;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      hook = hook_;
+    }
+    if (!hook) return;
+    // Hooks nest: a publish from one can deliver to a local reader on this same thread.
+    struct InHook {
+      const bool before = std::exchange(in_hook_, true);
+      InHook() = default;
+      ~InHook() { in_hook_ = before; }
+      InHook(const InHook&) = delete;
+      InHook& operator=(const InHook&) = delete;
+    } const marked;
+    (*hook)();
+  }
+
+  /// True on a thread that is running an arrival hook (of any Inboxes).
+  static bool in_arrival_hook() { return in_hook_; }
+
+  /// With a hook, the delivery thread runs it after each batch of samples instead of waking wait()
+  /// (one thread wake-up less on every hop); liveliness and match changes still wake wait(). An
+  /// empty function removes it; a call already running may still finish after that.
+  void set_arrival_hook(std::function<void()> hook) {
+    auto shared = hook ? std::make_shared<const std::function<void()>>(std::move(hook)) : nullptr;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    hook_ = std::move(shared);
+  }
+
+  /// Wakes wait() as an arrival would.
+  void wake() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      pending_ = true;
+    }
     arrived_.notify_all();
   }
 
@@ -107,6 +153,10 @@ class Inboxes {
   std::array<std::int32_t, kTopicCount> alive_{};
   std::array<std::int32_t, kTopicCount> matched_{};
   InboxTuple inboxes_;
+  std::shared_ptr<const std::function<void()>> hook_;
+  static thread_local bool in_hook_;
 };
+
+inline thread_local bool Inboxes::in_hook_ = false;
 
 }  // namespace beliefguard::transport

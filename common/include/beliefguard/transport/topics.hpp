@@ -113,6 +113,7 @@ struct Rebind;
 template <typename... Msgs>
 struct Rebind<MessageList<Msgs...>> {
   using Ref = std::variant<const Msgs*...>;
+  using Value = std::variant<Msgs...>;
   using Inbox = std::tuple<std::vector<Msgs>...>;
 };
 constexpr bool rows_in_topic_order() {
@@ -133,6 +134,8 @@ constexpr Topic topic_of = [] {
 
 /// One message of any topic, by reference: what a transport's write() receives.
 using MessageRef = detail::Rebind<Messages>::Ref;
+/// One message of any topic, held.
+using OwnedMessage = detail::Rebind<Messages>::Value;
 /// One vector per topic's message type, in Topic order.
 using InboxTuple = detail::Rebind<Messages>::Inbox;
 

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -67,11 +68,18 @@ class Transport {
   /// belief topic) the readers move to the next-strongest writer, so a replica that fell behind
   /// does not hold the topic by its lease. Cyclone DDS deletes the writer (readers move at once);
   /// Fast DDS keeps it (readers move on its missed deadline once it is silent); no-op in memory.
+  /// Called in an arrival hook, it is deferred to run_deferred() (a publish first cancels it).
   virtual void withdraw(Topic t) { static_cast<void>(t); }
   /// Re-creates this process's reader of subscribed topic `t` (what it already received stays in
   /// its inbox): a new reader is matched anew, with a new key exchange under DDS Security. No-op in
-  /// memory.
+  /// memory. Called in an arrival hook, it is deferred to run_deferred().
   virtual void resubscribe(Topic t) { static_cast<void>(t); }
+  /// Makes what an arrival hook could not do at once: its withdraw() and resubscribe() calls
+  /// (deleting a vendor's reader or writer from inside its delivery thread can wait for that very
+  /// thread: a reader's running listener, a writer's unacknowledged samples), and, on Cyclone DDS,
+  /// its publishes on the topic whose listener it ran in (the local reader's listener would wait
+  /// for itself). Call it from the receiver's own thread, never concurrently with the hook.
+  virtual void run_deferred() {}
 
   /// Taking: every valid sample of Msg's topic received since the last call, in arrival order
   /// (never blocks).
@@ -82,6 +90,18 @@ class Transport {
 
   /// Blocks until a sample of any subscribed topic arrives or `timeout` passes; true if one did.
   bool wait(std::chrono::milliseconds timeout) { return inboxes().wait(timeout); }
+
+  /// Has the vendor's delivery thread call `hook` after each batch of received samples, in place
+  /// of waking wait() (liveliness and match changes still wake it). The hook may take and publish.
+  /// False when this transport cannot (the in-memory bus delivers under its own lock): wait() is
+  /// then the only way. An empty function removes the hook.
+  virtual bool set_arrival_hook(std::function<void()> hook) {
+    static_cast<void>(hook);
+    return false;
+  }
+  /// Wakes wait() as an arrival would (a receiver that answered in its hook and must tell the
+  /// thread in wait()).
+  void wake() { inboxes().wake(); }
 
   ReceiveCounters counters(Topic t) const { return inboxes().counters(t); }
   /// Matched writers of subscribed topic `t` whose liveliness holds; a drop means a peer died (its
