@@ -135,7 +135,8 @@ target_compile_definitions(dds_transport_test PRIVATE BELIEFGUARD_QOS_DIR="${PRO
 target_link_libraries(dds_transport_test PRIVATE beliefguard_dds beliefguard_dds_cyclonedds_types
   GTest::gtest GTest::gtest_main beliefguard_flags fastrtps)
 # It also compares the transports' built-in QoS (common/transport/*qos*) with the shipped profiles.
-target_include_directories(dds_transport_test PRIVATE ${PROJECT_SOURCE_DIR}/common/transport)
+target_include_directories(dds_transport_test PRIVATE ${PROJECT_SOURCE_DIR}/common/transport
+  ${PROJECT_SOURCE_DIR}/tests/support)
 set(dds_test_env "")
 if(BELIEFGUARD_SANITIZE)
   # libfastrtps 2.9 itself deletes RTPSWriter objects through a base pointer of the wrong size

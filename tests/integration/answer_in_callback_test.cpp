@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "beliefguard/transport/transport.hpp"
+#include "fastdds_in_one_process.hpp"
 #include "node.hpp"
 #include "transport_factory.hpp"
 
@@ -26,13 +27,6 @@ namespace beliefguard::services {
 namespace {
 
 using namespace std::chrono_literals;
-
-// Both participants live in this one process: Fast DDS without intraprocess delivery, as separate
-// processes would be (dds_transport_test says why). Before any participant.
-const bool kFastDdsLibrarySettings = [] {
-  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", BELIEFGUARD_QOS_DIR "/fastdds_library.xml", 0);
-  return true;
-}();
 
 transport::TransportOptions options(std::uint32_t domain,
                                     const std::string& vendor,

@@ -25,20 +25,13 @@
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
 #include "fastdds/fastdds_qos.hpp"
+#include "fastdds_in_one_process.hpp"
 #include "qos_file.hpp"
 
 namespace beliefguard::transport {
 namespace {
 
 using namespace std::chrono_literals;
-
-// Several Fast DDS participants live in this one process: without intraprocess delivery, as
-// separate processes would be (Fast DDS 2.9 deadlocks now and then otherwise: see the file). Before
-// any participant.
-const bool kFastDdsLibrarySettings = [] {
-  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", BELIEFGUARD_QOS_DIR "/fastdds_library.xml", 0);
-  return true;
-}();
 
 TransportOptions options(std::uint32_t domain, const std::string& vendor, const std::string& name) {
   TransportOptions o;

@@ -13,6 +13,7 @@
 #include "beliefguard/transport/transport.hpp"
 #include "beliefguard/transport/vendors.hpp"
 #include "cli_runner.hpp"
+#include "fastdds_in_one_process.hpp"
 #include "keyring.hpp"
 
 namespace beliefguard::transport {
@@ -20,13 +21,6 @@ namespace {
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
-
-// Several Fast DDS participants in this one process, without intraprocess delivery (as in
-// dds_transport_test).
-const bool kFastDdsLibrarySettings = [] {
-  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", BELIEFGUARD_QOS_DIR "/fastdds_library.xml", 0);
-  return true;
-}();
 
 constexpr std::uint64_t kMission = 0x5EC0BE11u;
 

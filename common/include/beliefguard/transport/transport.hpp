@@ -95,10 +95,8 @@ class Transport {
   /// of waking wait() (liveliness and match changes still wake it). The hook may take and publish.
   /// False when this transport cannot (the in-memory bus delivers under its own lock): wait() is
   /// then the only way. An empty function removes the hook.
-  virtual bool set_arrival_hook(std::function<void()> hook) {
-    static_cast<void>(hook);
-    return false;
-  }
+  // By value: the vendors' overrides keep it. NOLINTNEXTLINE(performance-unnecessary-value-param)
+  virtual bool set_arrival_hook(std::function<void()> /*hook*/) { return false; }
   /// Wakes wait() as an arrival would (a receiver that answered in its hook and must tell the
   /// thread in wait()).
   void wake() { inboxes().wake(); }
