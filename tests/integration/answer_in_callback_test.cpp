@@ -99,7 +99,7 @@ struct LoopResult {
   std::chrono::steady_clock::duration took{};
 };
 
-class AnswerInCallback : public testing::TestWithParam<std::string> {
+class AnswerInCallback : public ::testing::TestWithParam<std::string> {
  protected:
   // Runs the echo node in run_node on a thread of its own and sends proposals 1..`steps` (each
   // again every 50 ms until answered), then "end"; the steps answered.
@@ -255,8 +255,8 @@ TEST_P(AnswerInCallback, TheEndMetInTheHookEndsTheLoopAtOnce) {
 
 INSTANTIATE_TEST_SUITE_P(Vendors,
                          AnswerInCallback,
-                         testing::Values("fastdds", "cyclonedds"),
-                         [](const testing::TestParamInfo<std::string>& p) { return p.param; });
+                         ::testing::Values("fastdds", "cyclonedds"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace beliefguard::services
