@@ -126,7 +126,8 @@ bool parse_settings(int& argc, char** argv) {
         if (!(g_settings.ddsperf_seconds >= 1.0)) throw std::invalid_argument(value);
       } else if (key == "--breakdown") {
         g_settings.breakdown = true;
-      } else if (key == "--answer-in" && (value == "callback" || value == "loop")) {
+      } else if (key == "--answer-in") {
+        if (value != "callback" && value != "loop") throw std::invalid_argument(value);
         g_settings.answer_in = value;
       } else if (key == "--pong") {
         g_settings.pong_vendor = value;
