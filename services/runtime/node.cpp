@@ -34,35 +34,60 @@ class RefusalReport {
 };
 
 // Lets one thread at a time into the node: the loop's own thread (on its period, or woken) or a
-// vendor's delivery thread (the arrival hook), whichever has news. A thread that finds the node
-// busy leaves a request behind, and the thread inside polls once more before it leaves, so no
-// news waits for the next period. Atomics, not a mutex: a node's own publish can deliver to its
-// own reader on the same thread, which then must not block on itself.
+// vendor's delivery thread (the arrival hook), whichever has news. A delivery thread that finds the
+// node busy leaves a request behind, and the thread inside polls once more before it leaves, so no
+// news waits for the next period; it must not block: a node's own publish can deliver to its own
+// reader on the same thread. The own thread waits for the thread inside to leave and then polls
+// itself, since only it may make the calls a delivery thread defers (Transport::run_deferred).
 class PollGate {
  public:
+  /// On a delivery thread.
   template <typename Poll>
   void run(Poll&& poll) {
     requested_.store(true);
     for (;;) {
       bool idle = false;
       if (!busy_.compare_exchange_strong(idle, true)) return;
-      while (requested_.exchange(false) && !closed_.load()) poll();
-      busy_.store(false);
+      poll_while_requested(poll);
       if (closed_.load() || !requested_.load()) return;
     }
   }
 
+  /// On the loop's own thread: polls at least once, itself.
+  template <typename Poll>
+  void run_own(Poll&& poll) {
+    enter();
+    if (closed_.load()) {
+      leave();
+      return;
+    }
+    requested_.store(true);
+    poll_while_requested(poll);
+  }
+
   /// Waits for the thread inside to leave and lets no one in again.
   void close() {
-    bool idle = false;
-    while (!busy_.compare_exchange_weak(idle, true)) {
-      idle = false;
-      std::this_thread::yield();
-    }
+    enter();
     closed_.store(true);
   }
 
  private:
+  template <typename Poll>
+  void poll_while_requested(Poll& poll) {
+    while (requested_.exchange(false) && !closed_.load()) poll();
+    leave();
+  }
+
+  void enter() {
+    for (bool idle = false; !busy_.compare_exchange_strong(idle, true); idle = false)
+      busy_.wait(true);
+  }
+
+  void leave() {
+    busy_.store(false);
+    busy_.notify_all();
+  }
+
   std::atomic<bool> busy_{false};
   std::atomic<bool> requested_{false};
   std::atomic<bool> closed_{false};
@@ -80,10 +105,12 @@ int run_node(Node& node,
   enum class Ending { kNone, kDone, kIdle, kFailed };
   std::atomic<Ending> ending{Ending::kNone};
   std::exception_ptr failure;  // written inside the gate, read after close()
-  auto poll = [&] {
+  // `own_thread`: what a delivery thread deferred is made here, on the loop's thread only (made on
+  // a delivery thread it would only be deferred again).
+  auto poll = [&](bool own_thread) {
     if (ending.load() != Ending::kNone) return;
     try {
-      transport.run_deferred();
+      if (own_thread) transport.run_deferred();
       const Clock::time_point now = Clock::now();
       node.poll(now);
       for (const NodeEvent& e : node.events().take())
@@ -100,9 +127,10 @@ int run_node(Node& node,
     // Answered on a delivery thread: the loop's thread must see the end now, not a period later.
     if (ending.load() != Ending::kNone) transport.wake();
   };
-  const bool in_callback =
-      options.answer_in_callback && transport.set_arrival_hook([&] { gate.run(poll); });
-  gate.run(poll);
+  const bool in_callback = options.answer_in_callback &&
+                           transport.set_arrival_hook([&] { gate.run([&] { poll(false); }); });
+  const auto poll_here = [&] { poll(true); };
+  gate.run_own(poll_here);
   bool stopped = false;
   while (ending.load() == Ending::kNone) {
     if (stop.load()) {
@@ -110,7 +138,7 @@ int run_node(Node& node,
       break;
     }
     (void)transport.wait(options.poll_period);
-    gate.run(poll);
+    gate.run_own(poll_here);
   }
   gate.close();
   if (in_callback) (void)transport.set_arrival_hook({});

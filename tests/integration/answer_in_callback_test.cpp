@@ -42,14 +42,16 @@ transport::TransportOptions options(std::uint32_t domain,
 // Answers proposal t with command t, and each heartbeat of "ping" with one of its own, on the topic
 // it reads (on Cyclone DDS, from inside that topic's listener, whose local reader is its own);
 // `resubscribe_at` / `withdraw_at`: at that proposal it re-creates its proposal reader / gives up
-// its command writer; `throw_at`: its poll throws there; proposal "end" finishes it.
+// its command writer (and answers only its repeat); `throw_at`: its poll throws there; proposal
+// "end" finishes it.
 class EchoNode final : public Node {
  public:
   struct Script {
     std::optional<std::uint32_t> resubscribe_at;
     std::optional<std::uint32_t> withdraw_at;
     std::optional<std::uint32_t> throw_at;
-    bool heartbeats = false;  // ping sends heartbeats and the node answers them
+    bool heartbeats = false;                  // ping sends heartbeats and the node answers them
+    std::chrono::milliseconds poll_takes{0};  // every poll sleeps this long first
   };
 
   EchoNode(transport::Transport& t, Script script) : t_(t), script_(script) {
@@ -58,6 +60,7 @@ class EchoNode final : public Node {
   }
 
   void poll(Clock::time_point now) override {
+    std::this_thread::sleep_for(script_.poll_takes);
     for (const transport::HeartbeatMsg& h : t_.take<transport::HeartbeatMsg>())
       if (h.process == "ping")
         t_.publish(transport::HeartbeatMsg{.mission = 0, .process = "echo", .incarnation = 1});
@@ -68,7 +71,12 @@ class EchoNode final : public Node {
       }
       if (p.step == script_.throw_at) throw std::runtime_error("the node's own bug");
       if (p.step == script_.resubscribe_at) t_.resubscribe(transport::Topic::kProposal);
-      if (p.step == script_.withdraw_at) t_.withdraw(transport::Topic::kCommand);
+      if (p.step == script_.withdraw_at && !withdrawn_) {
+        // No answer with it (a publish would cancel the withdraw): the proposal's repeat gets one.
+        t_.withdraw(transport::Topic::kCommand);
+        withdrawn_ = true;
+        continue;
+      }
       transport::CommandMsg c;
       c.step = p.step;
       t_.publish(c);
@@ -89,6 +97,7 @@ class EchoNode final : public Node {
   transport::Transport& t_;
   Script script_;
   bool done_ = false;
+  bool withdrawn_ = false;
   mutable std::mutex mutex_;
   std::multimap<std::uint32_t, std::thread::id> answered_on_;
 };
@@ -125,12 +134,17 @@ class AnswerInCallback : public ::testing::TestWithParam<std::string> {
     ping->subscribe(transport::Topic::kCommand);
     ping->subscribe(transport::Topic::kHeartbeat);
     std::vector<std::uint32_t> answered;
+    std::chrono::steady_clock::time_point last_heartbeat{};
     for (std::uint32_t step = 1; step <= steps; ++step) {
       const auto deadline = std::chrono::steady_clock::now() + 10s;
       bool got = false;
       while (!got && std::chrono::steady_clock::now() < deadline && !finished()) {
-        if (script.heartbeats)
+        // On a period, as real heartbeats: each echo's answer wakes ping, so sent on every wake-up
+        // they would make a flood that starves the proposals under a slow build.
+        if (script.heartbeats && std::chrono::steady_clock::now() - last_heartbeat >= 50ms) {
           ping->publish(transport::HeartbeatMsg{.mission = 0, .process = "ping", .incarnation = 2});
+          last_heartbeat = std::chrono::steady_clock::now();
+        }
         ping->publish(transport::ProposalMsg{.step = step, .source = "ping"});
         (void)ping->wait(50ms);
         for (const transport::CommandMsg& c : ping->take<transport::CommandMsg>())
@@ -140,6 +154,15 @@ class AnswerInCallback : public ::testing::TestWithParam<std::string> {
       }
       if (!got) break;
       answered.push_back(step);
+    }
+    // An answered heartbeat may still be on its way: wait for one (the node still runs).
+    const auto heard_by = std::chrono::steady_clock::now() + 10s;
+    while (script.heartbeats && echo_heartbeats_ == 0 && !finished() &&
+           std::chrono::steady_clock::now() < heard_by) {
+      ping->publish(transport::HeartbeatMsg{.mission = 0, .process = "ping", .incarnation = 2});
+      (void)ping->wait(50ms);
+      for (const transport::HeartbeatMsg& h : ping->take<transport::HeartbeatMsg>())
+        echo_heartbeats_ += h.process == "echo" ? 1 : 0;
     }
     const auto deadline = std::chrono::steady_clock::now() + 10s;
     while (!finished() && std::chrono::steady_clock::now() < deadline) {
@@ -231,6 +254,23 @@ TEST_P(AnswerInCallback, ResubscribeAndWithdrawInTheHookAreMadeLater) {
             {.resubscribe_at = 4, .withdraw_at = 7, .throw_at = std::nullopt, .heartbeats = true},
             12),
       one_to(12));
+  EXPECT_EQ(result_.code, 0) << result_.error;
+}
+
+TEST_P(AnswerInCallback, ADeferredCallIsMadeSoonEvenWhenTheHookIsAlwaysBusy) {
+  // Every poll is slower than the loop's wake-up, so the loop's thread finds the delivery thread
+  // inside whenever a deferred call wakes it: it must wait its turn and make the call, not leave
+  // the call to the delivery thread (which can only defer it again) or to its next period.
+  RunLoopOptions loop;
+  loop.poll_period = 60s;
+  EXPECT_EQ(drive(domain_of(GetParam(), 6),
+                  {.resubscribe_at = 3,
+                   .withdraw_at = 5,
+                   .throw_at = std::nullopt,
+                   .heartbeats = false,  // each answer would wake ping: a flood, not this test
+                   .poll_takes = 5ms},
+                  8, loop),
+            one_to(8));
   EXPECT_EQ(result_.code, 0) << result_.error;
 }
 
