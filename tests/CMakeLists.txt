@@ -90,6 +90,7 @@ beliefguard_test(cli_test
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_log_cli_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/keys_cli_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_arguments_cli_test.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/shield_online_cli_test.cpp
   LIBS beliefguard_io nlohmann_json::nlohmann_json)
 # It also runs every service executable with bad arguments (each must refuse them, exit 2).
 if(TARGET beliefguard-world)

@@ -137,22 +137,23 @@ def main():
     with open(os.path.join(here, "two_lane.dpomdp"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
-    on_hazard = [name(u, h, h) for u in CELLS for h in HAZARDS]
-    state_list = ", ".join(on_hazard)
+    # Every uav position: a pattern per hazard cell, the ugv on it (names, check-model --states).
+    on_hazard = ", ".join(f"u*_g{h[0]}{h[1]}_h{h[0]}{h[1]}" for h in HAZARDS)
     spec = f"""# two_lane-safety.yaml - the safety requirement for two_lane.dpomdp (written by make_two_lane.py).
 # The ugv must be on the soft-ground cell with probability at most 5%: h(b) = 0.05 - P_b(ugv on hazard).
+# State names are u<uav cell>_g<ugv cell>_h<hazard cell> (lane, column); u* is every uav cell.
 alpha: 0.3
 lookahead: predicted
 algorithm: filter
 barrier:
   at_most:
     p: 0.05
-    states: [{state_list}]
+    states: &ugv_on_soft_ground [{on_hazard}]
 barriers:
   ugv:
     at_most:
       p: 0.05
-      states: [{state_list}]
+      states: *ugv_on_soft_ground
 fallback: "stay,stay"
 """
     with open(os.path.join(here, "two_lane-safety.yaml"), "w") as f:

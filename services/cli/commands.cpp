@@ -108,16 +108,17 @@ int run_check_model(const CheckModelOptions& options, std::ostream& out, std::os
                           {"observations", agent.observations}});
       ordered_json warnings = ordered_json::array();
       for (const Diagnostic& d : loaded.warnings) warnings.push_back(d.to_string());
-      out << services::json_line({{"file", options.file},
-                                  {"agents", agents},
-                                  {"states", m.num_states()},
-                                  {"joint_actions", m.num_joint_actions()},
-                                  {"joint_observations", m.num_joint_observations()},
-                                  {"discount", m.discount},
-                                  {"values", m.values == ValueSense::kReward ? "reward" : "cost"},
-                                  {"nonzeros", {{"T", t_nnz}, {"O", o_nnz}}},
-                                  {"warnings", warnings}})
-          << '\n';
+      ordered_json line{{"file", options.file},
+                        {"agents", agents},
+                        {"states", m.num_states()},
+                        {"joint_actions", m.num_joint_actions()},
+                        {"joint_observations", m.num_joint_observations()},
+                        {"discount", m.discount},
+                        {"values", m.values == ValueSense::kReward ? "reward" : "cost"},
+                        {"nonzeros", {{"T", t_nnz}, {"O", o_nnz}}},
+                        {"warnings", warnings}};
+      if (options.states) line["state_names"] = m.states;  // state q at position q
+      out << services::json_line(line) << '\n';
     } else {
       out << "model:              " << options.file << '\n';
       out << "agents:             " << m.num_agents() << '\n';
@@ -139,6 +140,11 @@ int run_check_model(const CheckModelOptions& options, std::ostream& out, std::os
       out << "values:             " << (m.values == ValueSense::kReward ? "reward" : "cost")
           << '\n';
       out << "non-zeros:          T " << t_nnz << ", O " << o_nnz << '\n';
+      if (options.states) {
+        out << "state names (index name):\n";
+        for (std::size_t q = 0; q < m.num_states(); ++q)
+          out << "  " << q << ' ' << m.states[q] << '\n';
+      }
     }
     return kExitOk;
   } catch (const InputError& e) {
@@ -376,9 +382,126 @@ int shield_closed_loop(const ShieldSetup& s, const ShieldOptions& options, std::
   return kExitOk;
 }
 
+// The shield between steps: the belief, the step before (for the paper's lookahead), the step.
+class ShieldRun {
+ public:
+  explicit ShieldRun(const ShieldSetup& s) : s_(s), b_(s.model.start) {}
+
+  DecisionReport decide(std::optional<std::size_t> nominal) const {
+    return sim::decide_flat_step(s_.model, decision_settings(s_), b_,
+                                 previous_ ? &*previous_ : nullptr, nominal);
+  }
+
+  /// The update by what was executed and observed; an impossible observation throws (exit 3) and
+  /// leaves the belief as it was.
+  void apply(std::size_t executed, std::size_t z, const TraceReader& reader, int line) {
+    std::optional<Belief> next = try_update(s_.model, b_, executed, z);
+    if (!next) {
+      try {
+        (void)update(s_.model, b_, executed, z);  // for the typed message naming action and z
+      } catch (const ImpossibleObservation& e) {
+        throw TraceFailure{kExitImpossible, trace_error(reader.name(), line, e.what())};
+      }
+    }
+    previous_ = PreviousStep{b_, z};
+    b_ = std::move(*next);
+    ++step_;
+  }
+
+  void write(std::ostream& out, bool table, const DecisionReport& report) const {
+    if (table)
+      write_table_row(out, s_.model, step_, report);
+    else
+      write_decision(out, step_, report, std::nullopt, std::nullopt, std::nullopt);
+  }
+
+ private:
+  const ShieldSetup& s_;
+  Belief b_;
+  std::optional<PreviousStep> previous_;
+  std::size_t step_ = 0;
+};
+
+TraceFailure fields_error(const TraceReader& reader,
+                          const TraceLine& line,
+                          const std::string& expected) {
+  return {kExitBadInput, trace_error(reader.name(), line.line,
+                                     "expected '" + expected + "', found " +
+                                         std::to_string(line.fields.size()) + " fields")};
+}
+
 // `shield --trace FILE`: one decision per trace line, then the update by what was executed and
 // observed.
-int shield_trace(const ShieldSetup& s,
+void shield_trace(const ShieldSetup& s, TraceReader& reader, bool table, std::ostream& out) {
+  const Mpomdp& m = s.model;
+  ShieldRun run(s);
+  while (std::optional<TraceLine> line = reader.next()) {
+    if (line->fields.size() != 2 && line->fields.size() != 3)
+      throw fields_error(reader, *line, "EXECUTED OBSERVATION [NOMINAL]");
+    const std::size_t executed = parse_joint(m, line->fields[0], true, reader, line->line);
+    const std::size_t z = parse_joint(m, line->fields[1], false, reader, line->line);
+    std::optional<std::size_t> nominal;
+    if (line->fields.size() == 3)
+      nominal = parse_joint(m, line->fields[2], true, reader, line->line);
+    if (s.algorithm == Algorithm::kFilter && !nominal)
+      throw TraceFailure{
+          kExitBadInput,
+          trace_error(reader.name(), line->line,
+                      "algorithm 'filter' needs a NOMINAL joint action (third field)")};
+    run.write(out, table, run.decide(nominal));
+    run.apply(executed, z, reader, line->line);
+  }
+}
+
+// `shield --online`: the decision for a step leaves (flushed) before what was executed at it is
+// read. A bad line ends the shield or, skipped, is reported and the same kind of line read again.
+void shield_online(const ShieldSetup& s,
+                   TraceReader& reader,
+                   bool table,
+                   bool skip_bad_lines,
+                   std::ostream& out,
+                   std::ostream& err) {
+  const Mpomdp& m = s.model;
+  ShieldRun run(s);
+  // Reads lines until `take` accepts one; false at the end of input.
+  const auto read_until_taken = [&](const auto& take) {
+    for (;;) {
+      const std::optional<TraceLine> line = reader.next();
+      if (!line) return false;
+      try {
+        take(*line);
+        return true;
+      } catch (const TraceFailure& f) {
+        if (!table) {
+          out << services::json_line({{"error", {{"line", line->line}, {"message", f.message}}}})
+              << '\n';
+          out.flush();
+        }
+        if (!skip_bad_lines) throw;
+        err << f.message << " (skipped)\n";
+      }
+    }
+  };
+  for (;;) {
+    std::optional<std::size_t> nominal;
+    if (s.algorithm == Algorithm::kFilter && !read_until_taken([&](const TraceLine& line) {
+          if (line.fields.size() != 1) throw fields_error(reader, line, "NOMINAL");
+          nominal = parse_joint(m, line.fields[0], true, reader, line.line);
+        }))
+      return;
+    run.write(out, table, run.decide(nominal));
+    out.flush();
+    if (!read_until_taken([&](const TraceLine& line) {
+          if (line.fields.size() != 2) throw fields_error(reader, line, "EXECUTED OBSERVATION");
+          const std::size_t executed = parse_joint(m, line.fields[0], true, reader, line.line);
+          const std::size_t z = parse_joint(m, line.fields[1], false, reader, line.line);
+          run.apply(executed, z, reader, line.line);
+        }))
+      return;
+  }
+}
+
+int shield_lines(const ShieldSetup& s,
                  const ShieldOptions& options,
                  std::istream& in,
                  std::ostream& out,
@@ -386,47 +509,13 @@ int shield_trace(const ShieldSetup& s,
   const bool table = options.format == OutputFormat::kTable;
   try {
     TraceSource source;
-    open_trace(source, options.trace, in);
+    open_trace(source, options.online ? std::nullopt : options.trace, in);
     TraceReader reader(*source.stream, source.name);
     if (table) out << table_header(false) << '\n';
-    const Mpomdp& m = s.model;
-    Belief b = m.start;
-    std::optional<PreviousStep> previous;
-    std::size_t step = 0;
-    while (std::optional<TraceLine> line = reader.next()) {
-      if (line->fields.size() != 2 && line->fields.size() != 3)
-        throw TraceFailure{kExitBadInput,
-                           trace_error(reader.name(), line->line,
-                                       "expected 'EXECUTED OBSERVATION [NOMINAL]', found " +
-                                           std::to_string(line->fields.size()) + " fields")};
-      const std::size_t executed = parse_joint(m, line->fields[0], true, reader, line->line);
-      const std::size_t z = parse_joint(m, line->fields[1], false, reader, line->line);
-      std::optional<std::size_t> nominal;
-      if (line->fields.size() == 3)
-        nominal = parse_joint(m, line->fields[2], true, reader, line->line);
-      if (s.algorithm == Algorithm::kFilter && !nominal)
-        throw TraceFailure{
-            kExitBadInput,
-            trace_error(reader.name(), line->line,
-                        "algorithm 'filter' needs a NOMINAL joint action (third field)")};
-      const DecisionReport report = sim::decide_flat_step(s.model, decision_settings(s), b,
-                                                          previous ? &*previous : nullptr, nominal);
-      if (table)
-        write_table_row(out, m, step, report);
-      else
-        write_decision(out, step, report, std::nullopt, std::nullopt, std::nullopt);
-      std::optional<Belief> next = try_update(m, b, executed, z);
-      if (!next) {
-        try {
-          (void)update(m, b, executed, z);  // for the typed message naming action and observation
-        } catch (const ImpossibleObservation& e) {
-          throw TraceFailure{kExitImpossible, trace_error(reader.name(), line->line, e.what())};
-        }
-      }
-      previous = PreviousStep{b, z};
-      b = std::move(*next);
-      ++step;
-    }
+    if (options.online)
+      shield_online(s, reader, table, options.skip_bad_lines, out, err);
+    else
+      shield_trace(s, reader, table, out);
     out.flush();
     return kExitOk;
   } catch (const TraceFailure& f) {
@@ -454,7 +543,7 @@ int run_shield(const ShieldOptions& options,
     return kExitBadInput;
   }
   return options.closed_loop_steps ? shield_closed_loop(s, options, out)
-                                   : shield_trace(s, options, in, out, err);
+                                   : shield_lines(s, options, in, out, err);
 }
 
 }  // namespace beliefguard::cli

@@ -17,6 +17,7 @@ inline constexpr int kExitImpossible = 3;  // an observation the model says cann
 struct CheckModelOptions {
   std::string file;
   bool json = false;
+  bool states = false;  // list every state's index and name (what a spec's `states:` can name)
 };
 int run_check_model(const CheckModelOptions& options, std::ostream& out, std::ostream& err);
 
@@ -43,6 +44,12 @@ struct ShieldOptions {
   /// execute the shield's action, for this many steps.
   std::optional<std::size_t> closed_loop_steps;
   std::uint64_t seed = 1;
+  /// In a live loop, from standard input: each step reads the NOMINAL (filter only), prints the
+  /// decision at once, then reads 'EXECUTED OBSERVATION' and updates the belief.
+  bool online = false;
+  /// What a malformed or impossible online line does: end the shield, or be reported (stderr and,
+  /// in JSON, an {"error":…} line) and read again.
+  bool skip_bad_lines = false;
 };
 int run_shield(const ShieldOptions& options,
                std::istream& in,

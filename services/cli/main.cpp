@@ -53,6 +53,9 @@ Subcommand add_check_model(CLI::App& app) {
       ->required()
       ->check(readable_file());
   check_cmd->add_flag("--json", check.json, "one JSON object instead of text");
+  check_cmd->add_flag("--states", check.states,
+                      "also list every state's index and name (what a safety spec's states: "
+                      "names: an index, a name, a range 0..63 or a pattern like u0*_g*)");
   return {check_cmd, [options] { return run_check_model(*options, std::cout, std::cerr); }};
 }
 
@@ -101,8 +104,21 @@ Subcommand add_shield(CLI::App& app) {
   loop_opt->excludes(trace_opt);
   add_number_option(*shield_cmd, "--seed", shield.seed, "seed of the closed loop (default 1)")
       ->needs(loop_opt);
-  return {shield_cmd, [options, format, closed_loop, loop_opt] {
+  CLI::Option* online_opt = shield_cmd->add_flag(
+      "--online", shield.online,
+      "in a live loop, on standard input: per step, a NOMINAL line (filter only), the decision "
+      "printed at once, then an 'EXECUTED OBSERVATION' line");
+  online_opt->excludes(trace_opt)->excludes(loop_opt);
+  auto on_error = std::make_shared<std::string>("stop");
+  shield_cmd
+      ->add_option("--on-error", *on_error,
+                   "a malformed or impossible online line: stop (exit 2 or 3) | skip (report it, "
+                   "read again)")
+      ->check(CLI::IsMember({"stop", "skip"}))
+      ->needs(online_opt);
+  return {shield_cmd, [options, format, closed_loop, loop_opt, on_error] {
             options->format = *format == "table" ? OutputFormat::kTable : OutputFormat::kJson;
+            options->skip_bad_lines = *on_error == "skip";
             if (*loop_opt) options->closed_loop_steps = *closed_loop;
             return run_shield(*options, std::cin, std::cout, std::cerr);
           }};

@@ -54,6 +54,23 @@ TEST(CheckModel, JsonSummaryOfAMultiAgentCostModel) {
   EXPECT_EQ(j["nonzeros"]["O"], 4 * (1 + 4));
 }
 
+TEST(CheckModel, StatesListsEveryIndexAndName) {
+  const CliRun text = run_cli("check-model --states " + fixture("tiger.pomdp"));
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("state names (index name):\n  0 tiger-left\n  1 tiger-right\n"),
+            std::string::npos)
+      << text.out;
+  const CliRun plain = run_cli("check-model " + fixture("tiger.pomdp"));
+  EXPECT_EQ(plain.out.find("tiger-left"), std::string::npos) << "listed without --states";
+  const CliRun j = run_cli("check-model --json --states " + fixture("relay.dpomdp"));
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  const json line = json::parse(j.out);
+  EXPECT_EQ(line["state_names"], json::array({"clear", "jammed"}));
+  EXPECT_EQ(line["agents"][0]["observations"].size(), 2u);
+  EXPECT_FALSE(json::parse(run_cli("check-model --json " + fixture("relay.dpomdp")).out)
+                   .contains("state_names"));
+}
+
 TEST(CheckModel, InvalidFileExitsTwoWithLocatedError) {
   const fs::path bad =
       write_temp("bad.pomdp",

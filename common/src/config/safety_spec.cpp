@@ -2,6 +2,7 @@
 // points every error at FILE:LINE:COL of the offending key or value (yaml-cpp marks are 0-based).
 #include "beliefguard/config/safety_spec.hpp"
 
+#include <fnmatch.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -125,25 +126,63 @@ class SpecReader : public config::YamlReader {
                                 : Barrier::at_most(std::move(*states), *p);
   }
 
+  // Each item names states by name, index, range of indices (`0..63`) or glob on names (`u0*_g*`,
+  // fnmatch: `*`, `?`, `[...]`); a name is looked up first, so a state called `a*` is itself. One
+  // item may stand alone instead of the list.
   std::vector<std::size_t> state_list(const YAML::Node& node) const {
-    if (!node.IsSequence()) fail(node, "states: expected a list of state names or indices");
+    if (node.IsScalar()) return states_named(node);
+    if (!node.IsSequence())
+      fail(node, "states: expected a list of state names, indices, ranges (0..63) or patterns");
     if (node.size() == 0) fail(node, "states: needs at least one state");
     std::vector<std::size_t> out;
     for (const YAML::Node& item : items(node)) {
-      const std::string text = scalar(item, "states");
-      const std::optional<std::size_t> q = find_state(text);
-      if (!q) {
-        const bool numeric = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
-          return c >= '0' && c <= '9';
-        });
-        fail(item, numeric
-                       ? "states: state index " + excerpt(text) + " out of range (the model has " +
-                             std::to_string(model_.num_states()) + " states)"
-                       : "states: unknown state " + quote(text));
-      }
-      out.push_back(*q);
+      const std::vector<std::size_t> named = states_named(item);
+      out.insert(out.end(), named.begin(), named.end());
     }
     return out;
+  }
+
+  std::vector<std::size_t> states_named(const YAML::Node& item) const {
+    const std::string text = scalar(item, "states");
+    if (const std::optional<std::size_t> q = find_state(text)) return {*q};
+    const std::size_t n = model_.num_states();
+    if (is_index(text))
+      fail(item, "states: state index " + excerpt(text) + " out of range (the model has " +
+                     std::to_string(n) + " states: 0.." + std::to_string(n - 1) + ")");
+    if (const std::size_t dots = text.find(".."); dots != std::string::npos) {
+      const std::string first = text.substr(0, dots), last = text.substr(dots + 2);
+      if (!is_index(first) || !is_index(last))
+        fail(item, "states: range " + quote(text) + " is not FIRST..LAST of state indices");
+      const std::optional<std::size_t> a = index_below(first, n), b = index_below(last, n);
+      if (!a || !b)
+        fail(item, "states: range " + quote(text) + " goes past the last state (the model has " +
+                       std::to_string(n) + " states: 0.." + std::to_string(n - 1) + ")");
+      if (*a > *b) fail(item, "states: range " + quote(text) + " is empty (FIRST > LAST)");
+      std::vector<std::size_t> out;
+      for (std::size_t q = *a; q <= *b; ++q) out.push_back(q);
+      return out;
+    }
+    if (text.find_first_of("*?[") != std::string::npos) {
+      std::vector<std::size_t> out;
+      for (std::size_t q = 0; q < n; ++q)
+        if (::fnmatch(text.c_str(), model_.states[q].c_str(), 0) == 0) out.push_back(q);
+      if (out.empty()) fail(item, "states: pattern " + quote(text) + " matches no state name");
+      return out;
+    }
+    fail(item, "states: unknown state " + quote(text));
+  }
+
+  static bool is_index(const std::string& text) {
+    return !text.empty() &&
+           std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  }
+
+  static std::optional<std::size_t> index_below(const std::string& digits, std::size_t n) {
+    std::size_t q = 0;
+    const char* end = digits.data() + digits.size();
+    const auto [ptr, ec] = std::from_chars(digits.data(), end, q);
+    if (ec != std::errc() || ptr != end || q >= n) return std::nullopt;
+    return q;
   }
 
   std::vector<NamedBarrier> agent_barriers(const YAML::Node& node) const {
@@ -203,13 +242,8 @@ class SpecReader : public config::YamlReader {
     }
     if (const auto it = state_index_.find(text); it != state_index_.end()) return it->second;
     // No name matched: a state index.
-    std::size_t q = 0;
-    const char* end = text.data() + text.size();
-    const auto [ptr, ec] = std::from_chars(text.data(), end, q);
-    const bool digits = !text.empty() && std::all_of(text.begin(), text.end(),
-                                                     [](char c) { return c >= '0' && c <= '9'; });
-    if (!digits || ec != std::errc() || ptr != end || q >= model_.num_states()) return std::nullopt;
-    return q;
+    if (!is_index(text)) return std::nullopt;
+    return index_below(text, model_.num_states());
   }
 
   const Mpomdp& model_;

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "beliefguard/io/model_loader.hpp"
 #include "beliefguard/model/model_builder.hpp"
 #include "test_paths.hpp"
 
@@ -173,13 +174,91 @@ TEST(SafetySpecErrors, States) {
   expect_error(name, at(name, 2, "nope"), "states: unknown state 'nope'");
   const std::string index = "alpha: 0.3\nbarrier:\n  at_most:\n    states: [1, 5]\n    p: 0.2\n";
   expect_error(index, at(index, 4, "5"),
-               "states: state index 5 out of range (the model has 5 states)");
-  const std::string scalar = "alpha: 0.3\nbarrier: {at_least: {states: s0, p: 0.2}}\n";
-  expect_error(scalar, at(scalar, 2, "s0"), "states: expected a list");
+               "states: state index 5 out of range (the model has 5 states: 0..4)");
+  const std::string map = "alpha: 0.3\nbarrier: {at_least: {states: {s0: 1}, p: 0.2}}\n";
+  expect_error(map, at(map, 2, "{s0"), "states: expected a list");
   const std::string empty = "alpha: 0.3\nbarrier: {at_least: {states: [], p: 0.2}}\n";
   expect_error(empty, at(empty, 2, "[]"), "states: needs at least one state");
   const std::string nested = "alpha: 0.3\nbarrier: {at_least: {states: [[s0]], p: 0.2}}\n";
   expect_error(nested, at(nested, 2, "[s0]"), "states: expected a single value");
+}
+
+// The example model's states: 0 tiger-left, 1 s1, 2 s0, 3 d3, 4 d4.
+std::string states_of(const std::string& list) {
+  return parse_safety_spec("alpha: 0.3\nbarrier: {at_least: {states: " + list + ", p: 0.2}}\n",
+                           "spec.yaml", model())
+      .barrier->to_string();
+}
+
+TEST(SafetySpec, StatesByRangeAndPattern) {
+  EXPECT_EQ(states_of("[1..3]"), "at_least({1,2,3}, 0.2)");
+  EXPECT_EQ(states_of("[4..4, 0]"), "at_least({0,4}, 0.2)");
+  EXPECT_EQ(states_of("[\"s*\"]"), "at_least({1,2}, 0.2)");
+  EXPECT_EQ(states_of("[\"d?\", tiger-left]"), "at_least({0,3,4}, 0.2)");
+  EXPECT_EQ(states_of("[\"[st]*\"]"), "at_least({0,1,2}, 0.2)");
+  EXPECT_EQ(states_of("[\"*\", 0..4, s0]"), "at_least({0,1,2,3,4}, 0.2)");  // overlaps once
+  EXPECT_EQ(states_of("\"d*\""), "at_least({3,4}, 0.2)");                   // one item alone
+  EXPECT_EQ(states_of("3"), "at_least({3}, 0.2)");
+}
+
+TEST(SafetySpec, AStateNamedLikeAPatternIsItself) {
+  const AgentSpec a{"a", {"go"}, {"z"}};
+  ModelBuilder b("odd", {a}, {"s*", "s1", "0..1", "x"});
+  for (std::size_t q = 0; q < b.num_states(); ++q)
+    b.set_transition(ModelBuilder::kAny, q, q, 1.0, {});
+  b.set_observation(ModelBuilder::kAny, ModelBuilder::kAny, ModelBuilder::kAny, 1.0, {});
+  const Mpomdp odd = std::move(b).build();
+  const auto states = [&](const std::string& list) {
+    return parse_safety_spec("alpha: 0.3\nbarrier: {at_most: {states: " + list + ", p: 0.2}}\n",
+                             "spec.yaml", odd)
+        .barrier->to_string();
+  };
+  EXPECT_EQ(states("[\"s*\"]"), "at_most({0}, 0.2)");
+  EXPECT_EQ(states("[\"0..1\"]"), "at_most({2}, 0.2)");
+  EXPECT_EQ(states("[\"s?\"]"), "at_most({0,1}, 0.2)");
+  EXPECT_EQ(states("[1..3]"), "at_most({1,2,3}, 0.2)");
+}
+
+// The shipped spec's patterns name exactly the states with the ugv on the soft-ground cell: those
+// whose name u.._gXY_hXY has the ugv's cell equal to the hazard's.
+TEST(SafetySpec, TheShippedTwoLanePatternsNameTheUgvOnSoftGround) {
+  const std::filesystem::path models =
+      testing::project_data_dir().parent_path().parent_path() / "deploy" / "models";
+  const Mpomdp m = load_model((models / "two_lane.dpomdp").string()).model;
+  std::string expected = "at_most({";
+  std::size_t count = 0;
+  for (std::size_t q = 0; q < m.num_states(); ++q) {
+    const std::string& n = m.states[q];  // u<lane><col>_g<lane><col>_h<lane><col>
+    if (n.substr(5, 2) != n.substr(9, 2)) continue;
+    expected += (count++ ? "," : "") + std::to_string(q);
+  }
+  expected += "}, 0.05)";
+  EXPECT_EQ(count, 32u);
+  const SafetySpec spec = load_safety_spec((models / "two_lane-safety.yaml").string(), m);
+  ASSERT_TRUE(spec.barrier.has_value());
+  EXPECT_EQ(spec.barrier->to_string(), expected);
+  ASSERT_EQ(spec.agent_barriers.size(), 1u);
+  EXPECT_EQ(spec.agent_barriers[0].name, "ugv");
+  EXPECT_EQ(spec.agent_barriers[0].barrier.to_string(), expected);
+}
+
+TEST(SafetySpecErrors, RangesAndPatterns) {
+  const std::string past = "alpha: 0.3\nbarrier: {at_least: {states: [s0, 2..9], p: 0.2}}\n";
+  expect_error(past, at(past, 2, "2..9"),
+               "states: range '2..9' goes past the last state (the model has 5 states: 0..4)");
+  const std::string empty = "alpha: 0.3\nbarrier: {at_least: {states: [3..1], p: 0.2}}\n";
+  expect_error(empty, at(empty, 2, "3..1"), "states: range '3..1' is empty (FIRST > LAST)");
+  const std::string words = "alpha: 0.3\nbarrier: {at_least: {states: [s0..s1], p: 0.2}}\n";
+  expect_error(words, at(words, 2, "s0..s1"),
+               "states: range 's0..s1' is not FIRST..LAST of state indices");
+  const std::string open = "alpha: 0.3\nbarrier: {at_least: {states: [2..], p: 0.2}}\n";
+  expect_error(open, at(open, 2, "2.."), "states: range '2..' is not FIRST..LAST");
+  const std::string none =
+      "alpha: 0.3\nbarrier:\n  at_most:\n    states: [s0, \"u*\"]\n    p: 0.2\n";
+  expect_error(none, at(none, 4, "\"u*"), "states: pattern 'u*' matches no state name");
+  const std::string huge =
+      "alpha: 0.3\nbarrier: {at_least: {states: [0..99999999999999999999999], p: 0.2}}\n";
+  expect_error(huge, at(huge, 2, "0.."), "goes past the last state");
 }
 
 TEST(SafetySpecErrors, Probability) {
