@@ -38,6 +38,9 @@ elseif(BELIEFGUARD_SANITIZE)
   target_link_options(beliefguard_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)

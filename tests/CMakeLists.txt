@@ -147,3 +147,11 @@ endif()
 set_target_properties(dds_transport_test PROPERTIES CROSSCOMPILING_EMULATOR ${BELIEFGUARD_TEST_LAUNCHER})
 gtest_discover_tests(dds_transport_test DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 30 LABELS "integration" ENVIRONMENT "${dds_test_env}")
+
+# find_package(beliefguard) from an installed tree: the example built and run against it. Not under
+# a sanitizer: its instrumented static libraries need the sanitizer's runtime to link.
+if(NOT BELIEFGUARD_SANITIZE)
+  add_test(NAME installed_library_example
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(installed_library_example PROPERTIES LABELS "unit;install" TIMEOUT 600)
+endif()
