@@ -20,9 +20,9 @@ int main(int argc, char** argv) {
     namespace bg = beliefguard;
     const bg::Mpomdp model = bg::load_model(argv[1]).model;
     const bg::SafetySpec spec = bg::load_safety_spec(argv[2], model);
-    const bg::sim::FlatDecisionSettings settings{
-        bg::constraints_for(spec, spec.algorithm, argv[2]), spec.algorithm, spec.lookahead,
-        spec.alpha0, spec.fallback};
+    const bg::sim::FlatDecisionSettings settings{bg::constraints_for(spec, spec.algorithm, argv[2]),
+                                                 spec.algorithm, spec.lookahead, spec.alpha0,
+                                                 spec.fallback};
     std::cout << "beliefguard " << BELIEFGUARD_VERSION << '\n';
 
     bg::Belief b = model.start;
