@@ -105,6 +105,7 @@ install(FILES ${PROJECT_BINARY_DIR}/beliefguardConfig.cmake
 add_library(beliefguard_transport STATIC
   src/transport/transport_common.cpp
   src/transport/memory_transport.cpp
+  src/transport/ros_names.cpp
   src/transport/security.cpp
   src/transport/status_line.cpp
 )

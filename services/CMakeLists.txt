@@ -43,7 +43,7 @@ target_link_libraries(beliefguard_process_group PRIVATE beliefguard_flags)
 # service main.
 add_library(beliefguard_option_checks STATIC runtime/option_checks.cpp)
 target_include_directories(beliefguard_option_checks PUBLIC runtime)
-target_link_libraries(beliefguard_option_checks PUBLIC CLI11::CLI11 PRIVATE beliefguard_flags)
+target_link_libraries(beliefguard_option_checks PUBLIC CLI11::CLI11 PRIVATE beliefguard_transport beliefguard_flags)
 
 # The executables' shared main() plumbing (flags, spdlog logger, signals).
 add_library(beliefguard_process STATIC runtime/process_main.cpp)

@@ -81,6 +81,7 @@ beliefguard_test(property_test
 target_compile_definitions(property_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 beliefguard_test(transport_test
   SOURCES ${unit}/transport/memory_transport_test.cpp ${unit}/transport/security_test.cpp
+          ${unit}/transport/ros_names_test.cpp
   LIBS beliefguard_transport)
 beliefguard_test(interface_files_test SOURCES ${unit}/transport/interface_files_test.cpp LIBS beliefguard_transport)
 target_compile_definitions(interface_files_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -190,11 +190,14 @@ Subcommand add_simulate(CLI::App& app) {
   return {simulate_cmd, [options] { return run_simulate(*options, std::cout, std::cerr); }};
 }
 
+// --secure and --namespace of run and soak (the keyring's permissions name the topics without a
+// namespace: the two exclude each other, docs/limits.md).
 void add_secure_option(CLI::App& cmd, RunOptions& o) {
-  cmd.add_option("--secure", o.secure,
-                 "DDS Security: every process with its identity from this keyring folder "
-                 "(`beliefguard keys`)")
-      ->check(CLI::ExistingDirectory);
+  CLI::Option* secure = cmd.add_option("--secure", o.secure,
+                                       "DDS Security: every process with its identity from this "
+                                       "keyring folder (`beliefguard keys`)")
+                            ->check(CLI::ExistingDirectory);
+  services::add_namespace_option(cmd, o.ros_namespace)->excludes(secure);
 }
 
 Subcommand add_keys(CLI::App& app) {
@@ -276,6 +279,11 @@ Subcommand add_run(CLI::App& app) {
   add_answer_in_option(*run_cmd, run.answer_in);
   add_number_option(*run_cmd, "--step-timeout-ms", run.step_timeout_ms,
                     "deadline of a step's inputs (default 5000)", 1u, 3600000u);
+  auto start_timeout = std::make_shared<std::uint32_t>(30000);
+  CLI::Option* start_timeout_opt = add_number_option(
+      *run_cmd, "--start-timeout-ms", *start_timeout,
+      "the world's deadline for every process to come up (default 30000, 120000 with --secure)", 1u,
+      3600000u);
   add_number_option(*run_cmd, "--timeout", run.timeout_s,
                     "seconds before everything is stopped (default 600)", 1u, 86400u);
   run_cmd
@@ -306,7 +314,10 @@ Subcommand add_run(CLI::App& app) {
           },
           "A,B,…"));
   add_secure_option(*run_cmd, run);
-  return {run_cmd, [options] { return run_run(*options, std::cout, std::cerr); }};
+  return {run_cmd, [options, start_timeout, start_timeout_opt] {
+            if (*start_timeout_opt) options->start_timeout_ms = *start_timeout;
+            return run_run(*options, std::cout, std::cerr);
+          }};
 }
 
 Subcommand add_check_log(CLI::App& app) {
@@ -348,10 +359,12 @@ Subcommand add_watch(CLI::App& app) {
                     "watch at most this long (it stops 2 s after the mission's end either way)", 1u,
                     86400u);
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
-  watch_cmd
-      ->add_option("--secure", watch.secure,
-                   "listen to a secure mission as its `watch` identity (the keyring folder)")
-      ->check(CLI::ExistingDirectory);
+  CLI::Option* secure =
+      watch_cmd
+          ->add_option("--secure", watch.secure,
+                       "listen to a secure mission as its `watch` identity (the keyring folder)")
+          ->check(CLI::ExistingDirectory);
+  services::add_namespace_option(*watch_cmd, watch.ros_namespace)->excludes(secure);
   return {watch_cmd, [options] { return run_watch(*options, std::cout, std::cerr); }};
 }
 

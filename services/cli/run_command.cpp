@@ -165,6 +165,7 @@ std::vector<std::string> common_argv(const RunOptions& o,
   if (o.placement.empty() && o.peers.empty()) a.push_back("--loopback");
   if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
   if (!o.secure.empty()) a.insert(a.end(), {"--secure", fs::absolute(o.secure).string()});
+  if (!o.ros_namespace.empty()) a.insert(a.end(), {"--namespace", o.ros_namespace});
   const fs::path qos = paths.qos_dir / (vendor + ".xml");
   if (fs::exists(qos)) {
     a.push_back("--qos");
@@ -181,8 +182,11 @@ std::string services_vendor(const RunOptions& o) {
 
 ProcessSpec world_process(const RunOptions& o, const LoadedMission& m, const RunPaths& paths) {
   ProcessSpec w{"world", common_argv(o, m.files, paths, "beliefguard-world", services_vendor(o))};
+  const std::uint32_t start_timeout_ms =
+      o.start_timeout_ms.value_or(o.secure.empty() ? 30000 : 120000);
   w.argv.insert(w.argv.end(), {"--replicas", std::to_string(o.replicas), "--executed-log",
-                               paths.executed_log.string()});
+                               paths.executed_log.string(), "--start-timeout-ms",
+                               std::to_string(start_timeout_ms)});
   if (o.world_external) w.argv.push_back("--external");
   return w;
 }

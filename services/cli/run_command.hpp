@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct RunOptions {
   std::string search = "factored";     // every process's --search
   std::string answer_in = "callback";  // every process's --answer-in
   std::uint32_t step_timeout_ms = 5000;
+  // The world's deadline for every process to come up; nullopt: 30 s, 120 s with --secure (every
+  // pair of participants makes a DDS Security handshake first).
+  std::optional<std::uint32_t> start_timeout_ms;
   std::uint32_t timeout_s = 600;    // the whole mission, start-up included
   std::string qos_dir;              // default: deploy/qos of the source tree
   std::vector<std::string> faults;  // --fault SPEC, in order (fault_plan.hpp)
@@ -42,9 +46,10 @@ struct RunOptions {
   std::uint32_t stop_after_s = 0;  // 0: no time bound (the mission's own end)
   // Multi-host (deploy/netns): each child in its host's network namespace, no --loopback; peers:
   // unicast discovery.
-  std::string placement;  // file of "PROCESS NAMESPACE" lines ("" = every process on loopback)
-  std::string peers;      // A,B,… passed to every child as --peers
-  std::string secure;     // a keyring folder: every child gets --secure (its absolute path)
+  std::string placement;      // file of "PROCESS NAMESPACE" lines ("" = every process on loopback)
+  std::string peers;          // A,B,… passed to every child as --peers
+  std::string secure;         // a keyring folder: every child gets --secure (its absolute path)
+  std::string ros_namespace;  // every child's --namespace ("" = none)
 };
 
 /// Exit codes: 0 every process exited 0 and the mission ended (whatever its outcome), 1 a process

@@ -12,6 +12,7 @@
 #include <set>
 #include <variant>
 
+#include "beliefguard/transport/ros_names.hpp"
 #include "beliefguard/transport/status_line.hpp"
 #include "commands.hpp"
 #include "keyring.hpp"
@@ -120,6 +121,7 @@ std::unique_ptr<transport::Transport> open_watch_transport(const WatchOptions& o
   t.domain = o.domain;
   t.participant_name = "beliefguard-watch";
   t.loopback = o.loopback;
+  t.ros_namespace = transport::normalized_namespace(o.ros_namespace);
   t.qos_file = o.qos;
   if (t.qos_file.empty()) {
     const std::filesystem::path shipped =

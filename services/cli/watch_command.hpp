@@ -15,7 +15,8 @@ struct WatchOptions {
   std::uint32_t domain = 0;
   std::string qos;  // default: deploy/qos/<vendor>.xml of the source tree
   bool loopback = false;
-  std::string secure;  // a keyring folder: listen as the mission's `watch` identity
+  std::string secure;         // a keyring folder: listen as the mission's `watch` identity
+  std::string ros_namespace;  // the mission's --namespace
   // 0: until the world announces the end (then 2 s more for the last digests)
   std::uint32_t seconds = 0;
   std::uint32_t max_seconds = 3600;

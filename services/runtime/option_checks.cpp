@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "beliefguard/transport/ros_names.hpp"
+
 namespace beliefguard::services {
 namespace {
 
@@ -147,6 +149,15 @@ CLI::Option* add_answer_in_option(CLI::App& cmd, std::string& answer_in) {
                   "process's own thread, woken by the vendor's: the vendor's thread never runs a "
                   "step's compute)")
       ->check(CLI::IsMember({"callback", "loop"}));
+}
+
+CLI::Option* add_namespace_option(CLI::App& cmd, std::string& ros_namespace) {
+  return cmd
+      .add_option("--namespace", ros_namespace,
+                  "ROS 2 namespace of every topic: rt/NS/beliefguard/<name> (missions under "
+                  "different namespaces share a domain); default none: rt/beliefguard/<name>")
+      ->check(
+          CLI::Validator([](std::string& ns) { return transport::ros_namespace_error(ns); }, "NS"));
 }
 
 }  // namespace beliefguard::services

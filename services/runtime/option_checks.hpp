@@ -72,6 +72,9 @@ CLI::Validator readable_file();
 CLI::Option* add_search_option(CLI::App& cmd, std::string& search);
 /// `--answer-in`: adds the option (callback | loop) to `cmd`, into `answer_in`.
 CLI::Option* add_answer_in_option(CLI::App& cmd, std::string& answer_in);
+/// `--namespace`: the ROS 2 namespace of every topic (transport/ros_names.hpp), checked against
+/// ROS 2's naming rules, into `ros_namespace` (as given; normalized_namespace() strips the '/').
+CLI::Option* add_namespace_option(CLI::App& cmd, std::string& ros_namespace);
 CLI::Validator writable_file();
 CLI::Validator writable_dir();
 

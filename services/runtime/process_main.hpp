@@ -38,10 +38,11 @@ struct CommonOptions {
   std::string secure;              // a keyring folder (keyring.hpp): DDS Security; "" = plain
   std::string search = "factored";     // how grid decisions are found (synthesis.hpp Search)
   std::string answer_in = "callback";  // RunLoopOptions::answer_in_callback, or "loop"
+  std::string ros_namespace;           // --namespace: TransportOptions::ros_namespace
 };
 
 /// --scenario | --model --spec --steps, --seed, --dds, --domain, --qos, --step-timeout-ms,
-/// --loopback, --peers, --secure, --idle-timeout-ms, --search, --answer-in.
+/// --loopback, --peers, --secure, --idle-timeout-ms, --search, --answer-in, --namespace.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 /// The mission the flags name (load_mission), with `algorithm` instead of the spec's when given.

@@ -51,6 +51,56 @@ TEST(MissionProcesses, AnsweringInTheLoopLivesTheSameMission) {
   expect_run_is_simulate("mixed", 84, 1, 2, "--answer-in loop");
 }
 
+// Two missions of different seeds on one domain at once, each under its own ROS 2 namespace: each
+// is simulate's, as if alone. `watch` under one namespace hears its replicas' digests; without a
+// namespace it hears neither mission.
+void expect_two_namespaces_share_a_domain(const std::string& vendor, std::uint32_t domain) {
+  const std::filesystem::path a = testing::scratch_dir() / ("ns-a-" + vendor);
+  const std::filesystem::path b = testing::scratch_dir() / ("ns-b-" + vendor);
+  const std::string watch = "watch --json --loopback --dds " +
+                            (vendor == "mixed" ? std::string("cyclonedds") : vendor) +
+                            " --domain " + std::to_string(domain);
+  testing::CliRun watch_a, watch_none;
+  std::thread watching_a(
+      [&] { watch_a = testing::run_cli(watch + " --namespace team_a --seconds 120"); });
+  std::thread watching_none([&] { watch_none = testing::run_cli(watch + " --seconds 20"); });
+  std::thread mission_a(
+      [&] { expect_run_is_simulate(vendor, domain, 3, 1, "--namespace team_a", kScenario, a); });
+  expect_run_is_simulate(vendor, domain, 5, 1, "--namespace /site2/team_b", kScenario, b);
+  mission_a.join();
+  watching_a.join();
+  watching_none.join();
+  ASSERT_FALSE(watch_a.lines().empty()) << watch_a.err;
+  EXPECT_GT(watch_a.lines().back()["digest_reports"], 0) << watch_a.out;
+  EXPECT_EQ(watch_a.lines().back()["divergences"], 0) << watch_a.out;
+  ASSERT_FALSE(watch_none.lines().empty()) << watch_none.err;
+  EXPECT_EQ(watch_none.lines().back()["digest_reports"], 0) << watch_none.out;
+}
+
+TEST(NamespacedMissions, TwoShareADomainOnFastDds) {
+  expect_two_namespaces_share_a_domain("fastdds", 228);
+}
+TEST(NamespacedMissions, TwoShareADomainOnCycloneDds) {
+  expect_two_namespaces_share_a_domain("cyclonedds", 230);
+}
+TEST(NamespacedMissions, TwoShareADomainMixed) {
+  expect_two_namespaces_share_a_domain("mixed", 231);
+}
+
+TEST(NamespacedMissions, ABadNamespaceOrOneWithSecureIsRefused) {
+  const std::string base = "run --scenario " + kScenario + " --dds cyclonedds --domain 232 --out " +
+                           (testing::scratch_dir() / "ns-bad").string();
+  const testing::CliRun bad = testing::run_cli(base + " --namespace team-a");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("namespace 'team-a' has '-'"), std::string::npos) << bad.err;
+  const testing::CliRun secure = testing::run_cli(base + " --namespace a --secure " + keyring());
+  EXPECT_EQ(secure.exit_code, 2) << secure.err;
+  EXPECT_NE(secure.err.find("excludes"), std::string::npos) << secure.err;
+  const testing::CliRun world =
+      testing::run_cli("watch --namespace 9a --seconds 1");  // every command checks it alike
+  EXPECT_EQ(world.exit_code, 2) << world.err;
+}
+
 // DDS Security: authenticated, access-controlled and encrypted, the same mission.
 TEST(SecureMissionProcesses, FastDds) {
   expect_run_is_simulate("fastdds", 212, 3, 1, "--secure " + keyring());

@@ -51,24 +51,26 @@ inline std::filesystem::path out_of(const std::string& vendor, std::uint32_t dom
   return scratch_dir() / ("run-" + vendor + "-" + std::to_string(domain));
 }
 
-// `extra`: more arguments for run (--secure DIR, --fault …). The run's folder is
-// out_of(vendor, domain).
+// `extra`: more arguments for run (--secure DIR, --fault …). The run's folder is `out_dir`, by
+// default out_of(vendor, domain).
 inline void expect_run_is_simulate(const std::string& vendor,
                                    std::uint32_t domain,
                                    std::uint64_t seed,
                                    std::uint32_t replicas,
                                    const std::string& extra = "",
-                                   const std::string& scenario = kScenario) {
+                                   const std::string& scenario = kScenario,
+                                   const std::filesystem::path& out_dir = {}) {
   const GridScenario sc = load_scenario(scenario);
   const grid::GridModel model(sc.params);
   const sim::MissionResult ref = sim::run_mission(model, sc.mission, sim::Policy::kFilter, seed);
-  const std::filesystem::path out = out_of(vendor, domain);
+  const std::filesystem::path out = out_dir.empty() ? out_of(vendor, domain) : out_dir;
   const CliRun run = run_cli(
       "run --scenario " + scenario + " --seed " + std::to_string(seed) + " --dds " + vendor +
       " --domain " + std::to_string(domain) + " --replicas " + std::to_string(replicas) +
-      // A generous step deadline: this test compares with simulate, so a
-      // slow sanitizer build on a loaded machine must not trigger fallbacks.
-      " --step-timeout-ms 30000 --timeout 400 --json --out " + out.string() + " " + extra);
+      // Generous step and start deadlines: this test compares with simulate, so a slow sanitizer
+      // build on a loaded machine (DDS Security handshakes too) must not trigger fallbacks.
+      " --step-timeout-ms 30000 --start-timeout-ms 120000 --timeout 400 --json --out " +
+      out.string() + " " + extra);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto lines = run.lines();
   ASSERT_FALSE(lines.empty());

@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "beliefguard/transport/ros_names.hpp"
 #include "cyclonedds_types/beliefguard/msg/Actuation.h"
 #include "cyclonedds_types/beliefguard/msg/Belief.h"
 #include "cyclonedds_types/beliefguard/msg/Clock.h"
@@ -667,7 +668,8 @@ class CycloneDdsTransport final : public Transport {
     e.descriptor = descriptor;
     e.context = ReaderContext{t, &inboxes_, &drain<Msg>, options_.security.has_value(), {}};
     e.topic =
-        check(dds_create_topic(participant_.get(), descriptor, topic_name(t), nullptr, nullptr),
+        check(dds_create_topic(participant_.get(), descriptor,
+                               dds_topic_name(t, options_.ros_namespace).c_str(), nullptr, nullptr),
               std::string("creating the topic ") + topic_name(t));
     if (detail::may_publish(options_, t)) create_writer(t);
   }

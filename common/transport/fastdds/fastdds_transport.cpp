@@ -20,6 +20,7 @@
 #include <mutex>
 #include <variant>
 
+#include "beliefguard/transport/ros_names.hpp"
 #include "deferred_calls.hpp"
 #include "fastdds/fastdds_qos.hpp"
 #include "fastdds_types/beliefguard/msg/ActuationPubSubTypes.h"
@@ -561,9 +562,9 @@ class FastDdsTransport final : public Transport {
     e.type->auto_fill_type_information(false);
     e.type->auto_fill_type_object(false);
     check(e.type.register_type(participant_.get()), std::string("registering ") + type_name(t));
-    e.topic = check_ptr(
-        participant_->create_topic(topic_name(t), e.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
-        std::string("creating the topic ") + topic_name(t));
+    e.topic = check_ptr(participant_->create_topic(dds_topic_name(t, options_.ros_namespace),
+                                                   e.type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+                        std::string("creating the topic ") + topic_name(t));
     e.drain = &drain<Msg>;
 
     fdds::DataWriterQos qos;

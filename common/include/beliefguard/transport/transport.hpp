@@ -50,6 +50,9 @@ struct TransportOptions {
   // and a received sample is delivered only when its authenticated writer may say it. nullopt: a
   // plain participant.
   std::optional<SecureParticipant> security;
+  // The ROS 2 namespace of every topic (ros_names.hpp, normalized): rt/NS/beliefguard/<name>, so
+  // missions under different namespaces share a domain. "" = rt/beliefguard/<name>.
+  std::string ros_namespace;
 };
 
 class Transport {

@@ -1,0 +1,24 @@
+// ROS 2 names for the project's topics: a mission's topics may live under a ROS 2 namespace, so
+// several missions share one DDS domain (rt/NS/beliefguard/<name>). No vendor headers.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "beliefguard/transport/topics.hpp"
+
+namespace beliefguard::transport {
+
+/// Why `ns` is not a ROS 2 namespace, "" when it is: tokens of letters, digits and underscores
+/// separated by '/', none empty or starting with a digit, no "__", no trailing '/'; one leading
+/// '/' (fully qualified) is allowed. The empty namespace is the default (topic_name()).
+std::string ros_namespace_error(std::string_view ns);
+
+/// `ns` (a valid namespace) without its leading '/': "/team_a" and "team_a" are one namespace.
+std::string normalized_namespace(std::string_view ns);
+
+/// The DDS topic of `t` under namespace `ns` (normalized_namespace()): "rt/NS/beliefguard/belief",
+/// or topic_name(t) when `ns` is empty.
+std::string dds_topic_name(Topic t, std::string_view ns);
+
+}  // namespace beliefguard::transport
