@@ -22,6 +22,9 @@
 #include <tuple>
 
 #include "beliefguard/transport/transport.hpp"
+#include "cyclonedds_types/beliefguard/msg/Command.h"
+#include "cyclonedds_types/beliefguard/msg/Heartbeat.h"
+#include "cyclonedds_types/beliefguard/msg/Observation.h"
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
 #include "fastdds/fastdds_qos.hpp"
@@ -546,6 +549,119 @@ TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
   const ProposalMsg expected{.step = 3, .joint_action = 5, .source = source};
   EXPECT_TRUE(fields(at_cyclone[0]) == fields(expected));
   EXPECT_TRUE(fields(at_fast[0]) == fields(expected));
+}
+
+/// Writes `sample` with a ROS-default writer on `topic` (descriptor `desc`) until both vendors'
+/// transports, subscribed to it, have received one; what each received.
+template <typename Msg, typename CSample>
+std::pair<std::vector<Msg>, std::vector<Msg>> from_a_ros_default_writer(
+    std::uint32_t domain, Topic t, const dds_topic_descriptor_t* desc, const CSample& sample) {
+  auto cyclone = make_transport("cyclonedds", options(domain, "cyclonedds", "test-cyclone-sub"));
+  auto fast = make_transport("fastdds", options(domain, "fastdds", "test-fast-sub"));
+  cyclone->subscribe(t);
+  fast->subscribe(t);
+  RawParticipant raw(domain);
+  const dds_entity_t topic = dds_create_topic(raw.get(), desc, topic_name(t), nullptr, nullptr);
+  EXPECT_GT(topic, 0) << dds_strretcode(topic);
+  dds_qos_t* qos = ros_default_qos();
+  const dds_entity_t writer = dds_create_writer(raw.get(), topic, qos, nullptr);
+  dds_delete_qos(qos);
+  EXPECT_GT(writer, 0) << dds_strretcode(writer);
+  std::pair<std::vector<Msg>, std::vector<Msg>> got;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((got.first.empty() || got.second.empty()) && std::chrono::steady_clock::now() < deadline) {
+    EXPECT_EQ(dds_write(writer, &sample), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(100ms);
+    for (Msg& m : cyclone->take<Msg>()) got.first.push_back(std::move(m));
+    for (Msg& m : fast->take<Msg>()) got.second.push_back(std::move(m));
+  }
+  return got;
+}
+
+/// What a ROS 2 agent node writes besides proposals, with ROS 2's default QoS (reliable, volatile,
+/// keep last 10): its observation and its heartbeat reach both vendors' readers.
+TEST(DdsTransport, RosDefaultObservationAndHeartbeatWritersMatchBothVendors) {
+  std::uint32_t cells[] = {4, 9};
+  std::uint8_t positive[] = {1, 0};
+  beliefguard_msg_dds__Observation_ z{};
+  z.step = 2;
+  z.agent = 1;
+  z.mission = kMission;
+  z.kind = 1;  // grid: a position reading and cell readings
+  z.position_reading = 3;
+  z.sample_cells = {2, 2, cells, false};
+  z.sample_positive = {2, 2, positive, false};
+  const auto [z_cyclone, z_fast] = from_a_ros_default_writer<ObservationMsg>(
+      56, Topic::kObservation, &beliefguard_msg_dds__Observation__desc, z);
+  ASSERT_FALSE(z_cyclone.empty()) << "Cyclone's observation reader did not match a ROS writer";
+  ASSERT_FALSE(z_fast.empty()) << "Fast DDS's observation reader did not match a ROS writer";
+  ObservationMsg expected;
+  expected.step = 2;
+  expected.agent = 1;
+  expected.mission = kMission;
+  expected.kind = ObservationKind::kGrid;
+  expected.position_reading = 3;
+  expected.sample_cells = {4, 9};
+  expected.sample_positive = {1, 0};
+  EXPECT_TRUE(fields(z_cyclone[0]) == fields(expected));
+  EXPECT_TRUE(fields(z_fast[0]) == fields(expected));
+
+  const std::string process = "agent-uav";
+  beliefguard_msg_dds__Heartbeat_ h{};
+  h.mission = kMission;
+  h.process = const_cast<char*>(process.c_str());
+  h.state = 1;
+  h.incarnation = 77;
+  const auto [h_cyclone, h_fast] = from_a_ros_default_writer<HeartbeatMsg>(
+      57, Topic::kHeartbeat, &beliefguard_msg_dds__Heartbeat__desc, h);
+  ASSERT_FALSE(h_cyclone.empty()) << "Cyclone's heartbeat reader did not match a ROS writer";
+  ASSERT_FALSE(h_fast.empty()) << "Fast DDS's heartbeat reader did not match a ROS writer";
+  const HeartbeatMsg hb{kMission, process, HeartbeatState::kAlive, 77};
+  EXPECT_TRUE(fields(h_cyclone[0]) == fields(hb));
+  EXPECT_TRUE(fields(h_fast[0]) == fields(hb));
+}
+
+/// What a ROS 2 agent node reads, with ROS 2's default QoS: a volatile reader matches the
+/// transient-local command writers of both vendors and hears the live commands.
+TEST(DdsTransport, ARosDefaultReaderHearsTheCommandsOfBothVendors) {
+  for (const std::string vendor : {"fastdds", "cyclonedds"}) {
+    SCOPED_TRACE(vendor);
+    const std::uint32_t domain = vendor == "fastdds" ? 58 : 59;
+    auto holder = make_transport("cyclonedds", options(domain, "cyclonedds", "test-holder"));
+    auto arbiter = make_transport(vendor, options(domain, vendor, "test-arbiter"));
+    RawParticipant raw(domain);
+    const dds_entity_t topic = dds_create_topic(raw.get(), &beliefguard_msg_dds__Command__desc,
+                                                topic_name(Topic::kCommand), nullptr, nullptr);
+    ASSERT_GT(topic, 0) << dds_strretcode(topic);
+    dds_qos_t* qos = ros_default_qos();
+    const dds_entity_t reader = dds_create_reader(raw.get(), topic, qos, nullptr);
+    dds_delete_qos(qos);
+    ASSERT_GT(reader, 0) << dds_strretcode(reader);
+    CommandMsg c;
+    c.step = 4;
+    c.mission = kMission;
+    c.joint_action = 7;
+    c.local_actions = {2, 1};
+    c.reason = "admissible";
+    bool heard = false;
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!heard && std::chrono::steady_clock::now() < deadline) {
+      arbiter->publish(c);
+      std::this_thread::sleep_for(100ms);
+      void* samples[8] = {};
+      dds_sample_info_t infos[8];
+      const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* got = static_cast<const beliefguard_msg_dds__Command_*>(samples[i]);
+        heard = heard ||
+                (got->step == 4 && got->joint_action == 7 && got->local_actions._length == 2 &&
+                 got->local_actions._buffer[0] == 2 && std::string(got->reason) == "admissible");
+      }
+      if (n > 0) (void)dds_return_loan(reader, samples, n);
+    }
+    EXPECT_TRUE(heard) << "a ROS-default reader did not hear " << vendor << "'s commands";
+  }
 }
 
 // ---- what each transport announces: DCPSPublication as a Cyclone participant sees it
