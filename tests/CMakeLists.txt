@@ -133,9 +133,10 @@ add_subdirectory(integration)
 # The DDS transports over loopback (each test its own domain id, 40–79): both vendors and across them.
 add_executable(dds_transport_test ${CMAKE_CURRENT_SOURCE_DIR}/integration/dds_transport_test.cpp)
 target_compile_definitions(dds_transport_test PRIVATE BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
-# The test is itself a raw Cyclone participant (ROS-default readers/writers, built-in topics).
+# The test is itself a raw Cyclone and Fast DDS participant (ROS-default readers/writers, built-in
+# topics).
 target_link_libraries(dds_transport_test PRIVATE beliefguard_dds beliefguard_dds_cyclonedds_types
-  GTest::gtest GTest::gtest_main beliefguard_flags fastrtps)
+  beliefguard_dds_fastdds_types GTest::gtest GTest::gtest_main beliefguard_flags fastrtps)
 # It also compares the transports' built-in QoS (common/transport/*qos*) with the shipped profiles.
 target_include_directories(dds_transport_test PRIVATE ${PROJECT_SOURCE_DIR}/common/transport
   ${PROJECT_SOURCE_DIR}/tests/support)

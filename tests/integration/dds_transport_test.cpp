@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fstream>
@@ -29,6 +30,7 @@
 #include "cyclonedds_types/std_msgs/msg/String.h"
 #include "fastdds/fastdds_qos.hpp"
 #include "fastdds_in_one_process.hpp"
+#include "fastdds_types/beliefguard/msg/HeartbeatPubSubTypes.h"
 #include "qos_file.hpp"
 
 namespace beliefguard::transport {
@@ -619,6 +621,65 @@ TEST(DdsTransport, RosDefaultObservationAndHeartbeatWritersMatchBothVendors) {
   const HeartbeatMsg hb{kMission, process, HeartbeatState::kAlive, 77};
   EXPECT_TRUE(fields(h_cyclone[0]) == fields(hb));
   EXPECT_TRUE(fields(h_fast[0]) == fields(hb));
+}
+
+/// A plain Fast DDS participant (the shipped loopback transport settings, nothing of the project's
+/// endpoint QoS) writing heartbeats with ROS 2's default QoS, as rmw_fastrtps would: both vendors'
+/// transports hear it.
+TEST(DdsTransport, ARosDefaultFastDdsWriterReachesBothVendors) {
+  namespace fdds = eprosima::fastdds::dds;
+  using eprosima::fastrtps::types::ReturnCode_t;
+  constexpr std::uint32_t kDomain = 60;
+  auto cyclone = make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-cyclone-sub"));
+  auto fast = make_transport("fastdds", options(kDomain, "fastdds", "test-fast-sub"));
+  cyclone->subscribe(Topic::kHeartbeat);
+  fast->subscribe(Topic::kHeartbeat);
+
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  const std::string file = std::string(BELIEFGUARD_QOS_DIR) + "/fastdds.xml";
+  ASSERT_EQ(factory->load_XML_profiles_file(file), ReturnCode_t::RETCODE_OK) << file;
+  fdds::DomainParticipantQos pqos;
+  ASSERT_EQ(factory->get_participant_qos_from_profile("beliefguard.participant.loopback", pqos),
+            ReturnCode_t::RETCODE_OK);
+  fdds::DomainParticipant* participant = factory->create_participant(kDomain, pqos);
+  ASSERT_NE(participant, nullptr);
+  fdds::TypeSupport type(new beliefguard::msg::HeartbeatPubSubType());
+  type->auto_fill_type_information(false);
+  type->auto_fill_type_object(false);
+  ASSERT_EQ(type.register_type(participant), ReturnCode_t::RETCODE_OK);
+  fdds::Topic* topic = participant->create_topic(topic_name(Topic::kHeartbeat),
+                                                 type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  ASSERT_NE(topic, nullptr);
+  fdds::Publisher* publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  ASSERT_NE(publisher, nullptr);
+  fdds::DataWriterQos wqos = fdds::DATAWRITER_QOS_DEFAULT;  // then ROS 2's default profile
+  wqos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  wqos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  wqos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  wqos.history().depth = 10;
+  fdds::DataWriter* writer = publisher->create_datawriter(topic, wqos);
+  ASSERT_NE(writer, nullptr);
+
+  beliefguard::msg::Heartbeat sample;
+  sample.mission(kMission);
+  sample.process("agent-segway");
+  sample.state(1);
+  sample.incarnation(99);
+  std::vector<HeartbeatMsg> at_cyclone, at_fast;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((at_cyclone.empty() || at_fast.empty()) && std::chrono::steady_clock::now() < deadline) {
+    EXPECT_TRUE(writer->write(&sample));
+    std::this_thread::sleep_for(100ms);
+    for (HeartbeatMsg& m : cyclone->take<HeartbeatMsg>()) at_cyclone.push_back(std::move(m));
+    for (HeartbeatMsg& m : fast->take<HeartbeatMsg>()) at_fast.push_back(std::move(m));
+  }
+  EXPECT_EQ(participant->delete_contained_entities(), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(factory->delete_participant(participant), ReturnCode_t::RETCODE_OK);
+  ASSERT_FALSE(at_cyclone.empty()) << "Cyclone's heartbeat reader did not match a ROS writer";
+  ASSERT_FALSE(at_fast.empty()) << "Fast DDS's heartbeat reader did not match a ROS writer";
+  const HeartbeatMsg expected{kMission, "agent-segway", HeartbeatState::kAlive, 99};
+  EXPECT_TRUE(fields(at_cyclone[0]) == fields(expected));
+  EXPECT_TRUE(fields(at_fast[0]) == fields(expected));
 }
 
 /// What a ROS 2 agent node reads, with ROS 2's default QoS: a volatile reader matches the
