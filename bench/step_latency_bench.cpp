@@ -39,6 +39,7 @@
 #include "beliefguard/config/mission_loader.hpp"
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/transport/memory_transport.hpp"
+#include "beliefguard/transport/process_names.hpp"
 #include "keyring.hpp"
 #include "mission_codec.hpp"
 #include "node.hpp"
@@ -565,8 +566,8 @@ class Pipeline {
       world_->subscribe(transport::Topic::kProposal);
     }
     for (const std::string& name : model().mission->agent_names())
-      agents_.push_back(
-          std::make_unique<AgentEndpoint>(open(agents_vendor, "agent-" + name), mutex_, cv_));
+      agents_.push_back(std::make_unique<AgentEndpoint>(
+          open(agents_vendor, transport::agent_process(name)), mutex_, cv_));
 
     // The services announce themselves until the world's first status: wait for all three.
     std::set<std::string> ready;

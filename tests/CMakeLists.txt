@@ -81,7 +81,7 @@ beliefguard_test(property_test
 target_compile_definitions(property_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 beliefguard_test(transport_test
   SOURCES ${unit}/transport/memory_transport_test.cpp ${unit}/transport/security_test.cpp
-          ${unit}/transport/ros_names_test.cpp
+          ${unit}/transport/ros_names_test.cpp ${unit}/transport/process_names_test.cpp
   LIBS beliefguard_transport)
 beliefguard_test(interface_files_test SOURCES ${unit}/transport/interface_files_test.cpp LIBS beliefguard_transport)
 target_compile_definitions(interface_files_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -100,7 +100,8 @@ if(TARGET beliefguard-world)
 endif()
 
 beliefguard_test(fault_plan_test
-  SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp)
+  SOURCES ${unit}/cli/fault_plan_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/fault_plan.cpp
+  LIBS beliefguard_transport)
 target_include_directories(fault_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/services/cli)
 beliefguard_test(trace_reader_test
   SOURCES ${unit}/cli/trace_reader_test.cpp ${PROJECT_SOURCE_DIR}/services/cli/trace_reader.cpp

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "beliefguard/transport/process_names.hpp"
 #include "mission_codec.hpp"
 
 namespace beliefguard::agents {
@@ -38,11 +39,11 @@ AgentNode::AgentNode(const sim::MissionModel& model,
       transport_(transport),
       robot_(find_agent(model, options_.name)),
       heartbeat_(
-          "agent-" + options_.name,
+          transport::agent_process(options_.name),
           model.identity(),
           services::Heartbeat::Liveness::kWatched,
           {transport::Topic::kClock, transport::Topic::kSensing, transport::Topic::kCommand}),
-      gate_("agent-" + options_.name, model.identity()),
+      gate_(transport::agent_process(options_.name), model.identity()),
       fallback_alone_(model.fallback_policy().executed_without_arbiter()),
       arbiters_(std::chrono::milliseconds(1000), std::chrono::milliseconds(750)) {
   transport_.subscribe(transport::Topic::kSensing);

@@ -1,5 +1,6 @@
 // beliefguard-agent: one agent's process (--agent NAME).
 #include "agent_node.hpp"
+#include "beliefguard/transport/process_names.hpp"
 #include "process_main.hpp"
 
 // Only the option set-up can throw past run_process, and only on a programming error.
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
                  "when unnamed)")
       ->required();
   return services::run_process(app, argc, argv, [&] {
-    const std::string process = "agent-" + options.name;
+    const std::string process = transport::agent_process(options.name);
     auto log = services::make_logger(process);
     services::log_startup(*log, process, common);
     services::install_stop_handlers();

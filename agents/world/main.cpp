@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "beliefguard/transport/process_names.hpp"
 #include "option_checks.hpp"
 #include "process_main.hpp"
 #include "world_node.hpp"
@@ -73,9 +74,10 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     // missed step 0's observations and could never form a belief.
     options.settle = std::chrono::milliseconds(2000);
     options.end_handshake = std::chrono::milliseconds(5000);
-    for (const std::string& name : model->agent_names()) options.expect.insert("agent-" + name);
+    for (const std::string& name : model->agent_names())
+      options.expect.insert(transport::agent_process(name));
     for (std::uint32_t k = 0; k < replicas; ++k)
-      options.expect.insert("belief-" + std::to_string(k));
+      options.expect.insert(transport::replica_process(k));
     options.expect.insert("planner");
     options.expect.insert("arbiter");
     if (!hold_after.empty()) {

@@ -3,6 +3,7 @@
 // mission does. External (the robots keep the truth and sense): the clock only.
 #include "world_node.hpp"
 
+#include "beliefguard/transport/process_names.hpp"
 #include "mission_codec.hpp"
 #include "status.hpp"
 
@@ -191,9 +192,9 @@ void WorldNode::refuse(const std::string& process, std::uint64_t theirs) {
 }
 
 void WorldNode::heard_agent(const transport::HeartbeatMsg& h) {
-  constexpr std::string_view kPrefix = "agent-";
-  if (h.process.rfind(kPrefix, 0) != 0) return;
-  const auto agent = model_.agent_index(h.process.substr(kPrefix.size()));
+  const std::optional<std::string_view> name = transport::agent_of(h.process);
+  if (!name) return;
+  const auto agent = model_.agent_index(std::string(*name));
   if (!agent || h.incarnation == incarnations_[*agent] || replaced_[*agent].count(h.incarnation))
     return;
   // Mid-mission only an ALIVE heartbeat, the one that brings a lost agent back at the arbiter: the

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <utility>
 
+#include "beliefguard/transport/process_names.hpp"
+
 namespace beliefguard::services {
 namespace {
 
@@ -120,7 +122,7 @@ void AgentLiveness::check_agent_clashes(std::uint32_t step,
   for (std::size_t r = 0; r < agents_.size(); ++r) {
     Agent& a = agents_[r];
     const std::string& name = names_[r];
-    std::vector<std::string> clash = incarnations_.clashing("agent-" + name, now);
+    std::vector<std::string> clash = incarnations_.clashing(transport::agent_process(name), now);
     if (clash == a.clash) continue;
     if (!clash.empty() && a.clash.empty()) {
       const std::string what =

@@ -8,6 +8,7 @@
 #include <utility>
 #include <variant>
 
+#include "beliefguard/transport/process_names.hpp"
 #include "mission_codec.hpp"
 
 namespace beliefguard::services {
@@ -124,8 +125,8 @@ void ArbiterService::take_heartbeats(Clock::time_point now) {
     const std::string incarnation = transport::hex_digest(h.incarnation);
     if (h.process == "arbiter") {
       liveness_.heard_arbiter(incarnation, now);
-    } else if (h.process.rfind("agent-", 0) == 0) {
-      if (const auto robot = model_.agent_index(h.process.substr(6)))
+    } else if (const auto agent = transport::agent_of(h.process)) {
+      if (const auto robot = model_.agent_index(std::string(*agent)))
         report(liveness_.heard_agent(*robot, h.process, incarnation,
                                      h.state == transport::HeartbeatState::kAlive, step_, now));
     }

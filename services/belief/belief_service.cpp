@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "beliefguard/transport/process_names.hpp"
 #include "mission_codec.hpp"
 
 namespace beliefguard::services {
@@ -17,11 +18,11 @@ BeliefService::BeliefService(const sim::MissionModel& model,
       transport_(transport),
       newest_observation_(model.num_agents()),
       heartbeat_(
-          "belief-" + std::to_string(options.replica),
+          transport::replica_process(options.replica),
           model.identity(),
           Heartbeat::Liveness::kUntilStart,
           {transport::Topic::kClock, transport::Topic::kCommand, transport::Topic::kObservation}),
-      gate_("belief-" + std::to_string(options.replica), model.identity()) {
+      gate_(transport::replica_process(options.replica), model.identity()) {
   transport_.subscribe(transport::Topic::kObservation);
   transport_.subscribe(transport::Topic::kCommand);
   transport_.subscribe(transport::Topic::kStatus);

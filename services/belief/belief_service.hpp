@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "beliefguard/sim/mission_model.hpp"
+#include "beliefguard/transport/process_names.hpp"
 #include "beliefguard/transport/transport.hpp"
 #include "node.hpp"
 #include "status.hpp"
@@ -116,7 +117,7 @@ class BeliefService final : public Node {
   void on_peer_belief(std::uint32_t replica, std::uint32_t step);
   bool check_behind(Clock::time_point now);  // true: it just gave up its own beliefs
   void give_up_own_belief(const std::string& why);
-  std::string name() const { return "belief-" + std::to_string(options_.replica); }
+  std::string name() const { return transport::replica_process(options_.replica); }
   /// Says `event` on the status topic in this replica's name.
   void announce(transport::StatusEvent event);
 

@@ -1,5 +1,6 @@
 // beliefguard-belief: one belief replica (--replica K).
 #include "belief_service.hpp"
+#include "beliefguard/transport/process_names.hpp"
 #include "option_checks.hpp"
 #include "process_main.hpp"
 
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       "is met",
       0u, 60000u);
   return services::run_process(app, argc, argv, [&] {
-    const std::string process = "belief-" + std::to_string(options.replica);
+    const std::string process = transport::replica_process(options.replica);
     auto log = services::make_logger(process);
     services::log_startup(*log, process, common);
     services::install_stop_handlers();

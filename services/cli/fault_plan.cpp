@@ -6,6 +6,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "beliefguard/transport/process_names.hpp"
+
 namespace beliefguard::cli {
 namespace {
 
@@ -122,7 +124,9 @@ std::vector<std::uint64_t> step_holds(const std::vector<FaultSpec>& plan) {
   return holds;
 }
 
-bool is_belief_replica(const std::string& process) { return process.rfind("belief-", 0) == 0; }
+bool is_belief_replica(const std::string& process) {
+  return transport::is_replica_process(process);
+}
 
 std::string FaultSchedule::held_for(const std::vector<std::string>& catching_up) const {
   if (finished()) return "";

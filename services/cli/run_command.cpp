@@ -17,6 +17,7 @@
 #include "beliefguard/sim/grid_mission_model.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/sim/mission_svg.hpp"
+#include "beliefguard/transport/process_names.hpp"
 #include "commands.hpp"
 #include "decision_log_check.hpp"
 #include "fault_plan.hpp"
@@ -201,12 +202,13 @@ std::vector<ProcessSpec> mission_processes(const RunOptions& o,
   std::vector<ProcessSpec> processes{world_process(o, m, paths)};
   for (const std::string& name : m.mission->agent_names()) {
     if (o.external_agents) break;  // the world still waits for their ready heartbeats
-    processes.push_back(spec("agent-" + name, "beliefguard-agent", agents_vendor(o)));
+    processes.push_back(
+        spec(transport::agent_process(name), "beliefguard-agent", agents_vendor(o)));
     processes.back().argv.insert(processes.back().argv.end(), {"--agent", name});
   }
   for (std::uint32_t k = 0; k < o.replicas; ++k) {
     processes.push_back(
-        spec("belief-" + std::to_string(k), "beliefguard-belief", services_vendor(o)));
+        spec(transport::replica_process(k), "beliefguard-belief", services_vendor(o)));
     processes.back().argv.insert(processes.back().argv.end(), {"--replica", std::to_string(k)});
   }
   processes.push_back(spec("planner", "beliefguard-planner", services_vendor(o)));

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "beliefguard/model/diagnostic.hpp"
+#include "beliefguard/transport/process_names.hpp"
 #include "json_text.hpp"
 
 namespace beliefguard::services {
@@ -90,9 +91,10 @@ std::vector<transport::Identity> mission_identities(const std::vector<std::strin
   using transport::Role;
   std::vector<transport::Identity> out{{"world", Role::kWorld, 0}};
   for (std::size_t i = 0; i < agents.size(); ++i)
-    out.push_back({"agent-" + agents[i], Role::kAgent, static_cast<std::uint32_t>(i)});
+    out.push_back(
+        {transport::agent_process(agents[i]), Role::kAgent, static_cast<std::uint32_t>(i)});
   for (std::uint32_t k = 0; k < replicas; ++k)
-    out.push_back({"belief-" + std::to_string(k), Role::kReplica, k});
+    out.push_back({transport::replica_process(k), Role::kReplica, k});
   out.push_back({"planner", Role::kPlanner, 0});
   out.push_back({"arbiter", Role::kArbiter, 0});
   out.push_back({"watch", Role::kObserver, 0});
