@@ -71,6 +71,10 @@ ObservationMsg observation(std::uint32_t step, std::uint32_t agent) {
   return o;
 }
 
+// A secure pair matches only after the handshake and key exchange: seconds on a quiet machine, and
+// once over 20 s beside a full test run under load (then the wait ends as soon as it matches).
+constexpr auto kSecureMatchWithin = std::chrono::seconds(60);
+
 // Publishes with `publish(i)` every 50 ms until `received()` holds or `limit` passes.
 template <typename Publish, typename Received>
 bool publish_until(Publish publish, Received received, std::chrono::milliseconds limit) {
@@ -108,7 +112,7 @@ TEST_P(SecureTransport, TheArbitersCommandsReachAnAgent) {
                                 got.push_back(std::move(c));
                               return !got.empty();
                             },
-                            20s))
+                            kSecureMatchWithin))
       << "no command arrived over a secure " << writer_vendor() << " → " << reader_vendor()
       << " pair";
   EXPECT_EQ(got.front().reason.rfind("secret-reason-", 0), 0u);
@@ -150,7 +154,7 @@ TEST_P(SecureTransport, AnAgentMayObserveOnlyInItsOwnName) {
         for (ObservationMsg& o : arbiter->take<ObservationMsg>()) got.push_back(std::move(o));
         return got.size() >= 3;
       },
-      20s));
+      kSecureMatchWithin));
   for (const ObservationMsg& o : got) EXPECT_EQ(o.agent, 0u) << "a forged observation arrived";
   EXPECT_GE(arbiter->counters(Topic::kObservation).refused, 3u);
 }
@@ -180,7 +184,7 @@ TEST_P(SecureTransport, APlainParticipantHearsNothingAndInjectsNothing) {
         }
         return real >= 5;
       },
-      20s));
+      kSecureMatchWithin));
   // The secure arbiter's commands never reach the plain reader; the plain forger's do, which shows
   // the outsider listens on the right domain and topic.
   std::this_thread::sleep_for(1s);
