@@ -385,11 +385,12 @@ int shield_closed_loop(const ShieldSetup& s, const ShieldOptions& options, std::
 // The shield between steps: the belief, the step before (for the paper's lookahead), the step.
 class ShieldRun {
  public:
-  explicit ShieldRun(const ShieldSetup& s) : s_(s), b_(s.model.start) {}
+  explicit ShieldRun(const ShieldSetup& s)
+      : s_(s), settings_(decision_settings(s)), b_(s.model.start) {}
 
   DecisionReport decide(std::optional<std::size_t> nominal) const {
-    return sim::decide_flat_step(s_.model, decision_settings(s_), b_,
-                                 previous_ ? &*previous_ : nullptr, nominal);
+    return sim::decide_flat_step(s_.model, settings_, b_, previous_ ? &*previous_ : nullptr,
+                                 nominal);
   }
 
   /// The update by what was executed and observed; an impossible observation throws (exit 3) and
@@ -417,6 +418,7 @@ class ShieldRun {
 
  private:
   const ShieldSetup& s_;
+  const sim::FlatDecisionSettings settings_;  // once, not a copy of the constraints per step
   Belief b_;
   std::optional<PreviousStep> previous_;
   std::size_t step_ = 0;
