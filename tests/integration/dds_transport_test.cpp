@@ -511,48 +511,6 @@ TEST(DdsTransport, StatusReadableAsRosStringFromCycloneDds) {
   status_as_ros_string("cyclonedds", 48);
 }
 
-/// A ROS-default writer (volatile, infinite lease, shared) on the proposal topic, as an outside ROS
-/// 2 planner would publish: the ROS-facing readers of both vendors must match it — why they request
-/// no lease and no deadline.
-TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
-  constexpr std::uint32_t kDomain = 49;
-  auto cyclone = make_transport("cyclonedds", options(kDomain, "cyclonedds", "test-cyclone-sub"));
-  auto fast = make_transport("fastdds", options(kDomain, "fastdds", "test-fast-sub"));
-  cyclone->subscribe(Topic::kProposal);
-  fast->subscribe(Topic::kProposal);
-  RawParticipant raw(kDomain);
-  const dds_entity_t topic = dds_create_topic(raw.get(), &beliefguard_msg_dds__Proposal__desc,
-                                              "rt/beliefguard/proposal", nullptr, nullptr);
-  ASSERT_GT(topic, 0) << dds_strretcode(topic);
-  dds_qos_t* qos = ros_default_qos();
-  const dds_entity_t writer = dds_create_writer(raw.get(), topic, qos, nullptr);
-  dds_delete_qos(qos);
-  ASSERT_GT(writer, 0) << dds_strretcode(writer);
-
-  const std::string source = "ros2-planner";
-  beliefguard_msg_dds__Proposal_ sample{};
-  sample.step = 3;
-  sample.joint_action = 5;
-  sample.source = const_cast<char*>(source.c_str());
-  std::vector<ProposalMsg> at_cyclone;
-  std::vector<ProposalMsg> at_fast;
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while ((at_cyclone.empty() || at_fast.empty()) && std::chrono::steady_clock::now() < deadline) {
-    ASSERT_EQ(dds_write(writer, &sample), DDS_RETCODE_OK);
-    std::this_thread::sleep_for(100ms);
-    for (ProposalMsg& m : cyclone->take<transport::ProposalMsg>())
-      at_cyclone.push_back(std::move(m));
-    for (ProposalMsg& m : fast->take<transport::ProposalMsg>()) at_fast.push_back(std::move(m));
-  }
-  ASSERT_FALSE(at_cyclone.empty())
-      << "the Cyclone transport's proposal reader did not match a ROS-default writer";
-  ASSERT_FALSE(at_fast.empty())
-      << "the Fast DDS transport's proposal reader did not match a ROS-default writer";
-  const ProposalMsg expected{.step = 3, .joint_action = 5, .source = source};
-  EXPECT_TRUE(fields(at_cyclone[0]) == fields(expected));
-  EXPECT_TRUE(fields(at_fast[0]) == fields(expected));
-}
-
 /// Writes `sample` with a ROS-default writer on `topic` (descriptor `desc`) until both vendors'
 /// transports, subscribed to it, have received one; what each received.
 template <typename Msg, typename CSample>
@@ -578,6 +536,26 @@ std::pair<std::vector<Msg>, std::vector<Msg>> from_a_ros_default_writer(
     for (Msg& m : fast->take<Msg>()) got.second.push_back(std::move(m));
   }
   return got;
+}
+
+/// A ROS-default writer (volatile, infinite lease, shared) on the proposal topic, as an outside ROS
+/// 2 planner would publish: the ROS-facing readers of both vendors must match it — why they request
+/// no lease and no deadline.
+TEST(DdsTransport, RosDefaultProposalWriterMatchesBothVendors) {
+  const std::string source = "ros2-planner";
+  beliefguard_msg_dds__Proposal_ sample{};
+  sample.step = 3;
+  sample.joint_action = 5;
+  sample.source = const_cast<char*>(source.c_str());
+  const auto [at_cyclone, at_fast] = from_a_ros_default_writer<ProposalMsg>(
+      49, Topic::kProposal, &beliefguard_msg_dds__Proposal__desc, sample);
+  ASSERT_FALSE(at_cyclone.empty())
+      << "the Cyclone transport's proposal reader did not match a ROS-default writer";
+  ASSERT_FALSE(at_fast.empty())
+      << "the Fast DDS transport's proposal reader did not match a ROS-default writer";
+  const ProposalMsg expected{.step = 3, .joint_action = 5, .source = source};
+  EXPECT_TRUE(fields(at_cyclone[0]) == fields(expected));
+  EXPECT_TRUE(fields(at_fast[0]) == fields(expected));
 }
 
 /// What a ROS 2 agent node writes besides proposals, with ROS 2's default QoS (reliable, volatile,
