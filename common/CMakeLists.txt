@@ -106,6 +106,7 @@ add_library(beliefguard_transport STATIC
   src/transport/transport_common.cpp
   src/transport/memory_transport.cpp
   src/transport/ros_names.cpp
+  src/transport/ros_messages.cpp
   src/transport/security.cpp
   src/transport/status_line.cpp
 )

@@ -18,15 +18,49 @@ set(idl_files
   beliefguard/msg/Heartbeat
   std_msgs/msg/String
 )
+# ROS 2's own types that the project writes for ROS 2 tools (the map, the interventions, diagnostics),
+# with every type they contain: each is generated once, and the others include its header.
+set(ros_idl_files
+  builtin_interfaces/msg/Time
+  builtin_interfaces/msg/Duration
+  std_msgs/msg/Header
+  std_msgs/msg/ColorRGBA
+  geometry_msgs/msg/Point
+  geometry_msgs/msg/Vector3
+  geometry_msgs/msg/Quaternion
+  geometry_msgs/msg/Pose
+  nav_msgs/msg/MapMetaData
+  nav_msgs/msg/OccupancyGrid
+  sensor_msgs/msg/CompressedImage
+  visualization_msgs/msg/UVCoordinate
+  visualization_msgs/msg/MeshFile
+  visualization_msgs/msg/Marker
+  visualization_msgs/msg/MarkerArray
+  diagnostic_msgs/msg/KeyValue
+  diagnostic_msgs/msg/DiagnosticStatus
+  diagnostic_msgs/msg/DiagnosticArray
+)
+set(ros_idl_sources)
+foreach(idl IN LISTS ros_idl_files)
+  list(APPEND ros_idl_sources ${PROJECT_SOURCE_DIR}/idl/${idl}.idl)
+endforeach()
 
 # Both generators write <Name>.h: the vendor folder is part of every include path
-# ("fastdds_types/beliefguard/msg/Belief.h", "cyclonedds_types/beliefguard/msg/Belief.h").
+# ("fastdds_types/beliefguard/msg/Belief.h", "cyclonedds_types/beliefguard/msg/Belief.h"). Each generator
+# runs in a scratch folder; vendor_includes.cmake copies the file's own outputs out with the includes of
+# the types it contains rooted alike.
 set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_fastdds ${gen_root}/fastdds_types)
 set(gen_cyclone ${gen_root}/cyclonedds_types)
 set(fastdds_sources)
 set(cyclone_sources)
-foreach(idl IN LISTS idl_files)
+set(scratch_root ${gen_root}/scratch)
+set(cyclone_variants)
+foreach(idl IN LISTS ros_idl_files)
+  list(APPEND cyclone_variants ${scratch_root}/cyclonedds/${idl}.idl)
+endforeach()
+set(vendor_includes ${CMAKE_CURRENT_SOURCE_DIR}/vendor_includes.cmake)
+foreach(idl IN LISTS idl_files ros_idl_files)
   get_filename_component(dir ${idl} DIRECTORY)
   get_filename_component(name ${idl} NAME)
   set(src ${idl_root}/${idl}.idl)
@@ -34,28 +68,37 @@ foreach(idl IN LISTS idl_files)
   # Fast DDS: -typeros2 registers beliefguard::msg::dds_::<Name>_ while the C++ type stays beliefguard::msg::<Name>.
   set(out ${gen_fastdds}/${dir})
   set(fast_outputs ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
+  # fastddsgen also writes every type the file includes: only the file's own are kept.
+  set(scratch ${scratch_root}/fastdds/${idl})
   add_custom_command(
     OUTPUT ${fast_outputs}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    COMMAND ${FASTDDSGEN} -typeros2 -replace -d ${out} ${src}
-    DEPENDS ${src}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out} ${scratch}
+    COMMAND ${FASTDDSGEN} -typeros2 -replace -I ${idl_root} -d ${scratch} ${src}
+    COMMAND ${CMAKE_COMMAND} -DFROM=${scratch} "-DNAMES=${name}.h,${name}.cxx,${name}PubSubTypes.h,${name}PubSubTypes.cxx"
+            -DPREFIX=fastdds_types -DDEST=${out} -P ${vendor_includes}
+    DEPENDS ${src} ${ros_idl_sources} ${vendor_includes}
     COMMENT "fastddsgen ${idl}.idl"
     VERBATIM)
   list(APPEND fastdds_sources ${out}/${name}.cxx ${out}/${name}PubSubTypes.cxx)
 
   # Cyclone DDS: idlc reads a dds_-wrapped variant, so the registered type names agree across vendors.
-  set(out ${gen_cyclone}/${dir})
+  set(variant ${scratch_root}/cyclonedds/${idl}.idl)
+  get_filename_component(scratch ${variant} DIRECTORY)
   add_custom_command(
-    OUTPUT ${out}/${name}.idl
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    COMMAND ${CMAKE_COMMAND} -DIN=${src} -DOUT=${out}/${name}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/dds_idl_variant.cmake
+    OUTPUT ${variant}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${scratch}
+    COMMAND ${CMAKE_COMMAND} -DIN=${src} -DOUT=${variant} -P ${CMAKE_CURRENT_SOURCE_DIR}/dds_idl_variant.cmake
     DEPENDS ${src} ${CMAKE_CURRENT_SOURCE_DIR}/dds_idl_variant.cmake
     COMMENT "dds_ variant of ${idl}.idl"
     VERBATIM)
+  set(out ${gen_cyclone}/${dir})
   add_custom_command(
     OUTPUT ${out}/${name}.c ${out}/${name}.h
-    COMMAND ${IDLC} -l c -o ${out} ${out}/${name}.idl
-    DEPENDS ${out}/${name}.idl
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+    COMMAND ${IDLC} -l c -I ${scratch_root}/cyclonedds -o ${scratch} ${variant}
+    COMMAND ${CMAKE_COMMAND} -DFROM=${scratch} "-DNAMES=${name}.c,${name}.h"
+            -DPREFIX=cyclonedds_types -DDEST=${out} -P ${vendor_includes}
+    DEPENDS ${variant} ${cyclone_variants} ${vendor_includes}
     COMMENT "idlc ${idl}.idl"
     VERBATIM)
   list(APPEND cyclone_sources ${out}/${name}.c)

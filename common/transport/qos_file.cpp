@@ -105,6 +105,8 @@ TopicQos default_qos(Topic t) {
   q.transient_local = role != QosRole::kStream;
   // A late joiner needs the clock's newest samples only: the open step or the end, and refusals.
   if (role == QosRole::kLatchedFew) q.late_joiner_depth = 16;
+  // The map and the markers: a newer one replaces the one before, for live and late readers alike.
+  if (role == QosRole::kNewest) q.depth = 1;
   // Writers always offer a finite lease so readers see a dead peer; only the belief readers (not
   // ROS-facing) request one, since a requested lease would not match ROS 2's infinite-lease
   // writers. The rest as deploy/qos/cyclonedds.xml (dds_transport_test compares them): the belief

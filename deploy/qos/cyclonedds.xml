@@ -34,7 +34,7 @@
 
   <!-- The paper's communication assumption (shared, noise-free, delay-free), per topic:
        reliable and deep history (nothing dropped); transient_local where a late joiner must catch up
-       (status, belief, command, clock); writers offer a 1 s AUTOMATIC lease so readers notice a dead peer.
+       (status, belief, command, clock, the map and the markers; the map keeps its newest only); writers offer a 1 s AUTOMATIC lease so readers notice a dead peer.
        ROS-facing topics: shared ownership, readers request no lease and no deadline (a finite request
        would not match ROS 2 writers). Belief: exclusive ownership for replica hand-over; the owner's 500 ms
        liveliness lease hands the topic to the standby ~0.5 s after the owner dies (Cyclone 0.10 moves
@@ -55,5 +55,9 @@
     <Topic name="clock"       reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="shared"
            late_joiner_depth="16" lease_ms="1000"/>
     <Topic name="heartbeat"   reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
+    <Topic name="map"         reliability="reliable" durability="transient_local" history="keep_last" depth="1"    ownership="shared" lease_ms="1000"/>
+    <Topic name="interventions" reliability="reliable" durability="transient_local" history="keep_last" depth="1000" ownership="shared"
+           late_joiner_depth="16" lease_ms="1000"/>
+    <Topic name="diagnostics" reliability="reliable" durability="volatile"        history="keep_last" depth="1000" ownership="shared" lease_ms="1000"/>
   </BeliefguardQos>
 </CycloneDDS>

@@ -142,6 +142,60 @@ HeartbeatMsg heartbeat(std::uint32_t seq) {
           .incarnation = 0xF00D0000ULL + seq};
 }
 
+// ROS 2's own types, every field set (the views' layout must survive each vendor's codec).
+ros::Header header(std::uint32_t seq) {
+  return {{1'700'000'000 + static_cast<std::int32_t>(seq), 999'999'999}, "map"};
+}
+OccupancyGridMsg occupancy_grid(std::uint32_t seq) {
+  OccupancyGridMsg m;
+  m.header = header(seq);
+  m.info.map_load_time = {7, 8};
+  m.info.resolution = 0.5F;
+  m.info.width = 3;
+  m.info.height = 2;
+  m.info.origin.position = {-1.5, 2.25, 0.0};
+  m.info.origin.orientation = {0.0, 0.0, 0.6, 0.8};
+  m.data = {-1, 0, 100, static_cast<std::int8_t>(seq % 100), 42, 7};
+  return m;
+}
+MarkerArrayMsg marker_array(std::uint32_t seq) {
+  ros::Marker clear;
+  clear.action = ros::Marker::kDeleteAll;
+  ros::Marker m;
+  m.header = header(seq);
+  m.ns = "beliefguard/interventions";
+  m.id = static_cast<std::int32_t>(seq);
+  m.type = ros::Marker::kArrow;
+  m.pose.position = {1.0, 2.0, 3.0};
+  m.pose.orientation = {0.1, 0.2, 0.3, 0.9};
+  m.scale = {0.12, 0.25, 0.3};
+  m.color = {0.9F, 0.1F, 0.1F, 0.8F};
+  m.lifetime = {2, 500};
+  m.frame_locked = true;
+  m.points = {{0.5, 0.5, 0.2}, {1.5, 0.5, 0.2}};
+  m.colors = {{1.0F, 0.0F, 0.0F, 1.0F}};
+  m.texture_resource = "embedded://t";
+  m.texture = {header(seq + 1), "png", {1, 2, 3}};
+  m.uv_coordinates = {{0.25F, 0.75F}};
+  m.text = "ugv: north → stay";
+  m.mesh_resource = "package://m";
+  m.mesh_file = {"m.stl", {4, 5}};
+  m.mesh_use_embedded_materials = true;
+  return {{clear, m}};
+}
+DiagnosticArrayMsg diagnostic_array(std::uint32_t seq) {
+  DiagnosticArrayMsg m;
+  m.header = header(seq);
+  m.status.push_back({ros::DiagnosticStatus::kOk,
+                      "beliefguard/arbiter",
+                      "deciding step 3",
+                      "host-a",
+                      {{"decisions", std::to_string(seq)}, {"interventions", "2"}}});
+  m.status.push_back(
+      {ros::DiagnosticStatus::kError, "team_a/beliefguard/belief-1", "stopped é", "", {}});
+  return m;
+}
+
 auto fields(const SensingMsg& m) {
   return std::tie(m.step, m.agent, m.mission, m.kind, m.observation, m.position_reading,
                   m.sample_cells, m.sample_positive, m.habitability_cells, m.habitability_positive);
@@ -169,6 +223,9 @@ auto fields(const ClockMsg& m) {
 auto fields(const HeartbeatMsg& m) {
   return std::tie(m.mission, m.process, m.state, m.incarnation);
 }
+auto fields(const OccupancyGridMsg& m) { return std::tie(m); }
+auto fields(const MarkerArrayMsg& m) { return std::tie(m); }
+auto fields(const DiagnosticArrayMsg& m) { return std::tie(m); }
 
 /// Publishes through `pub` and takes from `sub`, per topic: a probe until discovery has matched the
 /// two (volatile topics lose what is written before), then a burst that must arrive whole, in
@@ -194,6 +251,27 @@ class Exchange {
     constexpr std::uint32_t kBurst = 50;
     for (std::uint32_t i = 1; i <= kBurst; ++i) pub_.publish(make(i));
     std::vector<Msg> got;
+    if (info(t).qos == QosRole::kNewest) {
+      // Keep last 1: a newer sample may replace an older one in flight, but what arrives is in
+      // order and unchanged, and the newest always arrives.
+      std::vector<std::uint32_t> seen;
+      while ((seen.empty() || seen.back() != kBurst) &&
+             std::chrono::steady_clock::now() < deadline) {
+        sub_.wait(100ms);
+        for (Msg& m : (sub_.*take)()) {
+          std::uint32_t i = 1;
+          while (i <= kBurst && !(fields(m) == fields(make(i)))) ++i;
+          ASSERT_LE(i, kBurst) << "a sample that was not sent";
+          if (!seen.empty()) {
+            EXPECT_GT(i, seen.back()) << "out of order";
+          }
+          seen.push_back(i);
+        }
+      }
+      ASSERT_FALSE(seen.empty());
+      EXPECT_EQ(seen.back(), kBurst) << "the newest did not arrive";
+      return;
+    }
     while (got.size() < kBurst && std::chrono::steady_clock::now() < deadline) {
       sub_.wait(100ms);
       for (Msg& m : (sub_.*take)()) got.push_back(std::move(m));
@@ -216,6 +294,9 @@ class Exchange {
     check(Topic::kStatus, &status, &Transport::take<StatusMsg>);
     check(Topic::kClock, &clock_sample, &Transport::take<ClockMsg>);
     check(Topic::kHeartbeat, &heartbeat, &Transport::take<HeartbeatMsg>);
+    check(Topic::kMap, &occupancy_grid, &Transport::take<OccupancyGridMsg>);
+    check(Topic::kInterventions, &marker_array, &Transport::take<MarkerArrayMsg>);
+    check(Topic::kDiagnostics, &diagnostic_array, &Transport::take<DiagnosticArrayMsg>);
   }
 
  private:
@@ -303,6 +384,40 @@ void send_malformed(Transport& pub,
   EXPECT_EQ(after.accepted - before.accepted, 1U);
 }
 
+// One malformed sample at a time, each counted before the next is sent: the views keep their newest
+// sample only, so a burst could replace one in flight before it was judged.
+template <typename Msg>
+void send_malformed_one_by_one(Transport& pub,
+                               Transport& sub,
+                               Topic t,
+                               Msg (*make)(std::uint32_t),
+                               std::vector<Msg> (Transport::*take)(),
+                               const std::vector<std::function<void(Msg&)>>& breakers) {
+  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+  ASSERT_TRUE(matched_and_drained(pub, sub, make, take));
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
+  const ReceiveCounters before = sub.counters(t);
+  for (std::size_t k = 0; k < breakers.size(); ++k) {
+    Msg m = make(1);
+    breakers[k](m);
+    ASSERT_FALSE(validate(m).empty()) << "the test's malformed sample " << k << " is valid";
+    pub.publish(m);
+    while (sub.counters(t).malformed - before.malformed < k + 1 &&
+           std::chrono::steady_clock::now() < deadline)
+      sub.wait(20ms);
+    ASSERT_EQ(sub.counters(t).malformed - before.malformed, k + 1) << "sample " << k;
+  }
+  pub.publish(make(2));
+  std::vector<Msg> got;
+  while (got.empty() && std::chrono::steady_clock::now() < deadline) {
+    sub.wait(100ms);
+    got = (sub.*take)();
+  }
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_TRUE(fields(got[0]) == fields(make(2)));
+  EXPECT_EQ(sub.counters(t).accepted - before.accepted, 1U);
+}
+
 void malformed_every_topic(const std::string& from, const std::string& to, std::uint32_t domain) {
   auto pub = make_transport(from, options(domain, from, "test-bad-pub"));
   auto sub = make_transport(to, options(domain, to, "test-bad-sub"));
@@ -361,6 +476,22 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                                {[](HeartbeatMsg& m) { m.incarnation = 0; },
                                 [](HeartbeatMsg& m) { m.state = static_cast<HeartbeatState>(2); },
                                 [](HeartbeatMsg& m) { m.process.clear(); }});
+  send_malformed_one_by_one<OccupancyGridMsg>(
+      *pub, *sub, Topic::kMap, &occupancy_grid, &Transport::take<OccupancyGridMsg>,
+      {[](OccupancyGridMsg& m) { m.data.pop_back(); },  // not width × height
+       [](OccupancyGridMsg& m) { m.data[0] = 101; },
+       [](OccupancyGridMsg& m) { m.header.stamp.nanosec = 1'000'000'000; },
+       [](OccupancyGridMsg& m) { m.info.resolution = 0.0F; },
+       [nan](OccupancyGridMsg& m) { m.info.origin.position.x = nan; }});
+  send_malformed_one_by_one<MarkerArrayMsg>(
+      *pub, *sub, Topic::kInterventions, &marker_array, &Transport::take<MarkerArrayMsg>,
+      {[nan](MarkerArrayMsg& m) { m.markers[1].points[0].y = nan; },
+       [](MarkerArrayMsg& m) { m.markers[1].lifetime.nanosec = 2'000'000'000; },
+       [](MarkerArrayMsg& m) { m.markers.resize(1025); }});
+  send_malformed_one_by_one<DiagnosticArrayMsg>(
+      *pub, *sub, Topic::kDiagnostics, &diagnostic_array, &Transport::take<DiagnosticArrayMsg>,
+      {[](DiagnosticArrayMsg& m) { m.status[0].level = 4; },
+       [](DiagnosticArrayMsg& m) { m.status[1].message.assign(5000, 'd'); }});
 }
 
 TEST(DdsTransport, MalformedSamplesDroppedAndCountedCycloneDdsToFastDds) {

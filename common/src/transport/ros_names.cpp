@@ -35,8 +35,19 @@ std::string normalized_namespace(std::string_view ns) {
 }
 
 std::string dds_topic_name(Topic t, std::string_view ns) {
-  if (ns.empty()) return topic_name(t);
+  if (ns.empty() || t == Topic::kDiagnostics) return topic_name(t);
   return "rt/" + std::string(ns) + "/beliefguard/" + short_name(t);
+}
+
+std::string diagnostic_name(std::string_view ns, std::string_view process) {
+  std::string name = ns.empty() ? std::string() : std::string(ns) + "/";
+  return name + "beliefguard/" + std::string(process);
+}
+
+bool names_process(std::string_view name, std::string_view process) {
+  const std::string tail = "beliefguard/" + std::string(process);
+  if (name.size() < tail.size() || name.substr(name.size() - tail.size()) != tail) return false;
+  return name.size() == tail.size() || name[name.size() - tail.size() - 1] == '/';
 }
 
 }  // namespace beliefguard::transport

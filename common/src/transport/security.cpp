@@ -3,6 +3,7 @@
 
 #include <variant>
 
+#include "beliefguard/transport/ros_names.hpp"
 #include "beliefguard/transport/status_line.hpp"
 
 namespace beliefguard::transport {
@@ -33,19 +34,21 @@ std::optional<Role> role_from_string(const std::string& text) {
 }
 
 // Every process publishes heartbeats (the world counts who is ready, the arbiter which agents
-// live, the agents how many arbiters speak). Status lines come from the replicas and the arbiter.
+// live, the agents how many arbiters speak) and its diagnostics. Status lines come from the
+// replicas and the arbiter; the map and the interventions from the arbiter.
 std::vector<Topic> publishes(Role r) {
   switch (r) {
     case Role::kWorld:
-      return {Topic::kSensing, Topic::kClock, Topic::kHeartbeat};
+      return {Topic::kSensing, Topic::kClock, Topic::kHeartbeat, Topic::kDiagnostics};
     case Role::kAgent:
-      return {Topic::kObservation, Topic::kActuation, Topic::kHeartbeat};
+      return {Topic::kObservation, Topic::kActuation, Topic::kHeartbeat, Topic::kDiagnostics};
     case Role::kReplica:
-      return {Topic::kBelief, Topic::kStatus, Topic::kHeartbeat};
+      return {Topic::kBelief, Topic::kStatus, Topic::kHeartbeat, Topic::kDiagnostics};
     case Role::kPlanner:
-      return {Topic::kProposal, Topic::kHeartbeat};
+      return {Topic::kProposal, Topic::kHeartbeat, Topic::kDiagnostics};
     case Role::kArbiter:
-      return {Topic::kCommand, Topic::kStatus, Topic::kHeartbeat};
+      return {Topic::kCommand, Topic::kStatus,        Topic::kHeartbeat,
+              Topic::kMap,     Topic::kInterventions, Topic::kDiagnostics};
     case Role::kObserver:
       return {};
   }
@@ -67,8 +70,9 @@ std::vector<Topic> reads(Role r) {
               Topic::kStatus,      Topic::kClock,  Topic::kHeartbeat};
     case Role::kObserver:
       // A listener for the operator: everything but the raw sensing.
-      return {Topic::kObservation, Topic::kBelief, Topic::kProposal, Topic::kCommand,
-              Topic::kActuation,   Topic::kStatus, Topic::kClock,    Topic::kHeartbeat};
+      return {Topic::kObservation, Topic::kBelief,        Topic::kProposal,   Topic::kCommand,
+              Topic::kActuation,   Topic::kStatus,        Topic::kClock,      Topic::kHeartbeat,
+              Topic::kMap,         Topic::kInterventions, Topic::kDiagnostics};
   }
   return {};
 }
@@ -100,6 +104,18 @@ bool may_write(const Identity& writer, const ClockMsg& /*m*/) {
 }
 bool may_write(const Identity& writer, const HeartbeatMsg& m) {
   return writer.role != Role::kObserver && m.process == writer.name;
+}
+bool may_write(const Identity& writer, const OccupancyGridMsg& /*m*/) {
+  return writer.role == Role::kArbiter;
+}
+bool may_write(const Identity& writer, const MarkerArrayMsg& /*m*/) {
+  return writer.role == Role::kArbiter;
+}
+bool may_write(const Identity& writer, const DiagnosticArrayMsg& m) {
+  if (writer.role == Role::kObserver) return false;
+  for (const ros::DiagnosticStatus& s : m.status)
+    if (!names_process(s.name, writer.name)) return false;
+  return true;
 }
 
 // A status line in its writer's name, and of its writer's role: a replica's events name that

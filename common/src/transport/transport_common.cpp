@@ -202,6 +202,105 @@ std::string validate(const HeartbeatMsg& m) {
   return {};
 }
 
+namespace {
+
+// Bounds of the views for ROS 2 tools that the project writes (a marker per robot and reason, a
+// status per process); larger ones are corrupt or hostile.
+constexpr std::size_t kMaxMarkers = 1024;
+constexpr std::size_t kMaxMarkerPoints = 4096;
+constexpr std::size_t kMaxStatuses = 256;
+constexpr std::size_t kMaxKeyValues = 256;
+
+std::string check_time(std::uint32_t nanosec, const char* what) {
+  return nanosec >= 1000000000U
+             ? std::string(what) + ": nanosec " + std::to_string(nanosec) + " is not below 1e9"
+             : std::string();
+}
+
+std::string check_text(const std::string& text, const char* what) {
+  return text.size() > kMaxText ? std::string(what) + " of " + std::to_string(text.size()) +
+                                      " characters, at most " + std::to_string(kMaxText)
+                                : std::string();
+}
+
+std::string check_header(const ros::Header& h) {
+  if (std::string why = check_time(h.stamp.nanosec, "header stamp"); !why.empty()) return why;
+  return check_text(h.frame_id, "frame_id");
+}
+
+bool finite(const ros::Pose& p) {
+  const ros::Point& x = p.position;
+  const ros::Quaternion& q = p.orientation;
+  return std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) && std::isfinite(q.x) &&
+         std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
+}
+
+std::string check_marker(const ros::Marker& m) {
+  if (std::string why = check_header(m.header); !why.empty()) return why;
+  if (std::string why = check_time(m.lifetime.nanosec, "lifetime"); !why.empty()) return why;
+  for (const std::string* text : {&m.ns, &m.text, &m.texture_resource, &m.mesh_resource})
+    if (std::string why = check_text(*text, "marker text"); !why.empty()) return why;
+  if (m.points.size() > kMaxMarkerPoints || m.colors.size() > kMaxMarkerPoints ||
+      m.uv_coordinates.size() > kMaxMarkerPoints)
+    return "marker " + std::to_string(m.id) + " with more than " +
+           std::to_string(kMaxMarkerPoints) + " points";
+  if (m.texture.data.size() > kMaxText || m.mesh_file.data.size() > kMaxText)
+    return "marker " + std::to_string(m.id) + " with an embedded texture or mesh";
+  if (!finite(m.pose) || !std::isfinite(m.scale.x) || !std::isfinite(m.scale.y) ||
+      !std::isfinite(m.scale.z))
+    return "marker " + std::to_string(m.id) + " with a non-finite pose or scale";
+  for (const ros::Point& p : m.points)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return "marker " + std::to_string(m.id) + " with a non-finite point";
+  return {};
+}
+
+}  // namespace
+
+std::string validate(const OccupancyGridMsg& m) {
+  if (std::string why = check_header(m.header); !why.empty()) return why;
+  if (std::string why = check_time(m.info.map_load_time.nanosec, "map_load_time"); !why.empty())
+    return why;
+  const std::uint64_t cells = std::uint64_t{m.info.width} * m.info.height;
+  if (cells > kMaxCells)
+    return std::to_string(m.info.width) + "×" + std::to_string(m.info.height) + " cells, at most " +
+           std::to_string(kMaxCells);
+  if (m.data.size() != cells)
+    return std::to_string(m.data.size()) + " cells of data for a " + std::to_string(m.info.width) +
+           "×" + std::to_string(m.info.height) + " map";
+  if (!(m.info.resolution > 0.0F) || !std::isfinite(m.info.resolution))
+    return "resolution " + std::to_string(m.info.resolution) + " is not a positive number";
+  if (!finite(m.info.origin)) return "a non-finite origin";
+  for (const std::int8_t v : m.data)
+    if (v < -1 || v > 100) return "cell value " + std::to_string(v) + " is not -1..100";
+  return {};
+}
+
+std::string validate(const MarkerArrayMsg& m) {
+  if (m.markers.size() > kMaxMarkers)
+    return std::to_string(m.markers.size()) + " markers, at most " + std::to_string(kMaxMarkers);
+  for (const ros::Marker& marker : m.markers)
+    if (std::string why = check_marker(marker); !why.empty()) return why;
+  return {};
+}
+
+std::string validate(const DiagnosticArrayMsg& m) {
+  if (std::string why = check_header(m.header); !why.empty()) return why;
+  if (m.status.size() > kMaxStatuses)
+    return std::to_string(m.status.size()) + " statuses, at most " + std::to_string(kMaxStatuses);
+  for (const ros::DiagnosticStatus& s : m.status) {
+    if (s.level > ros::DiagnosticStatus::kStale)
+      return "level " + std::to_string(s.level) + " is not 0..3";
+    for (const std::string* text : {&s.name, &s.message, &s.hardware_id})
+      if (std::string why = check_text(*text, "status text"); !why.empty()) return why;
+    if (s.values.size() > kMaxKeyValues)
+      return std::to_string(s.values.size()) + " values, at most " + std::to_string(kMaxKeyValues);
+    for (const ros::KeyValue& kv : s.values)
+      if (kv.key.size() + kv.value.size() > kMaxText) return "a value too long";
+  }
+  return {};
+}
+
 std::uint64_t belief_digest(const std::vector<double>& values) { return *digest_of<false>(values); }
 
 }  // namespace beliefguard::transport

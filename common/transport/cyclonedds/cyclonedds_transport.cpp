@@ -8,7 +8,9 @@
 #include <array>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <span>
 #include <type_traits>
 #include <variant>
 
@@ -21,7 +23,10 @@
 #include "cyclonedds_types/beliefguard/msg/Observation.h"
 #include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/beliefguard/msg/Sensing.h"
+#include "cyclonedds_types/diagnostic_msgs/msg/DiagnosticArray.h"
+#include "cyclonedds_types/nav_msgs/msg/OccupancyGrid.h"
 #include "cyclonedds_types/std_msgs/msg/String.h"
+#include "cyclonedds_types/visualization_msgs/msg/MarkerArray.h"
 #include "deferred_calls.hpp"
 #include "qos_file.hpp"
 #include "secure_options.hpp"
@@ -311,6 +316,227 @@ HeartbeatMsg from_c(const beliefguard_msg_dds__Heartbeat_& c) {
   return m;
 }
 
+// ---- ROS 2's own types (ros_messages.hpp): nested too deep to borrow, and written once a step at
+// most, so they are written from a C sample that owns its buffers (dds_alloc), freed by its
+// descriptor after the write.
+
+template <typename C>
+class OwnedSample {
+ public:
+  explicit OwnedSample(const dds_topic_descriptor_t* descriptor) : descriptor_(descriptor) {}
+  ~OwnedSample() { dds_sample_free(&c, descriptor_, DDS_FREE_CONTENTS); }
+  OwnedSample(const OwnedSample&) = delete;
+  OwnedSample& operator=(const OwnedSample&) = delete;
+  C c{};
+
+ private:
+  const dds_topic_descriptor_t* descriptor_;
+};
+
+char* duplicate(const std::string& s) { return dds_string_dup(s.c_str()); }
+
+/// A sequence of `n` value-initialised elements that the sample owns.
+template <typename Seq>
+Seq owned_sequence(std::size_t n) {
+  using T = std::remove_pointer_t<decltype(Seq{}._buffer)>;
+  Seq seq{};
+  seq._maximum = static_cast<std::uint32_t>(n);
+  seq._length = static_cast<std::uint32_t>(n);
+  seq._release = true;
+  if (n > 0) {
+    seq._buffer = static_cast<T*>(dds_alloc(n * sizeof(T)));
+    for (std::size_t i = 0; i < n; ++i) seq._buffer[i] = T{};
+  }
+  return seq;
+}
+
+template <typename Seq, typename T>
+Seq owned_copy(const std::vector<T>& v) {
+  Seq seq = owned_sequence<Seq>(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) seq._buffer[i] = v[i];
+  return seq;
+}
+
+template <typename Seq>
+auto elements(const Seq& seq) {
+  return std::span(seq._buffer, seq._buffer == nullptr ? 0 : seq._length);
+}
+
+template <typename C>
+void time_to_c(const auto& m, C& c) {
+  c.sec = m.sec;
+  c.nanosec = m.nanosec;
+}
+ros::Time time_from_c(const auto& c) { return {c.sec, c.nanosec}; }
+void to_c(const ros::Header& m, std_msgs_msg_dds__Header_& c) {
+  time_to_c(m.stamp, c.stamp);
+  c.frame_id = duplicate(m.frame_id);
+}
+ros::Header from_c(const std_msgs_msg_dds__Header_& c) {
+  return {time_from_c(c.stamp), copy_out(c.frame_id)};
+}
+template <typename C>
+void xyz_to_c(const auto& m, C& c) {
+  c.x = m.x;
+  c.y = m.y;
+  c.z = m.z;
+}
+template <typename Msg>
+Msg xyz_from_c(const auto& c) {
+  Msg m;
+  m.x = c.x;
+  m.y = c.y;
+  m.z = c.z;
+  return m;
+}
+void to_c(const ros::Pose& m, geometry_msgs_msg_dds__Pose_& c) {
+  xyz_to_c(m.position, c.position);
+  xyz_to_c(m.orientation, c.orientation);
+  c.orientation.w = m.orientation.w;
+}
+ros::Pose from_c(const geometry_msgs_msg_dds__Pose_& c) {
+  ros::Pose m;
+  m.position = xyz_from_c<ros::Point>(c.position);
+  m.orientation = xyz_from_c<ros::Quaternion>(c.orientation);
+  m.orientation.w = c.orientation.w;
+  return m;
+}
+std_msgs_msg_dds__ColorRGBA_ to_c(const ros::ColorRGBA& m) { return {m.r, m.g, m.b, m.a}; }
+ros::ColorRGBA from_c(const std_msgs_msg_dds__ColorRGBA_& c) { return {c.r, c.g, c.b, c.a}; }
+
+std::unique_ptr<OwnedSample<nav_msgs_msg_dds__OccupancyGrid_>> to_c(const OccupancyGridMsg& m) {
+  auto owned = std::make_unique<OwnedSample<nav_msgs_msg_dds__OccupancyGrid_>>(
+      &nav_msgs_msg_dds__OccupancyGrid__desc);
+  nav_msgs_msg_dds__OccupancyGrid_& c = owned->c;
+  to_c(m.header, c.header);
+  time_to_c(m.info.map_load_time, c.info.map_load_time);
+  c.info.resolution = m.info.resolution;
+  c.info.width = m.info.width;
+  c.info.height = m.info.height;
+  to_c(m.info.origin, c.info.origin);
+  c.data = owned_copy<dds_sequence_int8>(m.data);
+  return owned;
+}
+OccupancyGridMsg from_c(const nav_msgs_msg_dds__OccupancyGrid_& c) {
+  OccupancyGridMsg m;
+  m.header = from_c(c.header);
+  m.info.map_load_time = time_from_c(c.info.map_load_time);
+  m.info.resolution = c.info.resolution;
+  m.info.width = c.info.width;
+  m.info.height = c.info.height;
+  m.info.origin = from_c(c.info.origin);
+  m.data = copy_out<std::int8_t>(c.data);
+  return m;
+}
+
+void to_c(const ros::Marker& m, visualization_msgs_msg_dds__Marker_& c) {
+  to_c(m.header, c.header);
+  c.ns = duplicate(m.ns);
+  c.id = m.id;
+  c.type = m.type;
+  c.action = m.action;
+  to_c(m.pose, c.pose);
+  xyz_to_c(m.scale, c.scale);
+  c.color = to_c(m.color);
+  time_to_c(m.lifetime, c.lifetime);
+  c.frame_locked = m.frame_locked;
+  c.points = owned_sequence<dds_sequence_geometry_msgs_msg_dds__Point_>(m.points.size());
+  for (std::size_t i = 0; i < m.points.size(); ++i) xyz_to_c(m.points[i], c.points._buffer[i]);
+  c.colors = owned_sequence<dds_sequence_std_msgs_msg_dds__ColorRGBA_>(m.colors.size());
+  for (std::size_t i = 0; i < m.colors.size(); ++i) c.colors._buffer[i] = to_c(m.colors[i]);
+  c.texture_resource = duplicate(m.texture_resource);
+  to_c(m.texture.header, c.texture.header);
+  c.texture.format = duplicate(m.texture.format);
+  c.texture.data = owned_copy<dds_sequence_uint8>(m.texture.data);
+  c.uv_coordinates = owned_sequence<dds_sequence_visualization_msgs_msg_dds__UVCoordinate_>(
+      m.uv_coordinates.size());
+  for (std::size_t i = 0; i < m.uv_coordinates.size(); ++i)
+    c.uv_coordinates._buffer[i] = {m.uv_coordinates[i].u, m.uv_coordinates[i].v};
+  c.text = duplicate(m.text);
+  c.mesh_resource = duplicate(m.mesh_resource);
+  c.mesh_file.filename = duplicate(m.mesh_file.filename);
+  c.mesh_file.data = owned_copy<dds_sequence_uint8>(m.mesh_file.data);
+  c.mesh_use_embedded_materials = m.mesh_use_embedded_materials;
+}
+ros::Marker from_c(const visualization_msgs_msg_dds__Marker_& c) {
+  ros::Marker m;
+  m.header = from_c(c.header);
+  m.ns = copy_out(c.ns);
+  m.id = c.id;
+  m.type = c.type;
+  m.action = c.action;
+  m.pose = from_c(c.pose);
+  m.scale = xyz_from_c<ros::Vector3>(c.scale);
+  m.color = from_c(c.color);
+  m.lifetime = {c.lifetime.sec, c.lifetime.nanosec};
+  m.frame_locked = c.frame_locked;
+  for (const auto& p : elements(c.points)) m.points.push_back(xyz_from_c<ros::Point>(p));
+  for (const auto& color : elements(c.colors)) m.colors.push_back(from_c(color));
+  m.texture_resource = copy_out(c.texture_resource);
+  m.texture.header = from_c(c.texture.header);
+  m.texture.format = copy_out(c.texture.format);
+  m.texture.data = copy_out<std::uint8_t>(c.texture.data);
+  for (const auto& uv : elements(c.uv_coordinates)) m.uv_coordinates.push_back({uv.u, uv.v});
+  m.text = copy_out(c.text);
+  m.mesh_resource = copy_out(c.mesh_resource);
+  m.mesh_file.filename = copy_out(c.mesh_file.filename);
+  m.mesh_file.data = copy_out<std::uint8_t>(c.mesh_file.data);
+  m.mesh_use_embedded_materials = c.mesh_use_embedded_materials;
+  return m;
+}
+std::unique_ptr<OwnedSample<visualization_msgs_msg_dds__MarkerArray_>> to_c(
+    const MarkerArrayMsg& m) {
+  auto owned = std::make_unique<OwnedSample<visualization_msgs_msg_dds__MarkerArray_>>(
+      &visualization_msgs_msg_dds__MarkerArray__desc);
+  owned->c.markers =
+      owned_sequence<dds_sequence_visualization_msgs_msg_dds__Marker_>(m.markers.size());
+  for (std::size_t i = 0; i < m.markers.size(); ++i)
+    to_c(m.markers[i], owned->c.markers._buffer[i]);
+  return owned;
+}
+MarkerArrayMsg from_c(const visualization_msgs_msg_dds__MarkerArray_& c) {
+  MarkerArrayMsg m;
+  for (const auto& marker : elements(c.markers)) m.markers.push_back(from_c(marker));
+  return m;
+}
+
+std::unique_ptr<OwnedSample<diagnostic_msgs_msg_dds__DiagnosticArray_>> to_c(
+    const DiagnosticArrayMsg& m) {
+  auto owned = std::make_unique<OwnedSample<diagnostic_msgs_msg_dds__DiagnosticArray_>>(
+      &diagnostic_msgs_msg_dds__DiagnosticArray__desc);
+  diagnostic_msgs_msg_dds__DiagnosticArray_& c = owned->c;
+  to_c(m.header, c.header);
+  c.status =
+      owned_sequence<dds_sequence_diagnostic_msgs_msg_dds__DiagnosticStatus_>(m.status.size());
+  for (std::size_t i = 0; i < m.status.size(); ++i) {
+    const ros::DiagnosticStatus& s = m.status[i];
+    diagnostic_msgs_msg_dds__DiagnosticStatus_& cs = c.status._buffer[i];
+    cs.level = s.level;
+    cs.name = duplicate(s.name);
+    cs.message = duplicate(s.message);
+    cs.hardware_id = duplicate(s.hardware_id);
+    cs.values = owned_sequence<dds_sequence_diagnostic_msgs_msg_dds__KeyValue_>(s.values.size());
+    for (std::size_t k = 0; k < s.values.size(); ++k)
+      cs.values._buffer[k] = {duplicate(s.values[k].key), duplicate(s.values[k].value)};
+  }
+  return owned;
+}
+DiagnosticArrayMsg from_c(const diagnostic_msgs_msg_dds__DiagnosticArray_& c) {
+  DiagnosticArrayMsg m;
+  m.header = from_c(c.header);
+  for (const auto& cs : elements(c.status)) {
+    ros::DiagnosticStatus s;
+    s.level = cs.level;
+    s.name = copy_out(cs.name);
+    s.message = copy_out(cs.message);
+    s.hardware_id = copy_out(cs.hardware_id);
+    for (const auto& kv : elements(cs.values))
+      s.values.push_back({copy_out(kv.key), copy_out(kv.value)});
+    m.status.push_back(std::move(s));
+  }
+  return m;
+}
+
 // ---- the vendor types of each topic of the table (topics.hpp): the generated C type and its
 // descriptor
 
@@ -365,6 +591,27 @@ struct CycloneTypes<HeartbeatMsg> {
   using C = beliefguard_msg_dds__Heartbeat_;
   static const dds_topic_descriptor_t* descriptor() {
     return &beliefguard_msg_dds__Heartbeat__desc;
+  }
+};
+template <>
+struct CycloneTypes<OccupancyGridMsg> {
+  using C = nav_msgs_msg_dds__OccupancyGrid_;
+  static const dds_topic_descriptor_t* descriptor() {
+    return &nav_msgs_msg_dds__OccupancyGrid__desc;
+  }
+};
+template <>
+struct CycloneTypes<MarkerArrayMsg> {
+  using C = visualization_msgs_msg_dds__MarkerArray_;
+  static const dds_topic_descriptor_t* descriptor() {
+    return &visualization_msgs_msg_dds__MarkerArray__desc;
+  }
+};
+template <>
+struct CycloneTypes<DiagnosticArrayMsg> {
+  using C = diagnostic_msgs_msg_dds__DiagnosticArray_;
+  static const dds_topic_descriptor_t* descriptor() {
+    return &diagnostic_msgs_msg_dds__DiagnosticArray__desc;
   }
 };
 
@@ -686,6 +933,11 @@ class CycloneDdsTransport final : public Transport {
     const Qos qos = make_qos(topics_[index_of(t)], true, options_.belief_strength);
     e.writer = check(dds_create_writer(writer_parent(), e.topic, qos.get(), nullptr),
                      std::string("creating the writer of ") + topic_name(t));
+  }
+
+  template <typename C>
+  void write_sample(Topic t, const std::unique_ptr<OwnedSample<C>>& owned) {
+    write_sample(t, owned->c);
   }
 
   template <typename C>

@@ -31,7 +31,10 @@
 #include "fastdds_types/beliefguard/msg/ObservationPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/ProposalPubSubTypes.h"
 #include "fastdds_types/beliefguard/msg/SensingPubSubTypes.h"
+#include "fastdds_types/diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
+#include "fastdds_types/nav_msgs/msg/OccupancyGridPubSubTypes.h"
 #include "fastdds_types/std_msgs/msg/StringPubSubTypes.h"
+#include "fastdds_types/visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "qos_file.hpp"
 #include "secure_options.hpp"
 
@@ -216,6 +219,184 @@ HeartbeatMsg from_dds(beliefguard::msg::Heartbeat& d) {
   return m;
 }
 
+// ROS 2's own types (ros_messages.hpp): one pair of functions per type, nested as the types are.
+
+template <typename Dds>
+void time_to_dds(const ros::Time& m, Dds& d) {
+  d.sec(m.sec);
+  d.nanosec(m.nanosec);
+}
+template <typename Dds>
+ros::Time time_from_dds(const Dds& d) {
+  return {d.sec(), d.nanosec()};
+}
+void to_dds(const ros::Header& m, std_msgs::msg::Header& d) {
+  time_to_dds(m.stamp, d.stamp());
+  d.frame_id(m.frame_id);
+}
+ros::Header from_dds(const std_msgs::msg::Header& d) {
+  return {time_from_dds(d.stamp()), d.frame_id()};
+}
+template <typename Dds>
+void xyz_to_dds(const auto& m, Dds& d) {
+  d.x(m.x);
+  d.y(m.y);
+  d.z(m.z);
+}
+template <typename Msg, typename Dds>
+Msg xyz_from_dds(const Dds& d) {
+  Msg m;
+  m.x = d.x();
+  m.y = d.y();
+  m.z = d.z();
+  return m;
+}
+void to_dds(const ros::Pose& m, geometry_msgs::msg::Pose& d) {
+  xyz_to_dds(m.position, d.position());
+  xyz_to_dds(m.orientation, d.orientation());
+  d.orientation().w(m.orientation.w);
+}
+ros::Pose from_dds(const geometry_msgs::msg::Pose& d) {
+  ros::Pose m;
+  m.position = xyz_from_dds<ros::Point>(d.position());
+  m.orientation = xyz_from_dds<ros::Quaternion>(d.orientation());
+  m.orientation.w = d.orientation().w();
+  return m;
+}
+void to_dds(const ros::ColorRGBA& m, std_msgs::msg::ColorRGBA& d) {
+  d.r(m.r);
+  d.g(m.g);
+  d.b(m.b);
+  d.a(m.a);
+}
+ros::ColorRGBA from_dds(const std_msgs::msg::ColorRGBA& d) { return {d.r(), d.g(), d.b(), d.a()}; }
+
+void to_dds(const OccupancyGridMsg& m, nav_msgs::msg::OccupancyGrid& d) {
+  to_dds(m.header, d.header());
+  nav_msgs::msg::MapMetaData& info = d.info();
+  time_to_dds(m.info.map_load_time, info.map_load_time());
+  info.resolution(m.info.resolution);
+  info.width(m.info.width);
+  info.height(m.info.height);
+  to_dds(m.info.origin, info.origin());
+  d.data(m.data);
+}
+OccupancyGridMsg from_dds(nav_msgs::msg::OccupancyGrid& d) {
+  OccupancyGridMsg m;
+  m.header = from_dds(d.header());
+  const nav_msgs::msg::MapMetaData& info = d.info();
+  m.info.map_load_time = time_from_dds(info.map_load_time());
+  m.info.resolution = info.resolution();
+  m.info.width = info.width();
+  m.info.height = info.height();
+  m.info.origin = from_dds(info.origin());
+  m.data = std::move(d.data());
+  return m;
+}
+
+void to_dds(const ros::Marker& m, visualization_msgs::msg::Marker& d) {
+  to_dds(m.header, d.header());
+  d.ns(m.ns);
+  d.id(m.id);
+  d.type(m.type);
+  d.action(m.action);
+  to_dds(m.pose, d.pose());
+  xyz_to_dds(m.scale, d.scale());
+  to_dds(m.color, d.color());
+  time_to_dds(ros::Time{m.lifetime.sec, m.lifetime.nanosec}, d.lifetime());
+  d.frame_locked(m.frame_locked);
+  d.points().resize(m.points.size());
+  for (std::size_t i = 0; i < m.points.size(); ++i) xyz_to_dds(m.points[i], d.points()[i]);
+  d.colors().resize(m.colors.size());
+  for (std::size_t i = 0; i < m.colors.size(); ++i) to_dds(m.colors[i], d.colors()[i]);
+  d.texture_resource(m.texture_resource);
+  to_dds(m.texture.header, d.texture().header());
+  d.texture().format(m.texture.format);
+  d.texture().data(m.texture.data);
+  d.uv_coordinates().resize(m.uv_coordinates.size());
+  for (std::size_t i = 0; i < m.uv_coordinates.size(); ++i) {
+    d.uv_coordinates()[i].u(m.uv_coordinates[i].u);
+    d.uv_coordinates()[i].v(m.uv_coordinates[i].v);
+  }
+  d.text(m.text);
+  d.mesh_resource(m.mesh_resource);
+  d.mesh_file().filename(m.mesh_file.filename);
+  d.mesh_file().data(m.mesh_file.data);
+  d.mesh_use_embedded_materials(m.mesh_use_embedded_materials);
+}
+ros::Marker from_dds(const visualization_msgs::msg::Marker& d) {
+  ros::Marker m;
+  m.header = from_dds(d.header());
+  m.ns = d.ns();
+  m.id = d.id();
+  m.type = d.type();
+  m.action = d.action();
+  m.pose = from_dds(d.pose());
+  m.scale = xyz_from_dds<ros::Vector3>(d.scale());
+  m.color = from_dds(d.color());
+  const ros::Time lifetime = time_from_dds(d.lifetime());
+  m.lifetime = {lifetime.sec, lifetime.nanosec};
+  m.frame_locked = d.frame_locked();
+  for (const geometry_msgs::msg::Point& p : d.points())
+    m.points.push_back(xyz_from_dds<ros::Point>(p));
+  for (const std_msgs::msg::ColorRGBA& c : d.colors()) m.colors.push_back(from_dds(c));
+  m.texture_resource = d.texture_resource();
+  m.texture.header = from_dds(d.texture().header());
+  m.texture.format = d.texture().format();
+  m.texture.data = d.texture().data();
+  for (const visualization_msgs::msg::UVCoordinate& uv : d.uv_coordinates())
+    m.uv_coordinates.push_back({uv.u(), uv.v()});
+  m.text = d.text();
+  m.mesh_resource = d.mesh_resource();
+  m.mesh_file.filename = d.mesh_file().filename();
+  m.mesh_file.data = d.mesh_file().data();
+  m.mesh_use_embedded_materials = d.mesh_use_embedded_materials();
+  return m;
+}
+void to_dds(const MarkerArrayMsg& m, visualization_msgs::msg::MarkerArray& d) {
+  d.markers().resize(m.markers.size());
+  for (std::size_t i = 0; i < m.markers.size(); ++i) to_dds(m.markers[i], d.markers()[i]);
+}
+MarkerArrayMsg from_dds(visualization_msgs::msg::MarkerArray& d) {
+  MarkerArrayMsg m;
+  for (const visualization_msgs::msg::Marker& marker : d.markers())
+    m.markers.push_back(from_dds(marker));
+  return m;
+}
+
+void to_dds(const DiagnosticArrayMsg& m, diagnostic_msgs::msg::DiagnosticArray& d) {
+  to_dds(m.header, d.header());
+  d.status().resize(m.status.size());
+  for (std::size_t i = 0; i < m.status.size(); ++i) {
+    const ros::DiagnosticStatus& s = m.status[i];
+    diagnostic_msgs::msg::DiagnosticStatus& ds = d.status()[i];
+    ds.level(s.level);
+    ds.name(s.name);
+    ds.message(s.message);
+    ds.hardware_id(s.hardware_id);
+    ds.values().resize(s.values.size());
+    for (std::size_t k = 0; k < s.values.size(); ++k) {
+      ds.values()[k].key(s.values[k].key);
+      ds.values()[k].value(s.values[k].value);
+    }
+  }
+}
+DiagnosticArrayMsg from_dds(diagnostic_msgs::msg::DiagnosticArray& d) {
+  DiagnosticArrayMsg m;
+  m.header = from_dds(d.header());
+  for (const diagnostic_msgs::msg::DiagnosticStatus& ds : d.status()) {
+    ros::DiagnosticStatus s;
+    s.level = ds.level();
+    s.name = ds.name();
+    s.message = ds.message();
+    s.hardware_id = ds.hardware_id();
+    for (const diagnostic_msgs::msg::KeyValue& kv : ds.values())
+      s.values.push_back({kv.key(), kv.value()});
+    m.status.push_back(std::move(s));
+  }
+  return m;
+}
+
 // ---- the vendor types of each topic of the table (topics.hpp): the generated type and its
 // type support
 
@@ -265,6 +446,21 @@ template <>
 struct FastTypes<HeartbeatMsg> {
   using Dds = beliefguard::msg::Heartbeat;
   using PubSub = beliefguard::msg::HeartbeatPubSubType;
+};
+template <>
+struct FastTypes<OccupancyGridMsg> {
+  using Dds = nav_msgs::msg::OccupancyGrid;
+  using PubSub = nav_msgs::msg::OccupancyGridPubSubType;
+};
+template <>
+struct FastTypes<MarkerArrayMsg> {
+  using Dds = visualization_msgs::msg::MarkerArray;
+  using PubSub = visualization_msgs::msg::MarkerArrayPubSubType;
+};
+template <>
+struct FastTypes<DiagnosticArrayMsg> {
+  using Dds = diagnostic_msgs::msg::DiagnosticArray;
+  using PubSub = diagnostic_msgs::msg::DiagnosticArrayPubSubType;
 };
 
 // ---- QoS

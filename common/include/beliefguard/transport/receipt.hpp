@@ -60,6 +60,9 @@ std::string validate(const ActuationMsg& m);
 std::string validate(const StatusMsg& m);
 std::string validate(const ClockMsg& m);
 std::string validate(const HeartbeatMsg& m);
+std::string validate(const OccupancyGridMsg& m);
+std::string validate(const MarkerArrayMsg& m);
+std::string validate(const DiagnosticArrayMsg& m);
 
 /// validate(m), then the mission filter on the topics the table filters by mission, then (in a
 /// secure mission, `writers` non-null) the sender rules for the authenticated writer `writer`

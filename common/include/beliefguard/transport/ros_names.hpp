@@ -18,7 +18,15 @@ std::string ros_namespace_error(std::string_view ns);
 std::string normalized_namespace(std::string_view ns);
 
 /// The DDS topic of `t` under namespace `ns` (normalized_namespace()): "rt/NS/beliefguard/belief",
-/// or topic_name(t) when `ns` is empty.
+/// or topic_name(t) when `ns` is empty; ROS 2's one /diagnostics topic (kDiagnostics) whatever
+/// `ns`.
 std::string dds_topic_name(Topic t, std::string_view ns);
+
+/// The name of a process's diagnostic status: "NS/beliefguard/<process>", or
+/// "beliefguard/<process>" without a namespace (the diagnostics aggregator groups by these paths).
+std::string diagnostic_name(std::string_view ns, std::string_view process);
+
+/// Whether diagnostic status `name` is `process`'s under some namespace (diagnostic_name()).
+bool names_process(std::string_view name, std::string_view process);
 
 }  // namespace beliefguard::transport

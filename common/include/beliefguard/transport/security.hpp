@@ -76,5 +76,9 @@ bool may_write(const Identity& writer, const ActuationMsg& m);
 bool may_write(const Identity& writer, const StatusMsg& m);
 bool may_write(const Identity& writer, const ClockMsg& m);
 bool may_write(const Identity& writer, const HeartbeatMsg& m);
+/// The map and the interventions only from the arbiter; diagnostics only in the writer's name.
+bool may_write(const Identity& writer, const OccupancyGridMsg& m);
+bool may_write(const Identity& writer, const MarkerArrayMsg& m);
+bool may_write(const Identity& writer, const DiagnosticArrayMsg& m);
 
 }  // namespace beliefguard::transport

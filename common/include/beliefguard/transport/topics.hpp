@@ -13,11 +13,14 @@
 #include <vector>
 
 #include "beliefguard/transport/messages.hpp"
+#include "beliefguard/transport/ros_messages.hpp"
 
 namespace beliefguard::transport {
 
 /// ROS 2 naming: topic `rt/beliefguard/<name>`, type `beliefguard::msg::dds_::<Name>_`
-/// (status: `rt/beliefguard/status` with type `std_msgs::msg::dds_::String_`).
+/// (status: `rt/beliefguard/status` with type `std_msgs::msg::dds_::String_`). The last three are
+/// views for ROS 2 tools in ROS 2's own types: the map and the interventions (rviz), and every
+/// process's health on ROS 2's one `/diagnostics` topic.
 enum class Topic {
   kSensing,
   kObservation,
@@ -27,7 +30,10 @@ enum class Topic {
   kActuation,
   kStatus,
   kClock,
-  kHeartbeat
+  kHeartbeat,
+  kMap,
+  kInterventions,
+  kDiagnostics
 };
 
 /// The messages in Topic order: message i travels on Topic i.
@@ -43,7 +49,10 @@ using Messages = MessageList<SensingMsg,
                              ActuationMsg,
                              StatusMsg,
                              ClockMsg,
-                             HeartbeatMsg>;
+                             HeartbeatMsg,
+                             OccupancyGridMsg,
+                             MarkerArrayMsg,
+                             DiagnosticArrayMsg>;
 constexpr std::size_t kTopicCount = Messages::size;
 
 /// What a topic's QoS does beyond reliable delivery (deploy/qos/ and detail::default_qos).
@@ -52,6 +61,7 @@ enum class QosRole {
   kLatched,     // transient-local: a late joiner gets the writer's history
   kLatchedFew,  // transient-local, a late joiner gets the newest few (the clock: the open step)
   kOwned,       // transient-local, exclusive ownership with a lease and deadline (the belief)
+  kNewest,      // transient-local, keep last 1: a newer sample replaces the older (the map)
 };
 
 struct TopicInfo {
@@ -85,6 +95,15 @@ inline constexpr std::array<TopicInfo, kTopicCount> kTopics = {{
      QosRole::kLatchedFew},
     {Topic::kHeartbeat, "rt/beliefguard/heartbeat", "heartbeat",
      "beliefguard::msg::dds_::Heartbeat_", false, QosRole::kStream},
+    {Topic::kMap, "rt/beliefguard/map", "map", "nav_msgs::msg::dds_::OccupancyGrid_", false,
+     QosRole::kNewest},
+    // Every intervention reaches a live tool; a late one gets the newest few
+    // (QosRole::kLatchedFew).
+    {Topic::kInterventions, "rt/beliefguard/interventions", "interventions",
+     "visualization_msgs::msg::dds_::MarkerArray_", false, QosRole::kLatchedFew},
+    // ROS 2's /diagnostics: one topic for a whole system, so never under a mission's namespace.
+    {Topic::kDiagnostics, "rt/diagnostics", "diagnostics",
+     "diagnostic_msgs::msg::dds_::DiagnosticArray_", false, QosRole::kStream},
 }};
 
 /// Every topic, in Topic order.
