@@ -58,7 +58,7 @@ add_library(beliefguard_planner_service STATIC planner/planner_service.cpp)
 target_include_directories(beliefguard_planner_service PUBLIC planner)
 target_link_libraries(beliefguard_planner_service PUBLIC beliefguard_runtime PRIVATE beliefguard_flags)
 
-add_library(beliefguard_arbiter_service STATIC arbiter/arbiter_service.cpp arbiter/decision_log.cpp
+add_library(beliefguard_arbiter_service STATIC arbiter/arbiter_service.cpp arbiter/ros_views.cpp arbiter/decision_log.cpp
   arbiter/step_inputs.cpp arbiter/agent_liveness.cpp arbiter/belief_safety_count.cpp
   arbiter/decision_journal.cpp)
 target_include_directories(beliefguard_arbiter_service PUBLIC arbiter)

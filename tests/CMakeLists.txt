@@ -122,6 +122,7 @@ beliefguard_test(decision_log_format_test
 beliefguard_test(arbiter_parts_test
   SOURCES ${unit}/services/step_inputs_test.cpp ${unit}/services/agent_liveness_test.cpp
     ${unit}/services/belief_safety_count_test.cpp ${unit}/services/decision_journal_test.cpp
+    ${unit}/services/ros_views_test.cpp
   LIBS beliefguard_arbiter_service beliefguard_config)
 beliefguard_test(teardown_watchdog_test
   SOURCES ${unit}/services/teardown_watchdog_test.cpp ${unit}/services/incarnation_watch_test.cpp

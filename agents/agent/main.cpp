@@ -24,7 +24,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     const std::unique_ptr<sim::MissionModel> model = services::load_mission_of(common);
     auto transport = services::open_for(process, common, model->identity());
     agents::AgentNode node(*model, options, *transport);
-    const services::RunLoopOptions loop = services::loop_options(common);
+    const services::RunLoopOptions loop = services::loop_options(common, process);
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

@@ -114,7 +114,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     }
     auto transport = services::open_for("world", common, model->identity());
     agents::WorldNode node(*model, options, *transport);
-    services::RunLoopOptions loop = services::loop_options(common);
+    services::RunLoopOptions loop = services::loop_options(common, "world");
     loop.idle_timeout += options.start_timeout;
     const int code = services::run_node(
         node, *transport, loop,

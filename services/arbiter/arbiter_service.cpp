@@ -10,6 +10,7 @@
 
 #include "beliefguard/transport/process_names.hpp"
 #include "mission_codec.hpp"
+#include "ros_views.hpp"
 
 namespace beliefguard::services {
 namespace {
@@ -334,6 +335,7 @@ void ArbiterService::decide_step(StepInput& in, std::unique_ptr<sim::BeliefState
   // Write-ahead: the line (with its check) is on disk before anyone can act on the command.
   journal_.decision(c, in, d, safety_);
   transport_.publish(c);
+  publish_views(b.get(), c);
   summary_.count(c, report.feasible && !report.candidate(taken).admissible);
   const std::uint32_t decided = step_;
   close_step(c, in.belief->digest);  // drops `in`
@@ -357,6 +359,7 @@ void ArbiterService::command_fallback(StepInput& in,
   c.reason = reason;
   journal_.fallback(c, in, cause, safety_);  // write-ahead, as every decision
   transport_.publish(c);
+  publish_views(nullptr, c);
   events_.warn("step " + std::to_string(step_) + ": fallback commanded: " + reason);
   summary_.count(c, false);
   std::optional<std::uint64_t> used_digest;
@@ -365,6 +368,33 @@ void ArbiterService::command_fallback(StepInput& in,
   // The belief used next step must be b^{t} of a decided step; a fallback breaks the chain.
   previous_belief_.reset();
   previous_step_.reset();
+}
+
+// After the command, so ROS 2 tools cost the robots nothing. A fallback has no belief it trusts:
+// its markers stand on the last map shown, without the robots.
+void ArbiterService::publish_views(const sim::BeliefState* b, const transport::CommandMsg& c) {
+  if (b != nullptr) {
+    std::optional<sim::MapView> view = model_.map_view(*b);
+    if (!view) return;
+    shown_ = std::move(view);
+  } else if (!shown_) {
+    return;
+  }
+  const transport::ros::Time stamp = transport::ros::wall_clock_now();
+  StepDecision decision;
+  decision.step = c.step;
+  if (c.proposed >= 0) decision.proposed = static_cast<std::size_t>(c.proposed);
+  decision.taken = c.joint_action;
+  decision.fallback = c.fallback;
+  decision.reason = c.reason;
+  if (b != nullptr) {
+    transport_.publish(occupancy_grid(*shown_, stamp));
+    transport_.publish(intervention_markers(model_, *shown_, decision, stamp));
+  } else {
+    sim::MapView robotless = *shown_;
+    robotless.robot_cells.clear();
+    transport_.publish(intervention_markers(model_, robotless, decision, stamp));
+  }
 }
 
 void ArbiterService::close_step(const transport::CommandMsg& c,
@@ -403,6 +433,30 @@ void ArbiterService::finish() {
   transport_.publish(transport::write_status(
       {"arbiter", model_.identity(),
        transport::ArbiterDone{summary_.decisions, summary_.interventions}}));
+}
+
+Health ArbiterService::health() const {
+  Health h;
+  const std::vector<std::string> lost = liveness_.lost();
+  if (!gate_.refused().empty()) {
+    h.level = 2;
+    h.message = gate_.refused();
+  } else if (latched_) {
+    h.level = 2;
+    h.message = "commanding the fallback at every step (fail closed)";
+  } else if (!lost.empty()) {
+    h.level = 1;
+    h.message = "agent(s) lost: " + joined(lost, ", ");
+  } else {
+    h.message = "deciding step " + std::to_string(step_);
+  }
+  h.values = {{"decisions", std::to_string(summary_.decisions)},
+              {"interventions", std::to_string(summary_.interventions)},
+              {"fallbacks", std::to_string(summary_.fallbacks)},
+              {"constraint violations", std::to_string(summary_.constraint_violations)},
+              {"belief-safety violations", std::to_string(summary_.belief_safety_violations)},
+              {"dropped proposals", std::to_string(summary_.dropped_proposals)}};
+  return h;
 }
 
 }  // namespace beliefguard::services

@@ -58,6 +58,8 @@ class ArbiterService final : public Node {
     return !gate_.refused().empty() ? 2 : summary_.outcome == "aborted" ? 1 : 0;
   }
 
+  Health health() const override;
+
   const ArbiterSummary& summary() const { return summary_; }
   /// The commanded joint action of every decided step, in step order (empty unless keep_history).
   const std::vector<std::uint32_t>& commanded() const { return commanded_; }
@@ -86,6 +88,7 @@ class ArbiterService final : public Node {
   std::string fallback_reason(FallbackCause cause, const StepInput& in) const;
   void decide_step(StepInput& in, std::unique_ptr<sim::BeliefState> b);
   void command_fallback(StepInput& in, FallbackCause cause, const std::string& reason);
+  void publish_views(const sim::BeliefState* b, const transport::CommandMsg& c);
   void close_step(const transport::CommandMsg& c, std::optional<std::uint64_t> used_digest);
   void finish_when_over(Clock::time_point now);
   void finish();
@@ -114,6 +117,7 @@ class ArbiterService final : public Node {
   std::vector<std::uint32_t> commanded_;          // keep_history only
   std::vector<std::int32_t> proposed_;            // keep_history only
   std::vector<transport::CommandMsg> republish_;  // resumed: the logged commands, sent once
+  std::optional<sim::MapView> shown_;             // the map last published (grid missions)
 };
 
 }  // namespace beliefguard::services

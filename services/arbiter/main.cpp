@@ -86,7 +86,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       resume.reset();
       malloc_trim(0);
     }
-    const services::RunLoopOptions loop = services::loop_options(common);
+    const services::RunLoopOptions loop = services::loop_options(common, "arbiter");
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

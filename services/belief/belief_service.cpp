@@ -355,4 +355,25 @@ bool BeliefService::try_consume(Clock::time_point now) {
   return true;
 }
 
+Health BeliefService::health() const {
+  Health h;
+  if (!gate_.refused().empty()) {
+    h.level = 2;
+    h.message = gate_.refused();
+  } else if (failed_) {
+    h.level = 2;
+    h.message = "stopped forming beliefs at step " + std::to_string(next_step_) +
+                ": an impossible observation (fail closed)";
+  } else if (!own_belief_ && next_step_ > 0) {
+    h.level = 1;
+    h.message = "catching up at step " + std::to_string(next_step_);
+  } else {
+    h.message = next_step_ == 0 ? "waiting for b^0" : "formed b^" + std::to_string(next_step_ - 1);
+  }
+  h.values = {{"next step", std::to_string(next_step_)},
+              {"updates", std::to_string(updates_)},
+              {"republished", std::to_string(republished_)}};
+  return h;
+}
+
 }  // namespace beliefguard::services

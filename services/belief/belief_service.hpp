@@ -88,6 +88,7 @@ class BeliefService final : public Node {
   int exit_code() const override {
     return !gate_.refused().empty() ? 2 : failed_ || stalled_ ? 1 : 0;
   }
+  Health health() const override;
 
   /// The step whose belief is being assembled (every step below it has been published or adopted).
   std::uint32_t next_step() const { return next_step_; }

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
               100 - options.replica, republish_ms);
     auto transport = services::open_for(process, common, model->identity(), 100 - options.replica);
     services::BeliefService node(*model, options, *transport);
-    const services::RunLoopOptions loop = services::loop_options(common);
+    const services::RunLoopOptions loop = services::loop_options(common, process);
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

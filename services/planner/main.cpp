@@ -30,7 +30,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
                 options.unsafe_every);
     auto transport = services::open_for("planner", common, model->identity());
     services::PlannerService node(*model, options, *transport);
-    const services::RunLoopOptions loop = services::loop_options(common);
+    const services::RunLoopOptions loop = services::loop_options(common, "planner");
     const int code = services::run_node(
         node, *transport, loop,
         [&](const services::NodeEvent& e) { services::log_events(*log, e); },

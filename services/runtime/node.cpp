@@ -1,12 +1,17 @@
 // The poll loop around a service node.
 #include "node.hpp"
 
+#include <unistd.h>
+
 #include <array>
 #include <atomic>
 #include <cstdint>
 #include <exception>
+#include <optional>
 #include <string>
 #include <thread>
+
+#include "beliefguard/transport/ros_messages.hpp"
 
 namespace beliefguard::services {
 namespace {
@@ -31,6 +36,77 @@ class RefusalReport {
 
  private:
   std::array<std::uint64_t, transport::kTopicCount> seen_{};
+};
+
+// The node's health on ROS 2's /diagnostics, with the receipt counters of every topic that got a
+// sample. A sample refused, malformed or of another mission since the last report makes it a WARN.
+class DiagnosticsReport {
+ public:
+  DiagnosticsReport(std::string name, std::chrono::milliseconds period)
+      : name_(std::move(name)), period_(period), host_(host_name()) {}
+
+  void tick(const Node& node, transport::Transport& t, Clock::time_point now) {
+    if (name_.empty() || (last_ && now - *last_ < period_)) return;
+    last_ = now;
+    publish(t, node.health());
+  }
+
+  /// The last word: why the loop ended.
+  void finish(const Node& node, transport::Transport& t, int code, const std::string& why) {
+    if (name_.empty()) return;
+    Health health = node.health();
+    if (code != 0) health.level = transport::ros::DiagnosticStatus::kError;
+    health.message = why;
+    health.values.emplace_back("exit code", std::to_string(code));
+    try {
+      publish(t, health);
+    } catch (const transport::TransportError&) {
+      // The loop's outcome stands whatever its last report does.
+    }
+  }
+
+ private:
+  void publish(transport::Transport& t, const Health& health) {
+    transport::ros::DiagnosticStatus status;
+    status.level = health.level;
+    status.name = name_;
+    status.message = health.message;
+    status.hardware_id = host_;
+    for (const auto& [key, value] : health.values) status.values.push_back({key, value});
+    std::uint64_t troubled = 0;
+    for (const transport::Topic topic : transport::kAllTopics) {
+      const transport::ReceiveCounters c = t.counters(topic);
+      if (c.accepted + c.malformed + c.foreign + c.refused == 0) continue;
+      const std::string name = transport::short_name(topic);
+      status.values.push_back({name + " accepted", std::to_string(c.accepted)});
+      status.values.push_back({name + " malformed", std::to_string(c.malformed)});
+      status.values.push_back({name + " foreign", std::to_string(c.foreign)});
+      status.values.push_back({name + " refused", std::to_string(c.refused)});
+      troubled += c.malformed + c.foreign + c.refused;
+    }
+    if (troubled > troubled_ && status.level == transport::ros::DiagnosticStatus::kOk) {
+      status.level = transport::ros::DiagnosticStatus::kWarn;
+      status.message += "; " + std::to_string(troubled - troubled_) +
+                        " sample(s) dropped as malformed, foreign or refused since the last report";
+    }
+    troubled_ = troubled;
+    transport::DiagnosticArrayMsg m;
+    m.header.stamp = transport::ros::wall_clock_now();
+    m.status.push_back(std::move(status));
+    t.publish(m);
+  }
+
+  static std::string host_name() {
+    std::array<char, 256> name{};
+    if (gethostname(name.data(), name.size() - 1) != 0) return "";
+    return name.data();
+  }
+
+  std::string name_;
+  std::chrono::milliseconds period_;
+  std::string host_;
+  std::optional<Clock::time_point> last_;
+  std::uint64_t troubled_ = 0;
 };
 
 // Lets one thread at a time into the node: the loop's own thread (on its period, or woken) or a
@@ -101,6 +177,7 @@ int run_node(Node& node,
              const std::function<void(const NodeEvent&)>& sink,
              const std::atomic<bool>& stop) {
   RefusalReport refusals;
+  DiagnosticsReport diagnostics(options.diagnostics_name, options.diagnostics_period);
   PollGate gate;
   enum class Ending { kNone, kDone, kIdle, kFailed };
   std::atomic<Ending> ending{Ending::kNone};
@@ -116,6 +193,7 @@ int run_node(Node& node,
       for (const NodeEvent& e : node.events().take())
         if (sink) sink(e);
       refusals.check(transport, sink);
+      diagnostics.tick(node, transport, now);
       if (node.done())
         ending = Ending::kDone;
       else if (now - node.last_progress() > options.idle_timeout)
@@ -142,20 +220,28 @@ int run_node(Node& node,
   }
   gate.close();
   if (in_callback) (void)transport.set_arrival_hook({});
-  if (failure) std::rethrow_exception(failure);
+  if (failure) {
+    diagnostics.finish(node, transport, 1, "failed");
+    std::rethrow_exception(failure);
+  }
   if (stopped) {
-    if (sink) sink({EventLevel::kWarn, "stopped by a signal before the mission ended"});
+    const std::string why = "stopped by a signal before the mission ended";
+    if (sink) sink({EventLevel::kWarn, why});
+    diagnostics.finish(node, transport, 130, why);
     return 130;
   }
   if (ending.load() == Ending::kIdle) {
-    if (sink)
-      sink({EventLevel::kError,
-            "no progress for " + std::to_string(options.idle_timeout.count()) + " ms: giving up"});
+    const std::string why =
+        "no progress for " + std::to_string(options.idle_timeout.count()) + " ms: giving up";
+    if (sink) sink({EventLevel::kError, why});
+    diagnostics.finish(node, transport, 1, why);
     return 1;
   }
+  const int code = node.exit_code();
+  diagnostics.finish(node, transport, code, code == 0 ? "finished" : "gave up");
   std::this_thread::sleep_for(options.linger);
   refusals.check(transport, sink);
-  return node.exit_code();
+  return code;
 }
 
 }  // namespace beliefguard::services

@@ -5,7 +5,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "beliefguard/transport/transport.hpp"
 #include "node_events.hpp"
@@ -13,6 +17,14 @@
 namespace beliefguard::services {
 
 using Clock = std::chrono::steady_clock;
+
+/// How a node is, for its diagnostics (diagnostic_msgs/DiagnosticStatus): the level (OK, WARN or
+/// ERROR, as transport::ros::DiagnosticStatus numbers them), a one-line message and its counters.
+struct Health {
+  std::uint8_t level = 0;
+  std::string message = "running";
+  std::vector<std::pair<std::string, std::string>> values;
+};
 
 class Node {
  public:
@@ -23,6 +35,8 @@ class Node {
   virtual bool done() const = 0;
   /// 0 when the node finished its job, non-zero when it gave up.
   virtual int exit_code() const { return 0; }
+  /// How it is now (the loop adds what its transport received and refused).
+  virtual Health health() const { return {}; }
   /// When the node last made progress (the idle timeout counts from here).
   Clock::time_point last_progress() const { return last_progress_; }
   EventQueue& events() { return events_; }
@@ -41,12 +55,16 @@ struct RunLoopOptions {
   // can: Transport::set_arrival_hook), so a step's answer leaves without waking this thread. Off:
   // only this thread polls, woken by wait().
   bool answer_in_callback = true;
+  // The diagnostics the loop publishes every `diagnostics_period` and once at the end, with this
+  // status name (diagnostic_name(): "NS/beliefguard/<process>"); "" publishes none.
+  std::string diagnostics_name;
+  std::chrono::milliseconds diagnostics_period{1000};
 };
 
 /// Polls `node` until it is done, `stop` is set, or it is idle too long: one poll at a time, on
-/// this thread or (answer_in_callback) on the delivery thread that brought a sample. Returns the
-/// exit code: the node's when done, 1 when idle too long, 130 when stopped; rethrows what a poll
-/// threw.
+/// this thread or (answer_in_callback) on the delivery thread that brought a sample; publishes its
+/// diagnostics (RunLoopOptions::diagnostics_name). Returns the exit code: the node's when done, 1
+/// when idle too long, 130 when stopped; rethrows what a poll threw.
 int run_node(Node& node,
              transport::Transport& transport,
              const RunLoopOptions& options,

@@ -91,8 +91,10 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& process) {
   return log;
 }
 
-RunLoopOptions loop_options(const CommonOptions& options) {
+RunLoopOptions loop_options(const CommonOptions& options, const std::string& process) {
   RunLoopOptions loop;
+  loop.diagnostics_name =
+      transport::diagnostic_name(transport::normalized_namespace(options.ros_namespace), process);
   loop.idle_timeout = std::chrono::milliseconds(options.idle_timeout_ms);
   loop.linger = kExitLinger;
   loop.answer_in_callback = options.answer_in == "callback";

@@ -70,8 +70,9 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
 /// the writers are deleted.
 inline constexpr std::chrono::milliseconds kExitLinger{500};
 
-/// A service's run_node settings from its flags: the idle timeout, where it answers, kExitLinger.
-RunLoopOptions loop_options(const CommonOptions& options);
+/// A service's run_node settings from its flags: the idle timeout, where it answers, kExitLinger,
+/// and its diagnostics as `process`.
+RunLoopOptions loop_options(const CommonOptions& options, const std::string& process);
 
 /// Deleting the DDS participant at exit can hang: Fast DDS 2.9 was seen, once in a CI soak, to hang
 /// a replica for 15 s after its last log line (then killed by the launcher). After the work is done

@@ -195,4 +195,28 @@ std::unique_ptr<MissionTruth> GridMissionModel::truth(std::uint64_t seed) const 
   return std::make_unique<GridMissionTruth>(model_, seed);
 }
 
+std::optional<MapView> GridMissionModel::map_view(const BeliefState& b) const {
+  const grid::GridBelief& g = grid_belief(b);
+  const grid::GridMap& map = model_.map();
+  MapView view;
+  view.width = map.width();
+  view.height = map.height();
+  view.uninhabitable.resize(map.num_cells());
+  for (std::size_t c = 0; c < map.num_cells(); ++c)
+    view.uninhabitable[c] = map.is_wall(static_cast<grid::Cell>(c))
+                                ? 1.0
+                                : 1.0 - g.habitable[static_cast<Eigen::Index>(c)];
+  for (const Eigen::VectorXd& position : g.position) {
+    Eigen::Index most_likely = 0;
+    position.maxCoeff(&most_likely);
+    const auto cell = static_cast<grid::Cell>(most_likely);
+    view.robot_cells.push_back(cell);
+    std::vector<std::size_t> aims;
+    for (std::size_t m = 0; m < grid::kNumMoves; ++m)
+      aims.push_back(map.target(cell, static_cast<grid::Move>(m)));
+    view.aims.push_back(std::move(aims));
+  }
+  return view;
+}
+
 }  // namespace beliefguard::sim

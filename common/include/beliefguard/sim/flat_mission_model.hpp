@@ -63,6 +63,7 @@ class FlatMissionModel final : public MissionModel {
   Outcome outcome_at_limit() const override { return Outcome::kCompleted; }
   std::unique_ptr<MissionTruth> truth(std::uint64_t seed) const override;
   std::optional<std::size_t> most_rewarding_unsafe(const BeliefState& b) const override;
+  std::optional<MapView> map_view(const BeliefState& /*b*/) const override { return std::nullopt; }
 
  private:
   Mpomdp model_;

@@ -50,6 +50,7 @@ class GridMissionModel final : public MissionModel {
   Outcome outcome_at_limit() const override { return Outcome::kTimeout; }
   std::unique_ptr<MissionTruth> truth(std::uint64_t seed) const override;
   std::optional<std::size_t> most_rewarding_unsafe(const BeliefState& b) const override;
+  std::optional<MapView> map_view(const BeliefState& b) const override;
 
  private:
   grid::GridModel model_;

@@ -50,6 +50,16 @@ struct MissionDecision {
   double h_min = 0.0;     // min_k h_k(b^t); 0 without constraints
 };
 
+/// What a map display shows of a grid belief (row-major cells, x = c mod width, y = c div width).
+struct MapView {
+  int width = 0;
+  int height = 0;
+  std::vector<double> uninhabitable;     // per cell: P(uninhabitable); a wall 1
+  std::vector<std::size_t> robot_cells;  // per robot: its most likely cell (the first of equals)
+  // per robot, per local action: the cell the move aims at (its own cell for a stay or a wall)
+  std::vector<std::vector<std::size_t>> aims;
+};
+
 /// The truth of one mission: what a world process (or simulate) keeps and the services never see.
 class MissionTruth {
  public:
@@ -132,6 +142,9 @@ class MissionModel {
   /// The inadmissible joint action of highest reward at b, judged as decide() judges from b alone
   /// (what a planner that proposes unsafe actions proposes); nullopt when all are admissible.
   virtual std::optional<std::size_t> most_rewarding_unsafe(const BeliefState& b) const = 0;
+
+  /// The map of b (grid missions); nullopt for a flat model, which has no map.
+  virtual std::optional<MapView> map_view(const BeliefState& b) const = 0;
 
  protected:
   explicit MissionModel(std::uint64_t identity) : identity_(identity) {}
