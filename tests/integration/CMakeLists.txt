@@ -31,6 +31,17 @@ if(TARGET beliefguard_dds)
   add_dependencies(mission_process_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
     beliefguard-planner beliefguard-arbiter)
 
+  # What ROS 2 tools (plain participants of both vendors) see of a mission (domains 224, 225).
+  beliefguard_test(ros_tools_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros_tools_test.cpp
+    LIBS beliefguard_dds beliefguard_dds_cyclonedds_types beliefguard_dds_fastdds_types beliefguard_config
+      nlohmann_json::nlohmann_json fastrtps
+    ENVIRONMENT "${process_test_env}")
+  target_compile_definitions(ros_tools_test PRIVATE BELIEFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BELIEFGUARD_QOS_DIR="${PROJECT_SOURCE_DIR}/deploy/qos")
+  add_dependencies(ros_tools_test beliefguard beliefguard-world beliefguard-agent beliefguard-belief
+    beliefguard-planner beliefguard-arbiter)
+
   # run_node answering on each vendor's delivery thread, in this process (domains 160–174).
   beliefguard_test(answer_in_callback_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/answer_in_callback_test.cpp
