@@ -5,6 +5,7 @@ project(beliefguard)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Sensing.msg"
@@ -15,6 +16,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Actuation.msg"
   "msg/Clock.msg"
   "msg/Heartbeat.msg"
+  DEPENDENCIES builtin_interfaces
 )
 
 ament_export_dependencies(rosidl_default_runtime)

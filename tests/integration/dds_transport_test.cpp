@@ -453,6 +453,9 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
   send_malformed<CommandMsg>(
       *pub, *sub, Topic::kCommand, &command, &Transport::take<CommandMsg>,
       {[nan](CommandMsg& m) { m.h = nan; },
+       [](CommandMsg& m) {
+         m.stamp = {5, 2'000'000'000};
+       },
        [](CommandMsg& m) { m.margin = std::numeric_limits<double>::infinity(); },
        [](CommandMsg& m) { m.local_actions.assign(17, 0); }});  // more than 16 agents
   send_malformed<ActuationMsg>(*pub, *sub, Topic::kActuation, &actuation,
@@ -474,6 +477,7 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
   send_malformed<HeartbeatMsg>(*pub, *sub, Topic::kHeartbeat, &heartbeat,
                                &Transport::take<HeartbeatMsg>,
                                {[](HeartbeatMsg& m) { m.incarnation = 0; },
+                                [](HeartbeatMsg& m) { m.stamp.nanosec = 1'000'000'000; },
                                 [](HeartbeatMsg& m) { m.state = static_cast<HeartbeatState>(2); },
                                 [](HeartbeatMsg& m) { m.process.clear(); }});
   send_malformed_one_by_one<OccupancyGridMsg>(
@@ -492,6 +496,60 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
       *pub, *sub, Topic::kDiagnostics, &diagnostic_array, &Transport::take<DiagnosticArrayMsg>,
       {[](DiagnosticArrayMsg& m) { m.status[0].level = 4; },
        [](DiagnosticArrayMsg& m) { m.status[1].message.assign(5000, 'd'); }});
+}
+
+// ---- stamps: a sample sent without one is stamped as it is written, one with its own keeps it
+
+bool not_after(const ros::Time& a, const ros::Time& b) {
+  return std::pair(a.sec, a.nanosec) <= std::pair(b.sec, b.nanosec);
+}
+
+template <typename Msg>
+void expect_stamped(Transport& pub,
+                    Transport& sub,
+                    Topic t,
+                    Msg (*make)(std::uint32_t),
+                    std::vector<Msg> (Transport::*take)()) {
+  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
+  ASSERT_TRUE(matched_and_drained(pub, sub, make, take));
+  const ros::Time before = ros::wall_clock_now();
+  pub.publish(make(1));  // no stamp of its own
+  const ros::Time after = ros::wall_clock_now();
+  Msg own = make(2);
+  own.stamp = {1'700'000'123, 456'789};
+  pub.publish(own);
+  std::vector<Msg> got;
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
+  while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    sub.wait(100ms);
+    for (Msg& m : (sub.*take)()) got.push_back(std::move(m));
+  }
+  ASSERT_EQ(got.size(), 2U);
+  EXPECT_TRUE(not_after(before, got[0].stamp) && not_after(got[0].stamp, after))
+      << "stamped " << got[0].stamp.sec << "." << got[0].stamp.nanosec << ", written between "
+      << before.sec << "." << before.nanosec << " and " << after.sec << "." << after.nanosec;
+  EXPECT_EQ(got[1].stamp, own.stamp) << "a sender's own stamp is kept";
+}
+
+void stamps_every_topic(const std::string& from, const std::string& to, std::uint32_t domain) {
+  auto pub = make_transport(from, options(domain, from, "test-stamp-pub"));
+  auto sub = make_transport(to, options(domain, to, "test-stamp-sub"));
+  for (Topic t : kAllTopics) sub->subscribe(t);
+  expect_stamped(*pub, *sub, Topic::kSensing, &sensing, &Transport::take<SensingMsg>);
+  expect_stamped(*pub, *sub, Topic::kObservation, &observation, &Transport::take<ObservationMsg>);
+  expect_stamped(*pub, *sub, Topic::kBelief, &belief, &Transport::take<BeliefMsg>);
+  expect_stamped(*pub, *sub, Topic::kProposal, &proposal, &Transport::take<ProposalMsg>);
+  expect_stamped(*pub, *sub, Topic::kCommand, &command, &Transport::take<CommandMsg>);
+  expect_stamped(*pub, *sub, Topic::kActuation, &actuation, &Transport::take<ActuationMsg>);
+  expect_stamped(*pub, *sub, Topic::kClock, &clock_sample, &Transport::take<ClockMsg>);
+  expect_stamped(*pub, *sub, Topic::kHeartbeat, &heartbeat, &Transport::take<HeartbeatMsg>);
+}
+
+TEST(DdsTransport, EveryMessageIsStampedCycloneDdsToFastDds) {
+  stamps_every_topic("cyclonedds", "fastdds", 61);
+}
+TEST(DdsTransport, EveryMessageIsStampedFastDdsToCycloneDds) {
+  stamps_every_topic("fastdds", "cyclonedds", 62);
 }
 
 TEST(DdsTransport, MalformedSamplesDroppedAndCountedCycloneDdsToFastDds) {

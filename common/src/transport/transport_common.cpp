@@ -17,6 +17,12 @@ constexpr std::size_t kMaxText = 4096;
 constexpr std::size_t kMaxFlatStates = std::size_t{1}
                                        << 20;  // config::kMaxFlatStates: load_mission refuses more
 
+std::string check_stamp(const ros::Time& stamp) {
+  return stamp.nanosec >= 1000000000U
+             ? "stamp: nanosec " + std::to_string(stamp.nanosec) + " is not below 1e9"
+             : std::string();
+}
+
 std::string check_readings(const std::vector<std::uint32_t>& cells,
                            const std::vector<std::uint8_t>& positive,
                            const char* what) {
@@ -106,10 +112,21 @@ std::optional<std::uint64_t> digest_of(const std::vector<double>& values) {
 
 }  // namespace
 
-std::string validate(const SensingMsg& m) { return check_readings_of(m); }
-std::string validate(const ObservationMsg& m) { return check_readings_of(m); }
+ros::Time stamp_to_write(const ros::Time& own) {
+  return own == ros::Time{} ? ros::wall_clock_now() : own;
+}
+
+std::string validate(const SensingMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
+  return check_readings_of(m);
+}
+std::string validate(const ObservationMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
+  return check_readings_of(m);
+}
 
 std::string validate(const BeliefMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
   // A flat model's belief has no grid shape (cells = robots = 0): one value per state.
   const bool flat = m.cells == 0 && m.robots == 0;
   if (flat) {
@@ -132,11 +149,13 @@ std::string validate(const BeliefMsg& m) {
 }
 
 std::string validate(const ProposalMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
   if (m.source.size() > kMaxText) return "source too long";
   return {};
 }
 
 std::string validate(const CommandMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
   if (!std::isfinite(m.h) || !std::isfinite(m.margin)) return "h or margin not finite";
   if (m.reason.size() > kMaxText) return "reason too long";
   // Whether each index is an action of the model is the receiver's to check.
@@ -147,6 +166,7 @@ std::string validate(const CommandMsg& m) {
 }
 
 std::string validate(const ActuationMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
   // Whether `action` is one of the agent's actions is the receiver's to check, against its model.
   if (m.agent >= kMaxRobots) return "agent " + std::to_string(m.agent) + " out of range";
   return {};
@@ -173,6 +193,7 @@ const char* to_string(ClockOutcome o) {
 }
 
 std::string validate(const ClockMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
   switch (m.event) {
     case ClockEvent::kStep:
       break;
@@ -194,6 +215,7 @@ std::string validate(const ClockMsg& m) {
 }
 
 std::string validate(const HeartbeatMsg& m) {
+  if (std::string why = check_stamp(m.stamp); !why.empty()) return why;
   if (m.process.empty() || m.process.size() > kMaxText)
     return "process name of " + std::to_string(m.process.size()) + " characters";
   if (m.state > HeartbeatState::kAlive)

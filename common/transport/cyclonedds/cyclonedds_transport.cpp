@@ -696,7 +696,10 @@ void drain(dds_entity_t reader, ReaderContext& ctx) {
         if (!infos[k].valid_data) continue;
         const ParticipantKey* writer =
             ctx.attribute ? writer_key(reader, infos[k].publication_handle, ctx) : nullptr;
-        inboxes.deliver(from_c(*static_cast<const C*>(samples[k])), writer);
+        const C& c = *static_cast<const C*>(samples[k]);
+        Msg m = from_c(c);
+        if constexpr (Stamped<Msg>) m.stamp = time_from_c(c.stamp);
+        inboxes.deliver(std::move(m), writer);
       }
     } catch (...) {
       dds_return_loan(reader, samples.data(), n);
@@ -897,7 +900,11 @@ class CycloneDdsTransport final : public Transport {
     std::visit(
         [this, m](const auto* msg) {
           constexpr Topic t = topic_of<std::decay_t<decltype(*msg)>>;
-          if (!deferred_.defer_write(t, m, inboxes_)) write_sample(t, to_c(*msg));
+          if (deferred_.defer_write(t, m, inboxes_)) return;
+          auto c = to_c(*msg);
+          if constexpr (Stamped<std::decay_t<decltype(*msg)>>)
+            time_to_c(stamp_to_write(msg->stamp), c.stamp);
+          write_sample(t, c);
         },
         m);
   }

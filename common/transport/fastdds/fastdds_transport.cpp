@@ -569,7 +569,9 @@ void drain(fdds::DataReader* reader, Inboxes& inboxes) {
     if (!info.valid_data) continue;
     ParticipantKey writer{};
     for (std::size_t i = 0; i < writer.size(); ++i) writer[i] = info.publication_handle.value[i];
-    inboxes.deliver(from_dds(data), &writer);
+    auto m = from_dds(data);
+    if constexpr (Stamped<decltype(m)>) m.stamp = time_from_dds(data.stamp());
+    inboxes.deliver(std::move(m), &writer);
   }
 }
 
@@ -788,6 +790,7 @@ class FastDdsTransport final : public Transport {
     constexpr Topic t = topic_of<Msg>;
     typename FastTypes<Msg>::Dds d;
     to_dds(m, d);
+    if constexpr (Stamped<Msg>) time_to_dds(stamp_to_write(m.stamp), d.stamp());
     if (endpoints_[index_of(t)].writer == nullptr) {
       detail::check_may_publish(options_, t);
       create_writer(t);

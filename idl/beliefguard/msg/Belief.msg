@@ -9,3 +9,4 @@ uint32 cells
 uint32 robots
 float64[] values        # grid: (robots + 2) * cells; flat model: one per state
 uint64 digest           # belief_digest(values), transport.hpp: 4-lane multiply-xor over the doubles' bits
+builtin_interfaces/Time stamp  # when written (wall clock): set it, or leave it 0 for beliefguard's transport to stamp it

@@ -6,3 +6,4 @@ uint8 outcome           # END: 0 completed, 1 success, 2 failure, 3 timeout, 4 a
 string process          # REFUSED: the process refused (it was started with other model or spec files)
 uint64 theirs           # REFUSED: that process's mission identity
 uint64[] agent_incarnations  # STEP: per agent (agent order), the incarnation the step is open to (0: none heard)
+builtin_interfaces/Time stamp  # when written (wall clock): set it, or leave it 0 for beliefguard's transport to stamp it

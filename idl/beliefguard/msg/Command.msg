@@ -10,3 +10,4 @@ bool filtered
 bool feasible
 bool fallback           # the scenario's fallback was commanded (late / missing / inconsistent input)
 string reason
+builtin_interfaces/Time stamp  # when written (wall clock): set it, or leave it 0 for beliefguard's transport to stamp it

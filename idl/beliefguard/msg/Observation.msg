@@ -11,3 +11,4 @@ uint32[] sample_cells
 uint8[] sample_positive
 uint32[] habitability_cells
 uint8[] habitability_positive
+builtin_interfaces/Time stamp  # when written (wall clock): set it, or leave it 0 for beliefguard's transport to stamp it

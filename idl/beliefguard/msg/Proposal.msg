@@ -3,3 +3,4 @@ uint32 step
 uint64 mission          # mission identity (64-bit digest of the model and safety-spec files): another mission's is dropped
 uint32 joint_action
 string source
+builtin_interfaces/Time stamp  # when written (wall clock): set it, or leave it 0 for beliefguard's transport to stamp it

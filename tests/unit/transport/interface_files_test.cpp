@@ -75,10 +75,11 @@ Fields idl_fields(const fs::path& file) {
   return out;
 }
 
+// A .msg's fields; another package's type by its name (builtin_interfaces/Time → Time).
 Fields msg_fields(const fs::path& file) {
   Fields out;
   std::istringstream in(without_comments(slurp(file), "#"));
-  static const std::regex kField(R"(^\s*([\w\[\]]+)\s+(\w+)\s*$)");
+  static const std::regex kField(R"(^\s*(?:\w+/)?([\w\[\]]+)\s+(\w+)\s*$)");
   for (std::string line; std::getline(in, line);) {
     std::smatch m;
     if (std::regex_match(line, m, kField)) out.emplace_back(m[1].str(), m[2].str());
@@ -178,7 +179,7 @@ TEST(InterfaceFiles, TheCppParserSeesEveryMemberAndItsType) {
   ASSERT_EQ(cpp.count("BeliefMsg"), 1u);
   EXPECT_EQ(describe(cpp.at("BeliefMsg")),
             "uint32 step; uint64 mission; int32 last_command; uint32 replica; uint32 cells; "
-            "uint32 robots; float64[] values; uint64 digest; ");
+            "uint32 robots; float64[] values; uint64 digest; Time stamp; ");
   // An enum class travels as its underlying type.
   EXPECT_EQ(cpp.at("HeartbeatMsg")[2], (std::pair<std::string, std::string>("uint8", "state")));
 }

@@ -2,12 +2,19 @@
 // generated types. Each mirrors one IDL struct in idl/beliefguard/msg/ field for field.
 #pragma once
 
+#include <concepts>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "beliefguard/transport/ros_messages.hpp"
+
 namespace beliefguard::transport {
 
+// Every message but status carries `stamp` (builtin_interfaces/Time, last on the wire): when it was
+// written, by the wall clock. A sender may set it (a robot: when it sensed); left 0, the DDS
+// transports stamp it as they write it. Receipt rejects a nanosecond count of 1e9 or more.
+//
 // Every message but status carries `mission`, the mission identity: a 64-bit digest of the model
 // and safety-spec files. A receiver given one (TransportOptions::mission) drops any other's data;
 // the control plane (clock, heartbeat) is delivered whatever its mission, for the receiving node's
@@ -34,6 +41,7 @@ struct SensingMsg {
   std::vector<std::uint8_t> sample_positive;      // one 0/1 per sample cell
   std::vector<std::uint32_t> habitability_cells;
   std::vector<std::uint8_t> habitability_positive;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// agent → belief replicas: the local observation z_i^t (paper §II: shared with every agent).
@@ -48,6 +56,7 @@ struct ObservationMsg {
   std::vector<std::uint8_t> sample_positive;
   std::vector<std::uint32_t> habitability_cells;
   std::vector<std::uint8_t> habitability_positive;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// belief replica → planner, arbiter: b^t. Grid: the factors flattened in robot order (position of
@@ -63,6 +72,7 @@ struct BeliefMsg {
   std::vector<double> values;  // grid: (robots + 2)·cells; flat model: one per state
   // belief_digest(values) (receipt.hpp): replicas must agree bit for bit
   std::uint64_t digest = 0;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// planner (or an outside ROS 2 planner) → arbiter: the nominal joint action for step t.
@@ -71,6 +81,7 @@ struct ProposalMsg {
   std::uint64_t mission = 0;  // mission identity (above): another's is dropped
   std::uint32_t joint_action = 0;
   std::string source;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// arbiter → agents (and the world): the approved joint action for step t with its decision report.
@@ -89,6 +100,7 @@ struct CommandMsg {
   // the scenario's fallback was commanded (late / missing / inconsistent input)
   bool fallback = false;
   std::string reason;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// agent → world: the action a robot executed for step t.
@@ -100,6 +112,7 @@ struct ActuationMsg {
   // the agent process's heartbeat incarnation: the world takes the actuation of the one its clock
   // opened the step to (ClockMsg::agent_incarnations)
   std::uint64_t incarnation = 0;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// What a clock sample says (a uint8 on the wire).
@@ -134,6 +147,7 @@ struct ClockMsg {
   // while none was heard. An agent executes a step only once a kStep names its own incarnation:
   // no sample from before its start can, so no command of a closed step is ever executed.
   std::vector<std::uint64_t> agent_incarnations;
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// What a heartbeat says of its sender (a uint8 on the wire).
@@ -150,6 +164,7 @@ struct HeartbeatMsg {
   std::string process;  // world, agent-<name>, belief-<k>, planner, arbiter
   HeartbeatState state = HeartbeatState::kReady;
   std::uint64_t incarnation = 0;  // random per process start, never 0
+  ros::Time stamp = ros::Time();  // when written (above)
 };
 
 /// Every process: liveliness and state, ROS `std_msgs/String` compatible (keyless, one `data`
@@ -157,5 +172,14 @@ struct HeartbeatMsg {
 struct StatusMsg {
   std::string data;
 };
+
+/// A message of the project's own (not status): it carries a stamp.
+template <typename Msg>
+concept Stamped = requires(Msg m) {
+  { m.stamp } -> std::same_as<ros::Time&>;
+};
+
+/// The stamp a transport writes for `own`: it, or the wall clock now when it is 0.
+ros::Time stamp_to_write(const ros::Time& own);
 
 }  // namespace beliefguard::transport
