@@ -556,7 +556,8 @@ class Pipeline {
       o.participant_name = name;
       o.qos_file = (qos_dir / (v + ".xml")).string();
       o.loopback = true;
-      if (secure_) o.security = services::secure_participant(g_settings.secure, name, v, domain_);
+      if (secure_)
+        o.security = services::secure_participant(g_settings.secure, name, v, domain_, "");
       return services::open_transport(v, o);
     };
     world_ = open(services_vendor, "world");
@@ -798,7 +799,8 @@ transport::TransportOptions transport_options(const std::string& vendor,
   o.participant_name = name;
   o.qos_file = (fs::path(BELIEFGUARD_SOURCE_DIR) / "deploy" / "qos" / (vendor + ".xml")).string();
   o.loopback = true;
-  if (secure) o.security = services::secure_participant(g_settings.secure, name, vendor, domain);
+  if (secure)
+    o.security = services::secure_participant(g_settings.secure, name, vendor, domain, "");
   return o;
 }
 

@@ -13,6 +13,7 @@
 #include "beliefguard/io/model_loader.hpp"
 #include "beliefguard/model/diagnostic.hpp"
 #include "beliefguard/sim/flat_mission_model.hpp"
+#include "beliefguard/transport/ros_names.hpp"
 #include "beliefguard/transport/topics.hpp"
 #include "commands.hpp"
 #include "keyring.hpp"
@@ -115,10 +116,10 @@ std::string governance_xml(const Keyring& k) {
   return x;
 }
 
-std::string topics_xml(const std::vector<transport::Topic>& topics) {
+std::string topics_xml(const std::vector<transport::Topic>& topics, const std::string& ns) {
   std::string x = "<topics>";
   for (const transport::Topic t : topics)
-    x += std::string("<topic>") + transport::topic_name(t) + "</topic>";
+    x += "<topic>" + transport::dds_topic_name(t, ns) + "</topic>";
   return x + "</topics>";
 }
 
@@ -136,9 +137,9 @@ std::string permissions_xml(const Keyring& k,
     x += "      <allow_rule>\n        " + domains_xml(k) + "\n";
     const std::vector<transport::Topic> pub = transport::publishes(e.identity.role);
     if (!pub.empty())
-      x += "        <publish>" + topics_xml(pub) + "<partitions><partition>" + e.identity.name +
-           "</partition></partitions></publish>\n";
-    x += "        <subscribe>" + topics_xml(transport::reads(e.identity.role)) +
+      x += "        <publish>" + topics_xml(pub, k.ros_namespace) + "<partitions><partition>" +
+           e.identity.name + "</partition></partitions></publish>\n";
+    x += "        <subscribe>" + topics_xml(transport::reads(e.identity.role), k.ros_namespace) +
          "<partitions><partition>*</partition></partitions></subscribe>\n";
     x += "      </allow_rule>\n      <default>DENY</default>\n    </grant>\n";
   }
@@ -184,6 +185,7 @@ int run_keys(const KeysOptions& o, std::ostream& out, std::ostream& err) {
                                  now + std::chrono::hours(24) * o.days};
     Keyring keyring;
     keyring.not_after = utc(validity.not_after);
+    keyring.ros_namespace = transport::normalized_namespace(o.ros_namespace);
     const KeyringPaths paths{o.out_dir};
     const pki::Credential ca =
         pki::make_authority({{"O", kOrganisation}, {"CN", "beliefguard-mission-ca"}}, validity);

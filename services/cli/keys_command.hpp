@@ -16,6 +16,7 @@ struct KeysOptions {
   std::uint32_t days = 365;    // validity of certificates and permissions from now
   std::uint32_t replicas = 4;  // belief-0 … belief-(replicas−1)
   bool force = false;          // replace an existing keyring in out_dir
+  std::string ros_namespace;   // the missions' --namespace: the permissions name its topics
 };
 
 /// 0 written, 2 bad input (files, names, an existing keyring without --force), 1 a libcrypto

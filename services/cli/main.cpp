@@ -190,14 +190,14 @@ Subcommand add_simulate(CLI::App& app) {
   return {simulate_cmd, [options] { return run_simulate(*options, std::cout, std::cerr); }};
 }
 
-// --secure and --namespace of run and soak (the keyring's permissions name the topics without a
-// namespace: the two exclude each other, docs/limits.md).
+// --secure and --namespace of run and soak (a secure mission's namespace is its keyring's: keys
+// --namespace).
 void add_secure_option(CLI::App& cmd, RunOptions& o) {
-  CLI::Option* secure = cmd.add_option("--secure", o.secure,
-                                       "DDS Security: every process with its identity from this "
-                                       "keyring folder (`beliefguard keys`)")
-                            ->check(CLI::ExistingDirectory);
-  services::add_namespace_option(cmd, o.ros_namespace)->excludes(secure);
+  cmd.add_option("--secure", o.secure,
+                 "DDS Security: every process with its identity from this keyring folder "
+                 "(`beliefguard keys`, with the mission's --namespace)")
+      ->check(CLI::ExistingDirectory);
+  services::add_namespace_option(cmd, o.ros_namespace);
 }
 
 Subcommand add_keys(CLI::App& app) {
@@ -222,6 +222,7 @@ Subcommand add_keys(CLI::App& app) {
                     "belief replica identities belief-0 … (default 4; run --replicas at most this)",
                     1u, 16u);
   keys_cmd->add_flag("--force", keys.force, "replace a keyring already in --out");
+  services::add_namespace_option(*keys_cmd, keys.ros_namespace);
   return {keys_cmd, [options] { return run_keys(*options, std::cout, std::cerr); }};
 }
 
@@ -271,6 +272,14 @@ Subcommand add_run(CLI::App& app) {
   run_cmd->add_flag(
       "--external-agents", run.external_agents,
       "start no agent process: other nodes play the agents (idl/beliefguard/AGENT.md)");
+  run_cmd
+      ->add_option_function<std::string>(
+          "--planner",
+          [options](const std::string& p) { options->external_planner = p == "external"; },
+          "nominal (default): the nominal planner proposes; external: it stays silent and a node "
+          "of "
+          "yours publishes the proposals (README, ROS 2)")
+      ->check(CLI::IsMember({"nominal", "external"}));
   run_cmd
       ->add_option("--algorithm", run.algorithm,
                    "filter | greedy | per-agent (default: the spec's; a scenario: filter)")
@@ -359,12 +368,11 @@ Subcommand add_watch(CLI::App& app) {
                     "watch at most this long (it stops 2 s after the mission's end either way)", 1u,
                     86400u);
   watch_cmd->add_flag("--json", watch.json, "JSON lines: each divergence, then a summary");
-  CLI::Option* secure =
-      watch_cmd
-          ->add_option("--secure", watch.secure,
-                       "listen to a secure mission as its `watch` identity (the keyring folder)")
-          ->check(CLI::ExistingDirectory);
-  services::add_namespace_option(*watch_cmd, watch.ros_namespace)->excludes(secure);
+  watch_cmd
+      ->add_option("--secure", watch.secure,
+                   "listen to a secure mission as its `watch` identity (the keyring folder)")
+      ->check(CLI::ExistingDirectory);
+  services::add_namespace_option(*watch_cmd, watch.ros_namespace);
   return {watch_cmd, [options] { return run_watch(*options, std::cout, std::cerr); }};
 }
 

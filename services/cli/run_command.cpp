@@ -212,6 +212,8 @@ std::vector<ProcessSpec> mission_processes(const RunOptions& o,
     processes.back().argv.insert(processes.back().argv.end(), {"--replica", std::to_string(k)});
   }
   processes.push_back(spec("planner", "beliefguard-planner", services_vendor(o)));
+  if (o.external_planner)
+    processes.back().argv.insert(processes.back().argv.end(), {"--source", "external"});
   processes.push_back(spec("arbiter", "beliefguard-arbiter", services_vendor(o)));
   processes.back().argv.insert(processes.back().argv.end(),
                                {"--algorithm", to_string(m.mission->algorithm()), "--decision-log",
@@ -229,7 +231,7 @@ bool check_keyring(const RunOptions& o,
     for (const ProcessSpec& p : processes) {
       const auto dds = std::find(p.argv.begin(), p.argv.end(), "--dds");
       if (dds != p.argv.end() && dds + 1 != p.argv.end())
-        (void)services::secure_participant(o.secure, p.name, *(dds + 1), o.domain);
+        (void)services::secure_participant(o.secure, p.name, *(dds + 1), o.domain, o.ros_namespace);
     }
   } catch (const std::exception& e) {
     err << "beliefguard run: --secure " << o.secure << ": " << e.what() << '\n';

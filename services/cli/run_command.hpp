@@ -20,6 +20,7 @@ struct RunOptions {
   std::size_t steps = 0;  // the mission's length
   // no agent process is started: other nodes (robots, ROS 2) play them
   bool external_agents = false;
+  bool external_planner = false;  // --planner external: a node of yours publishes the proposals
   bool world_external = false;  // --world external: the robots keep the truth; the world the clock
   std::uint64_t seed = 1;
   // A deployment (transport/vendors.hpp): one vendor for every process, or mixed.

@@ -131,7 +131,8 @@ std::unique_ptr<transport::Transport> open_watch_transport(const WatchOptions& o
   std::unique_ptr<transport::Transport> transport;
   try {
     if (!o.secure.empty())
-      t.security = services::secure_participant(o.secure, "watch", o.dds, o.domain);
+      t.security =
+          services::secure_participant(o.secure, "watch", o.dds, o.domain, o.ros_namespace);
     transport = services::open_transport(o.dds, t);
   } catch (const std::exception& e) {
     err << "beliefguard watch: " << e.what() << '\n';

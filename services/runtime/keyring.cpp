@@ -6,6 +6,7 @@
 
 #include "beliefguard/model/diagnostic.hpp"
 #include "beliefguard/transport/process_names.hpp"
+#include "beliefguard/transport/ros_names.hpp"
 #include "json_text.hpp"
 
 namespace beliefguard::services {
@@ -126,6 +127,7 @@ std::string keyring_text(const Keyring& keyring) {
                             {"version", kVersion},
                             {"domains", {keyring.first_domain, keyring.last_domain}},
                             {"not_after", keyring.not_after},
+                            {"namespace", keyring.ros_namespace},
                             {"identities", identities}};
   return doc.dump(2) + "\n";
 }
@@ -152,6 +154,13 @@ Keyring read_keyring(const fs::path& dir) {
   out.first_domain = domains[0];
   out.last_domain = domains[1];
   out.not_after = field<std::string>(file, doc, "not_after", "the file");
+  // Absent in a keyring written before namespaces: its topics have none.
+  if (doc.contains("namespace")) {
+    out.ros_namespace = field<std::string>(file, doc, "namespace", "the file");
+    if (const std::string why = transport::ros_namespace_error(out.ros_namespace); !why.empty())
+      bad(file, "\"namespace\": " + why);
+    out.ros_namespace = transport::normalized_namespace(out.ros_namespace);
+  }
   const auto ids = doc.find("identities");
   if (ids == doc.end() || !ids->is_array()) bad(file, "\"identities\" is not an array");
   for (std::size_t i = 0; i < ids->size(); ++i) {
@@ -166,10 +175,19 @@ Keyring read_keyring(const fs::path& dir) {
 transport::SecureParticipant secure_participant(const fs::path& dir,
                                                 const std::string& identity,
                                                 const std::string& vendor,
-                                                std::uint32_t domain) {
+                                                std::uint32_t domain,
+                                                const std::string& ros_namespace) {
   const fs::path root = fs::absolute(dir);
   const Keyring keyring = read_keyring(root);
   const KeyringPaths paths{root};
+  const std::string ns = transport::normalized_namespace(ros_namespace);
+  const auto shown = [](const std::string& n) {
+    return n.empty() ? std::string("none") : "'" + n + "'";
+  };
+  if (ns != keyring.ros_namespace)
+    bad(paths.table(), "its permissions name the topics under namespace " +
+                           shown(keyring.ros_namespace) + ", not " + shown(ns) +
+                           " (make a keyring for it: keys --namespace)");
   if (domain < keyring.first_domain || domain > keyring.last_domain)
     bad(paths.table(), "domain " + std::to_string(domain) + " is outside the keyring's domains " +
                            std::to_string(keyring.first_domain) + "–" +

@@ -42,6 +42,9 @@ struct Keyring {
   // The domains the governance and permissions cover: Cyclone DDS reads domain ids up to 230 only.
   std::uint32_t first_domain = 0, last_domain = 230;
   std::string not_after;  // validity end, "YYYY-MM-DDTHH:MM:SS" (UTC)
+  // The ROS 2 namespace its permissions name the topics under (normalized; "" = none): a secure
+  // mission runs under this namespace only.
+  std::string ros_namespace;
   bool operator==(const Keyring&) const = default;
 
   /// The entry of that identity name, or nullptr.
@@ -75,14 +78,15 @@ struct KeyringPaths {
 std::string keyring_text(const Keyring& keyring);
 Keyring read_keyring(const std::filesystem::path& dir);
 
-/// What `identity` needs to open a secure participant on `vendor` in `domain`: its files
-/// (absolute paths, each checked to exist) and every identity of the keyring by its key. Throws
-/// InputError when the keyring has no such identity or certificate, does not cover the domain, or
-/// a file is missing.
+/// What `identity` needs to open a secure participant on `vendor` in `domain` under ROS 2
+/// namespace `ros_namespace`: its files (absolute paths, each checked to exist) and every identity
+/// of the keyring by its key. Throws InputError when the keyring has no such identity or
+/// certificate, does not cover the domain or the namespace, or a file is missing.
 transport::SecureParticipant secure_participant(const std::filesystem::path& dir,
                                                 const std::string& identity,
                                                 const std::string& vendor,
-                                                std::uint32_t domain);
+                                                std::uint32_t domain,
+                                                const std::string& ros_namespace);
 
 /// The identities of a mission with these agents (robot index order) and replicas: world,
 /// agent-<name>, belief-<k>, planner, arbiter, and watch (an observer). Their names are the

@@ -71,14 +71,12 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
           },
           "IPV4"))
       ->excludes(loopback);
-  CLI::Option* secure =
-      app.add_option("--secure", o.secure,
-                     "DDS Security with the keyring in this folder (`beliefguard keys`): this "
-                     "process's identity authenticates, its permissions limit what it publishes "
-                     "and reads, payloads are encrypted")
-          ->check(CLI::ExistingDirectory);
-  // The keyring's permissions name the topics without a namespace (docs/limits.md).
-  add_namespace_option(app, o.ros_namespace)->excludes(secure);
+  app.add_option("--secure", o.secure,
+                 "DDS Security with the keyring in this folder (`beliefguard keys`): this "
+                 "process's identity authenticates, its permissions limit what it publishes "
+                 "and reads, payloads are encrypted")
+      ->check(CLI::ExistingDirectory);
+  add_namespace_option(app, o.ros_namespace);
   add_number_option(app, "--idle-timeout-ms", o.idle_timeout_ms,
                     "give up after this long without progress (default 60000)", 1u, 86400000u);
 }
@@ -181,7 +179,8 @@ std::unique_ptr<transport::Transport> open_for(const std::string& process,
   set_loopback(t, o.loopback);
   t.peers = o.peers;
   t.ros_namespace = transport::normalized_namespace(o.ros_namespace);
-  if (!o.secure.empty()) t.security = secure_participant(o.secure, process, o.dds, o.domain);
+  if (!o.secure.empty())
+    t.security = secure_participant(o.secure, process, o.dds, o.domain, o.ros_namespace);
   return open_transport(o.dds, t);
 }
 

@@ -102,6 +102,29 @@ TEST(KeysCli, PermissionsGrantEachRoleOnlyItsTopicsInItsOwnPartition) {
   EXPECT_NE(watch.find("<default>DENY</default>"), std::string::npos);
 }
 
+// A keyring for missions under a namespace names its topics there (ROS 2's /diagnostics aside),
+// and says so in keyring.json.
+TEST(KeysCli, UnderANamespaceThePermissionsNameTheNamespacedTopics) {
+  const fs::path dir = testing::scratch_dir() / "keys-namespace";
+  fs::remove_all(dir);
+  const testing::CliRun r =
+      testing::run_cli("keys --scenario " + kScenario +
+                       " --replicas 1 --namespace /site2/team_b --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string arbiter = testing::slurp(dir / "arbiter" / "permissions.xml");
+  EXPECT_NE(arbiter.find("<topic>rt/site2/team_b/beliefguard/command</topic>"), std::string::npos)
+      << arbiter;
+  EXPECT_NE(arbiter.find("<topic>rt/diagnostics</topic>"), std::string::npos) << arbiter;
+  EXPECT_EQ(arbiter.find("<topic>rt/beliefguard/"), std::string::npos) << arbiter;
+  const nlohmann::json table = nlohmann::json::parse(testing::slurp(dir / "keyring.json"));
+  EXPECT_EQ(table["namespace"], "site2/team_b");
+  const testing::CliRun bad =
+      testing::run_cli("keys --scenario " + kScenario + " --namespace 9lives --out " +
+                       (testing::scratch_dir() / "keys-ns-bad").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("starting with a digit"), std::string::npos) << bad.err;
+}
+
 TEST(KeysCli, RefusesToOverwriteAKeyringAndBadArguments) {
   const fs::path dir = make_keyring("keys-again");
   testing::CliRun r = testing::run_cli("keys --scenario " + kScenario + " --out " + dir.string());

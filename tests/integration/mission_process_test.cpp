@@ -87,18 +87,32 @@ TEST(NamespacedMissions, TwoShareADomainMixed) {
   expect_two_namespaces_share_a_domain("mixed", 231);
 }
 
-TEST(NamespacedMissions, ABadNamespaceOrOneWithSecureIsRefused) {
+TEST(NamespacedMissions, ABadNamespaceOrAKeyringOfAnotherIsRefused) {
   const std::string base = "run --scenario " + kScenario + " --dds cyclonedds --domain 232 --out " +
                            (testing::scratch_dir() / "ns-bad").string();
   const testing::CliRun bad = testing::run_cli(base + " --namespace team-a");
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find("namespace 'team-a' has '-'"), std::string::npos) << bad.err;
+  // The keyring was made without a namespace: its permissions name other topics.
   const testing::CliRun secure = testing::run_cli(base + " --namespace a --secure " + keyring());
   EXPECT_EQ(secure.exit_code, 2) << secure.err;
-  EXPECT_NE(secure.err.find("excludes"), std::string::npos) << secure.err;
+  EXPECT_NE(secure.err.find("under namespace none, not 'a' (make a keyring for it: keys "
+                            "--namespace)"),
+            std::string::npos)
+      << secure.err;
   const testing::CliRun world =
       testing::run_cli("watch --namespace 9a --seconds 1");  // every command checks it alike
   EXPECT_EQ(world.exit_code, 2) << world.err;
+}
+
+// A secure mission under a namespace, with a keyring made for it: the same mission.
+TEST(NamespacedMissions, SecureUnderItsKeyringsNamespaceOnCycloneDds) {
+  const std::filesystem::path dir = testing::scratch_dir() / "mission-keyring-ns";
+  std::filesystem::remove_all(dir);
+  const testing::CliRun keys = testing::run_cli(
+      "keys --scenario " + kScenario + " --replicas 1 --namespace team_s --out " + dir.string());
+  ASSERT_EQ(keys.exit_code, 0) << keys.err;
+  expect_run_is_simulate("cyclonedds", 222, 3, 1, "--namespace team_s --secure " + dir.string());
 }
 
 // DDS Security: authenticated, access-controlled and encrypted, the same mission.

@@ -7,6 +7,7 @@
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -15,8 +16,12 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -26,6 +31,8 @@
 #include "beliefguard/config/scenario.hpp"
 #include "beliefguard/sim/mission.hpp"
 #include "beliefguard/transport/transport.hpp"
+#include "cyclonedds_types/beliefguard/msg/Clock.h"
+#include "cyclonedds_types/beliefguard/msg/Proposal.h"
 #include "cyclonedds_types/diagnostic_msgs/msg/DiagnosticArray.h"
 #include "cyclonedds_types/nav_msgs/msg/OccupancyGrid.h"
 #include "cyclonedds_types/visualization_msgs/msg/MarkerArray.h"
@@ -407,6 +414,78 @@ void expect_ros_tools_see_the_mission(const std::string& vendor, std::uint32_t d
     expect_markers(*seen, steps, sc);
     expect_diagnostics(*seen, steps, sc);
   }
+}
+
+// A ROS 2 planner node in the user's workflow (`run --planner external`): it follows the clock and
+// publishes each opened step's proposal with ROS 2's default QoS, here the nominal planner's own
+// (replayed in the test), so the mission must be simulate's, every decision on its proposals.
+TEST(RosTools, AnOutsidePlannerProposesEveryStep) {
+  constexpr std::uint32_t kDomain = 226;
+  constexpr std::uint64_t kSeed = 3;
+  const GridScenario sc = load_scenario(testing::kScenario);
+  const std::vector<ExpectedStep> steps = replay(sc, kSeed);
+  transport::TransportOptions holder_options;
+  holder_options.domain = kDomain;
+  holder_options.participant_name = "test-domain-holder";
+  holder_options.qos_file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
+  holder_options.loopback = true;
+  auto holder = transport::make_transport("cyclonedds", holder_options);
+  const dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
+  ASSERT_GT(pp, 0) << dds_strretcode(pp);
+  const dds_entity_t clock_topic = dds_create_topic(
+      pp, &beliefguard_msg_dds__Clock__desc, "rt/team_p/beliefguard/clock", nullptr, nullptr);
+  const dds_entity_t proposal_topic = dds_create_topic(
+      pp, &beliefguard_msg_dds__Proposal__desc, "rt/team_p/beliefguard/proposal", nullptr, nullptr);
+  ASSERT_GT(clock_topic, 0);
+  ASSERT_GT(proposal_topic, 0);
+  dds_qos_t* qos = ros_qos(false, 10);  // ROS 2's default
+  const dds_entity_t clock = dds_create_reader(pp, clock_topic, qos, nullptr);
+  const dds_entity_t proposals = dds_create_writer(pp, proposal_topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(clock, 0);
+  ASSERT_GT(proposals, 0);
+
+  std::atomic<bool> finished{false};
+  const std::filesystem::path out = testing::scratch_dir() / "ros-planner";
+  std::thread mission([&] {
+    testing::expect_run_is_simulate("cyclonedds", kDomain, kSeed, 1,
+                                    "--namespace team_p --planner external", testing::kScenario,
+                                    out);
+    finished = true;
+  });
+  const std::string source = "ros2-planner";
+  std::optional<beliefguard_msg_dds__Proposal_> open;  // the open step's, sent until the next opens
+  while (!finished) {
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    const dds_return_t n = dds_take(clock, samples, infos, 8, 8);
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto& c = *static_cast<const beliefguard_msg_dds__Clock_*>(samples[i]);
+      if (!infos[i].valid_data || c.event != 0 || c.step >= steps.size()) continue;
+      beliefguard_msg_dds__Proposal_ p{};
+      p.step = c.step;
+      p.mission = c.mission;
+      p.joint_action = static_cast<std::uint32_t>(steps[c.step].proposed);
+      p.source = const_cast<char*>(source.c_str());
+      open = p;
+    }
+    if (n > 0) dds_return_loan(clock, samples, n);
+    if (open) {
+      EXPECT_EQ(dds_write(proposals, &*open), DDS_RETCODE_OK);
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  mission.join();
+  dds_delete(pp);
+  std::ifstream log(out / "decisions.jsonl");
+  std::size_t decided = 0;
+  for (std::string line; std::getline(log, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (!j.contains("command")) continue;
+    EXPECT_EQ(j["source"], source) << line;
+    ++decided;
+  }
+  EXPECT_EQ(decided, steps.size());
 }
 
 TEST(RosTools, SeeAFastDdsMission) { expect_ros_tools_see_the_mission("fastdds", 224); }

@@ -47,7 +47,7 @@ TransportOptions options(std::uint32_t domain,
   o.qos_file = std::string(BELIEFGUARD_QOS_DIR) + "/" + vendor + ".xml";
   o.loopback = true;
   o.mission = kMission;
-  if (secure) o.security = services::secure_participant(keyring(), identity, vendor, domain);
+  if (secure) o.security = services::secure_participant(keyring(), identity, vendor, domain, "");
   return o;
 }
 
