@@ -353,22 +353,31 @@ bool matched_and_drained(Transport& pub,
   return true;
 }
 
+// The malformed samples, then a valid one that must arrive alone. `one_by_one`: each is counted
+// before the next is sent, for the map, which keeps its newest sample only (a burst could replace
+// one in flight before it was judged).
 template <typename Msg>
 void send_malformed(Transport& pub,
                     Transport& sub,
                     Topic t,
                     Msg (*make)(std::uint32_t),
                     std::vector<Msg> (Transport::*take)(),
-                    const std::vector<std::function<void(Msg&)>>& breakers) {
+                    const std::vector<std::function<void(Msg&)>>& breakers,
+                    bool one_by_one = false) {
   SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
   ASSERT_TRUE(matched_and_drained(pub, sub, make, take));
   const auto deadline = std::chrono::steady_clock::now() + 8s;
   const ReceiveCounters before = sub.counters(t);
-  for (const auto& brk : breakers) {
+  for (std::size_t k = 0; k < breakers.size(); ++k) {
     Msg m = make(1);
-    brk(m);
-    ASSERT_FALSE(validate(m).empty()) << "the test's malformed sample is valid";
+    breakers[k](m);
+    ASSERT_FALSE(validate(m).empty()) << "the test's malformed sample " << k << " is valid";
     pub.publish(m);
+    if (!one_by_one) continue;
+    while (sub.counters(t).malformed - before.malformed < k + 1 &&
+           std::chrono::steady_clock::now() < deadline)
+      sub.wait(20ms);
+    ASSERT_EQ(sub.counters(t).malformed - before.malformed, k + 1) << "sample " << k;
   }
   pub.publish(
       make(2));  // a valid sample after the bad ones: it arrives after them (reliable, in order)
@@ -382,40 +391,6 @@ void send_malformed(Transport& pub,
   const ReceiveCounters after = sub.counters(t);
   EXPECT_EQ(after.malformed - before.malformed, breakers.size());
   EXPECT_EQ(after.accepted - before.accepted, 1U);
-}
-
-// One malformed sample at a time, each counted before the next is sent: the views keep their newest
-// sample only, so a burst could replace one in flight before it was judged.
-template <typename Msg>
-void send_malformed_one_by_one(Transport& pub,
-                               Transport& sub,
-                               Topic t,
-                               Msg (*make)(std::uint32_t),
-                               std::vector<Msg> (Transport::*take)(),
-                               const std::vector<std::function<void(Msg&)>>& breakers) {
-  SCOPED_TRACE(std::string(topic_name(t)) + " " + pub.vendor() + " -> " + sub.vendor());
-  ASSERT_TRUE(matched_and_drained(pub, sub, make, take));
-  const auto deadline = std::chrono::steady_clock::now() + 8s;
-  const ReceiveCounters before = sub.counters(t);
-  for (std::size_t k = 0; k < breakers.size(); ++k) {
-    Msg m = make(1);
-    breakers[k](m);
-    ASSERT_FALSE(validate(m).empty()) << "the test's malformed sample " << k << " is valid";
-    pub.publish(m);
-    while (sub.counters(t).malformed - before.malformed < k + 1 &&
-           std::chrono::steady_clock::now() < deadline)
-      sub.wait(20ms);
-    ASSERT_EQ(sub.counters(t).malformed - before.malformed, k + 1) << "sample " << k;
-  }
-  pub.publish(make(2));
-  std::vector<Msg> got;
-  while (got.empty() && std::chrono::steady_clock::now() < deadline) {
-    sub.wait(100ms);
-    got = (sub.*take)();
-  }
-  ASSERT_EQ(got.size(), 1U);
-  EXPECT_TRUE(fields(got[0]) == fields(make(2)));
-  EXPECT_EQ(sub.counters(t).accepted - before.accepted, 1U);
 }
 
 void malformed_every_topic(const std::string& from, const std::string& to, std::uint32_t domain) {
@@ -480,19 +455,20 @@ void malformed_every_topic(const std::string& from, const std::string& to, std::
                                 [](HeartbeatMsg& m) { m.stamp.nanosec = 1'000'000'000; },
                                 [](HeartbeatMsg& m) { m.state = static_cast<HeartbeatState>(2); },
                                 [](HeartbeatMsg& m) { m.process.clear(); }});
-  send_malformed_one_by_one<OccupancyGridMsg>(
+  send_malformed<OccupancyGridMsg>(
       *pub, *sub, Topic::kMap, &occupancy_grid, &Transport::take<OccupancyGridMsg>,
       {[](OccupancyGridMsg& m) { m.data.pop_back(); },  // not width × height
        [](OccupancyGridMsg& m) { m.data[0] = 101; },
        [](OccupancyGridMsg& m) { m.header.stamp.nanosec = 1'000'000'000; },
        [](OccupancyGridMsg& m) { m.info.resolution = 0.0F; },
-       [nan](OccupancyGridMsg& m) { m.info.origin.position.x = nan; }});
-  send_malformed_one_by_one<MarkerArrayMsg>(
+       [nan](OccupancyGridMsg& m) { m.info.origin.position.x = nan; }},
+      true);
+  send_malformed<MarkerArrayMsg>(
       *pub, *sub, Topic::kInterventions, &marker_array, &Transport::take<MarkerArrayMsg>,
       {[nan](MarkerArrayMsg& m) { m.markers[1].points[0].y = nan; },
        [](MarkerArrayMsg& m) { m.markers[1].lifetime.nanosec = 2'000'000'000; },
        [](MarkerArrayMsg& m) { m.markers.resize(1025); }});
-  send_malformed_one_by_one<DiagnosticArrayMsg>(
+  send_malformed<DiagnosticArrayMsg>(
       *pub, *sub, Topic::kDiagnostics, &diagnostic_array, &Transport::take<DiagnosticArrayMsg>,
       {[](DiagnosticArrayMsg& m) { m.status[0].level = 4; },
        [](DiagnosticArrayMsg& m) { m.status[1].message.assign(5000, 'd'); }});

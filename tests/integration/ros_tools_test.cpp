@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -380,17 +381,22 @@ void expect_diagnostics(const Seen& seen,
   EXPECT_NE(arbiter.values.count("proposal accepted"), 0U);
 }
 
+/// A Cyclone transport that configures the domain's loopback settings, which the raw Cyclone
+/// participants of this process then share.
+std::unique_ptr<transport::Transport> cyclone_domain_holder(std::uint32_t domain) {
+  transport::TransportOptions o;
+  o.domain = domain;
+  o.participant_name = "test-domain-holder";
+  o.qos_file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
+  o.loopback = true;
+  return transport::make_transport("cyclonedds", o);
+}
+
 void expect_ros_tools_see_the_mission(const std::string& vendor, std::uint32_t domain) {
   constexpr std::uint64_t kSeed = 3;  // 11 steps, one intervention
   const GridScenario sc = load_scenario(testing::kScenario);
   const std::vector<ExpectedStep> steps = replay(sc, kSeed);
-  // The Cyclone transport configures the domain's loopback settings for the raw participant.
-  transport::TransportOptions holder_options;
-  holder_options.domain = domain;
-  holder_options.participant_name = "test-domain-holder";
-  holder_options.qos_file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
-  holder_options.loopback = true;
-  auto holder = transport::make_transport("cyclonedds", holder_options);
+  const auto holder = cyclone_domain_holder(domain);
   CycloneTool cyclone(domain);
   FastTool fast(domain);
   Seen at_cyclone, at_fast;
@@ -424,12 +430,7 @@ TEST(RosTools, AnOutsidePlannerProposesEveryStep) {
   constexpr std::uint64_t kSeed = 3;
   const GridScenario sc = load_scenario(testing::kScenario);
   const std::vector<ExpectedStep> steps = replay(sc, kSeed);
-  transport::TransportOptions holder_options;
-  holder_options.domain = kDomain;
-  holder_options.participant_name = "test-domain-holder";
-  holder_options.qos_file = std::string(BELIEFGUARD_QOS_DIR) + "/cyclonedds.xml";
-  holder_options.loopback = true;
-  auto holder = transport::make_transport("cyclonedds", holder_options);
+  const auto holder = cyclone_domain_holder(kDomain);
   const dds_entity_t pp = dds_create_participant(kDomain, nullptr, nullptr);
   ASSERT_GT(pp, 0) << dds_strretcode(pp);
   const dds_entity_t clock_topic = dds_create_topic(
