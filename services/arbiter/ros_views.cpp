@@ -13,8 +13,11 @@ using transport::ros::Point;
 
 /// The centre of grid cell `c` in the map frame, `z` above the ground.
 Point centre(const sim::MapView& view, std::size_t c, double z = 0.0) {
-  const auto x = static_cast<double>(c % static_cast<std::size_t>(view.width));
-  const auto y = static_cast<double>(c / static_cast<std::size_t>(view.width));
+  const auto width = static_cast<std::size_t>(view.width);
+  const std::size_t column = c % width;
+  const std::size_t row = c / width;  // the grid's row, north first
+  const auto x = static_cast<double>(column);
+  const auto y = static_cast<double>(row);
   return {(x + 0.5) * kMapResolution, (view.height - 1 - y + 0.5) * kMapResolution, z};
 }
 
