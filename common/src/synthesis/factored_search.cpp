@@ -117,10 +117,13 @@ class StructuredSearch {
 
   std::size_t key(const FactoredProblem::Constraint& c) const;
   bool passes(std::size_t agent) const;  // the constraints whose last agent it is
+  bool passes_alone(std::size_t agent, std::size_t move) const;  // those on it alone
   bool root_admits() const;
   bool all_admit() const;
   void assign(std::size_t agent, std::size_t move);
-  std::pair<double, double> bounds(std::size_t depth) const;
+  /// [lo, hi] over the completions of the prefix: of the admissible ones (each later agent's
+  /// shares over its moves that pass its own one-agent constraints), or of every one.
+  std::pair<double, double> bounds(std::size_t depth, bool admissible_only = true) const;
   double rounding_room(std::size_t depth) const;
   void build_suffix_sums();
   bool reachable(std::size_t depth, double lo, double hi);
@@ -141,7 +144,11 @@ class StructuredSearch {
   std::size_t n_ = 0;
   std::vector<std::vector<double>> utility_;  // [agent][move]
   std::vector<double> least_, largest_;       // per agent
+  // Per agent, over its moves that pass the constraints on it alone: an admissible candidate's
+  // share lies between them, which prunes where a carrier's own move decides its constraint.
+  std::vector<double> admissible_least_, admissible_largest_;
   std::vector<std::vector<MoveClass>> classes_;
+  std::vector<std::vector<MoveClass>> largest_first_;  // classes_, the largest shares first
   std::vector<std::vector<std::size_t>> checks_;  // [agent]: constraints whose last agent it is
   std::vector<std::size_t> root_checks_;          // constraints on no agent
   // The constrained agents, grouped so that no constraint spans two groups (ascending each):
@@ -185,6 +192,15 @@ StructuredSearch::StructuredSearch(const FactoredProblem& problem, double sign)
     for (const double v : r) u.push_back(sign * v);
     least_.push_back(*std::min_element(u.begin(), u.end()));
     largest_.push_back(*std::max_element(u.begin(), u.end()));
+    double lo = kInf, hi = -kInf;
+    for (std::size_t m = 0; m < u.size(); ++m)
+      if (passes_alone(i, m)) {
+        lo = std::min(lo, u[m]);
+        hi = std::max(hi, u[m]);
+      }
+    // No move of its own passes: no candidate is admissible, and the plain bounds stay sound.
+    admissible_least_.push_back(lo <= hi ? lo : least_.back());
+    admissible_largest_.push_back(lo <= hi ? hi : largest_.back());
     std::vector<MoveClass>& classes = classes_.emplace_back();
     for (std::size_t m = 0; m < u.size(); ++m) {
       auto same = std::find_if(classes.begin(), classes.end(),
@@ -194,6 +210,9 @@ StructuredSearch::StructuredSearch(const FactoredProblem& problem, double sign)
       else
         ++same->count;
     }
+    std::vector<MoveClass>& order = largest_first_.emplace_back(classes);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](const MoveClass& x, const MoveClass& y) { return u[x.move] > u[y.move]; });
   }
   // Union-find over the agents, joined by every scope.
   std::vector<std::size_t> root(n_);
@@ -312,12 +331,23 @@ void StructuredSearch::assign(std::size_t agent, std::size_t move) {
   prefix_[agent + 1] = prefix_[agent] + utility_[agent][move];
 }
 
-std::pair<double, double> StructuredSearch::bounds(std::size_t depth) const {
+bool StructuredSearch::passes_alone(std::size_t agent, std::size_t move) const {
+  for (const std::size_t k : checks_[agent]) {
+    const FactoredProblem::Constraint& c = problem_.constraints[k];
+    if (c.scope.size() == 1 && !admits(c.margin[move])) return false;
+  }
+  return true;
+}
+
+// Summed in the agents' order, as a candidate's utility is: rounding is monotone in each share.
+std::pair<double, double> StructuredSearch::bounds(std::size_t depth, bool admissible_only) const {
+  const std::vector<double>& least = admissible_only ? admissible_least_ : least_;
+  const std::vector<double>& largest = admissible_only ? admissible_largest_ : largest_;
   double lo = prefix_[depth];
   double hi = prefix_[depth];
   for (std::size_t i = depth; i < n_; ++i) {
-    lo += least_[i];
-    hi += largest_[i];
+    lo += least[i];
+    hi += largest[i];
   }
   return {lo, hi};
 }
@@ -395,11 +425,7 @@ void StructuredSearch::max_from(std::size_t depth, const Band& band, std::option
     return;
   }
   // The largest shares first, so a good bound comes early.
-  std::vector<MoveClass> order = classes_[depth];
-  const std::vector<double>& u = utility_[depth];
-  std::stable_sort(order.begin(), order.end(),
-                   [&](const MoveClass& x, const MoveClass& y) { return u[x.move] > u[y.move]; });
-  for (const MoveClass& c : order) {
+  for (const MoveClass& c : largest_first_[depth]) {
     assign(depth, c.move);
     if (passes(depth)) max_from(depth + 1, band, best);
   }
@@ -411,7 +437,7 @@ std::optional<std::size_t> StructuredSearch::first(const Band& band) {
 }
 
 bool StructuredSearch::first_from(std::size_t depth, const Band& band, bool inadmissible) {
-  const auto [lo, hi] = bounds(depth);
+  const auto [lo, hi] = bounds(depth, !inadmissible);
   if (band(hi) < 0 || band(lo) > 0) return false;
   if (depth == n_) return !inadmissible || !all_admit();
   if (!reachable(depth, band.lo, band.hi)) return false;
