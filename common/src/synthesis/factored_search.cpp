@@ -23,6 +23,9 @@ namespace beliefguard {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// A constraint whose scope has more joint moves than this bounds nothing (its memo would be as
+// large as the search it saves).
+constexpr std::size_t kLargestScopeBound = std::size_t{1} << 16;
 
 /// A convex set of utilities: `side` says exactly where a utility lies (−1 below, 0 inside, +1
 /// above); [lo, hi] holds every utility inside, with room for rounding (it only prunes).
@@ -125,6 +128,9 @@ class StructuredSearch {
   /// shares over its moves that pass its own one-agent constraints), or of every one.
   std::pair<double, double> bounds(std::size_t depth, bool admissible_only = true) const;
   double rounding_room(std::size_t depth) const;
+  std::pair<double, double> scope_range(std::size_t bound, std::size_t depth);
+  bool coupled_excludes(std::size_t depth, double lo, double hi);
+  double coupled_distance(std::size_t depth, double target);
   void build_suffix_sums();
   bool reachable(std::size_t depth, double lo, double hi);
   double distance_bound(std::size_t depth, double target);
@@ -163,6 +169,19 @@ class StructuredSearch {
   std::vector<std::vector<double>> suffix_;  // [d − from_]: over agents d … n−1; built when needed
   std::vector<double> mid_lo_, mid_hi_;  // [d]: Σ least / largest over agents d … from_ − 1
   std::vector<double> magnitude_;        // [d]: Σ over agents ≥ d of the largest |share|
+  // A bound that sees the constraints on several agents: each constrained agent is counted by one
+  // of them (its owner), and each such constraint bounds the sum of the shares it owns over the
+  // joint moves of its scope that it admits. A candidate admissible for all of them meets each, so
+  // the sum of the ranges holds it (in exact arithmetic; rounding_room covers the rest).
+  struct ScopeBound {
+    std::size_t constraint = 0;
+    std::vector<bool> owns;  // [slot in the scope]
+    // [assigned slots j][key of their moves]: the {least, largest} owned sum over the admitted
+    // completions of the rest of the scope ({+inf, −inf} for none); NaN until first asked.
+    std::vector<std::vector<std::pair<double, double>>> memo;
+  };
+  std::vector<ScopeBound> scope_bounds_;
+  std::vector<bool> owned_;  // [agent]: counted by a ScopeBound, not by its own shares
   JointSpace joint_;
   std::vector<std::size_t> moves_;
   std::vector<double> prefix_;  // prefix_[d]: the utility sum over agents < d
@@ -239,6 +258,21 @@ StructuredSearch::StructuredSearch(const FactoredProblem& problem, double sign)
   joint_ = JointSpace(radices);
   moves_.assign(n_, 0);
   prefix_.assign(n_ + 1, 0.0);
+  magnitude_.assign(n_ + 1, 0.0);
+  for (std::size_t d = n_; d-- > 0;)
+    magnitude_[d] = magnitude_[d + 1] + std::max(std::abs(least_[d]), std::abs(largest_[d]));
+  owned_.assign(n_, false);
+  for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
+    const FactoredProblem::Constraint& c = problem.constraints[k];
+    if (c.scope.size() < 2 || c.margin.size() > kLargestScopeBound) continue;
+    ScopeBound& b = scope_bounds_.emplace_back();
+    b.constraint = k;
+    for (const std::size_t i : c.scope) {
+      b.owns.push_back(!owned_[i]);
+      owned_[i] = true;
+    }
+    b.memo.resize(c.scope.size() + 1);
+  }
 }
 
 void StructuredSearch::build_suffix_sums() {
@@ -254,14 +288,84 @@ void StructuredSearch::build_suffix_sums() {
   }
   mid_lo_.assign(n_ + 1, 0.0);
   mid_hi_.assign(n_ + 1, 0.0);
-  magnitude_.assign(n_ + 1, 0.0);
-  for (std::size_t d = n_; d-- > 0;) {
-    magnitude_[d] = magnitude_[d + 1] + std::max(std::abs(least_[d]), std::abs(largest_[d]));
-    if (d < from_) {
-      mid_lo_[d] = mid_lo_[d + 1] + least_[d];
-      mid_hi_[d] = mid_hi_[d + 1] + largest_[d];
-    }
+  for (std::size_t d = from_; d-- > 0;) {
+    mid_lo_[d] = mid_lo_[d + 1] + least_[d];
+    mid_hi_[d] = mid_hi_[d + 1] + largest_[d];
   }
+}
+
+// The owned sums of scope bound `bound` over its scope's moves from the first agent ≥ depth on,
+// given the moves before, that pass the agents' one-agent constraints and the bound's own.
+std::pair<double, double> StructuredSearch::scope_range(std::size_t bound, std::size_t depth) {
+  ScopeBound& b = scope_bounds_[bound];
+  const FactoredProblem::Constraint& c = problem_.constraints[b.constraint];
+  const std::size_t j = static_cast<std::size_t>(
+      std::lower_bound(c.scope.begin(), c.scope.end(), depth) - c.scope.begin());
+  std::size_t key = 0, keys = 1;
+  for (std::size_t s = 0; s < j; ++s) {
+    key = key * utility_[c.scope[s]].size() + moves_[c.scope[s]];
+    keys *= utility_[c.scope[s]].size();
+  }
+  std::vector<std::pair<double, double>>& memo = b.memo[j];
+  if (memo.empty()) memo.assign(keys, {std::numeric_limits<double>::quiet_NaN(), 0.0});
+  std::pair<double, double>& range = memo[key];
+  if (!std::isnan(range.first)) return range;
+  range = {kInf, -kInf};
+  const auto extend = [&](const auto& self, std::size_t slot, std::size_t partial, double owned) {
+    if (slot == c.scope.size()) {
+      if (admits(c.margin[partial])) {
+        range.first = std::min(range.first, owned);
+        range.second = std::max(range.second, owned);
+      }
+      return;
+    }
+    const std::size_t agent = c.scope[slot];
+    for (std::size_t m = 0; m < utility_[agent].size(); ++m)
+      if (passes_alone(agent, m))
+        self(self, slot + 1, partial * utility_[agent].size() + m,
+             b.owns[slot] ? owned + utility_[agent][m] : owned);
+  };
+  extend(extend, j, key, 0.0);
+  return range;
+}
+
+// Whether no admissible completion of the prefix can have a utility in [lo, hi], by the scope
+// bounds.
+bool StructuredSearch::coupled_excludes(std::size_t depth, double lo, double hi) {
+  if (scope_bounds_.empty()) return false;
+  double least = prefix_[depth], largest = prefix_[depth];
+  for (std::size_t i = depth; i < n_; ++i)
+    if (!owned_[i]) {
+      least += admissible_least_[i];
+      largest += admissible_largest_[i];
+    }
+  for (std::size_t b = 0; b < scope_bounds_.size(); ++b) {
+    const auto [a, z] = scope_range(b, depth);
+    if (a > z) return true;  // its constraint admits no completion
+    least += a;
+    largest += z;
+  }
+  const double room = rounding_room(depth);
+  return largest + room < lo || least - room > hi;
+}
+
+// No admissible completion of the prefix is nearer `target` than this, by the scope bounds.
+double StructuredSearch::coupled_distance(std::size_t depth, double target) {
+  if (scope_bounds_.empty()) return 0.0;
+  double least = prefix_[depth], largest = prefix_[depth];
+  for (std::size_t i = depth; i < n_; ++i)
+    if (!owned_[i]) {
+      least += admissible_least_[i];
+      largest += admissible_largest_[i];
+    }
+  for (std::size_t b = 0; b < scope_bounds_.size(); ++b) {
+    const auto [a, z] = scope_range(b, depth);
+    if (a > z) return kInf;
+    least += a;
+    largest += z;
+  }
+  const double room = rounding_room(depth);
+  return std::max({0.0, least - room - target, target - (largest + room)});
 }
 
 // More than the rounding of every sum a completion of the prefix makes, in any order: each of
@@ -401,7 +505,7 @@ std::size_t StructuredSearch::count_from(std::size_t depth, const Band& band) {
   const int hi_side = band(hi);
   if (hi_side < 0 || lo_side > 0) return 0;
   if (lo_side == 0 && hi_side == 0) return completions(depth);  // convex: all of it inside
-  if (!reachable(depth, band.lo, band.hi)) return 0;
+  if (!reachable(depth, band.lo, band.hi) || coupled_excludes(depth, band.lo, band.hi)) return 0;
   std::size_t total = 0;
   for (const MoveClass& c : classes_[depth]) {
     assign(depth, c.move);
@@ -419,11 +523,13 @@ std::optional<double> StructuredSearch::max_utility(const Band& band) {
 void StructuredSearch::max_from(std::size_t depth, const Band& band, std::optional<double>& best) {
   const auto [lo, hi] = bounds(depth);
   if (band(hi) < 0 || band(lo) > 0 || (best && hi <= *best)) return;
-  if (!reachable(depth, best ? std::max(band.lo, *best) : band.lo, band.hi)) return;
+  const double least_sought = best ? std::max(band.lo, *best) : band.lo;
+  if (!reachable(depth, least_sought, band.hi)) return;
   if (depth == n_) {
     best = prefix_[n_];
     return;
   }
+  if (coupled_excludes(depth, least_sought, band.hi)) return;
   // The largest shares first, so a good bound comes early.
   for (const MoveClass& c : largest_first_[depth]) {
     assign(depth, c.move);
@@ -441,6 +547,7 @@ bool StructuredSearch::first_from(std::size_t depth, const Band& band, bool inad
   if (band(hi) < 0 || band(lo) > 0) return false;
   if (depth == n_) return !inadmissible || !all_admit();
   if (!reachable(depth, band.lo, band.hi)) return false;
+  if (!inadmissible && coupled_excludes(depth, band.lo, band.hi)) return false;
   for (const MoveClass& c : classes_[depth]) {
     assign(depth, c.move);
     if ((inadmissible || passes(depth)) && first_from(depth + 1, band, inadmissible)) return true;
@@ -465,7 +572,8 @@ void StructuredSearch::closest_from(std::size_t depth, double target, std::optio
     best = std::abs(prefix_[n_] - target);
     return;
   }
-  if (best && distance_bound(depth, target) > *best) return;
+  if (best && (distance_bound(depth, target) > *best || coupled_distance(depth, target) > *best))
+    return;
   for (const MoveClass& c : classes_[depth]) {
     assign(depth, c.move);
     if (passes(depth)) closest_from(depth + 1, target, best);
