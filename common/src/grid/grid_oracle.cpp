@@ -52,6 +52,55 @@ double habitable_min(double h, double lo, double hi) {
   return h * lo / (h * lo + (1.0 - h) * hi);
 }
 
+/// The cells where p is not 0, ascending.
+std::vector<Cell> support(const Eigen::VectorXd& p) {
+  std::vector<Cell> cells;
+  for (Eigen::Index c = 0; c < p.size(); ++c)
+    if (p[c] != 0.0) cells.push_back(static_cast<Cell>(c));
+  return cells;
+}
+
+/// GridModel::predict_position over the support of p only, so a step on a large map does not scan
+/// it: the same sums in the same order (cells ascending, then their motion outcomes), so the same
+/// values. A position belief covers a few cells; the map has thousands.
+class SparsePrediction {
+ public:
+  explicit SparsePrediction(std::size_t num_cells) : value_(num_cells, 0.0), touched_(num_cells) {}
+
+  /// The cells, ascending, where p's prediction under `m` is positive; value() reads it.
+  const std::vector<Cell>& predict(const GridMap& map,
+                                   const std::vector<Cell>& support,
+                                   const Eigen::VectorXd& p,
+                                   Move m) {
+    for (const Cell c : reached_) {
+      value_[c] = 0.0;
+      touched_[c] = 0;
+    }
+    reached_.clear();
+    for (const Cell c : support)
+      for (const CellProbability& e : map.motion(c, m)) {
+        value_[e.cell] += p[c] * e.p;
+        if (!touched_[e.cell]) {
+          touched_[e.cell] = 1;
+          reached_.push_back(e.cell);
+        }
+      }
+    std::sort(reached_.begin(), reached_.end());
+    positive_.clear();
+    for (const Cell c : reached_)
+      if (value_[c] > 0.0) positive_.push_back(c);
+    return positive_;
+  }
+  const std::vector<Cell>& positive() const { return positive_; }
+  double value(Cell c) const { return value_[c]; }
+
+ private:
+  std::vector<double> value_;  // 0 off reached_
+  std::vector<char> touched_;
+  std::vector<Cell> reached_;
+  std::vector<Cell> positive_;
+};
+
 /// The odds factors of a sensor's reading that favours "uninhabitable" most: min(acc, 1−acc) and
 /// max(acc, 1−acc). A robot without the sensor reads nothing: 1 and 1.
 struct WorstReading {
@@ -90,18 +139,19 @@ class WorstCase {
         map_(model.map()),
         belief_(belief),
         carrier_(carrier),
-        own_reading_(worst_reading(model.params().robots[carrier].habitability_sensor)) {
+        own_reading_(worst_reading(model.params().robots[carrier].habitability_sensor)),
+        carrier_support_(support(belief.position[carrier])),
+        predicted_(model.map().num_cells()) {
     const std::vector<char> reach = uncertain_reach();
-    Eigen::VectorXd predicted;
     for (std::size_t i = 0; i < model_.num_robots(); ++i) {
       const auto& sensor = model_.params().robots[i].habitability_sensor;
       if (i == carrier || !sensor) continue;
       std::array<std::vector<Cell>, kNumMoves> landing;
       bool relevant = false;
+      const std::vector<Cell> from = support(belief_.position[i]);
       for (std::size_t m = 0; m < kNumMoves; ++m) {
-        model_.predict_position(i, belief_.position[i], static_cast<Move>(m), predicted);
-        for (Cell c = 0; c < map_.num_cells(); ++c) {
-          if (!(predicted[c] > 0.0)) continue;
+        for (const Cell c :
+             predicted_.predict(map_, from, belief_.position[i], static_cast<Move>(m))) {
           landing[m].push_back(c);
           for (const Cell f : model_.habitability_footprint(i, c)) relevant = relevant || reach[f];
         }
@@ -163,7 +213,7 @@ class WorstCase {
   /// worst[o] for carrier move `move`: min over positive-likelihood z of Σ_x w(x)·hab_post(x),
   /// o the sensing robots' moves; infinity where no z is feasible.
   void minimise(Move move, std::vector<double>& worst) {
-    model_.predict_position(carrier_, belief_.position[carrier_], move, predicted_);
+    predicted_.predict(map_, carrier_support_, belief_.position[carrier_], move);
     std::fill(worst.begin(), worst.end(), std::numeric_limits<double>::infinity());
     for (const Cell r : possible_readings())
       for (const CarrierClass& cls : classes(r)) lower(cls, worst);
@@ -172,17 +222,14 @@ class WorstCase {
  private:
   /// The cells of uncertain habitability (neither 0 nor 1) the carrier may be on after any move:
   /// only readings of these enter value().
-  std::vector<char> uncertain_reach() const {
+  std::vector<char> uncertain_reach() {
     std::vector<char> reach(map_.num_cells(), 0);
-    Eigen::VectorXd predicted;
-    for (std::size_t m = 0; m < kNumMoves; ++m) {
-      model_.predict_position(carrier_, belief_.position[carrier_], static_cast<Move>(m),
-                              predicted);
-      for (Cell c = 0; c < map_.num_cells(); ++c) {
+    for (std::size_t m = 0; m < kNumMoves; ++m)
+      for (const Cell c : predicted_.predict(map_, carrier_support_, belief_.position[carrier_],
+                                             static_cast<Move>(m))) {
         const double hab = belief_.habitable[c];
-        if (predicted[c] > 0.0 && hab > 0.0 && hab < 1.0) reach[c] = 1;
+        if (hab > 0.0 && hab < 1.0) reach[c] = 1;
       }
-    }
     return reach;
   }
 
@@ -196,8 +243,7 @@ class WorstCase {
         readings.push_back(r);
       }
     };
-    for (Cell x = 0; x < map_.num_cells(); ++x) {
-      if (!(predicted_[x] > 0.0)) continue;
+    for (const Cell x : predicted_.positive()) {
       mark(x);
       for (const Cell nb : map_.neighbours(x)) mark(nb);
     }
@@ -208,7 +254,8 @@ class WorstCase {
   std::vector<CarrierClass> classes(Cell r) const {
     std::vector<Cell> candidates;
     auto consider = [&](Cell x) {
-      if (predicted_[x] > 0.0 && model_.position_likelihood(r, x) > 0.0) candidates.push_back(x);
+      if (predicted_.value(x) > 0.0 && model_.position_likelihood(r, x) > 0.0)
+        candidates.push_back(x);
     };
     consider(r);
     for (const Cell nb : map_.neighbours(r)) consider(nb);
@@ -228,7 +275,7 @@ class WorstCase {
           continue;
         used[c] = 1;
         cls.cells.push_back(x);
-        cls.w.push_back(predicted_[x] * model_.position_likelihood(r, x));
+        cls.w.push_back(predicted_.value(x) * model_.position_likelihood(r, x));
         total += cls.w.back();
       }
       assert(total > 0.0 && cls.cells.size() <= 32);
@@ -325,7 +372,8 @@ class WorstCase {
   // per relevant robot, per move (one taken at every landing cell: each move's are all of them)
   std::vector<std::array<std::vector<Cell>, kNumMoves>> member_landing_;
   std::size_t others_ = 1;
-  Eigen::VectorXd predicted_;  // the carrier's predicted position under the move being minimised
+  std::vector<Cell> carrier_support_;
+  SparsePrediction predicted_;  // the carrier's, under the move being minimised (and scratch)
   std::vector<std::vector<Mask>> masks_;
   std::vector<Mask> chosen_;
   std::vector<std::size_t> pick_;
