@@ -57,6 +57,11 @@ GridMap::GridMap(int width, int height, std::vector<bool> walls, double move_suc
       }
   };
 
+  targets_.reserve(n * kNumMoves);
+  for (Cell c = 0; c < n; ++c)
+    for (std::size_t m = 0; m < kNumMoves; ++m)
+      targets_.push_back(aimed_cell(c, static_cast<Move>(m)));
+
   neighbour_offsets_.reserve(n + 1);
   neighbour_offsets_.push_back(0);
   for (Cell c = 0; c < n; ++c) {
@@ -91,8 +96,7 @@ GridMap::GridMap(int width, int height, std::vector<bool> walls, double move_suc
   }
 }
 
-Cell GridMap::target(Cell c, Move m) const {
-  assert(c < num_cells());
+Cell GridMap::aimed_cell(Cell c, Move m) const {
   const int cx = x(c);
   const int cy = y(c);
   int nx = cx;

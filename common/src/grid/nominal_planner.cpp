@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -37,15 +38,19 @@ Move step_toward(const GridMap& map, const std::vector<int>& dist, Cell from) {
 }
 
 // The 3×3 block around c (free cells), c first, then the 4-neighbours, then the diagonals: the
-// cells where a move aimed at c can land.
-std::vector<Cell> landing_ring(const GridMap& map, Cell c) {
-  std::vector<Cell> out{c};
-  for (Move m : kMoves) {
-    const Cell n = map.target(c, m);
-    if (n != c) out.push_back(n);
-  }
+// cells where a move aimed at c can land. The free 4-neighbours are the neighbours one step away.
+template <typename Visit>
+void for_each_landing_cell(const GridMap& map, Cell c, Visit visit) {
+  visit(c);
+  for (Move m : kMoves)
+    if (const Cell n = map.target(c, m); n != c) visit(n);
   for (Cell n : map.neighbours(c))
-    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+    if (map.x(n) != map.x(c) && map.y(n) != map.y(c)) visit(n);
+}
+
+std::vector<Cell> landing_ring(const GridMap& map, Cell c) {
+  std::vector<Cell> out;
+  for_each_landing_cell(map, c, [&](Cell l) { out.push_back(l); });
   return out;
 }
 
@@ -67,11 +72,18 @@ std::optional<Cell> sample_target(const GridBelief& b, const std::vector<int>& d
 // needless vetoes. The path leaves out pos and ends at target.
 std::vector<Cell> least_risk_path(
     const GridMap& map, const GridBelief& b, Cell pos, Cell target, const std::vector<int>& dist) {
-  // risk[c]: the least summed ring risk of a shortest path from pos to c, in breadth-first order.
-  std::vector<Cell> order;
+  // risk[c]: the least summed ring risk of a shortest path from pos to c, layer by layer of
+  // distance (a layer reads only the one before), up to the target's: no cell further is on a
+  // shortest path to it.
+  const int last = dist[target];
+  std::vector<std::uint32_t> layer_start(static_cast<std::size_t>(last) + 2, 0);
+  for (const int d : dist)
+    if (d >= 0 && d <= last) ++layer_start[static_cast<std::size_t>(d) + 1];
+  for (std::size_t d = 1; d < layer_start.size(); ++d) layer_start[d] += layer_start[d - 1];
+  std::vector<Cell> order(layer_start.back());
   for (Cell c = 0; c < dist.size(); ++c)
-    if (dist[c] >= 0) order.push_back(c);
-  std::stable_sort(order.begin(), order.end(), [&](Cell x, Cell y) { return dist[x] < dist[y]; });
+    if (dist[c] >= 0 && dist[c] <= last)
+      order[layer_start[static_cast<std::size_t>(dist[c])]++] = c;
   std::vector<double> risk(dist.size(), std::numeric_limits<double>::infinity());
   for (Cell c : order) {
     if (c == pos) {
@@ -79,7 +91,7 @@ std::vector<Cell> least_risk_path(
       continue;
     }
     double ring = 0.0;
-    for (Cell l : landing_ring(map, c)) ring += 1.0 - b.habitable[l];
+    for_each_landing_cell(map, c, [&](Cell l) { ring += 1.0 - b.habitable[l]; });
     for (Move m : kMoves) {
       const Cell prev = map.target(c, m);
       if (prev != c && dist[prev] == dist[c] - 1) risk[c] = std::min(risk[c], risk[prev] + ring);

@@ -3,6 +3,7 @@
 // the robot in place) and sensor footprints. Precomputed once; every query is a table look-up.
 #pragma once
 
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -41,7 +42,10 @@ class GridMap {
   double move_success() const { return move_success_; }
 
   /// Where `m` aims from `c`: the adjacent cell, or `c` when that is a wall or off the grid.
-  Cell target(Cell c, Move m) const;
+  Cell target(Cell c, Move m) const {
+    assert(c < num_cells());
+    return targets_[static_cast<std::size_t>(c) * kNumMoves + static_cast<std::size_t>(m)];
+  }
   /// The 8 cells around `c` that are on the grid and not walls (the position sensor's error set).
   std::span<const Cell> neighbours(Cell c) const;
   /// Outcome distribution of `m` from free cell `c` (merged, sorted by cell, sums to 1).
@@ -57,7 +61,10 @@ class GridMap {
   int width_;
   int height_;
   double move_success_;
+  Cell aimed_cell(Cell c, Move m) const;  // fills targets_
+
   std::vector<bool> walls_;
+  std::vector<Cell> targets_;  // [cell · kNumMoves + move]: a table, as every query here is
   std::vector<std::uint32_t> neighbour_offsets_;  // CSR into neighbour_cells_
   std::vector<Cell> neighbour_cells_;
   std::vector<std::uint32_t> motion_offsets_;  // CSR over (cell, move)
