@@ -397,20 +397,52 @@ double GridModel::h(const GridBelief& b, std::size_t robot) const {
   return habitable_probability(b, robot) - params_.safety_threshold;
 }
 
+std::vector<Cell> nonzero_cells(const Eigen::VectorXd& p) {
+  std::vector<Cell> cells;
+  for (Eigen::Index c = 0; c < p.size(); ++c)
+    if (p[c] != 0.0) cells.push_back(static_cast<Cell>(c));
+  return cells;
+}
+
+const std::vector<Cell>& SparsePrediction::predict(const GridMap& map,
+                                                   const std::vector<Cell>& support,
+                                                   const Eigen::VectorXd& p,
+                                                   Move m) {
+  for (const Cell c : reached_) {
+    value_[c] = 0.0;
+    touched_[c] = 0;
+  }
+  reached_.clear();
+  for (const Cell c : support)
+    for (const CellProbability& e : map.motion(c, m)) {
+      value_[e.cell] += p[c] * e.p;
+      if (!touched_[e.cell]) {
+        touched_[e.cell] = 1;
+        reached_.push_back(e.cell);
+      }
+    }
+  std::sort(reached_.begin(), reached_.end());
+  return reached_;
+}
+
 std::vector<std::vector<double>> GridModel::robot_rewards(const GridBelief& b) const {
   const std::size_t n = map().num_cells();
-  if (b.position.size() != num_robots() || static_cast<std::size_t>(b.habitable.size()) != n ||
-      static_cast<std::size_t>(b.sample.size()) != n)
-    throw std::invalid_argument("GridModel::robot_rewards: belief size mismatch");
+  bool fits = b.position.size() == num_robots() &&
+              static_cast<std::size_t>(b.habitable.size()) == n &&
+              static_cast<std::size_t>(b.sample.size()) == n;
+  for (const Eigen::VectorXd& p : b.position)
+    fits = fits && static_cast<std::size_t>(p.size()) == n;
+  if (!fits) throw std::invalid_argument("GridModel::robot_rewards: belief size mismatch");
   const RewardWeights& w = params_.rewards;
 
-  // Per-cell terms shared by every robot and move.
-  std::vector<double> hab_entropy(n);
-  std::vector<double> sample_entropy(n);
-  for (Cell c = 0; c < n; ++c) {
-    hab_entropy[c] = entropy2(b.habitable[c]);
-    sample_entropy[c] = entropy2(b.sample[c]);
-  }
+  // Per-cell terms shared by every robot and move, computed where a footprint first reads them.
+  constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> hab_entropy(n, kUnknown);
+  std::vector<double> sample_entropy(n, kUnknown);
+  const auto entropy_at = [](std::vector<double>& memo, const Eigen::VectorXd& p, Cell c) {
+    if (std::isnan(memo[c])) memo[c] = entropy2(p[c]);
+    return memo[c];
+  };
   std::vector<int> dist;
   Cell best = 0;
   if (!params_.carriers().empty()) {
@@ -422,14 +454,14 @@ std::vector<std::vector<double>> GridModel::robot_rewards(const GridBelief& b) c
 
   // value[i][m]: robot i's share of r(b, a) when it makes move m.
   std::vector<std::vector<double>> value(num_robots(), std::vector<double>(kNumMoves));
-  Eigen::VectorXd predicted;
+  SparsePrediction predicted(n);
   for (std::size_t i = 0; i < num_robots(); ++i) {
     const RobotSpec& robot = params_.robots[i];
+    const std::vector<Cell> support = nonzero_cells(b.position[i]);
     for (std::size_t mi = 0; mi < kNumMoves; ++mi) {
-      predict_position(i, b.position[i], static_cast<Move>(mi), predicted);
       double v = 0.0;
-      for (Cell x = 0; x < n; ++x) {
-        const double p = predicted[x];
+      for (const Cell x : predicted.predict(map(), support, b.position[i], static_cast<Move>(mi))) {
+        const double p = predicted.value(x);
         if (p == 0.0) continue;
         if (robot.role == RobotRole::kCarrier) {
           const double d = dist[x] < 0 ? unreachable : static_cast<double>(dist[x]);
@@ -439,10 +471,10 @@ std::vector<std::vector<double>> GridModel::robot_rewards(const GridBelief& b) c
           double info = 0.0;
           if (robot.habitability_sensor)
             for (const Cell c : habitability_footprint(i, x))
-              info += w.habitability_information * hab_entropy[c];
+              info += w.habitability_information * entropy_at(hab_entropy, b.habitable, c);
           if (robot.sample_sensor)
             for (const Cell c : sample_footprint(i, x))
-              info += w.sample_information * sample_entropy[c];
+              info += w.sample_information * entropy_at(sample_entropy, b.sample, c);
           v += p * info;
         }
       }

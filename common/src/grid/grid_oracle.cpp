@@ -52,55 +52,6 @@ double habitable_min(double h, double lo, double hi) {
   return h * lo / (h * lo + (1.0 - h) * hi);
 }
 
-/// The cells where p is not 0, ascending.
-std::vector<Cell> support(const Eigen::VectorXd& p) {
-  std::vector<Cell> cells;
-  for (Eigen::Index c = 0; c < p.size(); ++c)
-    if (p[c] != 0.0) cells.push_back(static_cast<Cell>(c));
-  return cells;
-}
-
-/// GridModel::predict_position over the support of p only, so a step on a large map does not scan
-/// it: the same sums in the same order (cells ascending, then their motion outcomes), so the same
-/// values. A position belief covers a few cells; the map has thousands.
-class SparsePrediction {
- public:
-  explicit SparsePrediction(std::size_t num_cells) : value_(num_cells, 0.0), touched_(num_cells) {}
-
-  /// The cells, ascending, where p's prediction under `m` is positive; value() reads it.
-  const std::vector<Cell>& predict(const GridMap& map,
-                                   const std::vector<Cell>& support,
-                                   const Eigen::VectorXd& p,
-                                   Move m) {
-    for (const Cell c : reached_) {
-      value_[c] = 0.0;
-      touched_[c] = 0;
-    }
-    reached_.clear();
-    for (const Cell c : support)
-      for (const CellProbability& e : map.motion(c, m)) {
-        value_[e.cell] += p[c] * e.p;
-        if (!touched_[e.cell]) {
-          touched_[e.cell] = 1;
-          reached_.push_back(e.cell);
-        }
-      }
-    std::sort(reached_.begin(), reached_.end());
-    positive_.clear();
-    for (const Cell c : reached_)
-      if (value_[c] > 0.0) positive_.push_back(c);
-    return positive_;
-  }
-  const std::vector<Cell>& positive() const { return positive_; }
-  double value(Cell c) const { return value_[c]; }
-
- private:
-  std::vector<double> value_;  // 0 off reached_
-  std::vector<char> touched_;
-  std::vector<Cell> reached_;
-  std::vector<Cell> positive_;
-};
-
 /// The odds factors of a sensor's reading that favours "uninhabitable" most: min(acc, 1−acc) and
 /// max(acc, 1−acc). A robot without the sensor reads nothing: 1 and 1.
 struct WorstReading {
@@ -140,7 +91,7 @@ class WorstCase {
         belief_(belief),
         carrier_(carrier),
         own_reading_(worst_reading(model.params().robots[carrier].habitability_sensor)),
-        carrier_support_(support(belief.position[carrier])),
+        carrier_support_(nonzero_cells(belief.position[carrier])),
         predicted_(model.map().num_cells()) {
     const std::vector<char> reach = uncertain_reach();
     for (std::size_t i = 0; i < model_.num_robots(); ++i) {
@@ -148,10 +99,11 @@ class WorstCase {
       if (i == carrier || !sensor) continue;
       std::array<std::vector<Cell>, kNumMoves> landing;
       bool relevant = false;
-      const std::vector<Cell> from = support(belief_.position[i]);
+      const std::vector<Cell> from = nonzero_cells(belief_.position[i]);
       for (std::size_t m = 0; m < kNumMoves; ++m) {
         for (const Cell c :
              predicted_.predict(map_, from, belief_.position[i], static_cast<Move>(m))) {
+          if (!(predicted_.value(c) > 0.0)) continue;
           landing[m].push_back(c);
           for (const Cell f : model_.habitability_footprint(i, c)) relevant = relevant || reach[f];
         }
@@ -228,7 +180,7 @@ class WorstCase {
       for (const Cell c : predicted_.predict(map_, carrier_support_, belief_.position[carrier_],
                                              static_cast<Move>(m))) {
         const double hab = belief_.habitable[c];
-        if (hab > 0.0 && hab < 1.0) reach[c] = 1;
+        if (predicted_.value(c) > 0.0 && hab > 0.0 && hab < 1.0) reach[c] = 1;
       }
     return reach;
   }
@@ -243,7 +195,8 @@ class WorstCase {
         readings.push_back(r);
       }
     };
-    for (const Cell x : predicted_.positive()) {
+    for (const Cell x : predicted_.reached()) {
+      if (!(predicted_.value(x) > 0.0)) continue;
       mark(x);
       for (const Cell nb : map_.neighbours(x)) mark(nb);
     }

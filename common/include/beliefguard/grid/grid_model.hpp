@@ -107,6 +107,31 @@ struct GridBelief {
   Eigen::VectorXd sample;                 // P(sample in cell), sums to 1
 };
 
+/// The cells where p is not 0, ascending: a position belief's support.
+std::vector<Cell> nonzero_cells(const Eigen::VectorXd& p);
+
+/// GridModel::predict_position over the support of p only, so a step on a large map does not scan
+/// it: the same sums in the same order (cells ascending, then their motion outcomes), so the same
+/// values. A position belief covers a few cells; the map has thousands. Reused across calls.
+class SparsePrediction {
+ public:
+  explicit SparsePrediction(std::size_t num_cells) : value_(num_cells, 0.0), touched_(num_cells) {}
+
+  /// The cells, ascending, that a cell of `support` (nonzero_cells(p)) can reach under `m`;
+  /// value() holds the prediction there, and 0 everywhere else.
+  const std::vector<Cell>& predict(const GridMap& map,
+                                   const std::vector<Cell>& support,
+                                   const Eigen::VectorXd& p,
+                                   Move m);
+  const std::vector<Cell>& reached() const { return reached_; }
+  double value(Cell c) const { return value_[c]; }
+
+ private:
+  std::vector<double> value_;  // 0 off reached_
+  std::vector<char> touched_;
+  std::vector<Cell> reached_;
+};
+
 class GridModel {
  public:
   /// Validates the parameters (std::invalid_argument naming the field).
