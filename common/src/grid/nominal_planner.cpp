@@ -26,9 +26,23 @@ double binary_entropy(double p) {
   return -(p * std::log2(p) + (1.0 - p) * std::log2(1.0 - p));
 }
 
-// The first move (in kMoves order) from `from` that shortens the distance in `dist` (computed from
-// the destination); stay when already there or when the destination is unreachable.
-Move step_toward(const GridMap& map, const std::vector<int>& dist, Cell from) {
+// The first move (in kMoves order) from `from` that shortens its distance to `to` over free cells;
+// stay when already there or when `to` is unreachable. The search from `to` stops once it reaches
+// `from`: breadth first, every cell one step nearer has its distance by then.
+Move step_toward(const GridMap& map, Cell to, Cell from) {
+  if (from == to || map.is_wall(to)) return Move::kStay;
+  std::vector<int> dist(map.num_cells(), -1);
+  std::vector<Cell> queue{to};
+  dist[to] = 0;
+  for (std::size_t head = 0; head < queue.size() && dist[from] < 0; ++head) {
+    const Cell c = queue[head];
+    for (Move m : kMoves) {
+      const Cell n = map.target(c, m);
+      if (n == c || dist[n] >= 0) continue;
+      dist[n] = dist[c] + 1;
+      queue.push_back(n);
+    }
+  }
   if (dist[from] <= 0) return Move::kStay;
   for (Move m : kMoves) {
     const Cell n = map.target(from, m);
@@ -225,7 +239,7 @@ void NominalPlanner::plan_path_scouts(const GridBelief& b,
     plan.targets[i] = *target;
     const std::vector<Cell>& sensed = model_.habitability_footprint(i, plan.believed[i]);
     if (std::find(sensed.begin(), sensed.end(), *target) != sensed.end()) continue;  // sensing it
-    moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
+    moves[i] = step_toward(map, *target, plan.believed[i]);
   }
 }
 
@@ -261,7 +275,7 @@ void NominalPlanner::plan_sample_explorers(const GridBelief& b,
     taken[*target] = true;
     for (const Cell f : model_.sample_footprint(i, *target)) covered[f] = true;
     plan.targets[i] = *target;
-    moves[i] = step_toward(map, map.distances_from(*target, any_cell), plan.believed[i]);
+    moves[i] = step_toward(map, *target, plan.believed[i]);
   }
 }
 
