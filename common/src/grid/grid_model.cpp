@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "beliefguard/synthesis/factored_search.hpp"
 
@@ -458,6 +459,23 @@ std::vector<std::vector<double>> GridModel::robot_rewards(const GridBelief& b) c
   for (std::size_t i = 0; i < num_robots(); ++i) {
     const RobotSpec& robot = params_.robots[i];
     const std::vector<Cell> support = nonzero_cells(b.position[i]);
+    // What the robot reads from a cell, summed once per cell: the moves' landing cells overlap
+    // (a few dozen cells; a wider belief's beyond kReadMemo are summed each time).
+    constexpr std::size_t kReadMemo = 64;
+    std::vector<std::pair<Cell, double>> read_at;
+    const auto info_at = [&](Cell x) {
+      for (const auto& [cell, info] : read_at)
+        if (cell == x) return info;
+      double info = 0.0;
+      if (robot.habitability_sensor)
+        for (const Cell c : habitability_footprint(i, x))
+          info += w.habitability_information * entropy_at(hab_entropy, b.habitable, c);
+      if (robot.sample_sensor)
+        for (const Cell c : sample_footprint(i, x))
+          info += w.sample_information * entropy_at(sample_entropy, b.sample, c);
+      if (read_at.size() < kReadMemo) read_at.emplace_back(x, info);
+      return info;
+    };
     for (std::size_t mi = 0; mi < kNumMoves; ++mi) {
       double v = 0.0;
       for (const Cell x : predicted.predict(map(), support, b.position[i], static_cast<Move>(mi))) {
@@ -468,14 +486,7 @@ std::vector<std::vector<double>> GridModel::robot_rewards(const GridBelief& b) c
           v += p * (w.carrier_sample * b.sample[x] - w.carrier_danger * (1.0 - b.habitable[x]) -
                     w.carrier_progress * d);
         } else {
-          double info = 0.0;
-          if (robot.habitability_sensor)
-            for (const Cell c : habitability_footprint(i, x))
-              info += w.habitability_information * entropy_at(hab_entropy, b.habitable, c);
-          if (robot.sample_sensor)
-            for (const Cell c : sample_footprint(i, x))
-              info += w.sample_information * entropy_at(sample_entropy, b.sample, c);
-          v += p * info;
+          v += p * info_at(x);
         }
       }
       value[i][mi] = v;
