@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -109,6 +110,31 @@ TEST(GridModel, PredictIsTheMotionModel) {
     }
     EXPECT_EQ(pred.habitable, b.habitable);
     EXPECT_EQ(pred.sample, b.sample);
+  }
+}
+
+// The decision's tables predict over a belief's support only; they must give predict_position's
+// values bit for bit (the same sums in the same order), and every cell it makes positive.
+TEST(GridModel, SparsePredictionIsPredictPositionBitForBit) {
+  const GridModel model = default_model();
+  SparsePrediction sparse(model.map().num_cells());
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    const GridBelief b = walked_belief(model, seed, 6);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::vector<Cell> support = nonzero_cells(b.position[i]);
+      for (std::size_t m = 0; m < kNumMoves; ++m) {
+        Eigen::VectorXd dense;
+        model.predict_position(i, b.position[i], static_cast<Move>(m), dense);
+        const std::vector<Cell>& reached =
+            sparse.predict(model.map(), support, b.position[i], static_cast<Move>(m));
+        EXPECT_TRUE(std::is_sorted(reached.begin(), reached.end()));
+        for (Cell c = 0; c < model.map().num_cells(); ++c) {
+          EXPECT_EQ(sparse.value(c), dense[c])
+              << "seed " << seed << " robot " << i << " cell " << c;
+          if (dense[c] != 0.0) EXPECT_TRUE(std::binary_search(reached.begin(), reached.end(), c));
+        }
+      }
+    }
   }
 }
 
