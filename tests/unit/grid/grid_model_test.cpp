@@ -131,7 +131,9 @@ TEST(GridModel, SparsePredictionIsPredictPositionBitForBit) {
         for (Cell c = 0; c < model.map().num_cells(); ++c) {
           EXPECT_EQ(sparse.value(c), dense[c])
               << "seed " << seed << " robot " << i << " cell " << c;
-          if (dense[c] != 0.0) EXPECT_TRUE(std::binary_search(reached.begin(), reached.end(), c));
+          if (dense[c] != 0.0) {
+            EXPECT_TRUE(std::binary_search(reached.begin(), reached.end(), c));
+          }
         }
       }
     }
