@@ -129,6 +129,7 @@ class StructuredSearch {
   std::pair<double, double> bounds(std::size_t depth, bool admissible_only = true) const;
   double rounding_room(std::size_t depth) const;
   std::pair<double, double> scope_range(std::size_t bound, std::size_t depth);
+  std::pair<double, double> coupled_range(std::size_t depth);
   bool coupled_excludes(std::size_t depth, double lo, double hi);
   double coupled_distance(std::size_t depth, double target);
   void build_suffix_sums();
@@ -329,10 +330,11 @@ std::pair<double, double> StructuredSearch::scope_range(std::size_t bound, std::
   return range;
 }
 
-// Whether no admissible completion of the prefix can have a utility in [lo, hi], by the scope
-// bounds.
-bool StructuredSearch::coupled_excludes(std::size_t depth, double lo, double hi) {
-  if (scope_bounds_.empty()) return false;
+// [least, largest] over the admissible completions of the prefix by the scope bounds, widened by
+// the rounding room; (−∞, ∞) without scope bounds, and empty (least > largest) when one of their
+// constraints admits no completion.
+std::pair<double, double> StructuredSearch::coupled_range(std::size_t depth) {
+  if (scope_bounds_.empty()) return {-kInf, kInf};
   double least = prefix_[depth], largest = prefix_[depth];
   for (std::size_t i = depth; i < n_; ++i)
     if (!owned_[i]) {
@@ -341,31 +343,25 @@ bool StructuredSearch::coupled_excludes(std::size_t depth, double lo, double hi)
     }
   for (std::size_t b = 0; b < scope_bounds_.size(); ++b) {
     const auto [a, z] = scope_range(b, depth);
-    if (a > z) return true;  // its constraint admits no completion
+    if (a > z) return {kInf, -kInf};
     least += a;
     largest += z;
   }
   const double room = rounding_room(depth);
-  return largest + room < lo || least - room > hi;
+  return {least - room, largest + room};
 }
 
-// No admissible completion of the prefix is nearer `target` than this, by the scope bounds.
+// Whether no admissible completion of the prefix can have a utility in [lo, hi].
+bool StructuredSearch::coupled_excludes(std::size_t depth, double lo, double hi) {
+  const auto [least, largest] = coupled_range(depth);
+  return least > largest || largest < lo || least > hi;
+}
+
+// No admissible completion of the prefix is nearer `target` than this.
 double StructuredSearch::coupled_distance(std::size_t depth, double target) {
-  if (scope_bounds_.empty()) return 0.0;
-  double least = prefix_[depth], largest = prefix_[depth];
-  for (std::size_t i = depth; i < n_; ++i)
-    if (!owned_[i]) {
-      least += admissible_least_[i];
-      largest += admissible_largest_[i];
-    }
-  for (std::size_t b = 0; b < scope_bounds_.size(); ++b) {
-    const auto [a, z] = scope_range(b, depth);
-    if (a > z) return kInf;
-    least += a;
-    largest += z;
-  }
-  const double room = rounding_room(depth);
-  return std::max({0.0, least - room - target, target - (largest + room)});
+  const auto [least, largest] = coupled_range(depth);
+  if (least > largest) return kInf;
+  return std::max({0.0, least - target, target - largest});
 }
 
 // More than the rounding of every sum a completion of the prefix makes, in any order: each of
